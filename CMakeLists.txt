@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.25)
+project(pray VERSION 0.1.0 LANGUAGES C CXX)
+
+# pray: hybrid CPU/OpenCL distributed volume renderer for tetrahedral meshes.
+# Layout (DESIGN.md): host/ (C++ modules, one noun each), kernels/ (OpenCL C,
+# kernels/shared holds the math compiled by both), tests/, tools/.
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PRAY_WERROR "Treat warnings as errors" ON)
+option(PRAY_NATIVE "Tune for the build machine (-march=native)" ON)
+option(PRAY_WITH_OPENCL "Build the OpenCL backend" ON)
+option(PRAY_WITH_MPI "Build the MPI cluster mode" ON)
+option(PRAY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(PRAY_TSAN "Build with ThreadSanitizer" OFF)
+option(PRAY_FUZZ "Build libFuzzer targets (clang only)" OFF)
+option(PRAY_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+set(PRAY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(PRAY_WERROR)
+  list(APPEND PRAY_WARNINGS -Werror)
+endif()
+
+# The traversal's robustness rests on every +,-,* being rounded exactly as in
+# the OpenCL kernels (which are built with FP_CONTRACT OFF): never let the
+# compiler fuse a*b+c behind our back, never assume no signed zeros.
+add_compile_options(-ffp-contract=off -fno-fast-math)
+if(PRAY_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native PRAY_HAS_MARCH_NATIVE)
+  if(PRAY_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+  endif()
+endif()
+if(PRAY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PRAY_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 QUIET CONFIG)
+if(NOT CLI11_FOUND)
+  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  add_library(CLI11::CLI11 INTERFACE IMPORTED)
+  target_include_directories(CLI11::CLI11 INTERFACE ${CLI11_INCLUDE_DIR})
+endif()
+
+if(PRAY_WITH_OPENCL)
+  find_package(OpenCL)
+  if(NOT OpenCL_FOUND)
+    message(WARNING "OpenCL not found: building without the opencl backend")
+    set(PRAY_WITH_OPENCL OFF)
+  endif()
+endif()
+if(PRAY_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(WARNING "MPI not found: building without cluster mode")
+    set(PRAY_WITH_MPI OFF)
+  endif()
+endif()
+
+add_subdirectory(kernels)
+add_subdirectory(host)
+
+if(PRAY_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

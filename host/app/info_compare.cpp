@@ -1,0 +1,36 @@
+// host/app/info_compare.cpp — `pray info PATH` and `pray compare A B`.
+#include <cmath>
+#include <iostream>
+
+#include "app/commands.h"
+#include "io/image.h"
+#include "io/stats.h"
+#include "mesh/loaders.h"
+#include "mesh/scenes.h"
+
+namespace pray {
+
+int run_info(const std::string& path, const std::string& field, bool repair) {
+  // Lenient: count degenerate and non-manifold cells instead of failing, so
+  // that info can report them; structural errors still fail (exit 2).
+  RawMesh raw =
+      path.rfind("scene:", 0) == 0 ? make_scene(path.substr(6)) : load_mesh_file(path, field);
+  const TetMesh mesh = build_mesh(std::move(raw), BuildOptions{repair, !repair});
+  std::cout << mesh_json(mesh).dump(2) << std::endl;
+  return 0;
+}
+
+int run_compare(const std::string& a, const std::string& b) {
+  const Image ia = read_image(a), ib = read_image(b);
+  const ImageDiff d = compare_images(ia, ib);
+  nlohmann::json j{{"rmse", d.rmse},
+                   {"max_abs", d.max_abs},
+                   {"psnr", std::isfinite(d.psnr) ? nlohmann::json(d.psnr) : nlohmann::json("inf")},
+                   {"pixels_differing", d.pixels_differing},
+                   {"width", ia.width},
+                   {"height", ia.height}};
+  std::cout << j.dump(2) << std::endl;
+  return 0;
+}
+
+}  // namespace pray

@@ -1,0 +1,113 @@
+// host/app/main.cpp — the pray command line (SPEC.md): render, info, compare.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "app/commands.h"
+#include "mesh/mesh.h"
+#include "util/log.h"
+
+namespace {
+
+// Exit codes: 0 ok, 1 failure while running, 2 bad input or options.
+constexpr int kExitFailure = 1;
+constexpr int kExitBadInput = 2;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace pray;
+  CLI::App app{"pray: parallel ray casting of unstructured tetrahedral meshes"};
+  app.set_version_flag("--version", std::string("pray ") + PRAY_VERSION);
+  app.require_subcommand(1);
+
+  RenderOptions ro;
+  std::string size, rotate = "0,0,0", background = "0,0,0", precision = "float",
+                    projection = "quadtree", integrator = "constant";
+  double tolerance = 1e-3;
+  auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
+  auto* src = render->add_option_group("source");
+  src->add_option("--mesh", ro.mesh_path, "mesh file (.off, .vtk, .node/.ele)");
+  src->add_option("--scene", ro.scene, "built-in scene: cube:N, shell:N, post:N, demo");
+  src->require_option(1);
+  render->add_option("--field", ro.field, "scalar field (VTK point-data array name)");
+  render->add_flag("--repair", ro.repair, "drop degenerate / non-manifold cells with a warning");
+  render->add_option("--size", size, "square image side N");
+  render->add_option("--width", ro.width, "image width");
+  render->add_option("--height", ro.height, "image height");
+  render->add_option("--rotate", rotate, "RX,RY,RZ in degrees, P.Rx.Ry.Rz (eq. 3.4)");
+  render->add_option("--frames", ro.frames, "frames of the animation path");
+  render->add_option("--stride", ro.stride, "degrees added to RY per frame");
+  render->add_option("--tf", ro.tf,
+                     "transfer function preset (grey, rainbow, fire, bands) or file");
+  render->add_option("--density", ro.density, "extinction scale");
+  render->add_option("--background", background, "R,G,B under 8-bit outputs");
+  render->add_option("--backend", ro.backend, "opencl | cpu | reference");
+  render->add_option("--devices", ro.devices, "rendering devices per rank");
+  render->add_option("--precision", precision, "float | double");
+  render->add_option("--tiles", ro.tiles, "adaptive | regular:N");
+  render->add_option("--p", ro.p, "critical value adjustment parameter (eq. 4.9)");
+  render->add_option("--assign", ro.assign, "makespan | random");
+  render->add_option("--projection", projection, "quadtree | tiles | all");
+  render->add_option("--cost", ro.cost, "per-pixel cost estimate: steps | path");
+  render->add_option("--integrator", integrator, "constant | linear[:K]");
+  render->add_option("--tolerance", tolerance, "per-segment error target of --integrator auto");
+  render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
+  render->add_option("--cutoff", ro.cutoff, "early ray termination at this transmittance");
+  render->add_option("--seed", ro.seed, "seed of --assign random");
+  render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
+  render->add_option("--stats", ro.stats, "statistics JSON");
+  render->add_flag("--quiet", ro.quiet, "no progress or summary");
+
+  std::string info_path, info_field;
+  bool info_repair = false;
+  auto* info = app.add_subcommand("info", "mesh statistics as JSON");
+  info->add_option("path", info_path, "mesh file, or scene:NAME[:RES]")->required();
+  info->add_option("--field", info_field, "scalar field");
+  info->add_flag("--repair", info_repair, "apply --repair first");
+
+  std::string cmp_a, cmp_b;
+  auto* compare = app.add_subcommand("compare", "RMSE, max error, PSNR between two images");
+  compare->add_option("a", cmp_a)->required();
+  compare->add_option("b", cmp_b)->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    log_error(e.what());
+    return kExitBadInput;
+  }
+
+  try {
+    if (*render) {
+      if (!size.empty()) {
+        try {
+          size_t used = 0;
+          ro.width = ro.height = std::stoi(size, &used);
+          if (used != size.size()) throw std::invalid_argument(size);
+        } catch (const std::exception&) {
+          throw InputError("--size: '" + size + "' is not an integer");
+        }
+      }
+      ro.rotate = parse_angles(rotate);
+      ro.background = parse_colour(background);
+      ro.precision = parse_precision(precision);
+      ro.projection = parse_projection(projection);
+      ro.integrator = parse_integrator(integrator, tolerance);
+      ro.integrator_name = integrator;
+      return run_render(ro);
+    }
+    if (*info) return run_info(info_path, info_field, info_repair);
+    if (*compare) return run_compare(cmp_a, cmp_b);
+  } catch (const InputError& e) {
+    log_error(e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    log_error(e.what());
+    return kExitFailure;
+  }
+  return kExitFailure;
+}

@@ -1,0 +1,179 @@
+// host/app/render_command.cpp — `pray render`: load, then per frame
+// decompose, schedule, render, gather statistics and write outputs.
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+
+#include "app/commands.h"
+#include "app/progress.h"
+#include "io/image.h"
+#include "io/stats.h"
+#include "mesh/loaders.h"
+#include "mesh/scenes.h"
+#include "optics/transfer_function.h"
+#include "render/backend.h"
+#include "schedule/schedule.h"
+#include "tiling/cost_map.h"
+#include "tiling/regular.h"
+#include "util/log.h"
+
+namespace pray {
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+
+double ms_since(clock_type::time_point t) {
+  return std::chrono::duration<double, std::milli>(clock_type::now() - t).count();
+}
+
+// Default: opencl when a platform exists, else cpu with one warning.  An
+// explicit --backend opencl without a platform is bad input (exit 2); kernels
+// that fail to build always fall back to cpu with one warning.
+std::unique_ptr<Backend> select_backend(RenderOptions& o) {
+  if (o.backend == "reference") return make_reference_backend(o.devices);
+  if (o.backend == "cpu") return make_cpu_backend(o.devices);
+  const bool explicit_opencl = o.backend == "opencl";
+  try {
+    OpenClOptions cl;
+    cl.devices = o.devices;
+    cl.precision = o.precision;
+    if (const char* extra = std::getenv("PRAY_OPENCL_BUILD_OPTIONS"))
+      cl.extra_build_options = extra;
+    auto backend = make_opencl_backend(cl);
+    o.backend = "opencl";
+    return backend;
+  } catch (const BackendUnavailable& e) {
+    if (explicit_opencl && e.reason() == BackendUnavailable::Reason::NoPlatform)
+      throw InputError(std::string("--backend opencl: ") + e.what());
+    log_warning(std::string(e.what()) + "; using the cpu backend");
+  }
+  o.backend = "cpu";
+  return make_cpu_backend(o.devices);
+}
+
+void make_parent(const std::string& path) {
+  const auto parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+}
+
+}  // namespace
+
+int run_render(RenderOptions o) {
+  validate(o);
+  set_log_quiet(o.quiet);
+  const auto t_load = clock_type::now();
+  TetMesh mesh =
+      build_mesh(o.scene.empty() ? load_mesh_file(o.mesh_path, o.field) : make_scene(o.scene),
+                 BuildOptions{o.repair, false});
+  const TransferFunction tf = load_transfer_function(o.tf);
+  std::unique_ptr<Backend> backend = select_backend(o);
+  const double load_ms = ms_since(t_load);
+  const int ndev = backend->device_count();
+  o.devices = ndev;
+
+  FrameContext ctx;
+  ctx.mesh = &mesh;
+  ctx.tf = tf.packed(o.density);
+  ctx.tf_points = tf.size();
+  ctx.integrator = o.integrator;
+  ctx.precision = o.precision;
+  ctx.projection =
+      o.projection == ProjectionScheme::Quadtree ? ProjectionScheme::Tiles : o.projection;
+  ctx.cutoff = o.backend == "reference" ? 0.0 : o.cutoff;
+
+  const CostMeasure measure = o.cost == "path" ? CostMeasure::Path : CostMeasure::Steps;
+  const int grid = o.regular_tiles() > 0 ? o.regular_tiles() : 16;
+  std::vector<FrameStats> stats;
+  FrameBuffers buffers;
+  CostMap previous;
+  ProgressBar progress(o.frames, !o.quiet);
+  const bool numbered = o.frames > 1;
+  if (!o.out.empty()) make_parent(o.out);
+  if (!o.stats.empty()) make_parent(o.stats);
+
+  for (int f = 0; f < o.frames; ++f) {
+    const auto t_frame = clock_type::now();
+    FrameStats fs;
+    fs.index = f;
+    fs.angles = {o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
+    fs.width = o.width;
+    fs.height = o.height;
+    ctx.camera = fit_camera(mesh, fs.angles, o.width, o.height);
+
+    // Decomposition and distribution.
+    auto t0 = clock_type::now();
+    const std::vector<Tile> tiles = regular_tiles(o.width, o.height, grid);
+    std::vector<double> costs(tiles.size(), 1.0);  // first frame: all costs 1 (4.1.1)
+    if (!previous.empty())
+      for (size_t i = 0; i < tiles.size(); ++i) costs[i] = previous.tile_cost(tiles[i]);
+    fs.times.decomposition = ms_since(t0);
+    t0 = clock_type::now();
+    const auto assignment = o.assign == "random"
+                                ? assign_random(tiles.size(), ndev, o.seed + uint64_t(f))
+                                : assign_makespan(costs, ndev, backend->device_weights());
+    fs.times.distribution = ms_since(t0);
+    fs.tiles = int(tiles.size());
+
+    buffers.resize(o.width, o.height);
+    FrameCounters counters;
+    backend->render(ctx, tiles, assignment, buffers, counters);
+
+    const CostMap actual = CostMap::from_frame(buffers, measure);
+    const double err = estimate_error(previous, actual);
+    if (err >= 0) fs.estimate_error = err;
+    previous = actual;
+
+    fs.times.rotation = counters.rotation_ms;
+    fs.times.projection = counters.projection_ms;
+    fs.times.render = counters.render_ms;
+    fs.rays = counters.rays;
+    fs.steps = counters.steps;
+    fs.lost_rays = counters.lost_rays;
+    fs.degenerate_rays = counters.degenerate_rays;
+    fs.terminated_rays = counters.terminated_rays;
+    fs.raw_bytes = int64_t(o.width) * o.height * 4 * int64_t(sizeof(float));
+    const auto loads = device_loads(assignment, costs);
+    std::vector<double> device_ms;
+    for (size_t d = 0; d < counters.devices.size(); ++d) {
+      counters.devices[d].estimated_cost = d < loads.size() ? loads[d] : 0;
+      device_ms.push_back(counters.devices[d].render_ms);
+    }
+    fs.load_imbalance = load_imbalance(device_ms);
+    fs.devices = counters.devices;
+
+    if (!o.out.empty()) {
+      t0 = clock_type::now();
+      WriteOptions wo;
+      wo.background = o.background;
+      write_image(frame_path(o.out, f, numbered), buffers.image, wo);
+      fs.extra["write_ms"] = ms_since(t0);
+    }
+    fs.times.total = ms_since(t_frame);
+    fs.extra["steps_per_second"] =
+        fs.times.render > 0 ? double(fs.steps) / (fs.times.render / 1e3) : 0.0;
+    stats.push_back(fs);
+    progress.update(f + 1, std::to_string(int(fs.times.total)) + " ms/frame");
+  }
+  progress.finish();
+
+  if (!o.stats.empty()) {
+    nlohmann::json config = o.config_json();
+    config["backend_devices"] = nlohmann::json::array();
+    for (int d = 0; d < ndev; ++d) config["backend_devices"].push_back(backend->device_name(d));
+    config["load_ms"] = load_ms;
+    write_json(o.stats, stats_json(config, mesh, stats));
+  }
+  int64_t lost = 0, steps = 0;
+  double render_ms = 0;
+  for (const auto& s : stats) lost += s.lost_rays, steps += s.steps, render_ms += s.times.render;
+  log_info("rendered " + std::to_string(o.frames) + " frame(s) " + std::to_string(o.width) + "x" +
+           std::to_string(o.height) + " with " + o.backend + " (" + std::to_string(ndev) +
+           " devices): " + std::to_string(steps) + " steps, " +
+           std::to_string(render_ms > 0 ? double(steps) / render_ms / 1e3 : 0.0) +
+           " Msteps/s, lost_rays " + std::to_string(lost));
+  return 0;
+}
+
+}  // namespace pray

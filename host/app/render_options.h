@@ -1,0 +1,57 @@
+// host/app/render_options.h — every option of `pray render` (SPEC.md), parsed
+// and checked.  Owns: defaults, validation with one-line errors, and the
+// "config" object of stats.json (every option in force).
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "render/frame.h"
+#include "view/camera.h"
+
+namespace pray {
+
+struct RenderOptions {
+  std::string mesh_path, scene, field;
+  bool repair = false;
+  int width = 512, height = 512;
+  ViewAngles rotate;
+  int frames = 1;
+  double stride = 2.0;
+  std::string tf = "rainbow";
+  double density = 1.0;
+  std::array<float, 3> background{0, 0, 0};
+  std::string backend;  // "" = opencl if available, else cpu
+  int devices = 0;      // 0 = backend default
+  Precision precision = Precision::Float;
+  std::string tiles = "adaptive";  // adaptive | regular:N
+  double p = 2.9;
+  std::string assign = "makespan";  // makespan | random
+  ProjectionScheme projection = ProjectionScheme::Quadtree;
+  std::string cost = "steps";  // steps | path: per-pixel cost of the estimate
+  IntegratorConfig integrator;
+  std::string integrator_name = "constant";
+  int virtual_devices = 0;
+  double cutoff = 1e-4;
+  std::string out, stats;
+  bool quiet = false;
+  uint64_t seed = 1;
+
+  int regular_tiles() const;  // N of regular:N, or 0 for adaptive
+  nlohmann::json config_json() const;
+};
+
+// Parsers for option values; throw InputError with one line naming the option.
+ViewAngles parse_angles(const std::string& text);
+std::array<float, 3> parse_colour(const std::string& text);
+IntegratorConfig parse_integrator(const std::string& text, double tolerance);
+Precision parse_precision(const std::string& text);
+ProjectionScheme parse_projection(const std::string& text);
+void validate(RenderOptions& options);  // also fills derived fields
+
+const char* projection_name(ProjectionScheme p);
+const char* precision_name(Precision p);
+std::string integrator_label(const IntegratorConfig& c);
+
+}  // namespace pray

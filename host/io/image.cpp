@@ -1,0 +1,724 @@
+// host/io/image.cpp — EXR (OpenEXR), PNG (libpng) and PPM files for pray::Image, the comparison
+// behind `pray compare`, and `%04d` frame names.
+//
+// Error style: the format code below throws bare reasons ("truncated file"); write_image and
+// read_image catch them and throw one line "cannot write|read <path>: <reason>".
+#include "io/image.h"
+
+#include <ImfChannelList.h>
+#include <ImfCompression.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIO.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <half.h>
+#include <png.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <system_error>
+
+namespace pray {
+namespace {
+
+using Bytes = std::vector<unsigned char>;
+
+// Refuse images no renderer output reaches before allocating for them: a corrupt header must
+// give an error, not a multi-gigabyte allocation.  2^27 pixels are 2 GiB of float RGBA.
+constexpr long long kMaxSide = 1 << 16;
+constexpr long long kMaxPixels = 1LL << 27;
+constexpr size_t kMaxFileBytes = size_t(1) << 32;
+
+constexpr const char* kChannelNames[4] = {"R", "G", "B", "A"};
+
+[[noreturn]] void fail(const std::string& reason) {
+  throw std::runtime_error(reason);
+}
+
+std::string errno_text(int err) {
+  return std::error_code(err, std::generic_category()).message();
+}
+
+std::string dims(long long w, long long h) {
+  return std::to_string(w) + "x" + std::to_string(h);
+}
+
+void check_size(long long w, long long h) {
+  if (w <= 0 || h <= 0) fail("invalid image size " + dims(w, h));
+  if (w > kMaxSide || h > kMaxSide || w * h > kMaxPixels) {
+    fail("image size " + dims(w, h) + " exceeds the limit (" + std::to_string(kMaxSide) +
+         " per side, " + std::to_string(kMaxPixels) + " pixels)");
+  }
+}
+
+// Library messages may span lines (OpenEXR nests them); ours are one line.
+std::string one_line(std::string s) {
+  std::replace_if(
+      s.begin(), s.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  while (!s.empty() && (s.back() == ' ' || s.back() == '.')) s.pop_back();
+  return s;
+}
+
+float clamp01(float v) {
+  return v > 0.0f ? std::min(v, 1.0f) : 0.0f;
+}  // NaN -> 0
+
+uint8_t to_byte(float v) {
+  return static_cast<uint8_t>(std::lround(clamp01(v) * 255.0f));
+}
+
+// ---------------------------------------------------------------------------------------------
+// 8-bit output shared by PNG and PPM: the premultiplied colour composited over the background,
+// out = C + (1 - A) bg, clamped and rounded; alpha (= A) appended when with_alpha.  No transfer
+// curve: the transfer function's colours are display colours already.
+std::vector<uint8_t> to_8bit(const Image& image, const std::array<float, 3>& bg, bool with_alpha) {
+  const size_t pixels = size_t(image.width) * size_t(image.height);
+  const size_t channels = with_alpha ? 4 : 3;
+  std::vector<uint8_t> out(pixels * channels);
+  for (size_t i = 0; i < pixels; ++i) {
+    const float* p = &image.rgba[i * 4];
+    const float uncovered = 1.0f - clamp01(p[3]);
+    uint8_t* o = &out[i * channels];
+    for (size_t c = 0; c < 3; ++c) o[c] = to_byte(p[c] + uncovered * bg[c]);
+    // Already composited: the pixel is opaque (PNG alpha is straight, so
+    // writing A here would apply coverage twice in every viewer).
+    if (with_alpha) o[3] = 255;
+  }
+  return out;
+}
+
+void write_all(FILE* file, const void* data, size_t n) {
+  if (std::fwrite(data, 1, n, file) != n) fail(errno_text(errno));
+}
+
+// ---------------------------------------------------------------------------------------------
+// EXR
+
+// OpenEXR output onto TempFile's FILE* (so that opening errors are TempFile's errno text); it
+// carries the final name, so OpenEXR's messages name the file the user asked for.
+class ExrFileStream : public Imf::OStream {
+ public:
+  ExrFileStream(FILE* file, const char* name) : Imf::OStream(name), file_(file) {}
+  void write(const char c[], int n) override {
+    if (std::fwrite(c, 1, size_t(n), file_) != size_t(n)) throw Iex::IoExc(errno_text(errno));
+  }
+  uint64_t tellp() override { return uint64_t(ftello(file_)); }
+  void seekp(uint64_t pos) override {
+    if (fseeko(file_, off_t(pos), SEEK_SET) != 0) throw Iex::IoExc(errno_text(errno));
+  }
+
+ private:
+  FILE* file_;
+};
+
+// OpenEXR input from the file's bytes in memory; every read is bounds-checked.
+class ExrMemoryStream : public Imf::IStream {
+ public:
+  ExrMemoryStream(Bytes& bytes, const char* name)
+      : Imf::IStream(name), data_(reinterpret_cast<char*>(bytes.data())), size_(bytes.size()) {}
+  bool isMemoryMapped() const override { return true; }
+  char* readMemoryMapped(int n) override { return take(n); }
+  bool read(char c[], int n) override {
+    std::memcpy(c, take(n), size_t(n));
+    return pos_ < size_;
+  }
+  uint64_t tellg() override { return pos_; }
+  void seekg(uint64_t pos) override { pos_ = pos; }  // a bad offset fails at the next read
+
+ private:
+  char* take(int n) {
+    if (n < 0 || pos_ > size_ || uint64_t(n) > size_ - pos_) {
+      throw Iex::InputExc("truncated file (unexpected end of data)");
+    }
+    char* p = data_ + pos_;
+    pos_ += uint64_t(n);
+    return p;
+  }
+  char* data_;
+  uint64_t size_, pos_ = 0;
+};
+
+// OpenEXR allocates its chunk tables from the header's data window: make it refuse a corrupt
+// header's huge window itself (process-wide; pray is the only OpenEXR user in the process).
+void limit_exr_size() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    Imf::Header::setMaxImageSize(int(kMaxSide), int(kMaxSide));
+    Imf::Header::setMaxTileSize(int(kMaxSide), int(kMaxSide));
+  });
+}
+
+void write_exr(FILE* file, const std::string& name, const Image& image, bool half) {
+  Imf::Header header(image.width, image.height);
+  header.compression() = Imf::ZIP_COMPRESSION;
+  const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
+  // OutputFile does not convert between frame-buffer and file types, so half data is
+  // converted here.
+  std::vector<::half> halves;
+  const char* base = reinterpret_cast<const char*>(image.rgba.data());
+  size_t sample = sizeof(float);
+  if (half) {
+    halves.assign(image.rgba.begin(), image.rgba.end());
+    base = reinterpret_cast<const char*>(halves.data());
+    sample = sizeof(::half);
+  }
+  Imf::FrameBuffer frame;
+  for (size_t c = 0; c < 4; ++c) {
+    header.channels().insert(kChannelNames[c], Imf::Channel(type));
+    frame.insert(kChannelNames[c], Imf::Slice::Make(type, base + c * sample, header.dataWindow(),
+                                                    4 * sample, 4 * sample * size_t(image.width)));
+  }
+  ExrFileStream stream(file, name.c_str());
+  // The line-offset table is written by the destructor, so this scope ends before commit().
+  Imf::OutputFile out(stream, header);
+  out.setFrameBuffer(frame);
+  out.writePixels(image.height);
+}
+
+// The image is the display window; data-window pixels outside it are cropped, display pixels
+// without data are transparent black.  A missing A channel reads as 1 where there is data.
+Image read_exr(Bytes& bytes, const std::string& path) {
+  limit_exr_size();
+  ExrMemoryStream stream(bytes, path.c_str());
+  Imf::InputFile file(stream);
+  const Imf::Header& header = file.header();
+  const Imf::ChannelList& channels = header.channels();
+  for (size_t c = 0; c < 3; ++c) {
+    if (!channels.findChannel(kChannelNames[c])) {
+      std::string found;
+      for (auto it = channels.begin(); it != channels.end(); ++it) {
+        found += std::string(found.empty() ? "" : ", ") + it.name();
+      }
+      fail(std::string("no ") + kChannelNames[c] +
+           " channel (channels: " + (found.empty() ? "none" : found) + ")");
+    }
+  }
+  const Imath::Box2i data = header.dataWindow(), display = header.displayWindow();
+  const long long dw = (long long)data.max.x - data.min.x + 1;
+  const long long dh = (long long)data.max.y - data.min.y + 1;
+  const long long w = (long long)display.max.x - display.min.x + 1;
+  const long long h = (long long)display.max.y - display.min.y + 1;
+  check_size(dw, dh);
+  check_size(w, h);
+  if (!file.isComplete()) fail("truncated file (pixel data missing)");
+
+  Image pixels{int(dw), int(dh)};
+  Imf::FrameBuffer frame;
+  for (size_t c = 0; c < 4; ++c) {
+    frame.insert(kChannelNames[c],
+                 Imf::Slice::Make(Imf::FLOAT, &pixels.rgba[c], data, 4 * sizeof(float),
+                                  4 * sizeof(float) * size_t(dw), 1, 1, c == 3 ? 1.0 : 0.0));
+  }
+  file.setFrameBuffer(frame);
+  file.readPixels(data.min.y, data.max.y);
+  if (data == display) return pixels;
+
+  Image image{int(w), int(h)};
+  const int x0 = std::max(data.min.x, display.min.x), x1 = std::min(data.max.x, display.max.x);
+  const int y0 = std::max(data.min.y, display.min.y), y1 = std::min(data.max.y, display.max.y);
+  for (int y = y0; y <= y1 && x0 <= x1; ++y) {
+    std::copy_n(pixels.pixel(x0 - data.min.x, y - data.min.y), size_t(x1 - x0 + 1) * 4,
+                image.pixel(x0 - display.min.x, y - display.min.y));
+  }
+  return image;
+}
+
+// ---------------------------------------------------------------------------------------------
+// PNG
+//
+// libpng reports errors by longjmp.  The functions that call setjmp (png_*_guarded) hold no
+// C++ objects and keep all state in a PngContext behind a pointer, so no destructor is skipped
+// and no local is clobbered; the callbacks jumped over are plain C-style code.  Buffers and the
+// libpng structs are owned by the caller, outside the jump.
+
+struct PngContext {
+  bool writing = false;
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  char message[256] = {};  // libpng's error text
+  // Reading: the file's bytes.
+  const unsigned char* data = nullptr;
+  size_t size = 0, pos = 0;
+  // Writing: the temporary file and the errno of a failed write.
+  FILE* file = nullptr;
+  int write_errno = 0;
+  // Image layout (after the read transforms).
+  png_uint_32 width = 0, height = 0;
+  int bit_depth = 0, channels = 0;
+  size_t rowbytes = 0;
+
+  ~PngContext() {
+    if (writing) {
+      png_destroy_write_struct(&png, &info);
+    } else {
+      png_destroy_read_struct(&png, &info, nullptr);
+    }
+  }
+  // Creates the libpng structs; throws on allocation failure (before any setjmp).
+  void create(bool for_writing);
+};
+
+void png_on_error(png_structp png, png_const_charp message) {
+  auto* ctx = static_cast<PngContext*>(png_get_error_ptr(png));
+  std::snprintf(ctx->message, sizeof ctx->message, "%s", message ? message : "libpng error");
+  png_longjmp(png, 1);
+}
+
+void png_on_warning(png_structp, png_const_charp) {}  // e.g. a bad ancillary chunk: ignored
+
+void png_read_bytes(png_structp png, png_bytep out, size_t n) {
+  auto* ctx = static_cast<PngContext*>(png_get_io_ptr(png));
+  if (n > ctx->size - ctx->pos) png_error(png, "truncated file");
+  std::memcpy(out, ctx->data + ctx->pos, n);
+  ctx->pos += n;
+}
+
+void png_write_bytes(png_structp png, png_bytep in, size_t n) {
+  auto* ctx = static_cast<PngContext*>(png_get_io_ptr(png));
+  if (std::fwrite(in, 1, n, ctx->file) != n) {
+    ctx->write_errno = errno;
+    png_error(png, "write failed");
+  }
+}
+
+void png_flush_nothing(png_structp) {}  // TempFile::commit flushes
+
+void PngContext::create(bool for_writing) {
+  writing = for_writing;
+  png = writing ? png_create_write_struct(PNG_LIBPNG_VER_STRING, this, png_on_error, png_on_warning)
+                : png_create_read_struct(PNG_LIBPNG_VER_STRING, this, png_on_error, png_on_warning);
+  if (png) info = png_create_info_struct(png);
+  if (!png || !info) throw std::bad_alloc();
+}
+
+// Reads the header and asks for 8/16-bit RGB or RGBA rows; false on a libpng error.
+bool png_read_header_guarded(PngContext* ctx) {
+  if (setjmp(png_jmpbuf(ctx->png))) return false;
+  png_set_read_fn(ctx->png, ctx, png_read_bytes);
+  png_set_user_limits(ctx->png, png_uint_32(kMaxSide), png_uint_32(kMaxSide));
+  png_read_info(ctx->png, ctx->info);
+  png_set_expand(ctx->png);  // palette -> RGB, grey < 8 bits -> 8 bits, tRNS -> alpha
+  png_set_gray_to_rgb(ctx->png);
+  png_set_interlace_handling(ctx->png);
+  png_read_update_info(ctx->png, ctx->info);
+  ctx->width = png_get_image_width(ctx->png, ctx->info);
+  ctx->height = png_get_image_height(ctx->png, ctx->info);
+  ctx->bit_depth = png_get_bit_depth(ctx->png, ctx->info);
+  ctx->channels = png_get_channels(ctx->png, ctx->info);
+  ctx->rowbytes = png_get_rowbytes(ctx->png, ctx->info);
+  return true;
+}
+
+// Reads the rows, then the rest up to IEND, so that a cut-off file is an error.
+bool png_read_rows_guarded(PngContext* ctx, png_bytepp rows) {
+  if (setjmp(png_jmpbuf(ctx->png))) return false;
+  png_read_image(ctx->png, rows);
+  png_read_end(ctx->png, nullptr);
+  return true;
+}
+
+bool png_write_guarded(PngContext* ctx, png_bytepp rows) {
+  if (setjmp(png_jmpbuf(ctx->png))) return false;
+  png_set_write_fn(ctx->png, ctx, png_write_bytes, png_flush_nothing);
+  png_set_IHDR(ctx->png, ctx->info, ctx->width, ctx->height, 8, PNG_COLOR_TYPE_RGBA,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(ctx->png, ctx->info);
+  png_write_image(ctx->png, rows);
+  png_write_end(ctx->png, nullptr);
+  return true;
+}
+
+std::vector<png_bytep> row_pointers(unsigned char* data, size_t rowbytes, size_t height) {
+  std::vector<png_bytep> rows(height);
+  for (size_t y = 0; y < height; ++y) rows[y] = data + y * rowbytes;
+  return rows;
+}
+
+void write_png(FILE* file, const Image& image, const WriteOptions& options) {
+  std::vector<uint8_t> rgba = to_8bit(image, options.background, true);
+  std::vector<png_bytep> rows =
+      row_pointers(rgba.data(), size_t(image.width) * 4, size_t(image.height));
+  PngContext ctx;
+  ctx.create(true);
+  ctx.file = file;
+  ctx.width = png_uint_32(image.width);
+  ctx.height = png_uint_32(image.height);
+  if (!png_write_guarded(&ctx, rows.data())) {
+    fail(ctx.write_errno ? errno_text(ctx.write_errno) : std::string(ctx.message));
+  }
+}
+
+Image read_png(const Bytes& bytes) {
+  PngContext ctx;
+  ctx.create(false);
+  ctx.data = bytes.data();
+  ctx.size = bytes.size();
+  if (!png_read_header_guarded(&ctx)) fail(ctx.message);
+  check_size(ctx.width, ctx.height);
+  // Deflate expands at most ~1032:1: a header promising far more pixels than the file can
+  // hold is a corrupt or truncated file, refused before allocating for it.
+  if (double(ctx.rowbytes + 1) * ctx.height > 1100.0 * double(bytes.size())) {
+    fail("truncated or corrupt file (" + dims(ctx.width, ctx.height) + " in " +
+         std::to_string(bytes.size()) + " bytes)");
+  }
+  if ((ctx.channels != 3 && ctx.channels != 4) || (ctx.bit_depth != 8 && ctx.bit_depth != 16)) {
+    fail("unsupported PNG layout");  // cannot happen after the transforms above
+  }
+  Bytes raster(ctx.rowbytes * ctx.height);
+  std::vector<png_bytep> rows = row_pointers(raster.data(), ctx.rowbytes, ctx.height);
+  if (!png_read_rows_guarded(&ctx, rows.data())) fail(ctx.message);
+
+  Image image{int(ctx.width), int(ctx.height)};
+  const size_t channels = size_t(ctx.channels), bytes_per = ctx.bit_depth == 16 ? 2 : 1;
+  const float scale = ctx.bit_depth == 16 ? 65535.0f : 255.0f;
+  for (size_t y = 0; y < ctx.height; ++y) {
+    for (size_t x = 0; x < ctx.width; ++x) {
+      const unsigned char* in = rows[y] + x * channels * bytes_per;
+      float* out = image.pixel(int(x), int(y));
+      out[3] = 1.0f;
+      for (size_t c = 0; c < channels; ++c) {
+        const unsigned char* s = in + c * bytes_per;
+        const unsigned v = bytes_per == 2 ? (unsigned(s[0]) << 8 | s[1]) : s[0];  // big-endian
+        out[c] = float(v) / scale;
+      }
+    }
+  }
+  return image;
+}
+
+// ---------------------------------------------------------------------------------------------
+// PPM (and PGM: P2/P5 are read too, grey into R, G and B)
+
+void write_ppm(FILE* file, const Image& image, const WriteOptions& options) {
+  const std::vector<uint8_t> rgb = to_8bit(image, options.background, false);
+  const std::string header =
+      "P6\n" + std::to_string(image.width) + " " + std::to_string(image.height) + "\n255\n";
+  write_all(file, header.data(), header.size());
+  write_all(file, rgb.data(), rgb.size());
+}
+
+// Netpbm tokens: unsigned decimals separated by whitespace; '#' comments run to the line end.
+class PnmScanner {
+ public:
+  PnmScanner(const Bytes& bytes, size_t pos) : d_(bytes), pos_(pos) {}
+
+  unsigned long number(const char* what, unsigned long max) {
+    skip_space();
+    if (pos_ >= d_.size()) fail(std::string("truncated file (no ") + what + ")");
+    if (!is_digit(d_[pos_])) fail(std::string("expected ") + what + at());
+    unsigned long v = 0;
+    while (pos_ < d_.size() && is_digit(d_[pos_])) {
+      v = v * 10 + (d_[pos_++] - '0');
+      if (v > max) fail(std::string(what) + " out of range (max " + std::to_string(max) + ")");
+    }
+    if (pos_ < d_.size() && !is_space(d_[pos_]) && d_[pos_] != '#') {
+      fail(std::string("junk after ") + what + at());
+    }
+    return v;
+  }
+  // The single whitespace byte that ends a binary header.
+  void end_of_header() {
+    if (pos_ >= d_.size()) fail("truncated file (no pixel data)");
+    if (!is_space(d_[pos_])) fail("no whitespace before the pixel data" + at());
+    ++pos_;
+  }
+  size_t pos() const { return pos_; }
+  size_t left() const { return d_.size() - pos_; }
+
+ private:
+  std::string at() const { return " at byte " + std::to_string(pos_); }
+  static bool is_digit(unsigned char c) { return c >= '0' && c <= '9'; }
+  static bool is_space(unsigned char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\v' || c == '\f';
+  }
+  void skip_space() {
+    while (pos_ < d_.size()) {
+      if (is_space(d_[pos_])) {
+        ++pos_;
+      } else if (d_[pos_] == '#') {
+        while (pos_ < d_.size() && d_[pos_] != '\n' && d_[pos_] != '\r') ++pos_;
+      } else {
+        break;
+      }
+    }
+  }
+  const Bytes& d_;
+  size_t pos_;
+};
+
+Image read_pnm(const Bytes& bytes) {
+  const char kind = bytes.size() >= 2 ? char(bytes[1]) : '\0';
+  const bool ascii = kind == '2' || kind == '3';
+  const size_t channels = kind == '2' || kind == '5' ? 1 : 3;
+  PnmScanner scan(bytes, 2);
+  const unsigned long w = scan.number("width", kMaxSide), h = scan.number("height", kMaxSide);
+  const unsigned long maxval = scan.number("maxval", 65535);
+  if (maxval == 0) fail("maxval 0");
+  check_size((long long)w, (long long)h);
+  const size_t samples = size_t(w) * size_t(h) * channels;
+  const size_t bytes_per = maxval > 255 ? 2 : 1;  // binary: 16-bit samples are big-endian
+  if (ascii) {
+    if (samples > (scan.left() + 1) / 2) fail("truncated file (too few samples)");
+  } else {
+    scan.end_of_header();
+    if (scan.left() < samples * bytes_per) {
+      fail("truncated file (" + std::to_string(scan.left()) + " of " +
+           std::to_string(samples * bytes_per) + " bytes of pixel data)");
+    }
+  }
+  Image image{int(w), int(h)};
+  const size_t raster = scan.pos();
+  for (size_t i = 0; i < samples; ++i) {
+    unsigned long v = 0;
+    if (ascii) {
+      v = scan.number("sample", 65535);
+    } else {
+      const unsigned char* s = &bytes[raster + i * bytes_per];
+      v = bytes_per == 2 ? ((unsigned long)(s[0]) << 8 | s[1]) : s[0];
+    }
+    if (v > maxval) fail("sample " + std::to_string(v) + " exceeds maxval");
+    const float value = float(v) / float(maxval);
+    float* out = &image.rgba[(i / channels) * 4];
+    if (channels == 1) {
+      out[0] = out[1] = out[2] = value;
+    } else {
+      out[i % 3] = value;
+    }
+    out[3] = 1.0f;
+  }
+  return image;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files
+
+enum class Format { kExr, kPng, kPpm, kUnknown };
+
+Format format_from_extension(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  std::string ext;
+  if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) {
+    ext = path.substr(dot);
+  }
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".exr") return Format::kExr;
+  if (ext == ".png") return Format::kPng;
+  if (ext == ".ppm") return Format::kPpm;
+  fail((ext.empty() ? std::string("no file extension") : "unknown extension \"" + ext + "\"") +
+       " (supported: .exr, .png, .ppm)");
+}
+
+Format format_from_magic(const Bytes& b) {
+  static const unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+  if (b.size() >= 4 && std::equal(kExrMagic, kExrMagic + 4, b.begin())) return Format::kExr;
+  if (b.size() >= 8 && png_sig_cmp(b.data(), 0, 8) == 0) return Format::kPng;
+  if (b.size() >= 2 && b[0] == 'P' && (b[1] == '2' || b[1] == '3' || b[1] == '5' || b[1] == '6')) {
+    return Format::kPpm;
+  }
+  return Format::kUnknown;
+}
+
+// The temporary file a write goes to, `<path>.tmp-<pid>-<n>` beside the final name so that the
+// rename stays on one file system; removed unless commit() renamed it into place.
+class TempFile {
+ public:
+  explicit TempFile(const std::string& final_path) : final_(final_path) {
+    static std::atomic<unsigned> counter{0};
+    temp_ = final_ + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(++counter);
+    file_ = std::fopen(temp_.c_str(), "wbx");  // x: never follow or reuse an existing name
+    if (!file_) fail(errno_text(errno));
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  ~TempFile() {
+    if (file_) std::fclose(file_);
+    if (!committed_) std::remove(temp_.c_str());
+  }
+  FILE* get() const { return file_; }
+
+  void commit() {
+    errno = 0;
+    int err = 0;
+    if (std::fflush(file_) != 0 || std::ferror(file_)) err = errno ? errno : EIO;
+    if (std::fclose(file_) != 0 && err == 0) err = errno ? errno : EIO;
+    file_ = nullptr;
+    if (err == 0 && std::rename(temp_.c_str(), final_.c_str()) != 0) err = errno;
+    if (err != 0) fail(errno_text(err));
+    committed_ = true;
+  }
+
+ private:
+  std::string final_, temp_;
+  FILE* file_ = nullptr;
+  bool committed_ = false;
+};
+
+Bytes read_all(const std::string& path) {
+  FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) fail(errno_text(errno));
+  struct Closer {
+    FILE* f;
+    ~Closer() { std::fclose(f); }
+  } closer{file};
+  Bytes bytes;
+  unsigned char buffer[1 << 16];
+  size_t n;
+  while ((n = std::fread(buffer, 1, sizeof buffer, file)) > 0) {
+    bytes.insert(bytes.end(), buffer, buffer + n);
+    if (bytes.size() > kMaxFileBytes) fail("file too large");
+  }
+  if (std::ferror(file)) fail(errno_text(errno));
+  return bytes;
+}
+
+std::string format_int(int value, int width, bool zero_pad) {
+  const std::string digits = std::to_string(std::llabs((long long)value));
+  const std::string sign = value < 0 ? "-" : "";
+  const size_t len = sign.size() + digits.size();
+  const std::string pad(width > int(len) ? size_t(width) - len : 0, zero_pad ? '0' : ' ');
+  return zero_pad ? sign + pad + digits : pad + sign + digits;
+}
+
+}  // namespace
+
+void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
+  try {
+    const Format format = format_from_extension(path);
+    if (image.width <= 0 || image.height <= 0 ||
+        image.rgba.size() != size_t(image.width) * size_t(image.height) * 4) {
+      fail("invalid image (" + dims(image.width, image.height) + " with " +
+           std::to_string(image.rgba.size()) + " floats)");
+    }
+    TempFile temp(path);
+    switch (format) {
+      case Format::kExr:
+        write_exr(temp.get(), path, image, options.half);
+        break;
+      case Format::kPng:
+        write_png(temp.get(), image, options);
+        break;
+      case Format::kPpm:
+        write_ppm(temp.get(), image, options);
+        break;
+      case Format::kUnknown:
+        break;
+    }
+    temp.commit();
+  } catch (const std::bad_alloc&) {
+    throw std::runtime_error("cannot write " + path + ": out of memory");
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot write " + path + ": " + one_line(e.what()));
+  }
+}
+
+Image read_image(const std::string& path) {
+  try {
+    Bytes bytes = read_all(path);
+    if (bytes.empty()) fail("empty file");
+    switch (format_from_magic(bytes)) {
+      case Format::kExr:
+        return read_exr(bytes, path);
+      case Format::kPng:
+        return read_png(bytes);
+      case Format::kPpm:
+        return read_pnm(bytes);
+      case Format::kUnknown:
+        break;
+    }
+    fail("not an EXR, PNG or PPM image");
+  } catch (const std::bad_alloc&) {
+    throw std::runtime_error("cannot read " + path + ": out of memory");
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot read " + path + ": " + one_line(e.what()));
+  }
+}
+
+ImageDiff compare_images(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height) {
+    throw std::runtime_error("size mismatch: " + dims(a.width, a.height) + " vs " +
+                             dims(b.width, b.height));
+  }
+  const size_t pixels = size_t(std::max(a.width, 0)) * size_t(std::max(a.height, 0));
+  if (a.rgba.size() != pixels * 4 || b.rgba.size() != pixels * 4) {
+    throw std::runtime_error("compare: malformed image (pixel count does not match its size)");
+  }
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  ImageDiff diff;
+  double sum = 0;
+  for (size_t p = 0; p < pixels; ++p) {
+    bool differs = false;
+    for (size_t c = p * 4; c < p * 4 + 4; ++c) {
+      const float x = a.rgba[c], y = b.rgba[c];
+      if (x == y || (std::isnan(x) && std::isnan(y))) continue;
+      differs = true;
+      // A NaN against a number is as different as it gets (and must not vanish from max_abs).
+      const double e = std::isnan(x) || std::isnan(y) ? kInf : std::fabs(double(x) - double(y));
+      sum += e * e;
+      diff.max_abs = std::max(diff.max_abs, e);
+    }
+    if (differs) ++diff.pixels_differing;
+  }
+  diff.rmse = pixels ? std::sqrt(sum / double(pixels * 4)) : 0.0;
+  diff.psnr = diff.rmse == 0 ? kInf : 20.0 * std::log10(1.0 / diff.rmse);
+  return diff;
+}
+
+// The pattern is parsed by hand (never handed to printf): `%%` is a literal `%`, and the one
+// allowed conversion is `%d` with an optional zero flag and width.
+std::string frame_path(const std::string& pattern, int frame, bool numbered) {
+  auto bad = [&](const std::string& why) {
+    return std::runtime_error("bad frame name pattern \"" + pattern + "\": " + why);
+  };
+  std::string out;
+  bool converted = false;
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '%') {
+      out += pattern[i];
+      continue;
+    }
+    size_t j = i + 1;
+    if (j < pattern.size() && pattern[j] == '%') {
+      out += '%';
+      i = j;
+      continue;
+    }
+    const bool zero_pad = j < pattern.size() && pattern[j] == '0';
+    while (j < pattern.size() && pattern[j] == '0') ++j;
+    int width = 0;
+    for (; j < pattern.size() && pattern[j] >= '0' && pattern[j] <= '9'; ++j) {
+      width = width * 10 + (pattern[j] - '0');
+      if (width > 64) throw bad("field width over 64");
+    }
+    if (j >= pattern.size() || pattern[j] != 'd') {
+      throw bad("only %d, %Nd or %0Nd may number frames (write %% for a literal %)");
+    }
+    if (converted) throw bad("more than one frame-number conversion");
+    converted = true;
+    out += format_int(frame, width, zero_pad);
+    i = j;
+  }
+  if (converted || !numbered) return out;
+  const size_t slash = out.find_last_of('/');
+  const size_t name = slash == std::string::npos ? 0 : slash + 1;
+  const size_t dot = out.find_last_of('.');
+  const std::string number = "_" + format_int(frame, 4, true);
+  if (dot == std::string::npos || dot <= name) return out + number;  // no extension
+  return out.substr(0, dot) + number + out.substr(dot);
+}
+
+}  // namespace pray

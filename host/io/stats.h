@@ -1,0 +1,49 @@
+// host/io/stats.h — the stats.json of SPEC.md and the `pray info` JSON.
+// Owns: the JSON layout (nlohmann::json).  The numbers come from the app;
+// fields a run did not compute are null, never invented.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mesh/mesh.h"
+#include "render/frame.h"
+
+namespace pray {
+
+struct PhaseTimes {
+  double decomposition = 0, distribution = 0, rotation = 0, projection = 0, render = 0, encode = 0,
+         send = 0, merge = 0, total = 0;
+};
+
+struct FrameStats {
+  int index = 0;
+  ViewAngles angles;
+  int width = 0, height = 0;
+  int tiles = 0;
+  std::optional<int> quadtree_height;
+  std::optional<double> critical_w;
+  PhaseTimes times;
+  std::optional<double> load_imbalance;
+  std::optional<double> virtual_load_imbalance;
+  std::optional<double> tile_cost_stddev_vs_regular32;
+  std::optional<double> estimate_error;
+  int64_t rays = 0, steps = 0, lost_rays = 0, degenerate_rays = 0, terminated_rays = 0;
+  std::optional<int64_t> message_bytes;
+  int64_t raw_bytes = 0;
+  std::vector<DeviceReport> devices;
+  nlohmann::json extra = nlohmann::json::object();  // backend- or study-specific fields
+};
+
+nlohmann::json mesh_json(const TetMesh& mesh);
+nlohmann::json frame_json(const FrameStats& frame);
+// {"version":1, "config":..., "mesh":..., "frames":[...], "summary":...}
+nlohmann::json stats_json(const nlohmann::json& config, const TetMesh& mesh,
+                          const std::vector<FrameStats>& frames);
+
+// Writes JSON (indented) through a temporary file renamed into place.
+void write_json(const std::string& path, const nlohmann::json& value);
+
+}  // namespace pray

@@ -1,0 +1,302 @@
+// host/mesh/mesh.cpp — validation, orientation, adjacency, boundary faces.
+#include "mesh/mesh.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "util/log.h"
+
+namespace pray {
+
+double tet_volume6(const float* a, const float* b, const float* c, const float* d) {
+  const double ux = double(b[0]) - a[0], uy = double(b[1]) - a[1], uz = double(b[2]) - a[2];
+  const double vx = double(c[0]) - a[0], vy = double(c[1]) - a[1], vz = double(c[2]) - a[2];
+  const double wx = double(d[0]) - a[0], wy = double(d[1]) - a[1], wz = double(d[2]) - a[2];
+  return ux * (vy * wz - vz * wy) - uy * (vx * wz - vz * wx) + uz * (vx * wy - vy * wx);
+}
+
+void RawMesh::add_hexahedron(const std::array<int32_t, 8>& v, int64_t record) {
+  // VTK_HEXAHEDRON faces as cycles of local indices.
+  static constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                       {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  int apex = 0;
+  for (int i = 1; i < 8; ++i)
+    if (v[i] < v[apex]) apex = i;
+  for (const auto& f : kFaces) {
+    if (std::find(std::begin(f), std::end(f), apex) != std::end(f)) continue;
+    // Cut the far face along the diagonal through its smallest id.
+    int m = 0;
+    for (int i = 1; i < 4; ++i)
+      if (v[f[i]] < v[f[m]]) m = i;
+    const int q0 = f[m], q1 = f[(m + 1) % 4], q2 = f[(m + 2) % 4], q3 = f[(m + 3) % 4];
+    for (const auto& tri : {std::array<int, 3>{q0, q1, q2}, std::array<int, 3>{q0, q2, q3}}) {
+      std::array<int32_t, 4> t{v[apex], v[tri[0]], v[tri[1]], v[tri[2]]};
+      // Orient here so that the split never counts as an input reorientation.
+      const auto max_id = static_cast<int64_t>(vertex_count());
+      if (t[0] < max_id && t[1] < max_id && t[2] < max_id && t[3] < max_id &&
+          tet_volume6(&xyz[3 * size_t(t[0])], &xyz[3 * size_t(t[1])], &xyz[3 * size_t(t[2])],
+                      &xyz[3 * size_t(t[3])]) < 0)
+        std::swap(t[2], t[3]);
+      tets.insert(tets.end(), t.begin(), t.end());
+      if (record >= 0) tet_record.push_back(record);
+    }
+  }
+}
+
+namespace {
+
+std::string where(const RawMesh& raw, size_t tet) {
+  std::ostringstream os;
+  os << raw.source << ": cell " << tet;
+  if (tet < raw.tet_record.size()) os << " (line " << raw.tet_record[tet] << ")";
+  return os.str();
+}
+
+struct FaceRecord {
+  int32_t mid, max;  // the two larger vertex ids (the smallest is the bucket)
+  int32_t code;      // (tet << 2) | local face
+};
+
+// Sorted runs of equal faces: bucket by smallest id (counting sort), then sort
+// each small bucket.  O(n) plus tiny sorts.
+struct FaceTable {
+  std::vector<size_t> start;  // bucket offsets, size V+1
+  std::vector<FaceRecord> faces;
+};
+
+FaceTable face_table(const std::vector<PrayTet>& tets, size_t nverts) {
+  FaceTable t;
+  t.start.assign(nverts + 1, 0);
+  auto face_ids = [&](const PrayTet& tet, int f, int32_t& lo, int32_t& mid, int32_t& hi) {
+    int32_t a = tet.v[pray_face_local_vertex(f, 0)], b = tet.v[pray_face_local_vertex(f, 1)],
+            c = tet.v[pray_face_local_vertex(f, 2)];
+    if (a > b) std::swap(a, b);
+    if (b > c) std::swap(b, c);
+    if (a > b) std::swap(a, b);
+    lo = a, mid = b, hi = c;
+  };
+  for (const auto& tet : tets)
+    for (int f = 0; f < 4; ++f) {
+      int32_t lo, mid, hi;
+      face_ids(tet, f, lo, mid, hi);
+      ++t.start[size_t(lo) + 1];
+    }
+  std::partial_sum(t.start.begin(), t.start.end(), t.start.begin());
+  std::vector<size_t> fill(t.start.begin(), t.start.end() - 1);
+  t.faces.resize(tets.size() * 4);
+  for (size_t i = 0; i < tets.size(); ++i)
+    for (int f = 0; f < 4; ++f) {
+      int32_t lo, mid, hi;
+      face_ids(tets[i], f, lo, mid, hi);
+      t.faces[fill[size_t(lo)]++] = FaceRecord{mid, hi, int32_t(i << 2) | f};
+    }
+  for (size_t v = 0; v < nverts; ++v)
+    std::sort(t.faces.begin() + std::ptrdiff_t(t.start[v]),
+              t.faces.begin() + std::ptrdiff_t(t.start[v + 1]),
+              [](const FaceRecord& a, const FaceRecord& b) {
+                return a.mid != b.mid ? a.mid < b.mid
+                                      : (a.max != b.max ? a.max < b.max : a.code < b.code);
+              });
+  return t;
+}
+
+// Calls fn(first, count) for every run of equal faces.
+template <class Fn>
+void for_each_face_run(const FaceTable& t, Fn&& fn) {
+  const size_t nv = t.start.size() - 1;
+  for (size_t v = 0; v < nv; ++v) {
+    size_t i = t.start[v];
+    const size_t end = t.start[v + 1];
+    while (i < end) {
+      size_t j = i + 1;
+      while (j < end && t.faces[j].mid == t.faces[i].mid && t.faces[j].max == t.faces[i].max) ++j;
+      fn(i, j - i);
+      i = j;
+    }
+  }
+}
+
+}  // namespace
+
+TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
+  const size_t nv = raw.vertex_count();
+  if (raw.xyz.size() % 3 != 0 || raw.tets.size() % 4 != 0)
+    throw InputError(raw.source + ": internal: ragged vertex or cell arrays");
+  if (!raw.scalar.empty() && raw.scalar.size() != nv)
+    throw InputError(raw.source + ": " + std::to_string(raw.scalar.size()) + " scalar values for " +
+                     std::to_string(nv) + " vertices");
+  if (nv == 0) throw InputError(raw.source + ": no vertices");
+  if (raw.tets.empty()) throw InputError(raw.source + ": no tetrahedra");
+  if (nv > size_t(INT32_MAX) || raw.tet_count() > size_t(INT32_MAX >> 2))
+    throw InputError(raw.source + ": too large for 32-bit ids (" + std::to_string(nv) +
+                     " vertices, " + std::to_string(raw.tet_count()) + " tetrahedra)");
+
+  for (size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(raw.xyz[3 * i + size_t(k)]))
+        throw InputError(raw.source + ": vertex " + std::to_string(i) +
+                         ": coordinate is not finite (NaN or Inf)");
+  for (size_t i = 0; i < raw.scalar.size(); ++i)
+    if (!std::isfinite(raw.scalar[i]))
+      throw InputError(raw.source + ": vertex " + std::to_string(i) +
+                       ": scalar is not finite (NaN or Inf)");
+
+  static std::atomic<uint64_t> next_id{1};
+  TetMesh mesh;
+  mesh.id = next_id++;
+  mesh.source = raw.source;
+  mesh.field = raw.field;
+  MeshReport& rep = mesh.report;
+
+  // Cells: range, repeated vertices, orientation, zero volume.
+  std::vector<PrayTet> tets;
+  tets.reserve(raw.tet_count());
+  std::vector<size_t> origin;  // raw index of each kept tet, for messages
+  origin.reserve(raw.tet_count());
+  for (size_t i = 0; i < raw.tet_count(); ++i) {
+    PrayTet t{};
+    bool bad = false;
+    std::string problem;
+    for (int k = 0; k < 4; ++k) {
+      const int32_t id = raw.tets[4 * i + size_t(k)];
+      if (id < 0 || size_t(id) >= nv)
+        throw InputError(where(raw, i) + ": vertex index " + std::to_string(id) +
+                         " out of range [0, " + std::to_string(nv) + ")");
+      t.v[k] = id;
+      t.n[k] = -1;
+    }
+    for (int a = 0; a < 4 && !bad; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        if (t.v[a] == t.v[b]) {
+          bad = true;
+          problem = "repeated vertex " + std::to_string(t.v[a]);
+          break;
+        }
+    if (!bad) {
+      const float* p[4];
+      double lmax = 0;
+      for (int k = 0; k < 4; ++k) p[k] = &raw.xyz[3 * size_t(t.v[k])];
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) {
+          double l2 = 0;
+          for (int c = 0; c < 3; ++c)
+            l2 += (double(p[a][c]) - p[b][c]) * (double(p[a][c]) - p[b][c]);
+          lmax = std::max(lmax, std::sqrt(l2));
+        }
+      const double vol6 = tet_volume6(p[0], p[1], p[2], p[3]);
+      // Zero volume relative to the cell's size; slivers above this are fine
+      // (the traversal is robust to them), exactly flat cells are not.
+      if (std::fabs(vol6) <= 1e-10 * lmax * lmax * lmax) {
+        bad = true;
+        problem = "zero volume (degenerate tetrahedron)";
+      } else if (vol6 < 0) {
+        std::swap(t.v[2], t.v[3]);
+        ++rep.reoriented_tets;
+      }
+    }
+    if (bad) {
+      ++rep.degenerate_tets;
+      if (!options.repair && !options.lenient)
+        throw InputError(where(raw, i) + ": " + problem + "; --repair drops such cells");
+      if (options.repair) {
+        ++rep.dropped_tets;
+        continue;
+      }
+    }
+    tets.push_back(t);
+    origin.push_back(i);
+  }
+  if (rep.dropped_tets > 0)
+    log_warning(raw.source + ": dropped " + std::to_string(rep.dropped_tets) +
+                " degenerate cells (--repair)");
+  if (tets.empty()) throw InputError(raw.source + ": no valid tetrahedra left");
+
+  // Adjacency by face hashing.  Faces shared by more than two cells are an
+  // error (or, with --repair, the extra cells are dropped and we go again).
+  for (int pass = 0;; ++pass) {
+    FaceTable table = face_table(tets, nv);
+    std::vector<char> drop;
+    int64_t non_manifold = 0;
+    size_t first_bad = SIZE_MAX;
+    for_each_face_run(table, [&](size_t first, size_t count) {
+      if (count == 2) {
+        const int32_t a = table.faces[first].code, b = table.faces[first + 1].code;
+        tets[size_t(a >> 2)].n[a & 3] = b;
+        tets[size_t(b >> 2)].n[b & 3] = a;
+      } else if (count > 2) {
+        ++non_manifold;
+        if (first_bad == SIZE_MAX) first_bad = size_t(table.faces[first].code >> 2);
+        const int32_t a = table.faces[first].code, b = table.faces[first + 1].code;
+        tets[size_t(a >> 2)].n[a & 3] = b;
+        tets[size_t(b >> 2)].n[b & 3] = a;
+        if (options.repair) {
+          if (drop.empty()) drop.assign(tets.size(), 0);
+          for (size_t k = first + 2; k < first + count; ++k)
+            drop[size_t(table.faces[k].code >> 2)] = 1;
+        }
+      }
+    });
+    if (pass == 0) rep.non_manifold_faces = non_manifold;
+    if (non_manifold == 0 || options.lenient) break;
+    if (!options.repair)
+      throw InputError(
+          where(raw, origin[first_bad]) + ": a face is shared by more than two cells (" +
+          std::to_string(non_manifold) + " such faces); --repair drops the extra cells");
+    std::vector<PrayTet> kept;
+    std::vector<size_t> kept_origin;
+    for (size_t i = 0; i < tets.size(); ++i) {
+      if (drop[i]) {
+        ++rep.dropped_tets;
+        continue;
+      }
+      PrayTet t = tets[i];
+      for (int k = 0; k < 4; ++k) t.n[k] = -1;
+      kept.push_back(t);
+      kept_origin.push_back(origin[i]);
+    }
+    log_warning(raw.source + ": dropped cells at " + std::to_string(non_manifold) +
+                " non-manifold faces (--repair)");
+    tets.swap(kept);
+    origin.swap(kept_origin);
+  }
+
+  for (size_t i = 0; i < tets.size(); ++i)
+    for (int f = 0; f < 4; ++f)
+      if (tets[i].n[f] < 0) mesh.external_faces.push_back(int32_t(i << 2) | f);
+
+  // Vertices: bounds, radius, normalised scalar.
+  mesh.vertices.resize(nv);
+  double smin = 0, smax = 0;
+  if (!raw.scalar.empty()) {
+    auto mm = std::minmax_element(raw.scalar.begin(), raw.scalar.end());
+    smin = *mm.first, smax = *mm.second;
+  }
+  mesh.scalar_min = smin, mesh.scalar_max = smax;
+  const double srange = smax > smin ? smax - smin : 1.0;
+  Bounds b;
+  for (int k = 0; k < 3; ++k) b.lo[k] = b.hi[k] = raw.xyz[size_t(k)];
+  for (size_t i = 0; i < nv; ++i) {
+    Vertex& v = mesh.vertices[i];
+    v.x = raw.xyz[3 * i], v.y = raw.xyz[3 * i + 1], v.z = raw.xyz[3 * i + 2];
+    v.s = raw.scalar.empty() ? 0.0f : float((raw.scalar[i] - smin) / srange);
+    for (int k = 0; k < 3; ++k) {
+      b.lo[k] = std::min(b.lo[k], double(raw.xyz[3 * i + size_t(k)]));
+      b.hi[k] = std::max(b.hi[k], double(raw.xyz[3 * i + size_t(k)]));
+    }
+  }
+  mesh.bounds = b;
+  const auto c = b.center();
+  double r2 = 0;
+  for (const auto& v : mesh.vertices) {
+    const double dx = v.x - c[0], dy = v.y - c[1], dz = v.z - c[2];
+    r2 = std::max(r2, dx * dx + dy * dy + dz * dz);
+  }
+  mesh.radius = std::sqrt(r2);
+  mesh.tets = std::move(tets);
+  return mesh;
+}
+
+}  // namespace pray

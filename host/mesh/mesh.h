@@ -1,0 +1,107 @@
+// host/mesh/mesh.h — the tetrahedral mesh: raw input as loaded, and the
+// render-ready form (flat arrays, face adjacency, boundary faces).
+//
+// Owns: RawMesh (what a loader or scene generator produces), TetMesh (what
+// renderers read), validation and repair, the hexahedron split, adjacency by
+// face hashing.  Must not know about views, images or backends.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "shared/types.h"
+
+namespace pray {
+
+// Bad input: a file that cannot be trusted.  what() is one line naming the
+// file, the line or record and the problem; the CLI prints it and exits 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// What a loader produces, before validation.  Coordinates and scalars as read.
+struct RawMesh {
+  std::string source;               // file path or scene name, for messages
+  std::vector<float> xyz;           // 3 per vertex
+  std::vector<float> scalar;        // 1 per vertex, or empty (then all 0)
+  std::string field;                // name of the scalar field, "" if none
+  std::vector<int32_t> tets;        // 4 vertex ids per tetrahedron
+  std::vector<int64_t> tet_record;  // optional: source record (line) of each tet
+
+  size_t vertex_count() const { return xyz.size() / 3; }
+  size_t tet_count() const { return tets.size() / 4; }
+  void add_vertex(float x, float y, float z, float s) {
+    xyz.insert(xyz.end(), {x, y, z});
+    scalar.push_back(s);
+  }
+  // Appends a hexahedron (VTK_HEXAHEDRON vertex order) as 6 tetrahedra.  The
+  // split depends only on global vertex ids (each quad face is cut along the
+  // diagonal through its smallest id, the cell is coned from its smallest
+  // id), so neighbouring hexahedra always share their triangular faces.
+  void add_hexahedron(const std::array<int32_t, 8>& v, int64_t record = -1);
+};
+
+// Render-ready vertex: world position and scalar normalised to [0, 1] over
+// the field's range.
+struct Vertex {
+  float x, y, z, s;
+};
+
+struct Bounds {
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  std::array<double, 3> center() const {
+    return {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
+  }
+};
+
+// What validation found and what it changed.
+struct MeshReport {
+  int64_t reoriented_tets = 0;     // negatively oriented in the input, flipped
+  int64_t degenerate_tets = 0;     // zero volume (or repeated vertex)
+  int64_t non_manifold_faces = 0;  // faces shared by more than two tets
+  int64_t dropped_tets = 0;        // removed by --repair
+};
+
+struct TetMesh {
+  uint64_t id = 0;  // unique per build_mesh() call: lets backends cache uploads safely
+  std::string source;
+  std::string field;
+  std::vector<Vertex> vertices;
+  std::vector<PrayTet> tets;            // 32 bytes each
+  std::vector<int32_t> external_faces;  // (tet << 2) | local face
+  Bounds bounds;
+  double radius = 0;  // max distance of a vertex from bounds.center()
+  double scalar_min = 0, scalar_max = 0;
+  MeshReport report;
+
+  // Host memory of the render-ready arrays.
+  size_t bytes() const {
+    return vertices.size() * sizeof(Vertex) + tets.size() * sizeof(PrayTet) +
+           external_faces.size() * sizeof(int32_t);
+  }
+  double bytes_per_tet() const {
+    return tets.empty() ? 0.0 : double(bytes()) / double(tets.size());
+  }
+};
+
+struct BuildOptions {
+  // Drop degenerate tets and detach extra tets at non-manifold faces, with a
+  // warning, instead of failing.
+  bool repair = false;
+  // Count problems instead of failing (pray info).
+  bool lenient = false;
+};
+
+// Validates, reorients, computes adjacency and boundary faces, normalises the
+// scalar.  Throws InputError on anything that would render a wrong picture.
+TetMesh build_mesh(RawMesh raw, const BuildOptions& options = {});
+
+// 6 x signed volume of the tetrahedron (a, b, c, d), in double.
+double tet_volume6(const float* a, const float* b, const float* c, const float* d);
+
+}  // namespace pray

@@ -1,0 +1,67 @@
+// host/render/cpu — the fast C++ path: the kernels' own maths
+// (kernels/shared, pray_trace_ray) on host threads, one thread per device,
+// float by default.  Mirrors the OpenCL backend pixel for pixel.
+#include <algorithm>
+#include <thread>
+
+#include "render/backend.h"
+#include "render/kernel_math.h"
+#include "render/tile_worker.h"
+
+namespace pray {
+namespace {
+
+class CpuBackend final : public Backend {
+ public:
+  explicit CpuBackend(int threads) : threads_(threads) {}
+  std::string name() const override { return "cpu"; }
+  int device_count() const override { return threads_; }
+  std::string device_name(int device) const override {
+    return "host thread " + std::to_string(device);
+  }
+
+  void render(const FrameContext& ctx, const std::vector<Tile>& tiles,
+              const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
+              FrameCounters& counters) override {
+    if (ctx.precision == Precision::Double)
+      run<double>(ctx, tiles, device_tiles, out, counters, screen_d_);
+    else
+      run<float>(ctx, tiles, device_tiles, out, counters, screen_f_);
+  }
+
+ private:
+  template <class Real>
+  void run(const FrameContext& ctx, const std::vector<Tile>& tiles,
+           const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
+           FrameCounters& counters, std::vector<Real>& screen) {
+    using Km = KernelMath<Real>;
+    const PrayTet* tets = ctx.mesh->tets.data();
+    const float* tf = ctx.tf.data();
+    const int tf_n = ctx.tf_points, kind = ctx.integrator.kind, substeps = ctx.integrator.substeps;
+    const Real cutoff = Real(ctx.cutoff);
+    const int cap = int(ctx.effective_step_cap());
+    render_tiles_on_threads<Real>(ctx, tiles, device_tiles, out, counters, screen,
+                                  [&](const int32_t* entries, int count, Real px, Real py) {
+                                    typename Km::Accum acc = Km::accum_init();
+                                    RayResult<Real> r;
+                                    r.status = Km::trace(tets, screen.data(), entries, count, px,
+                                                         py, tf, tf_n, kind, substeps, cutoff, cap,
+                                                         &acc, &r.steps, &r.path);
+                                    r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
+                                    return r;
+                                  });
+  }
+
+  int threads_;
+  std::vector<float> screen_f_;
+  std::vector<double> screen_d_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_cpu_backend(int threads) {
+  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  return std::make_unique<CpuBackend>(threads);
+}
+
+}  // namespace pray

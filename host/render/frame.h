@@ -1,0 +1,99 @@
+// host/render/frame.h — what every backend receives and returns for a frame.
+// Owns: tiles, the per-frame context (camera, transfer function, integrator,
+// precision, limits), the frame buffers (image, per-pixel cost and status) and
+// the counters of a frame.  Must not know how tiles were chosen or assigned.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/image.h"
+#include "mesh/mesh.h"
+#include "view/camera.h"
+
+namespace pray {
+
+// A rectangle of pixels [x0, x1) x [y0, y1), image coordinates (row 0 on top).
+struct Tile {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  int64_t pixels() const { return int64_t(x1 - x0) * int64_t(y1 - y0); }
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+};
+
+enum class Precision { Float, Double };
+enum class ProjectionScheme { All, Tiles, Quadtree };
+
+struct IntegratorConfig {
+  int kind = PRAY_INTEGRATOR_CONSTANT;  // PRAY_INTEGRATOR_* (types.h)
+  int substeps = 4;                     // linear: sub-steps per segment
+  double tolerance = 1e-3;              // auto: per-segment error target
+};
+
+struct FrameContext {
+  const TetMesh* mesh = nullptr;
+  Camera camera;
+  std::vector<float> tf;  // packed transfer function, density applied (tf.h)
+  int tf_points = 0;
+  IntegratorConfig integrator;
+  Precision precision = Precision::Float;
+  ProjectionScheme projection = ProjectionScheme::Tiles;
+  double cutoff = 1e-4;  // early ray termination: stop when transmittance <= cutoff
+  int64_t step_cap = 0;  // steps per ray before it counts as lost (0: number of tets + 16)
+
+  int64_t effective_step_cap() const {
+    const int64_t tets = mesh ? int64_t(mesh->tets.size()) : 0;
+    const int64_t cap = step_cap > 0 ? step_cap : tets + 16;
+    return cap > INT32_MAX ? INT32_MAX : cap;
+  }
+};
+
+// Full-image outputs.  Only pixels of rendered tiles are written.
+struct FrameBuffers {
+  Image image;                  // premultiplied RGBA
+  std::vector<uint32_t> steps;  // per-pixel cost: tetrahedron steps of its ray
+  std::vector<float> path;      // per-pixel cost: world length of the ray inside the mesh
+  std::vector<uint8_t> status;  // PRAY_RAY_* bits
+  std::vector<int32_t> entry;   // first entry face of the ray (face code), -1 if none
+
+  void resize(int width, int height) {
+    image = Image(width, height);
+    steps.assign(size_t(width) * size_t(height), 0);
+    path.assign(size_t(width) * size_t(height), 0.0f);
+    status.assign(size_t(width) * size_t(height), 0);
+    entry.assign(size_t(width) * size_t(height), -1);
+  }
+};
+
+struct DeviceReport {
+  int rank = 0;
+  int device = 0;
+  int tiles = 0;
+  double estimated_cost = 0;
+  double projection_ms = 0;
+  double render_ms = 0;  // projection + traversal of its tiles
+  int64_t steps = 0;
+};
+
+struct FrameCounters {
+  int64_t rays = 0;   // rays that entered the mesh
+  int64_t steps = 0;  // ray-tetrahedron steps
+  int64_t lost_rays = 0;
+  int64_t degenerate_rays = 0;  // rays that needed the fallback exit at least once
+  int64_t terminated_rays = 0;  // stopped by the opacity cut-off
+  double rotation_ms = 0;
+  double projection_ms = 0;  // mean over devices
+  double render_ms = 0;      // wall time of the parallel tile work
+  std::vector<DeviceReport> devices;
+
+  // Adds per-pixel status/steps of a finished region.
+  void add_status(uint8_t status, uint32_t steps_of_ray) {
+    if (status & PRAY_RAY_ENTERED) ++rays;
+    if (status & PRAY_RAY_LOST) ++lost_rays;
+    if (status & PRAY_RAY_DEGENERATE) ++degenerate_rays;
+    if (status & PRAY_RAY_TERMINATED) ++terminated_rays;
+    steps += steps_of_ray;
+  }
+};
+
+}  // namespace pray

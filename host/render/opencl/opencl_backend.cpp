@@ -1,0 +1,474 @@
+// host/render/opencl — the opencl backend: kernels/project.cl and
+// kernels/traverse.cl on every rendering device (PoCL on CPU cores here),
+// tiles enqueued per device in batches.
+//
+// Per run: one context, programs built once (PoCL caches the binaries), the
+// mesh's tetrahedra uploaded once.  Per frame: screen vertices and the visible
+// faces uploaded once (shared by all devices of the context); then every
+// device, on its own host thread and queue, takes its tile list in batches of
+// at most kBatchPixels pixels: candidates (host: faces-per-tile or
+// faces-per-quadtree) -> count -> scan -> fill -> traverse -> read back.
+// With --projection all the host projects every visible face over the whole
+// screen once, sequentially (the traditional scheme), and each batch gets
+// its slice of those lists.
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "render/backend.h"
+#include "render/opencl/cl_runtime.h"
+#include "render/projection.h"
+#include "render/tile_worker.h"
+#include "util/log.h"
+
+extern const char* pray_kernel_source(const char* name);
+
+namespace pray {
+namespace {
+
+using cl_runtime::guard;
+constexpr size_t kBatchPixels = size_t(1) << 21;
+constexpr int kScanChunk = 256;
+
+size_t round_up(size_t n, size_t to) {
+  return (n + to - 1) / to * to;
+}
+
+// A buffer that grows (never shrinks) to the bytes asked for.
+struct GrowBuffer {
+  cl::Buffer buffer;
+  size_t bytes = 0;
+  const cl::Buffer& ensure(const cl::Context& ctx, size_t need,
+                           cl_mem_flags flags = CL_MEM_READ_WRITE) {
+    need = std::max<size_t>(need, 16);
+    if (need > bytes) {
+      bytes = need + need / 2;
+      buffer = guard([&] { return cl::Buffer(ctx, flags, bytes); });
+    }
+    return buffer;
+  }
+};
+
+struct DeviceState {
+  cl::CommandQueue queue;
+  cl::Kernel count, fill, scan_chunks, scan_sums, scan_write, traverse;
+  GrowBuffer tile_rect, tile_base, cand_face, cand_tile, counts, offsets, cursor, chunk_sum, total,
+      entry_face, entry_depth, out_rgba, out_steps, out_path, out_status, out_entry;
+  // host staging, reused
+  std::vector<cl_int4> rects;
+  std::vector<cl_int> bases, cand_f, cand_t;
+  std::vector<int32_t> candidates;
+  std::vector<float> rgba, path;
+  std::vector<cl_uint> steps;
+  std::vector<cl_uchar> status;
+  std::vector<cl_int> entry;
+};
+
+class OpenClBackend final : public Backend {
+ public:
+  explicit OpenClBackend(const OpenClOptions& options) : precision_(options.precision) {
+    cl_runtime::ensure_kernel_cache_dir();
+    devices_ = cl_runtime::discover(options.devices);
+    if (devices_.devices.empty())
+      throw BackendUnavailable(BackendUnavailable::Reason::NoPlatform,
+                               "no OpenCL platform or device found");
+    if (precision_ == Precision::Double)
+      for (const auto& d : devices_.devices) {
+        const std::string ext = d.getInfo<CL_DEVICE_EXTENSIONS>();
+        if (ext.find("cl_khr_fp64") == std::string::npos)
+          throw InputError("--precision double: device '" + d.getInfo<CL_DEVICE_NAME>() +
+                           "' has no cl_khr_fp64");
+      }
+    std::string opts = "-cl-std=CL1.2";
+    if (precision_ == Precision::Double) opts += " -DPRAY_USE_DOUBLE";
+    if (!options.extra_build_options.empty()) opts += " " + options.extra_build_options;
+    try {
+      project_ =
+          cl_runtime::build_program(devices_, "project", pray_kernel_source("project"), opts);
+      traverse_ =
+          cl_runtime::build_program(devices_, "traverse", pray_kernel_source("traverse"), opts);
+    } catch (const cl_runtime::Error& e) {
+      throw BackendUnavailable(BackendUnavailable::Reason::BuildFailed,
+                               std::string("OpenCL kernels failed to build: ") + e.what());
+    }
+    guard([&] {
+      for (const auto& d : devices_.devices) {
+        DeviceState s;
+        s.queue = cl::CommandQueue(devices_.context, d);
+        s.count = cl::Kernel(project_, "pray_count_entries");
+        s.fill = cl::Kernel(project_, "pray_fill_entries");
+        s.scan_chunks = cl::Kernel(project_, "pray_scan_chunks");
+        s.scan_sums = cl::Kernel(project_, "pray_scan_sums");
+        s.scan_write = cl::Kernel(project_, "pray_scan_write");
+        s.traverse = cl::Kernel(traverse_, "pray_traverse");
+        states_.push_back(std::move(s));
+      }
+      return 0;
+    });
+  }
+
+  std::string name() const override { return "opencl"; }
+  int device_count() const override { return int(devices_.devices.size()); }
+  std::string device_name(int device) const override { return devices_.names[size_t(device)]; }
+  std::vector<double> device_weights() const override { return weights_; }
+
+  void render(const FrameContext& ctx, const std::vector<Tile>& tiles,
+              const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
+              FrameCounters& counters) override {
+    if (ctx.precision != precision_)
+      throw std::logic_error("opencl backend built for another precision");
+    if (precision_ == Precision::Double)
+      run<double>(ctx, tiles, device_tiles, out, counters, screen_d_);
+    else
+      run<float>(ctx, tiles, device_tiles, out, counters, screen_f_);
+  }
+
+ private:
+  template <class Real>
+  void run(const FrameContext& ctx, const std::vector<Tile>& tiles,
+           const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
+           FrameCounters& counters, std::vector<Real>& screen) {
+    using clock = std::chrono::steady_clock;
+    const TetMesh& mesh = *ctx.mesh;
+    const int width = ctx.camera.width, height = ctx.camera.height;
+    cl::CommandQueue& q0 = states_[0].queue;
+
+    guard([&] {
+      if (mesh_id_ != mesh.id) {  // once per run (per mesh)
+        tets_ =
+            cl::Buffer(devices_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                       mesh.tets.size() * sizeof(PrayTet), const_cast<PrayTet*>(mesh.tets.data()));
+        mesh_id_ = mesh.id;
+      }
+      return 0;
+    });
+
+    auto t0 = clock::now();
+    screen_vertices(mesh, ctx.camera, screen);
+    counters.rotation_ms = elapsed_ms(t0);
+
+    t0 = clock::now();
+    const VisibleFaces faces = find_visible_faces(mesh, screen, width, height);
+    EntryLists<Real> whole;
+    const bool project_all = ctx.projection == ProjectionScheme::All;
+    if (project_all) {
+      std::vector<int32_t> every(faces.size());
+      for (size_t i = 0; i < every.size(); ++i) every[i] = int32_t(i);
+      project_faces(mesh, screen, faces, every.data(), every.size(), Tile{0, 0, width, height},
+                    height, whole);
+    }
+    const double shared_projection_ms = elapsed_ms(t0);
+
+    // Per-frame uploads, shared by every device of the context.
+    guard([&] {
+      sv_.ensure(devices_.context, screen.size() * sizeof(Real), CL_MEM_READ_ONLY);
+      q0.enqueueWriteBuffer(sv_.buffer, CL_FALSE, 0, screen.size() * sizeof(Real), screen.data());
+      std::vector<cl_int4> boxes(faces.size());
+      for (size_t i = 0; i < faces.size(); ++i)
+        boxes[i] = {{faces.box[i][0], faces.box[i][1], faces.box[i][2], faces.box[i][3]}};
+      face_code_.ensure(devices_.context, faces.size() * sizeof(cl_int), CL_MEM_READ_ONLY);
+      face_box_.ensure(devices_.context, faces.size() * sizeof(cl_int4), CL_MEM_READ_ONLY);
+      if (!faces.code.empty()) {
+        q0.enqueueWriteBuffer(face_code_.buffer, CL_FALSE, 0, faces.size() * sizeof(cl_int),
+                              faces.code.data());
+        q0.enqueueWriteBuffer(face_box_.buffer, CL_FALSE, 0, boxes.size() * sizeof(cl_int4),
+                              boxes.data());
+      }
+      tf_.ensure(devices_.context, ctx.tf.size() * sizeof(float), CL_MEM_READ_ONLY);
+      q0.enqueueWriteBuffer(tf_.buffer, CL_FALSE, 0, ctx.tf.size() * sizeof(float), ctx.tf.data());
+      q0.finish();
+      return 0;
+    });
+    counters.projection_ms = shared_projection_ms;
+
+    const size_t ndev = device_tiles.size();
+    if (ndev > states_.size()) throw std::logic_error("more device lists than OpenCL devices");
+    std::vector<DeviceReport> reports(ndev);
+    std::vector<FrameCounters> partial(ndev);
+    std::vector<std::exception_ptr> errors(ndev);
+    auto work = [&](size_t d) {
+      try {
+        const auto start = clock::now();
+        reports[d].device = int(d);
+        render_device(ctx, faces, project_all ? &whole : nullptr, tiles, device_tiles[d],
+                      states_[d], out, partial[d], reports[d]);
+        reports[d].render_ms = elapsed_ms(start);
+        reports[d].steps = partial[d].steps;
+      } catch (...) {
+        errors[d] = std::current_exception();
+      }
+    };
+    t0 = clock::now();
+    std::vector<std::thread> pool;
+    for (size_t d = 1; d < ndev; ++d) pool.emplace_back(work, d);
+    if (ndev > 0) work(0);
+    for (auto& t : pool) t.join();
+    counters.render_ms = elapsed_ms(t0);
+    for (auto& e : errors)
+      if (e) std::rethrow_exception(e);
+
+    double projection_sum = 0;
+    for (size_t d = 0; d < ndev; ++d) {
+      counters.rays += partial[d].rays;
+      counters.steps += partial[d].steps;
+      counters.lost_rays += partial[d].lost_rays;
+      counters.degenerate_rays += partial[d].degenerate_rays;
+      counters.terminated_rays += partial[d].terminated_rays;
+      projection_sum += reports[d].projection_ms;
+    }
+    counters.projection_ms += ndev ? projection_sum / double(ndev) : 0.0;
+    update_weights(reports);
+    counters.devices = std::move(reports);
+  }
+
+  // Relative throughput (steps per ms) of each device in the last frame.
+  void update_weights(const std::vector<DeviceReport>& reports) {
+    std::vector<double> rate;
+    double sum = 0;
+    for (const auto& r : reports) {
+      const double v = r.render_ms > 0 && r.steps > 0 ? double(r.steps) / r.render_ms : 0;
+      rate.push_back(v);
+      sum += v;
+    }
+    if (!(sum > 0)) return;
+    const double mean = sum / double(rate.size());
+    weights_.assign(rate.size(), 1.0);
+    for (size_t i = 0; i < rate.size(); ++i) weights_[i] = rate[i] > 0 ? rate[i] / mean : 1.0;
+  }
+
+  template <class Real>
+  void render_device(const FrameContext& ctx, const VisibleFaces& faces,
+                     const EntryLists<Real>* whole, const std::vector<Tile>& tiles,
+                     const std::vector<int>& list, DeviceState& s, FrameBuffers& out,
+                     FrameCounters& partial, DeviceReport& report) {
+    size_t i = 0;
+    while (i < list.size()) {
+      // Next batch: consecutive tiles of this device up to kBatchPixels.
+      std::vector<int> batch;
+      size_t pixels = 0;
+      while (i < list.size()) {
+        const Tile& t = tiles[size_t(list[i])];
+        if (!batch.empty() && pixels + size_t(t.pixels()) > kBatchPixels) break;
+        if (!t.empty()) {
+          batch.push_back(list[i]);
+          pixels += size_t(t.pixels());
+        }
+        ++i;
+      }
+      if (batch.empty()) continue;
+      report.tiles += int(batch.size());
+      guard([&] {
+        run_batch(ctx, faces, whole, tiles, batch, pixels, s, out, partial, report);
+        return 0;
+      });
+    }
+  }
+
+  template <class Real>
+  void run_batch(const FrameContext& ctx, const VisibleFaces& faces, const EntryLists<Real>* whole,
+                 const std::vector<Tile>& tiles, const std::vector<int>& batch, size_t npix,
+                 DeviceState& s, FrameBuffers& out, FrameCounters& partial, DeviceReport& report) {
+    using clock = std::chrono::steady_clock;
+    const cl::Context& cx = devices_.context;
+    const int height = ctx.camera.height, width = ctx.camera.width;
+    const auto p0 = clock::now();
+    s.rects.clear();
+    s.bases.assign(1, 0);
+    s.cand_f.clear();
+    s.cand_t.clear();
+    for (size_t k = 0; k < batch.size(); ++k) {
+      const Tile& t = tiles[size_t(batch[k])];
+      s.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
+      s.bases.push_back(s.bases.back() + cl_int(t.pixels()));
+      if (!whole) {
+        faces_for_tile(faces, t, s.candidates);
+        for (const int32_t f : s.candidates) {
+          s.cand_f.push_back(f);
+          s.cand_t.push_back(cl_int(k));
+        }
+      }
+    }
+    cl::CommandQueue& q = s.queue;
+    const cl_int n = cl_int(npix), ntiles = cl_int(batch.size());
+    s.tile_rect.ensure(cx, s.rects.size() * sizeof(cl_int4));
+    s.tile_base.ensure(cx, s.bases.size() * sizeof(cl_int));
+    q.enqueueWriteBuffer(s.tile_rect.buffer, CL_FALSE, 0, s.rects.size() * sizeof(cl_int4),
+                         s.rects.data());
+    q.enqueueWriteBuffer(s.tile_base.buffer, CL_FALSE, 0, s.bases.size() * sizeof(cl_int),
+                         s.bases.data());
+    s.offsets.ensure(cx, (npix + 1) * sizeof(cl_int));
+    cl_int total = 0;
+    if (whole) {
+      // Traditional scheme: this batch's slice of the whole-screen lists.
+      std::vector<cl_int> offsets(npix + 1, 0);
+      std::vector<cl_int> ef;
+      std::vector<Real> ed;
+      size_t p = 0;
+      const int sw = whole->region.x1 - whole->region.x0;
+      for (const int ti : batch) {
+        const Tile& t = tiles[size_t(ti)];
+        for (int row = t.y0; row < t.y1; ++row)
+          for (int col = t.x0; col < t.x1; ++col, ++p) {
+            const size_t at = size_t(row) * size_t(sw) + size_t(col);
+            for (int32_t e = whole->offset[at]; e < whole->offset[at + 1]; ++e) {
+              ef.push_back(whole->face[size_t(e)]);
+              ed.push_back(whole->depth[size_t(e)]);
+            }
+            offsets[p + 1] = cl_int(ef.size());
+          }
+      }
+      total = cl_int(ef.size());
+      s.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
+      s.entry_depth.ensure(cx, ed.size() * sizeof(Real));
+      q.enqueueWriteBuffer(s.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
+                           offsets.data());
+      if (total > 0) {
+        q.enqueueWriteBuffer(s.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int),
+                             ef.data());
+        q.enqueueWriteBuffer(s.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real),
+                             ed.data());
+      }
+      q.finish();
+    } else {
+      const cl_int ncand = cl_int(s.cand_f.size());
+      s.cand_face.ensure(cx, s.cand_f.size() * sizeof(cl_int));
+      s.cand_tile.ensure(cx, s.cand_t.size() * sizeof(cl_int));
+      if (ncand > 0) {
+        q.enqueueWriteBuffer(s.cand_face.buffer, CL_FALSE, 0, s.cand_f.size() * sizeof(cl_int),
+                             s.cand_f.data());
+        q.enqueueWriteBuffer(s.cand_tile.buffer, CL_FALSE, 0, s.cand_t.size() * sizeof(cl_int),
+                             s.cand_t.data());
+      }
+      s.counts.ensure(cx, npix * sizeof(cl_int));
+      s.cursor.ensure(cx, npix * sizeof(cl_int));
+      const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
+      s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
+      s.total.ensure(cx, sizeof(cl_int));
+      q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+      auto set_projection_args = [&](cl::Kernel& k) {
+        k.setArg(0, tets_);
+        k.setArg(1, sv_.buffer);
+        k.setArg(2, face_code_.buffer);
+        k.setArg(3, face_box_.buffer);
+        k.setArg(4, s.cand_face.buffer);
+        k.setArg(5, s.cand_tile.buffer);
+        k.setArg(6, ncand);
+        k.setArg(7, s.tile_rect.buffer);
+        k.setArg(8, s.tile_base.buffer);
+        k.setArg(9, cl_int(height));
+      };
+      if (ncand > 0) {
+        set_projection_args(s.count);
+        s.count.setArg(10, s.counts.buffer);
+        q.enqueueNDRangeKernel(s.count, cl::NullRange, cl::NDRange(round_up(size_t(ncand), 64)));
+      }
+      s.scan_chunks.setArg(0, s.counts.buffer);
+      s.scan_chunks.setArg(1, n);
+      s.scan_chunks.setArg(2, cl_int(kScanChunk));
+      s.scan_chunks.setArg(3, s.chunk_sum.buffer);
+      q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, 64)));
+      s.scan_sums.setArg(0, s.chunk_sum.buffer);
+      s.scan_sums.setArg(1, cl_int(nchunks));
+      s.scan_sums.setArg(2, s.total.buffer);
+      q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1));
+      s.scan_write.setArg(0, s.counts.buffer);
+      s.scan_write.setArg(1, n);
+      s.scan_write.setArg(2, cl_int(kScanChunk));
+      s.scan_write.setArg(3, s.chunk_sum.buffer);
+      s.scan_write.setArg(4, s.offsets.buffer);
+      s.scan_write.setArg(5, s.cursor.buffer);
+      s.scan_write.setArg(6, s.total.buffer);
+      q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, 64)));
+      q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
+      s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
+      s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
+      if (ncand > 0 && total > 0) {
+        set_projection_args(s.fill);
+        s.fill.setArg(10, s.cursor.buffer);
+        s.fill.setArg(11, s.entry_face.buffer);
+        s.fill.setArg(12, s.entry_depth.buffer);
+        q.enqueueNDRangeKernel(s.fill, cl::NullRange, cl::NDRange(round_up(size_t(ncand), 64)));
+      }
+      q.finish();
+    }
+    report.projection_ms += elapsed_ms(p0);
+
+    s.out_rgba.ensure(cx, npix * 4 * sizeof(float));
+    s.out_steps.ensure(cx, npix * sizeof(cl_uint));
+    s.out_path.ensure(cx, npix * sizeof(float));
+    s.out_status.ensure(cx, npix * sizeof(cl_uchar));
+    s.out_entry.ensure(cx, npix * sizeof(cl_int));
+    cl::Kernel& k = s.traverse;
+    k.setArg(0, tets_);
+    k.setArg(1, sv_.buffer);
+    k.setArg(2, tf_.buffer);
+    k.setArg(3, cl_int(ctx.tf_points));
+    k.setArg(4, cl_int(ctx.integrator.kind));
+    k.setArg(5, cl_int(ctx.integrator.substeps));
+    k.setArg(6, Real(ctx.cutoff));
+    k.setArg(7, cl_int(ctx.effective_step_cap()));
+    k.setArg(8, s.tile_rect.buffer);
+    k.setArg(9, s.tile_base.buffer);
+    k.setArg(10, ntiles);
+    k.setArg(11, n);
+    k.setArg(12, cl_int(height));
+    k.setArg(13, s.offsets.buffer);
+    k.setArg(14, s.entry_face.buffer);
+    k.setArg(15, s.entry_depth.buffer);
+    k.setArg(16, s.out_rgba.buffer);
+    k.setArg(17, s.out_steps.buffer);
+    k.setArg(18, s.out_path.buffer);
+    k.setArg(19, s.out_status.buffer);
+    k.setArg(20, s.out_entry.buffer);
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, 64)));
+    s.rgba.resize(npix * 4);
+    s.steps.resize(npix);
+    s.path.resize(npix);
+    s.status.resize(npix);
+    s.entry.resize(npix);
+    q.enqueueReadBuffer(s.out_rgba.buffer, CL_FALSE, 0, npix * 4 * sizeof(float), s.rgba.data());
+    q.enqueueReadBuffer(s.out_steps.buffer, CL_FALSE, 0, npix * sizeof(cl_uint), s.steps.data());
+    q.enqueueReadBuffer(s.out_path.buffer, CL_FALSE, 0, npix * sizeof(float), s.path.data());
+    q.enqueueReadBuffer(s.out_status.buffer, CL_FALSE, 0, npix * sizeof(cl_uchar), s.status.data());
+    q.enqueueReadBuffer(s.out_entry.buffer, CL_FALSE, 0, npix * sizeof(cl_int), s.entry.data());
+    q.finish();
+
+    // Scatter the batch into the frame (tiles are disjoint: no locking).
+    size_t p = 0;
+    for (const int ti : batch) {
+      const Tile& t = tiles[size_t(ti)];
+      for (int row = t.y0; row < t.y1; ++row) {
+        const size_t pix = size_t(row) * size_t(width) + size_t(t.x0);
+        const size_t w = size_t(t.x1 - t.x0);
+        std::copy_n(&s.rgba[4 * p], 4 * w, &out.image.rgba[4 * pix]);
+        std::copy_n(&s.steps[p], w, &out.steps[pix]);
+        std::copy_n(&s.path[p], w, &out.path[pix]);
+        std::copy_n(&s.status[p], w, &out.status[pix]);
+        std::copy_n(&s.entry[p], w, &out.entry[pix]);
+        for (size_t c = 0; c < w; ++c) partial.add_status(s.status[p + c], s.steps[p + c]);
+        p += w;
+      }
+    }
+  }
+
+  Precision precision_;
+  cl_runtime::Devices devices_;
+  cl::Program project_, traverse_;
+  std::vector<DeviceState> states_;
+  uint64_t mesh_id_ = 0;
+  cl::Buffer tets_;
+  GrowBuffer sv_, face_code_, face_box_, tf_;
+  std::vector<float> screen_f_;
+  std::vector<double> screen_d_;
+  std::vector<double> weights_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions& options) {
+  return std::make_unique<OpenClBackend>(options);
+}
+
+}  // namespace pray

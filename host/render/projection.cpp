@@ -1,0 +1,147 @@
+#include "render/projection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "render/kernel_math.h"
+
+namespace pray {
+
+template <class Real>
+VisibleFaces find_visible_faces(const TetMesh& mesh, const std::vector<Real>& screen, int width,
+                                int height) {
+  struct Candidate {
+    float depth;
+    int32_t code;
+    std::array<int32_t, 4> box;
+  };
+  std::vector<Candidate> found;
+  found.reserve(mesh.external_faces.size() / 2 + 1);
+  for (const int32_t code : mesh.external_faces) {
+    const PrayTet& t = mesh.tets[size_t(pray_face_tet(code))];
+    const int f = pray_face_local(code);
+    double x[3], y[3], z[3];
+    bool finite = true;
+    for (int k = 0; k < 3; ++k) {
+      const Real* q = &screen[4 * size_t(t.v[pray_face_local_vertex(f, k)])];
+      x[k] = double(q[0]), y[k] = double(q[1]), z[k] = double(q[2]);
+      finite = finite && std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k]);
+    }
+    if (!finite) continue;
+    // Twice the signed area, outward order: > 0 faces the viewer.  Faces seen
+    // edge-on are kept (the per-ray test in pray_ray_enter decides), only
+    // clearly back-facing ones are dropped.
+    const double ux = x[1] - x[0], uy = y[1] - y[0], vx = x[2] - x[0], vy = y[2] - y[0];
+    const double area2 = ux * vy - uy * vx;
+    const double slack = 1e-9 * (std::fabs(ux * vy) + std::fabs(uy * vx));
+    if (!(area2 > -slack)) continue;
+    const double minx = std::min({x[0], x[1], x[2]}), maxx = std::max({x[0], x[1], x[2]});
+    const double miny = std::min({y[0], y[1], y[2]}), maxy = std::max({y[0], y[1], y[2]});
+    // Pixels whose centre (c + 0.5, height - r - 0.5) can lie in the face.
+    const double c0 = std::ceil(minx - 0.5), c1 = std::floor(maxx - 0.5);
+    const double r0 = std::ceil(height - 0.5 - maxy), r1 = std::floor(height - 0.5 - miny);
+    if (c1 < 0 || r1 < 0 || c0 > width - 1 || r0 > height - 1 || c0 > c1 || r0 > r1) continue;
+    std::array<int32_t, 4> box{int32_t(std::max(c0, 0.0)), int32_t(std::max(r0, 0.0)),
+                               int32_t(std::min(c1, width - 1.0)),
+                               int32_t(std::min(r1, height - 1.0))};
+    found.push_back({float(std::max({z[0], z[1], z[2]})), code, box});
+  }
+  std::sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) {
+    return a.depth != b.depth ? a.depth > b.depth : a.code < b.code;
+  });
+  VisibleFaces out;
+  out.code.reserve(found.size());
+  out.box.reserve(found.size());
+  out.depth.reserve(found.size());
+  for (const auto& c : found) {
+    out.code.push_back(c.code);
+    out.box.push_back(c.box);
+    out.depth.push_back(c.depth);
+  }
+  return out;
+}
+
+void faces_for_tile(const VisibleFaces& faces, const Tile& tile, std::vector<int32_t>& out) {
+  out.clear();
+  for (size_t i = 0; i < faces.size(); ++i) {
+    const auto& b = faces.box[i];
+    if (b[0] < tile.x1 && b[2] >= tile.x0 && b[1] < tile.y1 && b[3] >= tile.y0)
+      out.push_back(int32_t(i));
+  }
+}
+
+template <class Real>
+void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const VisibleFaces& faces,
+                   const int32_t* candidates, size_t count, const Tile& region, int height,
+                   EntryLists<Real>& out) {
+  using Km = KernelMath<Real>;
+  const int w = region.x1 - region.x0;
+  const size_t npix = size_t(region.pixels());
+  out.region = region;
+  out.scratch_pixel.clear();
+  out.scratch_code.clear();
+  out.scratch_depth.clear();
+  const PrayTet* tets = mesh.tets.data();
+  const Real* sv = screen.data();
+  for (size_t c = 0; c < count; ++c) {
+    const size_t i = size_t(candidates[c]);
+    const auto& b = faces.box[i];
+    const int x0 = std::max(b[0], region.x0), x1 = std::min(b[2], region.x1 - 1);
+    const int y0 = std::max(b[1], region.y0), y1 = std::min(b[3], region.y1 - 1);
+    for (int row = y0; row <= y1; ++row) {
+      const Real py = Real(height - row) - Real(0.5);
+      for (int col = x0; col <= x1; ++col) {
+        const Real px = Real(col) + Real(0.5);
+        typename Km::Ray ray;
+        if (!Km::enter(&ray, tets, sv, faces.code[i], px, py)) continue;
+        out.scratch_pixel.push_back((row - region.y0) * w + (col - region.x0));
+        out.scratch_code.push_back(faces.code[i]);
+        out.scratch_depth.push_back(ray.z_in);
+      }
+    }
+  }
+  // Counting sort by pixel, then each pixel's short list near to far.
+  out.offset.assign(npix + 1, 0);
+  for (const int32_t p : out.scratch_pixel) ++out.offset[size_t(p) + 1];
+  std::partial_sum(out.offset.begin(), out.offset.end(), out.offset.begin());
+  const size_t n = out.scratch_pixel.size();
+  out.face.resize(n);
+  out.depth.resize(n);
+  std::vector<int32_t>& cursor = out.scratch_pixel;  // reused in place below
+  {
+    std::vector<int32_t> fill(out.offset.begin(), out.offset.end() - 1);
+    for (size_t e = 0; e < n; ++e) {
+      const size_t at = size_t(fill[size_t(cursor[e])]++);
+      out.face[at] = out.scratch_code[e];
+      out.depth[at] = out.scratch_depth[e];
+    }
+  }
+  for (size_t p = 0; p < npix; ++p) {
+    const int32_t begin = out.offset[p], end = out.offset[p + 1];
+    for (int32_t a = begin + 1; a < end; ++a) {
+      const Real d = out.depth[size_t(a)];
+      const int32_t f = out.face[size_t(a)];
+      int32_t b = a - 1;
+      while (b >= begin &&
+             (out.depth[size_t(b)] < d || (out.depth[size_t(b)] == d && out.face[size_t(b)] > f))) {
+        out.depth[size_t(b) + 1] = out.depth[size_t(b)];
+        out.face[size_t(b) + 1] = out.face[size_t(b)];
+        --b;
+      }
+      out.depth[size_t(b + 1)] = d;
+      out.face[size_t(b + 1)] = f;
+    }
+  }
+}
+
+template VisibleFaces find_visible_faces<float>(const TetMesh&, const std::vector<float>&, int,
+                                                int);
+template VisibleFaces find_visible_faces<double>(const TetMesh&, const std::vector<double>&, int,
+                                                 int);
+template void project_faces<float>(const TetMesh&, const std::vector<float>&, const VisibleFaces&,
+                                   const int32_t*, size_t, const Tile&, int, EntryLists<float>&);
+template void project_faces<double>(const TetMesh&, const std::vector<double>&, const VisibleFaces&,
+                                    const int32_t*, size_t, const Tile&, int, EntryLists<double>&);
+
+}  // namespace pray

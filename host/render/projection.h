@@ -1,0 +1,58 @@
+// host/render/projection.h — visible boundary faces and per-pixel entry lists
+// (section 3.3.2 and 4.2).
+// Owns: which boundary faces face the viewer, their pixel boxes and
+// front-to-back order, and the projection of candidate faces into a tile:
+// for every pixel the list of front faces its ray crosses, near to far (the
+// ray's entry and re-entry points).  The containment test is the kernels'
+// (kernels/shared/traverse.h: pray_ray_enter), so projection and traversal
+// agree on every shared edge.  Which faces are candidates for a tile is the
+// caller's business (faces-per-tile here, faces-per-quadtree in host/tiling).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "mesh/mesh.h"
+#include "render/frame.h"
+
+namespace pray {
+
+struct VisibleFaces {
+  std::vector<int32_t> code;                // (tet << 2) | local face
+  std::vector<std::array<int32_t, 4>> box;  // pixel box: col0, row0, col1, row1 (inclusive)
+  std::vector<float> depth;                 // nearest depth of the face (sort key)
+  size_t size() const { return code.size(); }
+};
+
+// Boundary faces whose outward normal points towards the viewer, with a
+// non-empty pixel box, sorted near to far (ties by face code).
+template <class Real>
+VisibleFaces find_visible_faces(const TetMesh& mesh, const std::vector<Real>& screen, int width,
+                                int height);
+
+// Faces-per-tile (4.2.1): indices of the visible faces whose box meets the
+// tile, in visible order.
+void faces_for_tile(const VisibleFaces& faces, const Tile& tile, std::vector<int32_t>& out);
+
+template <class Real>
+struct EntryLists {
+  Tile region;                  // the pixels these lists cover
+  std::vector<int32_t> offset;  // per pixel of region (row-major), size pixels+1
+  std::vector<int32_t> face;    // face codes, per pixel near to far
+  std::vector<Real> depth;      // depth of each entry
+  // reused between tiles
+  std::vector<int32_t> scratch_pixel, scratch_code;
+  std::vector<Real> scratch_depth;
+
+  int64_t entries() const { return int64_t(face.size()); }
+};
+
+// Projects the candidate faces into `region`: only pixels inside the region
+// are written (so a face spanning several tiles is never projected twice).
+template <class Real>
+void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const VisibleFaces& faces,
+                   const int32_t* candidates, size_t count, const Tile& region, int height,
+                   EntryLists<Real>& out);
+
+}  // namespace pray

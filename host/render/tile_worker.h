@@ -1,0 +1,127 @@
+// host/render/tile_worker.h — host-side rendering of tile lists on threads,
+// shared by the cpu and reference backends (one thread per "device").
+// Owns: the per-frame host pipeline around the shared kernels' maths: screen
+// vertices, visible faces, projection per tile (or once for the whole
+// screen), the per-pixel loop, and the counters.  The per-ray function is the
+// backend's (the cpu backend calls pray_trace_ray, the reference its own
+// quadrature loop).
+#pragma once
+
+#include <chrono>
+#include <thread>
+
+#include "render/frame.h"
+#include "render/projection.h"
+
+namespace pray {
+
+inline double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since)
+      .count();
+}
+
+// What a ray function returns for one pixel.
+template <class Real>
+struct RayResult {
+  Real r = 0, g = 0, b = 0, a = 0;
+  Real path = 0;  // world length inside the mesh
+  int steps = 0;
+  unsigned status = 0;
+};
+
+// trace(const int32_t* entries, int count, Real px, Real py) -> RayResult<Real>
+template <class Real, class Trace>
+void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& tiles,
+                             const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
+                             FrameCounters& counters, std::vector<Real>& screen, Trace&& trace) {
+  using clock = std::chrono::steady_clock;
+  const TetMesh& mesh = *ctx.mesh;
+  const int width = ctx.camera.width, height = ctx.camera.height;
+
+  auto t0 = clock::now();
+  screen_vertices(mesh, ctx.camera, screen);
+  counters.rotation_ms = elapsed_ms(t0);
+
+  t0 = clock::now();
+  const VisibleFaces faces = find_visible_faces(mesh, screen, width, height);
+  // Traditional scheme: every visible face over the whole screen, once.
+  EntryLists<Real> whole;
+  const bool project_all = ctx.projection == ProjectionScheme::All;
+  if (project_all) {
+    std::vector<int32_t> every(faces.size());
+    for (size_t i = 0; i < every.size(); ++i) every[i] = int32_t(i);
+    project_faces(mesh, screen, faces, every.data(), every.size(), Tile{0, 0, width, height},
+                  height, whole);
+  }
+  const double shared_projection_ms = elapsed_ms(t0);
+
+  const size_t ndev = device_tiles.size();
+  std::vector<DeviceReport> reports(ndev);
+  std::vector<FrameCounters> partial(ndev);
+  auto work = [&](size_t d) {
+    EntryLists<Real> lists;
+    std::vector<int32_t> candidates;
+    DeviceReport& rep = reports[d];
+    rep.device = int(d);
+    const auto start = clock::now();
+    double projection_ms = 0;
+    for (const int ti : device_tiles[d]) {
+      const Tile& tile = tiles[size_t(ti)];
+      if (tile.empty()) continue;
+      ++rep.tiles;
+      const EntryLists<Real>* src = &whole;
+      if (!project_all) {
+        const auto p0 = clock::now();
+        faces_for_tile(faces, tile, candidates);
+        project_faces(mesh, screen, faces, candidates.data(), candidates.size(), tile, height,
+                      lists);
+        projection_ms += elapsed_ms(p0);
+        src = &lists;
+      }
+      const int sw = src->region.x1 - src->region.x0;
+      for (int row = tile.y0; row < tile.y1; ++row) {
+        const Real py = Real(height - row) - Real(0.5);
+        for (int col = tile.x0; col < tile.x1; ++col) {
+          const size_t local =
+              size_t(row - src->region.y0) * size_t(sw) + size_t(col - src->region.x0);
+          const int32_t begin = src->offset[local], end = src->offset[local + 1];
+          RayResult<Real> r;
+          if (end > begin)
+            r = trace(&src->face[size_t(begin)], int(end - begin), Real(col) + Real(0.5), py);
+          const size_t pix = size_t(row) * size_t(width) + size_t(col);
+          float* px = &out.image.rgba[4 * pix];
+          px[0] = float(r.r), px[1] = float(r.g), px[2] = float(r.b), px[3] = float(r.a);
+          out.steps[pix] = uint32_t(r.steps);
+          out.path[pix] = float(r.path);
+          out.status[pix] = uint8_t(r.status);
+          out.entry[pix] = end > begin ? src->face[size_t(begin)] : -1;
+          partial[d].add_status(uint8_t(r.status), uint32_t(r.steps));
+        }
+      }
+    }
+    rep.projection_ms = projection_ms;
+    rep.render_ms = elapsed_ms(start);
+    rep.steps = partial[d].steps;
+  };
+
+  t0 = clock::now();
+  std::vector<std::thread> pool;
+  for (size_t d = 1; d < ndev; ++d) pool.emplace_back(work, d);
+  if (ndev > 0) work(0);
+  for (auto& t : pool) t.join();
+  counters.render_ms = elapsed_ms(t0);
+
+  double projection_sum = 0;
+  for (size_t d = 0; d < ndev; ++d) {
+    counters.rays += partial[d].rays;
+    counters.steps += partial[d].steps;
+    counters.lost_rays += partial[d].lost_rays;
+    counters.degenerate_rays += partial[d].degenerate_rays;
+    counters.terminated_rays += partial[d].terminated_rays;
+    projection_sum += reports[d].projection_ms;
+  }
+  counters.projection_ms = shared_projection_ms + (ndev ? projection_sum / double(ndev) : 0.0);
+  counters.devices = std::move(reports);
+}
+
+}  // namespace pray

@@ -1,0 +1,72 @@
+#include "schedule/schedule.h"
+
+#include <algorithm>
+#include <numeric>
+#include <queue>
+#include <random>
+
+namespace pray {
+
+std::vector<std::vector<int>> assign_makespan(const std::vector<double>& costs, int devices,
+                                              const std::vector<double>& weights) {
+  const size_t m = size_t(std::max(1, devices));
+  std::vector<std::vector<int>> out(m);
+  // L: tiles in decreasing order of cost (stable, so equal costs keep order).
+  std::vector<int> order(costs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return costs[size_t(a)] > costs[size_t(b)]; });
+  // R: devices by increasing finishing time; each tile goes to the first.
+  struct Slot {
+    double finish;
+    size_t device;
+    bool operator>(const Slot& o) const {
+      return finish != o.finish ? finish > o.finish : device > o.device;
+    }
+  };
+  std::priority_queue<Slot, std::vector<Slot>, std::greater<Slot>> r;
+  std::vector<double> load(m, 0.0);
+  for (size_t d = 0; d < m; ++d) r.push({0.0, d});
+  for (const int tile : order) {
+    Slot s = r.top();
+    r.pop();
+    out[s.device].push_back(tile);
+    load[s.device] += costs[size_t(tile)];
+    const double w = s.device < weights.size() && weights[s.device] > 0 ? weights[s.device] : 1.0;
+    r.push({load[s.device] / w, s.device});
+  }
+  return out;
+}
+
+std::vector<std::vector<int>> assign_random(size_t tiles, int devices, uint64_t seed) {
+  const size_t m = size_t(std::max(1, devices));
+  std::vector<int> order(tiles);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<std::vector<int>> out(m);
+  for (size_t i = 0; i < order.size(); ++i) out[i % m].push_back(order[i]);
+  return out;
+}
+
+std::vector<double> device_loads(const std::vector<std::vector<int>>& assignment,
+                                 const std::vector<double>& costs) {
+  std::vector<double> loads;
+  loads.reserve(assignment.size());
+  for (const auto& tiles : assignment) {
+    double sum = 0;
+    for (const int t : tiles) sum += costs[size_t(t)];
+    loads.push_back(sum);
+  }
+  return loads;
+}
+
+double load_imbalance(const std::vector<double>& times) {
+  if (times.empty()) return 0;
+  const double mx = *std::max_element(times.begin(), times.end());
+  if (!(mx > 0)) return 0;
+  const double avg = std::accumulate(times.begin(), times.end(), 0.0) / double(times.size());
+  return 1 - avg / mx;
+}
+
+}  // namespace pray

@@ -1,0 +1,31 @@
+// host/schedule/schedule.h — assignment of tiles to rendering devices.
+// Owns: Graham's LPT "Makespan reduction" heuristic (section 4.1.2, a
+// (4/3 - 1/(3m))-approximation), the random round-robin baseline of chapter 5,
+// device weights (relative throughput) and the load imbalance of eq. (4.10).
+// Sees only costs, never pixels or meshes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace pray {
+
+// Tiles (by index into costs) per device.  weights[d] is device d's relative
+// speed (empty = all 1): LPT then minimises the finishing time load/weight.
+// Deterministic: ties go to the lower device index, equal costs keep order.
+std::vector<std::vector<int>> assign_makespan(const std::vector<double>& costs, int devices,
+                                              const std::vector<double>& weights = {});
+
+// Tiles shuffled with `seed`, then dealt round-robin (the "traditional
+// parallel raycast" of section 5.1).
+std::vector<std::vector<int>> assign_random(size_t tiles, int devices, uint64_t seed);
+
+// Sum of costs per device.
+std::vector<double> device_loads(const std::vector<std::vector<int>>& assignment,
+                                 const std::vector<double>& costs);
+
+// Eq. (4.10): 1 - avg / max over the devices' times (0 when max is 0).
+double load_imbalance(const std::vector<double>& times);
+
+}  // namespace pray

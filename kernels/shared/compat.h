@@ -1,0 +1,39 @@
+/* kernels/shared/compat.h — the few spellings that differ between OpenCL C 1.2
+ * and C++17, so that every other header in kernels/shared is one source for
+ * both compilers.  Owns: address-space qualifiers, inline, the maths builtins.
+ * Must not hold any maths of its own.
+ *
+ * Precision-dependent headers (predicates.h, tf.h, integrate.h, traverse.h,
+ * project.h) are "instantiated" by defining PRAY_REAL (float or double) and
+ * PRAY_FN(name) (name suffix) before including them; see kernels/shared/math.h.
+ */
+#ifndef PRAY_SHARED_COMPAT_H
+#define PRAY_SHARED_COMPAT_H
+
+#ifdef __OPENCL_VERSION__
+#define PRAY_GLOBAL __global
+#define PRAY_INLINE inline
+#define PRAY_FMA(a, b, c) fma((a), (b), (c))
+#define PRAY_EXP(x) exp(x)
+#define PRAY_SQRT(x) sqrt(x)
+#define PRAY_FABS(x) fabs(x)
+#define PRAY_SIGNBIT(x) signbit(x)
+#define PRAY_COPYSIGN(x, y) copysign((x), (y))
+#define PRAY_ISFINITE(x) isfinite(x)
+#define PRAY_FMIN(a, b) fmin((a), (b))
+#define PRAY_FMAX(a, b) fmax((a), (b))
+#else
+#define PRAY_GLOBAL
+#define PRAY_INLINE inline
+#define PRAY_FMA(a, b, c) std::fma((a), (b), (c))
+#define PRAY_EXP(x) std::exp(x)
+#define PRAY_SQRT(x) std::sqrt(x)
+#define PRAY_FABS(x) std::fabs(x)
+#define PRAY_SIGNBIT(x) std::signbit(x)
+#define PRAY_COPYSIGN(x, y) std::copysign((x), (y))
+#define PRAY_ISFINITE(x) std::isfinite(x)
+#define PRAY_FMIN(a, b) std::fmin((a), (b))
+#define PRAY_FMAX(a, b) std::fmax((a), (b))
+#endif
+
+#endif /* PRAY_SHARED_COMPAT_H */

@@ -1,0 +1,217 @@
+/* kernels/shared/traverse.h — walking one ray from tetrahedron to tetrahedron.
+ * Instantiated per precision (PRAY_REAL, PRAY_FN); needs predicates.h, tf.h,
+ * integrate.h.  Owns: ray state, entry, one traversal step, the per-ray loop
+ * used by the cpu backend and the OpenCL kernel alike.
+ *
+ * Screen vertices `sv` hold 4 reals per vertex: (x, y) in pixels, z depth in
+ * world units (larger = nearer the viewer; rays travel towards -z) and the
+ * normalised scalar.  The ray of a pixel is the vertical line through its
+ * centre (px, py).
+ *
+ * Step (cf. section 3.4, "find next face"): the ray is inside tet t, having
+ * entered through face (a,b,c), counter-clockwise around p, with edge values
+ * lam = (orient(b,c,p), orient(c,a,p), orient(a,b,p)) all on the left.  With
+ * d the fourth vertex and sigma_x = orient(d, x, p), the exit face replaces
+ *   a  if  sigma_b left and sigma_c right   -> face (d,b,c)
+ *   b  if  sigma_c left and sigma_a right   -> face (a,d,c)
+ *   c  if  sigma_a left and sigma_b right   -> face (a,b,d)
+ * For any sign triple that is not constant exactly one rule fires (a cyclic
+ * sequence of three signs has one left->right change); a constant triple is
+ * impossible for consistent signs (predicates.h) and is handled by a counted
+ * fallback.  The exit point's barycentric weights are edge values already at
+ * hand, so the exit depth and scalar cost 2 dot products, and the next tet
+ * starts from bitwise the same point.
+ */
+
+typedef struct PRAY_FN(PrayRay) {
+  int tet;                /* current tetrahedron */
+  int face;               /* local index of its entry face (= of the opposite vertex) */
+  int id[3];              /* entry face vertex ids, counter-clockwise around p */
+  PRAY_REAL ux[3], uy[3]; /* their positions relative to the pixel centre */
+  PRAY_REAL z[3], s[3];   /* their depth and scalar */
+  PRAY_REAL lam[3];       /* edge value opposite each: entry point barycentrics */
+  PRAY_REAL z_in, s_in;   /* the entry point */
+} PRAY_FN(PrayRay);
+
+#define PRAY_STEP_INSIDE 0
+#define PRAY_STEP_EXITED 1
+
+/* lam_i = edge value of the edge opposite slot i. */
+PRAY_INLINE void PRAY_FN(pray_face_lambdas)(const int* id, const PRAY_REAL* ux, const PRAY_REAL* uy,
+                                            PRAY_REAL* lam) {
+  lam[0] = PRAY_FN(pray_edge_value)(id[1], ux[1], uy[1], id[2], ux[2], uy[2]);
+  lam[1] = PRAY_FN(pray_edge_value)(id[2], ux[2], uy[2], id[0], ux[0], uy[0]);
+  lam[2] = PRAY_FN(pray_edge_value)(id[0], ux[0], uy[0], id[1], ux[1], uy[1]);
+}
+
+/* Barycentric interpolation of (z, s) with unnormalised weights w. */
+PRAY_INLINE void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* z,
+                                           const PRAY_REAL* s, PRAY_REAL* z_out, PRAY_REAL* s_out,
+                                           PRAY_REAL z_keep, PRAY_REAL s_keep) {
+  PRAY_REAL sum = w[0] + w[1] + w[2];
+  if (sum > (PRAY_REAL)0) {
+    *z_out = (w[0] * z[0] + w[1] * z[1] + w[2] * z[2]) / sum;
+    *s_out = (w[0] * s[0] + w[1] * s[1] + w[2] * s[2]) / sum;
+  } else { /* zero-area face: the point cannot move */
+    *z_out = z_keep;
+    *s_out = s_keep;
+  }
+}
+
+/* Load boundary face `face_code` (outward order = counter-clockwise for a
+ * front face) as the entry face of ray r at pixel centre (px, py).  Returns
+ * non-zero when p is inside the face (it is, for faces from the projection). */
+PRAY_INLINE int PRAY_FN(pray_ray_enter)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
+                                        PRAY_GLOBAL const PRAY_REAL* sv, int face_code,
+                                        PRAY_REAL px, PRAY_REAL py) {
+  int k;
+  PRAY_GLOBAL const PrayTet* t;
+  r->tet = pray_face_tet(face_code);
+  r->face = pray_face_local(face_code);
+  t = tets + r->tet;
+  for (k = 0; k < 3; ++k) {
+    int v = t->v[pray_face_local_vertex(r->face, k)];
+    PRAY_GLOBAL const PRAY_REAL* q = sv + 4 * (long)v;
+    r->id[k] = v;
+    r->ux[k] = q[0] - px;
+    r->uy[k] = q[1] - py;
+    r->z[k] = q[2];
+    r->s[k] = q[3];
+  }
+  PRAY_FN(pray_face_lambdas)(r->id, r->ux, r->uy, r->lam);
+  PRAY_FN(pray_interpolate)(r->lam, r->z, r->s, &r->z_in, &r->s_in, r->z[0], r->s[0]);
+  return PRAY_FN(pray_is_left)(r->lam[0]) && PRAY_FN(pray_is_left)(r->lam[1]) &&
+         PRAY_FN(pray_is_left)(r->lam[2]);
+}
+
+/* One step through the current tet: finds the exit face, returns the segment
+ * (length along the ray and scalar at both ends) and moves r to the
+ * neighbour.  Returns PRAY_STEP_EXITED when the exit face is on the boundary.
+ * *degenerate is set when the exit needed the fallback. */
+PRAY_INLINE int PRAY_FN(pray_ray_step)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
+                                       PRAY_GLOBAL const PRAY_REAL* sv, PRAY_REAL px, PRAY_REAL py,
+                                       PRAY_REAL* len, PRAY_REAL* s_from, PRAY_REAL* s_to,
+                                       int* degenerate) {
+  PRAY_GLOBAL const PrayTet* t = tets + r->tet;
+  int d = t->v[r->face];
+  PRAY_GLOBAL const PRAY_REAL* q = sv + 4 * (long)d;
+  PRAY_REAL dx = q[0] - px, dy = q[1] - py;
+  /* sigma_x = orient(d, x, p) */
+  PRAY_REAL sa = PRAY_FN(pray_edge_value)(d, dx, dy, r->id[0], r->ux[0], r->uy[0]);
+  PRAY_REAL sb = PRAY_FN(pray_edge_value)(d, dx, dy, r->id[1], r->ux[1], r->uy[1]);
+  PRAY_REAL sc = PRAY_FN(pray_edge_value)(d, dx, dy, r->id[2], r->ux[2], r->uy[2]);
+  int la = PRAY_FN(pray_is_left)(sa), lb = PRAY_FN(pray_is_left)(sb),
+      lc = PRAY_FN(pray_is_left)(sc);
+  int rep, k, gone, nb;
+  PRAY_REAL w[3], z_out, s_out;
+  if (lb && !lc) { /* (d,b,c) */
+    rep = 0;
+    w[0] = r->lam[0];
+    w[1] = -sc;
+    w[2] = sb;
+  } else if (lc && !la) { /* (a,d,c) */
+    rep = 1;
+    w[0] = sc;
+    w[1] = r->lam[1];
+    w[2] = -sa;
+  } else if (la && !lb) { /* (a,b,d) */
+    rep = 2;
+    w[0] = -sb;
+    w[1] = sa;
+    w[2] = r->lam[2];
+  } else {
+    /* Inconsistent signs (degenerate or inverted tet): take the candidate
+     * whose smallest weight is largest, clamp negative weights. */
+    PRAY_REAL m0 = PRAY_FMIN(r->lam[0], PRAY_FMIN(-sc, sb));
+    PRAY_REAL m1 = PRAY_FMIN(sc, PRAY_FMIN(r->lam[1], -sa));
+    PRAY_REAL m2 = PRAY_FMIN(-sb, PRAY_FMIN(sa, r->lam[2]));
+    if (m0 >= m1 && m0 >= m2) {
+      rep = 0;
+      w[0] = r->lam[0];
+      w[1] = -sc;
+      w[2] = sb;
+    } else if (m1 >= m2) {
+      rep = 1;
+      w[0] = sc;
+      w[1] = r->lam[1];
+      w[2] = -sa;
+    } else {
+      rep = 2;
+      w[0] = -sb;
+      w[1] = sa;
+      w[2] = r->lam[2];
+    }
+    for (k = 0; k < 3; ++k) w[k] = PRAY_FMAX(w[k], (PRAY_REAL)0);
+    *degenerate = 1;
+  }
+  gone = r->id[rep];
+  r->id[rep] = d;
+  r->ux[rep] = dx;
+  r->uy[rep] = dy;
+  r->z[rep] = q[2];
+  r->s[rep] = q[3];
+  PRAY_FN(pray_interpolate)(w, r->z, r->s, &z_out, &s_out, r->z_in, r->s_in);
+  *len = PRAY_FMAX(r->z_in - z_out, (PRAY_REAL)0);
+  *s_from = r->s_in;
+  *s_to = s_out;
+  r->lam[0] = w[0];
+  r->lam[1] = w[1];
+  r->lam[2] = w[2];
+  r->z_in = z_out;
+  r->s_in = s_out;
+  /* the exit face is opposite the replaced vertex */
+  k = t->v[0] == gone ? 0 : (t->v[1] == gone ? 1 : (t->v[2] == gone ? 2 : 3));
+  nb = t->n[k];
+  if (nb < 0) return PRAY_STEP_EXITED;
+  r->tet = nb >> 2;
+  r->face = nb & 3;
+  return PRAY_STEP_INSIDE;
+}
+
+/* The whole ray: enters at each of the pixel's front boundary faces in turn
+ * (sorted near to far; along a ray, boundary crossings alternate entry/exit,
+ * so the k-th re-entry is the k-th face of the list), walks and integrates
+ * until it leaves for the last time, reaches the opacity cut-off
+ * (transmittance <= cutoff) or the step cap.  Returns PRAY_RAY_* bits;
+ * *steps_out counts tetrahedra traversed, *path_out the world length inside
+ * the mesh (the two per-pixel cost measures of the load balancer). */
+PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
+    PRAY_GLOBAL const PrayTet* tets, PRAY_GLOBAL const PRAY_REAL* sv,
+    PRAY_GLOBAL const int* entries, int n_entries, PRAY_REAL px, PRAY_REAL py,
+    PRAY_GLOBAL const float* tf, int tf_n, int integrator, int substeps, PRAY_REAL cutoff,
+    int step_cap, PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out) {
+  unsigned status = 0;
+  int steps = 0, e;
+  PRAY_REAL path = 0;
+  for (e = 0; e < n_entries; ++e) {
+    PRAY_FN(PrayRay) ray;
+    int where = PRAY_STEP_INSIDE;
+    PRAY_FN(pray_ray_enter)(&ray, tets, sv, entries[e], px, py);
+    status |= PRAY_RAY_ENTERED;
+    while (where == PRAY_STEP_INSIDE) {
+      PRAY_REAL len, s0, s1;
+      int degenerate = 0;
+      if (steps >= step_cap) {
+        status |= PRAY_RAY_LOST;
+        goto done;
+      }
+      where = PRAY_FN(pray_ray_step)(&ray, tets, sv, px, py, &len, &s0, &s1, &degenerate);
+      ++steps;
+      if (degenerate) status |= PRAY_RAY_DEGENERATE;
+      if (!PRAY_ISFINITE(len) || !PRAY_ISFINITE(s1)) {
+        status |= PRAY_RAY_LOST;
+        goto done;
+      }
+      path += len;
+      PRAY_FN(pray_integrate_segment)(acc, tf, tf_n, integrator, substeps, len, s0, s1);
+      if (acc->t <= cutoff) {
+        status |= PRAY_RAY_TERMINATED;
+        goto done;
+      }
+    }
+  }
+done:
+  *steps_out = steps;
+  *path_out = path;
+  return status;
+}

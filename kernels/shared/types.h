@@ -1,0 +1,49 @@
+/* kernels/shared/types.h — the flat records that cross the host/kernel line.
+ * Owns: the tetrahedron record, the face-numbering convention, status flags.
+ * Plain C99 / OpenCL C: no precision-dependent types here (see math.h).
+ */
+#ifndef PRAY_SHARED_TYPES_H
+#define PRAY_SHARED_TYPES_H
+
+#include "compat.h"
+
+/* One tetrahedron, 32 bytes.  v: vertex ids, positively oriented
+ * (det(v1-v0, v2-v0, v3-v0) > 0).  n[f]: the neighbour across local face f
+ * (the face opposite v[f]) encoded as (tet << 2) | local face index in that
+ * tet, or -1 where face f lies on the boundary. */
+typedef struct PrayTet {
+  int v[4];
+  int n[4];
+} PrayTet;
+
+/* Local face f is opposite v[f]; its vertices in outward (counter-clockwise
+ * seen from outside) order are, for a positively oriented tet:
+ *   f0 = (1,2,3)  f1 = (0,3,2)  f2 = (0,1,3)  f3 = (0,2,1).
+ * Packed as 3 nibbles per face, 16 bits per face. */
+#define PRAY_FACE_CODES 0x0120031002300321UL
+PRAY_INLINE int pray_face_local_vertex(int f, int k) {
+  return (int)((PRAY_FACE_CODES >> (16 * f + 4 * k)) & 0xFUL);
+}
+
+/* Boundary (external) faces are stored as (tet << 2) | local face. */
+PRAY_INLINE int pray_face_tet(int face_code) {
+  return face_code >> 2;
+}
+PRAY_INLINE int pray_face_local(int face_code) {
+  return face_code & 3;
+}
+
+/* Per-ray status bits written by the traversal. */
+#define PRAY_RAY_ENTERED 1u    /* the ray entered the mesh at least once */
+#define PRAY_RAY_LOST 2u       /* stopped without leaving the mesh for good */
+#define PRAY_RAY_TERMINATED 4u /* early ray termination (opacity cut-off) */
+#define PRAY_RAY_DEGENERATE 8u /* at least one step needed the fallback exit */
+
+/* Integrator identifiers (kernels/shared/integrate.h). */
+#define PRAY_INTEGRATOR_CONSTANT 0
+#define PRAY_INTEGRATOR_LINEAR 1
+#define PRAY_INTEGRATOR_PREINTEGRATED 2
+#define PRAY_INTEGRATOR_EXACT 3
+#define PRAY_INTEGRATOR_AUTO 4
+
+#endif /* PRAY_SHARED_TYPES_H */

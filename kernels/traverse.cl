@@ -1,0 +1,67 @@
+/* kernels/traverse.cl — ray traversal of a batch of tiles: one work-item per
+ * pixel sorts its entry list near to far (depth, then face code: the same
+ * order as the host's projection), walks the mesh and integrates
+ * (pray_trace_ray, kernels/shared/traverse.h) and writes premultiplied RGBA,
+ * its cost (steps, path length), status and first entry face.  Every loop is bounded: the
+ * entry list by its length, the walk by step_cap (a lost ray, never a hang). */
+#include "shared/cl_prelude.h"
+#include "shared/types.h"
+#include "shared/math.h"
+
+__kernel void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
+                            __global const float* tf, int tf_n, int integrator, int substeps,
+                            PRAY_REAL cutoff, int step_cap, __global const int4* tile_rect,
+                            __global const int* tile_base, int n_tiles, int n_pixels,
+                            int height, __global const int* offsets, __global int* entry_face,
+                            __global PRAY_REAL* entry_depth, __global float* out_rgba,
+                            __global uint* out_steps, __global float* out_path,
+                            __global uchar* out_status, __global int* out_entry) {
+  int p = get_global_id(0);
+  int lo = 0, hi = n_tiles, t, local_index, w, col, row, begin, end, a, steps = 0;
+  int4 r;
+  unsigned status = 0;
+  PRAY_REAL path = 0;
+  PRAY_FN(PrayAccum) acc = PRAY_FN(pray_accum_init)();
+  if (p >= n_pixels) return;
+  /* the tile holding batch pixel p: tile_base[t] <= p < tile_base[t + 1] */
+  while (hi - lo > 1) {
+    int mid = (lo + hi) >> 1;
+    if (tile_base[mid] <= p)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  t = lo;
+  r = tile_rect[t];
+  local_index = p - tile_base[t];
+  w = r.z - r.x;
+  col = r.x + local_index % w;
+  row = r.y + local_index / w;
+  begin = offsets[p];
+  end = offsets[p + 1];
+  /* insertion sort: depth descending (near first), then face code */
+  for (a = begin + 1; a < end; ++a) {
+    PRAY_REAL d = entry_depth[a];
+    int f = entry_face[a], b = a - 1;
+    while (b >= begin && (entry_depth[b] < d || (entry_depth[b] == d && entry_face[b] > f))) {
+      entry_depth[b + 1] = entry_depth[b];
+      entry_face[b + 1] = entry_face[b];
+      --b;
+    }
+    entry_depth[b + 1] = d;
+    entry_face[b + 1] = f;
+  }
+  if (end > begin)
+    status = PRAY_FN(pray_trace_ray)(tets, sv, entry_face + begin, end - begin,
+                                     (PRAY_REAL)col + (PRAY_REAL)0.5,
+                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, tf, tf_n,
+                                     integrator, substeps, cutoff, step_cap, &acc, &steps, &path);
+  out_rgba[4 * p + 0] = (float)acc.r;
+  out_rgba[4 * p + 1] = (float)acc.g;
+  out_rgba[4 * p + 2] = (float)acc.b;
+  out_rgba[4 * p + 3] = (float)((PRAY_REAL)1 - acc.t);
+  out_steps[p] = (uint)steps;
+  out_path[p] = (float)path;
+  out_status[p] = (uchar)status;
+  out_entry[p] = end > begin ? entry_face[begin] : -1;
+}

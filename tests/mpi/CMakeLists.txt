@@ -1,0 +1,1 @@
+# MPI tests (label mpi): added with the cluster mode.

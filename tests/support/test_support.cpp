@@ -1,0 +1,73 @@
+#include "test_support.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace pray::test {
+namespace {
+struct Cleanup {
+  std::vector<std::string> dirs;
+  ~Cleanup() {
+    for (const auto& d : dirs) {
+      std::error_code ec;
+      fs::remove_all(d, ec);
+    }
+  }
+};
+Cleanup& cleanup() {
+  static Cleanup c;
+  return c;
+}
+}  // namespace
+
+std::string temp_dir(const std::string& tag) {
+  std::string base = fs::temp_directory_path().string() + "/pray-test-" + tag + "-XXXXXX";
+  std::vector<char> buf(base.begin(), base.end());
+  buf.push_back('\0');
+  if (!mkdtemp(buf.data())) throw std::runtime_error("mkdtemp failed");
+  cleanup().dirs.emplace_back(buf.data());
+  return buf.data();
+}
+
+std::string write_file(const std::string& path, const std::string& text) {
+  fs::create_directories(fs::path(path).parent_path());
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+  return path;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+RunResult run_pray(const std::string& args) {
+  // CTest sets PRAY_BINARY; run by hand, the binary sits one level above
+  // the test executables (build/tests/x -> build/pray).
+  const char* bin = std::getenv("PRAY_BINARY");
+  std::string exe =
+      bin ? bin
+          : (fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "pray").string();
+  std::string dir = temp_dir("run");
+  std::string cmd = exe + " " + args + " >" + dir + "/out 2>" + dir + "/err";
+  RunResult r;
+  int status = std::system(cmd.c_str());
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_file(dir + "/out");
+  r.err = read_file(dir + "/err");
+  return r;
+}
+
+}  // namespace pray::test

@@ -1,0 +1,156 @@
+// The pray command line: exit codes, one-line errors, outputs (SPEC.md).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "io/image.h"
+#include "test_support.h"
+
+namespace pray {
+namespace {
+
+using test::run_pray;
+
+int line_count(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// A valid two-tet .off mesh, and variations that break it.
+const char* kGoodOff = "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n";
+
+struct BadCase {
+  const char* name;
+  const char* text;
+  const char* phrase;  // expected in the error line
+};
+
+TEST(Cli, EveryBadInputOfTheSpecExitsTwoWithOneLine) {
+  const std::string dir = test::temp_dir("cli-bad");
+  const BadCase cases[] = {
+      {"truncated", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n", "trunc"},
+      {"empty", "", ""},
+      {"wrong_counts", "5 3\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n", ""},
+      {"index_range", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 9\n",
+       "range"},
+      {"nan", "5 2\n0 0 0 0\n1 nan 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n", ""},
+      {"inf", "5 2\n0 0 0 0\n1 0 0 inf\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n", ""},
+      {"zero_volume", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 0 4\n0 1 2 3\n0 1 2 4\n",
+       "zero volume"},
+      {"repeated_vertex", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 2 4\n",
+       "repeated"},
+      {"non_manifold",
+       "6 3\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n0 0 -1 4\n0.1 0.1 -1 5\n0 1 2 3\n0 2 1 4\n0 2 1 "
+       "5\n",
+       "more than two"},
+  };
+  for (const auto& c : cases) {
+    const std::string path = test::write_file(dir + "/" + c.name + ".off", c.text);
+    const auto r = run_pray("render --mesh " + path + " --backend cpu --size 16 --quiet --out " +
+                            dir + "/" + c.name + ".png");
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(path), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.phrase), std::string::npos) << c.name << ": " << r.err;
+    // nothing written half-way
+    EXPECT_TRUE(test::read_file(dir + "/" + c.name + ".png").empty()) << c.name;
+  }
+}
+
+TEST(Cli, RepairDropsDegenerateCellsWithAWarning) {
+  const std::string dir = test::temp_dir("cli-repair");
+  const std::string path = test::write_file(
+      dir + "/z.off", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 0 4\n0 1 2 3\n0 1 2 4\n");
+  const auto r = run_pray("render --mesh " + path + " --repair --backend cpu --size 16 --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("dropped 1 degenerate"), std::string::npos) << r.err;
+}
+
+TEST(Cli, InfoPrintsTheSpecFields) {
+  const std::string dir = test::temp_dir("cli-info");
+  const std::string path = test::write_file(dir + "/m.off", kGoodOff);
+  const auto r = run_pray("info " + path);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key :
+       {"vertices", "tets", "external_faces", "bounds", "scalar_range", "bytes_per_tet",
+        "reoriented_tets", "degenerate_tets", "non_manifold_faces"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["tets"], 2);
+  EXPECT_EQ(j["vertices"], 5);
+  EXPECT_EQ(j["external_faces"], 6);
+  EXPECT_EQ(j["reoriented_tets"], 0);
+  const std::string flipped =
+      test::write_file(dir + "/flip.off", "4 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 2 1 3\n");
+  const auto rr = run_pray("info " + flipped);
+  ASSERT_EQ(rr.exit_code, 0) << rr.err;
+  EXPECT_EQ(nlohmann::json::parse(rr.out)["reoriented_tets"], 1);
+  // Degenerate cells are reported by info, not fatal.
+  const std::string flat = test::write_file(
+      dir + "/flat.off", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 0 4\n0 1 2 3\n0 1 2 4\n");
+  const auto rf = run_pray("info " + flat);
+  ASSERT_EQ(rf.exit_code, 0) << rf.err;
+  EXPECT_EQ(nlohmann::json::parse(rf.out)["degenerate_tets"], 1);
+}
+
+TEST(Cli, RenderWritesImagesStatsAndFrames) {
+  const std::string dir = test::temp_dir("cli-render");
+  const auto r =
+      run_pray("render --scene cube:6 --backend cpu --size 40 --frames 3 --stride 10 --out " + dir +
+               "/f_%04d.png --stats " + dir + "/s/stats.json --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int f = 0; f < 3; ++f) {
+    const Image im = read_image(dir + "/f_000" + std::to_string(f) + ".png");
+    EXPECT_EQ(im.width, 40);
+  }
+  const auto j = nlohmann::json::parse(test::read_file(dir + "/s/stats.json"));
+  EXPECT_EQ(j["version"], 1);
+  ASSERT_EQ(j["frames"].size(), 3u);
+  EXPECT_EQ(j["frames"][2]["angles"][1], 20.0);
+  for (const char* key : {"tiles", "times_ms", "load_imbalance", "rays", "steps", "lost_rays",
+                          "raw_bytes", "devices", "estimate_error", "virtual_load_imbalance"})
+    EXPECT_TRUE(j["frames"][0].contains(key)) << key;
+  EXPECT_EQ(j["summary"]["frames"], 3);
+  EXPECT_EQ(j["summary"]["lost_rays"], 0);
+  EXPECT_TRUE(j["frames"][0]["estimate_error"].is_null());  // no previous frame
+  EXPECT_FALSE(j["frames"][1]["estimate_error"].is_null());
+}
+
+TEST(Cli, CompareReportsTheDifference) {
+  const std::string dir = test::temp_dir("cli-compare");
+  ASSERT_EQ(
+      run_pray("render --scene shell:8 --backend cpu --size 32 --quiet --out " + dir + "/a.exr")
+          .exit_code,
+      0);
+  ASSERT_EQ(run_pray("render --scene shell:8 --backend cpu --size 32 --quiet --density 2 --out " +
+                     dir + "/b.exr")
+                .exit_code,
+            0);
+  const auto same = run_pray("compare " + dir + "/a.exr " + dir + "/a.exr");
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_EQ(nlohmann::json::parse(same.out)["rmse"], 0.0);
+  const auto diff = run_pray("compare " + dir + "/a.exr " + dir + "/b.exr");
+  const auto j = nlohmann::json::parse(diff.out);
+  EXPECT_GT(j["rmse"].get<double>(), 0.0);
+  EXPECT_GT(j["pixels_differing"].get<int>(), 0);
+  EXPECT_EQ(run_pray("compare " + dir + "/a.exr " + dir + "/missing.exr").exit_code, 1);
+}
+
+TEST(Cli, BadOptionsExitTwo) {
+  for (const char* args :
+       {"render --scene cube:4 --size 0", "render --scene cube:4 --rotate 1,2",
+        "render --scene nope:3", "render --scene cube:4 --tf no-such-preset",
+        "render --scene cube:4 --backend vulkan", "render --scene cube:4 --tiles regular:0",
+        "render --scene cube:4 --integrator simpson", "render --frobnicate",
+        "render --scene cube:4 --mesh x.off"}) {
+    const auto r = run_pray(args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << args << ": " << r.err;
+  }
+  EXPECT_EQ(run_pray("--version").exit_code, 0);
+  EXPECT_EQ(run_pray("render --help").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace pray

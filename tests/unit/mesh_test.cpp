@@ -1,0 +1,176 @@
+// Mesh model: validation, orientation, adjacency, boundary faces, hex split.
+#include "mesh/mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "mesh/scenes.h"
+
+namespace pray {
+namespace {
+
+RawMesh single_tet() {
+  RawMesh m;
+  m.source = "test";
+  m.add_vertex(0, 0, 0, 0);
+  m.add_vertex(1, 0, 0, 1);
+  m.add_vertex(0, 1, 0, 2);
+  m.add_vertex(0, 0, 1, 3);
+  m.tets = {0, 1, 2, 3};
+  return m;
+}
+
+// Every interior face is matched both ways with the same three vertices.
+void expect_consistent_adjacency(const TetMesh& mesh) {
+  size_t boundary = 0;
+  for (size_t t = 0; t < mesh.tets.size(); ++t)
+    for (int f = 0; f < 4; ++f) {
+      const int32_t n = mesh.tets[t].n[f];
+      if (n < 0) {
+        ++boundary;
+        continue;
+      }
+      const PrayTet& o = mesh.tets[size_t(n >> 2)];
+      ASSERT_EQ(o.n[n & 3], int32_t(t << 2) | f);
+      std::set<int> a, b;
+      for (int k = 0; k < 3; ++k) {
+        a.insert(mesh.tets[t].v[pray_face_local_vertex(f, k)]);
+        b.insert(o.v[pray_face_local_vertex(n & 3, k)]);
+      }
+      ASSERT_EQ(a, b);
+    }
+  EXPECT_EQ(boundary, mesh.external_faces.size());
+}
+
+TEST(Mesh, SingleTetHasFourBoundaryFacesAndNormalisedScalar) {
+  const TetMesh m = build_mesh(single_tet());
+  EXPECT_EQ(m.tets.size(), 1u);
+  EXPECT_EQ(m.external_faces.size(), 4u);
+  EXPECT_FLOAT_EQ(m.vertices[3].s, 1.0f);
+  EXPECT_FLOAT_EQ(m.vertices[1].s, 1.0f / 3.0f);
+  EXPECT_DOUBLE_EQ(m.scalar_max, 3.0);
+  EXPECT_LE(m.bytes_per_tet(), 64.0 * 4);  // tiny meshes: vertices dominate
+}
+
+TEST(Mesh, NegativeTetIsReorientedAndCounted) {
+  RawMesh r = single_tet();
+  r.tets = {0, 2, 1, 3};
+  const TetMesh m = build_mesh(r);
+  EXPECT_EQ(m.report.reoriented_tets, 1);
+  const PrayTet& t = m.tets[0];
+  const float* p[4];
+  for (int k = 0; k < 4; ++k) p[k] = &r.xyz[3 * size_t(t.v[k])];
+  EXPECT_GT(tet_volume6(p[0], p[1], p[2], p[3]), 0);
+}
+
+TEST(Mesh, OutwardFaceOrderOfPositiveTet) {
+  // The face table of types.h: outward normals for a positive tet.
+  RawMesh r = single_tet();
+  const TetMesh m = build_mesh(r);
+  const float centre[3] = {0.25f, 0.25f, 0.25f};
+  for (int f = 0; f < 4; ++f) {
+    const float* a = &r.xyz[3 * size_t(pray_face_local_vertex(f, 0))];
+    const float* b = &r.xyz[3 * size_t(pray_face_local_vertex(f, 1))];
+    const float* c = &r.xyz[3 * size_t(pray_face_local_vertex(f, 2))];
+    // The centroid lies behind every outward-oriented face.
+    EXPECT_LT(tet_volume6(a, b, c, centre), 0) << "face " << f;
+  }
+}
+
+TEST(Mesh, ZeroVolumeFailsWithRecordUnlessRepaired) {
+  RawMesh r = single_tet();
+  r.add_vertex(0.5f, 0.5f, 0, 0);
+  r.tets.insert(r.tets.end(), {0, 1, 2, 4});  // flat: all in z = 0
+  try {
+    build_mesh(r);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cell 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("zero volume"), std::string::npos) << e.what();
+  }
+  const TetMesh m = build_mesh(r, BuildOptions{true, false});
+  EXPECT_EQ(m.tets.size(), 1u);
+  EXPECT_EQ(m.report.dropped_tets, 1);
+}
+
+TEST(Mesh, RepeatedVertexAndBadIndexFail) {
+  RawMesh r = single_tet();
+  r.tets = {0, 1, 1, 3};
+  EXPECT_THROW(build_mesh(r), InputError);
+  r.tets = {0, 1, 2, 7};
+  try {
+    build_mesh(r);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos);
+  }
+}
+
+TEST(Mesh, NonFiniteCoordinateFails) {
+  RawMesh r = single_tet();
+  r.xyz[4] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(build_mesh(r), InputError);
+  r = single_tet();
+  r.scalar[2] = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(build_mesh(r), InputError);
+}
+
+TEST(Mesh, FaceSharedByThreeTetsIsNonManifold) {
+  RawMesh r = single_tet();
+  r.add_vertex(0, 0, -1, 0);
+  r.add_vertex(0.1f, 0.1f, -1, 0);
+  r.tets.insert(r.tets.end(), {0, 2, 1, 4, 0, 2, 1, 5});  // both below face (0,1,2)
+  EXPECT_THROW(build_mesh(r), InputError);
+  const TetMesh lenient = build_mesh(r, BuildOptions{false, true});
+  EXPECT_EQ(lenient.report.non_manifold_faces, 1);
+  const TetMesh repaired = build_mesh(r, BuildOptions{true, false});
+  EXPECT_EQ(repaired.tets.size(), 2u);
+  expect_consistent_adjacency(repaired);
+}
+
+TEST(Mesh, HexahedraShareTheirFaces) {
+  // Two hexahedra side by side in a 2x1x1 grid, ids not in grid order.
+  RawMesh r;
+  r.source = "two hexes";
+  const int ids[3][2][2] = {{{5, 2}, {9, 0}}, {{11, 3}, {7, 1}}, {{4, 10}, {6, 8}}};  // [i][j][k]
+  std::vector<std::array<float, 3>> pos(12);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k) pos[size_t(ids[i][j][k])] = {float(i), float(j), float(k)};
+  for (const auto& p : pos) r.add_vertex(p[0], p[1], p[2], p[0]);
+  for (int i = 0; i < 2; ++i)
+    r.add_hexahedron({ids[i][0][0], ids[i + 1][0][0], ids[i + 1][1][0], ids[i][1][0], ids[i][0][1],
+                      ids[i + 1][0][1], ids[i + 1][1][1], ids[i][1][1]});
+  const TetMesh m = build_mesh(r);
+  EXPECT_EQ(m.tets.size(), 12u);
+  EXPECT_EQ(m.report.reoriented_tets, 0);
+  // Boundary of a 2x1x1 box: 10 unit squares, 2 triangles each.
+  EXPECT_EQ(m.external_faces.size(), 20u);
+  expect_consistent_adjacency(m);
+}
+
+TEST(Mesh, ScenesAreClosedManifoldsWithExpectedBoundary) {
+  for (const char* spec : {"cube:4", "shell:8", "post:6"}) {
+    const TetMesh m = build_mesh(make_scene(spec));
+    SCOPED_TRACE(spec);
+    EXPECT_EQ(m.report.reoriented_tets, 0);
+    EXPECT_EQ(m.report.degenerate_tets, 0);
+    expect_consistent_adjacency(m);
+    EXPECT_LE(m.bytes_per_tet(), 64.0);
+  }
+  const TetMesh cube = build_mesh(make_scene("cube:4"));
+  EXPECT_EQ(cube.tets.size(), 6u * 64u);
+  EXPECT_EQ(cube.external_faces.size(), 6u * 16u * 2u);
+}
+
+TEST(Mesh, SceneErrors) {
+  EXPECT_THROW(make_scene("torus:3"), InputError);
+  EXPECT_THROW(make_scene("cube:0"), InputError);
+  EXPECT_THROW(make_scene("cube:x"), InputError);
+}
+
+}  // namespace
+}  // namespace pray
