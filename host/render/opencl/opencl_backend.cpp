@@ -31,6 +31,10 @@ namespace {
 using cl_runtime::guard;
 constexpr size_t kBatchPixels = size_t(1) << 21;
 constexpr int kScanChunk = 256;
+// Work-group size of every kernel.  PoCL's own choice for these divergent,
+// loop-heavy kernels halves throughput on its pthread device (few, huge
+// work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
+constexpr size_t kLocal = 64;
 
 size_t round_up(size_t n, size_t to) {
   return (n + to - 1) / to * to;
@@ -362,17 +366,17 @@ class OpenClBackend final : public Backend {
       if (ncand > 0) {
         set_projection_args(s.count);
         s.count.setArg(10, s.counts.buffer);
-        q.enqueueNDRangeKernel(s.count, cl::NullRange, cl::NDRange(round_up(size_t(ncand), 64)));
+        q.enqueueNDRangeKernel(s.count, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
       }
       s.scan_chunks.setArg(0, s.counts.buffer);
       s.scan_chunks.setArg(1, n);
       s.scan_chunks.setArg(2, cl_int(kScanChunk));
       s.scan_chunks.setArg(3, s.chunk_sum.buffer);
-      q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, 64)));
+      q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)), cl::NDRange(kLocal));
       s.scan_sums.setArg(0, s.chunk_sum.buffer);
       s.scan_sums.setArg(1, cl_int(nchunks));
       s.scan_sums.setArg(2, s.total.buffer);
-      q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1));
+      q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
       s.scan_write.setArg(0, s.counts.buffer);
       s.scan_write.setArg(1, n);
       s.scan_write.setArg(2, cl_int(kScanChunk));
@@ -380,7 +384,7 @@ class OpenClBackend final : public Backend {
       s.scan_write.setArg(4, s.offsets.buffer);
       s.scan_write.setArg(5, s.cursor.buffer);
       s.scan_write.setArg(6, s.total.buffer);
-      q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, 64)));
+      q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)), cl::NDRange(kLocal));
       q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
       s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
       s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
@@ -389,7 +393,7 @@ class OpenClBackend final : public Backend {
         s.fill.setArg(10, s.cursor.buffer);
         s.fill.setArg(11, s.entry_face.buffer);
         s.fill.setArg(12, s.entry_depth.buffer);
-        q.enqueueNDRangeKernel(s.fill, cl::NullRange, cl::NDRange(round_up(size_t(ncand), 64)));
+        q.enqueueNDRangeKernel(s.fill, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
       }
       q.finish();
     }
@@ -422,7 +426,7 @@ class OpenClBackend final : public Backend {
     k.setArg(18, s.out_path.buffer);
     k.setArg(19, s.out_status.buffer);
     k.setArg(20, s.out_entry.buffer);
-    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, 64)));
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, kLocal)), cl::NDRange(kLocal));
     s.rgba.resize(npix * 4);
     s.steps.resize(npix);
     s.path.resize(npix);

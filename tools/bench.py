@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""Side-by-side throughput of pray's backends (called by tools/bench.sh).
+
+For every scene x size x backend, renders --repeats frames in one process
+(frame 0 warms caches and PoCL's kernel cache; its time is dropped) and
+reports the median steps/second of the render phase, plus the ratio
+opencl / cpu measured in the same run.
+"""
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import tempfile
+
+
+def cpu_name():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def run(pray, scene, size, backend, frames, extra):
+    with tempfile.TemporaryDirectory() as d:
+        stats = os.path.join(d, "s.json")
+        cmd = [pray, "render", "--scene", scene, "--size", str(size), "--backend", backend,
+               "--frames", str(frames), "--stride", "0", "--stats", stats, "--quiet"] + extra
+        subprocess.run(cmd, check=True)
+        with open(stats) as f:
+            s = json.load(f)
+    fr = s["frames"][1:] if len(s["frames"]) > 1 else s["frames"]
+    sps = [f["steps"] / (f["times_ms"]["render"] / 1e3) for f in fr]
+    tot = [f["times_ms"]["total"] for f in fr]
+    return {"scene": scene, "size": size, "backend": backend,
+            "devices": len(s["config"].get("backend_devices", [])),
+            "steps": fr[0]["steps"], "lost_rays": fr[0]["lost_rays"],
+            "median_steps_per_s": statistics.median(sps), "median_total_ms": statistics.median(tot),
+            "median_render_ms": statistics.median(f["times_ms"]["render"] for f in fr),
+            "median_projection_ms": statistics.median(f["times_ms"]["projection"] for f in fr),
+            "repeats": len(fr)}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pray", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--scenes", default="cube:64 shell:64")
+    ap.add_argument("--sizes", default="1024 2048")
+    ap.add_argument("--backends", default="cpu opencl")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--quick", action="store_true", help="one scene, 512^2, 3 repeats")
+    ap.add_argument("--extra", default="", help="extra pray render options")
+    args = ap.parse_args()
+    if args.quick:
+        args.scenes, args.sizes, args.repeats = "cube:32", "512", 3
+    os.makedirs(args.out, exist_ok=True)
+    rows = []
+    for scene in args.scenes.split():
+        for size in map(int, args.sizes.split()):
+            for backend in args.backends.split():
+                rows.append(run(args.pray, scene, size, backend, args.repeats + 1, args.extra.split()))
+    result = {"cpu": cpu_name(), "cores": os.cpu_count(), "rows": rows}
+    with open(os.path.join(args.out, "bench.json"), "w") as f:
+        json.dump(result, f, indent=2)
+    print(f"# {result['cpu']}, {result['cores']} cores; medians of {args.repeats} frames")
+    print(f"{'scene':10} {'size':>5} {'backend':8} {'Msteps/s':>9} {'render ms':>10} {'proj ms':>8} {'total ms':>9} {'lost':>5}")
+    for r in rows:
+        print(f"{r['scene']:10} {r['size']:5d} {r['backend']:8} {r['median_steps_per_s'] / 1e6:9.1f} "
+              f"{r['median_render_ms']:10.1f} {r['median_projection_ms']:8.1f} {r['median_total_ms']:9.1f} {r['lost_rays']:5d}")
+    by = {}
+    for r in rows:
+        by.setdefault((r["scene"], r["size"]), {})[r["backend"]] = r["median_steps_per_s"]
+    for (scene, size), b in by.items():
+        if "cpu" in b and "opencl" in b:
+            print(f"ratio opencl/cpu {scene} {size}: {b['opencl'] / b['cpu']:.2f}")
+
+
+if __name__ == "__main__":
+    main()
