@@ -82,3 +82,11 @@ if(PRAY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# fuzz/: libFuzzer targets (PRAY_FUZZ, clang), or the fuzz_smoke unit test
+# that runs the same entry points in a normal test build.
+if(PRAY_FUZZ)
+  enable_testing()
+endif()
+if(PRAY_FUZZ OR PRAY_BUILD_TESTS)
+  add_subdirectory(fuzz)
+endif()

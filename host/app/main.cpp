@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
   render->add_option("--assign", ro.assign, "makespan | random");
   render->add_option("--projection", projection, "quadtree | tiles | all");
   render->add_option("--cost", ro.cost, "per-pixel cost estimate: steps | path");
+  render->add_option("--device-weights", ro.device_weights,
+                     "equal | measured: LPT by each device's throughput in the last frame");
   render->add_option("--integrator", integrator, "constant | linear[:K]");
   render->add_option("--tolerance", tolerance, "per-segment error target of --integrator auto");
   render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
@@ -57,6 +59,8 @@ int main(int argc, char** argv) {
   render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
   render->add_option("--stats", ro.stats, "statistics JSON");
   render->add_flag("--quiet", ro.quiet, "no progress or summary");
+  render->add_flag("--stats-tiles", ro.stats_tiles,
+                   "list every tile (rect, device, estimated and measured cost) in --stats");
 
   std::string info_path, info_field;
   bool info_repair = false;

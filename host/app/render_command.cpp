@@ -15,8 +15,7 @@
 #include "optics/transfer_function.h"
 #include "render/backend.h"
 #include "schedule/schedule.h"
-#include "tiling/cost_map.h"
-#include "tiling/regular.h"
+#include "render/frame_planner.h"
 #include "util/log.h"
 
 namespace pray {
@@ -83,11 +82,17 @@ int run_render(RenderOptions o) {
       o.projection == ProjectionScheme::Quadtree ? ProjectionScheme::Tiles : o.projection;
   ctx.cutoff = o.backend == "reference" ? 0.0 : o.cutoff;
 
-  const CostMeasure measure = o.cost == "path" ? CostMeasure::Path : CostMeasure::Steps;
-  const int grid = o.regular_tiles() > 0 ? o.regular_tiles() : 16;
+  PlannerOptions po;
+  po.adaptive = o.regular_tiles() == 0;
+  po.regular_n = o.regular_tiles();
+  po.p = o.p;
+  po.random_assign = o.assign == "random";
+  po.seed = o.seed;
+  po.measure = o.cost == "path" ? CostMeasure::Path : CostMeasure::Steps;
+  po.virtual_devices = o.virtual_devices;
+  FramePlanner planner(po);
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
-  CostMap previous;
   ProgressBar progress(o.frames, !o.quiet);
   const bool numbered = o.frames > 1;
   if (!o.out.empty()) make_parent(o.out);
@@ -102,29 +107,24 @@ int run_render(RenderOptions o) {
     fs.height = o.height;
     ctx.camera = fit_camera(mesh, fs.angles, o.width, o.height);
 
-    // Decomposition and distribution.
-    auto t0 = clock_type::now();
-    const std::vector<Tile> tiles = regular_tiles(o.width, o.height, grid);
-    std::vector<double> costs(tiles.size(), 1.0);  // first frame: all costs 1 (4.1.1)
-    if (!previous.empty())
-      for (size_t i = 0; i < tiles.size(); ++i) costs[i] = previous.tile_cost(tiles[i]);
-    fs.times.decomposition = ms_since(t0);
-    t0 = clock_type::now();
-    const auto assignment = o.assign == "random"
-                                ? assign_random(tiles.size(), ndev, o.seed + uint64_t(f))
-                                : assign_makespan(costs, ndev, backend->device_weights());
-    fs.times.distribution = ms_since(t0);
-    fs.tiles = int(tiles.size());
+    const std::vector<double> weights =
+        o.device_weights == "measured" ? backend->device_weights() : std::vector<double>{};
+    const FramePlan& plan = planner.plan(o.width, o.height, ndev, weights);
+    ctx.decomposition = plan.decomposition;
+    fs.times.decomposition = plan.decomposition_ms;
+    fs.times.distribution = plan.distribution_ms;
+    fs.tiles = int(plan.tiles.size());
+    fs.quadtree_height = plan.quadtree_height;
+    fs.critical_w = plan.critical_w;
 
     buffers.resize(o.width, o.height);
     FrameCounters counters;
-    backend->render(ctx, tiles, assignment, buffers, counters);
+    backend->render(ctx, plan.tiles, plan.assignment, buffers, counters);
 
-    const CostMap actual = CostMap::from_frame(buffers, measure);
-    const double err = estimate_error(previous, actual);
-    if (err >= 0) fs.estimate_error = err;
-    previous = actual;
-
+    const FrameObservation seen = planner.observe(buffers, ctx.camera.scale);
+    fs.estimate_error = seen.estimate_error;
+    fs.tile_cost_stddev_vs_regular32 = seen.tile_cost_stddev_vs_regular32;
+    fs.virtual_load_imbalance = seen.virtual_load_imbalance;
     fs.times.rotation = counters.rotation_ms;
     fs.times.projection = counters.projection_ms;
     fs.times.render = counters.render_ms;
@@ -134,7 +134,7 @@ int run_render(RenderOptions o) {
     fs.degenerate_rays = counters.degenerate_rays;
     fs.terminated_rays = counters.terminated_rays;
     fs.raw_bytes = int64_t(o.width) * o.height * 4 * int64_t(sizeof(float));
-    const auto loads = device_loads(assignment, costs);
+    const auto loads = device_loads(plan.assignment, plan.costs);
     std::vector<double> device_ms;
     for (size_t d = 0; d < counters.devices.size(); ++d) {
       counters.devices[d].estimated_cost = d < loads.size() ? loads[d] : 0;
@@ -142,9 +142,24 @@ int run_render(RenderOptions o) {
     }
     fs.load_imbalance = load_imbalance(device_ms);
     fs.devices = counters.devices;
+    fs.extra["critical_rounds"] = plan.rounds;
+    if (o.stats_tiles) {
+      std::vector<int> device_of(plan.tiles.size(), -1);
+      for (size_t d = 0; d < plan.assignment.size(); ++d)
+        for (const int t : plan.assignment[d]) device_of[size_t(t)] = int(d);
+      nlohmann::json list = nlohmann::json::array();
+      for (size_t t = 0; t < plan.tiles.size(); ++t) {
+        const Tile& r = plan.tiles[t];
+        list.push_back({{"rect", {r.x0, r.y0, r.x1, r.y1}},
+                        {"device", device_of[t]},
+                        {"estimated_cost", plan.costs[t]},
+                        {"measured_cost", seen.measured_costs[t]}});
+      }
+      fs.extra["tile_list"] = list;
+    }
 
     if (!o.out.empty()) {
-      t0 = clock_type::now();
+      const auto t0 = clock_type::now();
       WriteOptions wo;
       wo.background = o.background;
       write_image(frame_path(o.out, f, numbered), buffers.image, wo);

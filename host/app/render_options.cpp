@@ -141,6 +141,8 @@ void validate(RenderOptions& o) {
     throw InputError("--assign: '" + o.assign + "' is not makespan or random");
   if (o.cost != "steps" && o.cost != "path")
     throw InputError("--cost: '" + o.cost + "' is not steps or path");
+  if (o.device_weights != "equal" && o.device_weights != "measured")
+    throw InputError("--device-weights: '" + o.device_weights + "' is not equal or measured");
   if (o.virtual_devices < 0 || o.virtual_devices > 1 << 20)
     throw InputError("--virtual-devices: must lie in [0, 1048576]");
   if (!(o.integrator.tolerance > 0)) throw InputError("--tolerance: must be > 0");
@@ -170,12 +172,14 @@ nlohmann::json RenderOptions::config_json() const {
               {"assign", assign},
               {"projection", projection_name(projection)},
               {"cost", cost},
+              {"device_weights", device_weights},
               {"integrator", integrator_label(integrator)},
               {"tolerance", integrator.tolerance},
               {"virtual_devices", virtual_devices},
               {"cutoff", cutoff},
               {"out", or_null(out)},
               {"stats", or_null(stats)},
+              {"stats_tiles", stats_tiles},
               {"seed", seed}};
 }
 

@@ -30,12 +30,14 @@ struct RenderOptions {
   std::string assign = "makespan";  // makespan | random
   ProjectionScheme projection = ProjectionScheme::Quadtree;
   std::string cost = "steps";  // steps | path: per-pixel cost of the estimate
+  std::string device_weights = "equal";  // equal | measured (throughput of the last frame)
   IntegratorConfig integrator;
   std::string integrator_name = "constant";
   int virtual_devices = 0;
   double cutoff = 1e-4;
   std::string out, stats;
   bool quiet = false;
+  bool stats_tiles = false;  // include every tile (rect, device, costs) in stats.json
   uint64_t seed = 1;
 
   int regular_tiles() const;  // N of regular:N, or 0 for adaptive

@@ -14,6 +14,7 @@
 #include <ImfOutputFile.h>
 #include <half.h>
 #include <png.h>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
 
@@ -64,12 +65,25 @@ void check_size(long long w, long long h) {
   }
 }
 
-// Library messages may span lines (OpenEXR nests them); ours are one line.
-std::string one_line(std::string s) {
-  std::replace_if(
-      s.begin(), s.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
-  while (!s.empty() && (s.back() == ' ' || s.back() == '.')) s.pop_back();
-  return s;
+// Library messages may span lines (OpenEXR nests them) and quote the file
+// (attribute names): ours are one line of printable text, other control
+// bytes written as \xNN so that a hostile file cannot drive the terminal.
+std::string one_line(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n' || c == '\r') {
+      out.push_back(' ');
+    } else if (u < 0x20 || u == 0x7f) {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      out += hex;
+    } else {
+      out.push_back(c);
+    }
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == '.')) out.pop_back();
+  return out;
 }
 
 float clamp01(float v) {
@@ -575,6 +589,12 @@ Bytes read_all(const std::string& path) {
     FILE* f;
     ~Closer() { std::fclose(f); }
   } closer{file};
+  // A FIFO or a device (/dev/zero) would be read until the size limit or forever.
+  struct stat st {};
+  if (fstat(fileno(file), &st) != 0) fail(errno_text(errno));
+  if (S_ISDIR(st.st_mode)) fail(errno_text(EISDIR));
+  if (!S_ISREG(st.st_mode)) fail("not a regular file");
+  if (uint64_t(st.st_size) > kMaxFileBytes) fail("file too large");
   Bytes bytes;
   unsigned char buffer[1 << 16];
   size_t n;

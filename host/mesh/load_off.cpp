@@ -16,7 +16,10 @@ namespace pray {
 using mesh_text::TextReader;
 
 RawMesh load_off(const std::string& path) {
-  const std::string bytes = mesh_text::read_whole_file(path);
+  return parse_off(path, mesh_text::read_whole_file(path));
+}
+
+RawMesh parse_off(const std::string& path, std::string_view bytes) {
   TextReader in(path, bytes, /*hash_comments=*/true);
   RawMesh raw;
   raw.source = path;

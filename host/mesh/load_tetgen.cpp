@@ -53,8 +53,7 @@ struct NodeFile {
   int64_t first_id = 0;
 };
 
-NodeFile read_nodes(const std::string& path, RawMesh& raw) {
-  const std::string bytes = mesh_text::read_whole_file(path);
+NodeFile read_nodes(const std::string& path, std::string_view bytes, RawMesh& raw) {
   TextReader in(path, bytes, /*hash_comments=*/true);
   const auto header = read_header(in, {0, 3, 0, 0}, "npoints dim nattr nbound");
   const int64_t npoints = header[0], dim = header[1], nattr = header[2], nbound = header[3];
@@ -90,8 +89,8 @@ NodeFile read_nodes(const std::string& path, RawMesh& raw) {
   return nodes;
 }
 
-void read_elements(const std::string& path, const NodeFile& nodes, RawMesh& raw) {
-  const std::string bytes = mesh_text::read_whole_file(path);
+void read_elements(const std::string& path, std::string_view bytes, const NodeFile& nodes,
+                   RawMesh& raw) {
   TextReader in(path, bytes, /*hash_comments=*/true);
   const auto header = read_header(in, {0, 4, 0}, "ntets nodes_per_tet nattr");
   const int64_t ntets = header[0], nodes_per_tet = header[1], nattr = header[2];
@@ -131,11 +130,18 @@ RawMesh load_tetgen(const std::string& path) {
     throw InputError(path + ": expected a TetGen .node or .ele file");
   const std::string node_path = fs::path(given).replace_extension(".node").string();
   const std::string ele_path = fs::path(given).replace_extension(".ele").string();
+  const std::string node_bytes = mesh_text::read_whole_file(node_path);
+  const std::string ele_bytes = mesh_text::read_whole_file(ele_path);
+  return parse_tetgen(node_path, node_bytes, ele_path, ele_bytes);
+}
+
+RawMesh parse_tetgen(const std::string& node_path, std::string_view node_bytes,
+                     const std::string& ele_path, std::string_view ele_bytes) {
   RawMesh raw;
   // Cell errors from build_mesh() name a line, and cell lines are in the .ele file.
   raw.source = ele_path;
-  const NodeFile nodes = read_nodes(node_path, raw);
-  read_elements(ele_path, nodes, raw);
+  const NodeFile nodes = read_nodes(node_path, node_bytes, raw);
+  read_elements(ele_path, ele_bytes, nodes, raw);
   return raw;
 }
 

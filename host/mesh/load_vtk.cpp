@@ -268,8 +268,8 @@ class ArrayValues {
   // ... or one the caller counts (the cells of a 4.2 CELLS array).
   [[noreturn]] void fail_record(uint64_t record, const std::string& problem) const {
     if (!binary_) in_.fail(problem);
-    throw InputError(in_.path() + ": " + section_ + " record " + std::to_string(record) + ": " +
-                     problem);
+    throw InputError(mesh_text::printable(in_.path() + ": " + section_ + " record " +
+                                          std::to_string(record) + ": " + problem));
   }
 
  private:
@@ -354,11 +354,12 @@ class ScalarChoice {
     std::string other;
     for (const auto& n : others_)
       if (n.compare(0, wanted_.size() + 2, wanted_ + " (") == 0) other = n;
-    throw InputError(path + ": " +
-                     (other.empty() ? "no point-data array named '" + wanted_ + "'"
-                                    : "point-data array " + other + " is not a scalar field") +
-                     (names.empty() ? " (the file has no 1-component point-data arrays)"
-                                    : " (available: " + names + ")"));
+    throw InputError(mesh_text::printable(
+        path + ": " +
+        (other.empty() ? "no point-data array named '" + wanted_ + "'"
+                       : "point-data array " + other + " is not a scalar field") +
+        (names.empty() ? " (the file has no 1-component point-data arrays)"
+                       : " (available: " + names + ")")));
   }
 
  private:
@@ -716,7 +717,7 @@ class VtkReader {
     const std::string where =
         binary_ ? "CELLS record " + std::to_string(cell)
                 : "line " + std::to_string(cell_lines_[cell]) + ": cell " + std::to_string(cell);
-    throw InputError(in_.path() + ": " + where + ": " + problem);
+    throw InputError(mesh_text::printable(in_.path() + ": " + where + ": " + problem));
   }
 
   // Cells into tetrahedra, once everything is read.
@@ -788,7 +789,10 @@ class VtkReader {
 }  // namespace
 
 RawMesh load_vtk(const std::string& path, const std::string& field) {
-  const std::string bytes = mesh_text::read_whole_file(path);
+  return parse_vtk(path, mesh_text::read_whole_file(path), field);
+}
+
+RawMesh parse_vtk(const std::string& path, std::string_view bytes, const std::string& field) {
   return VtkReader(path, bytes, field).read();
 }
 

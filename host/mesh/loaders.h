@@ -7,6 +7,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "mesh/mesh.h"
 
@@ -19,5 +20,13 @@ RawMesh load_mesh_file(const std::string& path, const std::string& field = "");
 RawMesh load_off(const std::string& path);
 RawMesh load_vtk(const std::string& path, const std::string& field = "");
 RawMesh load_tetgen(const std::string& path);  // path to .node or .ele
+
+// The same parsers over bytes already in memory (the loaders above read the
+// whole file first, then call these); the paths only name the input in
+// messages.  For fuzzing and tests.
+RawMesh parse_off(const std::string& path, std::string_view bytes);
+RawMesh parse_vtk(const std::string& path, std::string_view bytes, const std::string& field = "");
+RawMesh parse_tetgen(const std::string& node_path, std::string_view node_bytes,
+                     const std::string& ele_path, std::string_view ele_bytes);
 
 }  // namespace pray

@@ -34,9 +34,11 @@ void RawMesh::add_hexahedron(const std::array<int32_t, 8>& v, int64_t record) {
     const int q0 = f[m], q1 = f[(m + 1) % 4], q2 = f[(m + 2) % 4], q3 = f[(m + 3) % 4];
     for (const auto& tri : {std::array<int, 3>{q0, q1, q2}, std::array<int, 3>{q0, q2, q3}}) {
       std::array<int32_t, 4> t{v[apex], v[tri[0]], v[tri[1]], v[tri[2]]};
-      // Orient here so that the split never counts as an input reorientation.
+      // Orient here so that the split never counts as an input reorientation
+      // (ids out of range are left for build_mesh to report).
       const auto max_id = static_cast<int64_t>(vertex_count());
-      if (t[0] < max_id && t[1] < max_id && t[2] < max_id && t[3] < max_id &&
+      const auto known = [&](int32_t id) { return id >= 0 && id < max_id; };
+      if (known(t[0]) && known(t[1]) && known(t[2]) && known(t[3]) &&
           tet_volume6(&xyz[3 * size_t(t[0])], &xyz[3 * size_t(t[1])], &xyz[3 * size_t(t[2])],
                       &xyz[3 * size_t(t[3])]) < 0)
         std::swap(t[2], t[3]);

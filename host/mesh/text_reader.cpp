@@ -99,6 +99,22 @@ bool equals_ignore_case(std::string_view a, std::string_view b) {
   return true;
 }
 
+std::string printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      out.push_back(c);
+    } else {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      out += hex;
+    }
+  }
+  return out;
+}
+
 std::string lower_extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext)
@@ -221,7 +237,7 @@ void TextReader::reset(const Mark& m) {
 }
 
 void TextReader::fail(const std::string& problem) const {
-  throw InputError(path_ + ": " + location() + ": " + problem);
+  throw InputError(printable(path_ + ": " + location() + ": " + problem));
 }
 
 void TextReader::fail_truncated(uint64_t expected, uint64_t found, const std::string& noun) const {

@@ -33,6 +33,10 @@ std::string index_problem(int64_t id, int64_t first, int64_t count);
 
 bool equals_ignore_case(std::string_view a, std::string_view b);
 
+// `text` with control bytes (and DEL) written as \xNN: an error line that
+// quotes a hostile file stays one line and cannot drive the terminal.
+std::string printable(std::string_view text);
+
 // The file name's extension in lower case, with its dot (".vtk"), or "".
 std::string lower_extension(const std::string& path);
 

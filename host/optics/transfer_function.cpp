@@ -1,12 +1,10 @@
 #include "optics/transfer_function.h"
 
-#include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <string_view>
 
 #include "mesh/mesh.h"
+#include "mesh/text_reader.h"
 
 namespace pray {
 namespace {
@@ -49,42 +47,40 @@ TransferFunction preset(const std::string& name) {
   return tf;
 }
 
+// The file through the mesh loaders' reader: read in one go (a FIFO, a
+// device or a directory is refused instead of read forever), whole-token
+// numbers, and "<path>: line <n>: <problem>" messages.
 TransferFunction read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in)
-    throw InputError(path +
-                     ": cannot open transfer function (presets: grey, rainbow, fire, bands)");
+  std::string bytes;
+  try {
+    bytes = mesh_text::read_whole_file(path);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) +
+                     " (transfer function presets: grey, rainbow, fire, bands)");
+  }
+  mesh_text::TextReader in(path, bytes, /*hash_comments=*/true);
   TransferFunction tf;
   tf.name = path;
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream ls(line);
-    std::vector<std::string> tokens;
-    for (std::string t; ls >> t;) tokens.push_back(t);
-    if (tokens.empty()) continue;
-    const std::string at = path + ": line " + std::to_string(number) + ": ";
-    if (tokens.size() != 5) throw InputError(at + "expected 5 numbers `s r g b a`");
+  static constexpr const char* kNames[5] = {"s", "r", "g", "b", "a"};
+  std::string_view tok[6];
+  size_t n = 0;
+  while (in.next_record(tok, 6, n)) {
+    if (n != 5) in.fail("expected 5 numbers `s r g b a`, found " + std::to_string(n) + " fields");
     double v[5];
-    for (int k = 0; k < 5; ++k) {
-      char* end = nullptr;
-      v[k] = std::strtod(tokens[size_t(k)].c_str(), &end);
-      if (end == tokens[size_t(k)].c_str() || *end != '\0')
-        throw InputError(at + "not a number: '" + tokens[size_t(k)] + "'");
+    for (size_t k = 0; k < 5; ++k) {
+      v[k] = in.real(tok[k], kNames[k]);
+      if (!std::isfinite(v[k])) in.fail(std::string(kNames[k]) + " is not finite");
     }
-    for (double x : v)
-      if (!std::isfinite(x)) throw InputError(at + "value is not finite");
-    if (v[0] < 0 || v[0] > 1) throw InputError(at + "s must lie in [0, 1]");
+    if (v[0] < 0 || v[0] > 1) in.fail("s must lie in [0, 1]");
     if (v[1] < 0 || v[2] < 0 || v[3] < 0 || v[1] > 1 || v[2] > 1 || v[3] > 1)
-      throw InputError(at + "colour must lie in [0, 1]");
-    if (v[4] < 0) throw InputError(at + "extinction must be >= 0");
+      in.fail("colour must lie in [0, 1]");
+    if (v[4] < 0) in.fail("extinction must be >= 0");
+    // a * --density becomes a float in the kernels' table.
+    if (v[4] > 1e30) in.fail("extinction " + mesh_text::format_real(v[4]) + " is too large");
     if (!tf.points.empty() && v[0] <= tf.points.back().s)
-      throw InputError(at + "s must increase strictly from line to line");
+      in.fail("s must increase strictly from line to line");
     if (tf.points.size() >= kMaxPoints)
-      throw InputError(path + ": more than " + std::to_string(kMaxPoints) + " control points");
+      in.fail("more than " + std::to_string(kMaxPoints) + " control points");
     tf.points.push_back({v[0], v[1], v[2], v[3], v[4]});
   }
   if (tf.points.empty()) throw InputError(path + ": no control points");

@@ -10,16 +10,12 @@
 
 #include "io/image.h"
 #include "mesh/mesh.h"
+#include "tiling/tile.h"
 #include "view/camera.h"
 
 namespace pray {
 
-// A rectangle of pixels [x0, x1) x [y0, y1), image coordinates (row 0 on top).
-struct Tile {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  int64_t pixels() const { return int64_t(x1 - x0) * int64_t(y1 - y0); }
-  bool empty() const { return x1 <= x0 || y1 <= y0; }
-};
+struct Decomposition;  // tiling/quadtree.h
 
 enum class Precision { Float, Double };
 enum class ProjectionScheme { All, Tiles, Quadtree };
@@ -38,6 +34,9 @@ struct FrameContext {
   IntegratorConfig integrator;
   Precision precision = Precision::Float;
   ProjectionScheme projection = ProjectionScheme::Tiles;
+  // The quadtree the tiles are the leaves of (faces-per-quadtree); null for
+  // regular tiles, which then project faces-per-tile.
+  const Decomposition* decomposition = nullptr;
   double cutoff = 1e-4;  // early ray termination: stop when transmittance <= cutoff
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: number of tets + 16)
 

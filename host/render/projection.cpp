@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "render/kernel_math.h"
+#include "tiling/quadtree.h"
 
 namespace pray {
 
@@ -66,8 +67,36 @@ void faces_for_tile(const VisibleFaces& faces, const Tile& tile, std::vector<int
   out.clear();
   for (size_t i = 0; i < faces.size(); ++i) {
     const auto& b = faces.box[i];
-    if (b[0] < tile.x1 && b[2] >= tile.x0 && b[1] < tile.y1 && b[3] >= tile.y0)
-      out.push_back(int32_t(i));
+    if (tile.intersects(b[0], b[1], b[2], b[3])) out.push_back(int32_t(i));
+  }
+}
+
+void device_candidates(const VisibleFaces& faces, const std::vector<Tile>& tiles,
+                       const std::vector<int>& list, ProjectionScheme scheme,
+                       const Decomposition* decomposition,
+                       std::vector<std::vector<int32_t>>& out) {
+  out.resize(list.size());
+  for (auto& v : out) v.clear();
+  if (scheme != ProjectionScheme::Quadtree || !decomposition) {
+    for (size_t k = 0; k < list.size(); ++k) faces_for_tile(faces, tiles[size_t(list[k])], out[k]);
+    return;
+  }
+  const SubQuadtree sub = sub_quadtree(*decomposition, list);
+  if (sub.nodes.empty()) return;
+  std::vector<int> slot(tiles.size(), -1);  // tile index -> position in list
+  for (size_t k = 0; k < list.size(); ++k) slot[size_t(list[k])] = int(k);
+  std::vector<int> stack;
+  for (size_t i = 0; i < faces.size(); ++i) {
+    const auto& b = faces.box[i];
+    stack.assign(1, 0);
+    while (!stack.empty()) {
+      const auto& n = sub.nodes[size_t(stack.back())];
+      stack.pop_back();
+      if (!n.rect.intersects(b[0], b[1], b[2], b[3])) continue;  // prune the whole branch
+      if (n.tile >= 0) out[size_t(slot[size_t(n.tile)])].push_back(int32_t(i));
+      for (int k = 3; k >= 0; --k)
+        if (n.child[k] >= 0) stack.push_back(n.child[k]);
+    }
   }
 }
 

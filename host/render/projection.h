@@ -35,6 +35,16 @@ VisibleFaces find_visible_faces(const TetMesh& mesh, const std::vector<Real>& sc
 // tile, in visible order.
 void faces_for_tile(const VisibleFaces& faces, const Tile& tile, std::vector<int32_t>& out);
 
+// The candidate faces of each of one device's tiles (out[k] for tiles[list[k]],
+// in visible order): faces-per-tile tests every face against every tile,
+// O(m n); faces-per-quadtree (4.2.2) descends the device's sub-quadtree and
+// prunes at the first node a face misses, O(m log n).  Quadtree needs
+// ctx.decomposition (else faces-per-tile).  Not used for ProjectionScheme::All.
+void device_candidates(const VisibleFaces& faces, const std::vector<Tile>& tiles,
+                       const std::vector<int>& list, ProjectionScheme scheme,
+                       const Decomposition* decomposition,
+                       std::vector<std::vector<int32_t>>& out);
+
 template <class Real>
 struct EntryLists {
   Tile region;                  // the pixels these lists cover

@@ -60,21 +60,26 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
   std::vector<FrameCounters> partial(ndev);
   auto work = [&](size_t d) {
     EntryLists<Real> lists;
-    std::vector<int32_t> candidates;
+    std::vector<std::vector<int32_t>> candidates;
     DeviceReport& rep = reports[d];
     rep.device = int(d);
     const auto start = clock::now();
     double projection_ms = 0;
-    for (const int ti : device_tiles[d]) {
-      const Tile& tile = tiles[size_t(ti)];
+    if (!project_all) {  // faces-per-tile or faces-per-quadtree for all its tiles
+      const auto p0 = clock::now();
+      device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.decomposition,
+                        candidates);
+      projection_ms += elapsed_ms(p0);
+    }
+    for (size_t k = 0; k < device_tiles[d].size(); ++k) {
+      const Tile& tile = tiles[size_t(device_tiles[d][k])];
       if (tile.empty()) continue;
       ++rep.tiles;
       const EntryLists<Real>* src = &whole;
       if (!project_all) {
         const auto p0 = clock::now();
-        faces_for_tile(faces, tile, candidates);
-        project_faces(mesh, screen, faces, candidates.data(), candidates.size(), tile, height,
-                      lists);
+        project_faces(mesh, screen, faces, candidates[k].data(), candidates[k].size(), tile,
+                      height, lists);
         projection_ms += elapsed_ms(p0);
         src = &lists;
       }

@@ -18,13 +18,6 @@ CostMap::CostMap(int width, int height, std::vector<double> cost)
   }
 }
 
-CostMap CostMap::from_frame(const FrameBuffers& frame, CostMeasure measure) {
-  std::vector<double> cost(frame.steps.size());
-  for (size_t i = 0; i < cost.size(); ++i)
-    cost[i] = measure == CostMeasure::Steps ? double(frame.steps[i]) : double(frame.path[i]);
-  return CostMap(frame.image.width, frame.image.height, std::move(cost));
-}
-
 double CostMap::rect_sum(int x0, int y0, int x1, int y1) const {
   if (cost_.empty() || x1 <= x0 || y1 <= y0) return 0;
   const size_t w1 = size_t(width_) + 1;

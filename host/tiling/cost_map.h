@@ -5,10 +5,11 @@
 // the estimate error of Figs 5.8-5.10.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
-#include "render/frame.h"
+#include "tiling/tile.h"
 
 namespace pray {
 
@@ -18,7 +19,6 @@ class CostMap {
  public:
   CostMap() = default;
   CostMap(int width, int height, std::vector<double> cost);
-  static CostMap from_frame(const FrameBuffers& frame, CostMeasure measure);
 
   int width() const { return width_; }
   int height() const { return height_; }

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "render/frame.h"
+#include "tiling/tile.h"
 
 namespace pray {
 

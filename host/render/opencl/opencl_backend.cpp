@@ -63,7 +63,7 @@ struct DeviceState {
   // host staging, reused
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, cand_f, cand_t;
-  std::vector<int32_t> candidates;
+  std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
   std::vector<float> rgba, path;
   std::vector<cl_uint> steps;
   std::vector<cl_uchar> status;
@@ -247,16 +247,21 @@ class OpenClBackend final : public Backend {
                      const EntryLists<Real>* whole, const std::vector<Tile>& tiles,
                      const std::vector<int>& list, DeviceState& s, FrameBuffers& out,
                      FrameCounters& partial, DeviceReport& report) {
+    if (!whole) {  // faces-per-tile or faces-per-quadtree, once for all its tiles
+      const auto p0 = std::chrono::steady_clock::now();
+      device_candidates(faces, tiles, list, ctx.projection, ctx.decomposition, s.candidates);
+      report.projection_ms += elapsed_ms(p0);
+    }
     size_t i = 0;
     while (i < list.size()) {
       // Next batch: consecutive tiles of this device up to kBatchPixels.
-      std::vector<int> batch;
+      std::vector<int> batch;  // positions in `list`
       size_t pixels = 0;
       while (i < list.size()) {
         const Tile& t = tiles[size_t(list[i])];
         if (!batch.empty() && pixels + size_t(t.pixels()) > kBatchPixels) break;
         if (!t.empty()) {
-          batch.push_back(list[i]);
+          batch.push_back(int(i));
           pixels += size_t(t.pixels());
         }
         ++i;
@@ -264,7 +269,7 @@ class OpenClBackend final : public Backend {
       if (batch.empty()) continue;
       report.tiles += int(batch.size());
       guard([&] {
-        run_batch(ctx, faces, whole, tiles, batch, pixels, s, out, partial, report);
+        run_batch(ctx, faces, whole, tiles, list, batch, pixels, s, out, partial, report);
         return 0;
       });
     }
@@ -272,7 +277,8 @@ class OpenClBackend final : public Backend {
 
   template <class Real>
   void run_batch(const FrameContext& ctx, const VisibleFaces& faces, const EntryLists<Real>* whole,
-                 const std::vector<Tile>& tiles, const std::vector<int>& batch, size_t npix,
+                 const std::vector<Tile>& tiles, const std::vector<int>& list,
+                 const std::vector<int>& batch, size_t npix,
                  DeviceState& s, FrameBuffers& out, FrameCounters& partial, DeviceReport& report) {
     using clock = std::chrono::steady_clock;
     const cl::Context& cx = devices_.context;
@@ -283,12 +289,11 @@ class OpenClBackend final : public Backend {
     s.cand_f.clear();
     s.cand_t.clear();
     for (size_t k = 0; k < batch.size(); ++k) {
-      const Tile& t = tiles[size_t(batch[k])];
+      const Tile& t = tiles[size_t(list[size_t(batch[k])])];
       s.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
       s.bases.push_back(s.bases.back() + cl_int(t.pixels()));
       if (!whole) {
-        faces_for_tile(faces, t, s.candidates);
-        for (const int32_t f : s.candidates) {
+        for (const int32_t f : s.candidates[size_t(batch[k])]) {
           s.cand_f.push_back(f);
           s.cand_t.push_back(cl_int(k));
         }
@@ -311,8 +316,8 @@ class OpenClBackend final : public Backend {
       std::vector<Real> ed;
       size_t p = 0;
       const int sw = whole->region.x1 - whole->region.x0;
-      for (const int ti : batch) {
-        const Tile& t = tiles[size_t(ti)];
+      for (const int bi : batch) {
+        const Tile& t = tiles[size_t(list[size_t(bi)])];
         for (int row = t.y0; row < t.y1; ++row)
           for (int col = t.x0; col < t.x1; ++col, ++p) {
             const size_t at = size_t(row) * size_t(sw) + size_t(col);
@@ -441,8 +446,8 @@ class OpenClBackend final : public Backend {
 
     // Scatter the batch into the frame (tiles are disjoint: no locking).
     size_t p = 0;
-    for (const int ti : batch) {
-      const Tile& t = tiles[size_t(ti)];
+    for (const int bi : batch) {
+      const Tile& t = tiles[size_t(list[size_t(bi)])];
       for (int row = t.y0; row < t.y1; ++row) {
         const size_t pix = size_t(row) * size_t(width) + size_t(t.x0);
         const size_t w = size_t(t.x1 - t.x0);

@@ -1,0 +1,139 @@
+#!/usr/bin/env python3
+"""Writes the seed corpus of the fuzz targets: fuzz/corpus/<target>/.
+
+Small valid inputs (a few hundred bytes) of every format and layout the
+parsers read, plus a few near-misses, so that the fuzzers start deep inside
+the parsers.  VTK and TetGen seeds are copies of datasets/samples (written
+by VTK 9 and meshio); EXR seeds are written by `pray render` when the
+binary is given:  python3 fuzz/make_corpus.py [build/pray]
+"""
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import zlib
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CORPUS = os.path.join(ROOT, "fuzz", "corpus")
+SAMPLES = os.path.join(ROOT, "datasets", "samples")
+
+CUBE_XYZ = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
+CUBE_S = [0, 1, 3, 2, 3, 4, 6, 5]
+CUBE_TETS = [(0, 1, 2, 6), (0, 2, 3, 6), (0, 3, 7, 6), (0, 7, 4, 6), (0, 4, 5, 6), (0, 5, 1, 6)]
+
+
+def put(target, name, data):
+    folder = os.path.join(CORPUS, target)
+    os.makedirs(folder, exist_ok=True)
+    with open(os.path.join(folder, name), "wb") as f:
+        f.write(data if isinstance(data, bytes) else data.encode())
+
+
+def off_seeds():
+    lines = ["# unit cube", "OFF", "8 6"]
+    lines += ["%g %g %g %g" % (p + (s,)) for p, s in zip(CUBE_XYZ, CUBE_S)]
+    lines += ["%d %d %d %d" % t for t in CUBE_TETS]
+    put("off", "cube.off", "\n".join(lines) + "\n")
+    put("off", "tet_inline.off", "OFF 4 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 2 1 3 # flipped\n")
+    # Three tetrahedra on the face (0, 1, 2): non-manifold.
+    put("off", "nonmanifold.off",
+        "6 3\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 -1\n0.2 0.2 2\n0 1 2 3\n0 2 1 4\n0 1 2 5\n")
+    put("off", "flat_crlf.off", "5 2\r\n0 0 0 1\r\n1 0 0 2\r\n0 1 0 3\r\n0 0 1 4\r\n1 1 0 5\r\n"
+        "0 1 2 3\r\n0 1 2 4\r\n")
+
+
+def vtk_seeds():
+    for name in sorted(os.listdir(SAMPLES)):
+        if name.endswith(".vtk"):
+            shutil.copy(os.path.join(SAMPLES, name), os.path.join(CORPUS, "vtk", name))
+    # A voxel and a hexahedron, 4.2 ASCII.
+    pts = [(x, y, z) for z in (0, 1) for y in (0, 1) for x in (0, 1, 2)]
+    text = "# vtk DataFile Version 4.2\nhexes\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+    text += "POINTS 12 float\n" + " ".join("%d %d %d" % p for p in pts) + "\n"
+    text += "CELLS 2 18\n8 0 1 4 3 6 7 10 9\n8 1 2 4 5 7 8 10 11\nCELL_TYPES 2\n12\n11\n"
+    text += "POINT_DATA 12\nSCALARS pressure double 1\nLOOKUP_TABLE default\n"
+    text += " ".join(str(i) for i in range(12)) + "\n"
+    put("vtk", "hex_voxel_42.vtk", text)
+
+
+def tetgen_seeds():
+    def pair(node, ele):
+        return node + b"\0" + ele
+
+    with open(os.path.join(SAMPLES, "meshio_tetgen.node"), "rb") as f:
+        node = f.read()
+    with open(os.path.join(SAMPLES, "meshio_tetgen.ele"), "rb") as f:
+        ele = f.read()
+    put("tetgen", "meshio.tetgen", pair(node, ele))
+    put("tetgen", "one_based.tetgen", pair(
+        b"5 3 2 1\n1 0 0 0 10 -1 1\n2 1 0 0 11 -1 1\n3 0 1 0 12 -1 0\n4 0 0 1 13 -1 1\n"
+        b"5 1 1 1 14 -1 0\n", b"2 4 1\n1 1 2 3 4 7\n2 2 3 4 5 7\n"))
+    put("tetgen", "ten_node.tetgen", pair(b"4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n",
+                                          b"1 10\n0 0 1 2 3 9 9 9 9 9 9\n"))
+
+
+def mesh_seeds():
+    # fuzz/entries.cpp decode_mesh: vertices - 1, flags, 3 bytes per vertex,
+    # scalars, then cells (a byte with bit 0 clear: tetrahedron, set: hexahedron).
+    coord = lambda v: bytes(int(2 * c) for c in v)  # lattice value b % 8 * 0.5
+    cube = bytes([7, 3]) + b"".join(coord(p) for p in CUBE_XYZ) + bytes(CUBE_S)
+    put("mesh", "cube_tets.bin", cube + b"".join(bytes([0]) + bytes(t) for t in CUBE_TETS))
+    put("mesh", "cube_hex.bin", cube + bytes([1, 0, 1, 2, 3, 4, 5, 6, 7]))
+    put("mesh", "nonmanifold.bin", bytes([5, 0]) + bytes([0, 0, 0, 2, 0, 0, 0, 2, 0, 0, 0, 2,
+                                                         0, 0, 6, 1, 1, 4])
+        + bytes([0, 0, 1, 2, 3, 0, 0, 2, 1, 4, 0, 0, 1, 2, 5]))
+
+
+def tf_seeds():
+    put("tf", "ramp.tf", "# s r g b a\n0 0 0 0 0\n\n0.5 1 0 0 2 # red\n1 1 1 1 4\n")
+    put("tf", "bands.tf", "0 0.2 0.2 0.3 0.05\n0.238 0.2 0.2 0.3 0.05\n0.25 0.1 0.4 1 60\n"
+        "0.262 0.2 0.2 0.3 0.05\n1 0.2 0.2 0.3 0.05\n")
+    put("tf", "single.tf", "+5e-1 1 1 1 1e3\n")
+
+
+def png_chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def png(width, height, depth, colour, rows, extra=b""):
+    raw = b"".join(b"\0" + r for r in rows)
+    return (b"\x89PNG\r\n\x1a\n" +
+            png_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, depth, colour, 0, 0, 0)) +
+            extra + png_chunk(b"IDAT", zlib.compress(raw)) + png_chunk(b"IEND", b""))
+
+
+def image_seeds(pray):
+    put("image", "rgba8.png", png(2, 2, 8, 6, [bytes([255, 0, 0, 255, 0, 255, 0, 128])] * 2))
+    put("image", "grey16.png", png(2, 1, 16, 0, [bytes([0, 0, 255, 255])]))
+    put("image", "palette.png", png(2, 1, 8, 3, [bytes([0, 1])],
+                                    png_chunk(b"PLTE", bytes([0, 0, 0, 255, 255, 255])) +
+                                    png_chunk(b"tRNS", bytes([0]))))
+    put("image", "p6.ppm", b"P6\n# comment\n2 1\n255\n" + bytes([255, 0, 0, 0, 0, 255]))
+    put("image", "p6_16.ppm", b"P6 1 1 65535\n" + bytes([255, 255, 0, 0, 128, 0]))
+    put("image", "p3.ppm", b"P3\n2 1 255\n255 0 0  0 0 255\n")
+    put("image", "p5.pgm", b"P5 2 1 255\n" + bytes([0, 200]))
+    if not pray:
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, args in (("cube_float.exr", []), ("cube_png.png", [])):
+            out = os.path.join(tmp, name)
+            subprocess.run([pray, "render", "--scene", "cube:2", "--backend", "cpu", "--size", "4",
+                            "--quiet", "--out", out] + args, check=True)
+            shutil.copy(out, os.path.join(CORPUS, "image", name))
+
+
+def main():
+    for t in ("off", "vtk", "tetgen", "mesh", "tf", "image"):
+        os.makedirs(os.path.join(CORPUS, t), exist_ok=True)
+    off_seeds()
+    vtk_seeds()
+    tetgen_seeds()
+    mesh_seeds()
+    tf_seeds()
+    image_seeds(sys.argv[1] if len(sys.argv) > 1 else None)
+
+
+if __name__ == "__main__":
+    main()

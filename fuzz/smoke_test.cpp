@@ -1,0 +1,143 @@
+// fuzz/smoke_test.cpp — the fuzz targets without libFuzzer: every seed of
+// fuzz/corpus/<target>/ and a few thousand deterministic mutations of them
+// through the same entries (entries.h), so that a normal (g++) build and
+// the sanitizer builds exercise them on every test run.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fuzz/entries.h"
+
+namespace pray::fuzz {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMutationsPerTarget = 3000;
+
+fs::path corpus_dir(const std::string& target) {
+  const char* root = std::getenv("PRAY_SOURCE_DIR");
+  const fs::path base = root ? fs::path(root) : fs::path(__FILE__).parent_path().parent_path();
+  return base / "fuzz" / "corpus" / target;
+}
+
+std::vector<std::string> seeds(const std::string& target) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(corpus_dir(target)))
+    if (entry.is_regular_file()) files.push_back(entry.path());
+  std::sort(files.begin(), files.end());  // a fixed order: the mutations are reproducible
+  std::vector<std::string> out;
+  for (const auto& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    out.push_back(bytes.str());
+  }
+  return out;
+}
+
+// Numbers a hostile header would use in place of a count, an index or a value.
+const char* const kInteresting[] = {
+    "0",          "-1",  "1",    "2147483647",          "2147483648",     "4294967295",
+    "4294967296", "1e12", "1000000000000", "9223372036854775807", "-9223372036854775808",
+    "nan",        "inf", "-inf", "1e39", "1e-46", "0x10"};
+
+// One of libFuzzer's simpler mutations, chosen by `rng`.
+std::string mutate(std::string s, std::mt19937& rng) {
+  const auto pick = [&](size_t n) { return n == 0 ? size_t(0) : size_t(rng() % n); };
+  switch (rng() % 7) {
+    case 0:  // flip a bit
+      if (!s.empty()) s[pick(s.size())] ^= char(1u << (rng() % 8));
+      break;
+    case 1:  // random byte
+      if (!s.empty()) s[pick(s.size())] = char(rng());
+      break;
+    case 2:  // truncate
+      s.resize(pick(s.size() + 1));
+      break;
+    case 3: {  // delete a range
+      const size_t at = pick(s.size() + 1), n = std::min(s.size() - at, pick(16) + 1);
+      s.erase(at, n);
+      break;
+    }
+    case 4: {  // duplicate a range
+      const size_t at = pick(s.size() + 1), n = std::min(s.size() - at, pick(64) + 1);
+      s.insert(at, s.substr(at, n));
+      break;
+    }
+    case 5:  // insert a byte
+      s.insert(pick(s.size() + 1), 1, char(rng()));
+      break;
+    default: {  // replace a decimal number with an interesting one
+      std::vector<size_t> starts;
+      for (size_t i = 0; i < s.size(); ++i)
+        if (s[i] >= '0' && s[i] <= '9' && (i == 0 || s[i - 1] == ' ' || s[i - 1] == '\n'))
+          starts.push_back(i);
+      if (starts.empty()) break;
+      const size_t at = starts[pick(starts.size())];
+      size_t end = at;
+      while (end < s.size() && s[end] != ' ' && s[end] != '\n') ++end;
+      s.replace(at, end - at, kInteresting[pick(std::size(kInteresting))]);
+    }
+  }
+  return s;
+}
+
+void save(const fs::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+class FuzzSmoke : public testing::TestWithParam<Target> {};
+
+// Stderr is captured (loader warnings would flood the log), so a crash's
+// report is lost with it: each input is saved first to
+// fuzz_smoke_<target>.last, and PRAY_FUZZ_REPLAY=<that file> runs only it,
+// uncaptured.
+TEST_P(FuzzSmoke, SeedsAndMutationsKeepThePromises) {
+  const Target& target = GetParam();
+  const auto run = [&](const std::string& input) {
+    target.entry(reinterpret_cast<const uint8_t*>(input.data()), input.size());
+  };
+  if (const char* replay = std::getenv("PRAY_FUZZ_REPLAY")) {
+    std::ifstream in(replay, std::ios::binary);
+    ASSERT_TRUE(in) << replay;
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    return run(bytes.str());
+  }
+  const std::vector<std::string> corpus = seeds(target.name);
+  ASSERT_FALSE(corpus.empty()) << "no seeds in " << corpus_dir(target.name);
+  const fs::path last = fs::absolute("fuzz_smoke_" + std::string(target.name) + ".last");
+  std::printf("a crash's input: %s (replay: PRAY_FUZZ_REPLAY=that file)\n", last.c_str());
+  std::fflush(stdout);
+  const auto run_saved = [&](const std::string& input) {
+    save(last, input);
+    run(input);
+  };
+  testing::internal::CaptureStderr();
+  for (const auto& seed : corpus) run_saved(seed);
+  std::mt19937 rng(20240901);
+  for (int i = 0; i < kMutationsPerTarget; ++i) {
+    std::string input = corpus[size_t(i) % corpus.size()];
+    for (int k = 0, n = 1 + int(rng() % 4); k < n; ++k) input = mutate(std::move(input), rng);
+    run_saved(input);
+  }
+  testing::internal::GetCapturedStderr();
+  fs::remove(last);
+}
+
+INSTANTIATE_TEST_SUITE_P(Targets, FuzzSmoke, testing::ValuesIn(targets()),
+                         [](const testing::TestParamInfo<Target>& info) {
+                           return std::string(info.param.name);
+                         });
+
+}  // namespace
+}  // namespace pray::fuzz

@@ -1,0 +1,78 @@
+// host/render/frame_planner.h — decomposition and distribution of a frame,
+// and what the frame taught us for the next one (sections 4.1, 5.3).
+// Owns: the frame-to-frame state of the master: the previous quadtree and
+// the per-pixel cost estimate; the choice of tiles (adaptive quadtree with
+// critical value adjustment, or regular N x N) and of their assignment to
+// all devices (Makespan/LPT with optional device weights, or random); the
+// balance statistics computed from the measured costs: estimate error,
+// Table 5.4's tile cost spread against a regular 32 x 32 division, and the
+// load imbalance that P virtual devices would have.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "render/frame.h"
+#include "tiling/cost_map.h"
+#include "tiling/quadtree.h"
+
+namespace pray {
+
+struct PlannerOptions {
+  bool adaptive = true;
+  int regular_n = 32;       // regular:N
+  double p = 2.9;           // eq. (4.9)
+  bool random_assign = false;
+  uint64_t seed = 1;
+  CostMeasure measure = CostMeasure::Steps;
+  int min_side = 4;         // smallest tile side of the quadtree
+  int virtual_devices = 0;  // > 0: also report the imbalance of P devices
+};
+
+struct FramePlan {
+  std::vector<Tile> tiles;
+  std::vector<double> costs;                  // estimated cost of each tile
+  std::vector<std::vector<int>> assignment;   // tiles of each device (all ranks)
+  const Decomposition* decomposition = nullptr;  // when adaptive
+  std::optional<double> critical_w;
+  std::optional<int> quadtree_height;
+  int rounds = 0;  // rounds of the literal critical-value loop this plan stands for
+  double decomposition_ms = 0, distribution_ms = 0;
+};
+
+struct FrameObservation {
+  std::optional<double> estimate_error;
+  std::optional<double> tile_cost_stddev_vs_regular32;
+  std::optional<double> virtual_load_imbalance;
+  std::vector<double> measured_costs;  // actual cost of each tile of the plan
+};
+
+class FramePlanner {
+ public:
+  explicit FramePlanner(const PlannerOptions& options) : options_(options) {}
+
+  // Tiles and their assignment to `devices` devices with relative speeds
+  // `weights` (empty: equal).
+  const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights);
+
+  // After rendering: the frame's per-pixel costs become the next estimate.
+  // `pixels_per_unit` converts path lengths to pixel units (--cost path).
+  FrameObservation observe(const FrameBuffers& frame, double pixels_per_unit);
+
+  const PlannerOptions& options() const { return options_; }
+
+ private:
+  PlannerOptions options_;
+  FramePlan plan_;
+  std::unique_ptr<Decomposition> decomposition_;
+  CostMap estimate_;  // raw per-pixel cost of the previous frame
+  int frames_ = 0;
+  int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
+};
+
+// Mean-normalised standard deviation (coefficient of variation) of values.
+double coefficient_of_variation(const std::vector<double>& values);
+
+}  // namespace pray

@@ -1,0 +1,312 @@
+#include "tiling/quadtree.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+namespace pray {
+
+Quadtree Quadtree::full(int width, int height, int depth, int min_side) {
+  Quadtree q;
+  q.min_side_ = std::max(1, min_side);
+  QuadNode root;
+  root.rect = Tile{0, 0, width, height};
+  q.nodes_.push_back(root);
+  const CostModel unit{nullptr, 1.0};
+  for (int d = 0; d < depth; ++d) {
+    const size_t n = q.nodes_.size();
+    for (size_t i = 0; i < n; ++i)
+      if (q.nodes_[i].leaf() && q.nodes_[i].depth == d && q.splittable(int(i)))
+        q.split_leaf(int(i), unit);
+  }
+  q.update_costs(unit);
+  return q;
+}
+
+bool Quadtree::splittable(int i) const {
+  const Tile& r = nodes_[size_t(i)].rect;
+  return r.width() >= 2 * min_side_ && r.height() >= 2 * min_side_;
+}
+
+void Quadtree::split_leaf(int i, const CostModel& model) {
+  const Tile r = nodes_[size_t(i)].rect;
+  const int xm = (r.x0 + r.x1) / 2, ym = (r.y0 + r.y1) / 2;
+  // Counter-clockwise from the lower left (rows grow downwards).
+  const Tile quads[4] = {{r.x0, ym, xm, r.y1}, {xm, ym, r.x1, r.y1}, {xm, r.y0, r.x1, ym},
+                         {r.x0, r.y0, xm, ym}};
+  for (int k = 0; k < 4; ++k) {
+    QuadNode c;
+    c.rect = quads[k];
+    c.depth = nodes_[size_t(i)].depth + 1;
+    c.cost = model.cost(c.rect);
+    nodes_[size_t(i)].child[k] = int(nodes_.size());
+    nodes_.push_back(c);
+  }
+}
+
+std::vector<int> Quadtree::leaves() const {
+  std::vector<int> out, stack{0};
+  if (nodes_.empty()) return out;
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    const QuadNode& n = nodes_[size_t(i)];
+    if (n.leaf()) {
+      out.push_back(i);
+    } else {
+      for (int k = 3; k >= 0; --k) stack.push_back(n.child[k]);
+    }
+  }
+  return out;
+}
+
+int Quadtree::height() const {
+  int h = 0;
+  for (int i : leaves()) h = std::max(h, nodes_[size_t(i)].depth);
+  return h;
+}
+
+int Quadtree::generational_difference() const {
+  int lo = 1 << 30, hi = 0;
+  for (int i : leaves()) {
+    lo = std::min(lo, nodes_[size_t(i)].depth);
+    hi = std::max(hi, nodes_[size_t(i)].depth);
+  }
+  return hi - lo;
+}
+
+void Quadtree::update_costs(const CostModel& model) {
+  for (auto& n : nodes_) n.cost = model.cost(n.rect);
+}
+
+void Quadtree::rearrange(double w, const CostModel& model) {
+  std::vector<int> stack{0};
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    QuadNode& n = nodes_[size_t(i)];
+    if (n.leaf()) {
+      if (n.cost > w && splittable(i)) {
+        split_leaf(i, model);
+        for (int k = 0; k < 4; ++k) stack.push_back(nodes_[size_t(i)].child[k]);
+      }
+    } else if (n.cost < w) {
+      for (int& c : n.child) c = -1;  // join: the sub-quadtrees go away
+    } else {
+      for (int k = 0; k < 4; ++k) stack.push_back(n.child[k]);
+    }
+  }
+  compact();
+}
+
+int Quadtree::split_above(double w, const CostModel& model) {
+  int splits = 0;
+  std::vector<int> stack;
+  for (int i : leaves()) stack.push_back(i);
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    if (nodes_[size_t(i)].cost > w && splittable(i)) {
+      split_leaf(i, model);
+      ++splits;
+      for (int k = 0; k < 4; ++k) stack.push_back(nodes_[size_t(i)].child[k]);
+    }
+  }
+  return splits;
+}
+
+void Quadtree::compact() {
+  std::vector<QuadNode> kept;
+  kept.reserve(nodes_.size());
+  // Breadth-first copy from the root keeps parents before children.
+  kept.push_back(nodes_[0]);
+  std::vector<int> remap_old{0};
+  for (size_t head = 0; head < kept.size(); ++head) {
+    const int old = remap_old[head];
+    for (int k = 0; k < 4; ++k) {
+      const int c = nodes_[size_t(old)].child[k];
+      if (c < 0) break;
+      kept[head].child[k] = int(kept.size());
+      kept.push_back(nodes_[size_t(c)]);
+      remap_old.push_back(c);
+    }
+  }
+  nodes_.swap(kept);
+}
+
+double density_displacement(double w, int height, int dg) {
+  return w * std::ldexp(1.0, 2 * height) / ((dg + 1) * (w + 1));
+}
+
+namespace {
+
+Decomposition finish(Quadtree tree) {
+  Decomposition d;
+  d.leaf_node = tree.leaves();
+  for (int i : d.leaf_node) {
+    d.tiles.push_back(tree.node(i).rect);
+    d.costs.push_back(tree.node(i).cost);
+  }
+  d.tree = std::move(tree);
+  return d;
+}
+
+// Leaf depth histogram: height and generational difference in O(depth).
+struct DepthCounts {
+  std::vector<int> count;
+  void add(int depth, int n) {
+    if (size_t(depth) >= count.size()) count.resize(size_t(depth) + 1, 0);
+    count[size_t(depth)] += n;
+  }
+  int height() const {
+    for (size_t d = count.size(); d-- > 0;)
+      if (count[d] > 0) return int(d);
+    return 0;
+  }
+  int first() const {
+    for (size_t d = 0; d < count.size(); ++d)
+      if (count[d] > 0) return int(d);
+    return 0;
+  }
+};
+
+}  // namespace
+
+Decomposition first_decomposition(int width, int height, int devices, int min_depth,
+                                  int min_side) {
+  // At least one tile per device (4.1.1); we ask for 16, so that Makespan
+  // has room to balance and W0 (eq. 4.1) scales with the machine.
+  int depth = min_depth;
+  while ((int64_t(1) << (2 * depth)) < 16 * int64_t(devices) && depth < 12) ++depth;
+  return finish(Quadtree::full(width, height, depth, min_side));
+}
+
+Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, int leaves0) {
+  Quadtree tree = previous;
+  tree.update_costs(model);
+  const double w0 = tree.node(0).cost / double(std::max(1, leaves0));  // eq. (4.1)
+  tree.rearrange(w0, model);
+
+  // Splittable leaves by cost (max first) and the leaf depth histogram.
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry> heap;
+  DepthCounts depths;
+  for (int i : tree.leaves()) {
+    depths.add(tree.node(i).depth, 1);
+    if (tree.splittable(i)) heap.push({tree.node(i).cost, i});
+  }
+  auto displacement = [&](double w) {
+    return density_displacement(w, depths.height(), depths.height() - depths.first());
+  };
+
+  // When the loop bottoms out (no leaf left to split, or W would reach 0)
+  // the literal loop runs on to the last positive W without changes.
+  const int64_t last_round = int64_t(std::ceil(w0)) - 1;
+  int64_t j = 0;
+  double w = w0;
+  bool found = false;
+  while (!heap.empty()) {
+    const double c_max = heap.top().first;
+    // The next round that changes the tree: first j* > j with w0 - j* < c_max.
+    const int64_t jstar = std::max<int64_t>(j + 1, int64_t(std::floor(w0 - c_max)) + 1);
+    const double wstar = w0 - double(jstar);
+    if (!(wstar > 0)) break;
+    const double before = displacement(wstar + 1);  // dD_{j*-1}: same tree as now
+    std::vector<int> stack;
+    while (!heap.empty() && heap.top().first > wstar) {
+      stack.push_back(heap.top().second);
+      heap.pop();
+    }
+    while (!stack.empty()) {  // split, recursively, everything above wstar
+      const int n = stack.back();
+      stack.pop_back();
+      const int depth = tree.node(n).depth;
+      tree.split_leaf(n, model);
+      depths.add(depth, -1);
+      depths.add(depth + 1, 4);
+      for (int k = 0; k < 4; ++k) {
+        const int c = tree.node(n).child[k];
+        if (!tree.splittable(c)) continue;
+        if (tree.node(c).cost > wstar)
+          stack.push_back(c);
+        else
+          heap.push({tree.node(c).cost, c});
+      }
+    }
+    j = jstar;
+    w = wstar;
+    if (displacement(wstar) >= p * before) {  // eq. (4.9): critical value
+      found = true;
+      break;
+    }
+  }
+  if (!found && last_round > j) {
+    j = last_round;
+    w = w0 - double(last_round);
+  }
+  Decomposition d = finish(std::move(tree));
+  d.critical_w = w;
+  d.rounds = int(std::min<int64_t>(j, INT32_MAX));
+  return d;
+}
+
+double literal_critical_value(Quadtree& tree, const CostModel& model, double p, int leaves0,
+                              int64_t max_rounds) {
+  tree.update_costs(model);
+  double w = tree.node(0).cost / double(std::max(1, leaves0));
+  tree.rearrange(w, model);
+  double prev = density_displacement(w, tree.height(), tree.generational_difference());
+  for (int64_t j = 1; j < max_rounds; ++j) {
+    const double next_w = w - 1;
+    if (!(next_w > 0)) break;
+    Quadtree trial = tree;
+    trial.rearrange(next_w, model);
+    const double now = density_displacement(next_w, trial.height(), trial.generational_difference());
+    tree = std::move(trial);
+    w = next_w;
+    if (now >= p * prev) break;  // eq. (4.9)
+    prev = now;
+  }
+  return w;
+}
+
+SubQuadtree sub_quadtree(const Decomposition& d, const std::vector<int>& device_tiles) {
+  SubQuadtree s;
+  if (device_tiles.empty() || d.tree.node_count() == 0) return s;
+  // Which tree nodes hold one of this device's leaves.
+  std::vector<int> tile_of(d.tree.node_count(), -1);
+  for (const int t : device_tiles) tile_of[size_t(d.leaf_node[size_t(t)])] = t;
+  std::vector<char> keep(d.tree.node_count(), 0);
+  // Nodes are stored parents first (compact() and split() both append
+  // children after their parent), so a reverse sweep sees children first.
+  for (size_t i = d.tree.node_count(); i-- > 0;) {
+    const QuadNode& n = d.tree.node(int(i));
+    if (n.leaf()) {
+      keep[i] = tile_of[i] >= 0;
+    } else {
+      for (int k = 0; k < 4; ++k) keep[i] = keep[i] || keep[size_t(n.child[k])];
+    }
+  }
+  // Copy the kept part, root first.
+  std::vector<std::pair<int, int>> stack{{0, 0}};
+  s.nodes.push_back({});
+  while (!stack.empty()) {
+    const auto [old, slot] = stack.back();
+    stack.pop_back();
+    const QuadNode& n = d.tree.node(old);
+    s.nodes[size_t(slot)].rect = n.rect;
+    s.nodes[size_t(slot)].tile = tile_of[size_t(old)];
+    if (n.leaf()) continue;
+    for (int k = 0; k < 4; ++k) {
+      const int c = n.child[k];
+      if (!keep[size_t(c)]) continue;
+      const int cs = int(s.nodes.size());
+      s.nodes[size_t(slot)].child[k] = cs;
+      s.nodes.push_back({});
+      stack.push_back({c, cs});
+    }
+  }
+  return s;
+}
+
+}  // namespace pray

@@ -1,0 +1,243 @@
+// Quadtree decomposition (Rule 1, critical value adjustment), Makespan, and
+// the projection schemes (section 4.1, 4.2).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <functional>
+#include <random>
+
+#include "mesh/scenes.h"
+#include "render/frame_planner.h"
+#include "render/single_frame.h"
+#include "schedule/schedule.h"
+#include "tiling/quadtree.h"
+#include "tiling/regular.h"
+
+namespace pray {
+namespace {
+
+// A random, spatially coherent cost map: a few blobs of random strength.
+CostMap random_map(int w, int h, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> c(size_t(w) * size_t(h), 0.0);
+  const int blobs = 1 + int(u(rng) * 4);
+  for (int b = 0; b < blobs; ++b) {
+    const double cx = u(rng) * w, cy = u(rng) * h, r = 2 + u(rng) * w / 3, s = 1 + u(rng) * 40;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const double d2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (r * r);
+        if (d2 < 1) c[size_t(y) * size_t(w) + size_t(x)] += std::floor(s * (1 - d2));
+      }
+  }
+  return CostMap(w, h, std::move(c));
+}
+
+void expect_rule1(const Quadtree& t, double w) {
+  std::vector<int> stack{0};
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    const QuadNode& n = t.node(i);
+    if (n.leaf()) {
+      if (t.splittable(i)) ASSERT_LE(n.cost, w) << "leaf above W";
+    } else {
+      ASSERT_GE(n.cost, w) << "internal node below W";
+      for (int c : n.child) stack.push_back(c);
+    }
+  }
+}
+
+void expect_partition(const std::vector<Tile>& tiles, int w, int h) {
+  std::vector<int> hits(size_t(w) * size_t(h), 0);
+  for (const auto& t : tiles)
+    for (int y = t.y0; y < t.y1; ++y)
+      for (int x = t.x0; x < t.x1; ++x) ++hits[size_t(y) * size_t(w) + size_t(x)];
+  for (int v : hits) ASSERT_EQ(v, 1);
+}
+
+TEST(Quadtree, Rule1HoldsAfterEveryRearrangement) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int w = 40 + int(rng() % 50), h = 30 + int(rng() % 60);
+    const CostMap map = random_map(w, h, rng);
+    const CostModel model{&map, 1.0};
+    Quadtree t = Quadtree::full(w, h, int(rng() % 4), 2);
+    t.update_costs(model);
+    for (int k = 0; k < 6; ++k) {  // successive limits, up and down
+      const double limit = 1 + double(rng() % 4000);
+      t.rearrange(limit, model);
+      expect_rule1(t, limit);
+      std::vector<Tile> tiles;
+      for (int i : t.leaves()) tiles.push_back(t.node(i).rect);
+      expect_partition(tiles, w, h);
+    }
+  }
+}
+
+TEST(Quadtree, ChildrenAreCounterClockwiseFromLowerLeft) {
+  const Quadtree t = Quadtree::full(64, 64, 1, 4);
+  const auto& r = t.node(0);
+  EXPECT_EQ(t.node(r.child[0]).rect.y0, 32);  // lower left: bottom half (rows grow down)
+  EXPECT_EQ(t.node(r.child[0]).rect.x0, 0);
+  EXPECT_EQ(t.node(r.child[1]).rect.x0, 32);  // lower right
+  EXPECT_EQ(t.node(r.child[2]).rect.y0, 0);   // upper right
+  EXPECT_EQ(t.node(r.child[3]).rect.x1, 32);  // upper left
+}
+
+TEST(Quadtree, Figure47DensityDisplacement) {
+  // dg = 1, W = 6: (dg + 1)(W + 1) = 14 density possibilities; with h = 2,
+  // dD = 6 * 4^2 / 14 = 6.857 / A_image, as printed in Figure 4.7.
+  EXPECT_EQ((1 + 1) * (6 + 1), 14);
+  EXPECT_NEAR(density_displacement(6, 2, 1), 6.857, 1e-3);
+  // Section 4.1.1's example: dg = 1, W = 2 -> (dg + 1)(W + 1) = 6.
+  EXPECT_NEAR(density_displacement(2, 0, 1), 2.0 / 6.0, 1e-12);
+}
+
+TEST(Quadtree, EventDrivenAdjustmentEqualsTheLiteralLoop) {
+  std::mt19937 rng(17);
+  int long_loops = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int w = 32 + int(rng() % 33), h = 32 + int(rng() % 33);
+    const CostMap map = random_map(w, h, rng);
+    const CostModel model{&map, 1.0};
+    const double p = 1.5 + (rng() % 30) / 10.0;
+    Quadtree start = Quadtree::full(w, h, 1 + int(rng() % 3), 2);
+    const int leaves0 = int(start.leaves().size());
+    // previous frame's tree: a rearranged one
+    start.update_costs(model);
+    start.rearrange(map.total() / 7 + 1, model);
+    Quadtree literal = start;
+    const double w_literal = literal_critical_value(literal, model, p, leaves0);
+    const Decomposition fast = adapt(start, model, p, leaves0);
+    long_loops += fast.rounds > 20;
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    EXPECT_DOUBLE_EQ(fast.critical_w, w_literal);
+    std::vector<Tile> a, b = fast.tiles;
+    for (int i : literal.leaves()) a.push_back(literal.node(i).rect);
+    auto key = [](const Tile& t) { return std::make_tuple(t.y0, t.x0, t.y1, t.x1); };
+    auto less = [&](const Tile& x, const Tile& y) { return key(x) < key(y); };
+    std::sort(a.begin(), a.end(), less);
+    std::sort(b.begin(), b.end(), less);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(key(a[i]), key(b[i]));
+    expect_partition(fast.tiles, w, h);
+  }
+  EXPECT_GT(long_loops, 30);  // most trials really ran many rounds of W - 1
+}
+
+TEST(Quadtree, AdaptationIsStableFromFrameToFrame) {
+  std::mt19937 rng(5);
+  const CostMap map = random_map(256, 256, rng);
+  const CostModel model{&map, 1.0};
+  Decomposition d = first_decomposition(256, 256, 2);
+  const int leaves0 = int(d.tiles.size());
+  d = adapt(d.tree, model, 2.9, leaves0);
+  const size_t tiles = d.tiles.size();
+  for (int k = 0; k < 5; ++k) {  // the same estimate again: the same tree
+    d = adapt(d.tree, model, 2.9, leaves0);
+    EXPECT_EQ(d.tiles.size(), tiles);
+  }
+}
+
+TEST(Makespan, Figure48SevenTilesOnTwoDevices) {
+  const std::vector<double> costs = {4, 17, 1, 3, 2, 1, 2};
+  const auto a = assign_makespan(costs, 2);
+  const auto loads = device_loads(a, costs);
+  EXPECT_EQ(loads[0], 17);
+  EXPECT_EQ(loads[1], 13);
+  EXPECT_NEAR(load_imbalance(loads), 1 - 15.0 / 17.0, 1e-12);
+}
+
+TEST(Makespan, LptIsWithinGrahamsBoundOfOptimal) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int m = 2 + int(rng() % 2), n = 3 + int(rng() % 6);
+    std::vector<double> costs;
+    for (int i = 0; i < n; ++i) costs.push_back(double(1 + rng() % 20));
+    // brute force the optimal makespan over all m^n assignments
+    double best = 1e30;
+    std::vector<int> pick(size_t(n), 0);
+    for (;;) {
+      std::vector<double> load(size_t(m), 0);
+      for (int i = 0; i < n; ++i) load[size_t(pick[size_t(i)])] += costs[size_t(i)];
+      best = std::min(best, *std::max_element(load.begin(), load.end()));
+      int i = 0;
+      while (i < n && ++pick[size_t(i)] == m) pick[size_t(i++)] = 0;
+      if (i == n) break;
+    }
+    const auto loads = device_loads(assign_makespan(costs, m), costs);
+    const double lpt = *std::max_element(loads.begin(), loads.end());
+    EXPECT_LE(lpt, (4.0 / 3.0 - 1.0 / (3.0 * m)) * best + 1e-9);
+  }
+}
+
+TEST(Makespan, WeightsMakeUnequalDevicesFinishTogether) {
+  const std::vector<double> costs(60, 1.0);
+  const auto a = assign_makespan(costs, 2, {1.0, 2.0});
+  const auto loads = device_loads(a, costs);
+  EXPECT_NEAR(loads[1] / loads[0], 2.0, 0.1);
+}
+
+TEST(Makespan, RandomIsARoundRobinOfAShuffle) {
+  const auto a = assign_random(10, 3, 42);
+  EXPECT_EQ(a[0].size(), 4u);
+  EXPECT_EQ(a[2].size(), 3u);
+  EXPECT_EQ(assign_random(10, 3, 42), a);
+}
+
+TEST(Planner, SubQuadtreeHoldsExactlyTheDevicesLeaves) {
+  std::mt19937 rng(9);
+  const CostMap map = random_map(128, 96, rng);
+  Decomposition d = first_decomposition(128, 96, 3);
+  d = adapt(d.tree, CostModel{&map, 1.0}, 2.9, int(d.tiles.size()));
+  const auto assignment = assign_makespan(d.costs, 3);
+  for (const auto& list : assignment) {
+    const SubQuadtree s = sub_quadtree(d, list);
+    std::vector<int> found;
+    for (const auto& n : s.nodes)
+      if (n.tile >= 0) found.push_back(n.tile);
+    std::vector<int> want = list;
+    std::sort(found.begin(), found.end());
+    std::sort(want.begin(), want.end());
+    EXPECT_EQ(found, want);
+  }
+}
+
+TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
+  const TetMesh mesh = build_mesh(make_scene("shell:16"));
+  auto cpu = make_cpu_backend(3);
+  PlannerOptions po;
+  FramePlanner planner(po);
+  FrameResult results[3];
+  const ProjectionScheme schemes[3] = {ProjectionScheme::All, ProjectionScheme::Tiles,
+                                       ProjectionScheme::Quadtree};
+  const TransferFunction tf = load_transfer_function("rainbow");
+  FrameContext ctx;
+  ctx.mesh = &mesh;
+  ctx.camera = fit_camera(mesh, {20, 40, 0}, 120, 100);
+  ctx.tf = tf.packed(1.0);
+  ctx.tf_points = tf.size();
+  // Two frames so that the second one uses an adapted (irregular) quadtree.
+  FrameBuffers warm;
+  warm.resize(120, 100);
+  FrameCounters wc;
+  const FramePlan& p0 = planner.plan(120, 100, 3, {});
+  ctx.decomposition = p0.decomposition;
+  cpu->render(ctx, p0.tiles, p0.assignment, warm, wc);
+  planner.observe(warm, ctx.camera.scale);
+  const FramePlan& plan = planner.plan(120, 100, 3, {});
+  ASSERT_TRUE(plan.critical_w.has_value());
+  ctx.decomposition = plan.decomposition;
+  for (int s = 0; s < 3; ++s) {
+    ctx.projection = schemes[s];
+    results[s].buffers.resize(120, 100);
+    cpu->render(ctx, plan.tiles, plan.assignment, results[s].buffers, results[s].counters);
+  }
+  EXPECT_EQ(results[0].buffers.entry, results[1].buffers.entry);
+  EXPECT_EQ(results[0].buffers.entry, results[2].buffers.entry);
+  EXPECT_EQ(results[0].buffers.image.rgba, results[2].buffers.image.rgba);
+  EXPECT_EQ(results[1].buffers.steps, results[2].buffers.steps);
+}
+
+}  // namespace
+}  // namespace pray
