@@ -3,8 +3,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(PRAY_TEST_ENV "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache"
-    "PRAY_BINARY=$<TARGET_FILE:pray>" "PRAY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# Paths the tests need are compiled in (tests/support/test_support.cpp sets
+# them as environment defaults at start-up), so that a test binary run by
+# hand behaves as under CTest.
+function(pray_test_defaults target)
+  target_compile_definitions(${target} PRIVATE
+    PRAY_TEST_BINARY="$<TARGET_FILE:pray>" PRAY_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PRAY_TEST_POCL_CACHE="${PROJECT_BINARY_DIR}/pocl-cache" PRAY_TEST_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endfunction()
 
 set(PRAY_TEST_LABELS unit slow)
 if(PRAY_WITH_OPENCL)
@@ -17,9 +23,9 @@ foreach(label ${PRAY_TEST_LABELS})
     target_include_directories(${label}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
     target_compile_options(${label}_tests PRIVATE ${PRAY_WARNINGS})
     target_link_libraries(${label}_tests PRIVATE pray_core GTest::gtest GTest::gtest_main)
+    pray_test_defaults(${label}_tests)
     add_dependencies(${label}_tests pray)
-    gtest_discover_tests(${label}_tests PROPERTIES LABELS ${label} ENVIRONMENT "${PRAY_TEST_ENV}"
-                         DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${label}_tests PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
 

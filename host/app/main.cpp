@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
   render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
   render->add_option("--cutoff", ro.cutoff, "early ray termination at this transmittance");
   render->add_option("--seed", ro.seed, "seed of --assign random");
+  render->add_option("--timeout", ro.timeout,
+                     "cluster: seconds to wait for a rank before stopping the job");
   render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
   render->add_option("--stats", ro.stats, "statistics JSON");
   render->add_flag("--quiet", ro.quiet, "no progress or summary");

@@ -6,7 +6,14 @@
 #include <filesystem>
 #include <optional>
 
+#include <unistd.h>
+
+#include <sstream>
+
 #include "app/commands.h"
+#include "cluster/executor.h"
+#include "cluster/messages.h"
+#include "cluster/span_codec.h"
 #include "app/progress.h"
 #include "io/image.h"
 #include "io/stats.h"
@@ -17,6 +24,10 @@
 #include "schedule/schedule.h"
 #include "render/frame_planner.h"
 #include "util/log.h"
+
+#ifdef PRAY_WITH_MPI
+#include "cluster/mpi_session.h"
+#endif
 
 namespace pray {
 namespace {
@@ -57,31 +68,38 @@ void make_parent(const std::string& path) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 }
 
-}  // namespace
-
-int run_render(RenderOptions o) {
-  validate(o);
-  set_log_quiet(o.quiet);
-  const auto t_load = clock_type::now();
-  TetMesh mesh =
-      build_mesh(o.scene.empty() ? load_mesh_file(o.mesh_path, o.field) : make_scene(o.scene),
-                 BuildOptions{o.repair, false});
-  const TransferFunction tf = load_transfer_function(o.tf);
-  std::unique_ptr<Backend> backend = select_backend(o);
-  const double load_ms = ms_since(t_load);
-  const int ndev = backend->device_count();
-  o.devices = ndev;
-
+// Everything a rank needs before its first frame.
+struct Setup {
+  TetMesh mesh;
+  TransferFunction tf;
+  std::unique_ptr<Backend> backend;
   FrameContext ctx;
-  ctx.mesh = &mesh;
-  ctx.tf = tf.packed(o.density);
-  ctx.tf_points = tf.size();
-  ctx.integrator = o.integrator;
-  ctx.precision = o.precision;
-  ctx.projection =
-      o.projection == ProjectionScheme::Quadtree ? ProjectionScheme::Tiles : o.projection;
-  ctx.cutoff = o.backend == "reference" ? 0.0 : o.cutoff;
+  double load_ms = 0;
+};
 
+TetMesh load_mesh(const RenderOptions& o) {
+  return build_mesh(o.scene.empty() ? load_mesh_file(o.mesh_path, o.field) : make_scene(o.scene),
+                    BuildOptions{o.repair, false});
+}
+
+// Transfer function, backend and frame context for a loaded mesh.
+void prepare(RenderOptions& o, Setup& s) {
+  s.tf = load_transfer_function(o.tf);
+  s.backend = select_backend(o);
+  s.ctx.mesh = &s.mesh;
+  s.ctx.tf = s.tf.packed(o.density);
+  s.ctx.tf_points = s.tf.size();
+  s.ctx.integrator = o.integrator;
+  s.ctx.precision = o.precision;
+  s.ctx.projection = o.projection;
+  s.ctx.cutoff = o.backend == "reference" ? 0.0 : o.cutoff;
+}
+
+// The master's frame loop (the only loop of a single-process run).
+int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
+  const TetMesh& mesh = setup.mesh;
+  FrameContext& ctx = setup.ctx;
+  const int ndev = executor.devices();
   PlannerOptions po;
   po.adaptive = o.regular_tiles() == 0;
   po.regular_n = o.regular_tiles();
@@ -108,9 +126,9 @@ int run_render(RenderOptions o) {
     ctx.camera = fit_camera(mesh, fs.angles, o.width, o.height);
 
     const std::vector<double> weights =
-        o.device_weights == "measured" ? backend->device_weights() : std::vector<double>{};
+        o.device_weights == "measured" ? executor.device_weights() : std::vector<double>{};
     const FramePlan& plan = planner.plan(o.width, o.height, ndev, weights);
-    ctx.decomposition = plan.decomposition;
+    ctx.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
     fs.times.decomposition = plan.decomposition_ms;
     fs.times.distribution = plan.distribution_ms;
     fs.tiles = int(plan.tiles.size());
@@ -119,7 +137,8 @@ int run_render(RenderOptions o) {
 
     buffers.resize(o.width, o.height);
     FrameCounters counters;
-    backend->render(ctx, plan.tiles, plan.assignment, buffers, counters);
+    ExchangeTimes exchange;
+    executor.render(ctx, f, plan, buffers, counters, exchange);
 
     const FrameObservation seen = planner.observe(buffers, ctx.camera.scale);
     fs.estimate_error = seen.estimate_error;
@@ -133,7 +152,12 @@ int run_render(RenderOptions o) {
     fs.lost_rays = counters.lost_rays;
     fs.degenerate_rays = counters.degenerate_rays;
     fs.terminated_rays = counters.terminated_rays;
-    fs.raw_bytes = int64_t(o.width) * o.height * 4 * int64_t(sizeof(float));
+    fs.times.distribution += exchange.distribution;
+    fs.times.encode = exchange.encode;
+    fs.times.send = exchange.send;
+    fs.times.merge = exchange.merge;
+    fs.message_bytes = exchange.message_bytes;
+    fs.raw_bytes = exchange.raw_bytes;
     const auto loads = device_loads(plan.assignment, plan.costs);
     std::vector<double> device_ms;
     for (size_t d = 0; d < counters.devices.size(); ++d) {
@@ -176,19 +200,128 @@ int run_render(RenderOptions o) {
   if (!o.stats.empty()) {
     nlohmann::json config = o.config_json();
     config["backend_devices"] = nlohmann::json::array();
-    for (int d = 0; d < ndev; ++d) config["backend_devices"].push_back(backend->device_name(d));
-    config["load_ms"] = load_ms;
+    for (int d = 0; d < ndev; ++d) config["backend_devices"].push_back(executor.device_name(d));
+    config["ranks"] = executor.ranks();
+    config["load_ms"] = setup.load_ms;
     write_json(o.stats, stats_json(config, mesh, stats));
   }
   int64_t lost = 0, steps = 0;
   double render_ms = 0;
   for (const auto& s : stats) lost += s.lost_rays, steps += s.steps, render_ms += s.times.render;
   log_info("rendered " + std::to_string(o.frames) + " frame(s) " + std::to_string(o.width) + "x" +
-           std::to_string(o.height) + " with " + o.backend + " (" + std::to_string(ndev) +
-           " devices): " + std::to_string(steps) + " steps, " +
+ std::to_string(o.height) + " with " + o.backend + " (" + std::to_string(ndev) +
+           " devices, " + std::to_string(executor.ranks()) + " rank(s)): " + std::to_string(steps) + " steps, " +
            std::to_string(render_ms > 0 ? double(steps) / render_ms / 1e3 : 0.0) +
            " Msteps/s, lost_rays " + std::to_string(lost));
   return 0;
+}
+
+SpanCodecOptions codec_for(const RenderOptions& o) {
+  SpanCodecOptions c;
+  const std::string ext = std::filesystem::path(o.out).extension().string();
+  if (ext == ".png" || ext == ".ppm") c.format = PixelFormat::Rgb8;
+  c.background = o.background;
+  c.path_cost = o.cost == "path";
+  return c;
+}
+
+int run_local(RenderOptions& o) {
+  Setup setup;
+  const auto t0 = clock_type::now();
+  setup.mesh = load_mesh(o);
+  prepare(o, setup);
+  setup.load_ms = ms_since(t0);
+  o.devices = setup.backend->device_count();
+  LocalExecutor executor(*setup.backend);
+  return frame_loop(o, setup, executor);
+}
+
+#ifdef PRAY_WITH_MPI
+// Cluster mode: every rank loads the mesh itself when the file is readable
+// everywhere, else rank 0 loads it and broadcasts it (docs/cluster.md).
+// Start-up errors are agreed on collectively, so that rank 0 prints one line
+// naming the failing rank and every rank exits with its code.
+int run_cluster(RenderOptions& o) {
+  mpi::Session session;
+  const bool master = session.rank() == 0;
+  if (!master) set_log_quiet(true);
+  Setup setup;
+  std::string message;
+  int code = 0;
+  auto step = [&](auto&& fn) {
+    std::string error;
+    int error_code = 0;
+    try {
+      fn();
+    } catch (const std::exception& e) {
+      error = e.what();
+      error_code = dynamic_cast<const InputError*>(&e) ? 2 : 1;
+    }
+    if (session.agree(error.empty(), error, error_code, message, code)) return true;
+    if (master) log_error(message);
+    return false;
+  };
+  const auto t0 = clock_type::now();
+  const bool readable = o.mesh_path.empty() || ::access(o.mesh_path.c_str(), R_OK) == 0;
+  const bool everywhere = session.all_true(readable);
+  std::vector<uint8_t> bytes;
+  if (!step([&] {
+        if (everywhere || master) setup.mesh = load_mesh(o);
+        if (!everywhere && master) bytes = encode_mesh(setup.mesh);
+      }))
+    return code;
+  if (!everywhere) {
+    session.broadcast(bytes);
+    if (!step([&] {
+          if (!master) setup.mesh = decode_mesh(bytes.data(), bytes.size());
+        }))
+      return code;
+  }
+  if (!step([&] { prepare(o, setup); })) return code;
+  setup.load_ms = ms_since(t0);
+
+  const std::vector<int> per_rank = session.allgather(setup.backend->device_count());
+  std::string names;
+  for (int d = 0; d < setup.backend->device_count(); ++d)
+    names += "rank " + std::to_string(session.rank()) + ": " + setup.backend->device_name(d) + "\n";
+  const auto gathered = session.gather_to_master(names);
+  mpi::ClusterOptions co;
+  co.codec = codec_for(o);
+  co.timeout_s = o.timeout;
+  co.width = o.width;
+  co.height = o.height;
+  try {
+    if (!master) {
+      mpi::serve(session, *setup.backend, setup.ctx, co);
+      return 0;
+    }
+    std::vector<std::string> device_names;
+    for (const auto& block : gathered) {
+      std::istringstream lines(block);
+      for (std::string line; std::getline(lines, line);) device_names.push_back(line);
+    }
+    auto executor = mpi::make_master_executor(session, *setup.backend, co, per_rank, device_names);
+    o.devices = setup.backend->device_count();
+    const int rc = frame_loop(o, setup, *executor);
+    executor->finish();
+    return rc;
+  } catch (const std::exception& e) {
+    // A failure in the middle of a frame: stop every rank now, with one line.
+    log_error(std::string(master ? "" : "") + e.what());
+    session.abort(dynamic_cast<const InputError*>(&e) ? 2 : 1);
+  }
+}
+#endif
+
+}  // namespace
+
+int run_render(RenderOptions o) {
+  validate(o);
+  set_log_quiet(o.quiet);
+#ifdef PRAY_WITH_MPI
+  if (mpi::launched_under_mpi()) return run_cluster(o);
+#endif
+  return run_local(o);
 }
 
 }  // namespace pray

@@ -39,6 +39,7 @@ struct RenderOptions {
   bool quiet = false;
   bool stats_tiles = false;  // include every tile (rect, device, costs) in stats.json
   uint64_t seed = 1;
+  double timeout = 600;  // cluster: longest wait for a rank's message (s)
 
   int regular_tiles() const;  // N of regular:N, or 0 for adaptive
   nlohmann::json config_json() const;

@@ -13,6 +13,7 @@
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <half.h>
+#include <fcntl.h>
 #include <png.h>
 #include <sys/stat.h>
 #include <sys/types.h>
@@ -94,6 +95,15 @@ uint8_t to_byte(float v) {
   return static_cast<uint8_t>(std::lround(clamp01(v) * 255.0f));
 }
 
+}  // namespace
+
+void composite_rgb8(const float* rgba, const std::array<float, 3>& bg, uint8_t* out) {
+  const float uncovered = 1.0f - clamp01(rgba[3]);
+  for (size_t c = 0; c < 3; ++c) out[c] = to_byte(rgba[c] + uncovered * bg[c]);
+}
+
+namespace {
+
 // ---------------------------------------------------------------------------------------------
 // 8-bit output shared by PNG and PPM: the premultiplied colour composited over the background,
 // out = C + (1 - A) bg, clamped and rounded; alpha (= A) appended when with_alpha.  No transfer
@@ -103,10 +113,8 @@ std::vector<uint8_t> to_8bit(const Image& image, const std::array<float, 3>& bg,
   const size_t channels = with_alpha ? 4 : 3;
   std::vector<uint8_t> out(pixels * channels);
   for (size_t i = 0; i < pixels; ++i) {
-    const float* p = &image.rgba[i * 4];
-    const float uncovered = 1.0f - clamp01(p[3]);
     uint8_t* o = &out[i * channels];
-    for (size_t c = 0; c < 3; ++c) o[c] = to_byte(p[c] + uncovered * bg[c]);
+    composite_rgb8(&image.rgba[i * 4], bg, o);
     // Already composited: the pixel is opaque (PNG alpha is straight, so
     // writing A here would apply coverage twice in every viewer).
     if (with_alpha) o[3] = 255;
@@ -583,26 +591,29 @@ class TempFile {
 };
 
 Bytes read_all(const std::string& path) {
-  FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) fail(errno_text(errno));
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) fail(errno_text(errno));
   struct Closer {
-    FILE* f;
-    ~Closer() { std::fclose(f); }
-  } closer{file};
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
   // A FIFO or a device (/dev/zero) would be read until the size limit or forever.
   struct stat st {};
-  if (fstat(fileno(file), &st) != 0) fail(errno_text(errno));
+  if (::fstat(fd, &st) != 0) fail(errno_text(errno));
   if (S_ISDIR(st.st_mode)) fail(errno_text(EISDIR));
   if (!S_ISREG(st.st_mode)) fail("not a regular file");
   if (uint64_t(st.st_size) > kMaxFileBytes) fail("file too large");
-  Bytes bytes;
-  unsigned char buffer[1 << 16];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof buffer, file)) > 0) {
-    bytes.insert(bytes.end(), buffer, buffer + n);
-    if (bytes.size() > kMaxFileBytes) fail("file too large");
+  Bytes bytes(size_t(st.st_size));
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t got = ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) fail(errno_text(errno));
+    if (got == 0) break;  // the file shrank while we read it
+    done += size_t(got);
   }
-  if (std::ferror(file)) fail(errno_text(errno));
+  bytes.resize(done);
   return bytes;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,10 @@ struct WriteOptions {
   std::array<float, 3> background{0, 0, 0};  // composited under 8-bit outputs only
   bool half = false;                         // EXR: 16-bit half channels
 };
+
+// The 8-bit value PNG/PPM store for a premultiplied pixel: C + (1 - A) bg,
+// clamped to [0, 1], rounded (half away from zero) — 3 bytes.
+void composite_rgb8(const float* rgba, const std::array<float, 3>& background, uint8_t* out);
 
 // Writes by extension (.exr, .png, .ppm), through a temporary file renamed
 // into place, so that a killed run never leaves a truncated image under the

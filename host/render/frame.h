@@ -15,7 +15,7 @@
 
 namespace pray {
 
-struct Decomposition;  // tiling/quadtree.h
+struct SubQuadtree;  // tiling/quadtree.h
 
 enum class Precision { Float, Double };
 enum class ProjectionScheme { All, Tiles, Quadtree };
@@ -34,9 +34,10 @@ struct FrameContext {
   IntegratorConfig integrator;
   Precision precision = Precision::Float;
   ProjectionScheme projection = ProjectionScheme::Tiles;
-  // The quadtree the tiles are the leaves of (faces-per-quadtree); null for
-  // regular tiles, which then project faces-per-tile.
-  const Decomposition* decomposition = nullptr;
+  // The (sub-)quadtree whose leaves are the tiles, leaf tile = index into the
+  // tiles given to render() (faces-per-quadtree); null for regular tiles,
+  // which then project faces-per-tile.
+  const SubQuadtree* quadtree = nullptr;
   double cutoff = 1e-4;  // early ray termination: stop when transmittance <= cutoff
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: number of tets + 16)
 

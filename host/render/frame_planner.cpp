@@ -62,6 +62,9 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
     p.tiles = decomposition_->tiles;
     p.costs = decomposition_->costs;
     p.decomposition = decomposition_.get();
+    std::vector<int> all(p.tiles.size());
+    std::iota(all.begin(), all.end(), 0);
+    p.quadtree = sub_quadtree(*decomposition_, all);
     p.quadtree_height = decomposition_->tree.height();
     p.rounds = decomposition_->rounds;
   } else {

@@ -36,6 +36,7 @@ struct FramePlan {
   std::vector<double> costs;                  // estimated cost of each tile
   std::vector<std::vector<int>> assignment;   // tiles of each device (all ranks)
   const Decomposition* decomposition = nullptr;  // when adaptive
+  SubQuadtree quadtree;  // the whole tree as a sub-quadtree of every tile (when adaptive)
   std::optional<double> critical_w;
   std::optional<int> quadtree_height;
   int rounds = 0;  // rounds of the literal critical-value loop this plan stands for

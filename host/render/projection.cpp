@@ -73,15 +73,14 @@ void faces_for_tile(const VisibleFaces& faces, const Tile& tile, std::vector<int
 
 void device_candidates(const VisibleFaces& faces, const std::vector<Tile>& tiles,
                        const std::vector<int>& list, ProjectionScheme scheme,
-                       const Decomposition* decomposition,
-                       std::vector<std::vector<int32_t>>& out) {
+                       const SubQuadtree* quadtree, std::vector<std::vector<int32_t>>& out) {
   out.resize(list.size());
   for (auto& v : out) v.clear();
-  if (scheme != ProjectionScheme::Quadtree || !decomposition) {
+  if (scheme != ProjectionScheme::Quadtree || !quadtree) {
     for (size_t k = 0; k < list.size(); ++k) faces_for_tile(faces, tiles[size_t(list[k])], out[k]);
     return;
   }
-  const SubQuadtree sub = sub_quadtree(*decomposition, list);
+  const SubQuadtree sub = restrict_quadtree(*quadtree, list);
   if (sub.nodes.empty()) return;
   std::vector<int> slot(tiles.size(), -1);  // tile index -> position in list
   for (size_t k = 0; k < list.size(); ++k) slot[size_t(list[k])] = int(k);

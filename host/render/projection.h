@@ -38,12 +38,11 @@ void faces_for_tile(const VisibleFaces& faces, const Tile& tile, std::vector<int
 // The candidate faces of each of one device's tiles (out[k] for tiles[list[k]],
 // in visible order): faces-per-tile tests every face against every tile,
 // O(m n); faces-per-quadtree (4.2.2) descends the device's sub-quadtree and
-// prunes at the first node a face misses, O(m log n).  Quadtree needs
-// ctx.decomposition (else faces-per-tile).  Not used for ProjectionScheme::All.
+// prunes at the first node a face misses, O(m log n).  Quadtree needs a
+// quadtree over the tiles (else faces-per-tile).  Not for ProjectionScheme::All.
 void device_candidates(const VisibleFaces& faces, const std::vector<Tile>& tiles,
                        const std::vector<int>& list, ProjectionScheme scheme,
-                       const Decomposition* decomposition,
-                       std::vector<std::vector<int32_t>>& out);
+                       const SubQuadtree* quadtree, std::vector<std::vector<int32_t>>& out);
 
 template <class Real>
 struct EntryLists {

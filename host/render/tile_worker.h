@@ -67,7 +67,7 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
     double projection_ms = 0;
     if (!project_all) {  // faces-per-tile or faces-per-quadtree for all its tiles
       const auto p0 = clock::now();
-      device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.decomposition,
+      device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.quadtree,
                         candidates);
       projection_ms += elapsed_ms(p0);
     }

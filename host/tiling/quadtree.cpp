@@ -309,4 +309,40 @@ SubQuadtree sub_quadtree(const Decomposition& d, const std::vector<int>& device_
   return s;
 }
 
+SubQuadtree restrict_quadtree(const SubQuadtree& tree, const std::vector<int>& tiles) {
+  SubQuadtree s;
+  if (tree.nodes.empty() || tiles.empty()) return s;
+  int max_tile = -1;
+  for (const auto& n : tree.nodes) max_tile = std::max(max_tile, n.tile);
+  std::vector<char> wanted(size_t(max_tile + 1), 0);
+  for (const int t : tiles)
+    if (t >= 0 && t <= max_tile) wanted[size_t(t)] = 1;
+  // Children are stored after their parents: a reverse sweep sees them first.
+  std::vector<char> keep(tree.nodes.size(), 0);
+  for (size_t i = tree.nodes.size(); i-- > 0;) {
+    const auto& n = tree.nodes[i];
+    keep[i] = n.tile >= 0 && wanted[size_t(n.tile)];
+    for (const int c : n.child) keep[i] = keep[i] || (c >= 0 && keep[size_t(c)]);
+  }
+  if (!keep[0]) return s;
+  std::vector<std::pair<int, int>> stack{{0, 0}};
+  s.nodes.push_back({});
+  while (!stack.empty()) {
+    const auto [old, slot] = stack.back();
+    stack.pop_back();
+    const auto& n = tree.nodes[size_t(old)];
+    s.nodes[size_t(slot)].rect = n.rect;
+    s.nodes[size_t(slot)].tile = n.tile >= 0 && wanted[size_t(n.tile)] ? n.tile : -1;
+    for (int k = 0; k < 4; ++k) {
+      const int c = n.child[k];
+      if (c < 0 || !keep[size_t(c)]) continue;
+      const int cs = int(s.nodes.size());
+      s.nodes[size_t(slot)].child[k] = cs;
+      s.nodes.push_back({});
+      stack.push_back({c, cs});
+    }
+  }
+  return s;
+}
+
 }  // namespace pray

@@ -122,5 +122,8 @@ struct SubQuadtree {
   std::vector<Node> nodes;  // nodes[0] is the root (empty: device has no tiles)
 };
 SubQuadtree sub_quadtree(const Decomposition& d, const std::vector<int>& device_tiles);
+// The part of a sub-quadtree holding the given tiles (a rank's tree -> one
+// of its devices' trees).
+SubQuadtree restrict_quadtree(const SubQuadtree& tree, const std::vector<int>& tiles);
 
 }  // namespace pray

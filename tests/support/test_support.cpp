@@ -28,6 +28,24 @@ Cleanup& cleanup() {
   static Cleanup c;
   return c;
 }
+// Environment defaults of every test binary (see tests/CMakeLists.txt):
+// set before main() so that library code and child processes see them.
+struct Defaults {
+  Defaults() {
+#ifdef PRAY_TEST_BINARY
+    setenv("PRAY_BINARY", PRAY_TEST_BINARY, 0);
+    setenv("PRAY_SOURCE_DIR", PRAY_TEST_SOURCE_DIR, 0);
+    setenv("POCL_CACHE_DIR", PRAY_TEST_POCL_CACHE, 0);
+    if (*PRAY_TEST_MPIEXEC) setenv("PRAY_MPIEXEC", PRAY_TEST_MPIEXEC, 0);
+#endif
+    // Open MPI refuses root without these (CI runs as root).
+    setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 0);
+    setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 0);
+    setenv("OMPI_MCA_rmaps_base_oversubscribe", "1", 0);
+  }
+};
+const Defaults defaults;
+
 }  // namespace
 
 std::string temp_dir(const std::string& tag) {

@@ -222,12 +222,12 @@ TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
   warm.resize(120, 100);
   FrameCounters wc;
   const FramePlan& p0 = planner.plan(120, 100, 3, {});
-  ctx.decomposition = p0.decomposition;
+  ctx.quadtree = &p0.quadtree;
   cpu->render(ctx, p0.tiles, p0.assignment, warm, wc);
   planner.observe(warm, ctx.camera.scale);
   const FramePlan& plan = planner.plan(120, 100, 3, {});
   ASSERT_TRUE(plan.critical_w.has_value());
-  ctx.decomposition = plan.decomposition;
+  ctx.quadtree = &plan.quadtree;
   for (int s = 0; s < 3; ++s) {
     ctx.projection = schemes[s];
     results[s].buffers.resize(120, 100);

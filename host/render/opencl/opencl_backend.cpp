@@ -249,7 +249,7 @@ class OpenClBackend final : public Backend {
                      FrameCounters& partial, DeviceReport& report) {
     if (!whole) {  // faces-per-tile or faces-per-quadtree, once for all its tiles
       const auto p0 = std::chrono::steady_clock::now();
-      device_candidates(faces, tiles, list, ctx.projection, ctx.decomposition, s.candidates);
+      device_candidates(faces, tiles, list, ctx.projection, ctx.quadtree, s.candidates);
       report.projection_ms += elapsed_ms(p0);
     }
     size_t i = 0;

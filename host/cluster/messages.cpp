@@ -1,0 +1,178 @@
+#include "cluster/messages.h"
+
+#include "cluster/wire.h"
+
+namespace pray {
+namespace {
+
+constexpr uint32_t kPlanMagic = 0x4e4c5050;    // "PPLN"
+constexpr uint32_t kResultMagic = 0x53455250;  // "PRES"
+constexpr uint32_t kMeshMagic = 0x48534d50;    // "PMSH"
+
+void put_tile(wire::Writer& w, const Tile& t) {
+  w.i32(t.x0), w.i32(t.y0), w.i32(t.x1), w.i32(t.y1);
+}
+Tile get_tile(wire::Reader& r) {
+  Tile t;
+  t.x0 = r.i32(), t.y0 = r.i32(), t.x1 = r.i32(), t.y1 = r.i32();
+  return t;
+}
+
+void expect_magic(wire::Reader& r, uint32_t magic) {
+  if (r.u32() != magic) r.fail("wrong message kind");
+}
+
+}  // namespace
+
+std::vector<uint8_t> encode_plan(const RankPlan& p) {
+  std::vector<uint8_t> out;
+  wire::Writer w(out);
+  w.u32(kPlanMagic);
+  w.i32(p.frame);
+  w.u8(p.done ? 1 : 0);
+  w.f64(p.angles.rx), w.f64(p.angles.ry), w.f64(p.angles.rz);
+  w.u32(uint32_t(p.tiles.size()));
+  for (const auto& t : p.tiles) put_tile(w, t);
+  w.u32(uint32_t(p.device_tiles.size()));
+  for (const auto& list : p.device_tiles) {
+    w.u32(uint32_t(list.size()));
+    for (const int t : list) w.i32(t);
+  }
+  w.u32(uint32_t(p.quadtree.nodes.size()));
+  for (const auto& n : p.quadtree.nodes) {
+    put_tile(w, n.rect);
+    for (const int c : n.child) w.i32(c);
+    w.i32(n.tile);
+  }
+  return out;
+}
+
+RankPlan decode_plan(const uint8_t* data, size_t size) {
+  wire::Reader r(data, size, "plan");
+  expect_magic(r, kPlanMagic);
+  RankPlan p;
+  p.frame = r.i32();
+  p.done = r.u8() != 0;
+  p.angles.rx = r.f64(), p.angles.ry = r.f64(), p.angles.rz = r.f64();
+  p.tiles.resize(r.count(16));
+  for (auto& t : p.tiles) t = get_tile(r);
+  p.device_tiles.resize(r.count(4));
+  for (auto& list : p.device_tiles) {
+    list.resize(r.count(4));
+    for (auto& t : list) {
+      t = r.i32();
+      if (t < 0 || size_t(t) >= p.tiles.size()) r.fail("tile index out of range");
+    }
+  }
+  p.quadtree.nodes.resize(r.count(36));
+  for (auto& n : p.quadtree.nodes) {
+    n.rect = get_tile(r);
+    for (int& c : n.child) {
+      c = r.i32();
+      if (c >= int(p.quadtree.nodes.size())) r.fail("quadtree child out of range");
+    }
+    n.tile = r.i32();
+    if (n.tile >= int(p.tiles.size())) r.fail("quadtree tile out of range");
+  }
+  if (r.left()) r.fail("trailing bytes");
+  return p;
+}
+
+std::vector<uint8_t> encode_result(const RankResult& res) {
+  std::vector<uint8_t> out;
+  wire::Writer w(out);
+  const FrameCounters& c = res.counters;
+  w.u32(kResultMagic);
+  w.i32(res.frame), w.i32(res.rank);
+  w.i64(c.rays), w.i64(c.steps), w.i64(c.lost_rays), w.i64(c.degenerate_rays), w.i64(c.terminated_rays);
+  w.f64(c.rotation_ms), w.f64(c.projection_ms), w.f64(c.render_ms), w.f64(res.encode_ms);
+  w.u32(uint32_t(c.devices.size()));
+  for (const auto& d : c.devices) {
+    w.i32(d.rank), w.i32(d.device), w.i32(d.tiles);
+    w.f64(d.estimated_cost), w.f64(d.projection_ms), w.f64(d.render_ms);
+    w.i64(d.steps);
+  }
+  w.u32(uint32_t(res.weights.size()));
+  for (const double x : res.weights) w.f64(x);
+  out.insert(out.end(), res.spans.begin(), res.spans.end());
+  return out;
+}
+
+RankResult decode_result(const uint8_t* data, size_t size) {
+  wire::Reader r(data, size, "result");
+  expect_magic(r, kResultMagic);
+  RankResult res;
+  FrameCounters& c = res.counters;
+  res.frame = r.i32(), res.rank = r.i32();
+  c.rays = r.i64(), c.steps = r.i64(), c.lost_rays = r.i64(), c.degenerate_rays = r.i64();
+  c.terminated_rays = r.i64();
+  c.rotation_ms = r.f64(), c.projection_ms = r.f64(), c.render_ms = r.f64();
+  res.encode_ms = r.f64();
+  c.devices.resize(r.count(44));
+  for (auto& d : c.devices) {
+    d.rank = r.i32(), d.device = r.i32(), d.tiles = r.i32();
+    d.estimated_cost = r.f64(), d.projection_ms = r.f64(), d.render_ms = r.f64();
+    d.steps = r.i64();
+  }
+  res.weights.resize(r.count(8));
+  for (auto& x : res.weights) x = r.f64();
+  const uint8_t* rest = r.take(r.left());
+  res.spans.assign(rest, data + size);
+  return res;
+}
+
+std::vector<uint8_t> encode_mesh(const TetMesh& m) {
+  std::vector<uint8_t> out;
+  out.reserve(m.bytes() + 256);
+  wire::Writer w(out);
+  w.u32(kMeshMagic);
+  w.str(m.source), w.str(m.field);
+  for (int k = 0; k < 3; ++k) w.f64(m.bounds.lo[size_t(k)]), w.f64(m.bounds.hi[size_t(k)]);
+  w.f64(m.radius), w.f64(m.scalar_min), w.f64(m.scalar_max);
+  w.i64(m.report.reoriented_tets), w.i64(m.report.degenerate_tets);
+  w.i64(m.report.non_manifold_faces), w.i64(m.report.dropped_tets);
+  w.u64(m.vertices.size());
+  for (const auto& v : m.vertices) w.f32(v.x), w.f32(v.y), w.f32(v.z), w.f32(v.s);
+  w.u64(m.tets.size());
+  for (const auto& t : m.tets)
+    for (int k = 0; k < 4; ++k) w.i32(t.v[k]), w.i32(t.n[k]);
+  w.u64(m.external_faces.size());
+  for (const int32_t f : m.external_faces) w.i32(f);
+  return out;
+}
+
+TetMesh decode_mesh(const uint8_t* data, size_t size) {
+  wire::Reader r(data, size, "mesh");
+  expect_magic(r, kMeshMagic);
+  TetMesh m;
+  m.source = r.str(), m.field = r.str();
+  for (int k = 0; k < 3; ++k) m.bounds.lo[size_t(k)] = r.f64(), m.bounds.hi[size_t(k)] = r.f64();
+  m.radius = r.f64(), m.scalar_min = r.f64(), m.scalar_max = r.f64();
+  m.report.reoriented_tets = r.i64(), m.report.degenerate_tets = r.i64();
+  m.report.non_manifold_faces = r.i64(), m.report.dropped_tets = r.i64();
+  auto count = [&](size_t record) {
+    const uint64_t n = r.u64();
+    if (n > r.left() / record) r.fail("count past the end");
+    return size_t(n);
+  };
+  m.vertices.resize(count(16));
+  for (auto& v : m.vertices) v.x = r.f32(), v.y = r.f32(), v.z = r.f32(), v.s = r.f32();
+  m.tets.resize(count(32));
+  for (auto& t : m.tets)
+    for (int k = 0; k < 4; ++k) t.v[k] = r.i32(), t.n[k] = r.i32();
+  m.external_faces.resize(count(4));
+  for (auto& f : m.external_faces) f = r.i32();
+  if (r.left()) r.fail("trailing bytes");
+  // The broadcast mesh is trusted content from rank 0, but ids must still be
+  // in range before any kernel indexes with them.
+  for (const auto& t : m.tets)
+    for (int k = 0; k < 4; ++k) {
+      if (t.v[k] < 0 || size_t(t.v[k]) >= m.vertices.size()) r.fail("vertex id out of range");
+      if (t.n[k] >= 0 && size_t(t.n[k] >> 2) >= m.tets.size()) r.fail("neighbour out of range");
+    }
+  static uint64_t next = uint64_t(1) << 62;  // ids distinct from build_mesh's
+  m.id = next++;
+  return m;
+}
+
+}  // namespace pray

@@ -1,0 +1,149 @@
+// Cluster messages without MPI: span encoding (section 4.4), plans, results.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "cluster/messages.h"
+#include "cluster/span_codec.h"
+#include "io/image.h"
+#include "mesh/scenes.h"
+#include "tiling/regular.h"
+
+namespace pray {
+namespace {
+
+FrameBuffers random_frame(int w, int h, double density, std::mt19937& rng) {
+  FrameBuffers f;
+  f.resize(w, h);
+  std::uniform_real_distribution<float> u(0, 1);
+  for (size_t i = 0; i < f.steps.size(); ++i) {
+    if (u(rng) >= density) continue;
+    for (int c = 0; c < 4; ++c) f.image.rgba[4 * i + size_t(c)] = u(rng);
+    f.steps[i] = uint32_t(rng() % 500);
+    f.path[i] = u(rng) * 3;
+    f.status[i] = uint8_t(rng() % 16);
+  }
+  return f;
+}
+
+TEST(SpanCodec, RoundTripIsLosslessOnSparseAndDenseRasters) {
+  std::mt19937 rng(4);
+  for (const double density : {0.0, 0.01, 0.3, 0.9, 1.0}) {
+    for (const auto format : {PixelFormat::Float32, PixelFormat::Half, PixelFormat::Rgb8}) {
+      for (const bool path : {false, true}) {
+        const int w = 37, h = 29;
+        const FrameBuffers src = random_frame(w, h, density, rng);
+        const auto tiles = regular_tiles(w, h, 5);
+        SpanCodecOptions o;
+        o.format = format;
+        o.path_cost = path;
+        o.background = {0.1f, 0.5f, 0.9f};
+        std::vector<uint8_t> bytes;
+        const size_t spans = encode_spans(src, tiles, o, bytes);
+        // message size <= raw size + 8 bytes per span (+ the count)
+        EXPECT_LE(bytes.size(), size_t(w) * h * pixel_record_bytes(o) + 8 * spans + 4);
+        FrameBuffers dst;
+        dst.resize(w, h);
+        decode_spans(bytes.data(), bytes.size(), o, dst);
+        for (size_t i = 0; i < src.steps.size(); ++i) {
+          if (path)
+            ASSERT_EQ(dst.path[i], src.path[i]);
+          else
+            ASSERT_EQ(dst.steps[i], src.steps[i]);
+          ASSERT_EQ(dst.status[i], src.status[i]);
+          const float* a = &src.image.rgba[4 * i];
+          const float* b = &dst.image.rgba[4 * i];
+          if (format == PixelFormat::Float32) {
+            for (int c = 0; c < 4; ++c) ASSERT_EQ(a[c], b[c]);
+          } else if (format == PixelFormat::Rgb8) {
+            // lossless with respect to the 8-bit file: the same bytes
+            uint8_t want[3], got[3];
+            composite_rgb8(a, o.background, want);
+            composite_rgb8(b, o.background, got);
+            for (int c = 0; c < 3; ++c) ASSERT_EQ(want[c], got[c]);
+          } else {
+            for (int c = 0; c < 4; ++c) ASSERT_NEAR(a[c], b[c], 1e-3);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(SpanCodec, EmptyRasterIsJustTheCount) {
+  FrameBuffers f;
+  f.resize(16, 16);
+  std::vector<uint8_t> bytes;
+  EXPECT_EQ(encode_spans(f, regular_tiles(16, 16, 2), {}, bytes), 0u);
+  EXPECT_EQ(bytes.size(), 4u);
+}
+
+TEST(SpanCodec, MalformedInputIsRefused) {
+  std::mt19937 rng(8);
+  const FrameBuffers src = random_frame(20, 20, 0.5, rng);
+  std::vector<uint8_t> bytes;
+  encode_spans(src, regular_tiles(20, 20, 2), {}, bytes);
+  FrameBuffers dst;
+  dst.resize(20, 20);
+  for (size_t cut = 0; cut < bytes.size(); cut += 7)
+    EXPECT_THROW(decode_spans(bytes.data(), cut, {}, dst), std::runtime_error) << cut;
+  FrameBuffers small;
+  small.resize(10, 10);  // offsets beyond the image
+  EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, small), std::runtime_error);
+  std::vector<uint8_t> huge = {0xff, 0xff, 0xff, 0xff};  // 4G spans claimed
+  EXPECT_THROW(decode_spans(huge.data(), huge.size(), {}, dst), std::runtime_error);
+}
+
+TEST(Messages, PlanResultAndMeshRoundTrip) {
+  RankPlan p;
+  p.frame = 7;
+  p.angles = {1, 2, 3};
+  p.tiles = {{0, 0, 8, 8}, {8, 0, 16, 8}};
+  p.device_tiles = {{1}, {0}, {}};
+  p.quadtree.nodes.resize(3);
+  p.quadtree.nodes[0].rect = {0, 0, 16, 8};
+  p.quadtree.nodes[0].child[0] = 1;
+  p.quadtree.nodes[0].child[1] = 2;
+  p.quadtree.nodes[1].tile = 0;
+  p.quadtree.nodes[2].tile = 1;
+  const auto bytes = encode_plan(p);
+  const RankPlan q = decode_plan(bytes.data(), bytes.size());
+  EXPECT_EQ(q.frame, 7);
+  EXPECT_EQ(q.angles.rz, 3);
+  EXPECT_EQ(q.device_tiles, p.device_tiles);
+  EXPECT_EQ(q.tiles[1].x1, 16);
+  EXPECT_EQ(q.quadtree.nodes[0].child[1], 2);
+  EXPECT_EQ(q.quadtree.nodes[2].tile, 1);
+  for (size_t cut = 0; cut < bytes.size(); ++cut)
+    EXPECT_THROW(decode_plan(bytes.data(), cut), std::runtime_error);
+
+  RankResult r;
+  r.frame = 3;
+  r.rank = 2;
+  r.counters.rays = 11;
+  r.counters.lost_rays = 1;
+  r.counters.devices.push_back({2, 1, 5, 6.5, 1.5, 9.25, 123});
+  r.weights = {1.25};
+  r.spans = {1, 2, 3};
+  const auto rb = encode_result(r);
+  const RankResult s = decode_result(rb.data(), rb.size());
+  EXPECT_EQ(s.rank, 2);
+  EXPECT_EQ(s.counters.rays, 11);
+  EXPECT_EQ(s.counters.devices[0].steps, 123);
+  EXPECT_EQ(s.counters.devices[0].render_ms, 9.25);
+  EXPECT_EQ(s.weights, r.weights);
+  EXPECT_EQ(s.spans, r.spans);
+
+  const TetMesh mesh = build_mesh(make_scene("shell:8"));
+  const auto mb = encode_mesh(mesh);
+  const TetMesh back = decode_mesh(mb.data(), mb.size());
+  EXPECT_EQ(back.tets.size(), mesh.tets.size());
+  EXPECT_EQ(back.external_faces, mesh.external_faces);
+  EXPECT_EQ(back.radius, mesh.radius);
+  EXPECT_EQ(back.vertices.back().s, mesh.vertices.back().s);
+  EXPECT_NE(back.id, mesh.id);
+  EXPECT_THROW(decode_mesh(mb.data(), mb.size() / 2), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace pray
