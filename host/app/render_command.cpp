@@ -144,6 +144,10 @@ int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
     fs.estimate_error = seen.estimate_error;
     fs.tile_cost_stddev_vs_regular32 = seen.tile_cost_stddev_vs_regular32;
     fs.virtual_load_imbalance = seen.virtual_load_imbalance;
+    if (!seen.virtual_loads.empty()) {
+      fs.extra["virtual_device_loads"] = seen.virtual_loads;
+      fs.extra["virtual_device_pixels"] = seen.virtual_pixels;
+    }
     fs.times.rotation = counters.rotation_ms;
     fs.times.projection = counters.projection_ms;
     fs.times.render = counters.render_ms;

@@ -52,6 +52,24 @@ MPI_Status wait_message(int source, double timeout_s, const char* what) {
   }
 }
 
+// Completes the requests, polling, or throws after timeout_s.  Plans must be
+// delivered before the master starts rendering: larger than the eager limit,
+// an Isend only progresses inside MPI calls, so the leaders would otherwise
+// start when the master has finished its own tiles.
+void complete_all(std::vector<MPI_Request>& requests, double timeout_s, const char* what) {
+  const auto start = clock_type::now();
+  for (;;) {
+    int done = 0;
+    check(MPI_Testall(int(requests.size()), requests.data(), &done, MPI_STATUSES_IGNORE),
+          "MPI_Testall");
+    if (done) return;
+    if (ms_since(start) > timeout_s * 1e3)
+      throw std::runtime_error(std::string("could not deliver ") + what + " within " +
+                               std::to_string(int(timeout_s)) + " s (a rank hung or died)");
+    std::this_thread::sleep_for(std::chrono::microseconds(50));
+  }
+}
+
 std::vector<uint8_t> receive_bytes(const MPI_Status& st) {
   int n = 0;
   check(MPI_Get_count(&st, MPI_BYTE, &n), "MPI_Get_count");
@@ -233,6 +251,7 @@ class MasterExecutor final : public FrameExecutor {
             "MPI_Isend");
       requests.push_back(req);
     }
+    complete_all(requests, options_.timeout_s, "the frame plans");
     times.distribution = ms_since(t0);
 
     // The master renders its own devices' tiles straight into the frame.
@@ -279,8 +298,6 @@ class MasterExecutor final : public FrameExecutor {
     times.merge = merge_ms;
     times.message_bytes = bytes;
     times.raw_bytes = int64_t(size - 1) * int64_t(out.image.width) * out.image.height * int64_t(record);
-    if (!requests.empty())
-      check(MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
     std::sort(counters.devices.begin(), counters.devices.end(),
               [](const DeviceReport& a, const DeviceReport& b) { return a.device < b.device; });
   }

@@ -104,7 +104,18 @@ FrameObservation FramePlanner::observe(const FrameBuffers& frame, double pixels_
         options_.random_assign ? assign_random(plan_.tiles.size(), options_.virtual_devices,
                                                options_.seed + uint64_t(frames_))
                                : assign_makespan(plan_.costs, options_.virtual_devices);
-    o.virtual_load_imbalance = load_imbalance(device_loads(virtual_assignment, o.measured_costs));
+    o.virtual_loads = device_loads(virtual_assignment, o.measured_costs);
+    o.virtual_load_imbalance = load_imbalance(o.virtual_loads);
+    for (const auto& list : virtual_assignment) {
+      int64_t busy = 0;
+      for (const int t : list) {
+        const Tile& r = plan_.tiles[size_t(t)];
+        for (int y = r.y0; y < r.y1; ++y)
+          for (int x = r.x0; x < r.x1; ++x)
+            busy += (frame.status[size_t(y) * size_t(w) + size_t(x)] & PRAY_RAY_ENTERED) != 0;
+      }
+      o.virtual_pixels.push_back(busy);
+    }
   }
   estimate_ = std::move(actual);
   ++frames_;

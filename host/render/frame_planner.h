@@ -48,6 +48,10 @@ struct FrameObservation {
   std::optional<double> tile_cost_stddev_vs_regular32;
   std::optional<double> virtual_load_imbalance;
   std::vector<double> measured_costs;  // actual cost of each tile of the plan
+  // With virtual devices: each one's measured cost and the pixels with a ray
+  // in its tiles (what its sub-image message would carry).
+  std::vector<double> virtual_loads;
+  std::vector<int64_t> virtual_pixels;
 };
 
 class FramePlanner {
