@@ -101,13 +101,20 @@ RawMesh post(const std::string& spec, int n) {
     const double rad = r0 + t * (box - r0);
     return std::array<double, 3>{rad * c, -1 + 2.0 * j / ny, rad * s};
   };
-  // Speed of potential flow past a cylinder (free stream along x), modulated
-  // along the post.
+  // Speed of potential flow past a cylinder (free stream along x) plus a
+  // meandering wake downstream (a von Karman street's look), modulated along
+  // the post: thin features at every scale.
   auto field = [r0](double x, double y, double z) {
     const double r2 = x * x + z * z, q = r0 * r0 / r2;
     const double cos2 = (x * x - z * z) / r2;
     const double speed = std::sqrt(std::max(0.0, 1 - 2 * q * cos2 + q * q));
-    return speed * (0.8 + 0.2 * std::cos(kPi * y / 2));
+    double wake = 0;
+    if (x > 0) {
+      const double width = 0.01 + 0.04 * x;
+      const double centre = 0.12 * std::sin(7 * x - 2 * y) * std::min(1.0, 3 * x);
+      wake = 1.2 * std::exp(-(z - centre) * (z - centre) / width) * std::exp(-0.6 * x);
+    }
+    return (0.6 * speed + wake) * (0.85 + 0.15 * std::cos(kPi * y / 2));
   };
   return structured(spec, nr, ny, np, true, position, field);
 }
