@@ -27,12 +27,20 @@ __kernel void selftest_tf_eval(__global const float* tf, int tf_n, __global cons
 
 /* in: 3 per case (len, s0, s1); out: (r, g, b, t) after one segment */
 __kernel void selftest_integrate(__global const float* tf, int tf_n, int integrator, int substeps,
-                                 __global const PRAY_REAL* in, __global PRAY_REAL* out, int n) {
+                                 __global const PRAY_REAL* in, __global PRAY_REAL* out, int n,
+                                 __global const float* table, int table_n) {
   int i = get_global_id(0);
   PRAY_FN(PrayAccum) acc = PRAY_FN(pray_accum_init)();
+  PRAY_FN(PrayOptics) optics;
   if (i >= n) return;
-  PRAY_FN(pray_integrate_segment)(&acc, tf, tf_n, integrator, substeps, in[3 * i], in[3 * i + 1],
-                                  in[3 * i + 2]);
+  optics.tf = tf;
+  optics.tf_n = tf_n;
+  optics.integrator = integrator;
+  optics.substeps = substeps;
+  optics.tolerance = (PRAY_REAL)1e-3;
+  optics.table = table;
+  optics.table_n = table_n;
+  PRAY_FN(pray_integrate_segment)(&acc, &optics, in[3 * i], in[3 * i + 1], in[3 * i + 2]);
   out[4 * i] = acc.r;
   out[4 * i + 1] = acc.g;
   out[4 * i + 2] = acc.b;

@@ -10,19 +10,30 @@
 
 __kernel void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
                             __global const float* tf, int tf_n, int integrator, int substeps,
-                            PRAY_REAL cutoff, int step_cap, __global const int4* tile_rect,
+                            PRAY_REAL tolerance, __global const float* table, int table_n,
+                            int traversal, PRAY_REAL cutoff, int step_cap,
+                            __global const int4* tile_rect,
                             __global const int* tile_base, int n_tiles, int n_pixels,
                             int height, __global const int* offsets, __global int* entry_face,
                             __global PRAY_REAL* entry_depth, __global float* out_rgba,
                             __global uint* out_steps, __global float* out_path,
-                            __global uchar* out_status, __global int* out_entry) {
+                            __global uchar* out_status, __global int* out_entry,
+                            __global uint* piece_counts) {
   int p = get_global_id(0);
   int lo = 0, hi = n_tiles, t, local_index, w, col, row, begin, end, a, steps = 0;
   int4 r;
   unsigned status = 0;
   PRAY_REAL path = 0;
   PRAY_FN(PrayAccum) acc = PRAY_FN(pray_accum_init)();
+  PRAY_FN(PrayOptics) optics;
   if (p >= n_pixels) return;
+  optics.tf = tf;
+  optics.tf_n = tf_n;
+  optics.integrator = integrator;
+  optics.substeps = substeps;
+  optics.tolerance = tolerance;
+  optics.table = table;
+  optics.table_n = table_n;
   /* the tile holding batch pixel p: tile_base[t] <= p < tile_base[t + 1] */
   while (hi - lo > 1) {
     int mid = (lo + hi) >> 1;
@@ -54,8 +65,12 @@ __kernel void pray_traverse(__global const PrayTet* tets, __global const PRAY_RE
   if (end > begin)
     status = PRAY_FN(pray_trace_ray)(tets, sv, entry_face + begin, end - begin,
                                      (PRAY_REAL)col + (PRAY_REAL)0.5,
-                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, tf, tf_n,
-                                     integrator, substeps, cutoff, step_cap, &acc, &steps, &path);
+                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics,
+                                     traversal, cutoff, step_cap, &acc, &steps, &path);
+  if (integrator == PRAY_INTEGRATOR_AUTO) {
+    atomic_add(&piece_counts[0], acc.cheap_pieces);
+    atomic_add(&piece_counts[1], acc.exact_pieces);
+  }
   out_rgba[4 * p + 0] = (float)acc.r;
   out_rgba[4 * p + 1] = (float)acc.g;
   out_rgba[4 * p + 2] = (float)acc.b;

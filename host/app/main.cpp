@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
 
   RenderOptions ro;
   std::string size, rotate = "0,0,0", background = "0,0,0", precision = "float",
-                    projection = "quadtree", integrator = "constant";
+                    projection = "quadtree", integrator = "constant", traversal = "watertight";
   double tolerance = 1e-3;
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
   auto* src = render->add_option_group("source");
@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
   render->add_option("--cost", ro.cost, "per-pixel cost estimate: steps | path");
   render->add_option("--device-weights", ro.device_weights,
                      "equal | measured: LPT by each device's throughput in the last frame");
-  render->add_option("--integrator", integrator, "constant | linear[:K]");
+  render->add_option("--integrator", integrator,
+                     "constant | linear[:K] | preintegrated[:N] | exact | auto (docs/accuracy.md)");
+  render->add_option("--traversal", traversal, "exit test: watertight | plane (ME-Ray's)");
   render->add_option("--tolerance", tolerance, "per-segment error target of --integrator auto");
   render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
   render->add_option("--cutoff", ro.cutoff, "early ray termination at this transmittance");
@@ -104,6 +106,7 @@ int main(int argc, char** argv) {
       ro.projection = parse_projection(projection);
       ro.integrator = parse_integrator(integrator, tolerance);
       ro.integrator_name = integrator;
+      ro.traversal = parse_traversal(traversal);
       return run_render(ro);
     }
     if (*info) return run_info(info_path, info_field, info_repair);

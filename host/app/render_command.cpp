@@ -19,6 +19,7 @@
 #include "io/stats.h"
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
+#include "optics/preintegration.h"
 #include "optics/transfer_function.h"
 #include "render/backend.h"
 #include "schedule/schedule.h"
@@ -90,6 +91,10 @@ void prepare(RenderOptions& o, Setup& s) {
   s.ctx.tf = s.tf.packed(o.density);
   s.ctx.tf_points = s.tf.size();
   s.ctx.integrator = o.integrator;
+  s.ctx.traversal = o.traversal;
+  if (o.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED)
+    s.ctx.preintegration = build_preintegration_table(
+        s.ctx.tf, o.integrator.table_size, characteristic_segment_length(s.mesh));
   s.ctx.precision = o.precision;
   s.ctx.projection = o.projection;
   s.ctx.cutoff = o.backend == "reference" ? 0.0 : o.cutoff;
@@ -156,6 +161,9 @@ int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
     fs.lost_rays = counters.lost_rays;
     fs.degenerate_rays = counters.degenerate_rays;
     fs.terminated_rays = counters.terminated_rays;
+    if (o.integrator.kind == PRAY_INTEGRATOR_AUTO)
+      fs.extra["integration"] = {{"midpoint_pieces", counters.cheap_pieces},
+                                 {"exact_pieces", counters.exact_pieces}};
     fs.times.distribution += exchange.distribution;
     fs.times.encode = exchange.encode;
     fs.times.send = exchange.send;

@@ -68,8 +68,18 @@ IntegratorConfig parse_integrator(const std::string& text, double tolerance) {
     c.substeps = arg.empty() ? 4 : parse_int("--integrator", arg);
     if (c.substeps < 1 || c.substeps > 1024)
       throw InputError("--integrator: linear:K needs 1 <= K <= 1024");
+  } else if (name == "preintegrated") {
+    c.kind = PRAY_INTEGRATOR_PREINTEGRATED;
+    c.table_size = arg.empty() ? 256 : parse_int("--integrator", arg);
+    if (c.table_size < 2 || c.table_size > 4096)
+      throw InputError("--integrator: preintegrated:N needs 2 <= N <= 4096");
+  } else if (name == "exact" && arg.empty()) {
+    c.kind = PRAY_INTEGRATOR_EXACT;
+  } else if (name == "auto" && arg.empty()) {
+    c.kind = PRAY_INTEGRATOR_AUTO;
   } else {
-    throw InputError("--integrator: unknown integrator '" + text + "' (constant, linear[:K])");
+    throw InputError("--integrator: unknown integrator '" + text +
+                     "' (constant, linear[:K], preintegrated[:N], exact, auto)");
   }
   return c;
 }
@@ -79,6 +89,14 @@ Precision parse_precision(const std::string& text) {
   if (text == "double") return Precision::Double;
   throw InputError("--precision: '" + text + "' is not float or double");
 }
+
+int parse_traversal(const std::string& text) {
+  if (text == "watertight") return PRAY_TRAVERSAL_WATERTIGHT;
+  if (text == "plane") return PRAY_TRAVERSAL_PLANE;
+  throw InputError("--traversal: '" + text + "' is not watertight or plane");
+}
+
+const char* traversal_name(int t) { return t == PRAY_TRAVERSAL_PLANE ? "plane" : "watertight"; }
 
 ProjectionScheme parse_projection(const std::string& text) {
   if (text == "all") return ProjectionScheme::All;
@@ -175,6 +193,7 @@ nlohmann::json RenderOptions::config_json() const {
               {"cost", cost},
               {"device_weights", device_weights},
               {"integrator", integrator_label(integrator)},
+              {"traversal", traversal_name(traversal)},
               {"tolerance", integrator.tolerance},
               {"virtual_devices", virtual_devices},
               {"cutoff", cutoff},

@@ -33,6 +33,7 @@ struct RenderOptions {
   std::string device_weights = "equal";  // equal | measured (throughput of the last frame)
   IntegratorConfig integrator;
   std::string integrator_name = "constant";
+  int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   int virtual_devices = 0;
   double cutoff = 1e-4;
   std::string out, stats;
@@ -51,6 +52,8 @@ std::array<float, 3> parse_colour(const std::string& text);
 IntegratorConfig parse_integrator(const std::string& text, double tolerance);
 Precision parse_precision(const std::string& text);
 ProjectionScheme parse_projection(const std::string& text);
+int parse_traversal(const std::string& text);
+const char* traversal_name(int traversal);
 void validate(RenderOptions& options);  // also fills derived fields
 
 const char* projection_name(ProjectionScheme p);

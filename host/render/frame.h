@@ -23,7 +23,8 @@ enum class ProjectionScheme { All, Tiles, Quadtree };
 struct IntegratorConfig {
   int kind = PRAY_INTEGRATOR_CONSTANT;  // PRAY_INTEGRATOR_* (types.h)
   int substeps = 4;                     // linear: sub-steps per segment
-  double tolerance = 1e-3;              // auto: per-segment error target
+  double tolerance = 1e-3;              // auto: per-piece error target
+  int table_size = 256;                 // preintegrated: n x n table
 };
 
 struct FrameContext {
@@ -32,6 +33,8 @@ struct FrameContext {
   std::vector<float> tf;  // packed transfer function, density applied (tf.h)
   int tf_points = 0;
   IntegratorConfig integrator;
+  std::vector<float> preintegration;  // n x n x 4 table (preintegrated only)
+  int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   Precision precision = Precision::Float;
   ProjectionScheme projection = ProjectionScheme::Tiles;
   // The (sub-)quadtree whose leaves are the tiles, leaf tile = index into the
@@ -81,6 +84,7 @@ struct FrameCounters {
   int64_t lost_rays = 0;
   int64_t degenerate_rays = 0;  // rays that needed the fallback exit at least once
   int64_t terminated_rays = 0;  // stopped by the opacity cut-off
+  int64_t cheap_pieces = 0, exact_pieces = 0;  // --integrator auto: the mix
   double rotation_ms = 0;
   double projection_ms = 0;  // mean over devices
   double render_ms = 0;      // wall time of the parallel tile work

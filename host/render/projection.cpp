@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "render/kernel_math.h"
+#include "util/kernel_math.h"
 #include "tiling/quadtree.h"
 
 namespace pray {

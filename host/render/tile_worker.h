@@ -12,6 +12,7 @@
 
 #include "render/frame.h"
 #include "render/projection.h"
+#include "util/kernel_math.h"
 
 namespace pray {
 
@@ -27,7 +28,22 @@ struct RayResult {
   Real path = 0;  // world length inside the mesh
   int steps = 0;
   unsigned status = 0;
+  unsigned cheap_pieces = 0, exact_pieces = 0;
 };
+
+// The integrators' parameters of a frame, as the shared code reads them.
+template <class Real>
+typename KernelMath<Real>::Optics frame_optics(const FrameContext& ctx) {
+  typename KernelMath<Real>::Optics o{};
+  o.tf = ctx.tf.data();
+  o.tf_n = ctx.tf_points;
+  o.integrator = ctx.integrator.kind;
+  o.substeps = ctx.integrator.substeps;
+  o.tolerance = Real(ctx.integrator.tolerance);
+  o.table = ctx.preintegration.data();
+  o.table_n = ctx.integrator.table_size;
+  return o;
+}
 
 // trace(const int32_t* entries, int count, Real px, Real py) -> RayResult<Real>
 template <class Real, class Trace>
@@ -67,8 +83,7 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
     double projection_ms = 0;
     if (!project_all) {  // faces-per-tile or faces-per-quadtree for all its tiles
       const auto p0 = clock::now();
-      device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.quadtree,
-                        candidates);
+      device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.quadtree, candidates);
       projection_ms += elapsed_ms(p0);
     }
     for (size_t k = 0; k < device_tiles[d].size(); ++k) {
@@ -78,8 +93,8 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
       const EntryLists<Real>* src = &whole;
       if (!project_all) {
         const auto p0 = clock::now();
-        project_faces(mesh, screen, faces, candidates[k].data(), candidates[k].size(), tile,
-                      height, lists);
+        project_faces(mesh, screen, faces, candidates[k].data(), candidates[k].size(), tile, height,
+                      lists);
         projection_ms += elapsed_ms(p0);
         src = &lists;
       }
@@ -101,6 +116,8 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
           out.status[pix] = uint8_t(r.status);
           out.entry[pix] = end > begin ? src->face[size_t(begin)] : -1;
           partial[d].add_status(uint8_t(r.status), uint32_t(r.steps));
+          partial[d].cheap_pieces += r.cheap_pieces;
+          partial[d].exact_pieces += r.exact_pieces;
         }
       }
     }
@@ -123,6 +140,8 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
     counters.lost_rays += partial[d].lost_rays;
     counters.degenerate_rays += partial[d].degenerate_rays;
     counters.terminated_rays += partial[d].terminated_rays;
+    counters.cheap_pieces += partial[d].cheap_pieces;
+    counters.exact_pieces += partial[d].exact_pieces;
     projection_sum += reports[d].projection_ms;
   }
   counters.projection_ms = shared_projection_ms + (ndev ? projection_sum / double(ndev) : 0.0);

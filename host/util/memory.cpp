@@ -26,8 +26,10 @@ std::optional<std::string> read_small_file(const std::string& path) {
 }
 
 std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\n')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\n')) s.remove_suffix(1);
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\n'))
+    s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\n'))
+    s.remove_suffix(1);
   return s;
 }
 
@@ -151,7 +153,8 @@ constexpr double kClHostPerPixel = 16 + 4 + 4 + 1 + 4;
 std::optional<uint64_t> parse_byte_count(std::string_view text) {
   text = trim(text);
   size_t digits = 0;
-  while (digits < text.size() && ((text[digits] >= '0' && text[digits] <= '9') || text[digits] == '.'))
+  while (digits < text.size() &&
+         ((text[digits] >= '0' && text[digits] <= '9') || text[digits] == '.'))
     ++digits;
   if (digits == 0) return std::nullopt;
   const std::string number(text.substr(0, digits));
@@ -206,8 +209,8 @@ MemoryEstimate estimate_render_memory(const RenderShape& s) {
   const double tets = double(std::max<int64_t>(s.tets, 0));
   const double verts = double(std::max<int64_t>(s.vertices, 0));
   // A well-shaped mesh has about 4 T^(2/3) boundary faces; never more than 4 T.
-  const double external =
-      s.external_faces > 0 ? double(s.external_faces) : std::min(4 * tets, 4 * std::cbrt(tets * tets) + 4);
+  const double external = s.external_faces > 0 ? double(s.external_faces)
+                                               : std::min(4 * tets, 4 * std::cbrt(tets * tets) + 4);
   // Boundary faces facing the viewer: about half.  VisibleFaces keeps code,
   // box and depth (24 bytes), its sort buffer as much again.
   const double visible = external / 2;
@@ -237,7 +240,8 @@ MemoryEstimate estimate_render_memory(const RenderShape& s) {
     per_device = (s.project_all ? 0 : entry_lists(std::min(tile, px))) + 4 * visible;
   }
   e.mesh = product(mesh, 1);
-  e.devices = saturating_add(product(per_device, devices), s.project_all ? product(entry_lists(px), 1) : 0);
+  e.devices =
+      saturating_add(product(per_device, devices), s.project_all ? product(entry_lists(px), 1) : 0);
   return e;
 }
 
@@ -267,10 +271,10 @@ void check_render_memory(const RenderShape& shape, const std::string& mesh_label
   const MemoryEstimate e = estimate_render_memory(shape);
   if (e.total() <= available.bytes) return;
   const bool mesh_larger = e.mesh > e.frame + e.devices;
-  const std::string size = shape.width == shape.height
-                               ? "--size " + std::to_string(shape.width)
-                               : "--width " + std::to_string(shape.width) + " --height " +
-                                     std::to_string(shape.height);
+  const std::string size =
+      shape.width == shape.height
+          ? "--size " + std::to_string(shape.width)
+          : "--width " + std::to_string(shape.width) + " --height " + std::to_string(shape.height);
   check_memory(mesh_larger ? mesh_label : size,
                std::string(mesh_larger ? "the mesh" : "the frame") + " (frame buffers " +
                    format_bytes(e.frame) + ", mesh " + format_bytes(e.mesh) + ", " +

@@ -34,8 +34,8 @@ std::string format_bytes(uint64_t bytes);
 // What one rank renders with.
 struct RenderShape {
   int64_t width = 0, height = 0;
-  int devices = 1;            // threads of cpu/reference, or OpenCL devices of this rank
-  int64_t vertices = 0;       // the render-ready mesh (0 before it is loaded)
+  int devices = 1;       // threads of cpu/reference, or OpenCL devices of this rank
+  int64_t vertices = 0;  // the render-ready mesh (0 before it is loaded)
   int64_t tets = 0;
   int64_t external_faces = 0;  // boundary faces; 0: estimated from the tets
   bool double_precision = false;

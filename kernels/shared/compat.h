@@ -13,8 +13,12 @@
 #ifdef __OPENCL_VERSION__
 #define PRAY_GLOBAL __global
 #define PRAY_INLINE inline
+#define PRAY_COLD inline
 #define PRAY_FMA(a, b, c) fma((a), (b), (c))
 #define PRAY_EXP(x) exp(x)
+#define PRAY_EXPM1(x) expm1(x)
+#define PRAY_ERFC(x) erfc(x)
+#define PRAY_FLOOR(x) floor(x)
 #define PRAY_SQRT(x) sqrt(x)
 #define PRAY_FABS(x) fabs(x)
 #define PRAY_SIGNBIT(x) signbit(x)
@@ -25,15 +29,30 @@
 #else
 #define PRAY_GLOBAL
 #define PRAY_INLINE inline
+/* rarely taken and large: kept out of the hot loop's code */
+#define PRAY_COLD __attribute__((noinline, cold)) inline
 #define PRAY_FMA(a, b, c) std::fma((a), (b), (c))
 #define PRAY_EXP(x) std::exp(x)
+#define PRAY_EXPM1(x) std::expm1(x)
+#define PRAY_ERFC(x) std::erfc(x)
+#define PRAY_FLOOR(x) std::floor(x)
 #define PRAY_SQRT(x) std::sqrt(x)
 #define PRAY_FABS(x) std::fabs(x)
 #define PRAY_SIGNBIT(x) std::signbit(x)
 #define PRAY_COPYSIGN(x, y) std::copysign((x), (y))
 #define PRAY_ISFINITE(x) std::isfinite(x)
-#define PRAY_FMIN(a, b) std::fmin((a), (b))
-#define PRAY_FMAX(a, b) std::fmax((a), (b))
+#define PRAY_FMIN(a, b) pray_host_fmin((a), (b))
+#define PRAY_FMAX(a, b) pray_host_fmax((a), (b))
+/* std::fmin/fmax are out-of-line libm calls (tens of ns in the hot loop);
+ * these inline forms keep their NaN rule: a NaN operand yields the other. */
+template <class T>
+inline T pray_host_fmax(T a, T b) {
+  return (a > b || b != b) ? a : b;
+}
+template <class T>
+inline T pray_host_fmin(T a, T b) {
+  return (a < b || b != b) ? a : b;
+}
 #endif
 
 #endif /* PRAY_SHARED_COMPAT_H */

@@ -1,16 +1,54 @@
 /* kernels/shared/integrate.h — the emission-absorption integral of Max (1995)
- * over one tetrahedron segment.  Instantiated per precision (PRAY_REAL, PRAY_FN).
+ * over one tetrahedron segment.  Instantiated per precision (PRAY_REAL, PRAY_FN);
+ * needs tf.h and special.h.
  *
  * Front to back along a ray, with extinction a(s) and colour rgb(s) from the
- * transfer function (tf.h) and the scalar s linear along the segment:
+ * transfer function and the scalar s linear along the segment:
  *   T(t) = exp(-int_0^t a),  C += int rgb a T dt,  alpha = 1 - T(end).
  * The accumulator holds premultiplied C and the transmittance T.
+ *
+ * Integrators (types.h ids):
+ *   constant       the transfer function at the segment's mid-scalar (1 lookup)
+ *   linear:k       k equal sub-steps, each constant at its own midpoint
+ *   preintegrated  Engel et al. (2001): a table over (s_front, s_back) of the
+ *                  mean extinction (exact) and the effective colour of a
+ *                  segment of reference length L0; other lengths scale the
+ *                  optical depth exactly and keep the colour (exact for a
+ *                  constant colour; host/optics/preintegration.h builds it)
+ *   exact          the segment cut at the transfer function's control points;
+ *                  on each piece a and c are linear in t and the integral is
+ *                  closed-form: T = exp(-(a0 + a1) l / 2) and
+ *                  C = c0 - c1 T + (c1 - c0) F(a0 l, (a1 - a0) l / 2) (special.h)
+ *   auto           per piece between control points, the midpoint rule when
+ *                  its error bound times the transmittance meets the tolerance
+ *                  (there the optical depth is exact and only the colour's
+ *                  correlation with absorption is missed, see pray_midpoint_bound),
+ *                  else the exact form: model no more than the scene needs.
  */
 
 typedef struct PRAY_FN(PrayAccum) {
   PRAY_REAL r, g, b; /* premultiplied colour so far */
   PRAY_REAL t;       /* transmittance so far */
+  /* The last transfer function lookup: the exit of one segment is the entry
+   * of the next, so piecewise integrators look each point up once. */
+  PRAY_REAL last_s;
+  PRAY_FN(PrayRgba) last;
+  int last_piece; /* pray_tf_eval_piece's piece of last_s */
+  int has_last;
+  unsigned cheap_pieces, exact_pieces; /* auto: how each piece was integrated */
 } PRAY_FN(PrayAccum);
+
+/* What the integrators read: the transfer function, the integrator and its
+ * parameters, the pre-integration table. */
+typedef struct PRAY_FN(PrayOptics) {
+  PRAY_GLOBAL const float* tf; /* tf.h layout, density applied */
+  int tf_n;
+  int integrator;                 /* PRAY_INTEGRATOR_* */
+  int substeps;                   /* linear:k */
+  PRAY_REAL tolerance;            /* auto: error allowed per piece (in colour units) */
+  PRAY_GLOBAL const float* table; /* preintegrated: n x n x (r, g, b, mean a) */
+  int table_n;
+} PRAY_FN(PrayOptics);
 
 PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
   PRAY_FN(PrayAccum) acc;
@@ -18,6 +56,15 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
   acc.g = 0;
   acc.b = 0;
   acc.t = 1;
+  acc.last_s = 0;
+  acc.last.r = 0;
+  acc.last.g = 0;
+  acc.last.b = 0;
+  acc.last.a = 0;
+  acc.last_piece = 0;
+  acc.has_last = 0;
+  acc.cheap_pieces = 0;
+  acc.exact_pieces = 0;
   return acc;
 }
 
@@ -36,36 +83,189 @@ PRAY_INLINE void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * acc, PRAY
 
 /* Piecewise-constant: the transfer function at the segment midpoint. */
 PRAY_INLINE void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * acc,
-                                                  PRAY_GLOBAL const float* tf, int tf_n,
-                                                  PRAY_REAL len, PRAY_REAL s0, PRAY_REAL s1) {
+                                                  const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                                  PRAY_REAL s0, PRAY_REAL s1) {
   PRAY_REAL sm = (PRAY_REAL)0.5 * (s0 + s1);
-  PRAY_FN(pray_composite_constant)(acc, PRAY_FN(pray_tf_eval)(tf, tf_n, sm), len);
+  PRAY_FN(pray_composite_constant)(acc, PRAY_FN(pray_tf_eval)(o->tf, o->tf_n, sm), len);
 }
 
 /* k equal sub-steps, each constant at its own midpoint (a Riemann sum on the
  * linearly interpolated scalar; error O(len^2 / k^2) per segment). */
 PRAY_INLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * acc,
-                                                PRAY_GLOBAL const float* tf, int tf_n,
-                                                PRAY_REAL len, PRAY_REAL s0, PRAY_REAL s1,
-                                                int substeps) {
-  int k = substeps < 1 ? 1 : substeps;
+                                                const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                                PRAY_REAL s0, PRAY_REAL s1) {
+  int k = o->substeps < 1 ? 1 : o->substeps;
   PRAY_REAL h = len / (PRAY_REAL)k;
   PRAY_REAL ds = (s1 - s0) / (PRAY_REAL)k;
   int i;
   for (i = 0; i < k; ++i) {
     PRAY_REAL sm = s0 + ((PRAY_REAL)i + (PRAY_REAL)0.5) * ds;
-    PRAY_FN(pray_composite_constant)(acc, PRAY_FN(pray_tf_eval)(tf, tf_n, sm), h);
+    PRAY_FN(pray_composite_constant)(acc, PRAY_FN(pray_tf_eval)(o->tf, o->tf_n, sm), h);
   }
 }
 
-/* Dispatch on the integrator id (types.h).  The branch is uniform across a
- * work-group, so it costs nothing measurable in the kernels. */
+/* Engel et al. (2001): bilinear lookup of (effective colour, mean
+ * extinction) at (s0, s1); optical depth mean_a * len, colour kept. */
+PRAY_INLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * acc,
+                                                       const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                                       PRAY_REAL s0, PRAY_REAL s1) {
+  const int n = o->table_n;
+  const PRAY_REAL scale = (PRAY_REAL)(n - 1);
+  PRAY_REAL u = PRAY_FMIN(PRAY_FMAX(s0, (PRAY_REAL)0), (PRAY_REAL)1) * scale;
+  PRAY_REAL v = PRAY_FMIN(PRAY_FMAX(s1, (PRAY_REAL)0), (PRAY_REAL)1) * scale;
+  int i = (int)PRAY_FLOOR(u), j = (int)PRAY_FLOOR(v), k;
+  PRAY_REAL fu, fv, e[4];
+  PRAY_GLOBAL const float *p00, *p01, *p10, *p11;
+  PRAY_FN(PrayRgba) c;
+  if (i > n - 2) i = n - 2;
+  if (j > n - 2) j = n - 2;
+  fu = u - (PRAY_REAL)i;
+  fv = v - (PRAY_REAL)j;
+  p00 = o->table + 4 * (i * n + j);
+  p01 = p00 + 4;
+  p10 = p00 + 4 * n;
+  p11 = p10 + 4;
+  for (k = 0; k < 4; ++k)
+    e[k] =
+        ((PRAY_REAL)1 - fu) * (((PRAY_REAL)1 - fv) * (PRAY_REAL)p00[k] + fv * (PRAY_REAL)p01[k]) +
+        fu * (((PRAY_REAL)1 - fv) * (PRAY_REAL)p10[k] + fv * (PRAY_REAL)p11[k]);
+  c.r = e[0];
+  c.g = e[1];
+  c.b = e[2];
+  c.a = e[3];
+  PRAY_FN(pray_composite_constant)(acc, c, len);
+}
+
+/* The transfer function at s (and its piece), reusing the previous lookup
+ * when it was at s. */
+PRAY_INLINE PRAY_FN(PrayRgba)
+    PRAY_FN(pray_tf_cached)(PRAY_FN(PrayAccum) * acc, const PRAY_FN(PrayOptics) * o, PRAY_REAL s,
+                            int* piece) {
+  if (!(acc->has_last && acc->last_s == s)) {
+    acc->last = PRAY_FN(pray_tf_eval_piece)(o->tf, o->tf_n, s, &acc->last_piece);
+    acc->last_s = s;
+    acc->has_last = 1;
+  }
+  *piece = acc->last_piece;
+  return acc->last;
+}
+
+/* Closed form on one linear piece of length l (extinction and colour linear
+ * from (c0, a0) to (c1, a1)): the piece's premultiplied colour in r, g, b and
+ * its transmittance in a.  By value, so that the accumulator of the hot loop
+ * never escapes into this rarely taken, large function. */
+PRAY_COLD PRAY_FN(PrayRgba)
+    PRAY_FN(pray_piece_exact)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1, PRAY_REAL l) {
+  const PRAY_REAL A = c0.a * l, B = (c1.a - c0.a) * l * (PRAY_REAL)0.5;
+  const PRAY_REAL keep = PRAY_EXP(-(A + B)); /* exact: trapezoid optical depth */
+  const PRAY_REAL F = PRAY_FN(pray_gauss_integral)(A, B);
+  PRAY_FN(PrayRgba) out;
+  out.r = c0.r - c1.r * keep + (c1.r - c0.r) * F;
+  out.g = c0.g - c1.g * keep + (c1.g - c0.g) * F;
+  out.b = c0.b - c1.b * keep + (c1.b - c0.b) * F;
+  out.a = keep;
+  return out;
+}
+
+/* Error bound of the midpoint rule on a linear piece.  The optical depth is
+ * exact (a is linear); writing c = c_mid + dc (x - 1/2), the error is
+ * dc * int (x - 1/2) a T, which is at most 1/2 and, for small optical depth
+ * tau, about l (|da| + a_mid tau) / 12. */
+PRAY_INLINE PRAY_REAL PRAY_FN(pray_midpoint_bound)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
+                                                   PRAY_REAL l) {
+  const PRAY_REAL dc =
+      PRAY_FMAX(PRAY_FABS(c1.r - c0.r), PRAY_FMAX(PRAY_FABS(c1.g - c0.g), PRAY_FABS(c1.b - c0.b)));
+  const PRAY_REAL am = (PRAY_REAL)0.5 * (c0.a + c1.a);
+  const PRAY_REAL moment = l * (PRAY_FABS(c1.a - c0.a) + am * am * l) / (PRAY_REAL)12;
+  return dc * PRAY_FMIN((PRAY_REAL)0.5, moment);
+}
+
+PRAY_INLINE void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * acc, PRAY_FN(PrayRgba) c0,
+                                              PRAY_FN(PrayRgba) c1, PRAY_REAL l) {
+  PRAY_FN(PrayRgba) m;
+  m.r = (PRAY_REAL)0.5 * (c0.r + c1.r);
+  m.g = (PRAY_REAL)0.5 * (c0.g + c1.g);
+  m.b = (PRAY_REAL)0.5 * (c0.b + c1.b);
+  m.a = (PRAY_REAL)0.5 * (c0.a + c1.a);
+  PRAY_FN(pray_composite_constant)(acc, m, l);
+}
+
+/* One linear piece: the midpoint rule when auto allows it, else exact. */
+PRAY_INLINE void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * acc, const PRAY_FN(PrayOptics) * o,
+                                     PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1, PRAY_REAL l,
+                                     int adaptive) {
+  if (adaptive && acc->t * PRAY_FN(pray_midpoint_bound)(c0, c1, l) <= o->tolerance) {
+    PRAY_FN(pray_piece_midpoint)(acc, c0, c1, l);
+    acc->cheap_pieces++;
+  } else {
+    const PRAY_FN(PrayRgba) e = PRAY_FN(pray_piece_exact)(c0, c1, l);
+    acc->r += acc->t * e.r;
+    acc->g += acc->t * e.g;
+    acc->b += acc->t * e.b;
+    acc->t *= e.a;
+    acc->exact_pieces++;
+  }
+}
+
+/* exact and auto: the pieces of [s0, s1] between the transfer function's
+ * control points.  The pieces of both ends tell which control points lie
+ * strictly between (none when they are equal): one lookup per segment. */
+PRAY_INLINE void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * acc,
+                                                const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                                PRAY_REAL s0, PRAY_REAL s1, int adaptive) {
+  PRAY_GLOBAL const float* tf = o->tf;
+  int k0, k1, j;
+  PRAY_FN(PrayRgba) ca, cb, cend;
+  PRAY_REAL ds = s1 - s0, s = s0;
+  if (!(len > (PRAY_REAL)0)) return;
+  ca = PRAY_FN(pray_tf_cached)(acc, o, s0, &k0);
+  cend = PRAY_FN(pray_tf_cached)(acc, o, s1, &k1);
+  if (k0 == k1 || ds == (PRAY_REAL)0) {
+    PRAY_FN(pray_piece)(acc, o, ca, cend, len, adaptive);
+    return;
+  }
+  if (ds > (PRAY_REAL)0) { /* control points k0+1 .. k1, skipping any at s1 */
+    for (j = k0 + 1; j <= k1; ++j) {
+      const PRAY_REAL sj = (PRAY_REAL)tf[5 * j];
+      if (!(sj > s && sj < s1)) continue;
+      cb = PRAY_FN(pray_tf_eval)(tf, o->tf_n, sj);
+      PRAY_FN(pray_piece)(acc, o, ca, cb, len * ((sj - s) / ds), adaptive);
+      ca = cb;
+      s = sj;
+    }
+  } else { /* control points k0 .. k1+1 downwards, skipping any at s0 */
+    for (j = k0; j > k1; --j) {
+      const PRAY_REAL sj = (PRAY_REAL)tf[5 * j];
+      if (!(sj < s && sj > s1)) continue;
+      cb = PRAY_FN(pray_tf_eval)(tf, o->tf_n, sj);
+      PRAY_FN(pray_piece)(acc, o, ca, cb, len * ((sj - s) / ds), adaptive);
+      ca = cb;
+      s = sj;
+    }
+  }
+  PRAY_FN(pray_piece)(acc, o, ca, cend, len * ((s1 - s) / ds), adaptive);
+}
+
+/* Dispatch on the integrator id.  The branch is uniform across a work-group,
+ * so it costs nothing measurable in the kernels. */
 PRAY_INLINE void PRAY_FN(pray_integrate_segment)(PRAY_FN(PrayAccum) * acc,
-                                                 PRAY_GLOBAL const float* tf, int tf_n,
-                                                 int integrator, int substeps, PRAY_REAL len,
+                                                 const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                  PRAY_REAL s0, PRAY_REAL s1) {
-  if (integrator == PRAY_INTEGRATOR_LINEAR)
-    PRAY_FN(pray_integrate_linear)(acc, tf, tf_n, len, s0, s1, substeps);
-  else
-    PRAY_FN(pray_integrate_constant)(acc, tf, tf_n, len, s0, s1);
+  switch (o->integrator) {
+    case PRAY_INTEGRATOR_LINEAR:
+      PRAY_FN(pray_integrate_linear)(acc, o, len, s0, s1);
+      break;
+    case PRAY_INTEGRATOR_PREINTEGRATED:
+      PRAY_FN(pray_integrate_preintegrated)(acc, o, len, s0, s1);
+      break;
+    case PRAY_INTEGRATOR_EXACT:
+      PRAY_FN(pray_integrate_pieces)(acc, o, len, s0, s1, 0);
+      break;
+    case PRAY_INTEGRATOR_AUTO:
+      PRAY_FN(pray_integrate_pieces)(acc, o, len, s0, s1, 1);
+      break;
+    default:
+      PRAY_FN(pray_integrate_constant)(acc, o, len, s0, s1);
+      break;
+  }
 }

@@ -8,6 +8,7 @@
 /* clang-format off */
 #include "predicates.h"
 #include "tf.h"
+#include "special.h"
 #include "integrate.h"
 #include "traverse.h"
 /* clang-format on */

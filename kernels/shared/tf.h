@@ -24,8 +24,11 @@ PRAY_INLINE int PRAY_FN(pray_tf_piece)(PRAY_GLOBAL const float* tf, int n, PRAY_
   return lo;
 }
 
+/* The value at s and, in *piece, where s lies: -1 below the first control
+ * point, n - 1 at or above the last, else k with s_k <= s < s_{k+1}.  Two
+ * scalars with the same piece have no control point strictly between. */
 PRAY_INLINE PRAY_FN(PrayRgba)
-    PRAY_FN(pray_tf_eval)(PRAY_GLOBAL const float* tf, int n, PRAY_REAL s) {
+    PRAY_FN(pray_tf_eval_piece)(PRAY_GLOBAL const float* tf, int n, PRAY_REAL s, int* piece) {
   PRAY_FN(PrayRgba) out;
   PRAY_GLOBAL const float* p;
   if (n == 1 || s <= (PRAY_REAL)tf[0]) {
@@ -34,6 +37,7 @@ PRAY_INLINE PRAY_FN(PrayRgba)
     out.g = p[2];
     out.b = p[3];
     out.a = p[4];
+    *piece = n == 1 || s < (PRAY_REAL)tf[0] ? -1 : 0;
     return out;
   }
   if (s >= (PRAY_REAL)tf[5 * (n - 1)]) {
@@ -42,12 +46,14 @@ PRAY_INLINE PRAY_FN(PrayRgba)
     out.g = p[2];
     out.b = p[3];
     out.a = p[4];
+    *piece = n - 1;
     return out;
   }
   {
     int k = PRAY_FN(pray_tf_piece)(tf, n, s);
     PRAY_GLOBAL const float* q;
     PRAY_REAL w;
+    *piece = k;
     p = tf + 5 * k;
     q = p + 5;
     w = (s - (PRAY_REAL)p[0]) / ((PRAY_REAL)q[0] - (PRAY_REAL)p[0]);
@@ -57,4 +63,10 @@ PRAY_INLINE PRAY_FN(PrayRgba)
     out.a = (PRAY_REAL)p[4] + w * ((PRAY_REAL)q[4] - (PRAY_REAL)p[4]);
   }
   return out;
+}
+
+PRAY_INLINE PRAY_FN(PrayRgba)
+    PRAY_FN(pray_tf_eval)(PRAY_GLOBAL const float* tf, int n, PRAY_REAL s) {
+  int piece;
+  return PRAY_FN(pray_tf_eval_piece)(tf, n, s, &piece);
 }

@@ -35,6 +35,7 @@ typedef struct PRAY_FN(PrayRay) {
 
 #define PRAY_STEP_INSIDE 0
 #define PRAY_STEP_EXITED 1
+#define PRAY_STEP_LOST 2 /* the plane test found no exit face */
 
 /* lam_i = edge value of the edge opposite slot i. */
 PRAY_INLINE void PRAY_FN(pray_face_lambdas)(const int* id, const PRAY_REAL* ux, const PRAY_REAL* uy,
@@ -168,6 +169,55 @@ PRAY_INLINE int PRAY_FN(pray_ray_step)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const P
   return PRAY_STEP_INSIDE;
 }
 
+/* ME-Ray's exit test (section 3.4), for comparison (--traversal plane): the
+ * ray meets the plane of each other face of the tet at the depth its
+ * barycentric coordinates give (plain float products, no tie rule); the exit
+ * is the nearest face ahead of the entry point.  Rays through edges and
+ * vertices see ties that two tets may break differently: a ray can leave
+ * through a face it does not cross, find no face ahead in the next tet
+ * (PRAY_STEP_LOST) or walk in circles until the step cap. */
+PRAY_INLINE int PRAY_FN(pray_ray_step_plane)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
+                                             PRAY_GLOBAL const PRAY_REAL* sv, PRAY_REAL px,
+                                             PRAY_REAL py, PRAY_REAL* len, PRAY_REAL* s_from,
+                                             PRAY_REAL* s_to) {
+  PRAY_GLOBAL const PrayTet* t = tets + r->tet;
+  int best = -1, f, k, nb;
+  PRAY_REAL z_best = 0, s_best = 0;
+  for (f = 0; f < 4; ++f) {
+    PRAY_REAL ux[3], uy[3], z[3], s[3], l0, l1, l2, sum, zf;
+    if (f == r->face) continue;
+    for (k = 0; k < 3; ++k) {
+      PRAY_GLOBAL const PRAY_REAL* q = sv + 4 * (long)t->v[pray_face_local_vertex(f, k)];
+      ux[k] = q[0] - px;
+      uy[k] = q[1] - py;
+      z[k] = q[2];
+      s[k] = q[3];
+    }
+    l0 = ux[1] * uy[2] - uy[1] * ux[2];
+    l1 = ux[2] * uy[0] - uy[2] * ux[0];
+    l2 = ux[0] * uy[1] - uy[0] * ux[1];
+    sum = l0 + l1 + l2;
+    if (sum == (PRAY_REAL)0) continue; /* seen edge-on */
+    zf = (l0 * z[0] + l1 * z[1] + l2 * z[2]) / sum;
+    if (zf <= r->z_in && (best < 0 || zf > z_best)) {
+      best = f;
+      z_best = zf;
+      s_best = (l0 * s[0] + l1 * s[1] + l2 * s[2]) / sum;
+    }
+  }
+  if (best < 0) return PRAY_STEP_LOST;
+  *len = r->z_in - z_best;
+  *s_from = r->s_in;
+  *s_to = s_best;
+  r->z_in = z_best;
+  r->s_in = s_best;
+  nb = t->n[best];
+  if (nb < 0) return PRAY_STEP_EXITED;
+  r->tet = nb >> 2;
+  r->face = nb & 3;
+  return PRAY_STEP_INSIDE;
+}
+
 /* The whole ray: enters at each of the pixel's front boundary faces in turn
  * (sorted near to far; along a ray, boundary crossings alternate entry/exit,
  * so the k-th re-entry is the k-th face of the list), walks and integrates
@@ -178,8 +228,8 @@ PRAY_INLINE int PRAY_FN(pray_ray_step)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const P
 PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
     PRAY_GLOBAL const PrayTet* tets, PRAY_GLOBAL const PRAY_REAL* sv,
     PRAY_GLOBAL const int* entries, int n_entries, PRAY_REAL px, PRAY_REAL py,
-    PRAY_GLOBAL const float* tf, int tf_n, int integrator, int substeps, PRAY_REAL cutoff,
-    int step_cap, PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out) {
+    const PRAY_FN(PrayOptics) * optics, int traversal, PRAY_REAL cutoff, int step_cap,
+    PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out) {
   unsigned status = 0;
   int steps = 0, e;
   PRAY_REAL path = 0;
@@ -195,15 +245,22 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
         status |= PRAY_RAY_LOST;
         goto done;
       }
-      where = PRAY_FN(pray_ray_step)(&ray, tets, sv, px, py, &len, &s0, &s1, &degenerate);
+      if (traversal == PRAY_TRAVERSAL_PLANE)
+        where = PRAY_FN(pray_ray_step_plane)(&ray, tets, sv, px, py, &len, &s0, &s1);
+      else
+        where = PRAY_FN(pray_ray_step)(&ray, tets, sv, px, py, &len, &s0, &s1, &degenerate);
       ++steps;
+      if (where == PRAY_STEP_LOST) {
+        status |= PRAY_RAY_LOST;
+        goto done;
+      }
       if (degenerate) status |= PRAY_RAY_DEGENERATE;
       if (!PRAY_ISFINITE(len) || !PRAY_ISFINITE(s1)) {
         status |= PRAY_RAY_LOST;
         goto done;
       }
       path += len;
-      PRAY_FN(pray_integrate_segment)(acc, tf, tf_n, integrator, substeps, len, s0, s1);
+      PRAY_FN(pray_integrate_segment)(acc, optics, len, s0, s1);
       if (acc->t <= cutoff) {
         status |= PRAY_RAY_TERMINATED;
         goto done;

@@ -46,4 +46,8 @@ PRAY_INLINE int pray_face_local(int face_code) {
 #define PRAY_INTEGRATOR_EXACT 3
 #define PRAY_INTEGRATOR_AUTO 4
 
+/* Traversal exit tests (kernels/shared/traverse.h). */
+#define PRAY_TRAVERSAL_WATERTIGHT 0
+#define PRAY_TRAVERSAL_PLANE 1
+
 #endif /* PRAY_SHARED_TYPES_H */

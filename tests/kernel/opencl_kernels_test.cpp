@@ -7,10 +7,11 @@
 #include <random>
 
 #include "mesh/scenes.h"
-#include "render/kernel_math.h"
+#include "optics/preintegration.h"
 #include "render/opencl/cl_runtime.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
+#include "util/kernel_math.h"
 
 extern const char* pray_kernel_source(const char* name);
 
@@ -130,22 +131,35 @@ TEST(KernelShared, TransferFunctionAndIntegratorsMatch) {
       for (int c = 0; c < 4; ++c)
         ASSERT_EQ(got[4 * size_t(i) + size_t(c)], hv[c]) << i;  // same ops: bitwise
     }
-    // Integrators: exp() differs between PoCL and libm by a few ulp.
-    for (int kind : {PRAY_INTEGRATOR_CONSTANT, PRAY_INTEGRATOR_LINEAR}) {
+    // Integrators: exp() and erfc() differ between PoCL and libm by a few
+    // ulp; stated bound 16 ulp of 1 on results in [0, 1].
+    const std::vector<float> table = build_preintegration_table(packed, 32, 0.05);
+    cl::Buffer btable = st.in(table);
+    for (int kind : {PRAY_INTEGRATOR_CONSTANT, PRAY_INTEGRATOR_LINEAR,
+                     PRAY_INTEGRATOR_PREINTEGRATED, PRAY_INTEGRATOR_EXACT, PRAY_INTEGRATOR_AUTO}) {
       cl::Buffer bseg = st.in(seg), bout = st.out(4 * n * sizeof(float));
       cl::Kernel ki(st.program, "selftest_integrate");
       ki.setArg(0, btf), ki.setArg(1, cl_int(tf.size())), ki.setArg(2, cl_int(kind)),
           ki.setArg(3, cl_int(3));
       ki.setArg(4, bseg), ki.setArg(5, bout), ki.setArg(6, cl_int(n));
+      ki.setArg(7, btable), ki.setArg(8, cl_int(32));
       st.run(ki, size_t(n));
       const auto res = st.read<float>(bout, 4 * size_t(n));
+      km::PrayOptics_f o{};
+      o.tf = packed.data();
+      o.tf_n = tf.size();
+      o.integrator = kind;
+      o.substeps = 3;
+      o.tolerance = 1e-3f;
+      o.table = table.data();
+      o.table_n = 32;
       for (int i = 0; i < n; ++i) {
         km::PrayAccum_f acc = km::pray_accum_init_f();
-        km::pray_integrate_segment_f(&acc, packed.data(), tf.size(), kind, 3, seg[3 * size_t(i)],
-                                     seg[3 * size_t(i) + 1], seg[3 * size_t(i) + 2]);
+        km::pray_integrate_segment_f(&acc, &o, seg[3 * size_t(i)], seg[3 * size_t(i) + 1],
+                                     seg[3 * size_t(i) + 2]);
         const float hv[4] = {acc.r, acc.g, acc.b, acc.t};
-        for (int c = 0; c < 4; ++c)  // stated bound: 8 ulp of 1
-          ASSERT_NEAR(res[4 * size_t(i) + size_t(c)], hv[c], 8 * 1.2e-7)
+        for (int c = 0; c < 4; ++c)
+          ASSERT_NEAR(res[4 * size_t(i) + size_t(c)], hv[c], 16 * 1.2e-7)
               << "kind " << kind << " case " << i;
       }
     }

@@ -5,9 +5,9 @@
 #include <cmath>
 
 #include "mesh/scenes.h"
-#include "render/kernel_math.h"
 #include "render/reference/reference_integrator.h"
 #include "render/single_frame.h"
+#include "util/kernel_math.h"
 
 namespace pray {
 namespace {
@@ -16,12 +16,24 @@ std::vector<float> flat_tf(float r, float g, float b, float a) {
   return {0, r, g, b, a, 1, r, g, b, a};
 }
 
+km::PrayOptics_d optics(const std::vector<float>& tf, int kind, int substeps = 4) {
+  km::PrayOptics_d o{};
+  o.tf = tf.data();
+  o.tf_n = int(tf.size() / 5);
+  o.integrator = kind;
+  o.substeps = substeps;
+  o.tolerance = 1e-3;
+  return o;
+}
+
 TEST(Integrator, ConstantCoefficientsAreExactForEveryIntegrator) {
   const auto tf = flat_tf(0.2f, 0.5f, 1.0f, 3.0f);
   const double len = 0.4, t_expected = std::exp(-3.0 * 0.4);
-  for (int kind : {PRAY_INTEGRATOR_CONSTANT, PRAY_INTEGRATOR_LINEAR}) {
+  for (int kind : {PRAY_INTEGRATOR_CONSTANT, PRAY_INTEGRATOR_LINEAR, PRAY_INTEGRATOR_EXACT,
+                   PRAY_INTEGRATOR_AUTO}) {
     km::PrayAccum_d acc = km::pray_accum_init_d();
-    km::pray_integrate_segment_d(&acc, tf.data(), 2, kind, 5, len, 0.1, 0.9);
+    const auto o = optics(tf, kind, 5);
+    km::pray_integrate_segment_d(&acc, &o, len, 0.1, 0.9);
     EXPECT_NEAR(acc.t, t_expected, 1e-14);
     EXPECT_NEAR(acc.g, 0.5 * (1 - t_expected), 1e-14);
   }
@@ -46,8 +58,15 @@ TEST(Integrator, LinearScalarInOneTetMatchesClosedForms) {
   EXPECT_NEAR(rgb[0], 1 - t_exact, 1e-12);
   // The midpoint rule is exact for the optical depth of a linear extinction.
   km::PrayAccum_d acc = km::pray_accum_init_d();
-  km::pray_integrate_segment_d(&acc, tf.data(), 2, PRAY_INTEGRATOR_CONSTANT, 1, len, s0, s1);
+  const auto oc = optics(tf, PRAY_INTEGRATOR_CONSTANT);
+  km::pray_integrate_segment_d(&acc, &oc, len, s0, s1);
   EXPECT_NEAR(acc.t, t_exact, 1e-14);
+  // The analytic integrator: both closed forms.
+  km::PrayAccum_d ex = km::pray_accum_init_d();
+  const auto oe = optics(tf, PRAY_INTEGRATOR_EXACT);
+  km::pray_integrate_segment_d(&ex, &oe, len, s0, s1);
+  EXPECT_NEAR(ex.t, t_exact, 1e-14);
+  EXPECT_NEAR(ex.r, 1 - t_exact, 1e-13);
 
   // Colour linear, extinction constant a: C = c0 - c1 T + (c1 - c0)(1 - T)/(a L).
   const std::vector<float> tf2 = {0, 0, 0, 0, 2, 1, 1, 0, 0, 2};
@@ -61,11 +80,16 @@ TEST(Integrator, LinearScalarInOneTetMatchesClosedForms) {
   double prev_err = 1;
   for (int k : {1, 4, 16}) {
     km::PrayAccum_d a = km::pray_accum_init_d();
-    km::pray_integrate_segment_d(&a, tf2.data(), 2, PRAY_INTEGRATOR_LINEAR, k, len, 0.0, 1.0);
+    const auto ol = optics(tf2, PRAY_INTEGRATOR_LINEAR, k);
+    km::pray_integrate_segment_d(&a, &ol, len, 0.0, 1.0);
     const double err = std::fabs(a.r - c_exact);
     EXPECT_LT(err, prev_err / (k == 1 ? 1 : 10));
     prev_err = err;
   }
+  km::PrayAccum_d ex2 = km::pray_accum_init_d();
+  const auto oe2 = optics(tf2, PRAY_INTEGRATOR_EXACT);
+  km::pray_integrate_segment_d(&ex2, &oe2, len, 0.0, 1.0);
+  EXPECT_NEAR(ex2.r, c_exact, 1e-13);
 }
 
 TEST(Integrator, ReferenceSplitsAtTransferFunctionKinks) {

@@ -5,8 +5,8 @@
 #include <thread>
 
 #include "render/backend.h"
-#include "render/kernel_math.h"
 #include "render/tile_worker.h"
+#include "util/kernel_math.h"
 
 namespace pray {
 namespace {
@@ -36,8 +36,8 @@ class CpuBackend final : public Backend {
            FrameCounters& counters, std::vector<Real>& screen) {
     using Km = KernelMath<Real>;
     const PrayTet* tets = ctx.mesh->tets.data();
-    const float* tf = ctx.tf.data();
-    const int tf_n = ctx.tf_points, kind = ctx.integrator.kind, substeps = ctx.integrator.substeps;
+    const typename Km::Optics optics = frame_optics<Real>(ctx);
+    const int traversal = ctx.traversal;
     const Real cutoff = Real(ctx.cutoff);
     const int cap = int(ctx.effective_step_cap());
     render_tiles_on_threads<Real>(ctx, tiles, device_tiles, out, counters, screen,
@@ -45,9 +45,11 @@ class CpuBackend final : public Backend {
                                     typename Km::Accum acc = Km::accum_init();
                                     RayResult<Real> r;
                                     r.status = Km::trace(tets, screen.data(), entries, count, px,
-                                                         py, tf, tf_n, kind, substeps, cutoff, cap,
-                                                         &acc, &r.steps, &r.path);
+                                                         py, &optics, traversal, cutoff, cap, &acc,
+                                                         &r.steps, &r.path);
                                     r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
+                                    r.cheap_pieces = acc.cheap_pieces;
+                                    r.exact_pieces = acc.exact_pieces;
                                     return r;
                                   });
   }

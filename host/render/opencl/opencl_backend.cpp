@@ -59,7 +59,7 @@ struct DeviceState {
   cl::CommandQueue queue;
   cl::Kernel count, fill, scan_chunks, scan_sums, scan_write, traverse;
   GrowBuffer tile_rect, tile_base, cand_face, cand_tile, counts, offsets, cursor, chunk_sum, total,
-      entry_face, entry_depth, out_rgba, out_steps, out_path, out_status, out_entry;
+      entry_face, entry_depth, out_rgba, out_steps, out_path, out_status, out_entry, piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, cand_f, cand_t;
@@ -182,6 +182,10 @@ class OpenClBackend final : public Backend {
       }
       tf_.ensure(devices_.context, ctx.tf.size() * sizeof(float), CL_MEM_READ_ONLY);
       q0.enqueueWriteBuffer(tf_.buffer, CL_FALSE, 0, ctx.tf.size() * sizeof(float), ctx.tf.data());
+      table_.ensure(devices_.context, ctx.preintegration.size() * sizeof(float), CL_MEM_READ_ONLY);
+      if (!ctx.preintegration.empty())
+        q0.enqueueWriteBuffer(table_.buffer, CL_FALSE, 0, ctx.preintegration.size() * sizeof(float),
+                              ctx.preintegration.data());
       q0.finish();
       return 0;
     });
@@ -220,6 +224,8 @@ class OpenClBackend final : public Backend {
       counters.lost_rays += partial[d].lost_rays;
       counters.degenerate_rays += partial[d].degenerate_rays;
       counters.terminated_rays += partial[d].terminated_rays;
+      counters.cheap_pieces += partial[d].cheap_pieces;
+      counters.exact_pieces += partial[d].exact_pieces;
       projection_sum += reports[d].projection_ms;
     }
     counters.projection_ms += ndev ? projection_sum / double(ndev) : 0.0;
@@ -278,8 +284,8 @@ class OpenClBackend final : public Backend {
   template <class Real>
   void run_batch(const FrameContext& ctx, const VisibleFaces& faces, const EntryLists<Real>* whole,
                  const std::vector<Tile>& tiles, const std::vector<int>& list,
-                 const std::vector<int>& batch, size_t npix,
-                 DeviceState& s, FrameBuffers& out, FrameCounters& partial, DeviceReport& report) {
+                 const std::vector<int>& batch, size_t npix, DeviceState& s, FrameBuffers& out,
+                 FrameCounters& partial, DeviceReport& report) {
     using clock = std::chrono::steady_clock;
     const cl::Context& cx = devices_.context;
     const int height = ctx.camera.height, width = ctx.camera.width;
@@ -371,13 +377,15 @@ class OpenClBackend final : public Backend {
       if (ncand > 0) {
         set_projection_args(s.count);
         s.count.setArg(10, s.counts.buffer);
-        q.enqueueNDRangeKernel(s.count, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
+        q.enqueueNDRangeKernel(s.count, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)),
+                               cl::NDRange(kLocal));
       }
       s.scan_chunks.setArg(0, s.counts.buffer);
       s.scan_chunks.setArg(1, n);
       s.scan_chunks.setArg(2, cl_int(kScanChunk));
       s.scan_chunks.setArg(3, s.chunk_sum.buffer);
-      q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)), cl::NDRange(kLocal));
+      q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
+                             cl::NDRange(kLocal));
       s.scan_sums.setArg(0, s.chunk_sum.buffer);
       s.scan_sums.setArg(1, cl_int(nchunks));
       s.scan_sums.setArg(2, s.total.buffer);
@@ -389,7 +397,8 @@ class OpenClBackend final : public Backend {
       s.scan_write.setArg(4, s.offsets.buffer);
       s.scan_write.setArg(5, s.cursor.buffer);
       s.scan_write.setArg(6, s.total.buffer);
-      q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)), cl::NDRange(kLocal));
+      q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
+                             cl::NDRange(kLocal));
       q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
       s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
       s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
@@ -398,7 +407,8 @@ class OpenClBackend final : public Backend {
         s.fill.setArg(10, s.cursor.buffer);
         s.fill.setArg(11, s.entry_face.buffer);
         s.fill.setArg(12, s.entry_depth.buffer);
-        q.enqueueNDRangeKernel(s.fill, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
+        q.enqueueNDRangeKernel(s.fill, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)),
+                               cl::NDRange(kLocal));
       }
       q.finish();
     }
@@ -416,22 +426,31 @@ class OpenClBackend final : public Backend {
     k.setArg(3, cl_int(ctx.tf_points));
     k.setArg(4, cl_int(ctx.integrator.kind));
     k.setArg(5, cl_int(ctx.integrator.substeps));
-    k.setArg(6, Real(ctx.cutoff));
-    k.setArg(7, cl_int(ctx.effective_step_cap()));
-    k.setArg(8, s.tile_rect.buffer);
-    k.setArg(9, s.tile_base.buffer);
-    k.setArg(10, ntiles);
-    k.setArg(11, n);
-    k.setArg(12, cl_int(height));
-    k.setArg(13, s.offsets.buffer);
-    k.setArg(14, s.entry_face.buffer);
-    k.setArg(15, s.entry_depth.buffer);
-    k.setArg(16, s.out_rgba.buffer);
-    k.setArg(17, s.out_steps.buffer);
-    k.setArg(18, s.out_path.buffer);
-    k.setArg(19, s.out_status.buffer);
-    k.setArg(20, s.out_entry.buffer);
-    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, kLocal)), cl::NDRange(kLocal));
+    k.setArg(6, Real(ctx.integrator.tolerance));
+    k.setArg(7, table_.buffer);
+    k.setArg(8, cl_int(ctx.integrator.table_size));
+    k.setArg(9, cl_int(ctx.traversal));
+    k.setArg(10, Real(ctx.cutoff));
+    k.setArg(11, cl_int(ctx.effective_step_cap()));
+    k.setArg(12, s.tile_rect.buffer);
+    k.setArg(13, s.tile_base.buffer);
+    k.setArg(14, ntiles);
+    k.setArg(15, n);
+    k.setArg(16, cl_int(height));
+    k.setArg(17, s.offsets.buffer);
+    k.setArg(18, s.entry_face.buffer);
+    k.setArg(19, s.entry_depth.buffer);
+    k.setArg(20, s.out_rgba.buffer);
+    k.setArg(21, s.out_steps.buffer);
+    k.setArg(22, s.out_path.buffer);
+    k.setArg(23, s.out_status.buffer);
+    k.setArg(24, s.out_entry.buffer);
+    const cl_uint zero_counts[2] = {0, 0};
+    s.piece_counts.ensure(cx, sizeof zero_counts);
+    q.enqueueWriteBuffer(s.piece_counts.buffer, CL_FALSE, 0, sizeof zero_counts, zero_counts);
+    k.setArg(25, s.piece_counts.buffer);
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, kLocal)),
+                           cl::NDRange(kLocal));
     s.rgba.resize(npix * 4);
     s.steps.resize(npix);
     s.path.resize(npix);
@@ -442,7 +461,11 @@ class OpenClBackend final : public Backend {
     q.enqueueReadBuffer(s.out_path.buffer, CL_FALSE, 0, npix * sizeof(float), s.path.data());
     q.enqueueReadBuffer(s.out_status.buffer, CL_FALSE, 0, npix * sizeof(cl_uchar), s.status.data());
     q.enqueueReadBuffer(s.out_entry.buffer, CL_FALSE, 0, npix * sizeof(cl_int), s.entry.data());
+    cl_uint counts[2] = {0, 0};
+    q.enqueueReadBuffer(s.piece_counts.buffer, CL_FALSE, 0, sizeof counts, counts);
     q.finish();
+    partial.cheap_pieces += counts[0];
+    partial.exact_pieces += counts[1];
 
     // Scatter the batch into the frame (tiles are disjoint: no locking).
     size_t p = 0;
@@ -468,7 +491,7 @@ class OpenClBackend final : public Backend {
   std::vector<DeviceState> states_;
   uint64_t mesh_id_ = 0;
   cl::Buffer tets_;
-  GrowBuffer sv_, face_code_, face_box_, tf_;
+  GrowBuffer sv_, face_code_, face_box_, tf_, table_;
   std::vector<float> screen_f_;
   std::vector<double> screen_d_;
   std::vector<double> weights_;

@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "render/backend.h"
-#include "render/kernel_math.h"
+#include "util/kernel_math.h"
 #include "render/reference/reference_integrator.h"
 #include "render/tile_worker.h"
 

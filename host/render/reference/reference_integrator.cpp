@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "render/kernel_math.h"
+#include "util/kernel_math.h"
 
 namespace pray {
 namespace {

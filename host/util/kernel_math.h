@@ -1,4 +1,4 @@
-// host/render/kernel_math.h — the kernels' shared maths (kernels/shared),
+// host/util/kernel_math.h — the kernels' shared maths (kernels/shared),
 // compiled as C++ in both precisions: pray_trace_ray_f / pray_trace_ray_d, ...
 // This is the only place the host includes kernels/shared/math.h; the cpu and
 // reference backends call these very functions so that they cannot drift from
@@ -41,6 +41,7 @@ struct KernelMath<float> {
   static constexpr auto accum_init = &km::pray_accum_init_f;
   static constexpr auto integrate = &km::pray_integrate_segment_f;
   static constexpr auto tf_eval = &km::pray_tf_eval_f;
+  using Optics = km::PrayOptics_f;
 };
 
 template <>
@@ -53,6 +54,7 @@ struct KernelMath<double> {
   static constexpr auto accum_init = &km::pray_accum_init_d;
   static constexpr auto integrate = &km::pray_integrate_segment_d;
   static constexpr auto tf_eval = &km::pray_tf_eval_d;
+  using Optics = km::PrayOptics_d;
 };
 
 }  // namespace pray

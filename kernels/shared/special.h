@@ -1,0 +1,114 @@
+/* kernels/shared/special.h — the special functions of the analytic
+ * integrator.  Instantiated per precision (PRAY_REAL, PRAY_FN).
+ *
+ * On a piece of a segment where extinction a and colour c are linear in the
+ * distance t (a linear scalar and a linear piece of the transfer function),
+ * the emission-absorption integral needs
+ *     F(A, B) = int_0^1 exp(-A x - B x^2) dx,  A = a0 l, B = (a1 - a0) l / 2,
+ * with A >= 0 and A + 2B >= 0 (both extinctions non-negative).  It is
+ *   B > 0:  sqrt(pi / 4B) [erfcx(y0) - e^-(A+B) erfcx(y0 + sqrt B)],  y0 = A / 2 sqrt B
+ *   B < 0:  [D(x0) - e^-(A+B) D(x0 - sqrt b)] / sqrt b,  b = -B,  x0 = A / 2 sqrt b
+ * with erfcx(y) = exp(y^2) erfc(y) and Dawson's D(x) = exp(-x^2) int_0^x exp(t^2) dt,
+ * both written so that nothing overflows; where A and |B| are both small
+ * the bracket cancels and a double Taylor series is used instead.
+ * Accuracy (tests/unit/integrator_test.cpp against quadrature): relative
+ * 2e-6 in float, 1e-12 in double.
+ */
+
+/* Terms of the series: more in double. */
+#define PRAY_SPECIAL_DOUBLE (sizeof(PRAY_REAL) == 8)
+
+/* erfcx(y) = exp(y^2) erfc(y) for y >= 0.  Below 2 directly; above, the
+ * continued fraction erfc(y) = exp(-y^2) / sqrt(pi) / K(y),
+ * K(y) = y + (1/2) / (y + 1 / (y + (3/2) / (y + 2 / (y + ...)))), evaluated
+ * bottom-up to a fixed depth (converged to the precision above y = 2). */
+PRAY_INLINE PRAY_REAL PRAY_FN(pray_erfcx)(PRAY_REAL y) {
+  if (y < (PRAY_REAL)2) return PRAY_EXP(y * y) * PRAY_ERFC(y);
+  {
+    const int depth = PRAY_SPECIAL_DOUBLE ? 60 : 24;
+    PRAY_REAL t = y;
+    int n;
+    for (n = depth; n >= 1; --n) t = y + (PRAY_REAL)(0.5 * n) / t;
+    return (PRAY_REAL)0.56418958354775628695 / t; /* 1 / sqrt(pi) */
+  }
+}
+
+/* Dawson's integral D(x) for x >= 0: a Taylor series near 0, Rybicki's
+ * exponentially convergent sum (Numerical Recipes 6.10; step h, error about
+ * exp(-(pi / 2h)^2)) in the middle, the asymptotic series far out. */
+PRAY_INLINE PRAY_REAL PRAY_FN(pray_dawson)(PRAY_REAL x) {
+  if (x < (PRAY_REAL)0.2) {
+    /* D(x) = sum (-2)^n x^(2n+1) / (2n+1)!! */
+    PRAY_REAL x2 = x * x, term = x, sum = x;
+    int n;
+    for (n = 1; n <= 8; ++n) {
+      term *= (PRAY_REAL)-2 * x2 / (PRAY_REAL)(2 * n + 1);
+      sum += term;
+    }
+    return sum;
+  }
+  if (x > (PRAY_REAL)(PRAY_SPECIAL_DOUBLE ? 40 : 12)) {
+    /* D(x) ~ 1/(2x) (1 + 1/(2x^2) + 3/(2x^2)^2 + 15/(2x^2)^3 + ...) */
+    PRAY_REAL u = (PRAY_REAL)1 / ((PRAY_REAL)2 * x * x), term = 1, sum = 1;
+    int n;
+    for (n = 1; n <= 6; ++n) {
+      term *= (PRAY_REAL)(2 * n - 1) * u;
+      sum += term;
+    }
+    return sum / ((PRAY_REAL)2 * x);
+  }
+  {
+    const PRAY_REAL h = PRAY_SPECIAL_DOUBLE ? (PRAY_REAL)0.2 : (PRAY_REAL)0.4;
+    const int terms = PRAY_SPECIAL_DOUBLE ? 18 : 7;
+    /* n0: the even multiple of h nearest x; xp = x - n0 h */
+    const PRAY_REAL n0 = (PRAY_REAL)2 * PRAY_FLOOR((PRAY_REAL)0.5 * x / h + (PRAY_REAL)0.5);
+    const PRAY_REAL xp = x - n0 * h;
+    PRAY_REAL e1 = PRAY_EXP((PRAY_REAL)2 * xp * h), e2 = e1 * e1;
+    PRAY_REAL d1 = n0 + (PRAY_REAL)1, d2 = d1 - (PRAY_REAL)2, sum = 0;
+    /* c_i = exp(-((2i - 1) h)^2), by the ratio c_{i+1} / c_i = q^i, q = exp(-8 h^2) */
+    PRAY_REAL c = PRAY_EXP(-h * h), q = PRAY_EXP((PRAY_REAL)-8 * h * h), r = q;
+    int i;
+    for (i = 1; i <= terms; ++i) {
+      sum += c * (e1 / d1 + (PRAY_REAL)1 / (d2 * e1));
+      d1 += (PRAY_REAL)2;
+      d2 -= (PRAY_REAL)2;
+      e1 *= e2;
+      c *= r;
+      r *= q;
+    }
+    return (PRAY_REAL)0.56418958354775628695 * PRAY_EXP(-xp * xp) * sum;
+  }
+}
+
+/* F(A, B) = int_0^1 exp(-A x - B x^2) dx, A >= 0, A + 2B >= 0. */
+PRAY_INLINE PRAY_REAL PRAY_FN(pray_gauss_integral)(PRAY_REAL A, PRAY_REAL B) {
+  /* the closed forms lose ~ulp / (A + 2B/A) to cancellation: below `small`
+   * the series (error small^(order+1) / (order+1)!) takes over */
+  const PRAY_REAL small = PRAY_SPECIAL_DOUBLE ? (PRAY_REAL)0.1 : (PRAY_REAL)0.2;
+  if (A + PRAY_FABS(B) < small) {
+    /* sum_{j,k} (-A)^j (-B)^k / (j! k! (j + 2k + 1)) up to total order */
+    const int order = PRAY_SPECIAL_DOUBLE ? 14 : 7;
+    PRAY_REAL sum = 0, bk = 1; /* (-B)^k / k! */
+    int j, k;
+    for (k = 0; k <= order; ++k) {
+      PRAY_REAL aj = 1; /* (-A)^j / j! */
+      for (j = 0; j + k <= order; ++j) {
+        sum += aj * bk / (PRAY_REAL)(j + 2 * k + 1);
+        aj *= -A / (PRAY_REAL)(j + 1);
+      }
+      bk *= -B / (PRAY_REAL)(k + 1);
+    }
+    return sum;
+  }
+  if (B == (PRAY_REAL)0) return -PRAY_EXPM1(-A) / A;
+  if (B > (PRAY_REAL)0) {
+    const PRAY_REAL sb = PRAY_SQRT(B), y0 = A / ((PRAY_REAL)2 * sb);
+    return (PRAY_REAL)0.88622692545275801365 / sb * /* sqrt(pi) / 2 */
+           (PRAY_FN(pray_erfcx)(y0) - PRAY_EXP(-(A + B)) * PRAY_FN(pray_erfcx)(y0 + sb));
+  }
+  {
+    const PRAY_REAL sb = PRAY_SQRT(-B), x0 = A / ((PRAY_REAL)2 * sb);
+    const PRAY_REAL x1 = PRAY_FMAX(x0 - sb, (PRAY_REAL)0);
+    return (PRAY_FN(pray_dawson)(x0) - PRAY_EXP(-(A + B)) * PRAY_FN(pray_dawson)(x1)) / sb;
+  }
+}

@@ -1,0 +1,127 @@
+// The analytic integrator's special functions and every integrator against
+// the reference quadrature on random segments (kernels/shared/special.h,
+// integrate.h).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "optics/preintegration.h"
+#include "optics/transfer_function.h"
+#include "render/reference/reference_integrator.h"
+#include "util/kernel_math.h"
+
+namespace pray {
+namespace {
+
+// F(A, B) by brute force: composite Simpson with many panels (smooth integrand).
+double gauss_integral_quadrature(double A, double B) {
+  const int n = 20000;
+  double sum = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double x = double(i) / n;
+    const double w = (i == 0 || i == n) ? 1 : (i % 2 ? 4 : 2);
+    sum += w * std::exp(-A * x - B * x * x);
+  }
+  return sum / (3.0 * n);
+}
+
+TEST(Special, ErfcxAndDawsonMatchTheirDefinitions) {
+  for (double y = 0; y < 30; y += 0.173) {
+    const long double yl = y;
+    const double want = double(std::exp(yl * yl) * std::erfc(yl));  // long double: no overflow
+    EXPECT_NEAR(km::pray_erfcx_d(y), want, 1e-13 * want) << y;
+    EXPECT_NEAR(km::pray_erfcx_f(float(y)), want, 2e-6 * want) << y;
+  }
+  // Dawson: D' = 1 - 2 x D, D(0) = 0, checked by the ODE with a central difference
+  for (double x = 0.05; x < 60; x *= 1.13) {
+    const double h = 1e-5 * std::max(1.0, x);
+    const double d = km::pray_dawson_d(x);
+    const double deriv = (km::pray_dawson_d(x + h) - km::pray_dawson_d(x - h)) / (2 * h);
+    EXPECT_NEAR(deriv, 1 - 2 * x * d, 1e-7 * std::max(1.0, std::fabs(deriv))) << x;
+    EXPECT_NEAR(km::pray_dawson_f(float(x)), d, 2e-6 * d) << x;
+  }
+  EXPECT_NEAR(km::pray_dawson_d(0.9241388730), 0.5410442246, 1e-9);  // the maximum of D
+}
+
+TEST(Special, GaussIntegralInEveryRegime) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0, 1);
+  int cases = 0;
+  for (int i = 0; i < 4000; ++i) {
+    // log-uniform magnitudes over 1e-6 .. 60, B of either sign with A + 2B >= 0
+    const double A = std::pow(10.0, -6 + 7.8 * u(rng)) * (i % 7 == 0 ? 0 : 1);
+    double B = std::pow(10.0, -6 + 7.8 * u(rng)) * (u(rng) < 0.5 ? -1 : 1);
+    if (A + 2 * B < 0) B = -A / 2 * u(rng);
+    if (A + std::fabs(B) > 80) continue;
+    const double want = gauss_integral_quadrature(A, B);
+    ASSERT_NEAR(km::pray_gauss_integral_d(A, B), want, 1e-11 * want + 1e-15) << A << " " << B;
+    ASSERT_NEAR(km::pray_gauss_integral_f(float(A), float(B)), want, 3e-6 * want + 1e-12)
+        << A << " " << B;
+    ++cases;
+  }
+  EXPECT_GT(cases, 3000);
+}
+
+// Random segments through the bands transfer function (thin, opaque bands:
+// many control points inside a segment) against the reference quadrature.
+TEST(Integrator, EveryIntegratorAgainstTheReference) {
+  for (const char* name : {"rainbow", "bands"}) {
+    const auto tf = load_transfer_function(name).packed(2.0);
+    const int n = int(tf.size() / 5);
+    const auto table = build_preintegration_table(tf, 128, 0.05);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> u(0, 1);
+    double worst[5] = {0, 0, 0, 0, 0};
+    for (int i = 0; i < 3000; ++i) {
+      const double len = 0.2 * u(rng), s0 = u(rng), s1 = u(rng);
+      std::array<double, 3> rgb{0, 0, 0};
+      double t = 1;
+      ReferenceIntegrator{tf.data(), n}.segment(len, s0, s1, rgb, t);
+      for (int kind = 0; kind <= PRAY_INTEGRATOR_AUTO; ++kind) {
+        km::PrayOptics_d o{};
+        o.tf = tf.data();
+        o.tf_n = n;
+        o.integrator = kind;
+        o.substeps = 4;
+        o.tolerance = 1e-4;
+        o.table = table.data();
+        o.table_n = 128;
+        km::PrayAccum_d acc = km::pray_accum_init_d();
+        km::pray_integrate_segment_d(&acc, &o, len, s0, s1);
+        const double err = std::max({std::fabs(acc.r - rgb[0]), std::fabs(acc.g - rgb[1]),
+                                     std::fabs(acc.b - rgb[2]), std::fabs(acc.t - t)});
+        worst[kind] = std::max(worst[kind], err);
+        if (kind == PRAY_INTEGRATOR_EXACT) ASSERT_LT(err, 1e-10) << name << " segment " << i;
+        if (kind == PRAY_INTEGRATOR_AUTO) ASSERT_LT(err, 2e-4) << name << " segment " << i;
+      }
+    }
+    // The cheap ones are worse on the bands (that is the point of them).
+    if (std::string(name) == "bands") EXPECT_GT(worst[PRAY_INTEGRATOR_CONSTANT], 1e-2);
+  }
+}
+
+TEST(Integrator, AutoModelsNoMoreThanTheSceneNeeds) {
+  // A transfer function linear over the whole range: the midpoint rule is
+  // within tolerance on short segments, and auto never calls the exact form.
+  const std::vector<float> tf = {0, 0, 0, 1, 0.5f, 1, 1, 0, 0, 1.5f};
+  km::PrayOptics_d o{};
+  o.tf = tf.data();
+  o.tf_n = 2;
+  o.integrator = PRAY_INTEGRATOR_AUTO;
+  o.tolerance = 1e-3;
+  km::PrayAccum_d acc = km::pray_accum_init_d();
+  for (int i = 0; i < 100; ++i)
+    km::pray_integrate_segment_d(&acc, &o, 0.01, i / 100.0, (i + 1) / 100.0);
+  EXPECT_EQ(acc.exact_pieces, 0u);
+  EXPECT_EQ(acc.cheap_pieces, 100u);
+  // A tolerance nothing meets: all exact.
+  o.tolerance = 0;
+  acc = km::pray_accum_init_d();
+  for (int i = 0; i < 10; ++i)
+    km::pray_integrate_segment_d(&acc, &o, 0.01, i / 10.0, (i + 1) / 10.0);
+  EXPECT_EQ(acc.exact_pieces, 10u);
+}
+
+}  // namespace
+}  // namespace pray
