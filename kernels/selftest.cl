@@ -9,8 +9,8 @@ __kernel void selftest_edge_value(__global const int* ids, __global const PRAY_R
                                   __global PRAY_REAL* out, int n) {
   int i = get_global_id(0);
   if (i >= n) return;
-  out[i] = PRAY_FN(pray_edge_value)(ids[2 * i], xy[4 * i], xy[4 * i + 1], ids[2 * i + 1],
-                                    xy[4 * i + 2], xy[4 * i + 3]);
+  out[i] = PRAY_FN(pray_edge_value)(ids[2 * i], xy[6 * i], xy[6 * i + 1], xy[6 * i + 2],
+                                    ids[2 * i + 1], xy[6 * i + 3], xy[6 * i + 4], xy[6 * i + 5]);
 }
 
 __kernel void selftest_tf_eval(__global const float* tf, int tf_n, __global const PRAY_REAL* s,

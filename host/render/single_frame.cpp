@@ -1,5 +1,6 @@
 #include "render/single_frame.h"
 
+#include "optics/preintegration.h"
 #include "schedule/schedule.h"
 #include "tiling/regular.h"
 
@@ -13,6 +14,10 @@ FrameResult render_frame(Backend& backend, const TetMesh& mesh, const FrameSpec&
   ctx.tf = tf.packed(spec.density);
   ctx.tf_points = tf.size();
   ctx.integrator = spec.integrator;
+  ctx.traversal = spec.traversal;
+  if (spec.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED)
+    ctx.preintegration = build_preintegration_table(ctx.tf, spec.integrator.table_size,
+                                                    characteristic_segment_length(mesh));
   ctx.precision = spec.precision;
   ctx.projection = spec.projection;
   ctx.cutoff = backend.name() == "reference" ? 0.0 : spec.cutoff;

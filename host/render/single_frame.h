@@ -17,6 +17,7 @@ struct FrameSpec {
   std::string tf = "rainbow";
   double density = 1.0;
   IntegratorConfig integrator;
+  int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   Precision precision = Precision::Float;
   ProjectionScheme projection = ProjectionScheme::Tiles;
   double cutoff = 1e-4;

@@ -8,17 +8,38 @@ namespace pray {
 namespace {
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
 
+// sin and cos of an angle in degrees, exact at multiples of 90: cos(pi/2)
+// is 6e-17 in double, which tilts an "axis-aligned" view by that much and
+// lets rays that lie in the plane of a face seen edge-on cross it half-way.
+void sincos_degrees(double degrees, double& s, double& c) {
+  double r = std::fmod(degrees, 360.0);
+  if (r < 0) r += 360.0;
+  if (r == 0)
+    s = 0, c = 1;
+  else if (r == 90)
+    s = 1, c = 0;
+  else if (r == 180)
+    s = 0, c = -1;
+  else if (r == 270)
+    s = -1, c = 0;
+  else
+    s = std::sin(r * kDegree), c = std::cos(r * kDegree);
+}
+
 // glm::dmat3 takes columns; these are the textbook matrices of (3.1)-(3.3).
-glm::dmat3 rx(double t) {
-  const double c = std::cos(t), s = std::sin(t);
+glm::dmat3 rx(double degrees) {
+  double s, c;
+  sincos_degrees(degrees, s, c);
   return glm::dmat3(1, 0, 0, 0, c, s, 0, -s, c);
 }
-glm::dmat3 ry(double t) {
-  const double c = std::cos(t), s = std::sin(t);
+glm::dmat3 ry(double degrees) {
+  double s, c;
+  sincos_degrees(degrees, s, c);
   return glm::dmat3(c, 0, -s, 0, 1, 0, s, 0, c);
 }
-glm::dmat3 rz(double t) {
-  const double c = std::cos(t), s = std::sin(t);
+glm::dmat3 rz(double degrees) {
+  double s, c;
+  sincos_degrees(degrees, s, c);
   return glm::dmat3(c, s, 0, -s, c, 0, 0, 0, 1);
 }
 
@@ -60,7 +81,7 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
 }  // namespace
 
 glm::dmat3 rotation_matrix(const ViewAngles& a) {
-  return rx(a.rx * kDegree) * ry(a.ry * kDegree) * rz(a.rz * kDegree);
+  return rx(a.rx) * ry(a.ry) * rz(a.rz);
 }
 
 Camera fit_camera(const TetMesh& mesh, const ViewAngles& angles, int width, int height) {

@@ -12,8 +12,8 @@
  *      the other direction);
  *   2. the sign is exact for the given relative coordinates (Kahan's FMA
  *      difference of products, relative error <= 2u), and an exact zero is
- *      replaced by the sign of a symbolic perturbation p' = p + (e, e^2)
- *      (simulation of simplicity), returned as a signed zero.
+ *      replaced by the sign of a symbolic perturbation of the ray (simulation
+ *      of simplicity, below), returned as a signed zero.
  * Together the signs are those of one consistent planar configuration, in
  * which the exit face of every tetrahedron is unique (traverse.h).
  */
@@ -26,19 +26,36 @@ PRAY_INLINE PRAY_REAL PRAY_FN(pray_cross2)(PRAY_REAL ux, PRAY_REAL uy, PRAY_REAL
   return f - e;
 }
 
-/* orient(a, b, p) with p at the origin of the relative coordinates.  Never a
- * plain zero: ties come back as +0 or -0 by the perturbation rule, so that
- * PRAY_SIGNBIT() gives the side for every edge. */
-PRAY_INLINE PRAY_REAL PRAY_FN(pray_edge_value)(int ia, PRAY_REAL ax, PRAY_REAL ay, int ib,
-                                               PRAY_REAL bx, PRAY_REAL by) {
+/* orient(a, b, p) with p at the origin of the relative coordinates (a, b
+ * relative positions, az, bz their depths).  Never a plain zero: ties come
+ * back as +0 or -0 by the sign of one consistent perturbation, so that
+ * PRAY_SIGNBIT() gives the side for every edge.  The perturbation moves the
+ * ray's origin to p' = p + (e, e^2) and tilts its direction by eta << e^2 in
+ * x (every vertex projects to x - eta z):
+ *   - an edge that projects to a segment: orient(lo, hi, p') =
+ *     -e (hy - ly) + e^2 (hx - lx);
+ *   - an edge parallel to the view (both ends on one 2D point w, the edges of
+ *     faces seen edge-on): only the tilt separates its ends, and
+ *     orient(lo, hi, p') = -eta (z_lo - z_hi) w'_y with w'_y = w_y - e^2.
+ * Ignoring the second kind (a rule by vertex ids instead) lets a ray lying
+ * in the plane of an edge-on boundary face leave the mesh through it half-way
+ * (found by the stability suite on post:12 seen down the post). */
+PRAY_INLINE PRAY_REAL PRAY_FN(pray_edge_value)(int ia, PRAY_REAL ax, PRAY_REAL ay, PRAY_REAL az,
+                                               int ib, PRAY_REAL bx, PRAY_REAL by, PRAY_REAL bz) {
   int flip = ia > ib;
-  PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay;
-  PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by;
+  PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay, lz = flip ? bz : az;
+  PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by, hz = flip ? az : bz;
   PRAY_REAL v = PRAY_FN(pray_cross2)(lx, ly, hx, hy);
   if (v == (PRAY_REAL)0) {
-    /* orient(lo, hi, p + (e, e^2)) = -e (hy - ly) + e^2 (hx - lx) */
-    PRAY_REAL dy = hy - ly, dx = hx - lx;
-    PRAY_REAL side = dy != (PRAY_REAL)0 ? -dy : (dx != (PRAY_REAL)0 ? dx : (PRAY_REAL)1);
+    PRAY_REAL dy = hy - ly, dx = hx - lx, side;
+    if (dy != (PRAY_REAL)0)
+      side = -dy;
+    else if (dx != (PRAY_REAL)0)
+      side = dx;
+    else if (ly != (PRAY_REAL)0) /* -(z_lo - z_hi) w_y */
+      side = (lz > hz) == (ly > (PRAY_REAL)0) ? (PRAY_REAL)-1 : (PRAY_REAL)1;
+    else /* w_y = 0: -(z_lo - z_hi)(-e^2) */
+      side = lz > hz ? (PRAY_REAL)1 : (PRAY_REAL)-1;
     v = PRAY_COPYSIGN((PRAY_REAL)0, side);
   }
   return flip ? -v : v;

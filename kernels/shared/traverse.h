@@ -39,10 +39,10 @@ typedef struct PRAY_FN(PrayRay) {
 
 /* lam_i = edge value of the edge opposite slot i. */
 PRAY_INLINE void PRAY_FN(pray_face_lambdas)(const int* id, const PRAY_REAL* ux, const PRAY_REAL* uy,
-                                            PRAY_REAL* lam) {
-  lam[0] = PRAY_FN(pray_edge_value)(id[1], ux[1], uy[1], id[2], ux[2], uy[2]);
-  lam[1] = PRAY_FN(pray_edge_value)(id[2], ux[2], uy[2], id[0], ux[0], uy[0]);
-  lam[2] = PRAY_FN(pray_edge_value)(id[0], ux[0], uy[0], id[1], ux[1], uy[1]);
+                                            const PRAY_REAL* z, PRAY_REAL* lam) {
+  lam[0] = PRAY_FN(pray_edge_value)(id[1], ux[1], uy[1], z[1], id[2], ux[2], uy[2], z[2]);
+  lam[1] = PRAY_FN(pray_edge_value)(id[2], ux[2], uy[2], z[2], id[0], ux[0], uy[0], z[0]);
+  lam[2] = PRAY_FN(pray_edge_value)(id[0], ux[0], uy[0], z[0], id[1], ux[1], uy[1], z[1]);
 }
 
 /* Barycentric interpolation of (z, s) with unnormalised weights w. */
@@ -79,7 +79,7 @@ PRAY_INLINE int PRAY_FN(pray_ray_enter)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const 
     r->z[k] = q[2];
     r->s[k] = q[3];
   }
-  PRAY_FN(pray_face_lambdas)(r->id, r->ux, r->uy, r->lam);
+  PRAY_FN(pray_face_lambdas)(r->id, r->ux, r->uy, r->z, r->lam);
   PRAY_FN(pray_interpolate)(r->lam, r->z, r->s, &r->z_in, &r->s_in, r->z[0], r->s[0]);
   return PRAY_FN(pray_is_left)(r->lam[0]) && PRAY_FN(pray_is_left)(r->lam[1]) &&
          PRAY_FN(pray_is_left)(r->lam[2]);
@@ -96,11 +96,11 @@ PRAY_INLINE int PRAY_FN(pray_ray_step)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const P
   PRAY_GLOBAL const PrayTet* t = tets + r->tet;
   int d = t->v[r->face];
   PRAY_GLOBAL const PRAY_REAL* q = sv + 4 * (long)d;
-  PRAY_REAL dx = q[0] - px, dy = q[1] - py;
+  PRAY_REAL dx = q[0] - px, dy = q[1] - py, dz = q[2];
   /* sigma_x = orient(d, x, p) */
-  PRAY_REAL sa = PRAY_FN(pray_edge_value)(d, dx, dy, r->id[0], r->ux[0], r->uy[0]);
-  PRAY_REAL sb = PRAY_FN(pray_edge_value)(d, dx, dy, r->id[1], r->ux[1], r->uy[1]);
-  PRAY_REAL sc = PRAY_FN(pray_edge_value)(d, dx, dy, r->id[2], r->ux[2], r->uy[2]);
+  PRAY_REAL sa = PRAY_FN(pray_edge_value)(d, dx, dy, dz, r->id[0], r->ux[0], r->uy[0], r->z[0]);
+  PRAY_REAL sb = PRAY_FN(pray_edge_value)(d, dx, dy, dz, r->id[1], r->ux[1], r->uy[1], r->z[1]);
+  PRAY_REAL sc = PRAY_FN(pray_edge_value)(d, dx, dy, dz, r->id[2], r->ux[2], r->uy[2], r->z[2]);
   int la = PRAY_FN(pray_is_left)(sa), lb = PRAY_FN(pray_is_left)(sb),
       lc = PRAY_FN(pray_is_left)(sc);
   int rep, k, gone, nb;

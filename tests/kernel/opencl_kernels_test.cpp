@@ -70,12 +70,12 @@ void edge_value_matches(bool use_double) {
   std::uniform_int_distribution<int> grid(-3, 3), id(0, 50);
   const int n = 20000;
   std::vector<cl_int> ids(2 * n);
-  std::vector<Real> xy(4 * n);
+  std::vector<Real> xy(6 * n);  // (x, y, z) of both ends
   for (int i = 0; i < n; ++i) {
     ids[2 * size_t(i)] = id(rng);
     ids[2 * size_t(i) + 1] = id(rng);
-    for (int k = 0; k < 4; ++k)  // half the cases on a small grid: many exact ties and zeros
-      xy[4 * size_t(i) + size_t(k)] = i % 2 ? Real(grid(rng)) : Real(coord(rng));
+    for (int k = 0; k < 6; ++k)  // half the cases on a small grid: many exact ties and zeros
+      xy[6 * size_t(i) + size_t(k)] = i % 2 ? Real(grid(rng)) : Real(coord(rng));
   }
   guard([&] {
     cl::Kernel k(st.program, "selftest_edge_value");
@@ -86,12 +86,11 @@ void edge_value_matches(bool use_double) {
     for (int i = 0; i < n; ++i) {
       const size_t a = size_t(i);
       Real host;
+      const Real* e = &xy[6 * a];
       if constexpr (sizeof(Real) == 4)
-        host = km::pray_edge_value_f(ids[2 * a], xy[4 * a], xy[4 * a + 1], ids[2 * a + 1],
-                                     xy[4 * a + 2], xy[4 * a + 3]);
+        host = km::pray_edge_value_f(ids[2 * a], e[0], e[1], e[2], ids[2 * a + 1], e[3], e[4], e[5]);
       else
-        host = km::pray_edge_value_d(ids[2 * a], xy[4 * a], xy[4 * a + 1], ids[2 * a + 1],
-                                     xy[4 * a + 2], xy[4 * a + 3]);
+        host = km::pray_edge_value_d(ids[2 * a], e[0], e[1], e[2], ids[2 * a + 1], e[3], e[4], e[5]);
       ASSERT_EQ(bits(got[a]), bits(host)) << "case " << i;  // bitwise, signed zeros included
     }
   });

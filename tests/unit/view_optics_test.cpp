@@ -5,8 +5,8 @@
 
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
-#include "render/kernel_math.h"
 #include "test_support.h"
+#include "util/kernel_math.h"
 #include "view/camera.h"
 
 namespace pray {
@@ -31,6 +31,20 @@ TEST(View, RotationFollowsEquation34) {
   const glm::dvec3 p{0.3, -0.7, 0.2};
   const glm::dvec3 step = rotate({0, 0, 40}, rotate({0, 25, 0}, rotate({10, 0, 0}, p)));
   EXPECT_TRUE(near(rotate({10, 25, 40}, p), step));
+}
+
+TEST(View, QuarterTurnsAreExact) {
+  // cos(90 deg) must be 0, not 6e-17: an axis-aligned view must not tilt the
+  // mesh (found by the stability suite: rays in the plane of edge-on faces).
+  for (const ViewAngles a : {ViewAngles{90, 0, 0}, ViewAngles{0, 90, 0}, ViewAngles{0, 0, 90},
+                             ViewAngles{-90, 180, 270}, ViewAngles{450, 0, 0}}) {
+    const glm::dmat3 m = rotation_matrix(a);
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) {
+        const double v = m[c][r];
+        EXPECT_TRUE(v == 0 || v == 1 || v == -1) << a.rx << "," << a.ry << "," << a.rz;
+      }
+  }
 }
 
 TEST(View, FitKeepsTheBoundingSphereInsideAndSnapsScale) {

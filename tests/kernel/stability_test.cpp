@@ -1,0 +1,53 @@
+// The stability suite (label kernel): every case where ray casters are known
+// to fail, with the default method (watertight traversal) on the cpu and the
+// opencl backends: no lost ray, no pixel error above the integrator's bound
+// against the reference.  The per-method report is tests/tools/stability_report.
+#include <gtest/gtest.h>
+
+#include "stability_cases.h"
+
+namespace pray {
+namespace {
+
+using stability::Case;
+
+class Stability : public ::testing::TestWithParam<size_t> {};
+
+TEST_P(Stability, DefaultMethodLosesNoRayAndMeetsItsBound) {
+  const Case c = stability::cases()[GetParam()];
+  SCOPED_TRACE(c.name + ": " + c.what);
+  const TetMesh mesh = c.mesh();
+  auto ref = make_reference_backend(2);
+  auto cpu = make_cpu_backend(2);
+  OpenClOptions o;
+  auto cl = make_opencl_backend(o);
+  const FrameResult r = stability::render_case(*ref, c, mesh, PRAY_INTEGRATOR_EXACT,
+                                               PRAY_TRAVERSAL_WATERTIGHT, Precision::Double);
+  EXPECT_EQ(r.counters.lost_rays, 0);
+  ASSERT_GT(r.counters.rays, 100);
+  for (Backend* b : {cpu.get(), cl.get()}) {
+    // The exact integrator's bound: float rounding and the 1e-4 opacity
+    // cut-off; a lost or wrongly walked segment shows far above it.
+    const FrameResult f = stability::render_case(*b, c, mesh, PRAY_INTEGRATOR_EXACT,
+                                                 PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+    EXPECT_EQ(f.counters.lost_rays, 0) << b->name();
+    // float and double may disagree on a silhouette pixel that is exactly tangent
+    EXPECT_NEAR(double(f.counters.rays), double(r.counters.rays),
+                1e-3 * double(r.counters.rays) + 1)
+        << b->name();
+    const auto e = stability::image_error(f.buffers.image, r.buffers.image);
+    EXPECT_LT(e.max_abs, 2e-3) << b->name();
+    EXPECT_LT(e.rmse, 1e-4) << b->name();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, Stability, ::testing::Range<size_t>(0, stability::cases().size()),
+                         [](const ::testing::TestParamInfo<size_t>& info) {
+                           std::string n = stability::cases()[info.param].name;
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+}  // namespace
+}  // namespace pray

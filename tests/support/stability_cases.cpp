@@ -1,0 +1,145 @@
+#include "stability_cases.h"
+
+#include <cmath>
+
+#include "mesh/scenes.h"
+
+namespace pray::stability {
+namespace {
+
+TetMesh scene(const std::string& spec) {
+  return build_mesh(make_scene(spec));
+}
+
+// cube:n with every coordinate multiplied by `scale`.
+TetMesh scaled_cube(int n, double scale) {
+  RawMesh raw = make_scene("cube:" + std::to_string(n));
+  for (auto& x : raw.xyz) x = float(x * scale);
+  return build_mesh(raw);
+}
+
+// A structured block whose middle layer is `thickness` thick: its cells are
+// slivers (relative volume ~ thickness / cell size).
+TetMesh sliver_block(double thickness) {
+  RawMesh m;
+  m.source = "sliver block";
+  const std::vector<double> zs = {-1, -0.5, 0, thickness, 0.5, 1};
+  const int n = 6;
+  const int nz = int(zs.size());
+  auto id = [&](int i, int j, int k) { return int32_t(i + (n + 1) * (j + (n + 1) * k)); };
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        const double x = -1 + 2.0 * i / n, y = -1 + 2.0 * j / n, z = zs[size_t(k)];
+        m.add_vertex(float(x), float(y), float(z),
+                     float(0.5 + 0.4 * std::sin(3 * x + 2 * y) * std::cos(2 * z)));
+      }
+  for (int k = 0; k + 1 < nz; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        m.add_hexahedron({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k),
+                          id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1),
+                          id(i, j + 1, k + 1)});
+  return build_mesh(m);
+}
+
+}  // namespace
+
+std::vector<Case> cases() {
+  std::vector<Case> c;
+  c.push_back({"cube 0 deg",
+               "rays through vertices, along edges, inside faces",
+               [] { return scene("cube:16"); },
+               {0, 0, 0}});
+  c.push_back({"cube 45 deg",
+               "rays through the diagonal edges and faces",
+               [] { return scene("cube:16"); },
+               {0, 45, 0}});
+  c.push_back({"cube 90 deg",
+               "the 0 deg case seen from the side",
+               [] { return scene("cube:16"); },
+               {0, 90, 0}});
+  c.push_back({"cube 45,45",
+               "rays along the main diagonals' planes",
+               [] { return scene("cube:16"); },
+               {45, 45, 0}});
+  c.push_back({"grazing",
+               "rays grazing the side faces (1e-4 deg off axis)",
+               [] { return scene("cube:16"); },
+               {0, 1e-4, 0}});
+  c.push_back({"coplanar faces",
+               "large coplanar boundary and interior faces, vertices on pixel centres",
+               [] { return scene("cube:4"); },
+               {0, 0, 0}});
+  c.push_back({"slivers",
+               "a layer of near-zero-volume tets (1e-5 thick)",
+               [] { return sliver_block(1e-5); },
+               {0, 0, 0}});
+  c.push_back({"slivers tilted",
+               "the sliver layer seen obliquely",
+               [] { return sliver_block(1e-5); },
+               {30, 20, 0}});
+  c.push_back({"shell hole",
+               "rays through the hole and the cavity: leave and re-enter",
+               [] { return scene("shell:16"); },
+               {0, 0, 0}});
+  c.push_back({"shell side",
+               "two entries per ray through the cavity",
+               [] { return scene("shell:16"); },
+               {0, 90, 0}});
+  c.push_back({"post",
+               "a non-convex box with a cylindrical hole",
+               [] { return scene("post:12"); },
+               {90, 0, 0}});
+  c.push_back({"boundary vertex",
+               "rays starting exactly on boundary vertices",
+               [] { return scene("cube:8"); },
+               {0, 0, 0}});
+  c.push_back({"tiny 1e-6",
+               "a cube 1e-6 across",
+               [] { return scaled_cube(8, 1e-6); },
+               {10, 25, 0},
+               "rainbow",
+               1e6});
+  c.push_back({"huge 1e6",
+               "a cube 1e6 across",
+               [] { return scaled_cube(8, 1e6); },
+               {10, 25, 0},
+               "rainbow",
+               1e-6});
+  c.push_back({"thin opaque bands",
+               "opacity near 1 in thin bands of the transfer function",
+               [] { return scene("cube:16"); },
+               {10, 30, 0},
+               "bands",
+               6});
+  return c;
+}
+
+FrameResult render_case(Backend& backend, const Case& c, const TetMesh& mesh, int integrator,
+                        int traversal, Precision precision) {
+  FrameSpec spec;
+  spec.angles = c.angles;
+  spec.width = spec.height = c.size;
+  spec.tiles = 4;
+  spec.tf = c.tf;
+  spec.density = c.density;
+  spec.integrator.kind = integrator;
+  spec.traversal = traversal;
+  spec.precision = precision;
+  return render_frame(backend, mesh, spec);
+}
+
+Error image_error(const Image& a, const Image& b) {
+  Error e;
+  double sum = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    const double d = std::fabs(double(a.rgba[i]) - b.rgba[i]);
+    sum += d * d;
+    e.max_abs = std::max(e.max_abs, d);
+  }
+  e.rmse = std::sqrt(sum / double(a.rgba.size()));
+  return e;
+}
+
+}  // namespace pray::stability

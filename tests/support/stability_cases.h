@@ -1,0 +1,36 @@
+// tests/support/stability_cases.h — where ray casters are known to fail:
+// the cases of the stability suite (tests/kernel/stability_test.cpp) and of
+// its report (tests/tools/stability_report.cpp, docs/accuracy.md).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mesh/mesh.h"
+#include "render/single_frame.h"
+
+namespace pray::stability {
+
+struct Case {
+  std::string name;
+  std::string what;  // the failure mode it provokes
+  std::function<TetMesh()> mesh;
+  ViewAngles angles;
+  std::string tf = "rainbow";
+  double density = 1;
+  int size = 96;
+};
+
+std::vector<Case> cases();
+
+// Renders the case with a backend and method; fills spec from the case.
+FrameResult render_case(Backend& backend, const Case& c, const TetMesh& mesh, int integrator,
+                        int traversal, Precision precision);
+
+struct Error {
+  double rmse = 0, max_abs = 0;
+};
+Error image_error(const Image& a, const Image& b);
+
+}  // namespace pray::stability
