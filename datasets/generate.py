@@ -208,7 +208,7 @@ def gen_torso(target, split, seed):
     rng = np.random.default_rng(seed)
     # Bounding box of the torso; keep fraction ~0.55 of its cells.
     ext = np.array([0.8, 0.5, 1.4])  # half-widths x, y and height z
-    frac = 0.52
+    frac = 0.44
     base = (target / (split * frac * ext.prod() / ext.min() ** 3)) ** (1 / 3)
     ni, nj, nk = (max(4, int(round(base * e / ext.min()))) for e in ext)
     xs = np.linspace(-ext[0], ext[0], ni + 1)
@@ -578,7 +578,8 @@ def main():
             name += "-s5"
         path = os.path.join(a.out, name + ".vtk")
         t0 = time.time()
-        if os.path.exists(path) and not a.force:
+        existed = os.path.exists(path) and not a.force
+        if existed:
             log("%s exists (use --force to rebuild)" % path)
         else:
             log("%s: target %d tets ..." % (name, target))
@@ -596,7 +597,10 @@ def main():
                 write_vtk(path, pts, tets, f, field, title)
         info = pray_info(a.pray, path)
         row = {"name": name, "file": os.path.relpath(path, ROOT),
-               "seconds": round(time.time() - t0, 1), "bytes": os.path.getsize(path)}
+               "seconds": round(time.time() - t0, 1), "bytes": os.path.getsize(path),
+               "family": fam, "seed": a.seed, "split": a.split}
+        if existed:
+            row["seconds"] = None  # not rebuilt: keep the build time recorded before
         if info:
             row.update({k: info.get(k) for k in ("vertices", "tets", "external_faces",
                                                    "bytes_per_tet", "degenerate_tets",
@@ -617,6 +621,8 @@ def main():
         except (ValueError, KeyError):
             rows = {}
     for r in summary:
+        if r.get("seconds") is None and r["name"] in rows:
+            r["seconds"] = rows[r["name"]].get("seconds")
         rows[r["name"]] = r
     with open(index, "w") as f:
         json.dump(sorted(rows.values(), key=lambda r: r["name"]), f, indent=1)
