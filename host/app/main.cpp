@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
 
   RenderOptions ro;
   std::string size, rotate = "0,0,0", background = "0,0,0", precision = "float",
-                    projection = "quadtree", integrator = "constant", traversal = "watertight";
+                    projection = "quadtree", integrator = "auto", traversal = "watertight";
   double tolerance = 1e-3;
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
   auto* src = render->add_option_group("source");

@@ -32,7 +32,7 @@ struct RenderOptions {
   std::string cost = "steps";  // steps | path: per-pixel cost of the estimate
   std::string device_weights = "equal";  // equal | measured (throughput of the last frame)
   IntegratorConfig integrator;
-  std::string integrator_name = "constant";
+  std::string integrator_name = "auto";
   int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   int virtual_devices = 0;
   double cutoff = 1e-4;

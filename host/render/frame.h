@@ -21,7 +21,7 @@ enum class Precision { Float, Double };
 enum class ProjectionScheme { All, Tiles, Quadtree };
 
 struct IntegratorConfig {
-  int kind = PRAY_INTEGRATOR_CONSTANT;  // PRAY_INTEGRATOR_* (types.h)
+  int kind = PRAY_INTEGRATOR_AUTO;  // PRAY_INTEGRATOR_* (types.h); docs/accuracy.md
   int substeps = 4;                     // linear: sub-steps per segment
   double tolerance = 1e-3;              // auto: per-piece error target
   int table_size = 256;                 // preintegrated: n x n table
