@@ -98,6 +98,7 @@ void prepare(RenderOptions& o, Setup& s) {
   s.ctx.precision = o.precision;
   s.ctx.projection = o.projection;
   s.ctx.cutoff = o.backend == "reference" ? 0.0 : o.cutoff;
+  s.ctx.step_cap = o.step_cap;
 }
 
 // The master's frame loop (the only loop of a single-process run).
@@ -228,15 +229,6 @@ int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
   return 0;
 }
 
-SpanCodecOptions codec_for(const RenderOptions& o) {
-  SpanCodecOptions c;
-  const std::string ext = std::filesystem::path(o.out).extension().string();
-  if (ext == ".png" || ext == ".ppm") c.format = PixelFormat::Rgb8;
-  c.background = o.background;
-  c.path_cost = o.cost == "path";
-  return c;
-}
-
 int run_local(RenderOptions& o) {
   Setup setup;
   const auto t0 = clock_type::now();
@@ -249,6 +241,15 @@ int run_local(RenderOptions& o) {
 }
 
 #ifdef PRAY_WITH_MPI
+SpanCodecOptions codec_for(const RenderOptions& o) {
+  SpanCodecOptions c;
+  const std::string ext = std::filesystem::path(o.out).extension().string();
+  if (ext == ".png" || ext == ".ppm") c.format = PixelFormat::Rgb8;
+  c.background = o.background;
+  c.path_cost = o.cost == "path";
+  return c;
+}
+
 // Cluster mode: every rank loads the mesh itself when the file is readable
 // everywhere, else rank 0 loads it and broadcasts it (docs/cluster.md).
 // Start-up errors are agreed on collectively, so that rank 0 prints one line

@@ -164,6 +164,7 @@ void validate(RenderOptions& o) {
   if (o.virtual_devices < 0 || o.virtual_devices > 1 << 20)
     throw InputError("--virtual-devices: must lie in [0, 1048576]");
   if (!(o.integrator.tolerance > 0)) throw InputError("--tolerance: must be > 0");
+  if (o.step_cap < 0) throw InputError("--step-cap: must be >= 0");
   if (!(o.timeout > 0)) throw InputError("--timeout: must be > 0 seconds");
   if (!(o.cutoff >= 0 && o.cutoff < 1)) throw InputError("--cutoff: must lie in [0, 1)");
 }
@@ -197,6 +198,7 @@ nlohmann::json RenderOptions::config_json() const {
               {"tolerance", integrator.tolerance},
               {"virtual_devices", virtual_devices},
               {"cutoff", cutoff},
+              {"step_cap", step_cap},
               {"out", or_null(out)},
               {"stats", or_null(stats)},
               {"stats_tiles", stats_tiles},

@@ -36,6 +36,7 @@ struct RenderOptions {
   int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   int virtual_devices = 0;
   double cutoff = 1e-4;
+  int64_t step_cap = 0;  // steps per ray before it counts as lost (0: tets + 16)
   std::string out, stats;
   bool quiet = false;
   bool stats_tiles = false;  // include every tile (rect, device, costs) in stats.json

@@ -14,8 +14,12 @@
 #define PRAY_GLOBAL __global
 #define PRAY_INLINE inline
 #define PRAY_COLD inline
+#define PRAY_HOT inline
+#define PRAY_RESTRICT restrict
 #define PRAY_FMA(a, b, c) fma((a), (b), (c))
+#ifndef PRAY_EXP
 #define PRAY_EXP(x) exp(x)
+#endif
 #define PRAY_EXPM1(x) expm1(x)
 #define PRAY_ERFC(x) erfc(x)
 #define PRAY_FLOOR(x) floor(x)
@@ -29,6 +33,8 @@
 #else
 #define PRAY_GLOBAL
 #define PRAY_INLINE inline
+#define PRAY_HOT __attribute__((always_inline)) inline
+#define PRAY_RESTRICT __restrict
 /* rarely taken and large: kept out of the hot loop's code */
 #define PRAY_COLD __attribute__((noinline, cold)) inline
 #define PRAY_FMA(a, b, c) std::fma((a), (b), (c))

@@ -61,7 +61,7 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
   acc.last.g = 0;
   acc.last.b = 0;
   acc.last.a = 0;
-  acc.last_piece = 0;
+  acc.last_piece = -1;
   acc.has_last = 0;
   acc.cheap_pieces = 0;
   acc.exact_pieces = 0;
@@ -70,8 +70,8 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
 
 /* Constant extinction a and colour c over length len (closed form):
  *   C += T c (1 - e^{-a len}),  T *= e^{-a len}. */
-PRAY_INLINE void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * acc, PRAY_FN(PrayRgba) c,
-                                                  PRAY_REAL len) {
+PRAY_INLINE void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                                  PRAY_FN(PrayRgba) c, PRAY_REAL len) {
   PRAY_REAL tau = c.a * len;
   PRAY_REAL keep = PRAY_EXP(-tau);
   PRAY_REAL w = acc->t * ((PRAY_REAL)1 - keep);
@@ -82,16 +82,17 @@ PRAY_INLINE void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * acc, PRAY
 }
 
 /* Piecewise-constant: the transfer function at the segment midpoint. */
-PRAY_INLINE void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * acc,
+PRAY_INLINE void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                   const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                   PRAY_REAL s0, PRAY_REAL s1) {
   PRAY_REAL sm = (PRAY_REAL)0.5 * (s0 + s1);
-  PRAY_FN(pray_composite_constant)(acc, PRAY_FN(pray_tf_eval)(o->tf, o->tf_n, sm), len);
+  PRAY_FN(pray_composite_constant)
+  (acc, PRAY_FN(pray_tf_eval_piece)(o->tf, o->tf_n, sm, &acc->last_piece), len);
 }
 
 /* k equal sub-steps, each constant at its own midpoint (a Riemann sum on the
  * linearly interpolated scalar; error O(len^2 / k^2) per segment). */
-PRAY_INLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * acc,
+PRAY_INLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                 const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                 PRAY_REAL s0, PRAY_REAL s1) {
   int k = o->substeps < 1 ? 1 : o->substeps;
@@ -106,7 +107,7 @@ PRAY_INLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * acc,
 
 /* Engel et al. (2001): bilinear lookup of (effective colour, mean
  * extinction) at (s0, s1); optical depth mean_a * len, colour kept. */
-PRAY_INLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * acc,
+PRAY_INLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                        const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                        PRAY_REAL s0, PRAY_REAL s1) {
   const int n = o->table_n;
@@ -139,8 +140,8 @@ PRAY_INLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * acc,
 /* The transfer function at s (and its piece), reusing the previous lookup
  * when it was at s. */
 PRAY_INLINE PRAY_FN(PrayRgba)
-    PRAY_FN(pray_tf_cached)(PRAY_FN(PrayAccum) * acc, const PRAY_FN(PrayOptics) * o, PRAY_REAL s,
-                            int* piece) {
+    PRAY_FN(pray_tf_cached)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc, const PRAY_FN(PrayOptics) * o,
+                            PRAY_REAL s, int* piece) {
   if (!(acc->has_last && acc->last_s == s)) {
     acc->last = PRAY_FN(pray_tf_eval_piece)(o->tf, o->tf_n, s, &acc->last_piece);
     acc->last_s = s;
@@ -180,8 +181,9 @@ PRAY_INLINE PRAY_REAL PRAY_FN(pray_midpoint_bound)(PRAY_FN(PrayRgba) c0, PRAY_FN
   return dc * PRAY_FMIN((PRAY_REAL)0.5, moment);
 }
 
-PRAY_INLINE void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * acc, PRAY_FN(PrayRgba) c0,
-                                              PRAY_FN(PrayRgba) c1, PRAY_REAL l) {
+PRAY_INLINE void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                              PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
+                                              PRAY_REAL l) {
   PRAY_FN(PrayRgba) m;
   m.r = (PRAY_REAL)0.5 * (c0.r + c1.r);
   m.g = (PRAY_REAL)0.5 * (c0.g + c1.g);
@@ -191,9 +193,9 @@ PRAY_INLINE void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * acc, PRAY_FN(
 }
 
 /* One linear piece: the midpoint rule when auto allows it, else exact. */
-PRAY_INLINE void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * acc, const PRAY_FN(PrayOptics) * o,
-                                     PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1, PRAY_REAL l,
-                                     int adaptive) {
+PRAY_INLINE void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                     const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
+                                     PRAY_FN(PrayRgba) c1, PRAY_REAL l, int adaptive) {
   if (adaptive && acc->t * PRAY_FN(pray_midpoint_bound)(c0, c1, l) <= o->tolerance) {
     PRAY_FN(pray_piece_midpoint)(acc, c0, c1, l);
     acc->cheap_pieces++;
@@ -210,7 +212,7 @@ PRAY_INLINE void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * acc, const PRAY_FN(Pra
 /* exact and auto: the pieces of [s0, s1] between the transfer function's
  * control points.  The pieces of both ends tell which control points lie
  * strictly between (none when they are equal): one lookup per segment. */
-PRAY_INLINE void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * acc,
+PRAY_INLINE void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                 const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                 PRAY_REAL s0, PRAY_REAL s1, int adaptive) {
   PRAY_GLOBAL const float* tf = o->tf;
@@ -248,7 +250,7 @@ PRAY_INLINE void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * acc,
 
 /* Dispatch on the integrator id.  The branch is uniform across a work-group,
  * so it costs nothing measurable in the kernels. */
-PRAY_INLINE void PRAY_FN(pray_integrate_segment)(PRAY_FN(PrayAccum) * acc,
+PRAY_INLINE void PRAY_FN(pray_integrate_segment)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                  const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                  PRAY_REAL s0, PRAY_REAL s1) {
   switch (o->integrator) {

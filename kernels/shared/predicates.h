@@ -19,7 +19,7 @@
  */
 
 /* u x w = ux*wy - uy*wx, Kahan's algorithm (error <= 2 ulp, sign exact). */
-PRAY_INLINE PRAY_REAL PRAY_FN(pray_cross2)(PRAY_REAL ux, PRAY_REAL uy, PRAY_REAL wx, PRAY_REAL wy) {
+PRAY_HOT PRAY_REAL PRAY_FN(pray_cross2)(PRAY_REAL ux, PRAY_REAL uy, PRAY_REAL wx, PRAY_REAL wy) {
   PRAY_REAL t = uy * wx;
   PRAY_REAL e = PRAY_FMA(uy, wx, -t); /* exact rounding error of t */
   PRAY_REAL f = PRAY_FMA(ux, wy, -t);
@@ -40,8 +40,8 @@ PRAY_INLINE PRAY_REAL PRAY_FN(pray_cross2)(PRAY_REAL ux, PRAY_REAL uy, PRAY_REAL
  * Ignoring the second kind (a rule by vertex ids instead) lets a ray lying
  * in the plane of an edge-on boundary face leave the mesh through it half-way
  * (found by the stability suite on post:12 seen down the post). */
-PRAY_INLINE PRAY_REAL PRAY_FN(pray_edge_value)(int ia, PRAY_REAL ax, PRAY_REAL ay, PRAY_REAL az,
-                                               int ib, PRAY_REAL bx, PRAY_REAL by, PRAY_REAL bz) {
+PRAY_HOT PRAY_REAL PRAY_FN(pray_edge_value)(int ia, PRAY_REAL ax, PRAY_REAL ay, PRAY_REAL az,
+                                            int ib, PRAY_REAL bx, PRAY_REAL by, PRAY_REAL bz) {
   int flip = ia > ib;
   PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay, lz = flip ? bz : az;
   PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by, hz = flip ? az : bz;

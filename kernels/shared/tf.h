@@ -50,7 +50,11 @@ PRAY_INLINE PRAY_FN(PrayRgba)
     return out;
   }
   {
-    int k = PRAY_FN(pray_tf_piece)(tf, n, s);
+    const int hint = *piece;
+    int k =
+        hint >= 0 && hint < n - 1 && (PRAY_REAL)tf[5 * hint] <= s && s < (PRAY_REAL)tf[5 * hint + 5]
+            ? hint
+            : PRAY_FN(pray_tf_piece)(tf, n, s);
     PRAY_GLOBAL const float* q;
     PRAY_REAL w;
     *piece = k;
@@ -67,6 +71,6 @@ PRAY_INLINE PRAY_FN(PrayRgba)
 
 PRAY_INLINE PRAY_FN(PrayRgba)
     PRAY_FN(pray_tf_eval)(PRAY_GLOBAL const float* tf, int n, PRAY_REAL s) {
-  int piece;
+  int piece = -1; /* no hint */
   return PRAY_FN(pray_tf_eval_piece)(tf, n, s, &piece);
 }

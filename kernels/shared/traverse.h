@@ -51,8 +51,9 @@ PRAY_INLINE void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* 
                                            PRAY_REAL z_keep, PRAY_REAL s_keep) {
   PRAY_REAL sum = w[0] + w[1] + w[2];
   if (sum > (PRAY_REAL)0) {
-    *z_out = (w[0] * z[0] + w[1] * z[1] + w[2] * z[2]) / sum;
-    *s_out = (w[0] * s[0] + w[1] * s[1] + w[2] * s[2]) / sum;
+    const PRAY_REAL inv = (PRAY_REAL)1 / sum; /* one division, not two */
+    *z_out = (w[0] * z[0] + w[1] * z[1] + w[2] * z[2]) * inv;
+    *s_out = (w[0] * s[0] + w[1] * s[1] + w[2] * s[2]) * inv;
   } else { /* zero-area face: the point cannot move */
     *z_out = z_keep;
     *s_out = s_keep;
@@ -89,10 +90,10 @@ PRAY_INLINE int PRAY_FN(pray_ray_enter)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const 
  * (length along the ray and scalar at both ends) and moves r to the
  * neighbour.  Returns PRAY_STEP_EXITED when the exit face is on the boundary.
  * *degenerate is set when the exit needed the fallback. */
-PRAY_INLINE int PRAY_FN(pray_ray_step)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
-                                       PRAY_GLOBAL const PRAY_REAL* sv, PRAY_REAL px, PRAY_REAL py,
-                                       PRAY_REAL* len, PRAY_REAL* s_from, PRAY_REAL* s_to,
-                                       int* degenerate) {
+PRAY_HOT int PRAY_FN(pray_ray_step)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
+                                    PRAY_GLOBAL const PRAY_REAL* sv, PRAY_REAL px, PRAY_REAL py,
+                                    PRAY_REAL* len, PRAY_REAL* s_from, PRAY_REAL* s_to,
+                                    int* degenerate) {
   PRAY_GLOBAL const PrayTet* t = tets + r->tet;
   int d = t->v[r->face];
   PRAY_GLOBAL const PRAY_REAL* q = sv + 4 * (long)d;

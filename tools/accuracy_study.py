@@ -1,0 +1,195 @@
+#!/usr/bin/env python3
+"""Accuracy against speed: every integrator x precision x traversal method.
+
+    tools/accuracy_study.py [--pray build/pray] [--out docs/benchmarks/accuracy] [--quick]
+
+For each scene (a transfer function each) and image size, renders with the
+reference backend (the ground truth) and with the cpu backend in every
+method, and records RMSE and max error against the reference, the time per
+frame (median of frames 1..3 of a fixed view) and steps/second.  Writes a
+Pareto chart per scene (pareto_<scene>.png), the error-vs-tet-count chart of
+a refined cube (refinement.png), results.json and results.md (tables and the
+issue's targets, checked).
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+INTEGRATORS = ["constant", "linear:2", "linear:4", "linear:8", "preintegrated:64", "preintegrated:256",
+               "exact", "auto"]
+
+
+def run(pray, args):
+    with tempfile.TemporaryDirectory() as d:
+        stats = os.path.join(d, "s.json")
+        subprocess.run([pray, "render", "--quiet", "--stats", stats] + args, check=True)
+        with open(stats) as f:
+            return json.load(f)
+
+
+def compare(pray, a, b):
+    out = subprocess.run([pray, "compare", a, b], check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def pareto(points):
+    """Indices of the points not dominated in (time, rmse)."""
+    front = []
+    for i, p in enumerate(points):
+        if not any(q["ms"] <= p["ms"] and q["rmse"] <= p["rmse"] and (q["ms"] < p["ms"] or q["rmse"] < p["rmse"])
+                   for q in points):
+            front.append(i)
+    return front
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "accuracy"))
+    ap.add_argument("--sizes", default="512 1024")
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    os.makedirs(args.out, exist_ok=True)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenes = [("cube:32", "--scene", "cube:32", "rainbow", 1.0, "0,30,0"),
+              ("shell:32", "--scene", "shell:32", "bands", 1.0, "20,40,0"),
+              ("post:32", "--scene", "post:32", "fire", 2.0, "60,30,0")]
+    part = os.path.join(ROOT, "out", "datasets", "bracket-small.vtk")
+    if os.path.exists(part):
+        scenes.append(("bracket (TetGen/Gmsh part)", "--mesh", part, "rainbow", 4.0, "20,30,0"))
+    sizes = [int(s) for s in args.sizes.split()]
+    methods = [(i, p, t) for i in INTEGRATORS for p in ["float", "double"] for t in ["watertight", "plane"]]
+    if args.quick:
+        scenes, sizes = scenes[:1], [128]
+        methods = [(i, "float", "watertight") for i in ["constant", "exact", "auto"]] + [("auto", "float", "plane")]
+    results = []
+    commands = []
+    with tempfile.TemporaryDirectory() as d:
+        for name, flag, src, tf, density, rot in scenes:
+            for size in sizes:
+                base = [flag, src, "--size", str(size), "--tf", tf, "--density", str(density), "--rotate", rot]
+                ref = os.path.join(d, "ref.exr")
+                run(args.pray, base + ["--backend", "reference", "--out", ref])
+                commands.append("pray render " + " ".join(base + ["--backend", "reference"]))
+                for integ, prec, trav in methods:
+                    img = os.path.join(d, "m.exr")
+                    # frames 0..3 at the same view: frame 0 writes the image, 1..3 are timed
+                    cmd = base + ["--backend", "cpu", "--integrator", integ, "--precision", prec,
+                                  "--traversal", trav, "--frames", "4", "--stride", "0",
+                                  # bounds the plane test's endless loops (a lost ray each)
+                                  "--step-cap", "20000", "--out",
+                                  os.path.join(d, "m_%04d.exr")]
+                    s = run(args.pray, cmd)
+                    commands.append("pray render " + " ".join(cmd))
+                    c = compare(args.pray, os.path.join(d, "m_0000.exr"), ref)
+                    fr = s["frames"][1:]
+                    ms = statistics.median(f["times_ms"]["render"] + f["times_ms"]["projection"] * 0 for f in fr)
+                    results.append({"scene": name, "size": size, "integrator": integ, "precision": prec,
+                                    "traversal": trav, "ms": ms,
+                                    "msteps_per_s": statistics.median(f["steps"] / f["times_ms"]["render"] / 1e3 for f in fr),
+                                    "rmse": max(c["rmse"], 1e-9), "max_abs": c["max_abs"],
+                                    "lost_rays": fr[0]["lost_rays"], "rays": fr[0]["rays"]})
+    with open(os.path.join(args.out, "results.json"), "w") as f:
+        json.dump(results, f, indent=1)
+
+    md = ["# Accuracy against speed", "",
+          f"cpu backend, {os.cpu_count()} cores; time = median render time of frames 1-3 at a fixed view; "
+          "errors against the reference backend (premultiplied RGBA).  Generated by `tools/accuracy_study.py`.", ""]
+    targets = []
+    for name, *_ in scenes:
+        for size in sizes:
+            pts = [r for r in results if r["scene"] == name and r["size"] == size]
+            if not pts:
+                continue
+            front = pareto(pts)
+            fig, ax = plt.subplots(figsize=(8, 5))
+            for i, p in enumerate(pts):
+                mark = "o" if p["traversal"] == "watertight" else "x"
+                color = "C0" if p["precision"] == "float" else "C1"
+                ax.scatter(p["ms"], p["rmse"], marker=mark, color=color, s=40 if i in front else 18,
+                           edgecolors="k" if i in front else None)
+                label = p["integrator"] + ("" if p["precision"] == "float" else " d") + ("" if p["traversal"] == "watertight" else " plane")
+                ax.annotate(label, (p["ms"], p["rmse"]), fontsize=6, xytext=(3, 2), textcoords="offset points")
+            fx = sorted((pts[i]["ms"], pts[i]["rmse"]) for i in front)
+            ax.plot([x for x, _ in fx], [y for _, y in fx], "k--", lw=0.8, label="Pareto front")
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("ms per frame (render, 2 cores)")
+            ax.set_ylabel("RMSE against the reference")
+            ax.set_title(f"{name}, {size}^2 (o watertight, x plane; blue float, orange double)")
+            ax.legend(fontsize=7)
+            fig.tight_layout()
+            png = f"pareto_{name.split()[0].replace(':', '')}_{size}.png"
+            fig.savefig(os.path.join(args.out, png), dpi=110)
+            plt.close(fig)
+            md += [f"## {name}, {size}^2", "", f"![]({png})", "",
+                   "| integrator | precision | traversal | ms | Msteps/s | RMSE | max | lost rays | Pareto |",
+                   "|---|---|---|---|---|---|---|---|---|"]
+            for i, p in sorted(enumerate(pts), key=lambda ip: ip[1]["ms"]):
+                md.append(f"| {p['integrator']} | {p['precision']} | {p['traversal']} | {p['ms']:.0f} | "
+                          f"{p['msteps_per_s']:.1f} | {p['rmse']:.2e} | {p['max_abs']:.2e} | {p['lost_rays']} | "
+                          f"{'yes' if i in front else ''} |")
+            md.append("")
+            # Targets of issue #6.
+            default = next(i for i, p in enumerate(pts) if p["integrator"] == "auto" and p["precision"] == "float"
+                           and p["traversal"] == "watertight")
+            fastest = min(range(len(pts)), key=lambda i: pts[i]["ms"])
+            auto = pts[default]
+            fast = pts[fastest]
+            targets.append((name, size, default in front, auto["ms"] / fast["ms"], fast["rmse"], auto["rmse"],
+                            fast["integrator"] + " " + fast["precision"] + " " + fast["traversal"], auto["lost_rays"]))
+    md += ["## Targets", "",
+           "| scene | size | default (auto, float, watertight) on the front | auto time / fastest | fastest | fastest RMSE | auto RMSE | default lost rays |",
+           "|---|---|---|---|---|---|---|---|"]
+    for t in targets:
+        md.append(f"| {t[0]} | {t[1]} | {'yes' if t[2] else 'no'} | {t[3]:.2f}x | {t[6]} | {t[4]:.2e} | {t[5]:.2e} | {t[7]} |")
+    md.append("")
+
+    # Error against tet count: cube refined 4 times.
+    refine = [8, 16, 32, 64] if not args.quick else [8, 16]
+    rows = []
+    with tempfile.TemporaryDirectory() as d:
+        for n in refine:
+            base = ["--scene", f"cube:{n}", "--size", "512" if not args.quick else "128", "--tf", "bands",
+                    "--rotate", "10,30,0"]
+            ref = os.path.join(d, "r.exr")
+            run(args.pray, base + ["--backend", "reference", "--out", ref])
+            for integ in ["constant", "linear:4", "preintegrated:256", "auto", "exact"]:
+                s = run(args.pray, base + ["--backend", "cpu", "--integrator", integ, "--out", os.path.join(d, "m.exr")])
+                c = compare(args.pray, os.path.join(d, "m.exr"), ref)
+                rows.append((n, s["mesh"]["tets"], integ, c["rmse"], s["frames"][0]["times_ms"]["render"]))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for integ in ["constant", "linear:4", "preintegrated:256", "auto", "exact"]:
+        r = [x for x in rows if x[2] == integ]
+        ax.plot([x[1] for x in r], [max(x[3], 1e-9) for x in r], "o-", label=integ)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("tetrahedra (cube:N, N = 8, 16, 32, 64)")
+    ax.set_ylabel("RMSE against the reference")
+    ax.set_title("error against mesh refinement (bands transfer function)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.out, "refinement.png"), dpi=110)
+    plt.close(fig)
+    md += ["## Error against tet count", "", "![](refinement.png)", "",
+           "| cube:N | tets | integrator | RMSE | render ms |", "|---|---|---|---|---|"]
+    for r in rows:
+        md.append(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.2e} | {r[4]:.0f} |")
+    md += ["", "## Commands (one per measured point)", "", "```"] + commands[:40] + ["...", "```", ""]
+    with open(os.path.join(args.out, "results.md"), "w") as f:
+        f.write("\n".join(md))
+    print("\n".join(md[:20]))
+    print("\n".join(l for l in md if l.startswith("| ") and "x |" in l))
+
+
+if __name__ == "__main__":
+    main()
