@@ -71,7 +71,7 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-RunResult run_pray(const std::string& args) {
+RunResult run_pray(const std::string& args, const std::string& env) {
   // CTest sets PRAY_BINARY; run by hand, the binary sits one level above
   // the test executables (build/tests/x -> build/pray).
   const char* bin = std::getenv("PRAY_BINARY");
@@ -79,7 +79,8 @@ RunResult run_pray(const std::string& args) {
       bin ? bin
           : (fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "pray").string();
   std::string dir = temp_dir("run");
-  std::string cmd = exe + " " + args + " >" + dir + "/out 2>" + dir + "/err";
+  std::string cmd =
+      (env.empty() ? "" : env + " ") + exe + " " + args + " >" + dir + "/out 2>" + dir + "/err";
   RunResult r;
   int status = std::system(cmd.c_str());
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

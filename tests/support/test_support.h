@@ -16,7 +16,8 @@ struct RunResult {
   int exit_code = -1;
   std::string out, err;
 };
-RunResult run_pray(const std::string& args);
+// env: "NAME=value ..." prefixed to the command line.
+RunResult run_pray(const std::string& args, const std::string& env = "");
 
 std::string read_file(const std::string& path);
 

@@ -13,6 +13,8 @@
 // its slice of those lists.
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -38,6 +40,14 @@ constexpr size_t kLocal = 64;
 
 size_t round_up(size_t n, size_t to) {
   return (n + to - 1) / to * to;
+}
+
+// Test hook (docs/reliability.md): PRAY_FAULT=cl@D makes device D fail in
+// the middle of its first batch, cl@* every device.
+bool injected_device_fault(size_t device) {
+  const char* spec = std::getenv("PRAY_FAULT");
+  if (!spec || std::strncmp(spec, "cl@", 3) != 0) return false;
+  return spec[3] == '*' || std::strtoul(spec + 3, nullptr, 10) == device;
 }
 
 // A buffer that grows (never shrinks) to the bytes asked for.
@@ -201,7 +211,7 @@ class OpenClBackend final : public Backend {
         const auto start = clock::now();
         reports[d].device = int(d);
         render_device(ctx, faces, project_all ? &whole : nullptr, tiles, device_tiles[d],
-                      states_[d], out, partial[d], reports[d]);
+                      states_[d], out, partial[d], reports[d], injected_device_fault(d));
         reports[d].render_ms = elapsed_ms(start);
         reports[d].steps = partial[d].steps;
       } catch (...) {
@@ -213,9 +223,34 @@ class OpenClBackend final : public Backend {
     for (size_t d = 1; d < ndev; ++d) pool.emplace_back(work, d);
     if (ndev > 0) work(0);
     for (auto& t : pool) t.join();
+    // A device that failed in the middle of the frame: its tiles (some maybe
+    // half written) are rendered again on a device that did not fail; with
+    // none left the frame fails (and nothing is written as if complete).
+    for (size_t d = 0; d < ndev; ++d) {
+      if (!errors[d]) continue;
+      std::string why;
+      try {
+        std::rethrow_exception(errors[d]);
+      } catch (const std::exception& e) {
+        why = e.what();
+      }
+      size_t healthy = ndev;
+      for (size_t h = 0; h < ndev && healthy == ndev; ++h)
+        if (!errors[h]) healthy = h;
+      if (healthy == ndev) throw std::runtime_error("every OpenCL device failed; last: " + why);
+      log_warning("OpenCL device " + std::to_string(d) + " (" + devices_.names[d] + ") failed: " +
+                  why + "; its tiles are rendered again on device " + std::to_string(healthy));
+      partial[d] = FrameCounters{};
+      reports[d] = DeviceReport{};
+      reports[d].device = int(d);
+      const auto start = clock::now();
+      render_device(ctx, faces, project_all ? &whole : nullptr, tiles, device_tiles[d],
+                    states_[healthy], out, partial[d], reports[d], false);
+      reports[d].render_ms = elapsed_ms(start);
+      reports[d].steps = partial[d].steps;
+      failed_devices_++;
+    }
     counters.render_ms = elapsed_ms(t0);
-    for (auto& e : errors)
-      if (e) std::rethrow_exception(e);
 
     double projection_sum = 0;
     for (size_t d = 0; d < ndev; ++d) {
@@ -252,7 +287,7 @@ class OpenClBackend final : public Backend {
   void render_device(const FrameContext& ctx, const VisibleFaces& faces,
                      const EntryLists<Real>* whole, const std::vector<Tile>& tiles,
                      const std::vector<int>& list, DeviceState& s, FrameBuffers& out,
-                     FrameCounters& partial, DeviceReport& report) {
+                     FrameCounters& partial, DeviceReport& report, bool fail_midway) {
     if (!whole) {  // faces-per-tile or faces-per-quadtree, once for all its tiles
       const auto p0 = std::chrono::steady_clock::now();
       device_candidates(faces, tiles, list, ctx.projection, ctx.quadtree, s.candidates);
@@ -278,6 +313,8 @@ class OpenClBackend final : public Backend {
         run_batch(ctx, faces, whole, tiles, list, batch, pixels, s, out, partial, report);
         return 0;
       });
+      if (fail_midway)  // after a first batch was written into the frame
+        throw cl_runtime::Error("clEnqueueNDRangeKernel (PRAY_FAULT)", CL_OUT_OF_RESOURCES);
     }
   }
 
@@ -495,6 +532,7 @@ class OpenClBackend final : public Backend {
   std::vector<float> screen_f_;
   std::vector<double> screen_d_;
   std::vector<double> weights_;
+  int failed_devices_ = 0;
 };
 
 }  // namespace

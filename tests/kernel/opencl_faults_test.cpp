@@ -1,0 +1,47 @@
+// Faults of OpenCL devices (label kernel): a device failing in the middle of
+// a frame has its tiles rendered again elsewhere; with none left the run
+// fails and writes nothing; kernels that fail to build fall back to cpu.
+#include <gtest/gtest.h>
+
+#include "io/image.h"
+#include "test_support.h"
+
+namespace pray {
+namespace {
+
+using test::run_pray;
+
+TEST(OpenclFaults, AFailedDeviceIsReplacedAndTheImageIsTheSame) {
+  const std::string dir = test::temp_dir("clfault");
+  const std::string args =
+      "render --scene shell:16 --size 96 --backend opencl --devices 2 --quiet --out ";
+  ASSERT_EQ(run_pray(args + dir + "/ok.exr").exit_code, 0);
+  const auto r = run_pray(args + dir + "/f.exr", "PRAY_FAULT=cl@1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("failed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("rendered again on device 0"), std::string::npos) << r.err;
+  EXPECT_EQ(read_image(dir + "/ok.exr").rgba, read_image(dir + "/f.exr").rgba);
+}
+
+TEST(OpenclFaults, AllDevicesFailedMeansNoImage) {
+  const std::string dir = test::temp_dir("clfault-all");
+  const auto r =
+      run_pray("render --scene shell:16 --size 96 --backend opencl --devices 2 --quiet --out " +
+                   dir + "/f.exr",
+               "PRAY_FAULT=cl@*");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("every OpenCL device failed"), std::string::npos) << r.err;
+  EXPECT_TRUE(test::read_file(dir + "/f.exr").empty());
+}
+
+TEST(OpenclFaults, AKernelThatFailsToBuildFallsBackToCpuWithOneWarning) {
+  const std::string dir = test::temp_dir("clbuild");
+  const auto r = run_pray("render --scene cube:4 --size 32 --quiet --out " + dir + "/a.exr",
+                          "PRAY_OPENCL_BUILD_OPTIONS=-Dfloat=no_such_type");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("using the cpu backend"), std::string::npos) << r.err;
+  EXPECT_EQ(read_image(dir + "/a.exr").width, 32);
+}
+
+}  // namespace
+}  // namespace pray
