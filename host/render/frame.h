@@ -90,6 +90,30 @@ struct FrameCounters {
   double render_ms = 0;      // wall time of the parallel tile work
   std::vector<DeviceReport> devices;
 
+  // Adds another partial count (a device's) to this one.
+  void add(const FrameCounters& o) {
+    rays += o.rays;
+    steps += o.steps;
+    lost_rays += o.lost_rays;
+    degenerate_rays += o.degenerate_rays;
+    terminated_rays += o.terminated_rays;
+    cheap_pieces += o.cheap_pieces;
+    exact_pieces += o.exact_pieces;
+  }
+  // Per-device partial counts and reports into the frame's: sums, mean
+  // projection time over devices on top of the shared part, the reports.
+  void gather(const std::vector<FrameCounters>& partial, std::vector<DeviceReport> reports,
+              double shared_projection_ms) {
+    double projection_sum = 0;
+    for (size_t d = 0; d < partial.size(); ++d) {
+      add(partial[d]);
+      projection_sum += reports[d].projection_ms;
+    }
+    projection_ms = shared_projection_ms +
+                    (partial.empty() ? 0.0 : projection_sum / double(partial.size()));
+    devices = std::move(reports);
+  }
+
   // Adds per-pixel status/steps of a finished region.
   void add_status(uint8_t status, uint32_t steps_of_ray) {
     if (status & PRAY_RAY_ENTERED) ++rays;

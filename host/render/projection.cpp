@@ -1,6 +1,7 @@
 #include "render/projection.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -163,6 +164,31 @@ void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const V
   }
 }
 
+template <class Real>
+void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
+                            FrameGeometry<Real>& g) {
+  using clock = std::chrono::steady_clock;
+  const TetMesh& mesh = *ctx.mesh;
+  const int width = ctx.camera.width, height = ctx.camera.height;
+  auto t0 = clock::now();
+  screen_vertices(mesh, ctx.camera, screen);
+  g.rotation_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+  t0 = clock::now();
+  g.faces = find_visible_faces(mesh, screen, width, height);
+  g.project_all = ctx.projection == ProjectionScheme::All;
+  if (g.project_all) {  // every visible face over the whole screen, once
+    std::vector<int32_t> every(g.faces.size());
+    for (size_t i = 0; i < every.size(); ++i) every[i] = int32_t(i);
+    project_faces(mesh, screen, g.faces, every.data(), every.size(), Tile{0, 0, width, height},
+                  height, g.whole);
+  }
+  g.projection_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+}
+
+template void prepare_frame_geometry<float>(const FrameContext&, std::vector<float>&,
+                                            FrameGeometry<float>&);
+template void prepare_frame_geometry<double>(const FrameContext&, std::vector<double>&,
+                                             FrameGeometry<double>&);
 template VisibleFaces find_visible_faces<float>(const TetMesh&, const std::vector<float>&, int,
                                                 int);
 template VisibleFaces find_visible_faces<double>(const TetMesh&, const std::vector<double>&, int,

@@ -57,6 +57,20 @@ struct EntryLists {
   int64_t entries() const { return int64_t(face.size()); }
 };
 
+// What every backend computes once per frame before its devices start: the
+// screen vertices, the visible faces and, with the traditional scheme
+// (ProjectionScheme::All), the whole-screen entry lists.
+template <class Real>
+struct FrameGeometry {
+  VisibleFaces faces;
+  EntryLists<Real> whole;
+  bool project_all = false;
+  double rotation_ms = 0, projection_ms = 0;
+};
+template <class Real>
+void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
+                            FrameGeometry<Real>& geometry);
+
 // Projects the candidate faces into `region`: only pixels inside the region
 // are written (so a face spanning several tiles is never projected twice).
 template <class Real>

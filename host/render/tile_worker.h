@@ -54,22 +54,12 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
   const TetMesh& mesh = *ctx.mesh;
   const int width = ctx.camera.width, height = ctx.camera.height;
 
-  auto t0 = clock::now();
-  screen_vertices(mesh, ctx.camera, screen);
-  counters.rotation_ms = elapsed_ms(t0);
-
-  t0 = clock::now();
-  const VisibleFaces faces = find_visible_faces(mesh, screen, width, height);
-  // Traditional scheme: every visible face over the whole screen, once.
-  EntryLists<Real> whole;
-  const bool project_all = ctx.projection == ProjectionScheme::All;
-  if (project_all) {
-    std::vector<int32_t> every(faces.size());
-    for (size_t i = 0; i < every.size(); ++i) every[i] = int32_t(i);
-    project_faces(mesh, screen, faces, every.data(), every.size(), Tile{0, 0, width, height},
-                  height, whole);
-  }
-  const double shared_projection_ms = elapsed_ms(t0);
+  FrameGeometry<Real> geometry;
+  prepare_frame_geometry(ctx, screen, geometry);
+  counters.rotation_ms = geometry.rotation_ms;
+  const VisibleFaces& faces = geometry.faces;
+  const EntryLists<Real>& whole = geometry.whole;
+  const bool project_all = geometry.project_all;
 
   const size_t ndev = device_tiles.size();
   std::vector<DeviceReport> reports(ndev);
@@ -126,26 +116,14 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
     rep.steps = partial[d].steps;
   };
 
-  t0 = clock::now();
+  const auto t0 = clock::now();
   std::vector<std::thread> pool;
   for (size_t d = 1; d < ndev; ++d) pool.emplace_back(work, d);
   if (ndev > 0) work(0);
   for (auto& t : pool) t.join();
   counters.render_ms = elapsed_ms(t0);
 
-  double projection_sum = 0;
-  for (size_t d = 0; d < ndev; ++d) {
-    counters.rays += partial[d].rays;
-    counters.steps += partial[d].steps;
-    counters.lost_rays += partial[d].lost_rays;
-    counters.degenerate_rays += partial[d].degenerate_rays;
-    counters.terminated_rays += partial[d].terminated_rays;
-    counters.cheap_pieces += partial[d].cheap_pieces;
-    counters.exact_pieces += partial[d].exact_pieces;
-    projection_sum += reports[d].projection_ms;
-  }
-  counters.projection_ms = shared_projection_ms + (ndev ? projection_sum / double(ndev) : 0.0);
-  counters.devices = std::move(reports);
+  counters.gather(partial, std::move(reports), geometry.projection_ms);
 }
 
 }  // namespace pray
