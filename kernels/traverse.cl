@@ -8,7 +8,7 @@
 #include "shared/types.h"
 #include "shared/math.h"
 
-__kernel void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
+__kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
                             __global const float* tf, int tf_n, int integrator, int substeps,
                             PRAY_REAL tolerance, __global const float* table, int table_n,
                             int traversal, PRAY_REAL cutoff, int step_cap,
