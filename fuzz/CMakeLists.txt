@@ -1,9 +1,10 @@
-# fuzz/ — fuzz targets for every parser of untrusted input (README.md).
+# fuzz/ — fuzz targets for every parser of untrusted input and the cluster's
+# message decoders (README.md).
 # With PRAY_FUZZ (clang): one libFuzzer binary per target, build-*/fuzz/fuzz_<name>,
 # and `ctest -L fuzz` runs each for 10 s from its seeds (tools/fuzz.sh runs longer).
 # Otherwise, in a test build: fuzz_smoke (label unit), the same entries over the
-# seed corpus and a few thousand deterministic mutations, with any compiler.
-set(PRAY_FUZZ_TARGETS off vtk tetgen mesh tf image)
+# seed corpus and 20000 deterministic mutations per target, with any compiler.
+set(PRAY_FUZZ_TARGETS off vtk tetgen mesh tf image spans messages)
 
 if(PRAY_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -16,7 +17,9 @@ if(PRAY_FUZZ)
   add_library(pray_fuzz_inputs STATIC
               ${mesh_sources} ${PROJECT_SOURCE_DIR}/host/io/image.cpp
               ${PROJECT_SOURCE_DIR}/host/optics/transfer_function.cpp
-              ${PROJECT_SOURCE_DIR}/host/util/log.cpp entries.cpp)
+              ${PROJECT_SOURCE_DIR}/host/util/log.cpp
+              ${PROJECT_SOURCE_DIR}/host/cluster/span_codec.cpp
+              ${PROJECT_SOURCE_DIR}/host/cluster/messages.cpp entries.cpp)
   target_include_directories(pray_fuzz_inputs PUBLIC ${PROJECT_SOURCE_DIR}/host
                              ${PROJECT_SOURCE_DIR}/kernels ${PROJECT_SOURCE_DIR})
   target_compile_options(pray_fuzz_inputs PRIVATE ${PRAY_WARNINGS}

@@ -3,9 +3,10 @@
 // any compiler), so that CI always runs the same code paths.
 //
 // Each entry feeds one input to a parser and checks what it promises for
-// any input: success, or one InputError line naming the input (images: one
-// runtime_error line); on success, the invariants of the result.  A broken
-// promise aborts (a "crash" to the fuzzer); anything else thrown escapes.
+// any input: success, or one InputError line naming the input (images and
+// cluster messages: one std::runtime_error line); on success, the
+// invariants of the result.  A broken promise aborts (a "crash" to the
+// fuzzer); anything else thrown escapes.
 #pragma once
 
 #include <cstddef>
@@ -16,12 +17,14 @@ namespace pray::fuzz {
 
 using Entry = int (*)(const uint8_t* data, size_t size);
 
-int off(const uint8_t* data, size_t size);     // parse_off, then build_mesh
-int vtk(const uint8_t* data, size_t size);     // parse_vtk (ASCII and BINARY), then build_mesh
-int tetgen(const uint8_t* data, size_t size);  // "<.node bytes>\0<.ele bytes>", then build_mesh
-int mesh(const uint8_t* data, size_t size);    // build_mesh on a RawMesh decoded from the bytes
-int tf(const uint8_t* data, size_t size);      // a transfer function file
-int image(const uint8_t* data, size_t size);   // read_image: EXR, PNG or PPM by magic
+int off(const uint8_t* data, size_t size);       // parse_off, then build_mesh
+int vtk(const uint8_t* data, size_t size);       // parse_vtk (ASCII and BINARY), then build_mesh
+int tetgen(const uint8_t* data, size_t size);    // "<.node bytes>\0<.ele bytes>", then build_mesh
+int mesh(const uint8_t* data, size_t size);      // build_mesh on a RawMesh decoded from the bytes
+int tf(const uint8_t* data, size_t size);        // a transfer function file
+int image(const uint8_t* data, size_t size);     // read_image: EXR, PNG or PPM by magic
+int spans(const uint8_t* data, size_t size);     // decode_spans (5-byte header), then a round trip
+int messages(const uint8_t* data, size_t size);  // decode_plan, _result or _mesh (first byte)
 
 struct Target {
   const char* name;  // also the folder of its seeds: fuzz/corpus/<name>/

@@ -124,8 +124,56 @@ def image_seeds(pray):
             shutil.copy(out, os.path.join(CORPUS, "image", name))
 
 
+def le(fmt, *v):
+    return struct.pack("<" + fmt, *v)
+
+
+def spans_seeds():
+    # fuzz/entries.cpp spans: format byte (mod 3, bit 2: path cost), width - 1 and
+    # height - 1 (little-endian pairs, mod 64), then host/cluster/span_codec.h's
+    # layout: u32 span count, per span u32 offset, u32 count, count pixel records
+    # (colour: 4 float32 | 4 half | 3 bytes; cost: u32 steps or f32 path; u8 status).
+    def record(fmt, i):
+        colour = {0: le("4f", 0.25 * i, 0.5, 0.75, 1.0), 1: le("4H", 0x3400, 0x3800, 0x3a00, 0x3c00),
+                  2: bytes([10 * i, 20, 30])}[fmt % 3]
+        cost = le("f", 1.5 * i) if fmt & 4 else le("I", 3 * i)
+        return colour + cost + bytes([1])
+
+    for fmt in (0, 1, 2, 4):
+        body = le("I", 2)  # spans
+        body += le("II", 1, 3) + b"".join(record(fmt, i) for i in range(3))
+        body += le("II", 9, 1) + record(fmt, 7)
+        put("spans", "fmt%d_4x4.bin" % fmt, bytes([fmt]) + le("HH", 3, 3) + body)
+    put("spans", "empty_8x2.bin", bytes([0]) + le("HH", 7, 1) + le("I", 0))
+
+
+def messages_seeds():
+    # host/cluster/messages.cpp layouts, after a selector byte (0 plan, 1 result, 2 mesh).
+    tile = lambda *t: le("4i", *t)
+    plan = le("I", 0x4e4c5050) + le("i", 3) + bytes([0]) + le("3d", 10.0, 20.0, 0.0)
+    plan += le("I", 2) + tile(0, 0, 8, 8) + tile(8, 0, 16, 8)
+    plan += le("I", 2) + le("I", 1) + le("i", 0) + le("I", 1) + le("i", 1)
+    plan += le("I", 3) + tile(0, 0, 16, 8) + le("4i", 1, 2, -1, -1) + le("i", -1)
+    plan += tile(0, 0, 8, 8) + le("4i", -1, -1, -1, -1) + le("i", 0)
+    plan += tile(8, 0, 16, 8) + le("4i", -1, -1, -1, -1) + le("i", 1)
+    put("messages", "plan.bin", bytes([0]) + plan)
+    result = le("I", 0x53455250) + le("ii", 3, 1) + le("5q", 100, 900, 0, 2, 10)
+    result += le("4d", 0.5, 1.5, 7.0, 0.25) + le("I", 1)
+    result += le("iii", 1, 0, 2) + le("3d", 64.0, 1.0, 7.0) + le("q", 900)
+    result += le("I", 1) + le("d", 1.0) + le("I", 1) + le("II", 0, 1) + le("4f", 0, 0, 0, 1)
+    result += le("I", 5) + bytes([1])
+    put("messages", "result.bin", bytes([1]) + result)
+    mesh = le("I", 0x48534d50) + le("I", 4) + b"cube" + le("I", 1) + b"s"
+    mesh += le("6d", 0, 1, 0, 1, 0, 1) + le("3d", 0.87, 0.0, 1.0) + le("4q", 0, 0, 0, 0)
+    mesh += le("Q", 4) + b"".join(le("4f", *v) for v in
+                                  ((0, 0, 0, 0), (1, 0, 0, 0.3), (0, 1, 0, 0.6), (0, 0, 1, 1)))
+    mesh += le("Q", 1) + le("8i", 0, -1, 1, -1, 2, -1, 3, -1)
+    mesh += le("Q", 4) + le("4i", 0, 1, 2, 3)
+    put("messages", "mesh.bin", bytes([2]) + mesh)
+
+
 def main():
-    for t in ("off", "vtk", "tetgen", "mesh", "tf", "image"):
+    for t in ("off", "vtk", "tetgen", "mesh", "tf", "image", "spans", "messages"):
         os.makedirs(os.path.join(CORPUS, t), exist_ok=True)
     off_seeds()
     vtk_seeds()
@@ -133,6 +181,8 @@ def main():
     mesh_seeds()
     tf_seeds()
     image_seeds(sys.argv[1] if len(sys.argv) > 1 else None)
+    spans_seeds()
+    messages_seeds()
 
 
 if __name__ == "__main__":

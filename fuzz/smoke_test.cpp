@@ -1,8 +1,9 @@
 // fuzz/smoke_test.cpp — the fuzz targets without libFuzzer: every seed of
-// fuzz/corpus/<target>/ and a few thousand deterministic mutations of them
+// fuzz/corpus/<target>/ and 20000 deterministic mutations of them
 // through the same entries (entries.h), so that a normal (g++) build and
 // the sanitizer builds exercise them on every test run.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -21,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kMutationsPerTarget = 3000;
+constexpr int kMutationsPerTarget = 20000;
 
 fs::path corpus_dir(const std::string& target) {
   const char* root = std::getenv("PRAY_SOURCE_DIR");
@@ -45,10 +46,23 @@ std::vector<std::string> seeds(const std::string& target) {
 }
 
 // Numbers a hostile header would use in place of a count, an index or a value.
-const char* const kInteresting[] = {
-    "0",          "-1",  "1",    "2147483647",          "2147483648",     "4294967295",
-    "4294967296", "1e12", "1000000000000", "9223372036854775807", "-9223372036854775808",
-    "nan",        "inf", "-inf", "1e39", "1e-46", "0x10"};
+const char* const kInteresting[] = {"0",
+                                    "-1",
+                                    "1",
+                                    "2147483647",
+                                    "2147483648",
+                                    "4294967295",
+                                    "4294967296",
+                                    "1e12",
+                                    "1000000000000",
+                                    "9223372036854775807",
+                                    "-9223372036854775808",
+                                    "nan",
+                                    "inf",
+                                    "-inf",
+                                    "1e39",
+                                    "1e-46",
+                                    "0x10"};
 
 // One of libFuzzer's simpler mutations, chosen by `rng`.
 std::string mutate(std::string s, std::mt19937& rng) {
@@ -91,6 +105,15 @@ std::string mutate(std::string s, std::mt19937& rng) {
   return s;
 }
 
+}  // namespace
+
+// Test names and failure messages show the target's name.
+void PrintTo(const Target& target, std::ostream* os) {
+  *os << target.name;
+}
+
+namespace {
+
 void save(const fs::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
 }
@@ -99,8 +122,8 @@ class FuzzSmoke : public testing::TestWithParam<Target> {};
 
 // Stderr is captured (loader warnings would flood the log), so a crash's
 // report is lost with it: each input is saved first to
-// fuzz_smoke_<target>.last, and PRAY_FUZZ_REPLAY=<that file> runs only it,
-// uncaptured.
+// /dev/shm/fuzz_smoke_<target>-<pid>.last, and PRAY_FUZZ_REPLAY=<that file> runs
+// only it, uncaptured.
 TEST_P(FuzzSmoke, SeedsAndMutationsKeepThePromises) {
   const Target& target = GetParam();
   const auto run = [&](const std::string& input) {
@@ -115,7 +138,10 @@ TEST_P(FuzzSmoke, SeedsAndMutationsKeepThePromises) {
   }
   const std::vector<std::string> corpus = seeds(target.name);
   ASSERT_FALSE(corpus.empty()) << "no seeds in " << corpus_dir(target.name);
-  const fs::path last = fs::absolute("fuzz_smoke_" + std::string(target.name) + ".last");
+  // In memory when /dev/shm exists: thousands of writes to a disk take seconds.
+  const fs::path scratch = fs::is_directory("/dev/shm") ? "/dev/shm" : fs::temp_directory_path();
+  const fs::path last = scratch / ("fuzz_smoke_" + std::string(target.name) + "-" +
+                                   std::to_string(getpid()) + ".last");
   std::printf("a crash's input: %s (replay: PRAY_FUZZ_REPLAY=that file)\n", last.c_str());
   std::fflush(stdout);
   const auto run_saved = [&](const std::string& input) {
@@ -135,8 +161,8 @@ TEST_P(FuzzSmoke, SeedsAndMutationsKeepThePromises) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, FuzzSmoke, testing::ValuesIn(targets()),
-                         [](const testing::TestParamInfo<Target>& info) {
-                           return std::string(info.param.name);
+                         [](const testing::TestParamInfo<Target>& target) {
+                           return std::string(target.param.name);
                          });
 
 }  // namespace
