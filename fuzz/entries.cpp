@@ -271,13 +271,8 @@ bool same_pixels(const FrameBuffers& a, const FrameBuffers& b, const SpanCodecOp
     if (!same(a.image.rgba[i], b.image.rgba[i])) return false;
   for (size_t i = 0; i < a.status.size(); ++i) {
     if (a.status[i] != b.status[i] || a.steps[i] != b.steps[i]) return false;
-    // Known (fuzz_spans, docs/reliability.md): span_codec.cpp's empty_pixel
-    // ignores the path cost, so a pixel with only a path is not sent.  Real
-    // frames have no such pixel (a ray that never entered has path 0).
-    // TODO: drop this exception once empty_pixel checks frame.path.
-    const float* c = &a.image.rgba[4 * i];
-    const bool only_path = c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0 && a.status[i] == 0;
-    if (o.path_cost && !only_path && !same(a.path[i], b.path[i])) return false;
+    // (found by fuzz_spans: a pixel with only a path cost used to be dropped)
+    if (o.path_cost && !same(a.path[i], b.path[i])) return false;
   }
   return true;
 }

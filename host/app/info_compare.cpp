@@ -20,8 +20,21 @@ int run_info(const std::string& path, const std::string& field, bool repair) {
   return 0;
 }
 
+// An image that cannot be read is bad input (exit 2, SPEC.md).
+Image read_input_image(const std::string& path) {
+  try {
+    return read_image(path);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+}
+
 int run_compare(const std::string& a, const std::string& b) {
-  const Image ia = read_image(a), ib = read_image(b);
+  const Image ia = read_input_image(a), ib = read_input_image(b);
+  if (ia.width != ib.width || ia.height != ib.height)
+    throw InputError("compare: size mismatch: " + std::to_string(ia.width) + "x" +
+                     std::to_string(ia.height) + " vs " + std::to_string(ib.width) + "x" +
+                     std::to_string(ib.height));
   const ImageDiff d = compare_images(ia, ib);
   nlohmann::json j{{"rmse", d.rmse},
                    {"max_abs", d.max_abs},

@@ -1,5 +1,6 @@
 // host/app/render_command.cpp — `pray render`: load, then per frame
 // decompose, schedule, render, gather statistics and write outputs.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -25,6 +26,7 @@
 #include "schedule/schedule.h"
 #include "render/frame_planner.h"
 #include "util/log.h"
+#include "util/memory.h"
 
 #ifdef PRAY_WITH_MPI
 #include "cluster/mpi_session.h"
@@ -78,9 +80,35 @@ struct Setup {
   double load_ms = 0;
 };
 
+// Loads and builds the mesh, refusing before each step what cannot fit in
+// memory (host/util/memory.h).
 TetMesh load_mesh(const RenderOptions& o) {
-  return build_mesh(o.scene.empty() ? load_mesh_file(o.mesh_path, o.field) : make_scene(o.scene),
-                    BuildOptions{o.repair, false});
+  const AvailableMemory available = available_memory();
+  if (!o.mesh_path.empty()) {
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(o.mesh_path, ec);
+    if (!ec) check_memory(o.mesh_path, "loading it", estimate_load_memory(bytes), available);
+  }
+  RawMesh raw = o.scene.empty() ? load_mesh_file(o.mesh_path, o.field) : make_scene(o.scene);
+  check_memory(raw.source, "building it",
+               estimate_build_memory(int64_t(raw.vertex_count()), int64_t(raw.tet_count())),
+               available_memory());
+  return build_mesh(std::move(raw), BuildOptions{o.repair, false});
+}
+
+// The frame and the devices' working sets for this mesh and backend.
+void check_frame_memory(const RenderOptions& o, const Setup& s) {
+  RenderShape shape;
+  shape.width = o.width;
+  shape.height = o.height;
+  shape.devices = s.backend->device_count();
+  shape.vertices = int64_t(s.mesh.vertices.size());
+  shape.tets = int64_t(s.mesh.tets.size());
+  shape.external_faces = int64_t(s.mesh.external_faces.size());
+  shape.double_precision = o.precision == Precision::Double;
+  shape.opencl = o.backend == "opencl";
+  shape.project_all = o.projection == ProjectionScheme::All;
+  check_render_memory(shape, s.mesh.source, available_memory());
 }
 
 // Transfer function, backend and frame context for a loaded mesh.
@@ -234,6 +262,7 @@ int run_local(RenderOptions& o) {
   const auto t0 = clock_type::now();
   setup.mesh = load_mesh(o);
   prepare(o, setup);
+  check_frame_memory(o, setup);
   setup.load_ms = ms_since(t0);
   o.devices = setup.backend->device_count();
   LocalExecutor executor(*setup.backend);
@@ -290,7 +319,11 @@ int run_cluster(RenderOptions& o) {
         }))
       return code;
   }
-  if (!step([&] { prepare(o, setup); })) return code;
+  if (!step([&] {
+        prepare(o, setup);
+        check_frame_memory(o, setup);
+      }))
+    return code;
   setup.load_ms = ms_since(t0);
 
   const std::vector<int> per_rank = session.allgather(setup.backend->device_count());
@@ -331,6 +364,14 @@ int run_cluster(RenderOptions& o) {
 int run_render(RenderOptions o) {
   validate(o);
   set_log_quiet(o.quiet);
+  {  // the frame alone, before any loading
+    RenderShape shape;
+    shape.width = o.width;
+    shape.height = o.height;
+    shape.devices = std::max(1, o.devices);
+    shape.double_precision = o.precision == Precision::Double;
+    check_render_memory(shape, o.scene.empty() ? o.mesh_path : o.scene, available_memory());
+  }
 #ifdef PRAY_WITH_MPI
   if (mpi::launched_under_mpi()) return run_cluster(o);
 #endif

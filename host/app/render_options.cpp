@@ -144,7 +144,8 @@ void validate(RenderOptions& o) {
     throw InputError("--size/--width/--height: image sides must lie in [1, 16384]");
   if (o.frames < 1 || o.frames > 100000) throw InputError("--frames: must lie in [1, 100000]");
   if (!std::isfinite(o.stride)) throw InputError("--stride: not a number");
-  if (!(o.density >= 0) || !std::isfinite(o.density)) throw InputError("--density: must be >= 0");
+  // a float extinction times the density must stay finite
+  if (!(o.density >= 0 && o.density <= 1e6)) throw InputError("--density: must lie in [0, 1e6]");
   if (!o.backend.empty() && o.backend != "opencl" && o.backend != "cpu" && o.backend != "reference")
     throw InputError("--backend: '" + o.backend + "' is not opencl, cpu or reference");
   if (o.devices < 0 || o.devices > 256) throw InputError("--devices: must lie in [1, 256]");

@@ -69,10 +69,10 @@ RankPlan decode_plan(const uint8_t* data, size_t size) {
     n.rect = get_tile(r);
     for (int& c : n.child) {
       c = r.i32();
-      if (c >= int(p.quadtree.nodes.size())) r.fail("quadtree child out of range");
+      if (c < -1 || c >= int(p.quadtree.nodes.size())) r.fail("quadtree child out of range");
     }
     n.tile = r.i32();
-    if (n.tile >= int(p.tiles.size())) r.fail("quadtree tile out of range");
+    if (n.tile < -1 || n.tile >= int(p.tiles.size())) r.fail("quadtree tile out of range");
   }
   if (r.left()) r.fail("trailing bytes");
   return p;
@@ -168,8 +168,11 @@ TetMesh decode_mesh(const uint8_t* data, size_t size) {
   for (const auto& t : m.tets)
     for (int k = 0; k < 4; ++k) {
       if (t.v[k] < 0 || size_t(t.v[k]) >= m.vertices.size()) r.fail("vertex id out of range");
-      if (t.n[k] >= 0 && size_t(t.n[k] >> 2) >= m.tets.size()) r.fail("neighbour out of range");
+      if (t.n[k] < -1 || (t.n[k] >= 0 && size_t(t.n[k] >> 2) >= m.tets.size()))
+        r.fail("neighbour out of range");
     }
+  for (const int32_t f : m.external_faces)
+    if (f < 0 || size_t(f >> 2) >= m.tets.size()) r.fail("boundary face out of range");
   static uint64_t next = uint64_t(1) << 62;  // ids distinct from build_mesh's
   m.id = next++;
   return m;

@@ -346,6 +346,10 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
     try {
       plan = decode_plan(bytes.data(), bytes.size());
       if (plan.done) return;
+      for (const Tile& t : plan.tiles)
+        if (t.x0 < 0 || t.y0 < 0 || t.x1 > options.width || t.y1 > options.height || t.x0 > t.x1 ||
+            t.y0 > t.y1)
+          throw std::runtime_error("bad plan: a tile outside the frame");
       maybe_inject_fault(session.rank(), plan.frame);
       ctx.camera = fit_camera(*ctx.mesh, plan.angles, options.width, options.height);
       ctx.quadtree = plan.quadtree.nodes.empty() ? nullptr : &plan.quadtree;

@@ -24,7 +24,7 @@ size_t colour_bytes(PixelFormat f) {
 bool empty_pixel(const FrameBuffers& frame, size_t pix) {
   const float* c = &frame.image.rgba[4 * pix];
   return c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0 && frame.steps[pix] == 0 &&
-         frame.status[pix] == 0;
+         frame.path[pix] == 0 && frame.status[pix] == 0;
 }
 
 void put_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o, wire::Writer& w) {

@@ -117,6 +117,21 @@ TEST(Cli, RenderWritesImagesStatsAndFrames) {
   EXPECT_FALSE(j["frames"][1]["estimate_error"].is_null());
 }
 
+TEST(Cli, AJobThatCannotFitInMemoryIsRefusedBeforeAnyWork) {
+  const std::string dir = test::temp_dir("cli-mem");
+  const auto r = run_pray("render --scene cube:64 --size 8192 --backend cpu --quiet --out " + dir + "/a.exr",
+                          "PRAY_MEMORY_LIMIT=64M");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--size"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("available"), std::string::npos) << r.err;
+  EXPECT_TRUE(test::read_file(dir + "/a.exr").empty());
+  // the mesh part: a frame that fits, a mesh that does not
+  const auto m = run_pray("render --scene cube:128 --size 64 --backend cpu --quiet", "PRAY_MEMORY_LIMIT=32M");
+  EXPECT_EQ(m.exit_code, 2) << m.err;
+  EXPECT_NE(m.err.find("building it"), std::string::npos) << m.err;
+}
+
 TEST(Cli, CompareReportsTheDifference) {
   const std::string dir = test::temp_dir("cli-compare");
   ASSERT_EQ(
@@ -134,7 +149,8 @@ TEST(Cli, CompareReportsTheDifference) {
   const auto j = nlohmann::json::parse(diff.out);
   EXPECT_GT(j["rmse"].get<double>(), 0.0);
   EXPECT_GT(j["pixels_differing"].get<int>(), 0);
-  EXPECT_EQ(run_pray("compare " + dir + "/a.exr " + dir + "/missing.exr").exit_code, 1);
+  // an image that cannot be read is bad input
+  EXPECT_EQ(run_pray("compare " + dir + "/a.exr " + dir + "/missing.exr").exit_code, 2);
 }
 
 TEST(Cli, BadOptionsExitTwo) {

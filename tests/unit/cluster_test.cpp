@@ -143,6 +143,16 @@ TEST(Messages, PlanResultAndMeshRoundTrip) {
   EXPECT_EQ(back.vertices.back().s, mesh.vertices.back().s);
   EXPECT_NE(back.id, mesh.id);
   EXPECT_THROW(decode_mesh(mb.data(), mb.size() / 2), std::runtime_error);
+  // a boundary face naming a tet that does not exist (found by fuzz_messages)
+  TetMesh bad = mesh;
+  bad.external_faces[0] = int32_t(mesh.tets.size() << 2);
+  const auto bb = encode_mesh(bad);
+  EXPECT_THROW(decode_mesh(bb.data(), bb.size()), std::runtime_error);
+  // a quadtree child below -1
+  RankPlan bp = p;
+  bp.quadtree.nodes[0].child[2] = -7;
+  const auto pb = encode_plan(bp);
+  EXPECT_THROW(decode_plan(pb.data(), pb.size()), std::runtime_error);
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 // multiplied, 0-byte files, files that end mid-record, NaN/Inf in every
 // numeric field, indices at and past INT32_MAX, faces shared by 3 tets,
 // absurd transfer functions and image headers, devices and FIFOs given as
-// files.  Each must give exit code 2 and one stderr line naming the file
-// (images: exit 1 or 2, see below), within a time bound: never a crash (exit
+// files.  Each must give exit code 2 and one stderr line naming the file,
+// within a time bound: never a crash (exit
 // >= 128), a hang or a partial output.  tests/unit/loaders_test.cpp checks
 // the loaders' messages in detail; this file checks the whole program.
 #include <gtest/gtest.h>
@@ -540,15 +540,14 @@ TEST(HostileFiles, DevicesFifosAndDirectoriesAreRefused) {
   fs::create_directories(dir_off);
   expect_refused(render_mesh(dir_off), dir_off, "not a regular file");
   for (const std::string& path : {std::string("/dev/zero"), fifo_png})
-    expect_refused("compare " + path + " " + path, path, "not a regular file", {1, 2});
+    expect_refused("compare " + path + " " + path, path, "not a regular file", {2});
 }
 
 // --- images (pray compare) --------------------------------------------------------------------
 
-// `pray compare` reports unreadable images with exit 1 today (read_image
-// throws std::runtime_error, not InputError): both are accepted here.
+// `pray compare` reports unreadable images as bad input: exit 2.
 void expect_image_refused(const std::string& path, const std::string& phrase) {
-  expect_refused("compare " + path + " " + path, path, phrase, {1, 2});
+  expect_refused("compare " + path + " " + path, path, phrase, {2});
 }
 
 std::string png_chunk(const std::string& type, const std::string& data) {
