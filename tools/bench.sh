@@ -5,5 +5,5 @@
 #   tools/bench.sh [--quick] [--repeats N] [--scenes "cube:64 shell:64"] [--sizes "1024 2048"]
 set -euo pipefail
 . "$(dirname "$0")/setup.sh"
-pray_build -DPRAY_WERROR=OFF >/dev/null
+pray_build >/dev/null
 exec "$PRAY_PYTHON" "$PRAY_ROOT/tools/bench.py" --pray "$PRAY_BUILD_DIR/pray" --out "$PRAY_ROOT/out/bench" "$@"

@@ -8,7 +8,7 @@
 set -euo pipefail
 . "$(dirname "$0")/setup.sh"
 pray_install_packages
-pray_build -DPRAY_WERROR=OFF
+pray_build
 
 out="$PRAY_ROOT/out/demo"
 rm -rf "$out"

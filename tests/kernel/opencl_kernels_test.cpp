@@ -88,9 +88,11 @@ void edge_value_matches(bool use_double) {
       Real host;
       const Real* e = &xy[6 * a];
       if constexpr (sizeof(Real) == 4)
-        host = km::pray_edge_value_f(ids[2 * a], e[0], e[1], e[2], ids[2 * a + 1], e[3], e[4], e[5]);
+        host =
+            km::pray_edge_value_f(ids[2 * a], e[0], e[1], e[2], ids[2 * a + 1], e[3], e[4], e[5]);
       else
-        host = km::pray_edge_value_d(ids[2 * a], e[0], e[1], e[2], ids[2 * a + 1], e[3], e[4], e[5]);
+        host =
+            km::pray_edge_value_d(ids[2 * a], e[0], e[1], e[2], ids[2 * a + 1], e[3], e[4], e[5]);
       ASSERT_EQ(bits(got[a]), bits(host)) << "case " << i;  // bitwise, signed zeros included
     }
   });

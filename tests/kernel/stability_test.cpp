@@ -42,8 +42,8 @@ TEST_P(Stability, DefaultMethodLosesNoRayAndMeetsItsBound) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, Stability, ::testing::Range<size_t>(0, stability::cases().size()),
-                         [](const ::testing::TestParamInfo<size_t>& info) {
-                           std::string n = stability::cases()[info.param].name;
+                         [](const ::testing::TestParamInfo<size_t>& param) {
+                           std::string n = stability::cases()[param.param].name;
                            for (char& ch : n)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return n;

@@ -1,9 +1,8 @@
 // The pray command line: exit codes, one-line errors, outputs (SPEC.md).
 #include <gtest/gtest.h>
 
-#include <nlohmann/json.hpp>
-
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 
 #include "io/image.h"
 #include "test_support.h"
@@ -121,15 +120,17 @@ TEST(Cli, RenderWritesImagesStatsAndFrames) {
 
 TEST(Cli, AJobThatCannotFitInMemoryIsRefusedBeforeAnyWork) {
   const std::string dir = test::temp_dir("cli-mem");
-  const auto r = run_pray("render --scene cube:64 --size 8192 --backend cpu --quiet --out " + dir + "/a.exr",
-                          "PRAY_MEMORY_LIMIT=64M");
+  const auto r =
+      run_pray("render --scene cube:64 --size 8192 --backend cpu --quiet --out " + dir + "/a.exr",
+               "PRAY_MEMORY_LIMIT=64M");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_EQ(line_count(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("--size"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("available"), std::string::npos) << r.err;
   EXPECT_TRUE(test::read_file(dir + "/a.exr").empty());
   // the mesh part: a frame that fits, a mesh that does not
-  const auto m = run_pray("render --scene cube:128 --size 64 --backend cpu --quiet", "PRAY_MEMORY_LIMIT=32M");
+  const auto m =
+      run_pray("render --scene cube:128 --size 64 --backend cpu --quiet", "PRAY_MEMORY_LIMIT=32M");
   EXPECT_EQ(m.exit_code, 2) << m.err;
   EXPECT_NE(m.err.find("building it"), std::string::npos) << m.err;
 }
@@ -141,8 +142,9 @@ TEST(Cli, MeshesWrittenByVtkRender) {
   const std::string samples = std::string(std::getenv("PRAY_SOURCE_DIR")) + "/datasets/samples/";
   for (const char* f : {"vtk9_ascii_51.vtk", "vtk9_binary_51.vtk", "vtk9_ascii_42.vtk",
                         "vtk9_binary_42.vtk", "vtk9_hexes.vtk", "meshio_binary_51.vtk"}) {
-    const auto r = run_pray("render --mesh " + samples + f + " --backend cpu --size 48 --rotate 20,30,0 --quiet --stats " +
-                            dir + "/s.json --out " + dir + "/a.png");
+    const auto r = run_pray("render --mesh " + samples + f +
+                            " --backend cpu --size 48 --rotate 20,30,0 --quiet --stats " + dir +
+                            "/s.json --out " + dir + "/a.png");
     ASSERT_EQ(r.exit_code, 0) << f << ": " << r.err;
     const auto j = nlohmann::json::parse(test::read_file(dir + "/s.json"));
     EXPECT_GT(j["frames"][0]["rays"].get<int>(), 100) << f;

@@ -92,12 +92,18 @@ TEST(Integrator, EveryIntegratorAgainstTheReference) {
         const double err = std::max({std::fabs(acc.r - rgb[0]), std::fabs(acc.g - rgb[1]),
                                      std::fabs(acc.b - rgb[2]), std::fabs(acc.t - t)});
         worst[kind] = std::max(worst[kind], err);
-        if (kind == PRAY_INTEGRATOR_EXACT) ASSERT_LT(err, 1e-10) << name << " segment " << i;
-        if (kind == PRAY_INTEGRATOR_AUTO) ASSERT_LT(err, 2e-4) << name << " segment " << i;
+        if (kind == PRAY_INTEGRATOR_EXACT) {
+          ASSERT_LT(err, 1e-10) << name << " segment " << i;
+        }
+        if (kind == PRAY_INTEGRATOR_AUTO) {
+          ASSERT_LT(err, 2e-4) << name << " segment " << i;
+        }
       }
     }
     // The cheap ones are worse on the bands (that is the point of them).
-    if (std::string(name) == "bands") EXPECT_GT(worst[PRAY_INTEGRATOR_CONSTANT], 1e-2);
+    if (std::string(name) == "bands") {
+      EXPECT_GT(worst[PRAY_INTEGRATOR_CONSTANT], 1e-2);
+    }
   }
 }
 

@@ -39,7 +39,9 @@ void expect_rule1(const Quadtree& t, double w) {
     stack.pop_back();
     const QuadNode& n = t.node(i);
     if (n.leaf()) {
-      if (t.splittable(i)) ASSERT_LE(n.cost, w) << "leaf above W";
+      if (t.splittable(i)) {
+        ASSERT_LE(n.cost, w) << "leaf above W";
+      }
     } else {
       ASSERT_GE(n.cost, w) << "internal node below W";
       for (int c : n.child) stack.push_back(c);
@@ -100,7 +102,7 @@ TEST(Quadtree, EventDrivenAdjustmentEqualsTheLiteralLoop) {
     const int w = 32 + int(rng() % 33), h = 32 + int(rng() % 33);
     const CostMap map = random_map(w, h, rng);
     const CostModel model{&map, 1.0};
-    const double p = 1.5 + (rng() % 30) / 10.0;
+    const double p = 1.5 + double(rng() % 30) / 10.0;
     Quadtree start = Quadtree::full(w, h, 1 + int(rng() % 3), 2);
     const int leaves0 = int(start.leaves().size());
     // previous frame's tree: a rearranged one

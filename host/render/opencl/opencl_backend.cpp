@@ -146,7 +146,6 @@ class OpenClBackend final : public Backend {
            FrameCounters& counters, std::vector<Real>& screen) {
     using clock = std::chrono::steady_clock;
     const TetMesh& mesh = *ctx.mesh;
-    const int width = ctx.camera.width, height = ctx.camera.height;
     cl::CommandQueue& q0 = states_[0].queue;
 
     guard([&] {
@@ -288,7 +287,7 @@ class OpenClBackend final : public Backend {
       if (batch.empty()) continue;
       report.tiles += int(batch.size());
       guard([&] {
-        run_batch(ctx, faces, whole, tiles, list, batch, pixels, s, out, partial, report);
+        run_batch(ctx, whole, tiles, list, batch, pixels, s, out, partial, report);
         return 0;
       });
       if (fail_midway)  // after a first batch was written into the frame
@@ -297,7 +296,7 @@ class OpenClBackend final : public Backend {
   }
 
   template <class Real>
-  void run_batch(const FrameContext& ctx, const VisibleFaces& faces, const EntryLists<Real>* whole,
+  void run_batch(const FrameContext& ctx, const EntryLists<Real>* whole,
                  const std::vector<Tile>& tiles, const std::vector<int>& list,
                  const std::vector<int>& batch, size_t npix, DeviceState& s, FrameBuffers& out,
                  FrameCounters& partial, DeviceReport& report) {
