@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   render->add_option("--timeout", ro.timeout,
                      "cluster: seconds to wait for a rank before stopping the job");
   render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
+  render->add_flag("--half", ro.half, "EXR output in 16-bit half channels");
   render->add_option("--stats", ro.stats, "statistics JSON");
   render->add_flag("--quiet", ro.quiet, "no progress or summary");
   render->add_flag("--stats-tiles", ro.stats_tiles,

@@ -227,6 +227,7 @@ int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
       const auto t0 = clock_type::now();
       WriteOptions wo;
       wo.background = o.background;
+      wo.half = o.half;
       write_image(frame_path(o.out, f, numbered), buffers.image, wo);
       fs.extra["write_ms"] = ms_since(t0);
     }
@@ -273,7 +274,11 @@ int run_local(RenderOptions& o) {
 SpanCodecOptions codec_for(const RenderOptions& o) {
   SpanCodecOptions c;
   const std::string ext = std::filesystem::path(o.out).extension().string();
-  if (ext == ".png" || ext == ".ppm") c.format = PixelFormat::Rgb8;
+  // the payload holds what the file will: 8 bits composited, half, or float
+  if (ext == ".png" || ext == ".ppm")
+    c.format = PixelFormat::Rgb8;
+  else if (ext == ".exr" && o.half)
+    c.format = PixelFormat::Half;
   c.background = o.background;
   c.path_cost = o.cost == "path";
   return c;

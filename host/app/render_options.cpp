@@ -201,6 +201,7 @@ nlohmann::json RenderOptions::config_json() const {
               {"cutoff", cutoff},
               {"step_cap", step_cap},
               {"out", or_null(out)},
+              {"half", half},
               {"stats", or_null(stats)},
               {"stats_tiles", stats_tiles},
               {"seed", seed},

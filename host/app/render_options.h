@@ -38,6 +38,7 @@ struct RenderOptions {
   double cutoff = 1e-4;
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: tets + 16)
   std::string out, stats;
+  bool half = false;  // EXR: 16-bit half channels (and half sub-image payloads)
   bool quiet = false;
   bool stats_tiles = false;  // include every tile (rect, device, costs) in stats.json
   uint64_t seed = 1;

@@ -34,6 +34,19 @@ TEST(OpenclFaults, AllDevicesFailedMeansNoImage) {
   EXPECT_TRUE(test::read_file(dir + "/f.exr").empty());
 }
 
+TEST(OpenclFaults, NoPlatform) {
+  // ocl-icd finds no vendor: no OpenCL platform at all.
+  const std::string dir = test::temp_dir("noplat");
+  const std::string env = "OCL_ICD_VENDORS=" + dir;
+  const auto asked = run_pray("render --scene cube:4 --size 16 --backend opencl --quiet", env);
+  EXPECT_EQ(asked.exit_code, 2) << asked.err;
+  EXPECT_NE(asked.err.find("no OpenCL platform"), std::string::npos) << asked.err;
+  const auto by_default =
+      run_pray("render --scene cube:4 --size 16 --quiet --out " + dir + "/a.png", env);
+  EXPECT_EQ(by_default.exit_code, 0) << by_default.err;
+  EXPECT_NE(by_default.err.find("using the cpu backend"), std::string::npos) << by_default.err;
+}
+
 TEST(OpenclFaults, AKernelThatFailsToBuildFallsBackToCpuWithOneWarning) {
   const std::string dir = test::temp_dir("clbuild");
   const auto r = run_pray("render --scene cube:4 --size 32 --quiet --out " + dir + "/a.exr",

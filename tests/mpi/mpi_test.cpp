@@ -47,21 +47,27 @@ void expect_same_images(const std::string& a, const std::string& b, const std::s
 TEST(Mpi, ImagesDoNotDependOnRanksOrDevices) {
   const std::string dir = test::temp_dir("mpi-same");
   for (const char* scene : {"cube:12", "shell:16", "post:10"}) {
-    const std::string common = " render --scene " + std::string(scene) +
-                               " --size 72 --backend cpu --frames 5 --stride 7 --rotate 10,20,0 --quiet";
+    const std::string common =
+        " render --scene " + std::string(scene) +
+        " --size 72 --backend cpu --frames 5 --stride 7 --rotate 10,20,0 --quiet";
     const std::string ref = dir + "/ref_%04d.exr";
     ASSERT_EQ(sh(pray_bin() + common + " --devices 1 --out " + ref).exit_code, 0);
     for (int np : {1, 2, 3})
       for (int dev : {1, 2}) {
-        const std::string out = dir + "/np" + std::to_string(np) + "d" + std::to_string(dev) + "_%04d.exr";
-        const ShellRun r = sh(mpirun(np) + pray_bin() + common + " --devices " + std::to_string(dev) + " --out " + out);
+        const std::string out =
+            dir + "/np" + std::to_string(np) + "d" + std::to_string(dev) + "_%04d.exr";
+        const ShellRun r = sh(mpirun(np) + pray_bin() + common + " --devices " +
+                              std::to_string(dev) + " --out " + out);
         ASSERT_EQ(r.exit_code, 0) << r.err;
         for (int f = 0; f < 5; ++f) {
           char suffix[16];
           std::snprintf(suffix, sizeof suffix, "_%04d.exr", f);
           const std::string want = dir + "/ref" + suffix;
-          const std::string got = dir + "/np" + std::to_string(np) + "d" + std::to_string(dev) + suffix;
-          expect_same_images(want, got, std::string(scene) + " np " + std::to_string(np) + " devices " + std::to_string(dev));
+          const std::string got =
+              dir + "/np" + std::to_string(np) + "d" + std::to_string(dev) + suffix;
+          expect_same_images(
+              want, got,
+              std::string(scene) + " np " + std::to_string(np) + " devices " + std::to_string(dev));
         }
       }
   }
@@ -69,21 +75,38 @@ TEST(Mpi, ImagesDoNotDependOnRanksOrDevices) {
 
 TEST(Mpi, EightBitOutputAndOpenclAreIdenticalToo) {
   const std::string dir = test::temp_dir("mpi-png");
-  const std::string common = " render --scene shell:12 --size 64 --frames 2 --quiet --background 0.2,0.3,0.4";
+  const std::string common =
+      " render --scene shell:12 --size 64 --frames 2 --quiet --background 0.2,0.3,0.4";
   ASSERT_EQ(sh(pray_bin() + common + " --backend cpu --out " + dir + "/a_%04d.png").exit_code, 0);
-  ASSERT_EQ(sh(mpirun(3) + pray_bin() + common + " --backend cpu --out " + dir + "/b_%04d.png").exit_code, 0);
+  ASSERT_EQ(
+      sh(mpirun(3) + pray_bin() + common + " --backend cpu --out " + dir + "/b_%04d.png").exit_code,
+      0);
   expect_same_images(dir + "/a_0001.png", dir + "/b_0001.png", "png");
-  ASSERT_EQ(sh(pray_bin() + common + " --backend opencl --out " + dir + "/c_%04d.exr").exit_code, 0);
-  const ShellRun r = sh(mpirun(2) + pray_bin() + common + " --backend opencl --devices 1 --out " + dir + "/d_%04d.exr");
+  ASSERT_EQ(sh(pray_bin() + common + " --backend opencl --out " + dir + "/c_%04d.exr").exit_code,
+            0);
+  const ShellRun r = sh(mpirun(2) + pray_bin() + common + " --backend opencl --devices 1 --out " +
+                        dir + "/d_%04d.exr");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_images(dir + "/c_0001.exr", dir + "/d_0001.exr", "opencl");
 }
 
+TEST(Mpi, HalfExrPayloadsAreLossless) {
+  const std::string dir = test::temp_dir("mpi-half");
+  const std::string common = " render --scene post:8 --size 64 --backend cpu --half --quiet --out ";
+  ASSERT_EQ(sh(pray_bin() + common + dir + "/a.exr").exit_code, 0);
+  const ShellRun r =
+      sh(mpirun(3) + pray_bin() + common + dir + "/b.exr --stats " + dir + "/s.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_same_images(dir + "/a.exr", dir + "/b.exr", "half EXR through half spans");
+}
+
 TEST(Mpi, RanksWithoutTilesStillTakePart) {
   const std::string dir = test::temp_dir("mpi-idle");
-  const std::string common = " render --scene cube:6 --size 40 --backend cpu --tiles regular:1 --quiet";
+  const std::string common =
+      " render --scene cube:6 --size 40 --backend cpu --tiles regular:1 --quiet";
   ASSERT_EQ(sh(pray_bin() + common + " --out " + dir + "/a.exr").exit_code, 0);
-  const ShellRun r = sh(mpirun(3) + pray_bin() + common + " --out " + dir + "/b.exr --stats " + dir + "/s.json");
+  const ShellRun r =
+      sh(mpirun(3) + pray_bin() + common + " --out " + dir + "/b.exr --stats " + dir + "/s.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_images(dir + "/a.exr", dir + "/b.exr", "one tile, three ranks");
 }
@@ -95,18 +118,21 @@ TEST(Mpi, MeshUnreadableOnOtherRanksIsBroadcast) {
   const std::string common = " render --size 32 --backend cpu --quiet --out ";
   ASSERT_EQ(sh(pray_bin() + common + dir + "/a.exr --mesh " + mesh).exit_code, 0);
   // MPMD: rank 1 is given a path it cannot read, so rank 0 broadcasts.
-  const ShellRun r = sh(mpirun(1) + pray_bin() + common + dir + "/b.exr --mesh " + mesh + " : -np 1 " + pray_bin() +
-                   common + dir + "/b.exr --mesh " + dir + "/not-there.off");
+  const ShellRun r =
+      sh(mpirun(1) + pray_bin() + common + dir + "/b.exr --mesh " + mesh + " : -np 1 " +
+         pray_bin() + common + dir + "/b.exr --mesh " + dir + "/not-there.off");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   expect_same_images(dir + "/a.exr", dir + "/b.exr", "broadcast mesh");
 }
 
 TEST(Mpi, ABadMeshOnOneRankStopsTheJobNamingTheRank) {
   const std::string dir = test::temp_dir("mpi-bad");
-  const std::string good = test::write_file(dir + "/g.off", "4 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 1 2 3\n");
-  const std::string bad = test::write_file(dir + "/b.off", "4 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 1 2 9\n");
-  const ShellRun r = sh(mpirun(1) + pray_bin() + " render --size 16 --backend cpu --mesh " + good + " : -np 1 " +
-                   pray_bin() + " render --size 16 --backend cpu --mesh " + bad);
+  const std::string good =
+      test::write_file(dir + "/g.off", "4 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 1 2 3\n");
+  const std::string bad =
+      test::write_file(dir + "/b.off", "4 1\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 1 2 9\n");
+  const ShellRun r = sh(mpirun(1) + pray_bin() + " render --size 16 --backend cpu --mesh " + good +
+                        " : -np 1 " + pray_bin() + " render --size 16 --backend cpu --mesh " + bad);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("rank 1:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("out of range"), std::string::npos) << r.err;
@@ -114,7 +140,7 @@ TEST(Mpi, ABadMeshOnOneRankStopsTheJobNamingTheRank) {
 
 TEST(Mpi, ARankThatThrowsEndsTheJobWithAMessage) {
   const ShellRun r = sh("PRAY_FAULT=throw@1:1 " + mpirun(3) + pray_bin() +
-                   " render --scene cube:8 --size 48 --backend cpu --frames 4 --quiet");
+                        " render --scene cube:8 --size 48 --backend cpu --frames 4 --quiet");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_LT(r.seconds, 30);
   EXPECT_NE(r.err.find("rank 1: injected fault"), std::string::npos) << r.err;
@@ -122,14 +148,14 @@ TEST(Mpi, ARankThatThrowsEndsTheJobWithAMessage) {
 
 TEST(Mpi, ARankThatDiesEndsTheJob) {
   const ShellRun r = sh("PRAY_FAULT=exit@2 " + mpirun(3) + pray_bin() +
-                   " render --scene cube:8 --size 48 --backend cpu --frames 2 --quiet");
+                        " render --scene cube:8 --size 48 --backend cpu --frames 2 --quiet");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_LT(r.seconds, 30);
 }
 
 TEST(Mpi, AHungRankTimesOut) {
   const ShellRun r = sh("PRAY_FAULT=hang@1 " + mpirun(2) + pray_bin() +
-                   " render --scene cube:8 --size 48 --backend cpu --quiet --timeout 3");
+                        " render --scene cube:8 --size 48 --backend cpu --quiet --timeout 3");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_LT(r.seconds, 30);
   EXPECT_NE(r.err.find("no sub-image after 3 s"), std::string::npos) << r.err;
