@@ -223,6 +223,9 @@ int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
       fs.extra["tile_list"] = list;
     }
 
+    // The frame's phases end here; writing the image is reported apart
+    // (write_ms), so that times_ms.total compares across outputs.
+    fs.times.total = ms_since(t_frame);
     if (!o.out.empty()) {
       const auto t0 = clock_type::now();
       WriteOptions wo;
@@ -231,7 +234,6 @@ int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
       write_image(frame_path(o.out, f, numbered), buffers.image, wo);
       fs.extra["write_ms"] = ms_since(t0);
     }
-    fs.times.total = ms_since(t_frame);
     fs.extra["steps_per_second"] =
         fs.times.render > 0 ? double(fs.steps) / (fs.times.render / 1e3) : 0.0;
     stats.push_back(fs);
