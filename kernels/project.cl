@@ -2,9 +2,11 @@
  * every candidate (visible face, tile) pair rasterises the face's pixel box
  * clipped to its tile (only pixels inside the tile are written, 4.2.1) and
  * tests each pixel centre with pray_ray_enter, the traversal's own test.
- * Two passes build per-pixel entry lists (CSR): count, scan, fill.  Entry
- * order inside a pixel is sorted later (traverse.cl), so the atomics leave no
- * trace in the result. */
+ * One pass fills fixed slots (at most `capacity` entries per pixel, the common
+ * case: a ray enters a mesh a few times); when a pixel has more, the host
+ * falls back to per-pixel entry lists (CSR) in three steps: count, scan,
+ * fill.  Entry order inside a pixel is sorted later (traverse.cl), so the
+ * atomics leave no trace in the result. */
 #include "shared/cl_prelude.h"
 #include "shared/types.h"
 #include "shared/math.h"
@@ -51,6 +53,22 @@ __kernel void pray_fill_entries(__global const PrayTet* tets, __global const PRA
                                 __global PRAY_REAL* entry_depth) {
   PRAY_FOR_EACH_HIT(int slot = atomic_inc(&cursor[pix]); entry_face[slot] = code;
                     entry_depth[slot] = ray.z_in;)
+}
+
+/* Slot k of pixel pix at pix * capacity + k; counts[pix] ends as the pixel's
+ * number of entries, which may exceed capacity: then *overflow is set (the
+ * host redoes the batch with the CSR passes). */
+__kernel void pray_fill_slots(__global const PrayTet* tets, __global const PRAY_REAL* sv,
+                              __global const int* face_code, __global const int4* face_box,
+                              __global const int* cand_face, __global const int* cand_tile,
+                              int n_cand, __global const int4* tile_rect,
+                              __global const int* tile_base, int height, int capacity,
+                              __global int* counts, __global int* entry_face,
+                              __global PRAY_REAL* entry_depth, __global int* overflow) {
+  PRAY_FOR_EACH_HIT(int slot = atomic_inc(&counts[pix]); if (slot < capacity) {
+    entry_face[pix * capacity + slot] = code;
+    entry_depth[pix * capacity + slot] = ray.z_in;
+  } else overflow[0] = 1;)
 }
 
 /* Exclusive scan of counts[0..n) into offsets[0..n] in chunks of `chunk`:

@@ -2,7 +2,8 @@
  * pixel sorts its entry list near to far (depth, then face code: the same
  * order as the host's projection), walks the mesh and integrates
  * (pray_trace_ray, kernels/shared/traverse.h) and writes premultiplied RGBA,
- * its cost (steps, path length), status and first entry face.  Every loop is bounded: the
+ * its cost (steps, path length), status and first entry face.  Entries come in
+ * fixed slots (capacity > 0) or per-pixel lists (project.cl).  Every loop is bounded: the
  * entry list by its length, the walk by step_cap (a lost ray, never a hang). */
 #include "shared/cl_prelude.h"
 #include "shared/types.h"
@@ -18,7 +19,7 @@ __kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__gl
                             __global PRAY_REAL* entry_depth, __global float* out_rgba,
                             __global uint* out_steps, __global float* out_path,
                             __global uchar* out_status, __global int* out_entry,
-                            __global uint* piece_counts) {
+                            __global uint* piece_counts, int capacity) {
   int p = get_global_id(0);
   int lo = 0, hi = n_tiles, t, local_index, w, col, row, begin, end, a, steps = 0;
   int4 r;
@@ -48,8 +49,13 @@ __kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__gl
   w = r.z - r.x;
   col = r.x + local_index % w;
   row = r.y + local_index / w;
-  begin = offsets[p];
-  end = offsets[p + 1];
+  if (capacity > 0) { /* fixed slots (pray_fill_slots): offsets holds the counts */
+    begin = p * capacity;
+    end = begin + min(offsets[p], capacity);
+  } else { /* per-pixel lists (CSR) */
+    begin = offsets[p];
+    end = offsets[p + 1];
+  }
   /* insertion sort: depth descending (near first), then face code */
   for (a = begin + 1; a < end; ++a) {
     PRAY_REAL d = entry_depth[a];

@@ -306,6 +306,47 @@ TEST(KernelFrame, DoublePrecisionMatchesCpuDouble) {
     ASSERT_NEAR(g.buffers.image.rgba[i], c.buffers.image.rgba[i], 1e-6);
 }
 
+// `count` separate slabs stacked along the view axis: every ray enters the
+// mesh `count` times.
+TetMesh stacked_slabs(int count) {
+  RawMesh m;
+  m.source = "stacked slabs";
+  const int n = 4;
+  for (int slab = 0; slab < count; ++slab) {
+    const int32_t first = int32_t(m.vertex_count());
+    auto id = [&](int i, int j, int k) { return first + int32_t(i + (n + 1) * (j + (n + 1) * k)); };
+    for (int k = 0; k <= 1; ++k)
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          const double x = -1 + 2.0 * i / n, y = -1 + 2.0 * j / n, z = -1 + 0.3 * slab + 0.2 * k;
+          m.add_vertex(float(x), float(y), float(z), float(0.5 + 0.4 * std::sin(2 * x + y + 3 * z)));
+        }
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        m.add_hexahedron({id(i, j, 0), id(i + 1, j, 0), id(i + 1, j + 1, 0), id(i, j + 1, 0),
+                          id(i, j, 1), id(i + 1, j, 1), id(i + 1, j + 1, 1), id(i, j + 1, 1)});
+  }
+  return build_mesh(m);
+}
+
+// More entries per pixel than the one-pass projection has slots: the batch
+// is projected again into per-pixel lists and nothing is dropped.
+TEST(KernelFrame, RaysEnteringManyTimesMatchCpu) {
+  const TetMesh mesh = stacked_slabs(7);
+  auto cl = opencl(2);
+  auto cpu = make_cpu_backend(2);
+  for (const ViewAngles a : {ViewAngles{0, 0, 0}, ViewAngles{20, 10, 0}, ViewAngles{0, 90, 0}}) {
+    const FrameResult g = frame(*cl, mesh, a, 64);
+    const FrameResult c = frame(*cpu, mesh, a, 64);
+    EXPECT_EQ(g.counters.lost_rays, 0);
+    EXPECT_EQ(g.counters.rays, c.counters.rays);
+    EXPECT_EQ(g.buffers.entry, c.buffers.entry);
+    EXPECT_EQ(g.buffers.steps, c.buffers.steps);
+    for (size_t i = 0; i < g.buffers.image.rgba.size(); ++i)
+      ASSERT_NEAR(g.buffers.image.rgba[i], c.buffers.image.rgba[i], 1e-5);
+  }
+}
+
 TEST(KernelFrame, ProjectionSchemesGiveTheSameImage) {
   const TetMesh mesh = build_mesh(make_scene("cube:12"));
   auto cl = opencl(2);

@@ -7,7 +7,9 @@
 // faces uploaded once (shared by all devices of the context); then every
 // device, on its own host thread and queue, takes its tile list in batches of
 // at most kBatchPixels pixels: candidates (host: faces-per-tile or
-// faces-per-quadtree) -> count -> scan -> fill -> traverse -> read back.
+// faces-per-quadtree) -> fill fixed entry slots (or, when a pixel has more
+// than kEntrySlots entries, count -> scan -> fill per-pixel lists) ->
+// traverse -> read back.
 // With --projection all the host projects every visible face over the whole
 // screen once, sequentially (the traditional scheme), and each batch gets
 // its slice of those lists.
@@ -31,8 +33,13 @@ namespace pray {
 namespace {
 
 using cl_runtime::guard;
-constexpr size_t kBatchPixels = size_t(1) << 21;
+constexpr size_t kBatchPixels = size_t(1) << 18;
 constexpr int kScanChunk = 256;
+// Entry slots per pixel of the one-pass projection: a ray enters the mesh
+// once per front boundary face it crosses, 1-2 times on most scenes (shell,
+// post: 2), so 4 slots cover nearly every batch; a batch with a pixel that
+// has more is projected again into per-pixel lists.
+constexpr int kEntrySlots = 4;
 // Work-group size of every kernel.  PoCL's own choice for these divergent,
 // loop-heavy kernels halves throughput on its pthread device (few, huge
 // work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
@@ -67,9 +74,10 @@ struct GrowBuffer {
 
 struct DeviceState {
   cl::CommandQueue queue;
-  cl::Kernel count, fill, scan_chunks, scan_sums, scan_write, traverse;
+  cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
   GrowBuffer tile_rect, tile_base, cand_face, cand_tile, counts, offsets, cursor, chunk_sum, total,
-      entry_face, entry_depth, out_rgba, out_steps, out_path, out_status, out_entry, piece_counts;
+      overflow, entry_face, entry_depth, out_rgba, out_steps, out_path, out_status, out_entry,
+      piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, cand_f, cand_t;
@@ -113,6 +121,7 @@ class OpenClBackend final : public Backend {
         s.queue = cl::CommandQueue(devices_.context, d);
         s.count = cl::Kernel(project_, "pray_count_entries");
         s.fill = cl::Kernel(project_, "pray_fill_entries");
+        s.fill_slots = cl::Kernel(project_, "pray_fill_slots");
         s.scan_chunks = cl::Kernel(project_, "pray_scan_chunks");
         s.scan_sums = cl::Kernel(project_, "pray_scan_sums");
         s.scan_write = cl::Kernel(project_, "pray_scan_write");
@@ -329,6 +338,7 @@ class OpenClBackend final : public Backend {
                          s.bases.data());
     s.offsets.ensure(cx, (npix + 1) * sizeof(cl_int));
     cl_int total = 0;
+    int slots = 0;  // > 0: entries in fixed slots, counts in s.counts; 0: CSR lists
     if (whole) {
       // Traditional scheme: this batch's slice of the whole-screen lists.
       std::vector<cl_int> offsets(npix + 1, 0);
@@ -371,10 +381,6 @@ class OpenClBackend final : public Backend {
                              s.cand_t.data());
       }
       s.counts.ensure(cx, npix * sizeof(cl_int));
-      s.cursor.ensure(cx, npix * sizeof(cl_int));
-      const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
-      s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
-      s.total.ensure(cx, sizeof(cl_int));
       q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
       auto set_projection_args = [&](cl::Kernel& k) {
         k.setArg(0, tets_);
@@ -388,41 +394,67 @@ class OpenClBackend final : public Backend {
         k.setArg(8, s.tile_base.buffer);
         k.setArg(9, cl_int(height));
       };
+      // One pass into fixed slots; the per-pixel lists only when a pixel
+      // overflowed them.
+      cl_int overflow = 0;
+      s.entry_face.ensure(cx, npix * kEntrySlots * sizeof(cl_int));
+      s.entry_depth.ensure(cx, npix * kEntrySlots * sizeof(Real));
       if (ncand > 0) {
-        set_projection_args(s.count);
-        s.count.setArg(10, s.counts.buffer);
-        q.enqueueNDRangeKernel(s.count, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)),
-                               cl::NDRange(kLocal));
+        s.overflow.ensure(cx, sizeof(cl_int));
+        q.enqueueFillBuffer(s.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
+        set_projection_args(s.fill_slots);
+        s.fill_slots.setArg(10, cl_int(kEntrySlots));
+        s.fill_slots.setArg(11, s.counts.buffer);
+        s.fill_slots.setArg(12, s.entry_face.buffer);
+        s.fill_slots.setArg(13, s.entry_depth.buffer);
+        s.fill_slots.setArg(14, s.overflow.buffer);
+        q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange,
+                               cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
+        q.enqueueReadBuffer(s.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
       }
-      s.scan_chunks.setArg(0, s.counts.buffer);
-      s.scan_chunks.setArg(1, n);
-      s.scan_chunks.setArg(2, cl_int(kScanChunk));
-      s.scan_chunks.setArg(3, s.chunk_sum.buffer);
-      q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
-                             cl::NDRange(kLocal));
-      s.scan_sums.setArg(0, s.chunk_sum.buffer);
-      s.scan_sums.setArg(1, cl_int(nchunks));
-      s.scan_sums.setArg(2, s.total.buffer);
-      q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
-      s.scan_write.setArg(0, s.counts.buffer);
-      s.scan_write.setArg(1, n);
-      s.scan_write.setArg(2, cl_int(kScanChunk));
-      s.scan_write.setArg(3, s.chunk_sum.buffer);
-      s.scan_write.setArg(4, s.offsets.buffer);
-      s.scan_write.setArg(5, s.cursor.buffer);
-      s.scan_write.setArg(6, s.total.buffer);
-      q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
-                             cl::NDRange(kLocal));
-      q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
-      s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
-      s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
-      if (ncand > 0 && total > 0) {
-        set_projection_args(s.fill);
-        s.fill.setArg(10, s.cursor.buffer);
-        s.fill.setArg(11, s.entry_face.buffer);
-        s.fill.setArg(12, s.entry_depth.buffer);
-        q.enqueueNDRangeKernel(s.fill, cl::NullRange, cl::NDRange(round_up(size_t(ncand), kLocal)),
+      slots = overflow ? 0 : kEntrySlots;
+      if (slots == 0) {
+        q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+        s.cursor.ensure(cx, npix * sizeof(cl_int));
+        const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
+        s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
+        s.total.ensure(cx, sizeof(cl_int));
+        if (ncand > 0) {
+          set_projection_args(s.count);
+          s.count.setArg(10, s.counts.buffer);
+          q.enqueueNDRangeKernel(s.count, cl::NullRange,
+                                 cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
+        }
+        s.scan_chunks.setArg(0, s.counts.buffer);
+        s.scan_chunks.setArg(1, n);
+        s.scan_chunks.setArg(2, cl_int(kScanChunk));
+        s.scan_chunks.setArg(3, s.chunk_sum.buffer);
+        q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
                                cl::NDRange(kLocal));
+        s.scan_sums.setArg(0, s.chunk_sum.buffer);
+        s.scan_sums.setArg(1, cl_int(nchunks));
+        s.scan_sums.setArg(2, s.total.buffer);
+        q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
+        s.scan_write.setArg(0, s.counts.buffer);
+        s.scan_write.setArg(1, n);
+        s.scan_write.setArg(2, cl_int(kScanChunk));
+        s.scan_write.setArg(3, s.chunk_sum.buffer);
+        s.scan_write.setArg(4, s.offsets.buffer);
+        s.scan_write.setArg(5, s.cursor.buffer);
+        s.scan_write.setArg(6, s.total.buffer);
+        q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
+                               cl::NDRange(kLocal));
+        q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
+        s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
+        s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
+        if (ncand > 0 && total > 0) {
+          set_projection_args(s.fill);
+          s.fill.setArg(10, s.cursor.buffer);
+          s.fill.setArg(11, s.entry_face.buffer);
+          s.fill.setArg(12, s.entry_depth.buffer);
+          q.enqueueNDRangeKernel(s.fill, cl::NullRange,
+                                 cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
+        }
       }
       q.finish();
     }
@@ -451,7 +483,7 @@ class OpenClBackend final : public Backend {
     k.setArg(14, ntiles);
     k.setArg(15, n);
     k.setArg(16, cl_int(height));
-    k.setArg(17, s.offsets.buffer);
+    k.setArg(17, slots > 0 ? s.counts.buffer : s.offsets.buffer);
     k.setArg(18, s.entry_face.buffer);
     k.setArg(19, s.entry_depth.buffer);
     k.setArg(20, s.out_rgba.buffer);
@@ -463,6 +495,7 @@ class OpenClBackend final : public Backend {
     s.piece_counts.ensure(cx, sizeof zero_counts);
     q.enqueueWriteBuffer(s.piece_counts.buffer, CL_FALSE, 0, sizeof zero_counts, zero_counts);
     k.setArg(25, s.piece_counts.buffer);
+    k.setArg(26, cl_int(slots));
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, kLocal)),
                            cl::NDRange(kLocal));
     s.rgba.resize(npix * 4);
