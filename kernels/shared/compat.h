@@ -15,6 +15,7 @@
 #define PRAY_INLINE inline
 #define PRAY_COLD inline
 #define PRAY_HOT inline
+#define PRAY_OUTLINE inline
 #define PRAY_RESTRICT restrict
 #define PRAY_FMA(a, b, c) fma((a), (b), (c))
 #ifndef PRAY_EXP
@@ -37,6 +38,8 @@
 #define PRAY_RESTRICT __restrict
 /* rarely taken and large: kept out of the hot loop's code */
 #define PRAY_COLD __attribute__((noinline, cold)) inline
+/* taken often but not on every step: a call, so the hot loop stays small */
+#define PRAY_OUTLINE __attribute__((noinline)) inline
 #define PRAY_FMA(a, b, c) std::fma((a), (b), (c))
 #define PRAY_EXP(x) std::exp(x)
 #define PRAY_EXPM1(x) std::expm1(x)

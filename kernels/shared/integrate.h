@@ -172,18 +172,20 @@ PRAY_COLD PRAY_FN(PrayRgba)
  * exact (a is linear); writing c = c_mid + dc (x - 1/2), the error is
  * dc * int (x - 1/2) a T, which is at most 1/2 and, for small optical depth
  * tau, about l (|da| + a_mid tau) / 12. */
-PRAY_INLINE PRAY_REAL PRAY_FN(pray_midpoint_bound)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
-                                                   PRAY_REAL l) {
+PRAY_HOT PRAY_REAL PRAY_FN(pray_midpoint_bound)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
+                                                PRAY_REAL l) {
   const PRAY_REAL dc =
       PRAY_FMAX(PRAY_FABS(c1.r - c0.r), PRAY_FMAX(PRAY_FABS(c1.g - c0.g), PRAY_FABS(c1.b - c0.b)));
   const PRAY_REAL am = (PRAY_REAL)0.5 * (c0.a + c1.a);
-  const PRAY_REAL moment = l * (PRAY_FABS(c1.a - c0.a) + am * am * l) / (PRAY_REAL)12;
+  /* times 1/12, not divided by 12: this sits on every segment's critical path */
+  const PRAY_REAL moment =
+      l * (PRAY_FABS(c1.a - c0.a) + am * am * l) * (PRAY_REAL)0.083333333333333333;
   return dc * PRAY_FMIN((PRAY_REAL)0.5, moment);
 }
 
-PRAY_INLINE void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                              PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
-                                              PRAY_REAL l) {
+PRAY_HOT void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                           PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
+                                           PRAY_REAL l) {
   PRAY_FN(PrayRgba) m;
   m.r = (PRAY_REAL)0.5 * (c0.r + c1.r);
   m.g = (PRAY_REAL)0.5 * (c0.g + c1.g);
@@ -193,9 +195,9 @@ PRAY_INLINE void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT
 }
 
 /* One linear piece: the midpoint rule when auto allows it, else exact. */
-PRAY_INLINE void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                     const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
-                                     PRAY_FN(PrayRgba) c1, PRAY_REAL l, int adaptive) {
+PRAY_HOT void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                  const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
+                                  PRAY_FN(PrayRgba) c1, PRAY_REAL l, int adaptive) {
   if (adaptive && acc->t * PRAY_FN(pray_midpoint_bound)(c0, c1, l) <= o->tolerance) {
     PRAY_FN(pray_piece_midpoint)(acc, c0, c1, l);
     acc->cheap_pieces++;
@@ -209,28 +211,23 @@ PRAY_INLINE void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
   }
 }
 
-/* exact and auto: the pieces of [s0, s1] between the transfer function's
- * control points.  The pieces of both ends tell which control points lie
- * strictly between (none when they are equal): one lookup per segment. */
-PRAY_INLINE void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
-                                                PRAY_REAL s0, PRAY_REAL s1, int adaptive) {
+/* exact and auto, a segment across control points k0+1 .. k1 (or k0 .. k1+1
+ * downwards): one piece per interval between them, the points skipped
+ * where they coincide with an end. */
+PRAY_OUTLINE void PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                                   const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                                   PRAY_REAL s0, PRAY_REAL s1, PRAY_FN(PrayRgba) ca,
+                                                   PRAY_FN(PrayRgba) cend, int k0, int k1,
+                                                   int adaptive) {
   PRAY_GLOBAL const float* tf = o->tf;
-  int k0, k1, j;
-  PRAY_FN(PrayRgba) ca, cb, cend;
+  int j;
+  PRAY_FN(PrayRgba) cb;
   PRAY_REAL ds = s1 - s0, s = s0;
-  if (!(len > (PRAY_REAL)0)) return;
-  ca = PRAY_FN(pray_tf_cached)(acc, o, s0, &k0);
-  cend = PRAY_FN(pray_tf_cached)(acc, o, s1, &k1);
-  if (k0 == k1 || ds == (PRAY_REAL)0) {
-    PRAY_FN(pray_piece)(acc, o, ca, cend, len, adaptive);
-    return;
-  }
   if (ds > (PRAY_REAL)0) { /* control points k0+1 .. k1, skipping any at s1 */
     for (j = k0 + 1; j <= k1; ++j) {
       const PRAY_REAL sj = (PRAY_REAL)tf[5 * j];
       if (!(sj > s && sj < s1)) continue;
-      cb = PRAY_FN(pray_tf_eval)(tf, o->tf_n, sj);
+      cb = PRAY_FN(pray_tf_point)(tf, j);
       PRAY_FN(pray_piece)(acc, o, ca, cb, len * ((sj - s) / ds), adaptive);
       ca = cb;
       s = sj;
@@ -239,13 +236,31 @@ PRAY_INLINE void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRI
     for (j = k0; j > k1; --j) {
       const PRAY_REAL sj = (PRAY_REAL)tf[5 * j];
       if (!(sj < s && sj > s1)) continue;
-      cb = PRAY_FN(pray_tf_eval)(tf, o->tf_n, sj);
+      cb = PRAY_FN(pray_tf_point)(tf, j);
       PRAY_FN(pray_piece)(acc, o, ca, cb, len * ((sj - s) / ds), adaptive);
       ca = cb;
       s = sj;
     }
   }
   PRAY_FN(pray_piece)(acc, o, ca, cend, len * ((s1 - s) / ds), adaptive);
+}
+
+/* exact and auto: the pieces of [s0, s1] between the transfer function's
+ * control points.  The pieces of both ends tell which control points lie
+ * strictly between (none when they are equal: the common case, kept in the
+ * hot loop): one lookup per segment. */
+PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                             const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                             PRAY_REAL s0, PRAY_REAL s1, int adaptive) {
+  int k0, k1;
+  PRAY_FN(PrayRgba) ca, cend;
+  if (!(len > (PRAY_REAL)0)) return;
+  ca = PRAY_FN(pray_tf_cached)(acc, o, s0, &k0);
+  cend = PRAY_FN(pray_tf_cached)(acc, o, s1, &k1);
+  if (k0 == k1 || s1 == s0)
+    PRAY_FN(pray_piece)(acc, o, ca, cend, len, adaptive);
+  else
+    PRAY_FN(pray_integrate_crossing)(acc, o, len, s0, s1, ca, cend, k0, k1, adaptive);
 }
 
 /* Dispatch on the integrator id.  The branch is uniform across a work-group,

@@ -69,6 +69,16 @@ PRAY_INLINE PRAY_FN(PrayRgba)
   return out;
 }
 
+/* The value at control point j (what pray_tf_eval gives at s = s_j). */
+PRAY_INLINE PRAY_FN(PrayRgba) PRAY_FN(pray_tf_point)(PRAY_GLOBAL const float* tf, int j) {
+  PRAY_FN(PrayRgba) out;
+  out.r = (PRAY_REAL)tf[5 * j + 1];
+  out.g = (PRAY_REAL)tf[5 * j + 2];
+  out.b = (PRAY_REAL)tf[5 * j + 3];
+  out.a = (PRAY_REAL)tf[5 * j + 4];
+  return out;
+}
+
 PRAY_INLINE PRAY_FN(PrayRgba)
     PRAY_FN(pray_tf_eval)(PRAY_GLOBAL const float* tf, int n, PRAY_REAL s) {
   int piece = -1; /* no hint */
