@@ -39,3 +39,9 @@ add_executable(stability_report tools/stability_report.cpp support/stability_cas
 target_include_directories(stability_report PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_options(stability_report PRIVATE ${PRAY_WARNINGS})
 target_link_libraries(stability_report PRIVATE pray_core)
+
+# Not a test: per-device projection time of the three schemes with P devices
+# (Tables 5.7-5.9 at cluster scale; tools/balance_study.py).
+add_executable(projection_study tools/projection_study.cpp)
+target_compile_options(projection_study PRIVATE ${PRAY_WARNINGS})
+target_link_libraries(projection_study PRIVATE pray_core)

@@ -13,9 +13,17 @@ and matplotlib charts below plus balance.md (with the command lines):
   fig512_imbalance.png Figs 5.12-5.16: load imbalance vs devices, PRay
                       (adaptive + Makespan) vs regular 32x32 + random
   table57_projection.md Tables 5.7-5.9: projection time of all / tiles /
-                      quadtree at 1024^2, 2048^2, 4096^2
+                      quadtree at 1024^2, 2048^2, 4096^2 (this machine's 2 devices)
+  table57_devices.md  the same per device when P = 8, 64, 256 devices share the
+                      frame (build/tests/projection_study), fig57_projection_devices.png
   fig511_tiles.png    Fig 5.11: the tile decomposition over a rendered frame
-Every number comes from pray's --stats JSON of a run made by this script.
+Every number comes from pray's --stats JSON of a run made by this script
+(or from build/tests/projection_study's JSON).
+
+    tools/balance_study.py --only projection-devices
+
+reruns the per-device projection part alone and replaces its section in
+balance.md.
 """
 import argparse
 import json
@@ -43,6 +51,60 @@ def render(pray, args, keep=None):
         return s
 
 
+MARK_BEGIN, MARK_END = "<!-- projection-devices -->", "<!-- /projection-devices -->"
+
+
+def projection_devices(args, plt, scene, sizes, counts):
+    """Tables 5.7-5.9 per device at P devices: build/tests/projection_study."""
+    tool = os.path.join(os.path.dirname(args.pray), "tests", "projection_study")
+    rows, commands = [], []
+    for size in sizes:
+        cmd = [tool, scene, str(size), ",".join(str(c) for c in counts)]
+        commands.append(" ".join(["build/tests/projection_study"] + cmd[1:]))
+        runs = []
+        for _ in range(3):  # median of 3
+            out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+            runs.append([json.loads(line) for line in out.splitlines() if line.strip()])
+        for k, c in enumerate(counts):
+            r = dict(runs[0][k])
+            for scheme in ["traditional", "tiles", "quadtree"]:
+                r[scheme] = {key: statistics.median(run[k][scheme][key] for run in runs)
+                             for key in ["max_ms", "mean_ms"]}
+            rows.append(r)
+    lines = ["| size | devices | tiles | traditional / device | faces-per-tile (max device) | "
+             "faces-per-quadtree (max device) | traditional / quadtree |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        a, t, q = (r[k]["max_ms"] for k in ["traditional", "tiles", "quadtree"])
+        lines.append(f"| {r['size']}^2 | {r['devices']} | {r['tile_count']} | {a:.1f} ms | {t:.2f} ms | {q:.2f} ms | "
+                     f"{a / q:.0f}x |")
+    with open(os.path.join(args.out, "table57_devices.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for size in sizes:
+        sel = [r for r in rows if r["size"] == size]
+        ax.plot([r["devices"] for r in sel], [r["traditional"]["max_ms"] / r["quadtree"]["max_ms"] for r in sel],
+                "o-", label=f"{size}^2")
+    ax.axhline(20, color="grey", ls=":", lw=1)
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xlabel("devices sharing the frame")
+    ax.set_ylabel("traditional / faces-per-quadtree (slowest device)")
+    ax.set_title(f"{scene}: projection time per device")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.out, "fig57_projection_devices.png"), dpi=110)
+    plt.close(fig)
+    return [MARK_BEGIN, "## Tables 5.7-5.9 per device: P devices share the frame", "",
+            "In the dissertation's traditional scheme every rendering thread projects every visible "
+            "face over the whole screen, so a device's projection time does not shrink with P; with "
+            "faces-per-quadtree a device projects only the faces that meet its sub-quadtree, into its "
+            "own tiles. `build/tests/projection_study` builds the adaptive quadtree from a rendered "
+            "frame's steps, assigns it to P devices by Makespan and times each device's projection on "
+            "one core, one device after the other (median of 3 runs); the frame waits for the slowest "
+            "device, so the table gives the maximum over devices.", ""] + lines + [
+            "", "![](fig57_projection_devices.png)", "", "```"] + commands + ["```", MARK_END, ""]
+
+
 def mean(xs):
     xs = [x for x in xs if x is not None]
     return sum(xs) / len(xs) if xs else float("nan")
@@ -57,6 +119,7 @@ def main():
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--backend", default="cpu")
     ap.add_argument("--quick", action="store_true", help="small sizes and few frames (a smoke run)")
+    ap.add_argument("--only", choices=["projection-devices"], help="run one part and update balance.md")
     args = ap.parse_args()
     if args.quick:
         args.scenes, args.size, args.frames = "shell:32", 256, 5
@@ -66,6 +129,22 @@ def main():
     import matplotlib.pyplot as plt
 
     scenes = args.scenes.split()
+    device_sizes = [1024, 2048, 4096] if not args.quick else [256, 512]
+    device_counts = [8, 64, 256] if not args.quick else [8, 64]
+    if args.only == "projection-devices":
+        section = projection_devices(args, plt, scenes[0], device_sizes, device_counts)
+        path = os.path.join(args.out, "balance.md")
+        old = open(path).read() if os.path.exists(path) else ""
+        if MARK_BEGIN in old:
+            head, rest = old.split(MARK_BEGIN, 1)
+            new = head + "\n".join(section) + rest.split(MARK_END, 1)[1].lstrip("\n")
+        else:
+            at = old.find("## Fig 5.11")
+            new = (old[:at] + "\n".join(section) + "\n" + old[at:]) if at >= 0 else old + "\n".join(section)
+        with open(path, "w") as f:
+            f.write(new)
+        print("\n".join(section))
+        return 0
     base = ["--size", str(args.size), "--backend", args.backend, "--frames", str(args.frames)]
     commands = []
     md = ["# Load balance and projection on our scenes (chapter 5 analogues)", "",
@@ -203,6 +282,7 @@ def main():
         f.write("\n".join(lines) + "\n")
     md += ["## Tables 5.7-5.9: face projection time", "",
            f"{scenes[0]}, median of frames 1-2, projection phase (and its share of the frame).", ""] + lines + [""]
+    md += projection_devices(args, plt, scenes[0], device_sizes, device_counts)
 
     # Fig 5.11: decomposition over a frame.
     with tempfile.TemporaryDirectory() as d:
