@@ -4,17 +4,19 @@ datasets (datasets/generate.py) with pray's own statistics (--stats).  One comma
 
     /usr/bin/python3 tools/reproduce/run.py                 # the full study (hours on 2 cores)
     /usr/bin/python3 tools/reproduce/run.py --quick         # a few minutes: 2 datasets, 512-1024^2
+    /usr/bin/python3 tools/reproduce/run.py --medium        # ~15 min: 5 small datasets, 1024-4096^2
     /usr/bin/python3 tools/reproduce/run.py --tables-only   # re-tabulate out/reproduce/runs/
 
 Every run is `pray render --mesh M --size N --frames F --stride S --stats runs/X.json --quiet`
 plus the options of its experiment (--p, --tiles, --assign, --virtual-devices P, or
 `mpirun -np R` for real ranks where pray is built with MPI).  The driver tabulates whatever the
-stats hold and writes "n/a" where a field is missing or null (several are filled in by issues
-still open: tile_cost_stddev_vs_regular32, estimate_error, message_bytes, merge/send times...).
+stats hold and writes "n/a" where a field is missing or null (a run that failed, or a
+statistic a run does not produce: message_bytes without MPI ranks, the cache miss rate).
 
-Outputs: out/reproduce/runs/*.json (raw stats), out/reproduce/tables.md (all tables),
-docs/benchmarks/reproduce_*.png (charts; each PNG's caption in docs/benchmarks/reproduce.md
-gives the command that made it).
+Outputs: out/reproduce/runs/*.json (raw stats), out/reproduce/tables.md (all tables, also
+copied to docs/benchmarks/reproduce_tables.md), docs/benchmarks/reproduce_*.png (charts; each
+PNG's caption in docs/benchmarks/reproduce.md gives the command that made it).  The
+experiments other than the base runs use --experiment-size (default: the largest size).
 
 Experiments (dissertation analogue -> what is run):
   T5.2   dataset sizes                    pray info
@@ -63,12 +65,17 @@ def fmt(v, spec="%.3g"):
 def experiments(a):
     """(name, dataset, size, extra pray args, launcher prefix) for every run."""
     sizes = [int(s) for s in a.sizes.split(",")]
-    big = max(sizes)
+    big = a.experiment_size or max(sizes)
     runs = []
     for ds in a.datasets.split(","):
         for n in sizes:
             runs.append(("base", ds, n, [], []))
         runs.append(("plain", ds, big, ["--tiles", "regular:32", "--assign", "random"], []))
+        # Tables 5.13-5.14 on P devices: the plain scheme judged like PRay's virtual runs
+        for P in a.virtual.split(","):
+            if P == "64":
+                runs.append(("plain64", ds, big, ["--tiles", "regular:32", "--assign", "random",
+                                                  "--virtual-devices", "64"], []))
         for p in a.p_values.split(","):
             runs.append(("p%s" % p, ds, big, ["--p", p], []))
         for s in (10, 40):
@@ -141,7 +148,8 @@ def tables(index, a, out, docs):
 
     L = ["# Reproduction of the dissertation's evaluation (Tables 5.2-5.15, Figures 5.6-5.21)",
          "", "Made by `tools/reproduce/run.py` from `out/reproduce/runs/*.json`; n/a = the "
-         "statistic is missing or null in pray's stats.json (see the issue that fills it).", ""]
+         "statistic is missing or null in pray's stats.json (a run that failed or does not "
+         "produce it).", ""]
     ok = {t: e for t, e in index.items() if e.get("stats")}
     base = {t: e for t, e in ok.items() if e["experiment"] == "base"}
     datasets = list(dict.fromkeys(e["dataset"] for e in index.values()))
@@ -180,7 +188,7 @@ def tables(index, a, out, docs):
                                                        .get("mean_total_ms"), "%.0f")))
         L.append("| %s | %s |" % (ds, " | ".join(cells)))
 
-    big = max(sizes) if sizes else None
+    big = (a.experiment_size or max(sizes)) if sizes else None
     L += ["", "## Figure 5.6 / Tables 5.5, 5.6-5.10, 5.12, 5.15 — phases at %s^2 (ms per frame, "
           "mean over frames 1..)" % big, "",
           "| dataset | " + " | ".join(PHASES) + " | decomp+distr % | render % | send % "
@@ -258,18 +266,24 @@ def tables(index, a, out, docs):
     plt.close(fig)
 
     L += ["", "## Table 5.4 — tile cost std-dev vs regular 32x32; Tables 5.12-5.14", "",
+          "Load imbalance on 64 devices (--virtual-devices 64: the frame's tiles scheduled on 64 "
+          "devices and judged with their measured costs), PRay (adaptive + Makespan) against the "
+          "plain scheme (regular 32x32 + random); gain = plain / PRay.", "",
           "| dataset | tile_cost_stddev_vs_regular32 | message/raw bytes | load imbalance "
-          "(adaptive+makespan) | load imbalance (regular:32 + random) | gain | lost rays |",
+          "(adaptive+makespan, 64) | load imbalance (regular:32 + random, 64) | gain | lost rays |",
           "|---|---|---|---|---|---|---|"]
     for ds in datasets:
-        e, pl = pick(ds, "base", big), pick(ds, "plain")
+        e, pv, pl = pick(ds, "base", big), pick(ds, "virtual64"), pick(ds, "plain64")
         st = e["stats"] if e else None
-        li = frame_field(st, "load_imbalance") if st else None
-        lp = frame_field(pl["stats"], "load_imbalance") if pl else None
+        li = frame_field(pv["stats"], "virtual_load_imbalance") if pv else None
+        lp = frame_field(pl["stats"], "virtual_load_imbalance") if pl else None
         ratio = None
-        if st:
-            mb = [f.get("message_bytes") for f in st["frames"]]
-            rb = [f.get("raw_bytes") for f in st["frames"]]
+        ranked = [pick(ds, "ranks" + R) for R in (a.ranks.split(",") if a.ranks else [])]
+        ranked = [r["stats"] for r in ranked if r and r.get("stats")]
+        msg = ranked[-1] if ranked else st  # message sizes need ranks: the most ranks run
+        if msg:
+            mb = [f.get("message_bytes") for f in msg["frames"]]
+            rb = [f.get("raw_bytes") for f in msg["frames"]]
             if all(isinstance(x, (int, float)) for x in mb + rb) and sum(rb):
                 ratio = sum(mb) / sum(rb)
         L.append("| %s | %s | %s | %s | %s | %s | %s |" % (
@@ -316,9 +330,10 @@ def tables(index, a, out, docs):
         if e.get("error") or not e.get("stats"):
             L.append("- `%s`: %s" % (t, e.get("error", "no stats")))
     L += ["", "## Commands", "", "```"] + ["%s" % e["command"] for e in index.values()] + ["```"]
-    with open(os.path.join(out, "tables.md"), "w") as f:
-        f.write("\n".join(L) + "\n")
-    md = ["# Reproduction charts", "", "Tables: `out/reproduce/tables.md` (made with the "
+    for path in [os.path.join(out, "tables.md"), os.path.join(docs, "reproduce_tables.md")]:
+        with open(path, "w") as f:
+            f.write("\n".join(L) + "\n")
+    md = ["# Reproduction charts", "", "Tables: [reproduce_tables.md](reproduce_tables.md) (made with the "
           "charts by `/usr/bin/python3 tools/reproduce/run.py %s`)." % " ".join(sys.argv[1:]),
           ""]
     for p, cmd in charts:
@@ -346,9 +361,16 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "reproduce"))
     ap.add_argument("--docs", default=os.path.join(ROOT, "docs", "benchmarks"))
     ap.add_argument("--force", action="store_true", help="re-run runs whose stats exist")
+    ap.add_argument("--experiment-size", type=int, default=0,
+                    help="image size of the p, stride, plain, virtual and ranks runs (0: largest)")
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--medium", action="store_true")
     ap.add_argument("--tables-only", action="store_true")
     a = ap.parse_args()
+    if a.medium:
+        a.datasets = "delta-small,post-small,torso-small,bracket-small,wavelet-small"
+        a.sizes, a.experiment_size, a.frames = "1024,2048,4096", 2048, 6
+        a.p_values, a.virtual = "2.0,2.9,3.5", "8,16,64,256"
     if a.quick:
         a.datasets, a.sizes, a.frames = "cube-26,bracket-small", "512,1024", 6
         a.p_values, a.virtual, a.ranks = "2.0,2.9", "4,16", "2"
