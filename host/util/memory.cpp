@@ -142,7 +142,6 @@ constexpr double kEntriesPerPixel = 2;
 constexpr double kGrowth = 2;
 // The OpenCL backend's buffers grow to 1.5x what is asked (GrowBuffer).
 constexpr double kClGrowth = 1.5;
-constexpr double kClBatchPixels = double(1 << 21);  // kBatchPixels in opencl_backend.cpp
 // Per batch pixel: device counts, cursor, offsets, RGBA, steps, path, status, entry ...
 constexpr double kClDevicePerPixel = 4 + 4 + 4 + 16 + 4 + 4 + 1 + 4;
 // ... and the host staging copies of the outputs.
@@ -232,8 +231,10 @@ MemoryEstimate estimate_render_memory(const RenderShape& s) {
   if (s.opencl) {
     // The device copies: tets, screen vertices, visible face codes and boxes.
     mesh += 32 * tets + kClGrowth * (4 * real * verts + 20 * visible);
-    const double batch = std::min(kClBatchPixels, std::ceil(px / devices));
-    const double entries = kEntriesPerPixel * batch;
+    const double batch = std::min(double(kOpenClBatchPixels), std::ceil(px / devices));
+    // the one-pass projection's slots (the per-pixel lists of an overflowing
+    // batch are about as large)
+    const double entries = std::max(double(kOpenClEntrySlots), kEntriesPerPixel) * batch;
     per_device = batch * (kClGrowth * kClDevicePerPixel + kClHostPerPixel) +
                  kClGrowth * entries * (4 + real) + 2 * 8 * visible;  // + candidates, both sides
   } else {

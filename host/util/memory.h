@@ -31,6 +31,13 @@ std::optional<uint64_t> parse_byte_count(std::string_view text);
 // "512 B", "1.0 KiB", "11.2 GiB": one decimal, binary units.
 std::string format_bytes(uint64_t bytes);
 
+// The OpenCL backend's batch shape (host/render/opencl), here so that the
+// estimate below and the backend share it: at most kOpenClBatchPixels pixels
+// per batch, kOpenClEntrySlots entry slots per pixel in its one-pass
+// projection.
+constexpr int64_t kOpenClBatchPixels = int64_t(1) << 18;
+constexpr int kOpenClEntrySlots = 4;
+
 // What one rank renders with.
 struct RenderShape {
   int64_t width = 0, height = 0;

@@ -26,6 +26,7 @@
 #include "render/projection.h"
 #include "render/tile_worker.h"
 #include "util/log.h"
+#include "util/memory.h"
 
 extern const char* pray_kernel_source(const char* name);
 
@@ -33,13 +34,13 @@ namespace pray {
 namespace {
 
 using cl_runtime::guard;
-constexpr size_t kBatchPixels = size_t(1) << 18;
+constexpr size_t kBatchPixels = size_t(kOpenClBatchPixels);  // util/memory.h
 constexpr int kScanChunk = 256;
 // Entry slots per pixel of the one-pass projection: a ray enters the mesh
 // once per front boundary face it crosses, 1-2 times on most scenes (shell,
 // post: 2), so 4 slots cover nearly every batch; a batch with a pixel that
 // has more is projected again into per-pixel lists.
-constexpr int kEntrySlots = 4;
+constexpr int kEntrySlots = kOpenClEntrySlots;  // util/memory.h
 // Work-group size of every kernel.  PoCL's own choice for these divergent,
 // loop-heavy kernels halves throughput on its pthread device (few, huge
 // work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
