@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "optics/transfer_function.h"
 #include "util/kernel_math.h"
 
 namespace pray {
@@ -28,7 +29,7 @@ double extinction_integral(const std::vector<float>& tf, int n, double s0, doubl
 }  // namespace
 
 std::vector<float> build_preintegration_table(const std::vector<float>& tf, int n, double length) {
-  const int points = int(tf.size() / 5);
+  const int points = transfer_table_points(tf);
   std::vector<float> table(size_t(n) * size_t(n) * 4, 0.0f);
   km::PrayOptics_d optics{};
   optics.tf = tf.data();

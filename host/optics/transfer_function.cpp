@@ -1,7 +1,12 @@
 #include "optics/transfer_function.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <string_view>
+
+#include "shared/types.h"
 
 #include "mesh/mesh.h"
 #include "mesh/text_reader.h"
@@ -99,12 +104,52 @@ TransferFunction load_transfer_function(const std::string& preset_or_path) {
   return read_file(preset_or_path);
 }
 
+std::vector<float> pack_transfer_table(const std::vector<float>& points) {
+  const int n = int(points.size() / 5);
+  if (n < 1 || points.size() % 5 != 0)
+    throw std::invalid_argument("pack_transfer_table: needs 5 floats per control point");
+  // Finite ends: every entry of the table is a finite float (the fuzz target checks).
+  constexpr float kBig = std::numeric_limits<float>::max();
+  std::vector<float> out = points;
+  out.resize(5 * size_t(n) + PRAY_TF_RECORD * size_t(n + 1), 0.0f);
+  const auto point = [&](int k) { return &points[5 * size_t(k)]; };
+  for (int k = -1; k < n; ++k) {
+    float* rec = &out[5 * size_t(n) + PRAY_TF_RECORD * size_t(k + 1)];
+    const float* from = point(k < 0 ? 0 : k);  // the ends hold their value
+    rec[PRAY_TF_LO] = k < 0 ? -kBig : from[0];
+    rec[PRAY_TF_HI] = k + 1 < n ? point(k + 1)[0] : kBig;
+    rec[PRAY_TF_ORIGIN] = from[0];
+    double colour_slope = 0;
+    for (int c = 0; c < 4; ++c) {
+      rec[PRAY_TF_VALUE + c] = from[1 + c];
+      if (k < 0 || k + 1 >= n) continue;  // flat outside [s_0, s_{n-1}]
+      const float* to = point(k + 1);
+      const double width = double(to[0]) - double(from[0]);
+      // Two control points may round to one float s: that piece is empty
+      // (lo == hi) and never evaluated.  The clamp keeps absurd ones finite.
+      const double slope =
+          width > 0 ? std::clamp((double(to[1 + c]) - double(from[1 + c])) / width,
+                                 -double(kBig), double(kBig))
+                    : 0.0;
+      rec[PRAY_TF_SLOPE + c] = float(slope);
+      rec[PRAY_TF_SLOPE_LO + c] = float(slope - double(float(slope)));
+      if (c < 3) colour_slope = std::max(colour_slope, std::fabs(slope));
+    }
+    rec[PRAY_TF_COLOUR_SLOPE] = float(colour_slope);
+  }
+  return out;
+}
+
+int transfer_table_points(const std::vector<float>& table) {
+  return int((table.size() - PRAY_TF_RECORD) / (5 + PRAY_TF_RECORD));  // 5n + R (n + 1)
+}
+
 std::vector<float> TransferFunction::packed(double density) const {
   std::vector<float> out;
   out.reserve(points.size() * 5);
   for (const auto& p : points)
     out.insert(out.end(), {float(p.s), float(p.r), float(p.g), float(p.b), float(p.a * density)});
-  return out;
+  return pack_transfer_table(out);
 }
 
 }  // namespace pray

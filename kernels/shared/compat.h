@@ -13,9 +13,10 @@
 #ifdef __OPENCL_VERSION__
 #define PRAY_GLOBAL __global
 #define PRAY_INLINE inline
-#define PRAY_COLD inline
-#define PRAY_HOT inline
-#define PRAY_OUTLINE inline
+/* as on the host (below): PoCL's LLVM does not inline the hot step itself */
+#define PRAY_COLD __attribute__((noinline)) inline
+#define PRAY_HOT __attribute__((always_inline)) inline
+#define PRAY_OUTLINE __attribute__((noinline)) inline
 #define PRAY_RESTRICT restrict
 #define PRAY_FMA(a, b, c) fma((a), (b), (c))
 #ifndef PRAY_EXP
@@ -31,7 +32,9 @@
 #define PRAY_ISFINITE(x) isfinite(x)
 #define PRAY_FMIN(a, b) fmin((a), (b))
 #define PRAY_FMAX(a, b) fmax((a), (b))
+#define PRAY_AS_FLOAT(i) as_float(i)
 #else
+#include <cstring>
 #define PRAY_GLOBAL
 #define PRAY_INLINE inline
 #define PRAY_HOT __attribute__((always_inline)) inline
@@ -52,6 +55,13 @@
 #define PRAY_ISFINITE(x) std::isfinite(x)
 #define PRAY_FMIN(a, b) pray_host_fmin((a), (b))
 #define PRAY_FMAX(a, b) pray_host_fmax((a), (b))
+#define PRAY_AS_FLOAT(i) pray_host_as_float(i)
+/* the float whose bits are i (OpenCL's as_float) */
+inline float pray_host_as_float(int i) {
+  float f;
+  std::memcpy(&f, &i, sizeof f);
+  return f;
+}
 /* std::fmin/fmax are out-of-line libm calls (tens of ns in the hot loop);
  * these inline forms keep their NaN rule: a NaN operand yields the other. */
 template <class T>

@@ -23,17 +23,19 @@
  *                  its error bound times the transmittance meets the tolerance
  *                  (there the optical depth is exact and only the colour's
  *                  correlation with absorption is missed, see pray_midpoint_bound),
- *                  else the exact form: model no more than the scene needs.
+ *                  else 2-4 midpoint sub-steps when their bound meets it
+ *                  (pray_piece_refined), else the exact form: model no more
+ *                  than the scene needs.  Both midpoint kinds count as
+ *                  cheap_pieces, the exact form as exact_pieces.
  */
 
 typedef struct PRAY_FN(PrayAccum) {
   PRAY_REAL r, g, b; /* premultiplied colour so far */
   PRAY_REAL t;       /* transmittance so far */
-  /* The last transfer function lookup: the exit of one segment is the entry
-   * of the next, so piecewise integrators look each point up once. */
+  /* The piece of the last scalar looked up: the exit of one segment is the
+   * entry of the next, so piecewise integrators locate each point once. */
   PRAY_REAL last_s;
-  PRAY_FN(PrayRgba) last;
-  int last_piece; /* pray_tf_eval_piece's piece of last_s */
+  int last_piece; /* pray_tf_piece of last_s (a hint when has_last is 0) */
   int has_last;
   unsigned cheap_pieces, exact_pieces; /* auto: how each piece was integrated */
 } PRAY_FN(PrayAccum);
@@ -57,10 +59,6 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
   acc.b = 0;
   acc.t = 1;
   acc.last_s = 0;
-  acc.last.r = 0;
-  acc.last.g = 0;
-  acc.last.b = 0;
-  acc.last.a = 0;
   acc.last_piece = -1;
   acc.has_last = 0;
   acc.cheap_pieces = 0;
@@ -73,7 +71,7 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
 PRAY_INLINE void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                   PRAY_FN(PrayRgba) c, PRAY_REAL len) {
   PRAY_REAL tau = c.a * len;
-  PRAY_REAL keep = PRAY_EXP(-tau);
+  PRAY_REAL keep = PRAY_FN(pray_exp_neg)(tau);
   PRAY_REAL w = acc->t * ((PRAY_REAL)1 - keep);
   acc->r += w * c.r;
   acc->g += w * c.g;
@@ -101,7 +99,8 @@ PRAY_INLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * PRAY_RESTRI
   int i;
   for (i = 0; i < k; ++i) {
     PRAY_REAL sm = s0 + ((PRAY_REAL)i + (PRAY_REAL)0.5) * ds;
-    PRAY_FN(pray_composite_constant)(acc, PRAY_FN(pray_tf_eval)(o->tf, o->tf_n, sm), h);
+    PRAY_FN(pray_composite_constant)
+    (acc, PRAY_FN(pray_tf_eval_piece)(o->tf, o->tf_n, sm, &acc->last_piece), h);
   }
 }
 
@@ -137,18 +136,15 @@ PRAY_INLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * PRAY
   PRAY_FN(pray_composite_constant)(acc, c, len);
 }
 
-/* The transfer function at s (and its piece), reusing the previous lookup
- * when it was at s. */
-PRAY_INLINE PRAY_FN(PrayRgba)
-    PRAY_FN(pray_tf_cached)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc, const PRAY_FN(PrayOptics) * o,
-                            PRAY_REAL s, int* piece) {
+/* The piece of s, reusing the previous lookup when it was at s. */
+PRAY_INLINE int PRAY_FN(pray_piece_cached)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                           const PRAY_FN(PrayOptics) * o, PRAY_REAL s) {
   if (!(acc->has_last && acc->last_s == s)) {
-    acc->last = PRAY_FN(pray_tf_eval_piece)(o->tf, o->tf_n, s, &acc->last_piece);
+    acc->last_piece = PRAY_FN(pray_tf_piece_from)(o->tf, o->tf_n, s, acc->last_piece);
     acc->last_s = s;
     acc->has_last = 1;
   }
-  *piece = acc->last_piece;
-  return acc->last;
+  return acc->last_piece;
 }
 
 /* Closed form on one linear piece of length l (extinction and colour linear
@@ -158,7 +154,7 @@ PRAY_INLINE PRAY_FN(PrayRgba)
 PRAY_COLD PRAY_FN(PrayRgba)
     PRAY_FN(pray_piece_exact)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1, PRAY_REAL l) {
   const PRAY_REAL A = c0.a * l, B = (c1.a - c0.a) * l * (PRAY_REAL)0.5;
-  const PRAY_REAL keep = PRAY_EXP(-(A + B)); /* exact: trapezoid optical depth */
+  const PRAY_REAL keep = PRAY_FN(pray_exp_neg)(A + B); /* exact: trapezoid optical depth */
   const PRAY_REAL F = PRAY_FN(pray_gauss_integral)(A, B);
   PRAY_FN(PrayRgba) out;
   out.r = c0.r - c1.r * keep + (c1.r - c0.r) * F;
@@ -194,20 +190,66 @@ PRAY_HOT void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT ac
   PRAY_FN(pray_composite_constant)(acc, m, l);
 }
 
-/* One linear piece: the midpoint rule when auto allows it, else exact. */
+PRAY_INLINE void PRAY_FN(pray_piece_closed_form)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                                  PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
+                                                  PRAY_REAL l) {
+  const PRAY_FN(PrayRgba) e = PRAY_FN(pray_piece_exact)(c0, c1, l);
+  acc->r += acc->t * e.r;
+  acc->g += acc->t * e.g;
+  acc->b += acc->t * e.b;
+  acc->t *= e.a;
+  acc->exact_pieces++;
+}
+
+/* auto, a piece where one midpoint step misses the tolerance: k = 2..4 equal
+ * midpoint sub-steps when their bound meets it, else the closed form.  On k
+ * sub-steps of a linear piece dc, l and |da| each shrink k times, so in the
+ * small-depth regime of pray_midpoint_bound each sub-step's bound shrinks by
+ * k^3 and their sum by k^2; a_mid is replaced by max(a0, a1), the largest
+ * extinction a sub-step sees.  The bound is of first order in the depth, so
+ * k is chosen for half the tolerance.  k exps are far cheaper than the closed
+ * form's erfcx or Dawson function. */
+PRAY_OUTLINE void PRAY_FN(pray_piece_refined)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                              const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
+                                              PRAY_FN(PrayRgba) c1, PRAY_REAL l) {
+  const PRAY_REAL dc =
+      PRAY_FMAX(PRAY_FABS(c1.r - c0.r), PRAY_FMAX(PRAY_FABS(c1.g - c0.g), PRAY_FABS(c1.b - c0.b)));
+  const PRAY_REAL amax = PRAY_FMAX(c0.a, c1.a);
+  const PRAY_REAL moment =
+      l * (PRAY_FABS(c1.a - c0.a) + amax * amax * l) * (PRAY_REAL)0.083333333333333333;
+  const PRAY_REAL need = acc->t * dc * moment, tol = o->tolerance;
+  /* k^2 >= 2 need / tol: half the tolerance, as the bound is first order */
+  if (moment <= (PRAY_REAL)0.5 && need <= (PRAY_REAL)8 * tol) {
+    const int k = need <= (PRAY_REAL)2 * tol ? 2 : (need <= (PRAY_REAL)4.5 * tol ? 3 : 4);
+    const PRAY_REAL h = l / (PRAY_REAL)k;
+    int j;
+    for (j = 0; j < k; ++j) {
+      const PRAY_REAL w = ((PRAY_REAL)j + (PRAY_REAL)0.5) / (PRAY_REAL)k;
+      PRAY_FN(PrayRgba) m;
+      m.r = c0.r + w * (c1.r - c0.r);
+      m.g = c0.g + w * (c1.g - c0.g);
+      m.b = c0.b + w * (c1.b - c0.b);
+      m.a = c0.a + w * (c1.a - c0.a);
+      PRAY_FN(pray_composite_constant)(acc, m, h);
+    }
+    acc->cheap_pieces++;
+  } else {
+    PRAY_FN(pray_piece_closed_form)(acc, c0, c1, l);
+  }
+}
+
+/* One linear piece: the midpoint rule when auto allows it (pray_piece_refined
+ * when one step is not enough), else exact. */
 PRAY_HOT void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                   const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
                                   PRAY_FN(PrayRgba) c1, PRAY_REAL l, int adaptive) {
-  if (adaptive && acc->t * PRAY_FN(pray_midpoint_bound)(c0, c1, l) <= o->tolerance) {
+  if (!adaptive) {
+    PRAY_FN(pray_piece_closed_form)(acc, c0, c1, l);
+  } else if (acc->t * PRAY_FN(pray_midpoint_bound)(c0, c1, l) <= o->tolerance) {
     PRAY_FN(pray_piece_midpoint)(acc, c0, c1, l);
     acc->cheap_pieces++;
   } else {
-    const PRAY_FN(PrayRgba) e = PRAY_FN(pray_piece_exact)(c0, c1, l);
-    acc->r += acc->t * e.r;
-    acc->g += acc->t * e.g;
-    acc->b += acc->t * e.b;
-    acc->t *= e.a;
-    acc->exact_pieces++;
+    PRAY_FN(pray_piece_refined)(acc, o, c0, c1, l);
   }
 }
 
@@ -246,21 +288,51 @@ PRAY_OUTLINE void PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_RES
 }
 
 /* exact and auto: the pieces of [s0, s1] between the transfer function's
- * control points.  The pieces of both ends tell which control points lie
- * strictly between (none when they are equal: the common case, kept in the
- * hot loop): one lookup per segment. */
+ * control points.  The common case, both ends in the piece of s0 (no control
+ * point between), stays in the hot loop: one range check, and for auto a
+ * lookup at the mid-scalar.  There c is linear in s, so pray_midpoint_bound's
+ * terms are the piece's slopes times |s1 - s0| (the same bound without the
+ * lookups at both ends), and the mean of the end values is the value at the
+ * mid-scalar. */
 PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                              const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                              PRAY_REAL s0, PRAY_REAL s1, int adaptive) {
   int k0, k1;
-  PRAY_FN(PrayRgba) ca, cend;
+  PRAY_GLOBAL const float* rec;
   if (!(len > (PRAY_REAL)0)) return;
-  ca = PRAY_FN(pray_tf_cached)(acc, o, s0, &k0);
-  cend = PRAY_FN(pray_tf_cached)(acc, o, s1, &k1);
-  if (k0 == k1 || s1 == s0)
-    PRAY_FN(pray_piece)(acc, o, ca, cend, len, adaptive);
-  else
-    PRAY_FN(pray_integrate_crossing)(acc, o, len, s0, s1, ca, cend, k0, k1, adaptive);
+  k0 = PRAY_FN(pray_piece_cached)(acc, o, s0);
+  rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k0);
+  if (PRAY_FN(pray_tf_record_holds)(rec, s1)) {
+    acc->last_s = s1; /* same piece */
+    if (adaptive) {
+      const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, (PRAY_REAL)0.5 * (s0 + s1));
+      const PRAY_REAL ds = PRAY_FABS(s1 - s0);
+      const PRAY_REAL dc = (PRAY_REAL)rec[PRAY_TF_COLOUR_SLOPE] * ds;
+      const PRAY_REAL da = PRAY_FABS((PRAY_REAL)rec[PRAY_TF_SLOPE + 3]) * ds;
+      const PRAY_REAL moment = len * (da + m.a * m.a * len) * (PRAY_REAL)0.083333333333333333;
+      if (acc->t * dc * PRAY_FMIN((PRAY_REAL)0.5, moment) <= o->tolerance) {
+        PRAY_FN(pray_composite_constant)(acc, m, len);
+        acc->cheap_pieces++;
+        return;
+      }
+    }
+    {
+      const PRAY_FN(PrayRgba) c0 = PRAY_FN(pray_tf_record_value)(rec, s0);
+      const PRAY_FN(PrayRgba) c1 = PRAY_FN(pray_tf_record_value)(rec, s1);
+      if (adaptive)
+        PRAY_FN(pray_piece_refined)(acc, o, c0, c1, len);
+      else
+        PRAY_FN(pray_piece_closed_form)(acc, c0, c1, len);
+    }
+    return;
+  }
+  k1 = PRAY_FN(pray_tf_piece_from)(o->tf, o->tf_n, s1, s1 > s0 ? k0 + 1 : k0 - 1);
+  acc->last_piece = k1;
+  acc->last_s = s1;
+  PRAY_FN(pray_integrate_crossing)
+  (acc, o, len, s0, s1, PRAY_FN(pray_tf_record_value)(rec, s0),
+   PRAY_FN(pray_tf_record_value)(PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k1), s1), k0, k1,
+   adaptive);
 }
 
 /* Dispatch on the integrator id.  The branch is uniform across a work-group,

@@ -1,4 +1,5 @@
-/* kernels/shared/special.h — the special functions of the analytic
+/* kernels/shared/special.h — the special functions of the integrators:
+ * the transmittance e^-x of every segment, and those of the analytic
  * integrator.  Instantiated per precision (PRAY_REAL, PRAY_FN).
  *
  * On a piece of a segment where extinction a and colour c are linear in the
@@ -17,6 +18,34 @@
 
 /* Terms of the series: more in double. */
 #define PRAY_SPECIAL_DOUBLE (sizeof(PRAY_REAL) == 8)
+
+/* e^-x for an optical depth x (>= 0; down to -88 allowed), once per segment.
+ * In float one source for both compilers, so that the cpu and OpenCL
+ * backends agree bitwise and neither pays for its library's general exp
+ * (PoCL's runs a long mul/add chain, glibc's is a call): x = n ln2 + r with
+ * |r| <= ln2 / 2 (ln2 split hi + lo, Cody-Waite), e^-r by the degree-7
+ * minimax polynomial of Cephes' expf, 1 + z + z^2 P(z) (relative error about
+ * 1 ulp; tests/unit/integrator_test.cpp checks <= 2), times 2^-n built in the
+ * exponent bits.  Outside [-88, 87] (denormal or overflowing results, NaN)
+ * and in double: the library exp. */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_exp_neg)(PRAY_REAL x) {
+  if (PRAY_SPECIAL_DOUBLE) return PRAY_EXP(-x);
+  {
+    const float xf = (float)x;
+    float n, z, p;
+    if (!(xf <= 87.0f && xf >= -88.0f)) return PRAY_EXP(-x); /* denormal, overflow, NaN */
+    n = PRAY_FLOOR(xf * 1.44269504088896341f + 0.5f); /* x / ln2 rounded */
+    z = PRAY_FMA(n, -0.693359375f, xf);               /* ln2_hi: exact product */
+    z = -PRAY_FMA(n, 2.12194440e-4f, z);              /* ln2 = hi - 2.12e-4 (lo) */
+    p = PRAY_FMA(1.9875691500e-4f, z, 1.3981999507e-3f);
+    p = PRAY_FMA(p, z, 8.3334519073e-3f);
+    p = PRAY_FMA(p, z, 4.1665795894e-2f);
+    p = PRAY_FMA(p, z, 1.6666665459e-1f);
+    p = PRAY_FMA(p, z, 5.0000001201e-1f);
+    p = PRAY_FMA(p * z, z, z) + 1.0f;
+    return (PRAY_REAL)(p * PRAY_AS_FLOAT((127 - (int)n) << 23)); /* 2^-n, n <= 126 */
+  }
+}
 
 /* erfcx(y) = exp(y^2) erfc(y) for y >= 0.  Below 2 directly; above, the
  * continued fraction erfc(y) = exp(-y^2) / sqrt(pi) / K(y),

@@ -33,6 +33,16 @@ PRAY_INLINE int pray_face_local(int face_code) {
   return face_code & 3;
 }
 
+/* Transfer function piece records (tf.h): the offsets in floats. */
+#define PRAY_TF_RECORD 16      /* floats per record */
+#define PRAY_TF_LO 0           /* the piece covers lo <= s < hi */
+#define PRAY_TF_HI 1
+#define PRAY_TF_ORIGIN 2       /* s of the value below */
+#define PRAY_TF_COLOUR_SLOPE 3 /* max(|dr|, |dg|, |db|) / ds */
+#define PRAY_TF_VALUE 4        /* r, g, b, a at the origin */
+#define PRAY_TF_SLOPE 8        /* d(r, g, b, a) / ds, rounded to float */
+#define PRAY_TF_SLOPE_LO 12    /* the slope's rounding error */
+
 /* Per-ray status bits written by the traversal. */
 #define PRAY_RAY_ENTERED 1u    /* the ray entered the mesh at least once */
 #define PRAY_RAY_LOST 2u       /* stopped without leaving the mesh for good */

@@ -63,12 +63,34 @@ TEST(Special, GaussIntegralInEveryRegime) {
   EXPECT_GT(cases, 3000);
 }
 
+// The float transmittance e^-x (special.h) against the double library exp:
+// within 2 ulp of the correctly rounded value over the whole range of
+// optical depths, exactly 1 at 0, and the library's own value outside.
+TEST(Integrator, FloatTransmittanceWithinTwoUlp) {
+  int cases = 0;
+  for (double x = 0; x < 87; x = x * 1.001 + 1e-7) {
+    const float xf = float(x);
+    const double want = std::exp(-double(xf));
+    const float got = km::pray_exp_neg_f(xf);
+    const float rounded = float(want);
+    const float ulp = std::nextafter(rounded, 1.0f) - rounded;
+    ASSERT_LE(std::fabs(double(got) - want), 2.0 * double(ulp)) << "x = " << xf;
+    ++cases;
+  }
+  EXPECT_GT(cases, 10000);
+  EXPECT_EQ(km::pray_exp_neg_f(0.0f), 1.0f);
+  EXPECT_EQ(km::pray_exp_neg_f(100.0f), std::exp(-100.0f));
+  EXPECT_TRUE(std::isnan(km::pray_exp_neg_f(std::nanf(""))));
+  EXPECT_EQ(km::pray_exp_neg_d(0.5), std::exp(-0.5));
+}
+
 // Random segments through the bands transfer function (thin, opaque bands:
 // many control points inside a segment) against the reference quadrature.
 TEST(Integrator, EveryIntegratorAgainstTheReference) {
   for (const char* name : {"rainbow", "bands"}) {
-    const auto tf = load_transfer_function(name).packed(2.0);
-    const int n = int(tf.size() / 5);
+    const auto loaded = load_transfer_function(name);
+    const auto tf = loaded.packed(2.0);
+    const int n = loaded.size();
     const auto table = build_preintegration_table(tf, 128, 0.05);
     std::mt19937 rng(13);
     std::uniform_real_distribution<double> u(0, 1);
@@ -110,7 +132,7 @@ TEST(Integrator, EveryIntegratorAgainstTheReference) {
 TEST(Integrator, AutoModelsNoMoreThanTheSceneNeeds) {
   // A transfer function linear over the whole range: the midpoint rule is
   // within tolerance on short segments, and auto never calls the exact form.
-  const std::vector<float> tf = {0, 0, 0, 1, 0.5f, 1, 1, 0, 0, 1.5f};
+  const std::vector<float> tf = pack_transfer_table({0, 0, 0, 1, 0.5f, 1, 1, 0, 0, 1.5f});
   km::PrayOptics_d o{};
   o.tf = tf.data();
   o.tf_n = 2;
@@ -121,12 +143,41 @@ TEST(Integrator, AutoModelsNoMoreThanTheSceneNeeds) {
     km::pray_integrate_segment_d(&acc, &o, 0.01, i / 100.0, (i + 1) / 100.0);
   EXPECT_EQ(acc.exact_pieces, 0u);
   EXPECT_EQ(acc.cheap_pieces, 100u);
-  // A tolerance nothing meets: all exact.
+  // A tolerance nothing meets: all exact (no sub-steps either).
   o.tolerance = 0;
   acc = km::pray_accum_init_d();
   for (int i = 0; i < 10; ++i)
     km::pray_integrate_segment_d(&acc, &o, 0.01, i / 10.0, (i + 1) / 10.0);
   EXPECT_EQ(acc.exact_pieces, 10u);
+}
+
+// Where one midpoint step misses the tolerance by a few times, auto takes
+// 2-4 midpoint sub-steps (cheap, within the tolerance of the closed form);
+// far beyond, the closed form.  Colour ramp 0 -> 1, extinction 2: the
+// midpoint bound of a segment of length l over the whole ramp is l^2 / 3.
+TEST(Integrator, AutoSubStepsBeforeTheClosedForm) {
+  const std::vector<float> tf = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 1, 1, 2});
+  km::PrayOptics_d o{};
+  o.tf = tf.data();
+  o.tf_n = 2;
+  o.tolerance = 1e-3;
+  const auto run = [&](int kind, double len) {
+    o.integrator = kind;
+    km::PrayAccum_d acc = km::pray_accum_init_d();
+    km::pray_integrate_segment_d(&acc, &o, len, 0.0, 1.0);
+    return acc;
+  };
+  const double l = 0.1;  // bound 3.3e-3: 3 sub-steps
+  const auto sub = run(PRAY_INTEGRATOR_AUTO, l), exact = run(PRAY_INTEGRATOR_EXACT, l);
+  const auto one = run(PRAY_INTEGRATOR_CONSTANT, l);
+  EXPECT_EQ(sub.cheap_pieces, 1u);
+  EXPECT_EQ(sub.exact_pieces, 0u);
+  EXPECT_GT(std::fabs(one.r - exact.r), o.tolerance);   // one step misses
+  EXPECT_LT(std::fabs(sub.r - exact.r), o.tolerance / 2);  // the sub-steps meet it
+  EXPECT_NEAR(sub.t, exact.t, 1e-15);                      // optical depth exact anyway
+  const auto far = run(PRAY_INTEGRATOR_AUTO, 1.0);  // bound 0.33: closed form
+  EXPECT_EQ(far.exact_pieces, 1u);
+  EXPECT_EQ(far.cheap_pieces, 0u);
 }
 
 }  // namespace

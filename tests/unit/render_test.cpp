@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "mesh/scenes.h"
+#include "optics/transfer_function.h"
 #include "render/reference/reference_integrator.h"
 #include "render/single_frame.h"
 #include "util/kernel_math.h"
@@ -13,13 +14,13 @@ namespace pray {
 namespace {
 
 std::vector<float> flat_tf(float r, float g, float b, float a) {
-  return {0, r, g, b, a, 1, r, g, b, a};
+  return pack_transfer_table({0, r, g, b, a, 1, r, g, b, a});
 }
 
 km::PrayOptics_d optics(const std::vector<float>& tf, int kind, int substeps = 4) {
   km::PrayOptics_d o{};
   o.tf = tf.data();
-  o.tf_n = int(tf.size() / 5);
+  o.tf_n = transfer_table_points(tf);
   o.integrator = kind;
   o.substeps = substeps;
   o.tolerance = 1e-3;
@@ -47,7 +48,7 @@ TEST(Integrator, ConstantCoefficientsAreExactForEveryIntegrator) {
 TEST(Integrator, LinearScalarInOneTetMatchesClosedForms) {
   // Extinction linear in s, colour constant: T = exp(-(a0 + a1) L / 2) and
   // C = c (1 - T) exactly, for any a(s).
-  const std::vector<float> tf = {0, 1, 1, 1, 0.5f, 1, 1, 1, 1, 4.5f};
+  const std::vector<float> tf = pack_transfer_table({0, 1, 1, 1, 0.5f, 1, 1, 1, 1, 4.5f});
   const double len = 0.8, s0 = 0.2, s1 = 0.7;
   const double a0 = 0.5 + 4 * s0, a1 = 0.5 + 4 * s1;
   const double t_exact = std::exp(-(a0 + a1) * len / 2);
@@ -69,7 +70,7 @@ TEST(Integrator, LinearScalarInOneTetMatchesClosedForms) {
   EXPECT_NEAR(ex.r, 1 - t_exact, 1e-13);
 
   // Colour linear, extinction constant a: C = c0 - c1 T + (c1 - c0)(1 - T)/(a L).
-  const std::vector<float> tf2 = {0, 0, 0, 0, 2, 1, 1, 0, 0, 2};
+  const std::vector<float> tf2 = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 0, 0, 2});
   rgb = {0, 0, 0};
   t = 1;
   ReferenceIntegrator{tf2.data(), 2}.segment(len, 0.0, 1.0, rgb, t);
@@ -95,8 +96,9 @@ TEST(Integrator, LinearScalarInOneTetMatchesClosedForms) {
 TEST(Integrator, ReferenceSplitsAtTransferFunctionKinks) {
   // A spike in extinction between two control points inside the segment:
   // the reference must see it, the midpoint rule cannot.
-  const std::vector<float> tf = {0, 1,  1,     1, 0, 0.45f, 1, 1, 1, 0, 0.5f, 1, 1,
-                                 1, 50, 0.55f, 1, 1, 1,     0, 1, 1, 1, 1,    0};
+  const std::vector<float> tf =
+      pack_transfer_table({0,     1, 1, 1, 0,  0.45f, 1, 1, 1, 0, 0.5f, 1, 1,
+                           1,     50, 0.55f, 1, 1, 1, 0, 1, 1, 1, 1, 0});
   std::array<double, 3> rgb{0, 0, 0};
   double t = 1;
   ReferenceIntegrator{tf.data(), 5}.segment(1.0, 0.0, 1.0, rgb, t);

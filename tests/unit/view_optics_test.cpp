@@ -87,7 +87,8 @@ TEST(TransferFunction, PresetsAndDensity) {
   }
   const TransferFunction grey = load_transfer_function("grey");
   const auto packed = grey.packed(2.5);
-  ASSERT_EQ(packed.size(), 10u);
+  ASSERT_EQ(packed.size(), 10u + PRAY_TF_RECORD * 3u);  // 2 points, 3 piece records
+  EXPECT_EQ(transfer_table_points(packed), 2);
   EXPECT_FLOAT_EQ(packed[9], float(grey.points[1].a * 2.5));
 }
 
@@ -121,7 +122,7 @@ TEST(TransferFunction, FileFormatAndErrors) {
 }
 
 TEST(TransferFunction, SharedLookupInterpolatesAndClamps) {
-  const std::vector<float> tf = {0.2f, 0, 0, 0, 1, 0.6f, 1, 0.5f, 0, 3};
+  const std::vector<float> tf = pack_transfer_table({0.2f, 0, 0, 0, 1, 0.6f, 1, 0.5f, 0, 3});
   auto at = [&](double s) { return km::pray_tf_eval_d(tf.data(), 2, s); };
   EXPECT_DOUBLE_EQ(at(0.0).a, 1.0);
   EXPECT_DOUBLE_EQ(at(0.9).a, 3.0);
