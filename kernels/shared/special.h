@@ -32,17 +32,19 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_exp_neg)(PRAY_REAL x) {
   if (PRAY_SPECIAL_DOUBLE) return PRAY_EXP(-x);
   {
     const float xf = (float)x;
-    float n, z, p;
+    float n, z, z2, p;
     if (!(xf <= 87.0f && xf >= -88.0f)) return PRAY_EXP(-x); /* denormal, overflow, NaN */
-    n = PRAY_FLOOR(xf * 1.44269504088896341f + 0.5f); /* x / ln2 rounded */
-    z = PRAY_FMA(n, -0.693359375f, xf);               /* ln2_hi: exact product */
-    z = -PRAY_FMA(n, 2.12194440e-4f, z);              /* ln2 = hi - 2.12e-4 (lo) */
-    p = PRAY_FMA(1.9875691500e-4f, z, 1.3981999507e-3f);
-    p = PRAY_FMA(p, z, 8.3334519073e-3f);
-    p = PRAY_FMA(p, z, 4.1665795894e-2f);
-    p = PRAY_FMA(p, z, 1.6666665459e-1f);
-    p = PRAY_FMA(p, z, 5.0000001201e-1f);
-    p = PRAY_FMA(p * z, z, z) + 1.0f;
+    /* x / ln2 rounded to nearest by the 1.5 * 2^23 shift (no floor(): PoCL's
+     * is a dozen instructions with branches) */
+    n = PRAY_FMA(xf, 1.44269504088896341f, 12582912.0f) - 12582912.0f;
+    z = PRAY_FMA(n, -0.693359375f, xf);  /* ln2_hi: exact product */
+    z = -PRAY_FMA(n, 2.12194440e-4f, z); /* ln2 = hi - 2.12e-4 (lo) */
+    /* P(z) by Estrin's scheme: half the dependent chain of Horner's */
+    z2 = z * z;
+    p = PRAY_FMA(PRAY_FMA(1.9875691500e-4f, z, 1.3981999507e-3f), z2 * z2,
+                 PRAY_FMA(PRAY_FMA(8.3334519073e-3f, z, 4.1665795894e-2f), z2,
+                          PRAY_FMA(1.6666665459e-1f, z, 5.0000001201e-1f)));
+    p = PRAY_FMA(p, z2, z) + 1.0f;
     return (PRAY_REAL)(p * PRAY_AS_FLOAT((127 - (int)n) << 23)); /* 2^-n, n <= 126 */
   }
 }
