@@ -113,7 +113,7 @@ PRAY_INLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * PRAY
   const PRAY_REAL scale = (PRAY_REAL)(n - 1);
   PRAY_REAL u = PRAY_FMIN(PRAY_FMAX(s0, (PRAY_REAL)0), (PRAY_REAL)1) * scale;
   PRAY_REAL v = PRAY_FMIN(PRAY_FMAX(s1, (PRAY_REAL)0), (PRAY_REAL)1) * scale;
-  int i = (int)PRAY_FLOOR(u), j = (int)PRAY_FLOOR(v), k;
+  int i = (int)u, j = (int)v, k; /* u, v >= 0: truncation is floor (PoCL's floor is slow) */
   PRAY_REAL fu, fv, e[4];
   PRAY_GLOBAL const float *p00, *p01, *p10, *p11;
   PRAY_FN(PrayRgba) c;
