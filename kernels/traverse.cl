@@ -2,7 +2,8 @@
  * pixel sorts its entry list near to far (depth, then face code: the same
  * order as the host's projection), walks the mesh and integrates
  * (pray_trace_ray, kernels/shared/traverse.h) and writes premultiplied RGBA,
- * its cost (steps, path length), status and first entry face.  Entries come in
+ * its cost (steps, path length), status and first entry face, and the
+ * integrator's piece counts per work-group.  Entries come in
  * fixed slots (capacity > 0) or per-pixel lists (project.cl).  Every loop is bounded: the
  * entry list by its length, the walk by step_cap (a lost ray, never a hang). */
 #include "shared/cl_prelude.h"
@@ -73,9 +74,13 @@ __kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__gl
                                      (PRAY_REAL)col + (PRAY_REAL)0.5,
                                      (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics,
                                      traversal, cutoff, step_cap, &acc, &steps, &path);
-  if (integrator == PRAY_INTEGRATOR_AUTO) {
-    atomic_add(&piece_counts[0], acc.cheap_pieces);
-    atomic_add(&piece_counts[1], acc.exact_pieces);
+  /* One pair of counters per work-group: a work-group runs on one core, so
+   * its atomics never bounce a cache line between cores (one pair for the
+   * whole batch cost two contended atomics per pixel); the host sums them. */
+  if (integrator == PRAY_INTEGRATOR_AUTO && end > begin) {
+    __global uint* counts = piece_counts + 2 * get_group_id(0);
+    atomic_add(&counts[0], acc.cheap_pieces);
+    atomic_add(&counts[1], acc.exact_pieces);
   }
   out_rgba[4 * p + 0] = (float)acc.r;
   out_rgba[4 * p + 1] = (float)acc.g;

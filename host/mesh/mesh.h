@@ -32,6 +32,9 @@ struct RawMesh {
   std::string field;                // name of the scalar field, "" if none
   std::vector<int32_t> tets;        // 4 vertex ids per tetrahedron
   std::vector<int64_t> tet_record;  // optional: source record (line) of each tet
+  // Vertices and cells already numbered in space-filling order (the built-in
+  // scenes' structured grids): build_mesh keeps the numbering.
+  bool spatially_ordered = false;
 
   size_t vertex_count() const { return xyz.size() / 3; }
   size_t tet_count() const { return tets.size() / 4; }

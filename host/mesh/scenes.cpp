@@ -28,6 +28,7 @@ RawMesh structured(const std::string& name, int ni, int nj, int nk, bool wrap_k,
                    const std::function<std::array<double, 3>(int, int, int)>& position,
                    const std::function<double(double, double, double)>& field) {
   RawMesh m;
+  m.spatially_ordered = true;  // row by row, layer by layer
   m.source = "scene " + name;
   m.field = "f";
   const int vk = wrap_k ? nk : nk + 1;

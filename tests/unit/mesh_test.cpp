@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <map>
+#include <numeric>
+#include <random>
 #include <set>
 
 #include "mesh/scenes.h"
@@ -43,6 +47,69 @@ void expect_consistent_adjacency(const TetMesh& mesh) {
       ASSERT_EQ(a, b);
     }
   EXPECT_EQ(boundary, mesh.external_faces.size());
+}
+
+// Median |index difference| between face neighbours: small when neighbours
+// lie close in memory.
+double median_neighbour_distance(const TetMesh& mesh) {
+  std::vector<double> d;
+  for (size_t t = 0; t < mesh.tets.size(); ++t)
+    for (int f = 0; f < 4; ++f)
+      if (mesh.tets[t].n[f] >= 0) d.push_back(std::fabs(double(mesh.tets[t].n[f] >> 2) - double(t)));
+  std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+// A file-like mesh (cells and vertices in random order, >= 32 K cells) comes
+// out in space-filling order: the same cells and field, consistent adjacency,
+// neighbours close in memory.  The built-in scenes keep their numbering.
+TEST(Mesh, LargeFilesAreRenumberedInSpaceFillingOrder) {
+  const RawMesh scene = make_scene("cube:20");  // 48 K tets
+  ASSERT_TRUE(scene.spatially_ordered);
+  RawMesh shuffled = scene;
+  shuffled.spatially_ordered = false;
+  std::mt19937 rng(3);
+  const size_t nv = scene.vertex_count(), nt = scene.tet_count();
+  std::vector<int32_t> vperm(nv);
+  std::iota(vperm.begin(), vperm.end(), 0);
+  std::shuffle(vperm.begin(), vperm.end(), rng);
+  for (size_t i = 0; i < nv; ++i) {
+    for (int k = 0; k < 3; ++k)
+      shuffled.xyz[3 * size_t(vperm[i]) + size_t(k)] = scene.xyz[3 * i + size_t(k)];
+    shuffled.scalar[size_t(vperm[i])] = scene.scalar[i];
+  }
+  std::vector<size_t> tperm(nt);
+  std::iota(tperm.begin(), tperm.end(), size_t(0));
+  std::shuffle(tperm.begin(), tperm.end(), rng);
+  for (size_t i = 0; i < nt; ++i)
+    for (int k = 0; k < 4; ++k)
+      shuffled.tets[4 * tperm[i] + size_t(k)] = vperm[size_t(scene.tets[4 * i + size_t(k)])];
+
+  const TetMesh kept = build_mesh(scene), ordered = build_mesh(shuffled);
+  // the scene: the generator's numbering, untouched
+  for (int k = 0; k < 4; ++k) {
+    std::set<int32_t> a(kept.tets[0].v, kept.tets[0].v + 4);
+    EXPECT_EQ(a.count(scene.tets[size_t(k)]), 1u);
+  }
+  // the file: same cells, same field, consistent, and local again
+  ASSERT_EQ(ordered.tets.size(), kept.tets.size());
+  EXPECT_EQ(ordered.external_faces.size(), kept.external_faces.size());
+  expect_consistent_adjacency(ordered);
+  std::multiset<std::array<float, 4>> ka, oa;
+  for (const auto& v : kept.vertices) ka.insert({v.x, v.y, v.z, v.s});
+  for (const auto& v : ordered.vertices) oa.insert({v.x, v.y, v.z, v.s});
+  EXPECT_EQ(ka, oa);
+  const TetMesh random_order = [&] {
+    RawMesh r = shuffled;
+    r.spatially_ordered = true;  // as if ordered: the shuffle kept
+    return build_mesh(r);
+  }();
+  const double random_d = median_neighbour_distance(random_order);
+  const double ordered_d = median_neighbour_distance(ordered);
+  const double scene_d = median_neighbour_distance(kept);  // 3, 14035, 8 when written
+  EXPECT_GT(random_d, double(nt) / 8);
+  EXPECT_LT(ordered_d, random_d / 100);
+  EXPECT_LE(ordered_d, 4 * scene_d);
 }
 
 TEST(Mesh, SingleTetHasFourBoundaryFacesAndNormalisedScalar) {

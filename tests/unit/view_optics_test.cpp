@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
@@ -119,6 +120,56 @@ TEST(TransferFunction, FileFormatAndErrors) {
     }
   }
   EXPECT_THROW(load_transfer_function(dir + "/missing.tf"), InputError);
+}
+
+// The piece records (tf.h) against the plain definition, for every hint a
+// caller can pass: value p_k + w (p_{k+1} - p_k), w = (s - s_k) / (s_{k+1} - s_k),
+// the end values outside, the piece a binary search finds.
+TEST(TransferFunction, PieceRecordsMatchTheDefinitionForEveryHint) {
+  const TransferFunction fire = load_transfer_function("fire");
+  const auto table = fire.packed(1.7);
+  const int n = fire.size();
+  ASSERT_EQ(transfer_table_points(table), n);
+  for (const float v : table) ASSERT_TRUE(std::isfinite(v));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.1, 1.1);
+  std::vector<double> probes;
+  for (int i = 0; i < 2000; ++i) probes.push_back(u(rng));
+  for (const auto& p : fire.points) probes.push_back(float(p.s));  // at control points
+  for (const double s : probes) {
+    int k = -1;
+    while (k + 1 < n && double(table[5 * size_t(k + 1)]) <= s) ++k;
+    double want[4];
+    for (int c = 0; c < 4; ++c) {
+      const auto at = [&](int j) { return double(table[5 * size_t(j) + 1 + size_t(c)]); };
+      if (k < 0 || k == n - 1) {
+        want[c] = at(k < 0 ? 0 : n - 1);
+      } else {
+        const double s0 = table[5 * size_t(k)], s1 = table[5 * size_t(k) + 5];
+        want[c] = at(k) + (s - s0) / (s1 - s0) * (at(k + 1) - at(k));
+      }
+    }
+    for (int hint = -3; hint <= n + 1; ++hint) {
+      int piece = hint;
+      const auto got = km::pray_tf_eval_piece_d(table.data(), n, s, &piece);
+      ASSERT_EQ(piece, k) << "s = " << s << " hint " << hint;
+      const double g[4] = {got.r, got.g, got.b, got.a};
+      for (int c = 0; c < 4; ++c) ASSERT_NEAR(g[c], want[c], 1e-12 * (1 + std::fabs(want[c])));
+    }
+  }
+}
+
+// Two control points that round to one float s: an empty piece, never
+// chosen, and every entry of the table stays finite (no 0/0 slope).
+TEST(TransferFunction, ControlPointsMergedByRoundingLeaveAnEmptyPiece) {
+  const std::vector<float> table =
+      pack_transfer_table({0, 0, 0, 0, 1, 0.5f, 1, 0, 0, 2, 0.5f, 0, 1, 0, 3, 1, 1, 1, 1, 4});
+  for (const float v : table) ASSERT_TRUE(std::isfinite(v));
+  int piece = -1;
+  const auto at = km::pray_tf_eval_piece_d(table.data(), 4, 0.5, &piece);
+  EXPECT_EQ(piece, 2);  // the later of the two: s_2 <= 0.5 < s_3
+  EXPECT_EQ(at.g, 1.0);
+  EXPECT_EQ(at.a, 3.0);
 }
 
 TEST(TransferFunction, SharedLookupInterpolatesAndClamps) {

@@ -84,7 +84,7 @@ struct DeviceState {
   std::vector<cl_int> bases, cand_f, cand_t;
   std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
   std::vector<float> rgba, path;
-  std::vector<cl_uint> steps;
+  std::vector<cl_uint> steps, group_counts;
   std::vector<cl_uchar> status;
   std::vector<cl_int> entry;
 };
@@ -492,9 +492,9 @@ class OpenClBackend final : public Backend {
     k.setArg(22, s.out_path.buffer);
     k.setArg(23, s.out_status.buffer);
     k.setArg(24, s.out_entry.buffer);
-    const cl_uint zero_counts[2] = {0, 0};
-    s.piece_counts.ensure(cx, sizeof zero_counts);
-    q.enqueueWriteBuffer(s.piece_counts.buffer, CL_FALSE, 0, sizeof zero_counts, zero_counts);
+    const size_t groups = round_up(npix, kLocal) / kLocal;  // a counter pair per work-group
+    s.piece_counts.ensure(cx, 2 * groups * sizeof(cl_uint));
+    q.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0, 2 * groups * sizeof(cl_uint));
     k.setArg(25, s.piece_counts.buffer);
     k.setArg(26, cl_int(slots));
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, kLocal)),
@@ -509,11 +509,14 @@ class OpenClBackend final : public Backend {
     q.enqueueReadBuffer(s.out_path.buffer, CL_FALSE, 0, npix * sizeof(float), s.path.data());
     q.enqueueReadBuffer(s.out_status.buffer, CL_FALSE, 0, npix * sizeof(cl_uchar), s.status.data());
     q.enqueueReadBuffer(s.out_entry.buffer, CL_FALSE, 0, npix * sizeof(cl_int), s.entry.data());
-    cl_uint counts[2] = {0, 0};
-    q.enqueueReadBuffer(s.piece_counts.buffer, CL_FALSE, 0, sizeof counts, counts);
+    s.group_counts.resize(2 * groups);
+    q.enqueueReadBuffer(s.piece_counts.buffer, CL_FALSE, 0, 2 * groups * sizeof(cl_uint),
+                        s.group_counts.data());
     q.finish();
-    partial.cheap_pieces += counts[0];
-    partial.exact_pieces += counts[1];
+    for (size_t g = 0; g < groups; ++g) {
+      partial.cheap_pieces += s.group_counts[2 * g];
+      partial.exact_pieces += s.group_counts[2 * g + 1];
+    }
 
     // Scatter the batch into the frame (tiles are disjoint: no locking).
     size_t p = 0;
