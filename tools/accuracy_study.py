@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 """Accuracy against speed: every integrator x precision x traversal method.
 
-    tools/accuracy_study.py [--pray build/pray] [--out docs/benchmarks/accuracy] [--quick]
+    tools/accuracy_study.py [--pray build/pray] [--out docs/benchmarks/accuracy] [--rounds 2] [--quick]
 
 For each scene (a transfer function each) and image size, renders with the
 reference backend (the ground truth) and with the cpu backend in every
 method, and records RMSE and max error against the reference, the time per
-frame (median of frames 1..3 of a fixed view) and steps/second.  Writes a
+frame and steps/second: the median over --rounds rounds (every method once per
+round, so that a load burst of the shared machine hits one round of many
+methods, not all frames of one) of frames 1..3 of a fixed view.  Writes a
 Pareto chart per scene (pareto_<scene>.png), the error-vs-tet-count chart of
 a refined cube (refinement.png), results.json and results.md (tables and the
 issue's targets, checked).
@@ -53,6 +55,7 @@ def main():
     ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "accuracy"))
     ap.add_argument("--sizes", default="512 1024")
+    ap.add_argument("--rounds", type=int, default=2, help="timing rounds over all methods")
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -80,29 +83,41 @@ def main():
                 ref = os.path.join(d, "ref.exr")
                 run(args.pray, base + ["--backend", "reference", "--out", ref])
                 commands.append("pray render " + " ".join(base + ["--backend", "reference"]))
-                for integ, prec, trav in methods:
-                    img = os.path.join(d, "m.exr")
-                    # frames 0..3 at the same view: frame 0 writes the image, 1..3 are timed
-                    cmd = base + ["--backend", "cpu", "--integrator", integ, "--precision", prec,
-                                  "--traversal", trav, "--frames", "4", "--stride", "0",
-                                  # bounds the plane test's endless loops (a lost ray each)
-                                  "--step-cap", "20000", "--out",
-                                  os.path.join(d, "m_%04d.exr")]
-                    s = run(args.pray, cmd)
-                    commands.append("pray render " + " ".join(cmd))
-                    c = compare(args.pray, os.path.join(d, "m_0000.exr"), ref)
-                    fr = s["frames"][1:]
-                    ms = statistics.median(f["times_ms"]["render"] + f["times_ms"]["projection"] * 0 for f in fr)
-                    results.append({"scene": name, "size": size, "integrator": integ, "precision": prec,
-                                    "traversal": trav, "ms": ms,
-                                    "msteps_per_s": statistics.median(f["steps"] / f["times_ms"]["render"] / 1e3 for f in fr),
-                                    "rmse": max(c["rmse"], 1e-9), "max_abs": c["max_abs"],
-                                    "lost_rays": fr[0]["lost_rays"], "rays": fr[0]["rays"]})
+                timed = {}  # method -> frames 1..3 of every round
+                for rnd in range(max(1, args.rounds)):
+                    for integ, prec, trav in methods:
+                        # frames 0..3 at the same view: frame 0 writes the image (first
+                        # round only), 1..3 are timed
+                        cmd = base + ["--backend", "cpu", "--integrator", integ, "--precision", prec,
+                                      "--traversal", trav, "--frames", "4", "--stride", "0",
+                                      # bounds the plane test's endless loops (a lost ray each)
+                                      "--step-cap", "20000"]
+                        if rnd == 0:
+                            cmd += ["--out", os.path.join(d, "m_%04d.exr")]
+                        s = run(args.pray, cmd)
+                        timed.setdefault((integ, prec, trav), []).extend(s["frames"][1:])
+                        if rnd > 0:
+                            continue
+                        commands.append("pray render " + " ".join(cmd))
+                        c = compare(args.pray, os.path.join(d, "m_0000.exr"), ref)
+                        fr = s["frames"][1:]
+                        results.append({"scene": name, "size": size, "integrator": integ,
+                                        "precision": prec, "traversal": trav,
+                                        "rmse": max(c["rmse"], 1e-9), "max_abs": c["max_abs"],
+                                        "lost_rays": fr[0]["lost_rays"], "rays": fr[0]["rays"]})
+                for r in results:
+                    if r["scene"] == name and r["size"] == size:
+                        fr = timed[(r["integrator"], r["precision"], r["traversal"])]
+                        r["ms"] = statistics.median(f["times_ms"]["render"] for f in fr)
+                        r["msteps_per_s"] = statistics.median(f["steps"] / f["times_ms"]["render"] / 1e3
+                                                              for f in fr)
+                        r["frames_timed"] = len(fr)
     with open(os.path.join(args.out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
 
     md = ["# Accuracy against speed", "",
-          f"cpu backend, {os.cpu_count()} cores; time = median render time of frames 1-3 at a fixed view; "
+          f"cpu backend, {os.cpu_count()} cores; time = median render time of frames 1-3 at a fixed view "
+          f"over {max(1, args.rounds)} rounds of all methods; "
           "errors against the reference backend (premultiplied RGBA).  Generated by `tools/accuracy_study.py`.", ""]
     targets = []
     for name, *_ in scenes:
