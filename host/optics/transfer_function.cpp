@@ -141,6 +141,7 @@ std::vector<float> pack_transfer_table(const std::vector<float>& points) {
 }
 
 int transfer_table_points(const std::vector<float>& table) {
+  if (table.size() < PRAY_TF_RECORD) return 0;
   return int((table.size() - PRAY_TF_RECORD) / (5 + PRAY_TF_RECORD));  // 5n + R (n + 1)
 }
 
