@@ -125,6 +125,18 @@ void for_each_face_run(const FaceTable& t, Fn&& fn) {
 // (32 B each) fit in a core's L2 (1 MB) in any order.
 constexpr size_t kSpatialOrderMinTets = 32768;
 
+// The box of the vertices (3 floats each; at least one).
+Bounds bounds_of(const std::vector<float>& xyz) {
+  Bounds b;
+  for (int k = 0; k < 3; ++k) b.lo[k] = b.hi[k] = xyz[size_t(k)];
+  for (size_t i = 0; i < xyz.size(); i += 3)
+    for (int k = 0; k < 3; ++k) {
+      b.lo[k] = std::min(b.lo[k], double(xyz[i + size_t(k)]));
+      b.hi[k] = std::max(b.hi[k], double(xyz[i + size_t(k)]));
+    }
+  return b;
+}
+
 // Morton code (bits of x, y, z interleaved, 21 each) of p quantised in b.
 uint64_t morton_code(const double* p, const Bounds& b) {
   uint64_t code = 0;
@@ -147,13 +159,7 @@ uint64_t morton_code(const double* p, const Bounds& b) {
 // naming the file's records).
 void order_spatially(RawMesh& raw, std::vector<PrayTet>& tets, std::vector<size_t>& origin) {
   const size_t nv = raw.vertex_count();
-  Bounds b;
-  for (int k = 0; k < 3; ++k) b.lo[k] = b.hi[k] = raw.xyz[size_t(k)];
-  for (size_t i = 0; i < nv; ++i)
-    for (int k = 0; k < 3; ++k) {
-      b.lo[k] = std::min(b.lo[k], double(raw.xyz[3 * i + size_t(k)]));
-      b.hi[k] = std::max(b.hi[k], double(raw.xyz[3 * i + size_t(k)]));
-    }
+  const Bounds b = bounds_of(raw.xyz);
   const auto sorted_by = [](const std::vector<uint64_t>& key) {
     std::vector<uint32_t> order(key.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = uint32_t(i);
@@ -356,17 +362,12 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
   }
   mesh.scalar_min = smin, mesh.scalar_max = smax;
   const double srange = smax > smin ? smax - smin : 1.0;
-  Bounds b;
-  for (int k = 0; k < 3; ++k) b.lo[k] = b.hi[k] = raw.xyz[size_t(k)];
   for (size_t i = 0; i < nv; ++i) {
     Vertex& v = mesh.vertices[i];
     v.x = raw.xyz[3 * i], v.y = raw.xyz[3 * i + 1], v.z = raw.xyz[3 * i + 2];
     v.s = raw.scalar.empty() ? 0.0f : float((raw.scalar[i] - smin) / srange);
-    for (int k = 0; k < 3; ++k) {
-      b.lo[k] = std::min(b.lo[k], double(raw.xyz[3 * i + size_t(k)]));
-      b.hi[k] = std::max(b.hi[k], double(raw.xyz[3 * i + size_t(k)]));
-    }
   }
+  const Bounds b = bounds_of(raw.xyz);
   mesh.bounds = b;
   const auto c = b.center();
   double r2 = 0;

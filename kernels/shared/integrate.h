@@ -164,19 +164,28 @@ PRAY_COLD PRAY_FN(PrayRgba)
   return out;
 }
 
+/* The largest colour change between two transfer-function values. */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_colour_change)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1) {
+  return PRAY_FMAX(PRAY_FABS(c1.r - c0.r),
+                   PRAY_FMAX(PRAY_FABS(c1.g - c0.g), PRAY_FABS(c1.b - c0.b)));
+}
+
+/* The midpoint rule's small-depth moment l (|da| + a^2 l) / 12 of a piece of
+ * length l, extinction change |da| and extinction a (see pray_midpoint_bound);
+ * times 1/12, not divided by 12: this sits on every segment's critical path. */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_midpoint_moment)(PRAY_REAL l, PRAY_REAL da, PRAY_REAL a) {
+  return l * (da + a * a * l) * (PRAY_REAL)0.083333333333333333;
+}
+
 /* Error bound of the midpoint rule on a linear piece.  The optical depth is
  * exact (a is linear); writing c = c_mid + dc (x - 1/2), the error is
  * dc * int (x - 1/2) a T, which is at most 1/2 and, for small optical depth
  * tau, about l (|da| + a_mid tau) / 12. */
 PRAY_HOT PRAY_REAL PRAY_FN(pray_midpoint_bound)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
                                                 PRAY_REAL l) {
-  const PRAY_REAL dc =
-      PRAY_FMAX(PRAY_FABS(c1.r - c0.r), PRAY_FMAX(PRAY_FABS(c1.g - c0.g), PRAY_FABS(c1.b - c0.b)));
   const PRAY_REAL am = (PRAY_REAL)0.5 * (c0.a + c1.a);
-  /* times 1/12, not divided by 12: this sits on every segment's critical path */
-  const PRAY_REAL moment =
-      l * (PRAY_FABS(c1.a - c0.a) + am * am * l) * (PRAY_REAL)0.083333333333333333;
-  return dc * PRAY_FMIN((PRAY_REAL)0.5, moment);
+  const PRAY_REAL moment = PRAY_FN(pray_midpoint_moment)(l, PRAY_FABS(c1.a - c0.a), am);
+  return PRAY_FN(pray_colour_change)(c0, c1) * PRAY_FMIN((PRAY_REAL)0.5, moment);
 }
 
 PRAY_HOT void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
@@ -191,8 +200,8 @@ PRAY_HOT void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT ac
 }
 
 PRAY_INLINE void PRAY_FN(pray_piece_closed_form)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                  PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
-                                                  PRAY_REAL l) {
+                                                 PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
+                                                 PRAY_REAL l) {
   const PRAY_FN(PrayRgba) e = PRAY_FN(pray_piece_exact)(c0, c1, l);
   acc->r += acc->t * e.r;
   acc->g += acc->t * e.g;
@@ -212,12 +221,10 @@ PRAY_INLINE void PRAY_FN(pray_piece_closed_form)(PRAY_FN(PrayAccum) * PRAY_RESTR
 PRAY_OUTLINE void PRAY_FN(pray_piece_refined)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                               const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
                                               PRAY_FN(PrayRgba) c1, PRAY_REAL l) {
-  const PRAY_REAL dc =
-      PRAY_FMAX(PRAY_FABS(c1.r - c0.r), PRAY_FMAX(PRAY_FABS(c1.g - c0.g), PRAY_FABS(c1.b - c0.b)));
-  const PRAY_REAL amax = PRAY_FMAX(c0.a, c1.a);
   const PRAY_REAL moment =
-      l * (PRAY_FABS(c1.a - c0.a) + amax * amax * l) * (PRAY_REAL)0.083333333333333333;
-  const PRAY_REAL need = acc->t * dc * moment, tol = o->tolerance;
+      PRAY_FN(pray_midpoint_moment)(l, PRAY_FABS(c1.a - c0.a), PRAY_FMAX(c0.a, c1.a));
+  const PRAY_REAL need = acc->t * PRAY_FN(pray_colour_change)(c0, c1) * moment;
+  const PRAY_REAL tol = o->tolerance;
   /* k^2 >= 2 need / tol: half the tolerance, as the bound is first order */
   if (moment <= (PRAY_REAL)0.5 && need <= (PRAY_REAL)8 * tol) {
     const int k = need <= (PRAY_REAL)2 * tol ? 2 : (need <= (PRAY_REAL)4.5 * tol ? 3 : 4);
@@ -309,7 +316,7 @@ PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
       const PRAY_REAL ds = PRAY_FABS(s1 - s0);
       const PRAY_REAL dc = (PRAY_REAL)rec[PRAY_TF_COLOUR_SLOPE] * ds;
       const PRAY_REAL da = PRAY_FABS((PRAY_REAL)rec[PRAY_TF_SLOPE + 3]) * ds;
-      const PRAY_REAL moment = len * (da + m.a * m.a * len) * (PRAY_REAL)0.083333333333333333;
+      const PRAY_REAL moment = PRAY_FN(pray_midpoint_moment)(len, da, m.a);
       if (acc->t * dc * PRAY_FMIN((PRAY_REAL)0.5, moment) <= o->tolerance) {
         PRAY_FN(pray_composite_constant)(acc, m, len);
         acc->cheap_pieces++;
