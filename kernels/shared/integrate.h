@@ -23,10 +23,11 @@
  *                  its error bound times the transmittance meets the tolerance
  *                  (there the optical depth is exact and only the colour's
  *                  correlation with absorption is missed, see pray_midpoint_bound),
- *                  else 2-4 midpoint sub-steps when their bound meets it
- *                  (pray_piece_refined), else the exact form: model no more
- *                  than the scene needs.  Both midpoint kinds count as
- *                  cheap_pieces, the exact form as exact_pieces.
+ *                  else the exact colour with Simpson's rule for the mean
+ *                  transmittance when its bound meets it
+ *                  (pray_piece_quadrature), else the exact form: model no
+ *                  more than the scene needs.  Midpoint and Simpson pieces
+ *                  count as cheap_pieces, the exact form as exact_pieces.
  */
 
 typedef struct PRAY_FN(PrayAccum) {
@@ -68,7 +69,7 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
 
 /* Constant extinction a and colour c over length len (closed form):
  *   C += T c (1 - e^{-a len}),  T *= e^{-a len}. */
-PRAY_INLINE void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+PRAY_HOT void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                   PRAY_FN(PrayRgba) c, PRAY_REAL len) {
   PRAY_REAL tau = c.a * len;
   PRAY_REAL keep = PRAY_FN(pray_exp_neg)(tau);
@@ -80,7 +81,7 @@ PRAY_INLINE void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_REST
 }
 
 /* Piecewise-constant: the transfer function at the segment midpoint. */
-PRAY_INLINE void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+PRAY_HOT void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                   const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                   PRAY_REAL s0, PRAY_REAL s1) {
   PRAY_REAL sm = (PRAY_REAL)0.5 * (s0 + s1);
@@ -90,7 +91,7 @@ PRAY_INLINE void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * PRAY_REST
 
 /* k equal sub-steps, each constant at its own midpoint (a Riemann sum on the
  * linearly interpolated scalar; error O(len^2 / k^2) per segment). */
-PRAY_INLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+PRAY_OUTLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                 const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                 PRAY_REAL s0, PRAY_REAL s1) {
   int k = o->substeps < 1 ? 1 : o->substeps;
@@ -106,7 +107,7 @@ PRAY_INLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * PRAY_RESTRI
 
 /* Engel et al. (2001): bilinear lookup of (effective colour, mean
  * extinction) at (s0, s1); optical depth mean_a * len, colour kept. */
-PRAY_INLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+PRAY_OUTLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                        const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                        PRAY_REAL s0, PRAY_REAL s1) {
   const int n = o->table_n;
@@ -210,42 +211,45 @@ PRAY_INLINE void PRAY_FN(pray_piece_closed_form)(PRAY_FN(PrayAccum) * PRAY_RESTR
   acc->exact_pieces++;
 }
 
-/* auto, a piece where one midpoint step misses the tolerance: k = 2..4 equal
- * midpoint sub-steps when their bound meets it, else the closed form.  On k
- * sub-steps of a linear piece dc, l and |da| each shrink k times, so in the
- * small-depth regime of pray_midpoint_bound each sub-step's bound shrinks by
- * k^3 and their sum by k^2; a_mid is replaced by max(a0, a1), the largest
- * extinction a sub-step sees.  The bound is of first order in the depth, so
- * k is chosen for half the tolerance.  k exps are far cheaper than the closed
- * form's erfcx or Dawson function. */
-PRAY_OUTLINE void PRAY_FN(pray_piece_refined)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                              const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
-                                              PRAY_FN(PrayRgba) c1, PRAY_REAL l) {
-  const PRAY_REAL moment =
-      PRAY_FN(pray_midpoint_moment)(l, PRAY_FABS(c1.a - c0.a), PRAY_FMAX(c0.a, c1.a));
-  const PRAY_REAL need = acc->t * PRAY_FN(pray_colour_change)(c0, c1) * moment;
-  const PRAY_REAL tol = o->tolerance;
-  /* k^2 >= 2 need / tol: half the tolerance, as the bound is first order */
-  if (moment <= (PRAY_REAL)0.5 && need <= (PRAY_REAL)8 * tol) {
-    const int k = need <= (PRAY_REAL)2 * tol ? 2 : (need <= (PRAY_REAL)4.5 * tol ? 3 : 4);
-    const PRAY_REAL h = l / (PRAY_REAL)k;
-    int j;
-    for (j = 0; j < k; ++j) {
-      const PRAY_REAL w = ((PRAY_REAL)j + (PRAY_REAL)0.5) / (PRAY_REAL)k;
-      PRAY_FN(PrayRgba) m;
-      m.r = c0.r + w * (c1.r - c0.r);
-      m.g = c0.g + w * (c1.g - c0.g);
-      m.b = c0.b + w * (c1.b - c0.b);
-      m.a = c0.a + w * (c1.a - c0.a);
-      PRAY_FN(pray_composite_constant)(acc, m, h);
-    }
+/* auto, a piece where one midpoint step misses the tolerance.  With c linear
+ * in x = t / l, the integral is exactly (the closed form's identity)
+ *   C = c0 (1 - F) + c1 (F - T1),  F = int_0^1 T(x) dx,  T1 = T(1),
+ * T(x) = exp(-A x - B x^2) with the exact optical depth (pray_piece_exact).
+ * Only F is approximated: by Simpson's rule, F ~ (1 + 4 T(1/2) + T1) / 6,
+ * one exp more than the midpoint rule, with error T^(4) / 2880 (the error
+ * term of Simpson's rule on [0, 1]).  With the extinction a(x) = A + 2Bx of
+ * the piece in units of 1/l (alpha its largest value, beta = |2B| its change),
+ * T^(4) = (a^4 - 6 a^2 a' + 3 a'^2) T and T <= 1, so
+ *   |error of C| <= |dc| (alpha^4 + 6 alpha^2 beta + 3 beta^2) / 2880.
+ * Where that times the transmittance misses the tolerance (an optically
+ * thick piece): the closed form with erfcx or Dawson's function.  The end
+ * values by address: a 4-float struct by value travels in two registers,
+ * stored in halves and reloaded whole, which stalls store forwarding. */
+PRAY_OUTLINE void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                                 const PRAY_FN(PrayOptics) * o,
+                                                 const PRAY_FN(PrayRgba) * c0,
+                                                 const PRAY_FN(PrayRgba) * c1, PRAY_REAL l) {
+  const PRAY_REAL alpha = PRAY_FMAX(c0->a, c1->a) * l, beta = PRAY_FABS(c1->a - c0->a) * l;
+  const PRAY_REAL a2 = alpha * alpha;
+  const PRAY_REAL t4 = a2 * a2 + (PRAY_REAL)6 * a2 * beta + (PRAY_REAL)3 * beta * beta;
+  if (acc->t * PRAY_FN(pray_colour_change)(*c0, *c1) * t4 * (PRAY_REAL)(1.0 / 2880.0) <=
+      o->tolerance) {
+    const PRAY_REAL A = c0->a * l, B = (c1->a - c0->a) * l * (PRAY_REAL)0.5;
+    const PRAY_REAL t_half = PRAY_FN(pray_exp_neg)((PRAY_REAL)0.5 * A + (PRAY_REAL)0.25 * B);
+    const PRAY_REAL t_end = PRAY_FN(pray_exp_neg)(A + B);
+    const PRAY_REAL F = ((PRAY_REAL)1 + (PRAY_REAL)4 * t_half + t_end) * (PRAY_REAL)(1.0 / 6.0);
+    const PRAY_REAL w0 = acc->t * ((PRAY_REAL)1 - F), w1 = acc->t * (F - t_end);
+    acc->r += w0 * c0->r + w1 * c1->r;
+    acc->g += w0 * c0->g + w1 * c1->g;
+    acc->b += w0 * c0->b + w1 * c1->b;
+    acc->t *= t_end;
     acc->cheap_pieces++;
   } else {
-    PRAY_FN(pray_piece_closed_form)(acc, c0, c1, l);
+    PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
   }
 }
 
-/* One linear piece: the midpoint rule when auto allows it (pray_piece_refined
+/* One linear piece: the midpoint rule when auto allows it (pray_piece_quadrature
  * when one step is not enough), else exact. */
 PRAY_HOT void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                   const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
@@ -256,7 +260,7 @@ PRAY_HOT void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
     PRAY_FN(pray_piece_midpoint)(acc, c0, c1, l);
     acc->cheap_pieces++;
   } else {
-    PRAY_FN(pray_piece_refined)(acc, o, c0, c1, l);
+    PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, l);
   }
 }
 
@@ -265,10 +269,15 @@ PRAY_HOT void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
  * where they coincide with an end. */
 PRAY_OUTLINE void PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                    const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
-                                                   PRAY_REAL s0, PRAY_REAL s1, PRAY_FN(PrayRgba) ca,
-                                                   PRAY_FN(PrayRgba) cend, int k0, int k1,
+                                                   PRAY_REAL s0, PRAY_REAL s1, int k0, int k1,
                                                    int adaptive) {
+  /* the end values from the pieces' records, here rather than by value from
+   * the caller: a 4-float struct in two registers, stored in halves and
+   * reloaded whole, stalls store forwarding */
   PRAY_GLOBAL const float* tf = o->tf;
+  PRAY_FN(PrayRgba) ca = PRAY_FN(pray_tf_record_value)(PRAY_FN(pray_tf_record)(tf, o->tf_n, k0), s0);
+  const PRAY_FN(PrayRgba) cend =
+      PRAY_FN(pray_tf_record_value)(PRAY_FN(pray_tf_record)(tf, o->tf_n, k1), s1);
   int j;
   PRAY_FN(PrayRgba) cb;
   PRAY_REAL ds = s1 - s0, s = s0;
@@ -327,7 +336,7 @@ PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
       const PRAY_FN(PrayRgba) c0 = PRAY_FN(pray_tf_record_value)(rec, s0);
       const PRAY_FN(PrayRgba) c1 = PRAY_FN(pray_tf_record_value)(rec, s1);
       if (adaptive)
-        PRAY_FN(pray_piece_refined)(acc, o, c0, c1, len);
+        PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, len);
       else
         PRAY_FN(pray_piece_closed_form)(acc, c0, c1, len);
     }
@@ -336,15 +345,12 @@ PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
   k1 = PRAY_FN(pray_tf_piece_from)(o->tf, o->tf_n, s1, s1 > s0 ? k0 + 1 : k0 - 1);
   acc->last_piece = k1;
   acc->last_s = s1;
-  PRAY_FN(pray_integrate_crossing)
-  (acc, o, len, s0, s1, PRAY_FN(pray_tf_record_value)(rec, s0),
-   PRAY_FN(pray_tf_record_value)(PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k1), s1), k0, k1,
-   adaptive);
+  PRAY_FN(pray_integrate_crossing)(acc, o, len, s0, s1, k0, k1, adaptive);
 }
 
 /* Dispatch on the integrator id.  The branch is uniform across a work-group,
  * so it costs nothing measurable in the kernels. */
-PRAY_INLINE void PRAY_FN(pray_integrate_segment)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+PRAY_HOT void PRAY_FN(pray_integrate_segment)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                  const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                  PRAY_REAL s0, PRAY_REAL s1) {
   switch (o->integrator) {

@@ -49,26 +49,71 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_exp_neg)(PRAY_REAL x) {
   }
 }
 
-/* erfcx(y) = exp(y^2) erfc(y) for y >= 0.  Below 2 directly; above, the
- * continued fraction erfc(y) = exp(-y^2) / sqrt(pi) / K(y),
+/* erfcx(y) = exp(y^2) erfc(y) for y >= 0.
+ * Float: erfcx(y) = t exp(P(t)), t = 2 / (2 + y), P of degree 11 (the form
+ * of Numerical Recipes' erfcc, in which erfc's exp(-y^2) cancels; our own
+ * least-squares fit, tools/fit_special.py): one division, one exp and 11
+ * FMAs for every y, relative error 4.5e-7.
+ * Double: below 2 directly; above, the continued fraction
+ * erfc(y) = exp(-y^2) / sqrt(pi) / K(y),
  * K(y) = y + (1/2) / (y + 1 / (y + (3/2) / (y + 2 / (y + ...)))), evaluated
- * bottom-up to a fixed depth (converged to the precision above y = 2). */
+ * bottom-up to a fixed depth (converged to double above y = 2). */
 PRAY_INLINE PRAY_REAL PRAY_FN(pray_erfcx)(PRAY_REAL y) {
+  if (!PRAY_SPECIAL_DOUBLE) {
+    const float t = 2.0f / (2.0f + (float)y);
+    float p = -1.7875724774e-01f;
+    p = PRAY_FMA(p, t, 9.9135761736e-01f);
+    p = PRAY_FMA(p, t, -2.2051075451e+00f);
+    p = PRAY_FMA(p, t, 2.3987337858e+00f);
+    p = PRAY_FMA(p, t, -1.2254252138e+00f);
+    p = PRAY_FMA(p, t, 3.3554024806e-01f);
+    p = PRAY_FMA(p, t, -2.3370789692e-01f);
+    p = PRAY_FMA(p, t, -7.4734193155e-02f);
+    p = PRAY_FMA(p, t, 8.2592433105e-02f);
+    p = PRAY_FMA(p, t, 3.7502019901e-01f);
+    p = PRAY_FMA(p, t, 9.9999992725e-01f);
+    p = PRAY_FMA(p, t, -1.2655121243e+00f);
+    return (PRAY_REAL)(t * (float)PRAY_FN(pray_exp_neg)((PRAY_REAL)-p));
+  }
   if (y < (PRAY_REAL)2) return PRAY_EXP(y * y) * PRAY_ERFC(y);
   {
-    const int depth = PRAY_SPECIAL_DOUBLE ? 60 : 24;
     PRAY_REAL t = y;
     int n;
-    for (n = depth; n >= 1; --n) t = y + (PRAY_REAL)(0.5 * n) / t;
+    for (n = 60; n >= 1; --n) t = y + (PRAY_REAL)(0.5 * n) / t;
     return (PRAY_REAL)0.56418958354775628695 / t; /* 1 / sqrt(pi) */
   }
 }
 
-/* Dawson's integral D(x) for x >= 0: a Taylor series near 0, Rybicki's
- * exponentially convergent sum (Numerical Recipes 6.10; step h, error about
- * exp(-(pi / 2h)^2)) in the middle, the asymptotic series far out. */
+/* Dawson's integral D(x) for x >= 0.
+ * Float: up to x = 50, D(x) = x N(u) / M(u), u = x^2, a rational function
+ * of degrees 7 / 8 (least-squares fit, tools/fit_special.py; relative error
+ * 6.5e-7: D ~ x at 0 and ~ 1/(2x) far out, as N / M ~ 1 / (2u)); beyond,
+ * the asymptotic series below.
+ * Double: a Taylor series near 0, Rybicki's exponentially convergent sum
+ * (Numerical Recipes 6.10; step h, error about exp(-(pi / 2h)^2)) in the
+ * middle, the asymptotic series far out. */
 PRAY_INLINE PRAY_REAL PRAY_FN(pray_dawson)(PRAY_REAL x) {
-  if (x < (PRAY_REAL)0.2) {
+  if (!PRAY_SPECIAL_DOUBLE && x <= (PRAY_REAL)50) {
+    const float xf = (float)x, u = xf * xf;
+    float n = 1.0319713923e-06f, m = 2.0639428347e-06f;
+    n = PRAY_FMA(n, u, 3.3349958497e-06f);
+    n = PRAY_FMA(n, u, 1.0129533510e-04f);
+    n = PRAY_FMA(n, u, 7.9529418742e-04f);
+    n = PRAY_FMA(n, u, 6.0239563217e-03f);
+    n = PRAY_FMA(n, u, 4.2270767980e-02f);
+    n = PRAY_FMA(n, u, 8.3568429234e-02f);
+    n = PRAY_FMA(n, u, 9.9999993675e-01f);
+    m = PRAY_FMA(m, u, 5.6377343523e-06f);
+    m = PRAY_FMA(m, u, 1.9831187541e-04f);
+    m = PRAY_FMA(m, u, 1.4742850262e-03f);
+    m = PRAY_FMA(m, u, 1.1576234449e-02f);
+    m = PRAY_FMA(m, u, 6.5925034710e-02f);
+    m = PRAY_FMA(m, u, 2.7578465239e-01f);
+    m = PRAY_FMA(m, u, 7.5023193196e-01f);
+    m = PRAY_FMA(m, u, 1.0f);
+    return (PRAY_REAL)(xf * n / m);
+  }
+  if (x < (PRAY_REAL)0.2) { /* double only from here on, but for x > 50 */
     /* D(x) = sum (-2)^n x^(2n+1) / (2n+1)!! */
     PRAY_REAL x2 = x * x, term = x, sum = x;
     int n;
@@ -78,7 +123,7 @@ PRAY_INLINE PRAY_REAL PRAY_FN(pray_dawson)(PRAY_REAL x) {
     }
     return sum;
   }
-  if (x > (PRAY_REAL)(PRAY_SPECIAL_DOUBLE ? 40 : 12)) {
+  if (x > (PRAY_REAL)40) { /* float: x > 50 only */
     /* D(x) ~ 1/(2x) (1 + 1/(2x^2) + 3/(2x^2)^2 + 15/(2x^2)^3 + ...) */
     PRAY_REAL u = (PRAY_REAL)1 / ((PRAY_REAL)2 * x * x), term = 1, sum = 1;
     int n;
@@ -89,8 +134,8 @@ PRAY_INLINE PRAY_REAL PRAY_FN(pray_dawson)(PRAY_REAL x) {
     return sum / ((PRAY_REAL)2 * x);
   }
   {
-    const PRAY_REAL h = PRAY_SPECIAL_DOUBLE ? (PRAY_REAL)0.2 : (PRAY_REAL)0.4;
-    const int terms = PRAY_SPECIAL_DOUBLE ? 18 : 7;
+    const PRAY_REAL h = (PRAY_REAL)0.2;
+    const int terms = 18;
     /* n0: the even multiple of h nearest x; xp = x - n0 h */
     const PRAY_REAL n0 = (PRAY_REAL)2 * PRAY_FLOOR((PRAY_REAL)0.5 * x / h + (PRAY_REAL)0.5);
     const PRAY_REAL xp = x - n0 * h;

@@ -38,7 +38,7 @@ typedef struct PRAY_FN(PrayRay) {
 #define PRAY_STEP_LOST 2 /* the plane test found no exit face */
 
 /* lam_i = edge value of the edge opposite slot i. */
-PRAY_INLINE void PRAY_FN(pray_face_lambdas)(const int* id, const PRAY_REAL* ux, const PRAY_REAL* uy,
+PRAY_HOT void PRAY_FN(pray_face_lambdas)(const int* id, const PRAY_REAL* ux, const PRAY_REAL* uy,
                                             const PRAY_REAL* z, PRAY_REAL* lam) {
   lam[0] = PRAY_FN(pray_edge_value)(id[1], ux[1], uy[1], z[1], id[2], ux[2], uy[2], z[2]);
   lam[1] = PRAY_FN(pray_edge_value)(id[2], ux[2], uy[2], z[2], id[0], ux[0], uy[0], z[0]);
@@ -46,7 +46,7 @@ PRAY_INLINE void PRAY_FN(pray_face_lambdas)(const int* id, const PRAY_REAL* ux, 
 }
 
 /* Barycentric interpolation of (z, s) with unnormalised weights w. */
-PRAY_INLINE void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* z,
+PRAY_HOT void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* z,
                                            const PRAY_REAL* s, PRAY_REAL* z_out, PRAY_REAL* s_out,
                                            PRAY_REAL z_keep, PRAY_REAL s_keep) {
   PRAY_REAL sum = w[0] + w[1] + w[2];
@@ -63,7 +63,7 @@ PRAY_INLINE void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* 
 /* Load boundary face `face_code` (outward order = counter-clockwise for a
  * front face) as the entry face of ray r at pixel centre (px, py).  Returns
  * non-zero when p is inside the face (it is, for faces from the projection). */
-PRAY_INLINE int PRAY_FN(pray_ray_enter)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
+PRAY_HOT int PRAY_FN(pray_ray_enter)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
                                         PRAY_GLOBAL const PRAY_REAL* sv, int face_code,
                                         PRAY_REAL px, PRAY_REAL py) {
   int k;

@@ -3,6 +3,7 @@
 // integrate.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -31,7 +32,7 @@ TEST(Special, ErfcxAndDawsonMatchTheirDefinitions) {
     const long double yl = y;
     const double want = double(std::exp(yl * yl) * std::erfc(yl));  // long double: no overflow
     EXPECT_NEAR(km::pray_erfcx_d(y), want, 1e-13 * want) << y;
-    EXPECT_NEAR(km::pray_erfcx_f(float(y)), want, 2e-6 * want) << y;
+    EXPECT_NEAR(km::pray_erfcx_f(float(y)), want, 1e-6 * want) << y;
   }
   // Dawson: D' = 1 - 2 x D, D(0) = 0, checked by the ODE with a central difference
   for (double x = 0.05; x < 60; x *= 1.13) {
@@ -39,7 +40,7 @@ TEST(Special, ErfcxAndDawsonMatchTheirDefinitions) {
     const double d = km::pray_dawson_d(x);
     const double deriv = (km::pray_dawson_d(x + h) - km::pray_dawson_d(x - h)) / (2 * h);
     EXPECT_NEAR(deriv, 1 - 2 * x * d, 1e-7 * std::max(1.0, std::fabs(deriv))) << x;
-    EXPECT_NEAR(km::pray_dawson_f(float(x)), d, 2e-6 * d) << x;
+    EXPECT_NEAR(km::pray_dawson_f(float(x)), d, 1e-6 * d) << x;
   }
   EXPECT_NEAR(km::pray_dawson_d(0.9241388730), 0.5410442246, 1e-9);  // the maximum of D
 }
@@ -155,7 +156,8 @@ TEST(Integrator, AutoModelsNoMoreThanTheSceneNeeds) {
 // 2-4 midpoint sub-steps (cheap, within the tolerance of the closed form);
 // far beyond, the closed form.  Colour ramp 0 -> 1, extinction 2: the
 // midpoint bound of a segment of length l over the whole ramp is l^2 / 3.
-TEST(Integrator, AutoSubStepsBeforeTheClosedForm) {
+TEST(Integrator, AutoTakesSimpsonBeforeTheClosedForm) {
+  // constant extinction 2, colour 0 -> 1 over the scalar range
   const std::vector<float> tf = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 1, 1, 2});
   km::PrayOptics_d o{};
   o.tf = tf.data();
@@ -167,17 +169,48 @@ TEST(Integrator, AutoSubStepsBeforeTheClosedForm) {
     km::pray_integrate_segment_d(&acc, &o, len, 0.0, 1.0);
     return acc;
   };
-  const double l = 0.1;  // bound 3.3e-3: 3 sub-steps
-  const auto sub = run(PRAY_INTEGRATOR_AUTO, l), exact = run(PRAY_INTEGRATOR_EXACT, l);
+  // l = 0.1: the midpoint bound l^2 / 3 = 3.3e-3 misses, Simpson's 0.2^4 / 2880 = 5.6e-7 meets
+  const double l = 0.1;
+  const auto simpson = run(PRAY_INTEGRATOR_AUTO, l), exact = run(PRAY_INTEGRATOR_EXACT, l);
   const auto one = run(PRAY_INTEGRATOR_CONSTANT, l);
-  EXPECT_EQ(sub.cheap_pieces, 1u);
-  EXPECT_EQ(sub.exact_pieces, 0u);
-  EXPECT_GT(std::fabs(one.r - exact.r), o.tolerance);   // one step misses
-  EXPECT_LT(std::fabs(sub.r - exact.r), o.tolerance / 2);  // the sub-steps meet it
-  EXPECT_NEAR(sub.t, exact.t, 1e-15);                      // optical depth exact anyway
-  const auto far = run(PRAY_INTEGRATOR_AUTO, 1.0);  // bound 0.33: closed form
+  EXPECT_EQ(simpson.cheap_pieces, 1u);
+  EXPECT_EQ(simpson.exact_pieces, 0u);
+  EXPECT_GT(std::fabs(one.r - exact.r), o.tolerance);     // one midpoint step misses
+  EXPECT_LT(std::fabs(simpson.r - exact.r), 5.6e-7);      // Simpson within its bound
+  EXPECT_NEAR(simpson.t, exact.t, 1e-15);                 // optical depth exact anyway
+  const auto far = run(PRAY_INTEGRATOR_AUTO, 1.0);  // Simpson's bound 16 / 2880: closed form
   EXPECT_EQ(far.exact_pieces, 1u);
   EXPECT_EQ(far.cheap_pieces, 0u);
+}
+
+// The Simpson piece's error bound |dc| (alpha^4 + 6 alpha^2 beta + 3 beta^2) / 2880
+// holds against the closed form on random pieces, thin to thick, either slope.
+TEST(Integrator, SimpsonPieceWithinItsBound) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  km::PrayOptics_d o{};
+  o.tolerance = 1e30;  // always Simpson
+  double worst = 0;
+  for (int i = 0; i < 20000; ++i) {
+    km::PrayRgba_d c0{u(rng), u(rng), u(rng), std::pow(10.0, -3 + 4 * u(rng))};
+    km::PrayRgba_d c1{u(rng), u(rng), u(rng), std::pow(10.0, -3 + 4 * u(rng))};
+    const double l = std::pow(10.0, -3 + 3 * u(rng));
+    km::PrayAccum_d acc = km::pray_accum_init_d();
+    km::pray_piece_quadrature_d(&acc, &o, &c0, &c1, l);
+    ASSERT_EQ(acc.cheap_pieces, 1u);
+    const km::PrayRgba_d e = km::pray_piece_exact_d(c0, c1, l);
+    const double alpha = std::max(c0.a, c1.a) * l, beta = std::fabs(c1.a - c0.a) * l;
+    const double dc = std::max({std::fabs(c1.r - c0.r), std::fabs(c1.g - c0.g),
+                                std::fabs(c1.b - c0.b)});
+    const double bound =
+        dc * (std::pow(alpha, 4) + 6 * alpha * alpha * beta + 3 * beta * beta) / 2880;
+    const double err = std::max({std::fabs(acc.r - e.r), std::fabs(acc.g - e.g),
+                                 std::fabs(acc.b - e.b)});
+    ASSERT_LE(err, bound + 1e-13) << c0.a << " " << c1.a << " " << l;
+    ASSERT_NEAR(acc.t, e.a, 1e-15 + 1e-12 * e.a);
+    if (bound > 1e-9) worst = std::max(worst, err / bound);
+  }
+  EXPECT_GT(worst, 0.05);  // the bound is not vacuous: some piece comes near it
 }
 
 }  // namespace
