@@ -22,7 +22,7 @@
  *   auto           per piece between control points, the midpoint rule when
  *                  its error bound times the transmittance meets the tolerance
  *                  (there the optical depth is exact and only the colour's
- *                  correlation with absorption is missed, see pray_midpoint_bound),
+ *                  correlation with absorption is missed, see pray_record_piece),
  *                  else the exact colour with Simpson's rule for the mean
  *                  transmittance when its bound meets it
  *                  (pray_piece_quadrature), else the exact form: model no
@@ -172,32 +172,10 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_colour_change)(PRAY_FN(PrayRgba) c0, PRAY_FN(Pra
 }
 
 /* The midpoint rule's small-depth moment l (|da| + a^2 l) / 12 of a piece of
- * length l, extinction change |da| and extinction a (see pray_midpoint_bound);
+ * length l, extinction change |da| and extinction a (see pray_record_piece);
  * times 1/12, not divided by 12: this sits on every segment's critical path. */
 PRAY_HOT PRAY_REAL PRAY_FN(pray_midpoint_moment)(PRAY_REAL l, PRAY_REAL da, PRAY_REAL a) {
   return l * (da + a * a * l) * (PRAY_REAL)0.083333333333333333;
-}
-
-/* Error bound of the midpoint rule on a linear piece.  The optical depth is
- * exact (a is linear); writing c = c_mid + dc (x - 1/2), the error is
- * dc * int (x - 1/2) a T, which is at most 1/2 and, for small optical depth
- * tau, about l (|da| + a_mid tau) / 12. */
-PRAY_HOT PRAY_REAL PRAY_FN(pray_midpoint_bound)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
-                                                PRAY_REAL l) {
-  const PRAY_REAL am = (PRAY_REAL)0.5 * (c0.a + c1.a);
-  const PRAY_REAL moment = PRAY_FN(pray_midpoint_moment)(l, PRAY_FABS(c1.a - c0.a), am);
-  return PRAY_FN(pray_colour_change)(c0, c1) * PRAY_FMIN((PRAY_REAL)0.5, moment);
-}
-
-PRAY_HOT void PRAY_FN(pray_piece_midpoint)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                           PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1,
-                                           PRAY_REAL l) {
-  PRAY_FN(PrayRgba) m;
-  m.r = (PRAY_REAL)0.5 * (c0.r + c1.r);
-  m.g = (PRAY_REAL)0.5 * (c0.g + c1.g);
-  m.b = (PRAY_REAL)0.5 * (c0.b + c1.b);
-  m.a = (PRAY_REAL)0.5 * (c0.a + c1.a);
-  PRAY_FN(pray_composite_constant)(acc, m, l);
 }
 
 PRAY_INLINE void PRAY_FN(pray_piece_closed_form)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
@@ -249,67 +227,74 @@ PRAY_OUTLINE void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTR
   }
 }
 
-/* One linear piece: the midpoint rule when auto allows it (pray_piece_quadrature
- * when one step is not enough), else exact. */
-PRAY_HOT void PRAY_FN(pray_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                  const PRAY_FN(PrayOptics) * o, PRAY_FN(PrayRgba) c0,
-                                  PRAY_FN(PrayRgba) c1, PRAY_REAL l, int adaptive) {
-  if (!adaptive) {
-    PRAY_FN(pray_piece_closed_form)(acc, c0, c1, l);
-  } else if (acc->t * PRAY_FN(pray_midpoint_bound)(c0, c1, l) <= o->tolerance) {
-    PRAY_FN(pray_piece_midpoint)(acc, c0, c1, l);
-    acc->cheap_pieces++;
-  } else {
-    PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, l);
+/* exact and auto: the part [sa, sb] of one transfer-function piece (record
+ * rec), of length l along the ray.  There extinction and colour are linear in
+ * the distance.  auto takes the midpoint rule when its error bound times the
+ * transmittance meets the tolerance.  The optical depth is exact (a is
+ * linear); writing c = c_mid + dc (x - 1/2), the error is dc int (x - 1/2) a T,
+ * at most dc / 2 and, for small optical depth, about
+ * dc l (|da| + a_mid^2 l) / 12 (pray_midpoint_moment), with dc and da the
+ * piece's slopes times |sb - sa|: no lookups at the ends, and the mean of the
+ * end values is the value at the mid-scalar.  Else pray_piece_quadrature
+ * (auto) or the closed form (exact), from the end values. */
+PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                         const PRAY_FN(PrayOptics) * o,
+                                         PRAY_GLOBAL const float* rec, PRAY_REAL sa, PRAY_REAL sb,
+                                         PRAY_REAL l, int adaptive) {
+  if (adaptive) {
+    const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, (PRAY_REAL)0.5 * (sa + sb));
+    const PRAY_REAL ds = PRAY_FABS(sb - sa);
+    const PRAY_REAL dc = (PRAY_REAL)rec[PRAY_TF_COLOUR_SLOPE] * ds;
+    const PRAY_REAL da = PRAY_FABS((PRAY_REAL)rec[PRAY_TF_SLOPE + 3]) * ds;
+    const PRAY_REAL moment = PRAY_FN(pray_midpoint_moment)(l, da, m.a);
+    if (acc->t * dc * PRAY_FMIN((PRAY_REAL)0.5, moment) <= o->tolerance) {
+      PRAY_FN(pray_composite_constant)(acc, m, l);
+      acc->cheap_pieces++;
+      return;
+    }
+  }
+  {
+    const PRAY_FN(PrayRgba) c0 = PRAY_FN(pray_tf_record_value)(rec, sa);
+    const PRAY_FN(PrayRgba) c1 = PRAY_FN(pray_tf_record_value)(rec, sb);
+    if (adaptive)
+      PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, l);
+    else
+      PRAY_FN(pray_piece_closed_form)(acc, c0, c1, l);
   }
 }
 
-/* exact and auto, a segment across control points k0+1 .. k1 (or k0 .. k1+1
- * downwards): one piece per interval between them, the points skipped
- * where they coincide with an end. */
+/* exact and auto, a segment from piece k0 (at s0) to piece k1 (at s1) across
+ * the control points between: one pray_record_piece per piece, cut at the
+ * pieces' ends; empty parts (an end on a control point, a piece emptied by
+ * rounding) skipped. */
 PRAY_OUTLINE void PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                    const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                    PRAY_REAL s0, PRAY_REAL s1, int k0, int k1,
                                                    int adaptive) {
-  /* the end values from the pieces' records, here rather than by value from
-   * the caller: a 4-float struct in two registers, stored in halves and
-   * reloaded whole, stalls store forwarding */
-  PRAY_GLOBAL const float* tf = o->tf;
-  PRAY_FN(PrayRgba) ca = PRAY_FN(pray_tf_record_value)(PRAY_FN(pray_tf_record)(tf, o->tf_n, k0), s0);
-  const PRAY_FN(PrayRgba) cend =
-      PRAY_FN(pray_tf_record_value)(PRAY_FN(pray_tf_record)(tf, o->tf_n, k1), s1);
-  int j;
-  PRAY_FN(PrayRgba) cb;
-  PRAY_REAL ds = s1 - s0, s = s0;
-  if (ds > (PRAY_REAL)0) { /* control points k0+1 .. k1, skipping any at s1 */
-    for (j = k0 + 1; j <= k1; ++j) {
-      const PRAY_REAL sj = (PRAY_REAL)tf[5 * j];
-      if (!(sj > s && sj < s1)) continue;
-      cb = PRAY_FN(pray_tf_point)(tf, j);
-      PRAY_FN(pray_piece)(acc, o, ca, cb, len * ((sj - s) / ds), adaptive);
-      ca = cb;
-      s = sj;
+  const PRAY_REAL per_s = len / (s1 - s0); /* length per unit scalar */
+  PRAY_REAL s = s0;
+  int k;
+  if (k1 > k0) {
+    for (k = k0; k <= k1; ++k) {
+      PRAY_GLOBAL const float* rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k);
+      const PRAY_REAL sb = k == k1 ? s1 : (PRAY_REAL)rec[PRAY_TF_HI];
+      if (sb > s) PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
+      s = PRAY_FMAX(s, sb);
     }
-  } else { /* control points k0 .. k1+1 downwards, skipping any at s0 */
-    for (j = k0; j > k1; --j) {
-      const PRAY_REAL sj = (PRAY_REAL)tf[5 * j];
-      if (!(sj < s && sj > s1)) continue;
-      cb = PRAY_FN(pray_tf_point)(tf, j);
-      PRAY_FN(pray_piece)(acc, o, ca, cb, len * ((sj - s) / ds), adaptive);
-      ca = cb;
-      s = sj;
+  } else {
+    for (k = k0; k >= k1; --k) {
+      PRAY_GLOBAL const float* rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k);
+      const PRAY_REAL sb = k == k1 ? s1 : (PRAY_REAL)rec[PRAY_TF_LO];
+      if (sb < s) PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
+      s = PRAY_FMIN(s, sb);
     }
   }
-  PRAY_FN(pray_piece)(acc, o, ca, cend, len * ((s1 - s) / ds), adaptive);
 }
 
 /* exact and auto: the pieces of [s0, s1] between the transfer function's
  * control points.  The common case, both ends in the piece of s0 (no control
  * point between), stays in the hot loop: one range check, and for auto a
- * lookup at the mid-scalar.  There c is linear in s, so pray_midpoint_bound's
- * terms are the piece's slopes times |s1 - s0| (the same bound without the
- * lookups at both ends), and the mean of the end values is the value at the
- * mid-scalar. */
+ * lookup at the mid-scalar. */
 PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                              const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                              PRAY_REAL s0, PRAY_REAL s1, int adaptive) {
@@ -318,33 +303,13 @@ PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
   if (!(len > (PRAY_REAL)0)) return;
   k0 = PRAY_FN(pray_piece_cached)(acc, o, s0);
   rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k0);
-  if (PRAY_FN(pray_tf_record_holds)(rec, s1)) {
-    acc->last_s = s1; /* same piece */
-    if (adaptive) {
-      const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, (PRAY_REAL)0.5 * (s0 + s1));
-      const PRAY_REAL ds = PRAY_FABS(s1 - s0);
-      const PRAY_REAL dc = (PRAY_REAL)rec[PRAY_TF_COLOUR_SLOPE] * ds;
-      const PRAY_REAL da = PRAY_FABS((PRAY_REAL)rec[PRAY_TF_SLOPE + 3]) * ds;
-      const PRAY_REAL moment = PRAY_FN(pray_midpoint_moment)(len, da, m.a);
-      if (acc->t * dc * PRAY_FMIN((PRAY_REAL)0.5, moment) <= o->tolerance) {
-        PRAY_FN(pray_composite_constant)(acc, m, len);
-        acc->cheap_pieces++;
-        return;
-      }
-    }
-    {
-      const PRAY_FN(PrayRgba) c0 = PRAY_FN(pray_tf_record_value)(rec, s0);
-      const PRAY_FN(PrayRgba) c1 = PRAY_FN(pray_tf_record_value)(rec, s1);
-      if (adaptive)
-        PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, len);
-      else
-        PRAY_FN(pray_piece_closed_form)(acc, c0, c1, len);
-    }
+  acc->last_s = s1;
+  if (PRAY_FN(pray_tf_record_holds)(rec, s1)) { /* same piece */
+    PRAY_FN(pray_record_piece)(acc, o, rec, s0, s1, len, adaptive);
     return;
   }
   k1 = PRAY_FN(pray_tf_piece_from)(o->tf, o->tf_n, s1, s1 > s0 ? k0 + 1 : k0 - 1);
   acc->last_piece = k1;
-  acc->last_s = s1;
   PRAY_FN(pray_integrate_crossing)(acc, o, len, s0, s1, k0, k1, adaptive);
 }
 

@@ -87,16 +87,6 @@ PRAY_INLINE PRAY_FN(PrayRgba)
   return PRAY_FN(pray_tf_record_value)(PRAY_FN(pray_tf_record)(tf, n, k), s);
 }
 
-/* The value at control point j (what pray_tf_eval gives at s = s_j). */
-PRAY_INLINE PRAY_FN(PrayRgba) PRAY_FN(pray_tf_point)(PRAY_GLOBAL const float* tf, int j) {
-  PRAY_FN(PrayRgba) out;
-  out.r = (PRAY_REAL)tf[5 * j + 1];
-  out.g = (PRAY_REAL)tf[5 * j + 2];
-  out.b = (PRAY_REAL)tf[5 * j + 3];
-  out.a = (PRAY_REAL)tf[5 * j + 4];
-  return out;
-}
-
 PRAY_INLINE PRAY_FN(PrayRgba)
     PRAY_FN(pray_tf_eval)(PRAY_GLOBAL const float* tf, int n, PRAY_REAL s) {
   int piece = -2; /* no hint */
