@@ -15,14 +15,15 @@ __kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__gl
                             PRAY_REAL tolerance, __global const float* table, int table_n,
                             int traversal, PRAY_REAL cutoff, int step_cap,
                             __global const int4* tile_rect,
-                            __global const int* tile_base, int n_tiles, int n_pixels,
+                            __global const int* tile_base, __global const int* group_tile,
+                            int n_pixels,
                             int height, __global const int* offsets, __global int* entry_face,
                             __global PRAY_REAL* entry_depth, __global float* out_rgba,
                             __global uint* out_steps, __global float* out_path,
                             __global uchar* out_status, __global int* out_entry,
                             __global uint* piece_counts, int capacity) {
   int p = get_global_id(0);
-  int lo = 0, hi = n_tiles, t, local_index, w, col, row, begin, end, a, steps = 0;
+  int t, local_index, w, col, row, begin, end, a, steps = 0;
   int4 r;
   unsigned status = 0;
   PRAY_REAL path = 0;
@@ -36,18 +37,13 @@ __kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__gl
   optics.tolerance = tolerance;
   optics.table = table;
   optics.table_n = table_n;
-  /* the tile holding batch pixel p: tile_base[t] <= p < tile_base[t + 1] */
-  while (hi - lo > 1) {
-    int mid = (lo + hi) >> 1;
-    if (tile_base[mid] <= p)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  t = lo;
+  /* the tile holding batch pixel p: every tile starts on a work-group and is
+   * padded to whole work-groups (the host's group_tile) */
+  t = group_tile[get_group_id(0)];
   r = tile_rect[t];
   local_index = p - tile_base[t];
   w = r.z - r.x;
+  if (local_index >= w * (r.w - r.y)) return; /* padding */
   col = r.x + local_index % w;
   row = r.y + local_index / w;
   if (capacity > 0) { /* fixed slots (pray_fill_slots): offsets holds the counts */

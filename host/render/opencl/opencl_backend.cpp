@@ -76,12 +76,12 @@ struct GrowBuffer {
 struct DeviceState {
   cl::CommandQueue queue;
   cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
-  GrowBuffer tile_rect, tile_base, cand_face, cand_tile, counts, offsets, cursor, chunk_sum, total,
+  GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor, chunk_sum, total,
       overflow, entry_face, entry_depth, out_rgba, out_steps, out_path, out_status, out_entry,
       piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
-  std::vector<cl_int> bases, cand_f, cand_t;
+  std::vector<cl_int> bases, groups, cand_f, cand_t;
   std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
   std::vector<float> rgba, path;
   std::vector<cl_uint> steps, group_counts;
@@ -297,7 +297,7 @@ class OpenClBackend final : public Backend {
       if (batch.empty()) continue;
       report.tiles += int(batch.size());
       guard([&] {
-        run_batch(ctx, whole, tiles, list, batch, pixels, s, out, partial, report);
+        run_batch(ctx, whole, tiles, list, batch, s, out, partial, report);
         return 0;
       });
       if (fail_midway)  // after a first batch was written into the frame
@@ -308,7 +308,7 @@ class OpenClBackend final : public Backend {
   template <class Real>
   void run_batch(const FrameContext& ctx, const EntryLists<Real>* whole,
                  const std::vector<Tile>& tiles, const std::vector<int>& list,
-                 const std::vector<int>& batch, size_t npix, DeviceState& s, FrameBuffers& out,
+                 const std::vector<int>& batch, DeviceState& s, FrameBuffers& out,
                  FrameCounters& partial, DeviceReport& report) {
     using clock = std::chrono::steady_clock;
     const cl::Context& cx = devices_.context;
@@ -316,12 +316,18 @@ class OpenClBackend final : public Backend {
     const auto p0 = clock::now();
     s.rects.clear();
     s.bases.assign(1, 0);
+    s.groups.clear();
     s.cand_f.clear();
     s.cand_t.clear();
+    // Batch pixel p of tile k is bases[k] + its index in the tile; each tile
+    // starts on a work-group (its pixels padded to kLocal), so a work-group
+    // finds its tile in groups[] instead of each pixel searching bases[].
     for (size_t k = 0; k < batch.size(); ++k) {
       const Tile& t = tiles[size_t(list[size_t(batch[k])])];
+      const size_t padded = round_up(size_t(t.pixels()), kLocal);
       s.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
-      s.bases.push_back(s.bases.back() + cl_int(t.pixels()));
+      s.bases.push_back(s.bases.back() + cl_int(padded));
+      s.groups.insert(s.groups.end(), padded / kLocal, cl_int(k));
       if (!whole) {
         for (const int32_t f : s.candidates[size_t(batch[k])]) {
           s.cand_f.push_back(f);
@@ -330,9 +336,13 @@ class OpenClBackend final : public Backend {
       }
     }
     cl::CommandQueue& q = s.queue;
-    const cl_int n = cl_int(npix), ntiles = cl_int(batch.size());
+    const size_t npix = size_t(s.bases.back());  // padded
+    const cl_int n = cl_int(npix);
     s.tile_rect.ensure(cx, s.rects.size() * sizeof(cl_int4));
     s.tile_base.ensure(cx, s.bases.size() * sizeof(cl_int));
+    s.group_tile.ensure(cx, s.groups.size() * sizeof(cl_int));
+    q.enqueueWriteBuffer(s.group_tile.buffer, CL_FALSE, 0, s.groups.size() * sizeof(cl_int),
+                         s.groups.data());
     q.enqueueWriteBuffer(s.tile_rect.buffer, CL_FALSE, 0, s.rects.size() * sizeof(cl_int4),
                          s.rects.data());
     q.enqueueWriteBuffer(s.tile_base.buffer, CL_FALSE, 0, s.bases.size() * sizeof(cl_int),
@@ -345,10 +355,10 @@ class OpenClBackend final : public Backend {
       std::vector<cl_int> offsets(npix + 1, 0);
       std::vector<cl_int> ef;
       std::vector<Real> ed;
-      size_t p = 0;
       const int sw = whole->region.x1 - whole->region.x0;
-      for (const int bi : batch) {
-        const Tile& t = tiles[size_t(list[size_t(bi)])];
+      for (size_t k = 0; k < batch.size(); ++k) {
+        const Tile& t = tiles[size_t(list[size_t(batch[k])])];
+        size_t p = size_t(s.bases[k]);
         for (int row = t.y0; row < t.y1; ++row)
           for (int col = t.x0; col < t.x1; ++col, ++p) {
             const size_t at = size_t(row) * size_t(sw) + size_t(col);
@@ -358,6 +368,7 @@ class OpenClBackend final : public Backend {
             }
             offsets[p + 1] = cl_int(ef.size());
           }
+        for (; p < size_t(s.bases[k + 1]); ++p) offsets[p + 1] = cl_int(ef.size());  // padding
       }
       total = cl_int(ef.size());
       s.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
@@ -481,7 +492,7 @@ class OpenClBackend final : public Backend {
     k.setArg(11, cl_int(ctx.effective_step_cap()));
     k.setArg(12, s.tile_rect.buffer);
     k.setArg(13, s.tile_base.buffer);
-    k.setArg(14, ntiles);
+    k.setArg(14, s.group_tile.buffer);
     k.setArg(15, n);
     k.setArg(16, cl_int(height));
     k.setArg(17, slots > 0 ? s.counts.buffer : s.offsets.buffer);
@@ -519,9 +530,9 @@ class OpenClBackend final : public Backend {
     }
 
     // Scatter the batch into the frame (tiles are disjoint: no locking).
-    size_t p = 0;
-    for (const int bi : batch) {
-      const Tile& t = tiles[size_t(list[size_t(bi)])];
+    for (size_t b = 0; b < batch.size(); ++b) {
+      const Tile& t = tiles[size_t(list[size_t(batch[b])])];
+      size_t p = size_t(s.bases[b]);
       for (int row = t.y0; row < t.y1; ++row) {
         const size_t pix = size_t(row) * size_t(width) + size_t(t.x0);
         const size_t w = size_t(t.x1 - t.x0);
