@@ -6,14 +6,16 @@ import os
 import numpy as np
 
 ORDER = ["pray-reference", "pray-opencl", "pray-cpu", "vtk-bunyk", "vtk-zsweep", "vtk-pt",
-         "pv-pt", "pv-bunyk"]
+         "pv-pt", "pv-bunyk", "pv-bunyk-1"]
+PARAVIEW = ("pv-pt", "pv-bunyk", "pv-bunyk-1")
+COMPLETE = 0.95  # least coverage (run_peers.coverage) of an image that shows the whole volume
 LABEL = {"pray-reference": "pray reference", "pray-opencl": "pray opencl (PoCL)",
          "pray-cpu": "pray cpu", "vtk-bunyk": "VTK Bunyk ray cast", "vtk-zsweep": "VTK ZSweep",
          "vtk-pt": "VTK projected tetra", "pv-pt": "ParaView projected tetra (2 ranks)",
-         "pv-bunyk": "ParaView Bunyk (2 ranks)"}
+         "pv-bunyk": "ParaView Bunyk (2 ranks)", "pv-bunyk-1": "ParaView Bunyk (1 rank x 2 threads)"}
 COLOR = {"pray-reference": "black", "pray-opencl": "tab:red", "pray-cpu": "tab:orange",
          "vtk-bunyk": "tab:blue", "vtk-zsweep": "tab:cyan", "vtk-pt": "tab:green",
-         "pv-pt": "tab:purple", "pv-bunyk": "tab:brown"}
+         "pv-pt": "tab:purple", "pv-bunyk": "tab:brown", "pv-bunyk-1": "tab:olive"}
 MARK = ["o", "s", "^", "D", "v"]
 
 
@@ -98,8 +100,9 @@ def write(results_path, docs):
                 axx.imshow(mpimg.imread(r["png"]))
                 t = "%s\n%s %d^2" % (LABEL[name], ds, size)
                 if name != "pray-reference":
-                    t += "\nRMSE %.4f, seams %d" % (r.get("rmse", float("nan")),
-                                                   r.get("seam_pixels", -1))
+                    t += "\nRMSE %.4f, seams %d, coverage %.2f" % (
+                        r.get("rmse", float("nan")), r.get("seam_pixels", -1),
+                        r.get("coverage", float("nan")))
                 axx.set_title(t, fontsize=6)
             elif r and r.get("error"):
                 axx.text(0.5, 0.5, "%s\nfailed:\n%s" % (LABEL[name], r["error"][:60]),
@@ -151,8 +154,10 @@ def write(results_path, docs):
     for ds in datasets:
         p = get(ds, big, "pray-opencl")
         b = get(ds, big, "vtk-bunyk")
-        pvs = [get(ds, big, n) for n in ("pv-pt", "pv-bunyk")]
-        pvs = [r for r in pvs if r and r.get("time_s")]
+        pvs = [get(ds, big, n) for n in PARAVIEW]
+        # the fastest ParaView run whose image shows the whole volume (an older results.json
+        # without coverage counts every run)
+        pvs = [r for r in pvs if r and r.get("time_s") and r.get("coverage", 1.0) >= COMPLETE]
         best = min(pvs, key=lambda r: r["time_s"]) if pvs else None
         if not p or not p.get("time_s"):
             continue
@@ -170,8 +175,24 @@ def write(results_path, docs):
             fmt(best.get("rmse") if best else None, "%.2g"), p.get("lost_rays"),
             fmt(rpt, "%.2fx")))
     L.append("")
-    L.append("\"Best ParaView mapper\" is the fastest of ParaView's two, whatever its image; "
-             "see the notes for which of them draw a wrong picture.")
+    L.append("\"Best ParaView mapper\" is the fastest ParaView run (projected tetra on 2 ranks, "
+             "Bunyk on 2 ranks or on 1 rank x 2 threads) whose image shows the whole volume: "
+             "coverage >= %.2f, the fraction of the reference's footprint where it has at least "
+             "half the reference's luminance. Runs with a lower coverage are in the table below "
+             "with it, and not counted (ParaView's Bunyk under 2 ranks composites a picture "
+             "with much of the volume missing)." % COMPLETE)
+    for ds in datasets:
+        pv_all = [get(ds, big, n) for n in PARAVIEW]
+        pv_all = [r for r in pv_all if r and r.get("time_s")]
+        fastest = min(pv_all, key=lambda r: r["time_s"]) if pv_all else None
+        p = get(ds, big, "pray-opencl")
+        if fastest and fastest.get("coverage", 1.0) < COMPLETE and p and p.get("time_s"):
+            L.append("")
+            L.append("- %s: the fastest ParaView run, %s at %s s, has coverage %.2f (RMSE %s): "
+                     "it would make ParaView / pray %.1fx." % (
+                         ds, LABEL[fastest["renderer"]], fmt(fastest["time_s"]),
+                         fastest["coverage"], fmt(fastest.get("rmse"), "%.2g"),
+                         fastest["time_s"] / p["time_s"]))
     L.append("")
     L.append("## All measurements")
     L.append("")
@@ -184,8 +205,8 @@ def write(results_path, docs):
              % fmt(next((r.get("rmse_8bit_floor") for r in rows), None), "%.1g"))
     L.append("")
     L.append("| dataset | size | renderer | threads | s/frame | x pray | warm-up s | load s "
-             "| Msteps/s | RMSE | max | seams | lost rays | note |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+             "| Msteps/s | RMSE | max | seams | coverage | lost rays | note |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for ds in datasets:
         for size in sizes:
             p = get(ds, size, "pray-opencl")
@@ -202,13 +223,13 @@ def write(results_path, docs):
                                                          r["warning_sample"].replace("|", "/"))
                 if r.get("x_retries"):
                     note += " (X connection retried %d x)" % r["x_retries"]
-                L.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
+                L.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |"
                          % (ds, size, LABEL[name], r.get("threads", ""),
                             fmt(r.get("time_s")), fmt(ratio, "%.1f"),
                             fmt(r.get("warmup_s")), fmt(r.get("load_s"), "%.2f"),
                             fmt(sps / 1e6 if sps else None, "%.3g"),
                             fmt(r.get("rmse"), "%.2g"), fmt(r.get("max_abs"), "%.2f"),
-                            r.get("seam_pixels", "n/a"),
+                            r.get("seam_pixels", "n/a"), fmt(r.get("coverage"), "%.2f"),
                             r.get("lost_rays") if r.get("lost_rays") is not None else "n/a",
                             note.strip()))
     L.append("")

@@ -17,8 +17,11 @@ a VTK camera) and image size, rendered by
   vtk-pt          vtkProjectedTetrahedraMapper (OpenGL on Mesa llvmpipe under Xvfb)
   pv-pt, pv-bunyk ParaView pvbatch --symmetric under `mpirun -np 2` (sort-last, IceT), the
                   representation's "Projected tetra" / "Bunyk ray cast" mappers
+  pv-bunyk-1      ParaView's Bunyk mapper on 1 rank x 2 threads (under 2 ranks its composite
+                  leaves out most of the volume; see "coverage")
 Equal threads: pray uses the machine's 2 cores (PoCL's 2 compute units / 2 host threads), VTK's
-Bunyk mapper SetNumberOfThreads(2), llvmpipe LP_NUM_THREADS=2, ParaView 2 ranks x 1 thread.
+Bunyk mapper SetNumberOfThreads(2), llvmpipe LP_NUM_THREADS=2, ParaView 2 ranks x 1 thread
+(pv-bunyk-1: 1 rank x 2 threads).
 Time per frame: median wall time of the render call over --repeats frames after a warm-up frame
 (pray: times_ms.total of frames 1.. of a `--frames 1+N --stride 0` run, no image written; VTK:
 vtkRenderWindow::Render(); ParaView: Render(view) on rank 0).  Loading is reported separately.
@@ -26,7 +29,10 @@ Error: RMSE over all pixels of RGB composited over black (8-bit peers and pray's
 values in [0, 1]) against pray-reference.  Dark seams: pixels inside the reference's footprint
 (alpha > 0.05) whose luminance is below 0.6 x the median of their 5 x 5 neighbourhood while the
 reference at that pixel is not (>= 0.85 x its own median) — lines the renderer drew and the
-true image does not have; a crop of the worst 64 x 64 window is saved.
+true image does not have; a crop of the worst 64 x 64 window is saved.  Coverage: the fraction
+of the reference's footprint (alpha > 0.05) where the renderer's luminance is at least half the
+reference's; below 0.95 the image leaves out part of the volume, and such a run is not counted
+as "the best ParaView mapper" (docs/benchmarks/peers.md says which).
 Writes out/peers/results.json, out/peers/*.png, docs/benchmarks/peers.md,
 docs/benchmarks/peers_time_vs_error.png and docs/benchmarks/peers_images.png.
 """
@@ -51,11 +57,13 @@ from exr import read_exr  # noqa: E402
 from view import load_tf, write_tf  # noqa: E402
 
 PY = "/usr/bin/python3"
-ALL = ["pray-opencl", "pray-cpu", "vtk-bunyk", "vtk-zsweep", "vtk-pt", "pv-pt", "pv-bunyk"]
+ALL = ["pray-opencl", "pray-cpu", "vtk-bunyk", "vtk-zsweep", "vtk-pt", "pv-pt", "pv-bunyk",
+       "pv-bunyk-1"]
 LABEL = {"pray-reference": "pray reference", "pray-opencl": "pray opencl (PoCL)",
          "pray-cpu": "pray cpu", "vtk-bunyk": "VTK Bunyk ray cast",
          "vtk-zsweep": "VTK ZSweep", "vtk-pt": "VTK projected tetra (llvmpipe)",
-         "pv-pt": "ParaView projected tetra, 2 ranks", "pv-bunyk": "ParaView Bunyk, 2 ranks"}
+         "pv-pt": "ParaView projected tetra, 2 ranks", "pv-bunyk": "ParaView Bunyk, 2 ranks",
+         "pv-bunyk-1": "ParaView Bunyk, 1 rank x 2 threads"}
 
 
 def log(msg):
@@ -115,6 +123,17 @@ def seams(rgb, ref_rgb, ref_alpha):
     foot = ref_alpha > 0.05
     mask = foot & (m > 0.02) & (y < 0.6 * m) & (yr >= 0.85 * mr)
     return mask
+
+
+def coverage(rgb, ref_rgb, ref_alpha):
+    """Fraction of the reference's footprint where the image has at least half the
+    reference's luminance: 1 for a complete picture, low where parts of the volume are
+    missing."""
+    foot = ref_alpha > 0.05
+    if not foot.any():
+        return 1.0
+    y, yr = rgb.max(axis=2), ref_rgb.max(axis=2)
+    return float((y[foot] >= 0.5 * yr[foot]).mean())
 
 
 def worst_window(mask, size=64):
@@ -254,23 +273,27 @@ class Runner:
         return res
 
     # -- ParaView --------------------------------------------------------------------------
-    def paraview(self, mapper, mesh, tag, size):
+    def paraview(self, mapper, mesh, tag, size, ranks=None):
+        """ParaView's `mapper` on `ranks` ranks (default: --threads ranks of 1 thread each;
+        else --threads / ranks threads per rank)."""
         a = self.a
         key = {"Projected tetra": "pv-pt", "Bunyk ray cast": "pv-bunyk", "Z sweep": "pv-zsweep"}
-        name = key[mapper]
+        name = key[mapper] + ("" if ranks is None else "-%d" % ranks)
+        ranks = a.threads if ranks is None else ranks
+        per_rank = max(1, a.threads // ranks)
         img = os.path.join(self.out, "%s_%d_%s.png" % (tag, size, name))
         js = os.path.join(self.out, "%s_%d_%s.json" % (tag, size, name))
         for p in (img, js):
             if os.path.exists(p):
                 os.remove(p)
-        ranks = a.threads
         cmd = ["mpirun", "-np", str(ranks), "--oversubscribe", "-x", "DISPLAY", "-x",
                "LP_NUM_THREADS", "pvbatch", "--symmetric", os.path.join(HERE, "pv_render.py"),
                "--mesh", mesh, "--mapper", mapper, "--width", str(size), "--height", str(size),
                "--rotate", a.rotate, "--tf", self.tf, "--density", str(a.density),
-               "--threads", "1", "--repeats", str(a.repeats), "--out", img, "--json", js]
+               "--threads", str(per_rank), "--repeats", str(a.repeats), "--out", img, "--json",
+               js]
         self.commands.setdefault(name, " ".join(shlex.quote(c) for c in cmd))
-        env = dict(self.env, LP_NUM_THREADS="1")
+        env = dict(self.env, LP_NUM_THREADS=str(per_rank))
         for attempt in range(4):
             rc, out, err, secs = run(cmd, a.timeout, env)
             # Two ranks opening Xvfb at once sometimes get no connection (XOpenDisplay fails,
@@ -318,6 +341,8 @@ class Runner:
                     res = self.paraview("Projected tetra", mesh, tag, size)
                 elif r == "pv-bunyk":
                     res = self.paraview("Bunyk ray cast", mesh, tag, size)
+                elif r == "pv-bunyk-1":
+                    res = self.paraview("Bunyk ray cast", mesh, tag, size, ranks=1)
                 else:
                     continue
                 log("  %-12s %s (%.0f s)" % (r, res.get("error") or
@@ -337,6 +362,7 @@ class Runner:
                 rgb = to_rgb(img)
                 res["rmse"] = float(np.sqrt(((rgb - ref_rgb) ** 2).mean()))
                 res["max_abs"] = float(np.abs(rgb - ref_rgb).max())
+                res["coverage"] = coverage(rgb, ref_rgb, ref_alpha)
                 mask = seams(rgb, ref_rgb, ref_alpha)
                 res["seam_pixels"] = int(mask.sum())
                 png = os.path.join(self.out, "%s_%d_%s.png" % (tag, size, res["renderer"]))
