@@ -183,6 +183,42 @@ TEST(Integrator, AutoTakesSimpsonBeforeTheClosedForm) {
   EXPECT_EQ(far.cheap_pieces, 0u);
 }
 
+// auto's promise, segment by segment: whatever rung it takes, its colour is
+// within the tolerance of the closed form (transmittance 1 in front).  Random
+// linear pieces, thin to thick, extinction rising or falling along the ray.
+TEST(Integrator, AutoMeetsItsToleranceOnEverySegment) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  int midpoint = 0, cases = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const float a0 = float(std::pow(10.0, -2 + 3 * u(rng))), a1 = float(std::pow(10.0, -2 + 3 * u(rng)));
+    const std::vector<float> tf = pack_transfer_table(
+        {0, float(u(rng)), float(u(rng)), float(u(rng)), a0, 1, float(u(rng)), float(u(rng)),
+         float(u(rng)), a1});
+    km::PrayOptics_d o{};
+    o.tf = tf.data();
+    o.tf_n = 2;
+    o.tolerance = std::pow(10.0, -4 + 2 * u(rng));
+    const double len = std::pow(10.0, -3 + 3 * u(rng));
+    const bool down = u(rng) < 0.5;  // scalar falling along the ray: extinction a1 -> a0
+    const auto run = [&](int kind) {
+      o.integrator = kind;
+      km::PrayAccum_d acc = km::pray_accum_init_d();
+      km::pray_integrate_segment_d(&acc, &o, len, down ? 1.0 : 0.0, down ? 0.0 : 1.0);
+      return acc;
+    };
+    const km::PrayAccum_d got = run(PRAY_INTEGRATOR_AUTO), want = run(PRAY_INTEGRATOR_EXACT);
+    const double err =
+        std::max({std::fabs(got.r - want.r), std::fabs(got.g - want.g), std::fabs(got.b - want.b)});
+    ASSERT_LE(err, o.tolerance * (1 + 1e-9)) << "a " << a0 << " -> " << a1 << (down ? " down" : " up")
+                                              << ", len " << len << ", tolerance " << o.tolerance;
+    ASSERT_NEAR(got.t, want.t, 1e-12);
+    if (got.exact_pieces == 0) ++midpoint;
+    ++cases;
+  }
+  EXPECT_GT(midpoint, cases / 4);  // the cheap rungs are taken, not only the closed form
+}
+
 // The Simpson piece's error bound |dc| (alpha^4 + 6 alpha^2 beta + 3 beta^2) / 2880
 // holds against the closed form on random pieces, thin to thick, either slope.
 TEST(Integrator, SimpsonPieceWithinItsBound) {
