@@ -70,7 +70,7 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
 /* Constant extinction a and colour c over length len (closed form):
  *   C += T c (1 - e^{-a len}),  T *= e^{-a len}. */
 PRAY_HOT void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                  PRAY_FN(PrayRgba) c, PRAY_REAL len) {
+                                               PRAY_FN(PrayRgba) c, PRAY_REAL len) {
   PRAY_REAL tau = c.a * len;
   PRAY_REAL keep = PRAY_FN(pray_exp_neg)(tau);
   PRAY_REAL w = acc->t * ((PRAY_REAL)1 - keep);
@@ -82,8 +82,8 @@ PRAY_HOT void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRIC
 
 /* Piecewise-constant: the transfer function at the segment midpoint. */
 PRAY_HOT void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                  const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
-                                                  PRAY_REAL s0, PRAY_REAL s1) {
+                                               const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                               PRAY_REAL s0, PRAY_REAL s1) {
   PRAY_REAL sm = (PRAY_REAL)0.5 * (s0 + s1);
   PRAY_FN(pray_composite_constant)
   (acc, PRAY_FN(pray_tf_eval_piece)(o->tf, o->tf_n, sm, &acc->last_piece), len);
@@ -92,8 +92,8 @@ PRAY_HOT void PRAY_FN(pray_integrate_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRIC
 /* k equal sub-steps, each constant at its own midpoint (a Riemann sum on the
  * linearly interpolated scalar; error O(len^2 / k^2) per segment). */
 PRAY_OUTLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
-                                                PRAY_REAL s0, PRAY_REAL s1) {
+                                                 const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                                 PRAY_REAL s0, PRAY_REAL s1) {
   int k = o->substeps < 1 ? 1 : o->substeps;
   PRAY_REAL h = len / (PRAY_REAL)k;
   PRAY_REAL ds = (s1 - s0) / (PRAY_REAL)k;
@@ -108,8 +108,8 @@ PRAY_OUTLINE void PRAY_FN(pray_integrate_linear)(PRAY_FN(PrayAccum) * PRAY_RESTR
 /* Engel et al. (2001): bilinear lookup of (effective colour, mean
  * extinction) at (s0, s1); optical depth mean_a * len, colour kept. */
 PRAY_OUTLINE void PRAY_FN(pray_integrate_preintegrated)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                       const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
-                                                       PRAY_REAL s0, PRAY_REAL s1) {
+                                                        const PRAY_FN(PrayOptics) * o,
+                                                        PRAY_REAL len, PRAY_REAL s0, PRAY_REAL s1) {
   const int n = o->table_n;
   const PRAY_REAL scale = (PRAY_REAL)(n - 1);
   PRAY_REAL u = PRAY_FMIN(PRAY_FMAX(s0, (PRAY_REAL)0), (PRAY_REAL)1) * scale;
@@ -316,8 +316,8 @@ PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
 /* Dispatch on the integrator id.  The branch is uniform across a work-group,
  * so it costs nothing measurable in the kernels. */
 PRAY_HOT void PRAY_FN(pray_integrate_segment)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                 const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
-                                                 PRAY_REAL s0, PRAY_REAL s1) {
+                                              const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                              PRAY_REAL s0, PRAY_REAL s1) {
   switch (o->integrator) {
     case PRAY_INTEGRATOR_LINEAR:
       PRAY_FN(pray_integrate_linear)(acc, o, len, s0, s1);

@@ -39,16 +39,16 @@ typedef struct PRAY_FN(PrayRay) {
 
 /* lam_i = edge value of the edge opposite slot i. */
 PRAY_HOT void PRAY_FN(pray_face_lambdas)(const int* id, const PRAY_REAL* ux, const PRAY_REAL* uy,
-                                            const PRAY_REAL* z, PRAY_REAL* lam) {
+                                         const PRAY_REAL* z, PRAY_REAL* lam) {
   lam[0] = PRAY_FN(pray_edge_value)(id[1], ux[1], uy[1], z[1], id[2], ux[2], uy[2], z[2]);
   lam[1] = PRAY_FN(pray_edge_value)(id[2], ux[2], uy[2], z[2], id[0], ux[0], uy[0], z[0]);
   lam[2] = PRAY_FN(pray_edge_value)(id[0], ux[0], uy[0], z[0], id[1], ux[1], uy[1], z[1]);
 }
 
 /* Barycentric interpolation of (z, s) with unnormalised weights w. */
-PRAY_HOT void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* z,
-                                           const PRAY_REAL* s, PRAY_REAL* z_out, PRAY_REAL* s_out,
-                                           PRAY_REAL z_keep, PRAY_REAL s_keep) {
+PRAY_HOT void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* z, const PRAY_REAL* s,
+                                        PRAY_REAL* z_out, PRAY_REAL* s_out, PRAY_REAL z_keep,
+                                        PRAY_REAL s_keep) {
   PRAY_REAL sum = w[0] + w[1] + w[2];
   if (sum > (PRAY_REAL)0) {
     const PRAY_REAL inv = (PRAY_REAL)1 / sum; /* one division, not two */
@@ -64,8 +64,8 @@ PRAY_HOT void PRAY_FN(pray_interpolate)(const PRAY_REAL* w, const PRAY_REAL* z,
  * front face) as the entry face of ray r at pixel centre (px, py).  Returns
  * non-zero when p is inside the face (it is, for faces from the projection). */
 PRAY_HOT int PRAY_FN(pray_ray_enter)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const PrayTet* tets,
-                                        PRAY_GLOBAL const PRAY_REAL* sv, int face_code,
-                                        PRAY_REAL px, PRAY_REAL py) {
+                                     PRAY_GLOBAL const PRAY_REAL* sv, int face_code, PRAY_REAL px,
+                                     PRAY_REAL py) {
   int k;
   PRAY_GLOBAL const PrayTet* t;
   r->tet = pray_face_tet(face_code);

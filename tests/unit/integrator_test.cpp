@@ -175,10 +175,10 @@ TEST(Integrator, AutoTakesSimpsonBeforeTheClosedForm) {
   const auto one = run(PRAY_INTEGRATOR_CONSTANT, l);
   EXPECT_EQ(simpson.cheap_pieces, 1u);
   EXPECT_EQ(simpson.exact_pieces, 0u);
-  EXPECT_GT(std::fabs(one.r - exact.r), o.tolerance);     // one midpoint step misses
-  EXPECT_LT(std::fabs(simpson.r - exact.r), 5.6e-7);      // Simpson within its bound
-  EXPECT_NEAR(simpson.t, exact.t, 1e-15);                 // optical depth exact anyway
-  const auto far = run(PRAY_INTEGRATOR_AUTO, 1.0);  // Simpson's bound 16 / 2880: closed form
+  EXPECT_GT(std::fabs(one.r - exact.r), o.tolerance);  // one midpoint step misses
+  EXPECT_LT(std::fabs(simpson.r - exact.r), 5.6e-7);   // Simpson within its bound
+  EXPECT_NEAR(simpson.t, exact.t, 1e-15);              // optical depth exact anyway
+  const auto far = run(PRAY_INTEGRATOR_AUTO, 1.0);     // Simpson's bound 16 / 2880: closed form
   EXPECT_EQ(far.exact_pieces, 1u);
   EXPECT_EQ(far.cheap_pieces, 0u);
 }
@@ -191,10 +191,11 @@ TEST(Integrator, AutoMeetsItsToleranceOnEverySegment) {
   std::uniform_real_distribution<double> u(0, 1);
   int midpoint = 0, cases = 0;
   for (int i = 0; i < 20000; ++i) {
-    const float a0 = float(std::pow(10.0, -2 + 3 * u(rng))), a1 = float(std::pow(10.0, -2 + 3 * u(rng)));
-    const std::vector<float> tf = pack_transfer_table(
-        {0, float(u(rng)), float(u(rng)), float(u(rng)), a0, 1, float(u(rng)), float(u(rng)),
-         float(u(rng)), a1});
+    const float a0 = float(std::pow(10.0, -2 + 3 * u(rng))),
+                a1 = float(std::pow(10.0, -2 + 3 * u(rng)));
+    const std::vector<float> tf =
+        pack_transfer_table({0, float(u(rng)), float(u(rng)), float(u(rng)), a0, 1, float(u(rng)),
+                             float(u(rng)), float(u(rng)), a1});
     km::PrayOptics_d o{};
     o.tf = tf.data();
     o.tf_n = 2;
@@ -210,8 +211,9 @@ TEST(Integrator, AutoMeetsItsToleranceOnEverySegment) {
     const km::PrayAccum_d got = run(PRAY_INTEGRATOR_AUTO), want = run(PRAY_INTEGRATOR_EXACT);
     const double err =
         std::max({std::fabs(got.r - want.r), std::fabs(got.g - want.g), std::fabs(got.b - want.b)});
-    ASSERT_LE(err, o.tolerance * (1 + 1e-9)) << "a " << a0 << " -> " << a1 << (down ? " down" : " up")
-                                              << ", len " << len << ", tolerance " << o.tolerance;
+    ASSERT_LE(err, o.tolerance * (1 + 1e-9))
+        << "a " << a0 << " -> " << a1 << (down ? " down" : " up") << ", len " << len
+        << ", tolerance " << o.tolerance;
     ASSERT_NEAR(got.t, want.t, 1e-12);
     if (got.exact_pieces == 0) ++midpoint;
     ++cases;
@@ -236,12 +238,12 @@ TEST(Integrator, SimpsonPieceWithinItsBound) {
     ASSERT_EQ(acc.cheap_pieces, 1u);
     const km::PrayRgba_d e = km::pray_piece_exact_d(c0, c1, l);
     const double alpha = std::max(c0.a, c1.a) * l, beta = std::fabs(c1.a - c0.a) * l;
-    const double dc = std::max({std::fabs(c1.r - c0.r), std::fabs(c1.g - c0.g),
-                                std::fabs(c1.b - c0.b)});
+    const double dc =
+        std::max({std::fabs(c1.r - c0.r), std::fabs(c1.g - c0.g), std::fabs(c1.b - c0.b)});
     const double bound =
         dc * (std::pow(alpha, 4) + 6 * alpha * alpha * beta + 3 * beta * beta) / 2880;
-    const double err = std::max({std::fabs(acc.r - e.r), std::fabs(acc.g - e.g),
-                                 std::fabs(acc.b - e.b)});
+    const double err =
+        std::max({std::fabs(acc.r - e.r), std::fabs(acc.g - e.g), std::fabs(acc.b - e.b)});
     ASSERT_LE(err, bound + 1e-13) << c0.a << " " << c1.a << " " << l;
     ASSERT_NEAR(acc.t, e.a, 1e-15 + 1e-12 * e.a);
     if (bound > 1e-9) worst = std::max(worst, err / bound);

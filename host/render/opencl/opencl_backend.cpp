@@ -76,9 +76,9 @@ struct GrowBuffer {
 struct DeviceState {
   cl::CommandQueue queue;
   cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
-  GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor, chunk_sum, total,
-      overflow, entry_face, entry_depth, out_rgba, out_steps, out_path, out_status, out_entry,
-      piece_counts;
+  GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor,
+      chunk_sum, total, overflow, entry_face, entry_depth, out_rgba, out_steps, out_path,
+      out_status, out_entry, piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, groups, cand_f, cand_t;
