@@ -81,7 +81,7 @@ struct DeviceState {
       out_status, out_entry, piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
-  std::vector<cl_int> bases, groups, cand_f, cand_t;
+  std::vector<cl_int> bases, group_tiles, cand_f, cand_t;
   std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
   std::vector<float> rgba, path;
   std::vector<cl_uint> steps, group_counts;
@@ -316,18 +316,18 @@ class OpenClBackend final : public Backend {
     const auto p0 = clock::now();
     s.rects.clear();
     s.bases.assign(1, 0);
-    s.groups.clear();
+    s.group_tiles.clear();
     s.cand_f.clear();
     s.cand_t.clear();
     // Batch pixel p of tile k is bases[k] + its index in the tile; each tile
     // starts on a work-group (its pixels padded to kLocal), so a work-group
-    // finds its tile in groups[] instead of each pixel searching bases[].
+    // finds its tile in group_tiles[] instead of each pixel searching bases[].
     for (size_t k = 0; k < batch.size(); ++k) {
       const Tile& t = tiles[size_t(list[size_t(batch[k])])];
       const size_t padded = round_up(size_t(t.pixels()), kLocal);
       s.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
       s.bases.push_back(s.bases.back() + cl_int(padded));
-      s.groups.insert(s.groups.end(), padded / kLocal, cl_int(k));
+      s.group_tiles.insert(s.group_tiles.end(), padded / kLocal, cl_int(k));
       if (!whole) {
         for (const int32_t f : s.candidates[size_t(batch[k])]) {
           s.cand_f.push_back(f);
@@ -336,13 +336,14 @@ class OpenClBackend final : public Backend {
       }
     }
     cl::CommandQueue& q = s.queue;
-    const size_t npix = size_t(s.bases.back());  // padded
+    const size_t npix = size_t(s.bases.back());  // padded: groups x kLocal
+    const size_t groups = s.group_tiles.size();
     const cl_int n = cl_int(npix);
     s.tile_rect.ensure(cx, s.rects.size() * sizeof(cl_int4));
     s.tile_base.ensure(cx, s.bases.size() * sizeof(cl_int));
-    s.group_tile.ensure(cx, s.groups.size() * sizeof(cl_int));
-    q.enqueueWriteBuffer(s.group_tile.buffer, CL_FALSE, 0, s.groups.size() * sizeof(cl_int),
-                         s.groups.data());
+    s.group_tile.ensure(cx, groups * sizeof(cl_int));
+    q.enqueueWriteBuffer(s.group_tile.buffer, CL_FALSE, 0, groups * sizeof(cl_int),
+                         s.group_tiles.data());
     q.enqueueWriteBuffer(s.tile_rect.buffer, CL_FALSE, 0, s.rects.size() * sizeof(cl_int4),
                          s.rects.data());
     q.enqueueWriteBuffer(s.tile_base.buffer, CL_FALSE, 0, s.bases.size() * sizeof(cl_int),
@@ -503,13 +504,11 @@ class OpenClBackend final : public Backend {
     k.setArg(22, s.out_path.buffer);
     k.setArg(23, s.out_status.buffer);
     k.setArg(24, s.out_entry.buffer);
-    const size_t groups = round_up(npix, kLocal) / kLocal;  // a counter pair per work-group
-    s.piece_counts.ensure(cx, 2 * groups * sizeof(cl_uint));
+    s.piece_counts.ensure(cx, 2 * groups * sizeof(cl_uint));  // a counter pair per work-group
     q.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0, 2 * groups * sizeof(cl_uint));
     k.setArg(25, s.piece_counts.buffer);
     k.setArg(26, cl_int(slots));
-    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(npix, kLocal)),
-                           cl::NDRange(kLocal));
+    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
     s.rgba.resize(npix * 4);
     s.steps.resize(npix);
     s.path.resize(npix);
