@@ -51,7 +51,10 @@ struct FrameContext {
   }
 };
 
-// Full-image outputs.  Only pixels of rendered tiles are written.
+// Full-image outputs.  Only pixels of rendered tiles are written, and of
+// those only where a ray could enter the mesh: a tile that no visible
+// boundary face overlaps keeps what resize() set, which is what a ray that
+// missed the mesh leaves (so resize() before every frame).
 struct FrameBuffers {
   Image image;                  // premultiplied RGBA
   std::vector<uint32_t> steps;  // per-pixel cost: tetrahedron steps of its ray
@@ -59,8 +62,10 @@ struct FrameBuffers {
   std::vector<uint8_t> status;  // PRAY_RAY_* bits
   std::vector<int32_t> entry;   // first entry face of the ray (face code), -1 if none
 
-  void resize(int width, int height) {
-    image = Image(width, height);
+  void resize(int width, int height) {  // every pixel cleared, storage reused
+    image.width = width;
+    image.height = height;
+    image.rgba.assign(size_t(width) * size_t(height) * 4, 0.0f);
     steps.assign(size_t(width) * size_t(height), 0);
     path.assign(size_t(width) * size_t(height), 0.0f);
     status.assign(size_t(width) * size_t(height), 0);
@@ -121,6 +126,23 @@ struct FrameCounters {
     if (status & PRAY_RAY_DEGENERATE) ++degenerate_rays;
     if (status & PRAY_RAY_TERMINATED) ++terminated_rays;
     steps += steps_of_ray;
+  }
+  // The same for n consecutive pixels, summed in locals.
+  void add_statuses(const uint8_t* status, const uint32_t* steps_of_ray, size_t n) {
+    int64_t entered = 0, lost = 0, degenerate = 0, terminated = 0, sum = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const unsigned s = status[i];
+      entered += (s & PRAY_RAY_ENTERED) != 0;
+      lost += (s & PRAY_RAY_LOST) != 0;
+      degenerate += (s & PRAY_RAY_DEGENERATE) != 0;
+      terminated += (s & PRAY_RAY_TERMINATED) != 0;
+      sum += steps_of_ray[i];
+    }
+    rays += entered;
+    lost_rays += lost;
+    degenerate_rays += degenerate;
+    terminated_rays += terminated;
+    steps += sum;
   }
 };
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include "schedule/schedule.h"
 #include "tiling/regular.h"
@@ -84,11 +85,11 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
 
 FrameObservation FramePlanner::observe(const FrameBuffers& frame, double pixels_per_unit) {
   const int w = frame.image.width, h = frame.image.height;
-  std::vector<double> raw(frame.steps.size());
-  for (size_t i = 0; i < raw.size(); ++i)
-    raw[i] = options_.measure == CostMeasure::Steps ? double(frame.steps[i])
-                                                    : double(frame.path[i]) * pixels_per_unit;
-  CostMap actual(w, h, std::move(raw));
+  CostMap& actual = spare_;  // last frame's storage, refilled
+  if (options_.measure == CostMeasure::Steps)
+    actual.refill(w, h, [&](size_t i) { return double(frame.steps[i]); });
+  else
+    actual.refill(w, h, [&](size_t i) { return double(frame.path[i]) * pixels_per_unit; });
   FrameObservation o;
   const double err = estimate_error(estimate_, actual);
   if (err >= 0) o.estimate_error = err;
@@ -117,7 +118,7 @@ FrameObservation FramePlanner::observe(const FrameBuffers& frame, double pixels_
       o.virtual_pixels.push_back(busy);
     }
   }
-  estimate_ = std::move(actual);
+  std::swap(estimate_, spare_);
   ++frames_;
   return o;
 }

@@ -73,6 +73,7 @@ class FramePlanner {
   FramePlan plan_;
   std::unique_ptr<Decomposition> decomposition_;
   CostMap estimate_;  // raw per-pixel cost of the previous frame
+  CostMap spare_;     // the one before: storage for the next observation
   int frames_ = 0;
   int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
 };

@@ -80,6 +80,7 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
       const Tile& tile = tiles[size_t(device_tiles[d][k])];
       if (tile.empty()) continue;
       ++rep.tiles;
+      if (!project_all && candidates[k].empty()) continue;  // no ray enters: left as cleared
       const EntryLists<Real>* src = &whole;
       if (!project_all) {
         const auto p0 = clock::now();

@@ -5,6 +5,7 @@
 // the estimate error of Figs 5.8-5.10.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -19,6 +20,27 @@ class CostMap {
  public:
   CostMap() = default;
   CostMap(int width, int height, std::vector<double> cost);
+  // Refills this map in place, reusing its storage (a frame-sized map is
+  // rebuilt every frame: fresh allocations would fault in 16 MB of pages at
+  // 1024^2): cost_of(i) is the cost of pixel i = y * width + x.
+  template <class CostOf>
+  void refill(int width, int height, CostOf cost_of) {
+    width_ = width;
+    height_ = height;
+    cost_.resize(size_t(width) * size_t(height));
+    const size_t w1 = size_t(width) + 1;
+    integral_.resize(w1 * (size_t(height) + 1));
+    std::fill_n(integral_.begin(), w1, 0.0);
+    for (size_t y = 0, i = 0; y < size_t(height); ++y) {  // one pass: costs and their sums
+      double row = 0;
+      integral_[(y + 1) * w1] = 0.0;
+      for (size_t x = 0; x < size_t(width); ++x, ++i) {
+        cost_[i] = cost_of(i);
+        row += cost_[i];
+        integral_[(y + 1) * w1 + x + 1] = integral_[y * w1 + x + 1] + row;
+      }
+    }
+  }
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -31,6 +53,8 @@ class CostMap {
   const std::vector<double>& values() const { return cost_; }
 
  private:
+  void build_integral();
+
   int width_ = 0, height_ = 0;
   std::vector<double> cost_;
   std::vector<double> integral_;  // (width+1) x (height+1) summed-area table

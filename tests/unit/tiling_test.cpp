@@ -57,6 +57,29 @@ void expect_partition(const std::vector<Tile>& tiles, int w, int h) {
   for (int v : hits) ASSERT_EQ(v, 1);
 }
 
+TEST(CostMap, RefillInPlaceEqualsAFreshMap) {
+  // The planner refills last frame's map every frame (storage reused), also
+  // across a change of image size: every rectangle sum must be the fresh
+  // map's, bitwise.
+  std::mt19937 rng(5);
+  CostMap reused = random_map(20, 10, rng);
+  for (const auto& [w, h] :
+       std::vector<std::pair<int, int>>{{37, 23}, {37, 23}, {12, 40}, {64, 64}}) {
+    const CostMap fresh = random_map(w, h, rng);
+    reused.refill(w, h, [&](size_t i) { return fresh.values()[i]; });
+    ASSERT_EQ(reused.width(), w);
+    ASSERT_EQ(reused.height(), h);
+    ASSERT_EQ(reused.values(), fresh.values());
+    for (int trial = 0; trial < 200; ++trial) {
+      const int x0 = int(rng() % unsigned(w)), y0 = int(rng() % unsigned(h));
+      const int x1 = x0 + int(rng() % unsigned(w - x0 + 1)),
+                y1 = y0 + int(rng() % unsigned(h - y0 + 1));
+      ASSERT_EQ(reused.rect_sum(x0, y0, x1, y1), fresh.rect_sum(x0, y0, x1, y1))
+          << w << "x" << h << " [" << x0 << "," << x1 << ")x[" << y0 << "," << y1 << ")";
+    }
+  }
+}
+
 TEST(Quadtree, Rule1HoldsAfterEveryRearrangement) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 40; ++trial) {

@@ -73,6 +73,35 @@ struct GrowBuffer {
   }
 };
 
+// Outputs of a batch mapped for reading, unmapped when done (before the
+// next batch's kernels, the queue being in order).  On a CPU device the map
+// is the buffer's own memory: the batch is copied once, into the frame.
+struct MappedOutputs {
+  cl::CommandQueue& q;
+  std::vector<std::pair<const cl::Buffer*, void*>> maps;
+  template <class T>
+  const T* map(const cl::Buffer& b, size_t count) {
+    void* p =
+        q.enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0, std::max<size_t>(count, 1) * sizeof(T));
+    maps.emplace_back(&b, p);
+    return static_cast<const T*>(p);
+  }
+  MappedOutputs(const MappedOutputs&) = delete;
+  MappedOutputs& operator=(const MappedOutputs&) = delete;
+  void unmap() {
+    while (!maps.empty()) {
+      q.enqueueUnmapMemObject(*maps.back().first, maps.back().second);
+      maps.pop_back();
+    }
+  }
+  ~MappedOutputs() {  // on the way out of a failed batch: the error already travels
+    try {
+      unmap();
+    } catch (...) {
+    }
+  }
+};
+
 struct DeviceState {
   cl::CommandQueue queue;
   cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
@@ -83,10 +112,6 @@ struct DeviceState {
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, group_tiles, cand_f, cand_t;
   std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
-  std::vector<float> rgba, path;
-  std::vector<cl_uint> steps, group_counts;
-  std::vector<cl_uchar> status;
-  std::vector<cl_int> entry;
 };
 
 class OpenClBackend final : public Backend {
@@ -288,7 +313,12 @@ class OpenClBackend final : public Backend {
       while (i < list.size()) {
         const Tile& t = tiles[size_t(list[i])];
         if (!batch.empty() && pixels + size_t(t.pixels()) > kBatchPixels) break;
-        if (!t.empty()) {
+        if (!whole && !t.empty() && s.candidates[i].empty()) {
+          // No ray of this tile can enter the mesh: its pixels stay as the
+          // frame's buffers were cleared (a missed ray's values), no kernel
+          // work and no copy.
+          ++report.tiles;
+        } else if (!t.empty()) {
           batch.push_back(int(i));
           pixels += size_t(t.pixels());
         }
@@ -509,41 +539,40 @@ class OpenClBackend final : public Backend {
     k.setArg(25, s.piece_counts.buffer);
     k.setArg(26, cl_int(slots));
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
-    s.rgba.resize(npix * 4);
-    s.steps.resize(npix);
-    s.path.resize(npix);
-    s.status.resize(npix);
-    s.entry.resize(npix);
-    q.enqueueReadBuffer(s.out_rgba.buffer, CL_FALSE, 0, npix * 4 * sizeof(float), s.rgba.data());
-    q.enqueueReadBuffer(s.out_steps.buffer, CL_FALSE, 0, npix * sizeof(cl_uint), s.steps.data());
-    q.enqueueReadBuffer(s.out_path.buffer, CL_FALSE, 0, npix * sizeof(float), s.path.data());
-    q.enqueueReadBuffer(s.out_status.buffer, CL_FALSE, 0, npix * sizeof(cl_uchar), s.status.data());
-    q.enqueueReadBuffer(s.out_entry.buffer, CL_FALSE, 0, npix * sizeof(cl_int), s.entry.data());
-    s.group_counts.resize(2 * groups);
-    q.enqueueReadBuffer(s.piece_counts.buffer, CL_FALSE, 0, 2 * groups * sizeof(cl_uint),
-                        s.group_counts.data());
+    MappedOutputs mapped{q, {}};
+    const float* rgba = mapped.template map<float>(s.out_rgba.buffer, npix * 4);
+    const cl_uint* steps = mapped.template map<cl_uint>(s.out_steps.buffer, npix);
+    const float* path = mapped.template map<float>(s.out_path.buffer, npix);
+    const cl_uchar* status = mapped.template map<cl_uchar>(s.out_status.buffer, npix);
+    const cl_int* entry = mapped.template map<cl_int>(s.out_entry.buffer, npix);
+    const cl_uint* group_counts = mapped.template map<cl_uint>(s.piece_counts.buffer, 2 * groups);
     q.finish();
     for (size_t g = 0; g < groups; ++g) {
-      partial.cheap_pieces += s.group_counts[2 * g];
-      partial.exact_pieces += s.group_counts[2 * g + 1];
+      partial.cheap_pieces += group_counts[2 * g];
+      partial.exact_pieces += group_counts[2 * g + 1];
     }
 
-    // Scatter the batch into the frame (tiles are disjoint: no locking).
+    // Scatter the batch into the frame (tiles are disjoint: no locking),
+    // counting rays on the way in locals (partial's fields could alias the
+    // byte-sized status, and the compiler would store every increment).
+    FrameCounters seen;
     for (size_t b = 0; b < batch.size(); ++b) {
       const Tile& t = tiles[size_t(list[size_t(batch[b])])];
       size_t p = size_t(s.bases[b]);
       for (int row = t.y0; row < t.y1; ++row) {
         const size_t pix = size_t(row) * size_t(width) + size_t(t.x0);
         const size_t w = size_t(t.x1 - t.x0);
-        std::copy_n(&s.rgba[4 * p], 4 * w, &out.image.rgba[4 * pix]);
-        std::copy_n(&s.steps[p], w, &out.steps[pix]);
-        std::copy_n(&s.path[p], w, &out.path[pix]);
-        std::copy_n(&s.status[p], w, &out.status[pix]);
-        std::copy_n(&s.entry[p], w, &out.entry[pix]);
-        for (size_t c = 0; c < w; ++c) partial.add_status(s.status[p + c], s.steps[p + c]);
+        std::copy_n(rgba + 4 * p, 4 * w, &out.image.rgba[4 * pix]);
+        std::copy_n(steps + p, w, &out.steps[pix]);
+        std::copy_n(path + p, w, &out.path[pix]);
+        std::copy_n(status + p, w, &out.status[pix]);
+        std::copy_n(entry + p, w, &out.entry[pix]);
+        seen.add_statuses(status + p, steps + p, w);
         p += w;
       }
     }
+    partial.add(seen);
+    mapped.unmap();
   }
 
   Precision precision_;
