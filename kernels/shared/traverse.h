@@ -104,54 +104,45 @@ PRAY_HOT int PRAY_FN(pray_ray_step)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const Pray
   PRAY_REAL sc = PRAY_FN(pray_edge_value)(d, dx, dy, dz, r->id[2], r->ux[2], r->uy[2], r->z[2]);
   int la = PRAY_FN(pray_is_left)(sa), lb = PRAY_FN(pray_is_left)(sb),
       lc = PRAY_FN(pray_is_left)(sc);
-  int rep, k, gone, nb;
+  int k, gone, nb;
   PRAY_REAL w[3], z_out, s_out;
-  if (lb && !lc) { /* (d,b,c) */
-    rep = 0;
-    w[0] = r->lam[0];
-    w[1] = -sc;
-    w[2] = sb;
-  } else if (lc && !la) { /* (a,d,c) */
-    rep = 1;
-    w[0] = sc;
-    w[1] = r->lam[1];
-    w[2] = -sa;
-  } else if (la && !lb) { /* (a,b,d) */
-    rep = 2;
-    w[0] = -sb;
-    w[1] = sa;
-    w[2] = r->lam[2];
-  } else {
+/* The exit face replaces slot SLOT by d.  Spelt out per slot so that every
+ * index into the ray is a constant: the ray stays in registers (an index
+ * chosen at run time forces it into memory). */
+#define PRAY_EXIT_THROUGH(SLOT, W0, W1, W2) \
+  do {                                      \
+    w[0] = (W0);                            \
+    w[1] = (W1);                            \
+    w[2] = (W2);                            \
+    gone = r->id[SLOT];                     \
+    r->id[SLOT] = d;                        \
+    r->ux[SLOT] = dx;                       \
+    r->uy[SLOT] = dy;                       \
+    r->z[SLOT] = dz;                        \
+    r->s[SLOT] = q[3];                      \
+  } while (0)
+  if (lb && !lc) /* (d,b,c) */
+    PRAY_EXIT_THROUGH(0, r->lam[0], -sc, sb);
+  else if (lc && !la) /* (a,d,c) */
+    PRAY_EXIT_THROUGH(1, sc, r->lam[1], -sa);
+  else if (la && !lb) /* (a,b,d) */
+    PRAY_EXIT_THROUGH(2, -sb, sa, r->lam[2]);
+  else {
     /* Inconsistent signs (degenerate or inverted tet): take the candidate
      * whose smallest weight is largest, clamp negative weights. */
     PRAY_REAL m0 = PRAY_FMIN(r->lam[0], PRAY_FMIN(-sc, sb));
     PRAY_REAL m1 = PRAY_FMIN(sc, PRAY_FMIN(r->lam[1], -sa));
     PRAY_REAL m2 = PRAY_FMIN(-sb, PRAY_FMIN(sa, r->lam[2]));
-    if (m0 >= m1 && m0 >= m2) {
-      rep = 0;
-      w[0] = r->lam[0];
-      w[1] = -sc;
-      w[2] = sb;
-    } else if (m1 >= m2) {
-      rep = 1;
-      w[0] = sc;
-      w[1] = r->lam[1];
-      w[2] = -sa;
-    } else {
-      rep = 2;
-      w[0] = -sb;
-      w[1] = sa;
-      w[2] = r->lam[2];
-    }
+    if (m0 >= m1 && m0 >= m2)
+      PRAY_EXIT_THROUGH(0, r->lam[0], -sc, sb);
+    else if (m1 >= m2)
+      PRAY_EXIT_THROUGH(1, sc, r->lam[1], -sa);
+    else
+      PRAY_EXIT_THROUGH(2, -sb, sa, r->lam[2]);
     for (k = 0; k < 3; ++k) w[k] = PRAY_FMAX(w[k], (PRAY_REAL)0);
     *degenerate = 1;
   }
-  gone = r->id[rep];
-  r->id[rep] = d;
-  r->ux[rep] = dx;
-  r->uy[rep] = dy;
-  r->z[rep] = q[2];
-  r->s[rep] = q[3];
+#undef PRAY_EXIT_THROUGH
   PRAY_FN(pray_interpolate)(w, r->z, r->s, &z_out, &s_out, r->z_in, r->s_in);
   *len = PRAY_FMAX(r->z_in - z_out, (PRAY_REAL)0);
   *s_from = r->s_in;
