@@ -1,7 +1,9 @@
 /* kernels/project.cl — face projection of a batch of tiles (section 4.2):
  * every candidate (visible face, tile) pair rasterises the face's pixel box
- * clipped to its tile (only pixels inside the tile are written, 4.2.1) and
- * tests each pixel centre with pray_ray_enter, the traversal's own test.
+ * clipped to its tile (only pixels inside the tile are written, 4.2.1), row
+ * by row over the span where the face can hold a pixel centre
+ * (pray_face_row_span), and tests each pixel centre there with
+ * pray_ray_enter, the traversal's own test.
  * One pass fills fixed slots (at most `capacity` entries per pixel, the common
  * case: a ray enters a mesh a few times); when a pixel has more, the host
  * falls back to per-pixel entry lists (CSR) in three steps: count, scan,
@@ -21,10 +23,13 @@
     int code = face_code[f];                                                          \
     int x0 = max(b.x, r.x), x1 = min(b.z, r.z - 1);                                   \
     int y0 = max(b.y, r.y), y1 = min(b.w, r.w - 1);                                   \
-    int w = r.z - r.x, row, col;                                                      \
+    int w = r.z - r.x, row, col, c0, c1;                                              \
+    PRAY_REAL fx[3], fy[3];                                                           \
+    PRAY_FN(pray_face_screen)(tets, sv, code, fx, fy);                                \
     for (row = y0; row <= y1; ++row) {                                                \
       PRAY_REAL py = (PRAY_REAL)(height - row) - (PRAY_REAL)0.5;                      \
-      for (col = x0; col <= x1; ++col) {                                              \
+      if (!PRAY_FN(pray_face_row_span)(fx, fy, py, &c0, &c1)) continue;               \
+      for (col = max(x0, c0); col <= min(x1, c1); ++col) {                            \
         PRAY_REAL px = (PRAY_REAL)col + (PRAY_REAL)0.5;                               \
         PRAY_FN(PrayRay) ray;                                                         \
         if (PRAY_FN(pray_ray_enter)(&ray, tets, sv, code, px, py)) {                  \

@@ -118,9 +118,13 @@ void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const V
     const auto& b = faces.box[i];
     const int x0 = std::max(b[0], region.x0), x1 = std::min(b[2], region.x1 - 1);
     const int y0 = std::max(b[1], region.y0), y1 = std::min(b[3], region.y1 - 1);
+    Real fx[3], fy[3];
+    Km::face_screen(tets, sv, faces.code[i], fx, fy);
     for (int row = y0; row <= y1; ++row) {
       const Real py = Real(height - row) - Real(0.5);
-      for (int col = x0; col <= x1; ++col) {
+      int c0 = 0, c1 = -1;
+      if (!Km::row_span(fx, fy, py, &c0, &c1)) continue;
+      for (int col = std::max(x0, c0); col <= std::min(x1, c1); ++col) {
         const Real px = Real(col) + Real(0.5);
         typename Km::Ray ray;
         if (!Km::enter(&ray, tets, sv, faces.code[i], px, py)) continue;

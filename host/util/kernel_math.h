@@ -36,6 +36,8 @@ struct KernelMath<float> {
   using Ray = km::PrayRay_f;
   using Accum = km::PrayAccum_f;
   static constexpr auto enter = &km::pray_ray_enter_f;
+  static constexpr auto face_screen = &km::pray_face_screen_f;
+  static constexpr auto row_span = &km::pray_face_row_span_f;
   static constexpr auto step = &km::pray_ray_step_f;
   static constexpr auto trace = &km::pray_trace_ray_f;
   static constexpr auto accum_init = &km::pray_accum_init_f;
@@ -49,6 +51,8 @@ struct KernelMath<double> {
   using Ray = km::PrayRay_d;
   using Accum = km::PrayAccum_d;
   static constexpr auto enter = &km::pray_ray_enter_d;
+  static constexpr auto face_screen = &km::pray_face_screen_d;
+  static constexpr auto row_span = &km::pray_face_row_span_d;
   static constexpr auto step = &km::pray_ray_step_d;
   static constexpr auto trace = &km::pray_trace_ray_d;
   static constexpr auto accum_init = &km::pray_accum_init_d;

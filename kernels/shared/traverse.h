@@ -86,6 +86,64 @@ PRAY_HOT int PRAY_FN(pray_ray_enter)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL const Pra
          PRAY_FN(pray_is_left)(r->lam[2]);
 }
 
+/* The screen positions (x, y) of boundary face face_code's vertices, in the
+ * order pray_ray_enter uses. */
+PRAY_INLINE void PRAY_FN(pray_face_screen)(PRAY_GLOBAL const PrayTet* tets,
+                                           PRAY_GLOBAL const PRAY_REAL* sv, int face_code,
+                                           PRAY_REAL* x, PRAY_REAL* y) {
+  PRAY_GLOBAL const PrayTet* t = tets + pray_face_tet(face_code);
+  int k;
+  for (k = 0; k < 3; ++k) {
+    PRAY_GLOBAL const PRAY_REAL* q =
+        sv + 4 * (long)t->v[pray_face_local_vertex(pray_face_local(face_code), k)];
+    x[k] = q[0];
+    y[k] = q[1];
+  }
+}
+
+/* The pixel columns [*c0, *c1] of the row of centres py where a centre
+ * (c + 0.5, py) can pass pray_ray_enter for the face (x, y): the row cut by
+ * the three half-planes left of the edges (the test's inside), each widened
+ * by a margin.  Returns 0 when no centre of the row can pass.  A filter
+ * only: the entry test still decides every pixel of the span, so the margin
+ * need only cover the rounding here and in the test's relative coordinates
+ * (a few units of the last place of the coordinates; 64 of them taken) and
+ * centres exactly on an edge (ties, and faces seen edge-on, whose pixels on
+ * the line can enter by the tie rule, predicates.h).  Edge a -> b leaves p on
+ * its left when (by - ay)(px - ax) < (bx - ax)(py - ay): for by > ay that is
+ * px < x_c, the edge's crossing of the row, for by < ay px > x_c; a
+ * horizontal edge keeps or rejects the whole row. */
+PRAY_INLINE int PRAY_FN(pray_face_row_span)(const PRAY_REAL* x, const PRAY_REAL* y, PRAY_REAL py,
+                                            int* c0, int* c1) {
+  const PRAY_REAL eps =
+      (PRAY_REAL)(sizeof(PRAY_REAL) == 4 ? 5.9604644775390625e-8 : 1.1102230246251565e-16);
+  PRAY_REAL lo = (PRAY_REAL)-1, hi = (PRAY_REAL)1073741824; /* columns -1 .. 2^30 - 1 */
+  int k;
+  for (k = 0; k < 3; ++k) {
+    const int k1 = k == 2 ? 0 : k + 1;
+    const PRAY_REAL ax = x[k], ay = y[k], bx = x[k1], by = y[k1];
+    const PRAY_REAL dy = by - ay, dx = bx - ax, u = py - ay;
+    const PRAY_REAL scale = PRAY_FABS(ax) + PRAY_FABS(bx) + PRAY_FABS(ay) + PRAY_FABS(by) +
+                            PRAY_FABS(py) + (PRAY_REAL)1;
+    if (dy == (PRAY_REAL)0) { /* horizontal: (bx - ax)(py - ay) >= 0, up to rounding */
+      if (dx * u < -(PRAY_REAL)64 * eps * scale * (PRAY_FABS(dx) + (PRAY_REAL)1)) return 0;
+    } else {
+      const PRAY_REAL xc = ax + dx * (u / dy);
+      const PRAY_REAL margin = (PRAY_REAL)64 * eps * (scale + PRAY_FABS(xc));
+      if (!PRAY_ISFINITE(xc)) continue; /* a near-horizontal edge far away: no bound */
+      if (dy > (PRAY_REAL)0)
+        hi = PRAY_FMIN(hi, xc + margin);
+      else
+        lo = PRAY_FMAX(lo, xc - margin);
+    }
+  }
+  if (!(lo <= hi)) return 0;
+  /* centres c + 0.5 in [lo, hi] */
+  *c0 = (int)-PRAY_FLOOR(-(lo - (PRAY_REAL)0.5));
+  *c1 = (int)PRAY_FLOOR(hi - (PRAY_REAL)0.5);
+  return *c0 <= *c1;
+}
+
 /* One step through the current tet: finds the exit face, returns the segment
  * (length along the ray and scalar at both ends) and moves r to the
  * neighbour.  Returns PRAY_STEP_EXITED when the exit face is on the boundary.
