@@ -1,28 +1,12 @@
 #include "tiling/cost_map.h"
 
-#include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace pray {
 
-CostMap::CostMap(int width, int height, std::vector<double> cost)
-    : width_(width), height_(height), cost_(std::move(cost)) {
-  build_integral();
-}
-
-void CostMap::build_integral() {
-  const size_t w1 = size_t(width_) + 1;
-  integral_.resize(w1 * (size_t(height_) + 1));
-  std::fill_n(integral_.begin(), w1, 0.0);  // row 0; column 0 below
-  for (int y = 0; y < height_; ++y) {
-    integral_[(size_t(y) + 1) * w1] = 0.0;
-    double row = 0;
-    for (int x = 0; x < width_; ++x) {
-      row += cost_[size_t(y) * size_t(width_) + size_t(x)];
-      integral_[(size_t(y) + 1) * w1 + size_t(x) + 1] =
-          integral_[size_t(y) * w1 + size_t(x) + 1] + row;
-    }
-  }
+CostMap::CostMap(int width, int height, std::vector<double> cost) : cost_(std::move(cost)) {
+  refill(width, height, [this](size_t i) { return cost_[i]; });
 }
 
 double CostMap::rect_sum(int x0, int y0, int x1, int y1) const {

@@ -53,8 +53,6 @@ class CostMap {
   const std::vector<double>& values() const { return cost_; }
 
  private:
-  void build_integral();
-
   int width_ = 0, height_ = 0;
   std::vector<double> cost_;
   std::vector<double> integral_;  // (width+1) x (height+1) summed-area table

@@ -540,12 +540,12 @@ class OpenClBackend final : public Backend {
     k.setArg(26, cl_int(slots));
     q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
     MappedOutputs mapped{q, {}};
-    const float* rgba = mapped.template map<float>(s.out_rgba.buffer, npix * 4);
-    const cl_uint* steps = mapped.template map<cl_uint>(s.out_steps.buffer, npix);
-    const float* path = mapped.template map<float>(s.out_path.buffer, npix);
-    const cl_uchar* status = mapped.template map<cl_uchar>(s.out_status.buffer, npix);
-    const cl_int* entry = mapped.template map<cl_int>(s.out_entry.buffer, npix);
-    const cl_uint* group_counts = mapped.template map<cl_uint>(s.piece_counts.buffer, 2 * groups);
+    const float* rgba = mapped.map<float>(s.out_rgba.buffer, npix * 4);
+    const cl_uint* steps = mapped.map<cl_uint>(s.out_steps.buffer, npix);
+    const float* path = mapped.map<float>(s.out_path.buffer, npix);
+    const cl_uchar* status = mapped.map<cl_uchar>(s.out_status.buffer, npix);
+    const cl_int* entry = mapped.map<cl_int>(s.out_entry.buffer, npix);
+    const cl_uint* group_counts = mapped.map<cl_uint>(s.piece_counts.buffer, 2 * groups);
     q.finish();
     for (size_t g = 0; g < groups; ++g) {
       partial.cheap_pieces += group_counts[2 * g];
