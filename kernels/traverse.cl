@@ -10,7 +10,9 @@
 #include "shared/types.h"
 #include "shared/math.h"
 
-__kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
+#define PRAY_GROUP 64 /* pixels per work-group: kLocal of the host (opencl_backend.cpp) */
+
+__kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
                             __global const float* tf, int tf_n, int integrator, int substeps,
                             PRAY_REAL tolerance, __global const float* table, int table_n,
                             int traversal, PRAY_REAL cutoff, int step_cap,
@@ -87,3 +89,320 @@ __kernel __attribute__((reqd_work_group_size(64, 1, 1))) void pray_traverse(__gl
   out_status[p] = (uchar)status;
   out_entry[p] = end > begin ? entry_face[begin] : -1;
 }
+
+#ifndef PRAY_USE_DOUBLE
+/* pray_traverse_lanes — the same walk with PRAY_LANES rays per work-item in
+ * lock step, so that the compiler runs the common step of all of them as
+ * vector code (PoCL vectorises the lane loops: gathers for the tets and
+ * vertices, masks for the exit choice).  One work-item per PRAY_LANES
+ * consecutive pixels of a batch, a work-group the 64 pixels of one entry of
+ * group_tile.  Float, watertight traversal, the constant and auto
+ * integrators; the host runs pray_traverse otherwise.
+ *
+ * The vector step (phase A) is pray_ray_step and, for these integrators,
+ * the segment's integration when it is the common case: no tie on an edge,
+ * a consistent exit, a finite segment, one transfer-function piece whose
+ * midpoint bound meets the tolerance (auto) or the hinted piece (constant),
+ * e^-x in range.  It computes what they compute, in the same order, so a
+ * lane it commits is bitwise where the scalar code would be.  Every other
+ * case (and the step cap) leaves the lane untouched and phase B redoes that
+ * step with pray_ray_step and pray_integrate_segment themselves; phase B
+ * also moves rays to their next entry face and finishes them, as
+ * pray_trace_ray does.  Phase A restates pray_ray_step's rules, and the
+ * interpolation and compositing it uses, in select form (no branch, so that
+ * the loop vectorises); Stability.VectorLanesGiveWhatOneRayPerWorkItemGives
+ * holds the two to bitwise the same images, steps, statuses and piece
+ * counts on the stability suite.  `traversal` is unused: the arguments are
+ * pray_traverse's, so the host sets them once for either kernel. */
+#define PRAY_LANES 8
+
+/* A lane's ray to and from a PrayRay, for the scalar functions. */
+#define PRAY_LANE_FROM_RAY(L, RAY)                                          \
+  do {                                                                      \
+    tet[L] = (RAY).tet, face[L] = (RAY).face;                               \
+    id0[L] = (RAY).id[0], id1[L] = (RAY).id[1], id2[L] = (RAY).id[2];       \
+    ux0[L] = (RAY).ux[0], ux1[L] = (RAY).ux[1], ux2[L] = (RAY).ux[2];       \
+    uy0[L] = (RAY).uy[0], uy1[L] = (RAY).uy[1], uy2[L] = (RAY).uy[2];       \
+    z0[L] = (RAY).z[0], z1[L] = (RAY).z[1], z2[L] = (RAY).z[2];             \
+    s0[L] = (RAY).s[0], s1[L] = (RAY).s[1], s2[L] = (RAY).s[2];             \
+    lam0[L] = (RAY).lam[0], lam1[L] = (RAY).lam[1], lam2[L] = (RAY).lam[2]; \
+    z_in[L] = (RAY).z_in, s_in[L] = (RAY).s_in;                             \
+  } while (0)
+#define PRAY_RAY_FROM_LANE(RAY, L)                                          \
+  do {                                                                      \
+    (RAY).tet = tet[L], (RAY).face = face[L];                               \
+    (RAY).id[0] = id0[L], (RAY).id[1] = id1[L], (RAY).id[2] = id2[L];       \
+    (RAY).ux[0] = ux0[L], (RAY).ux[1] = ux1[L], (RAY).ux[2] = ux2[L];       \
+    (RAY).uy[0] = uy0[L], (RAY).uy[1] = uy1[L], (RAY).uy[2] = uy2[L];       \
+    (RAY).z[0] = z0[L], (RAY).z[1] = z1[L], (RAY).z[2] = z2[L];             \
+    (RAY).s[0] = s0[L], (RAY).s[1] = s1[L], (RAY).s[2] = s2[L];             \
+    (RAY).lam[0] = lam0[L], (RAY).lam[1] = lam1[L], (RAY).lam[2] = lam2[L]; \
+    (RAY).z_in = z_in[L], (RAY).s_in = s_in[L];                             \
+  } while (0)
+
+__kernel __attribute__((reqd_work_group_size(PRAY_GROUP / PRAY_LANES, 1, 1))) void
+pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
+                    __global const float* tf, int tf_n, int integrator, int substeps,
+                    float tolerance, __global const float* table, int table_n, int traversal,
+                    float cutoff, int step_cap, __global const int4* tile_rect,
+                    __global const int* tile_base, __global const int* group_tile, int n_pixels,
+                    int height, __global const int* offsets, __global int* entry_face,
+                    __global float* entry_depth, __global float* out_rgba, __global uint* out_steps,
+                    __global float* out_path, __global uchar* out_status, __global int* out_entry,
+                    __global uint* piece_counts, int capacity) {
+  /* lane state: the ray (PrayRay), the accumulator (PrayAccum), the counters */
+  int tet[PRAY_LANES], face[PRAY_LANES], id0[PRAY_LANES], id1[PRAY_LANES], id2[PRAY_LANES];
+  float ux0[PRAY_LANES], ux1[PRAY_LANES], ux2[PRAY_LANES], uy0[PRAY_LANES], uy1[PRAY_LANES],
+      uy2[PRAY_LANES], z0[PRAY_LANES], z1[PRAY_LANES], z2[PRAY_LANES], s0[PRAY_LANES],
+      s1[PRAY_LANES], s2[PRAY_LANES], lam0[PRAY_LANES], lam1[PRAY_LANES], lam2[PRAY_LANES],
+      z_in[PRAY_LANES], s_in[PRAY_LANES];
+  float ar[PRAY_LANES], ag[PRAY_LANES], ab[PRAY_LANES], at[PRAY_LANES], last_s[PRAY_LANES];
+  int last_piece[PRAY_LANES], has_last[PRAY_LANES];
+  uint cheap[PRAY_LANES], exact[PRAY_LANES];
+  float px[PRAY_LANES], py[PRAY_LANES], path[PRAY_LANES];
+  int steps[PRAY_LANES], status[PRAY_LANES], entry[PRAY_LANES], stop[PRAY_LANES];
+  int active[PRAY_LANES], redo[PRAY_LANES], outcome[PRAY_LANES];
+  const int base = get_global_id(0) * PRAY_LANES;
+  const int t = group_tile[get_group_id(0)];
+  const int4 r = tile_rect[t];
+  const int w = r.z - r.x, tile_pixels = w * (r.w - r.y);
+  const int adaptive = integrator == PRAY_INTEGRATOR_AUTO;
+  PRAY_FN(PrayOptics) optics;
+  int l, any;
+  uint group_cheap = 0, group_exact = 0;
+  optics.tf = tf;
+  optics.tf_n = tf_n;
+  optics.integrator = integrator;
+  optics.substeps = substeps;
+  optics.tolerance = tolerance;
+  optics.table = table;
+  optics.table_n = table_n;
+
+  /* set-up: each lane's pixel, its sorted entries, its first entry */
+  for (l = 0; l < PRAY_LANES; ++l) {
+    const int p = base + l, local_index = p - tile_base[t];
+    int begin = 0, end = 0, a;
+    active[l] = 0;
+    steps[l] = 0;
+    status[l] = 0;
+    path[l] = 0;
+    ar[l] = ag[l] = ab[l] = 0;
+    at[l] = 1;
+    last_s[l] = 0;
+    last_piece[l] = -1;
+    has_last[l] = 0;
+    cheap[l] = exact[l] = 0;
+    entry[l] = stop[l] = 0;
+    tet[l] = face[l] = id0[l] = id1[l] = id2[l] = 0;
+    ux0[l] = ux1[l] = ux2[l] = uy0[l] = uy1[l] = uy2[l] = 0;
+    z0[l] = z1[l] = z2[l] = s0[l] = s1[l] = s2[l] = lam0[l] = lam1[l] = lam2[l] = 0;
+    z_in[l] = s_in[l] = px[l] = py[l] = 0;
+    redo[l] = outcome[l] = 0;
+    if (p >= n_pixels || local_index >= tile_pixels) continue; /* padding */
+    px[l] = (float)(r.x + local_index % w) + 0.5f;
+    py[l] = (float)(height - (r.y + local_index / w)) - 0.5f;
+    if (capacity > 0) {
+      begin = p * capacity;
+      end = begin + min(offsets[p], capacity);
+    } else {
+      begin = offsets[p];
+      end = offsets[p + 1];
+    }
+    for (a = begin + 1; a < end; ++a) { /* as pray_traverse */
+      float d = entry_depth[a];
+      int f = entry_face[a], b = a - 1;
+      while (b >= begin && (entry_depth[b] < d || (entry_depth[b] == d && entry_face[b] > f))) {
+        entry_depth[b + 1] = entry_depth[b];
+        entry_face[b + 1] = entry_face[b];
+        --b;
+      }
+      entry_depth[b + 1] = d;
+      entry_face[b + 1] = f;
+    }
+    entry[l] = begin;
+    stop[l] = end;
+    if (end > begin) {
+      PRAY_FN(PrayRay) ray;
+      PRAY_FN(pray_ray_enter)(&ray, tets, sv, entry_face[begin], px[l], py[l]);
+      PRAY_LANE_FROM_RAY(l, ray);
+      status[l] = PRAY_RAY_ENTERED;
+      active[l] = 1;
+    }
+  }
+
+  for (;;) {
+    any = 0;
+    for (l = 0; l < PRAY_LANES; ++l) any |= active[l];
+    if (!any) break;
+    /* phase A: one step of every lane, committed where it is the common case */
+    for (l = 0; l < PRAY_LANES; ++l) {
+      /* every lane value loaded once, unconditionally: a load chosen by a
+       * condition is a pointer select the vectoriser cannot bound */
+      const int on = active[l], i0 = id0[l], i1 = id1[l], i2 = id2[l];
+      const float l0 = lam0[l], l1 = lam1[l], l2 = lam2[l], zi = z_in[l], si = s_in[l];
+      const float x0 = ux0[l], x1 = ux1[l], x2 = ux2[l], y0 = uy0[l], y1 = uy1[l], y2 = uy2[l];
+      __global const PrayTet* T = tets + (on ? tet[l] : 0);
+      const int d = T->v[face[l] & 3];
+      __global const float* q = sv + 4 * (long)d;
+      const float dx = q[0] - px[l], dy = q[1] - py[l], dz = q[2], ds = q[3];
+      const float sa = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i0, x0, y0);
+      const float sb = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i1, x1, y1);
+      const float sc = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i2, x2, y2);
+      const int la = !signbit(sa), lb = !signbit(sb), lc = !signbit(sc);
+      const int r0 = lb && !lc, r1 = !r0 && lc && !la, r2 = !r0 && !r1 && la && !lb;
+      /* pray_ray_step's weights and the exit face's slots */
+      const float w0 = r0 ? l0 : (r1 ? sc : -sb);
+      const float w1 = r0 ? -sc : (r1 ? l1 : sa);
+      const float w2 = r0 ? sb : (r1 ? -sa : l2);
+      const float oz0 = z0[l], oz1 = z1[l], oz2 = z2[l], os0 = s0[l], os1 = s1[l], os2 = s2[l];
+      const float nz0 = r0 ? dz : oz0, nz1 = r1 ? dz : oz1, nz2 = r2 ? dz : oz2;
+      const float ns0 = r0 ? ds : os0, ns1 = r1 ? ds : os1, ns2 = r2 ? ds : os2;
+      const int gone = r0 ? i0 : (r1 ? i1 : i2);
+      /* pray_interpolate */
+      const float sum = w0 + w1 + w2;
+      const float inv = 1.0f / sum;
+      const float zo = sum > 0.0f ? (w0 * nz0 + w1 * nz1 + w2 * nz2) * inv : zi;
+      const float so = sum > 0.0f ? (w0 * ns0 + w1 * ns1 + w2 * ns2) * inv : si;
+      const float len = fmax(zi - zo, 0.0f);
+      const int k = T->v[0] == gone ? 0 : (T->v[1] == gone ? 1 : (T->v[2] == gone ? 2 : 3));
+      const int nb = T->n[k];
+      /* the segment [s_in, so] of length len */
+      const float sf = si, acc_t = at[l];
+      const int piece = last_piece[l], cached = has_last[l], cur_steps = steps[l];
+      const float cached_s = last_s[l];
+      const int hint = piece < -1 ? -1 : (piece >= tf_n ? tf_n - 1 : piece);
+      __global const float* rec = PRAY_FN(pray_tf_record)(tf, tf_n, hint);
+      const float sm = 0.5f * (sf + so);
+      const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, sm);
+      const float dsc = fabs(so - sf);
+      const float dc = rec[PRAY_TF_COLOUR_SLOPE] * dsc;
+      const float da = fabs(rec[PRAY_TF_SLOPE + 3]) * dsc;
+      const float moment = PRAY_FN(pray_midpoint_moment)(len, da, m.a);
+      const float tau = m.a * len;
+      const int in_range = tau <= 87.0f && tau >= -88.0f;
+      const float keep = PRAY_FN(pray_exp_neg_core)(in_range ? tau : 0.0f);
+      const float lo = rec[PRAY_TF_LO], hi = rec[PRAY_TF_HI];
+      const float wt = acc_t * (1.0f - keep);
+      const float t_new = acc_t * keep;
+      /* all conditions evaluated (no short cut: every load unconditional) */
+      const int common = on & (cur_steps < step_cap) & (sa != 0.0f) & (sb != 0.0f) & (sc != 0.0f) &
+                         (r0 | r1 | r2) & isfinite(len) & isfinite(so) & in_range & (hint == piece);
+      /* auto (pray_integrate_pieces): len > 0, the cached piece, one piece, the
+       * midpoint bound; constant: the hinted piece holds the mid-scalar */
+      const int piece_ok = adaptive ? (len > 0.0f) & cached & (cached_s == sf) & (lo <= so) &
+                                          (so < hi) & (acc_t * dc * fmin(0.5f, moment) <= tolerance)
+                                    : (lo <= sm) & (sm < hi);
+      const int ok = common & piece_ok;
+      redo[l] = on && !ok;
+      outcome[l] = !ok ? 0 : (t_new <= cutoff ? 2 : (nb < 0 ? 1 : 0));
+      /* commit (stores of every lane, the old value where not ok: no masks) */
+      id0[l] = ok && r0 ? d : i0;
+      id1[l] = ok && r1 ? d : i1;
+      id2[l] = ok && r2 ? d : i2;
+      ux0[l] = ok && r0 ? dx : x0;
+      ux1[l] = ok && r1 ? dx : x1;
+      ux2[l] = ok && r2 ? dx : x2;
+      uy0[l] = ok && r0 ? dy : y0;
+      uy1[l] = ok && r1 ? dy : y1;
+      uy2[l] = ok && r2 ? dy : y2;
+      z0[l] = ok ? nz0 : oz0;
+      z1[l] = ok ? nz1 : oz1;
+      z2[l] = ok ? nz2 : oz2;
+      s0[l] = ok ? ns0 : os0;
+      s1[l] = ok ? ns1 : os1;
+      s2[l] = ok ? ns2 : os2;
+      lam0[l] = ok ? w0 : l0;
+      lam1[l] = ok ? w1 : l1;
+      lam2[l] = ok ? w2 : l2;
+      z_in[l] = ok ? zo : zi;
+      s_in[l] = ok ? so : si;
+      tet[l] = ok && nb >= 0 ? nb >> 2 : tet[l];
+      face[l] = ok && nb >= 0 ? nb & 3 : face[l];
+      steps[l] = ok ? cur_steps + 1 : cur_steps;
+      path[l] = ok ? path[l] + len : path[l];
+      ar[l] = ok ? ar[l] + wt * m.r : ar[l];
+      ag[l] = ok ? ag[l] + wt * m.g : ag[l];
+      ab[l] = ok ? ab[l] + wt * m.b : ab[l];
+      at[l] = ok ? t_new : acc_t;
+      last_s[l] = ok && adaptive ? so : cached_s;
+      cheap[l] += ok && adaptive ? 1u : 0u;
+    }
+    /* phase B: the other steps, next entries and finished rays, lane by lane */
+    for (l = 0; l < PRAY_LANES; ++l) {
+      int done = 0, exited = outcome[l] == 1;
+      if (!active[l]) continue;
+      if (outcome[l] == 2) {
+        status[l] |= PRAY_RAY_TERMINATED;
+        done = 1;
+      } else if (redo[l]) { /* exactly one iteration of pray_trace_ray's loop */
+        PRAY_FN(PrayRay) ray;
+        PRAY_FN(PrayAccum) acc;
+        float len, sa, sb;
+        int degenerate = 0, where;
+        PRAY_RAY_FROM_LANE(ray, l);
+        acc.r = ar[l], acc.g = ag[l], acc.b = ab[l], acc.t = at[l];
+        acc.last_s = last_s[l], acc.last_piece = last_piece[l], acc.has_last = has_last[l];
+        acc.cheap_pieces = cheap[l], acc.exact_pieces = exact[l];
+        if (steps[l] >= step_cap) {
+          status[l] |= PRAY_RAY_LOST;
+          done = 1;
+        } else {
+          where = PRAY_FN(pray_ray_step)(&ray, tets, sv, px[l], py[l], &len, &sa, &sb, &degenerate);
+          steps[l] += 1;
+          if (degenerate) status[l] |= PRAY_RAY_DEGENERATE;
+          if (!isfinite(len) || !isfinite(sb)) {
+            status[l] |= PRAY_RAY_LOST;
+            done = 1;
+          } else {
+            path[l] += len;
+            PRAY_FN(pray_integrate_segment)(&acc, &optics, len, sa, sb);
+            if (acc.t <= cutoff) {
+              status[l] |= PRAY_RAY_TERMINATED;
+              done = 1;
+            }
+            exited = where == PRAY_STEP_EXITED;
+          }
+        }
+        PRAY_LANE_FROM_RAY(l, ray);
+        ar[l] = acc.r, ag[l] = acc.g, ab[l] = acc.b, at[l] = acc.t;
+        last_s[l] = acc.last_s, last_piece[l] = acc.last_piece, has_last[l] = acc.has_last;
+        cheap[l] = acc.cheap_pieces, exact[l] = acc.exact_pieces;
+      }
+      if (!done && exited) { /* the next entry face, near to far */
+        if (++entry[l] < stop[l]) {
+          PRAY_FN(PrayRay) ray;
+          PRAY_FN(pray_ray_enter)(&ray, tets, sv, entry_face[entry[l]], px[l], py[l]);
+          PRAY_LANE_FROM_RAY(l, ray);
+        } else {
+          done = 1;
+        }
+      }
+      if (done) active[l] = 0;
+    }
+  }
+
+  for (l = 0; l < PRAY_LANES; ++l) {
+    const int p = base + l;
+    if (p >= n_pixels || p - tile_base[t] >= tile_pixels) continue;
+    out_rgba[4 * p + 0] = ar[l];
+    out_rgba[4 * p + 1] = ag[l];
+    out_rgba[4 * p + 2] = ab[l];
+    out_rgba[4 * p + 3] = 1.0f - at[l];
+    out_steps[p] = (uint)steps[l];
+    out_path[p] = path[l];
+    out_status[p] = (uchar)status[l];
+    {
+      int begin = capacity > 0 ? p * capacity : offsets[p];
+      int end = capacity > 0 ? begin + min(offsets[p], capacity) : offsets[p + 1];
+      out_entry[p] = end > begin ? entry_face[begin] : -1;
+    }
+    group_cheap += cheap[l];
+    group_exact += exact[l];
+  }
+  if (adaptive && (group_cheap | group_exact)) {
+    __global uint* counts = piece_counts + 2 * get_group_id(0);
+    atomic_add(&counts[0], group_cheap);
+    atomic_add(&counts[1], group_exact);
+  }
+}
+#endif

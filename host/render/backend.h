@@ -50,6 +50,10 @@ struct OpenClOptions {
   int devices = 0;  // rendering devices: 0 = every OpenCL device found
   Precision precision = Precision::Float;
   std::string extra_build_options;  // appended to the kernel build options
+  // Several rays per work-item in vector lanes where that kernel covers the
+  // frame (float, watertight, constant or auto); false: one ray per
+  // work-item always (the tests compare the two).
+  bool vector_lanes = true;
 };
 // Throws BackendUnavailable when this build or machine has no usable OpenCL.
 std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions& options);

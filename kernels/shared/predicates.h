@@ -39,14 +39,25 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_cross2)(PRAY_REAL ux, PRAY_REAL uy, PRAY_REAL wx
  *     orient(lo, hi, p') = -eta (z_lo - z_hi) w'_y with w'_y = w_y - e^2.
  * Ignoring the second kind (a rule by vertex ids instead) lets a ray lying
  * in the plane of an edge-on boundary face leave the mesh through it half-way
- * (found by the stability suite on post:12 seen down the post). */
+ * (found by the stability suite on post:12 seen down the post).
+ * pray_edge_value_untied is the value without the perturbation (a tie comes
+ * back as a zero of either sign); pray_edge_value adds it. */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_edge_value_untied)(int ia, PRAY_REAL ax, PRAY_REAL ay, int ib,
+                                                   PRAY_REAL bx, PRAY_REAL by) {
+  int flip = ia > ib;
+  PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay;
+  PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by;
+  PRAY_REAL v = PRAY_FN(pray_cross2)(lx, ly, hx, hy);
+  return flip ? -v : v;
+}
+
 PRAY_HOT PRAY_REAL PRAY_FN(pray_edge_value)(int ia, PRAY_REAL ax, PRAY_REAL ay, PRAY_REAL az,
                                             int ib, PRAY_REAL bx, PRAY_REAL by, PRAY_REAL bz) {
-  int flip = ia > ib;
-  PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay, lz = flip ? bz : az;
-  PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by, hz = flip ? az : bz;
-  PRAY_REAL v = PRAY_FN(pray_cross2)(lx, ly, hx, hy);
+  PRAY_REAL v = PRAY_FN(pray_edge_value_untied)(ia, ax, ay, ib, bx, by);
   if (v == (PRAY_REAL)0) {
+    int flip = ia > ib;
+    PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay, lz = flip ? bz : az;
+    PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by, hz = flip ? az : bz;
     PRAY_REAL dy = hy - ly, dx = hx - lx, side;
     if (dy != (PRAY_REAL)0)
       side = -dy;
@@ -57,8 +68,9 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_edge_value)(int ia, PRAY_REAL ax, PRAY_REAL ay, 
     else /* w_y = 0: -(z_lo - z_hi)(-e^2) */
       side = lz > hz ? (PRAY_REAL)1 : (PRAY_REAL)-1;
     v = PRAY_COPYSIGN((PRAY_REAL)0, side);
+    return flip ? -v : v;
   }
-  return flip ? -v : v;
+  return v;
 }
 
 /* p strictly left of the edge after perturbation. */

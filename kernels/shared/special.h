@@ -28,24 +28,29 @@
  * 1 ulp; tests/unit/integrator_test.cpp checks <= 2), times 2^-n built in the
  * exponent bits.  Outside [-88, 87] (denormal or overflowing results, NaN)
  * and in double: the library exp. */
+/* The float routine for x in [-88, 87] (no range check). */
+PRAY_HOT float PRAY_FN(pray_exp_neg_core)(float xf) {
+  float n, z, z2, p;
+  /* x / ln2 rounded to nearest by the 1.5 * 2^23 shift (no floor(): PoCL's
+   * is a dozen instructions with branches) */
+  n = PRAY_FMA(xf, 1.44269504088896341f, 12582912.0f) - 12582912.0f;
+  z = PRAY_FMA(n, -0.693359375f, xf);  /* ln2_hi: exact product */
+  z = -PRAY_FMA(n, 2.12194440e-4f, z); /* ln2 = hi - 2.12e-4 (lo) */
+  /* P(z) by Estrin's scheme: half the dependent chain of Horner's */
+  z2 = z * z;
+  p = PRAY_FMA(PRAY_FMA(1.9875691500e-4f, z, 1.3981999507e-3f), z2 * z2,
+               PRAY_FMA(PRAY_FMA(8.3334519073e-3f, z, 4.1665795894e-2f), z2,
+                        PRAY_FMA(1.6666665459e-1f, z, 5.0000001201e-1f)));
+  p = PRAY_FMA(p, z2, z) + 1.0f;
+  return p * PRAY_AS_FLOAT((127 - (int)n) << 23); /* 2^-n, n <= 126 */
+}
+
 PRAY_HOT PRAY_REAL PRAY_FN(pray_exp_neg)(PRAY_REAL x) {
   if (PRAY_SPECIAL_DOUBLE) return PRAY_EXP(-x);
   {
     const float xf = (float)x;
-    float n, z, z2, p;
     if (!(xf <= 87.0f && xf >= -88.0f)) return PRAY_EXP(-x); /* denormal, overflow, NaN */
-    /* x / ln2 rounded to nearest by the 1.5 * 2^23 shift (no floor(): PoCL's
-     * is a dozen instructions with branches) */
-    n = PRAY_FMA(xf, 1.44269504088896341f, 12582912.0f) - 12582912.0f;
-    z = PRAY_FMA(n, -0.693359375f, xf);  /* ln2_hi: exact product */
-    z = -PRAY_FMA(n, 2.12194440e-4f, z); /* ln2 = hi - 2.12e-4 (lo) */
-    /* P(z) by Estrin's scheme: half the dependent chain of Horner's */
-    z2 = z * z;
-    p = PRAY_FMA(PRAY_FMA(1.9875691500e-4f, z, 1.3981999507e-3f), z2 * z2,
-                 PRAY_FMA(PRAY_FMA(8.3334519073e-3f, z, 4.1665795894e-2f), z2,
-                          PRAY_FMA(1.6666665459e-1f, z, 5.0000001201e-1f)));
-    p = PRAY_FMA(p, z2, z) + 1.0f;
-    return (PRAY_REAL)(p * PRAY_AS_FLOAT((127 - (int)n) << 23)); /* 2^-n, n <= 126 */
+    return (PRAY_REAL)PRAY_FN(pray_exp_neg_core)(xf);
   }
 }
 

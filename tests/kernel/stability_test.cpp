@@ -41,6 +41,38 @@ TEST_P(Stability, DefaultMethodLosesNoRayAndMeetsItsBound) {
   }
 }
 
+// The vector-lanes traversal kernel (several rays per work-item, the common
+// step as vector code, every other step redone by the scalar functions) must
+// give bitwise what one ray per work-item gives, on exactly the cases where
+// the redo paths run: ties on edges and vertices, slivers, edge-on faces,
+// re-entries, scales, the opaque band.
+TEST_P(Stability, VectorLanesGiveWhatOneRayPerWorkItemGives) {
+  const Case c = stability::cases()[GetParam()];
+  SCOPED_TRACE(c.name + ": " + c.what);
+  const TetMesh mesh = c.mesh();
+  OpenClOptions o;
+  auto lanes = make_opencl_backend(o);
+  o.vector_lanes = false;
+  auto single = make_opencl_backend(o);
+  for (const int integrator : {PRAY_INTEGRATOR_AUTO, PRAY_INTEGRATOR_CONSTANT}) {
+    const FrameResult a = stability::render_case(*lanes, c, mesh, integrator,
+                                                 PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+    const FrameResult b = stability::render_case(*single, c, mesh, integrator,
+                                                 PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+    ASSERT_GT(a.counters.rays, 0);
+    EXPECT_EQ(a.buffers.image.rgba, b.buffers.image.rgba) << integrator;
+    EXPECT_EQ(a.buffers.steps, b.buffers.steps) << integrator;
+    EXPECT_EQ(a.buffers.path, b.buffers.path) << integrator;
+    EXPECT_EQ(a.buffers.status, b.buffers.status) << integrator;
+    EXPECT_EQ(a.buffers.entry, b.buffers.entry) << integrator;
+    EXPECT_EQ(a.counters.lost_rays, b.counters.lost_rays) << integrator;
+    EXPECT_EQ(a.counters.degenerate_rays, b.counters.degenerate_rays) << integrator;
+    EXPECT_EQ(a.counters.terminated_rays, b.counters.terminated_rays) << integrator;
+    EXPECT_EQ(a.counters.cheap_pieces, b.counters.cheap_pieces) << integrator;
+    EXPECT_EQ(a.counters.exact_pieces, b.counters.exact_pieces) << integrator;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Cases, Stability, ::testing::Range<size_t>(0, stability::cases().size()),
                          [](const ::testing::TestParamInfo<size_t>& param) {
                            std::string n = stability::cases()[param.param].name;

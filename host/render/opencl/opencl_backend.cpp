@@ -45,6 +45,9 @@ constexpr int kEntrySlots = kOpenClEntrySlots;  // util/memory.h
 // loop-heavy kernels halves throughput on its pthread device (few, huge
 // work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
 constexpr size_t kLocal = 64;
+// Rays per work-item of pray_traverse_lanes (PRAY_LANES): a work-group of
+// kLocal / kLanes work-items covers the kLocal pixels of one group_tile entry.
+constexpr size_t kLanes = 8;
 
 size_t round_up(size_t n, size_t to) {
   return (n + to - 1) / to * to;
@@ -105,6 +108,7 @@ struct MappedOutputs {
 struct DeviceState {
   cl::CommandQueue queue;
   cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
+  cl::Kernel traverse_lanes;  // float programs only (kernels/traverse.cl)
   GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor,
       chunk_sum, total, overflow, entry_face, entry_depth, out_rgba, out_steps, out_path,
       out_status, out_entry, piece_counts;
@@ -116,7 +120,8 @@ struct DeviceState {
 
 class OpenClBackend final : public Backend {
  public:
-  explicit OpenClBackend(const OpenClOptions& options) : precision_(options.precision) {
+  explicit OpenClBackend(const OpenClOptions& options)
+      : precision_(options.precision), vector_lanes_(options.vector_lanes) {
     cl_runtime::ensure_kernel_cache_dir();
     devices_ = cl_runtime::discover(options.devices);
     if (devices_.devices.empty())
@@ -152,6 +157,11 @@ class OpenClBackend final : public Backend {
         s.scan_sums = cl::Kernel(project_, "pray_scan_sums");
         s.scan_write = cl::Kernel(project_, "pray_scan_write");
         s.traverse = cl::Kernel(traverse_, "pray_traverse");
+        if (precision_ == Precision::Float)
+          s.traverse_lanes = cl::Kernel(traverse_, "pray_traverse_lanes");
+        // Lanes pay off where a work-item runs as vector code on one core
+        // (PoCL's CPU devices); a GPU has its SIMD across work-items already.
+        if ((d.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) == 0) vector_lanes_ = false;
         states_.push_back(std::move(s));
       }
       return 0;
@@ -508,7 +518,13 @@ class OpenClBackend final : public Backend {
     s.out_path.ensure(cx, npix * sizeof(float));
     s.out_status.ensure(cx, npix * sizeof(cl_uchar));
     s.out_entry.ensure(cx, npix * sizeof(cl_int));
-    cl::Kernel& k = s.traverse;
+    // Several rays per work-item in vector lanes where that kernel covers
+    // the frame's options (kernels/traverse.cl, pray_traverse_lanes).
+    const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
+                       ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
+                       (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
+                        ctx.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
+    cl::Kernel& k = lanes ? s.traverse_lanes : s.traverse;
     k.setArg(0, tets_);
     k.setArg(1, sv_.buffer);
     k.setArg(2, tf_.buffer);
@@ -538,7 +554,11 @@ class OpenClBackend final : public Backend {
     q.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0, 2 * groups * sizeof(cl_uint));
     k.setArg(25, s.piece_counts.buffer);
     k.setArg(26, cl_int(slots));
-    q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
+    if (lanes)
+      q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
+                             cl::NDRange(kLocal / kLanes));
+    else
+      q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
     MappedOutputs mapped{q, {}};
     const float* rgba = mapped.map<float>(s.out_rgba.buffer, npix * 4);
     const cl_uint* steps = mapped.map<cl_uint>(s.out_steps.buffer, npix);
@@ -576,6 +596,7 @@ class OpenClBackend final : public Backend {
   }
 
   Precision precision_;
+  bool vector_lanes_;
   cl_runtime::Devices devices_;
   cl::Program project_, traverse_;
   std::vector<DeviceState> states_;
