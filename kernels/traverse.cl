@@ -100,20 +100,20 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
  * integrators; the host runs pray_traverse otherwise.
  *
  * The vector step (phase A) is pray_ray_step and, for these integrators,
- * the segment's integration when it is the common case: no tie on an edge,
- * a consistent exit, a finite segment, one transfer-function piece whose
- * midpoint bound meets the tolerance (auto) or the hinted piece (constant),
- * e^-x in range.  It computes what they compute, in the same order, so a
- * lane it commits is bitwise where the scalar code would be.  Every other
- * case (and the step cap) leaves the lane untouched and phase B redoes that
- * step with pray_ray_step and pray_integrate_segment themselves; phase B
- * also moves rays to their next entry face and finishes them, as
- * pray_trace_ray does.  Phase A restates pray_ray_step's rules, and the
- * interpolation and compositing it uses, in select form (no branch, so that
- * the loop vectorises); Stability.VectorLanesGiveWhatOneRayPerWorkItemGives
- * holds the two to bitwise the same images, steps, statuses and piece
- * counts on the stability suite.  `traversal` is unused: the arguments are
- * pray_traverse's, so the host sets them once for either kernel. */
+ * the segment's integration when it is the common case: a consistent exit, a finite segment, one
+ * transfer-function piece whose midpoint bound meets the tolerance (auto) or the hinted piece
+ * (constant), e^-x in range.  It computes what they compute, in the same order, so a lane it
+ * commits is bitwise where the scalar code would be.  A step whose walk is the common case but
+ * whose segment is not (a crossing of a control point, Simpson's rule or the closed form, e^-x out
+ * of range) is committed and phase B integrates its segment with pray_integrate_segment; any other
+ * step (an inconsistent exit, a non-finite segment, the step cap)
+ * leaves the lane untouched and phase B redoes it with pray_ray_step and
+ * pray_integrate_segment themselves.  Phase B also moves rays to their next
+ * entry face and finishes them, as pray_trace_ray does.  Phase A restates pray_ray_step's rules,
+ * and the interpolation and compositing it uses, in select form (no branch, so that the loop
+ * vectorises); Stability.VectorLanesGiveWhatOneRayPerWorkItemGives holds the two to bitwise the
+ * same images, steps, statuses and piece counts on the stability suite.  `traversal` is unused: the
+ * arguments are pray_traverse's, so the host sets them once for either kernel. */
 #define PRAY_LANES 8
 
 /* A lane's ray to and from a PrayRay, for the scalar functions. */
@@ -162,6 +162,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
   float px[PRAY_LANES], py[PRAY_LANES], path[PRAY_LANES];
   int steps[PRAY_LANES], status[PRAY_LANES], entry[PRAY_LANES], stop[PRAY_LANES];
   int active[PRAY_LANES], redo[PRAY_LANES], outcome[PRAY_LANES];
+  float seg_len[PRAY_LANES], seg_from[PRAY_LANES], seg_to[PRAY_LANES]; /* redo 2's segment */
   const int base = get_global_id(0) * PRAY_LANES;
   const int t = group_tile[get_group_id(0)];
   const int4 r = tile_rect[t];
@@ -198,6 +199,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     z0[l] = z1[l] = z2[l] = s0[l] = s1[l] = s2[l] = lam0[l] = lam1[l] = lam2[l] = 0;
     z_in[l] = s_in[l] = px[l] = py[l] = 0;
     redo[l] = outcome[l] = 0;
+    seg_len[l] = seg_from[l] = seg_to[l] = 0;
     if (p >= n_pixels || local_index >= tile_pixels) continue; /* padding */
     px[l] = (float)(r.x + local_index % w) + 0.5f;
     py[l] = (float)(height - (r.y + local_index / w)) - 0.5f;
@@ -241,20 +243,25 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       const int on = active[l], i0 = id0[l], i1 = id1[l], i2 = id2[l];
       const float l0 = lam0[l], l1 = lam1[l], l2 = lam2[l], zi = z_in[l], si = s_in[l];
       const float x0 = ux0[l], x1 = ux1[l], x2 = ux2[l], y0 = uy0[l], y1 = uy1[l], y2 = uy2[l];
+      const float oz0 = z0[l], oz1 = z1[l], oz2 = z2[l], os0 = s0[l], os1 = s1[l], os2 = s2[l];
       __global const PrayTet* T = tets + (on ? tet[l] : 0);
       const int d = T->v[face[l] & 3];
       __global const float* q = sv + 4 * (long)d;
       const float dx = q[0] - px[l], dy = q[1] - py[l], dz = q[2], ds = q[3];
-      const float sa = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i0, x0, y0);
-      const float sb = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i1, x1, y1);
-      const float sc = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i2, x2, y2);
+      const float ua = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i0, x0, y0);
+      const float ub = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i1, x1, y1);
+      const float uc = PRAY_FN(pray_edge_value_untied)(d, dx, dy, i2, x2, y2);
+      /* pray_edge_value: a tie by the perturbation (views along the grid's
+       * axes tie on every step) */
+      const float sa = ua != 0.0f ? ua : PRAY_FN(pray_edge_tie)(d, dx, dy, dz, i0, x0, y0, oz0);
+      const float sb = ub != 0.0f ? ub : PRAY_FN(pray_edge_tie)(d, dx, dy, dz, i1, x1, y1, oz1);
+      const float sc = uc != 0.0f ? uc : PRAY_FN(pray_edge_tie)(d, dx, dy, dz, i2, x2, y2, oz2);
       const int la = !signbit(sa), lb = !signbit(sb), lc = !signbit(sc);
       const int r0 = lb && !lc, r1 = !r0 && lc && !la, r2 = !r0 && !r1 && la && !lb;
       /* pray_ray_step's weights and the exit face's slots */
       const float w0 = r0 ? l0 : (r1 ? sc : -sb);
       const float w1 = r0 ? -sc : (r1 ? l1 : sa);
       const float w2 = r0 ? sb : (r1 ? -sa : l2);
-      const float oz0 = z0[l], oz1 = z1[l], oz2 = z2[l], os0 = s0[l], os1 = s1[l], os2 = s2[l];
       const float nz0 = r0 ? dz : oz0, nz1 = r1 ? dz : oz1, nz2 = r2 ? dz : oz2;
       const float ns0 = r0 ? ds : os0, ns1 = r1 ? ds : os1, ns2 = r2 ? ds : os2;
       const int gone = r0 ? i0 : (r1 ? i1 : i2);
@@ -284,42 +291,49 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       const float lo = rec[PRAY_TF_LO], hi = rec[PRAY_TF_HI];
       const float wt = acc_t * (1.0f - keep);
       const float t_new = acc_t * keep;
-      /* all conditions evaluated (no short cut: every load unconditional) */
-      const int common = on & (cur_steps < step_cap) & (sa != 0.0f) & (sb != 0.0f) & (sc != 0.0f) &
-                         (r0 | r1 | r2) & isfinite(len) & isfinite(so) & in_range & (hint == piece);
+      /* all conditions evaluated (no short cut: every load unconditional):
+       * the walk's common case, then the segment's */
+      const int walk_ok =
+          on & (cur_steps < step_cap) & (r0 | r1 | r2) & isfinite(len) & isfinite(so);
       /* auto (pray_integrate_pieces): len > 0, the cached piece, one piece, the
        * midpoint bound; constant: the hinted piece holds the mid-scalar */
       const int piece_ok = adaptive ? (len > 0.0f) & cached & (cached_s == sf) & (lo <= so) &
                                           (so < hi) & (acc_t * dc * fmin(0.5f, moment) <= tolerance)
                                     : (lo <= sm) & (sm < hi);
-      const int ok = common & piece_ok;
-      redo[l] = on && !ok;
-      outcome[l] = !ok ? 0 : (t_new <= cutoff ? 2 : (nb < 0 ? 1 : 0));
-      /* commit (stores of every lane, the old value where not ok: no masks) */
-      id0[l] = ok && r0 ? d : i0;
-      id1[l] = ok && r1 ? d : i1;
-      id2[l] = ok && r2 ? d : i2;
-      ux0[l] = ok && r0 ? dx : x0;
-      ux1[l] = ok && r1 ? dx : x1;
-      ux2[l] = ok && r2 ? dx : x2;
-      uy0[l] = ok && r0 ? dy : y0;
-      uy1[l] = ok && r1 ? dy : y1;
-      uy2[l] = ok && r2 ? dy : y2;
-      z0[l] = ok ? nz0 : oz0;
-      z1[l] = ok ? nz1 : oz1;
-      z2[l] = ok ? nz2 : oz2;
-      s0[l] = ok ? ns0 : os0;
-      s1[l] = ok ? ns1 : os1;
-      s2[l] = ok ? ns2 : os2;
-      lam0[l] = ok ? w0 : l0;
-      lam1[l] = ok ? w1 : l1;
-      lam2[l] = ok ? w2 : l2;
-      z_in[l] = ok ? zo : zi;
-      s_in[l] = ok ? so : si;
-      tet[l] = ok && nb >= 0 ? nb >> 2 : tet[l];
-      face[l] = ok && nb >= 0 ? nb & 3 : face[l];
-      steps[l] = ok ? cur_steps + 1 : cur_steps;
-      path[l] = ok ? path[l] + len : path[l];
+      const int seg_ok = in_range & (hint == piece) & piece_ok;
+      const int ok = walk_ok & seg_ok;
+      /* phase B: 1 redoes the whole step, 2 only integrates the segment */
+      redo[l] = !on ? 0 : (!walk_ok ? 1 : (!seg_ok ? 2 : 0));
+      outcome[l] = !walk_ok ? 0 : (ok && t_new <= cutoff ? 2 : (nb < 0 ? 1 : 0));
+      seg_len[l] = len;
+      seg_from[l] = sf;
+      seg_to[l] = so;
+      /* commit (stores of every lane, the old value where not taken: no masks):
+       * the walk where walk_ok, the accumulator where ok */
+      id0[l] = walk_ok && r0 ? d : i0;
+      id1[l] = walk_ok && r1 ? d : i1;
+      id2[l] = walk_ok && r2 ? d : i2;
+      ux0[l] = walk_ok && r0 ? dx : x0;
+      ux1[l] = walk_ok && r1 ? dx : x1;
+      ux2[l] = walk_ok && r2 ? dx : x2;
+      uy0[l] = walk_ok && r0 ? dy : y0;
+      uy1[l] = walk_ok && r1 ? dy : y1;
+      uy2[l] = walk_ok && r2 ? dy : y2;
+      z0[l] = walk_ok ? nz0 : oz0;
+      z1[l] = walk_ok ? nz1 : oz1;
+      z2[l] = walk_ok ? nz2 : oz2;
+      s0[l] = walk_ok ? ns0 : os0;
+      s1[l] = walk_ok ? ns1 : os1;
+      s2[l] = walk_ok ? ns2 : os2;
+      lam0[l] = walk_ok ? w0 : l0;
+      lam1[l] = walk_ok ? w1 : l1;
+      lam2[l] = walk_ok ? w2 : l2;
+      z_in[l] = walk_ok ? zo : zi;
+      s_in[l] = walk_ok ? so : si;
+      tet[l] = walk_ok && nb >= 0 ? nb >> 2 : tet[l];
+      face[l] = walk_ok && nb >= 0 ? nb & 3 : face[l];
+      steps[l] = walk_ok ? cur_steps + 1 : cur_steps;
+      path[l] = walk_ok ? path[l] + len : path[l];
       ar[l] = ok ? ar[l] + wt * m.r : ar[l];
       ag[l] = ok ? ag[l] + wt * m.g : ag[l];
       ab[l] = ok ? ab[l] + wt * m.b : ab[l];
@@ -334,7 +348,20 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       if (outcome[l] == 2) {
         status[l] |= PRAY_RAY_TERMINATED;
         done = 1;
-      } else if (redo[l]) { /* exactly one iteration of pray_trace_ray's loop */
+      } else if (redo[l] == 2) { /* the walk committed, the segment by the scalar integrator */
+        PRAY_FN(PrayAccum) acc;
+        acc.r = ar[l], acc.g = ag[l], acc.b = ab[l], acc.t = at[l];
+        acc.last_s = last_s[l], acc.last_piece = last_piece[l], acc.has_last = has_last[l];
+        acc.cheap_pieces = cheap[l], acc.exact_pieces = exact[l];
+        PRAY_FN(pray_integrate_segment)(&acc, &optics, seg_len[l], seg_from[l], seg_to[l]);
+        ar[l] = acc.r, ag[l] = acc.g, ab[l] = acc.b, at[l] = acc.t;
+        last_s[l] = acc.last_s, last_piece[l] = acc.last_piece, has_last[l] = acc.has_last;
+        cheap[l] = acc.cheap_pieces, exact[l] = acc.exact_pieces;
+        if (acc.t <= cutoff) {
+          status[l] |= PRAY_RAY_TERMINATED;
+          done = 1;
+        }
+      } else if (redo[l] == 1) { /* exactly one iteration of pray_trace_ray's loop */
         PRAY_FN(PrayRay) ray;
         PRAY_FN(PrayAccum) acc;
         float len, sa, sb;

@@ -51,25 +51,27 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_edge_value_untied)(int ia, PRAY_REAL ax, PRAY_RE
   return flip ? -v : v;
 }
 
+/* The perturbed sign of a tie (an edge value exactly zero), as +0 or -0: the
+ * rules above, branch-free (selects only, so that it vectorises). */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_edge_tie)(int ia, PRAY_REAL ax, PRAY_REAL ay, PRAY_REAL az, int ib,
+                                          PRAY_REAL bx, PRAY_REAL by, PRAY_REAL bz) {
+  const int flip = ia > ib;
+  const PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay, lz = flip ? bz : az;
+  const PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by, hz = flip ? az : bz;
+  const PRAY_REAL dy = hy - ly, dx = hx - lx;
+  const PRAY_REAL edge_on = (lz > hz) == (ly > (PRAY_REAL)0) ? (PRAY_REAL)-1 : (PRAY_REAL)1;
+  const PRAY_REAL on_axis = lz > hz ? (PRAY_REAL)1 : (PRAY_REAL)-1; /* w_y = 0 */
+  const PRAY_REAL side = dy != (PRAY_REAL)0
+                             ? -dy
+                             : (dx != (PRAY_REAL)0 ? dx : (ly != (PRAY_REAL)0 ? edge_on : on_axis));
+  const PRAY_REAL v = PRAY_COPYSIGN((PRAY_REAL)0, side);
+  return flip ? -v : v;
+}
+
 PRAY_HOT PRAY_REAL PRAY_FN(pray_edge_value)(int ia, PRAY_REAL ax, PRAY_REAL ay, PRAY_REAL az,
                                             int ib, PRAY_REAL bx, PRAY_REAL by, PRAY_REAL bz) {
   PRAY_REAL v = PRAY_FN(pray_edge_value_untied)(ia, ax, ay, ib, bx, by);
-  if (v == (PRAY_REAL)0) {
-    int flip = ia > ib;
-    PRAY_REAL lx = flip ? bx : ax, ly = flip ? by : ay, lz = flip ? bz : az;
-    PRAY_REAL hx = flip ? ax : bx, hy = flip ? ay : by, hz = flip ? az : bz;
-    PRAY_REAL dy = hy - ly, dx = hx - lx, side;
-    if (dy != (PRAY_REAL)0)
-      side = -dy;
-    else if (dx != (PRAY_REAL)0)
-      side = dx;
-    else if (ly != (PRAY_REAL)0) /* -(z_lo - z_hi) w_y */
-      side = (lz > hz) == (ly > (PRAY_REAL)0) ? (PRAY_REAL)-1 : (PRAY_REAL)1;
-    else /* w_y = 0: -(z_lo - z_hi)(-e^2) */
-      side = lz > hz ? (PRAY_REAL)1 : (PRAY_REAL)-1;
-    v = PRAY_COPYSIGN((PRAY_REAL)0, side);
-    return flip ? -v : v;
-  }
+  if (v == (PRAY_REAL)0) return PRAY_FN(pray_edge_tie)(ia, ax, ay, az, ib, bx, by, bz);
   return v;
 }
 
