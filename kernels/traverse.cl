@@ -5,12 +5,62 @@
  * its cost (steps, path length), status and first entry face, and the
  * integrator's piece counts per work-group.  Entries come in
  * fixed slots (capacity > 0) or per-pixel lists (project.cl).  Every loop is bounded: the
- * entry list by its length, the walk by step_cap (a lost ray, never a hang). */
+ * entry list by its length, the walk by step_cap (a lost ray, never a hang).
+ * pray_traverse_lanes (below) does the same for 8 pixels per work-item, the
+ * common step as vector code; the host picks it on CPU devices for float, the
+ * watertight walk and the constant or auto integrator. */
 #include "shared/cl_prelude.h"
 #include "shared/types.h"
 #include "shared/math.h"
 
 #define PRAY_GROUP 64 /* pixels per work-group: kLocal of the host (opencl_backend.cpp) */
+
+/* The integrators' parameters, as the kernels' arguments give them. */
+inline PRAY_FN(PrayOptics)
+    pray_kernel_optics(__global const float* tf, int tf_n, int integrator, int substeps,
+                       PRAY_REAL tolerance, __global const float* table, int table_n) {
+  PRAY_FN(PrayOptics) optics;
+  optics.tf = tf;
+  optics.tf_n = tf_n;
+  optics.integrator = integrator;
+  optics.substeps = substeps;
+  optics.tolerance = tolerance;
+  optics.table = table;
+  optics.table_n = table_n;
+  return optics;
+}
+
+/* The entries of batch pixel p, [*begin, *end) of entry_face / entry_depth:
+ * fixed slots (pray_fill_slots; offsets holds the counts) or per-pixel lists
+ * (CSR). */
+inline void pray_pixel_entries(__global const int* offsets, int capacity, int p, int* begin,
+                               int* end) {
+  if (capacity > 0) {
+    *begin = p * capacity;
+    *end = *begin + min(offsets[p], capacity);
+  } else {
+    *begin = offsets[p];
+    *end = offsets[p + 1];
+  }
+}
+
+/* Insertion sort of a pixel's entries: depth descending (near first), then
+ * face code -- the host's order (projection.cpp). */
+inline void pray_sort_entries(__global int* entry_face, __global PRAY_REAL* entry_depth, int begin,
+                              int end) {
+  int a;
+  for (a = begin + 1; a < end; ++a) {
+    PRAY_REAL d = entry_depth[a];
+    int f = entry_face[a], b = a - 1;
+    while (b >= begin && (entry_depth[b] < d || (entry_depth[b] == d && entry_face[b] > f))) {
+      entry_depth[b + 1] = entry_depth[b];
+      entry_face[b + 1] = entry_face[b];
+      --b;
+    }
+    entry_depth[b + 1] = d;
+    entry_face[b + 1] = f;
+  }
+}
 
 __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
                             __global const float* tf, int tf_n, int integrator, int substeps,
@@ -25,20 +75,14 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
                             __global uchar* out_status, __global int* out_entry,
                             __global uint* piece_counts, int capacity) {
   int p = get_global_id(0);
-  int t, local_index, w, col, row, begin, end, a, steps = 0;
+  int t, local_index, w, col, row, begin, end, steps = 0;
   int4 r;
   unsigned status = 0;
   PRAY_REAL path = 0;
   PRAY_FN(PrayAccum) acc = PRAY_FN(pray_accum_init)();
-  PRAY_FN(PrayOptics) optics;
+  const PRAY_FN(PrayOptics) optics =
+      pray_kernel_optics(tf, tf_n, integrator, substeps, tolerance, table, table_n);
   if (p >= n_pixels) return;
-  optics.tf = tf;
-  optics.tf_n = tf_n;
-  optics.integrator = integrator;
-  optics.substeps = substeps;
-  optics.tolerance = tolerance;
-  optics.table = table;
-  optics.table_n = table_n;
   /* the tile holding batch pixel p: every tile starts on a work-group and is
    * padded to whole work-groups (the host's group_tile) */
   t = group_tile[get_group_id(0)];
@@ -48,30 +92,13 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
   if (local_index >= w * (r.w - r.y)) return; /* padding */
   col = r.x + local_index % w;
   row = r.y + local_index / w;
-  if (capacity > 0) { /* fixed slots (pray_fill_slots): offsets holds the counts */
-    begin = p * capacity;
-    end = begin + min(offsets[p], capacity);
-  } else { /* per-pixel lists (CSR) */
-    begin = offsets[p];
-    end = offsets[p + 1];
-  }
-  /* insertion sort: depth descending (near first), then face code */
-  for (a = begin + 1; a < end; ++a) {
-    PRAY_REAL d = entry_depth[a];
-    int f = entry_face[a], b = a - 1;
-    while (b >= begin && (entry_depth[b] < d || (entry_depth[b] == d && entry_face[b] > f))) {
-      entry_depth[b + 1] = entry_depth[b];
-      entry_face[b + 1] = entry_face[b];
-      --b;
-    }
-    entry_depth[b + 1] = d;
-    entry_face[b + 1] = f;
-  }
+  pray_pixel_entries(offsets, capacity, p, &begin, &end);
+  pray_sort_entries(entry_face, entry_depth, begin, end);
   if (end > begin)
     status = PRAY_FN(pray_trace_ray)(tets, sv, entry_face + begin, end - begin,
                                      (PRAY_REAL)col + (PRAY_REAL)0.5,
-                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics,
-                                     traversal, cutoff, step_cap, &acc, &steps, &path);
+                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics, traversal,
+                                     cutoff, step_cap, &acc, &steps, &path);
   /* One pair of counters per work-group: a work-group runs on one core, so
    * its atomics never bounce a cache line between cores (one pair for the
    * whole batch cost two contended atomics per pixel); the host sums them. */
@@ -168,21 +195,15 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
   const int4 r = tile_rect[t];
   const int w = r.z - r.x, tile_pixels = w * (r.w - r.y);
   const int adaptive = integrator == PRAY_INTEGRATOR_AUTO;
-  PRAY_FN(PrayOptics) optics;
+  const PRAY_FN(PrayOptics) optics =
+      pray_kernel_optics(tf, tf_n, integrator, substeps, tolerance, table, table_n);
   int l, any;
   uint group_cheap = 0, group_exact = 0;
-  optics.tf = tf;
-  optics.tf_n = tf_n;
-  optics.integrator = integrator;
-  optics.substeps = substeps;
-  optics.tolerance = tolerance;
-  optics.table = table;
-  optics.table_n = table_n;
 
   /* set-up: each lane's pixel, its sorted entries, its first entry */
   for (l = 0; l < PRAY_LANES; ++l) {
     const int p = base + l, local_index = p - tile_base[t];
-    int begin = 0, end = 0, a;
+    int begin = 0, end = 0;
     active[l] = 0;
     steps[l] = 0;
     status[l] = 0;
@@ -203,24 +224,8 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     if (p >= n_pixels || local_index >= tile_pixels) continue; /* padding */
     px[l] = (float)(r.x + local_index % w) + 0.5f;
     py[l] = (float)(height - (r.y + local_index / w)) - 0.5f;
-    if (capacity > 0) {
-      begin = p * capacity;
-      end = begin + min(offsets[p], capacity);
-    } else {
-      begin = offsets[p];
-      end = offsets[p + 1];
-    }
-    for (a = begin + 1; a < end; ++a) { /* as pray_traverse */
-      float d = entry_depth[a];
-      int f = entry_face[a], b = a - 1;
-      while (b >= begin && (entry_depth[b] < d || (entry_depth[b] == d && entry_face[b] > f))) {
-        entry_depth[b + 1] = entry_depth[b];
-        entry_face[b + 1] = entry_face[b];
-        --b;
-      }
-      entry_depth[b + 1] = d;
-      entry_face[b + 1] = f;
-    }
+    pray_pixel_entries(offsets, capacity, p, &begin, &end);
+    pray_sort_entries(entry_face, entry_depth, begin, end);
     entry[l] = begin;
     stop[l] = end;
     if (end > begin) {
@@ -419,8 +424,8 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     out_path[p] = path[l];
     out_status[p] = (uchar)status[l];
     {
-      int begin = capacity > 0 ? p * capacity : offsets[p];
-      int end = capacity > 0 ? begin + min(offsets[p], capacity) : offsets[p + 1];
+      int begin, end;
+      pray_pixel_entries(offsets, capacity, p, &begin, &end);
       out_entry[p] = end > begin ? entry_face[begin] : -1;
     }
     group_cheap += cheap[l];
