@@ -189,7 +189,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
   float px[PRAY_LANES], py[PRAY_LANES], path[PRAY_LANES];
   int steps[PRAY_LANES], status[PRAY_LANES], entry[PRAY_LANES], stop[PRAY_LANES];
   int active[PRAY_LANES], redo[PRAY_LANES], outcome[PRAY_LANES];
-  float seg_len[PRAY_LANES], seg_from[PRAY_LANES], seg_to[PRAY_LANES]; /* redo 2's segment */
+  float seg_len[PRAY_LANES], seg_from[PRAY_LANES]; /* redo 2's segment: to s_in, committed */
   const int base = get_global_id(0) * PRAY_LANES;
   const int t = group_tile[get_group_id(0)];
   const int4 r = tile_rect[t];
@@ -220,7 +220,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     z0[l] = z1[l] = z2[l] = s0[l] = s1[l] = s2[l] = lam0[l] = lam1[l] = lam2[l] = 0;
     z_in[l] = s_in[l] = px[l] = py[l] = 0;
     redo[l] = outcome[l] = 0;
-    seg_len[l] = seg_from[l] = seg_to[l] = 0;
+    seg_len[l] = seg_from[l] = 0;
     if (p >= n_pixels || local_index >= tile_pixels) continue; /* padding */
     px[l] = (float)(r.x + local_index % w) + 0.5f;
     py[l] = (float)(height - (r.y + local_index / w)) - 0.5f;
@@ -312,7 +312,6 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       outcome[l] = !walk_ok ? 0 : (ok && t_new <= cutoff ? 2 : (nb < 0 ? 1 : 0));
       seg_len[l] = len;
       seg_from[l] = sf;
-      seg_to[l] = so;
       /* commit (stores of every lane, the old value where not taken: no masks):
        * the walk where walk_ok, the accumulator where ok */
       id0[l] = walk_ok && r0 ? d : i0;
@@ -353,52 +352,46 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       if (outcome[l] == 2) {
         status[l] |= PRAY_RAY_TERMINATED;
         done = 1;
-      } else if (redo[l] == 2) { /* the walk committed, the segment by the scalar integrator */
-        PRAY_FN(PrayAccum) acc;
-        acc.r = ar[l], acc.g = ag[l], acc.b = ab[l], acc.t = at[l];
-        acc.last_s = last_s[l], acc.last_piece = last_piece[l], acc.has_last = has_last[l];
-        acc.cheap_pieces = cheap[l], acc.exact_pieces = exact[l];
-        PRAY_FN(pray_integrate_segment)(&acc, &optics, seg_len[l], seg_from[l], seg_to[l]);
-        ar[l] = acc.r, ag[l] = acc.g, ab[l] = acc.b, at[l] = acc.t;
-        last_s[l] = acc.last_s, last_piece[l] = acc.last_piece, has_last[l] = acc.has_last;
-        cheap[l] = acc.cheap_pieces, exact[l] = acc.exact_pieces;
-        if (acc.t <= cutoff) {
-          status[l] |= PRAY_RAY_TERMINATED;
-          done = 1;
-        }
-      } else if (redo[l] == 1) { /* exactly one iteration of pray_trace_ray's loop */
-        PRAY_FN(PrayRay) ray;
-        PRAY_FN(PrayAccum) acc;
-        float len, sa, sb;
-        int degenerate = 0, where;
-        PRAY_RAY_FROM_LANE(ray, l);
-        acc.r = ar[l], acc.g = ag[l], acc.b = ab[l], acc.t = at[l];
-        acc.last_s = last_s[l], acc.last_piece = last_piece[l], acc.has_last = has_last[l];
-        acc.cheap_pieces = cheap[l], acc.exact_pieces = exact[l];
-        if (steps[l] >= step_cap) {
-          status[l] |= PRAY_RAY_LOST;
-          done = 1;
-        } else {
-          where = PRAY_FN(pray_ray_step)(&ray, tets, sv, px[l], py[l], &len, &sa, &sb, &degenerate);
-          steps[l] += 1;
-          if (degenerate) status[l] |= PRAY_RAY_DEGENERATE;
-          if (!isfinite(len) || !isfinite(sb)) {
+      } else if (redo[l]) {
+        /* one iteration of pray_trace_ray's loop: redo 1 walks the step here,
+         * redo 2 had it committed by phase A; both integrate the segment */
+        float len = seg_len[l], sa = seg_from[l], sb = s_in[l];
+        if (redo[l] == 1) {
+          PRAY_FN(PrayRay) ray;
+          int degenerate = 0, where;
+          PRAY_RAY_FROM_LANE(ray, l);
+          if (steps[l] >= step_cap) {
             status[l] |= PRAY_RAY_LOST;
             done = 1;
           } else {
-            path[l] += len;
-            PRAY_FN(pray_integrate_segment)(&acc, &optics, len, sa, sb);
-            if (acc.t <= cutoff) {
-              status[l] |= PRAY_RAY_TERMINATED;
+            where =
+                PRAY_FN(pray_ray_step)(&ray, tets, sv, px[l], py[l], &len, &sa, &sb, &degenerate);
+            steps[l] += 1;
+            if (degenerate) status[l] |= PRAY_RAY_DEGENERATE;
+            if (!isfinite(len) || !isfinite(sb)) {
+              status[l] |= PRAY_RAY_LOST;
               done = 1;
+            } else {
+              path[l] += len;
+              exited = where == PRAY_STEP_EXITED;
             }
-            exited = where == PRAY_STEP_EXITED;
+          }
+          PRAY_LANE_FROM_RAY(l, ray);
+        }
+        if (!done) {
+          PRAY_FN(PrayAccum) acc;
+          acc.r = ar[l], acc.g = ag[l], acc.b = ab[l], acc.t = at[l];
+          acc.last_s = last_s[l], acc.last_piece = last_piece[l], acc.has_last = has_last[l];
+          acc.cheap_pieces = cheap[l], acc.exact_pieces = exact[l];
+          PRAY_FN(pray_integrate_segment)(&acc, &optics, len, sa, sb);
+          ar[l] = acc.r, ag[l] = acc.g, ab[l] = acc.b, at[l] = acc.t;
+          last_s[l] = acc.last_s, last_piece[l] = acc.last_piece, has_last[l] = acc.has_last;
+          cheap[l] = acc.cheap_pieces, exact[l] = acc.exact_pieces;
+          if (acc.t <= cutoff) {
+            status[l] |= PRAY_RAY_TERMINATED;
+            done = 1;
           }
         }
-        PRAY_LANE_FROM_RAY(l, ray);
-        ar[l] = acc.r, ag[l] = acc.g, ab[l] = acc.b, at[l] = acc.t;
-        last_s[l] = acc.last_s, last_piece[l] = acc.last_piece, has_last[l] = acc.has_last;
-        cheap[l] = acc.cheap_pieces, exact[l] = acc.exact_pieces;
       }
       if (!done && exited) { /* the next entry face, near to far */
         if (++entry[l] < stop[l]) {

@@ -127,23 +127,6 @@ struct FrameCounters {
     if (status & PRAY_RAY_TERMINATED) ++terminated_rays;
     steps += steps_of_ray;
   }
-  // The same for n consecutive pixels, summed in locals.
-  void add_statuses(const uint8_t* status, const uint32_t* steps_of_ray, size_t n) {
-    int64_t entered = 0, lost = 0, degenerate = 0, terminated = 0, sum = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const unsigned s = status[i];
-      entered += (s & PRAY_RAY_ENTERED) != 0;
-      lost += (s & PRAY_RAY_LOST) != 0;
-      degenerate += (s & PRAY_RAY_DEGENERATE) != 0;
-      terminated += (s & PRAY_RAY_TERMINATED) != 0;
-      sum += steps_of_ray[i];
-    }
-    rays += entered;
-    lost_rays += lost;
-    degenerate_rays += degenerate;
-    terminated_rays += terminated;
-    steps += sum;
-  }
 };
 
 }  // namespace pray

@@ -573,8 +573,8 @@ class OpenClBackend final : public Backend {
     }
 
     // Scatter the batch into the frame (tiles are disjoint: no locking),
-    // counting rays on the way in locals (partial's fields could alias the
-    // byte-sized status, and the compiler would store every increment).
+    // counting rays on the way into a local (partial's fields, behind a
+    // reference, could alias the byte-sized status: every increment stored).
     FrameCounters seen;
     for (size_t b = 0; b < batch.size(); ++b) {
       const Tile& t = tiles[size_t(list[size_t(batch[b])])];
@@ -587,7 +587,7 @@ class OpenClBackend final : public Backend {
         std::copy_n(path + p, w, &out.path[pix]);
         std::copy_n(status + p, w, &out.status[pix]);
         std::copy_n(entry + p, w, &out.entry[pix]);
-        seen.add_statuses(status + p, steps + p, w);
+        for (size_t c = 0; c < w; ++c) seen.add_status(status[p + c], steps[p + c]);
         p += w;
       }
     }
