@@ -23,11 +23,13 @@
  *                  its error bound times the transmittance meets the tolerance
  *                  (there the optical depth is exact and only the colour's
  *                  correlation with absorption is missed, see pray_record_piece),
- *                  else the exact colour with Simpson's rule for the mean
- *                  transmittance when its bound meets it
- *                  (pray_piece_quadrature), else the exact form: model no
- *                  more than the scene needs.  Midpoint and Simpson pieces
- *                  count as cheap_pieces, the exact form as exact_pieces.
+ *                  else the exact colour with the mean transmittance by the
+ *                  trapezoid rule with two end corrections (no exp more),
+ *                  then by that rule on both halves (one more), when its
+ *                  bound meets it (pray_piece_quadrature), else the exact
+ *                  form: model no more than the scene needs.  Midpoint and
+ *                  corrected pieces count as cheap_pieces, the exact form as
+ *                  exact_pieces.
  */
 
 typedef struct PRAY_FN(PrayAccum) {
@@ -67,17 +69,21 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
   return acc;
 }
 
-/* Constant extinction a and colour c over length len (closed form):
- *   C += T c (1 - e^{-a len}),  T *= e^{-a len}. */
-PRAY_HOT void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                               PRAY_FN(PrayRgba) c, PRAY_REAL len) {
-  PRAY_REAL tau = c.a * len;
-  PRAY_REAL keep = PRAY_FN(pray_exp_neg)(tau);
+/* Constant colour c over a part of transmittance keep (closed form):
+ *   C += T c (1 - keep),  T *= keep. */
+PRAY_HOT void PRAY_FN(pray_composite_keep)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                           PRAY_FN(PrayRgba) c, PRAY_REAL keep) {
   PRAY_REAL w = acc->t * ((PRAY_REAL)1 - keep);
   acc->r += w * c.r;
   acc->g += w * c.g;
   acc->b += w * c.b;
   acc->t *= keep;
+}
+
+/* Constant extinction a and colour c over length len: keep = e^{-a len}. */
+PRAY_HOT void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                               PRAY_FN(PrayRgba) c, PRAY_REAL len) {
+  PRAY_FN(pray_composite_keep)(acc, c, PRAY_FN(pray_exp_neg)(c.a * len));
 }
 
 /* Piecewise-constant: the transfer function at the segment midpoint. */
@@ -189,42 +195,81 @@ PRAY_INLINE void PRAY_FN(pray_piece_closed_form)(PRAY_FN(PrayAccum) * PRAY_RESTR
   acc->exact_pieces++;
 }
 
-/* auto, a piece where one midpoint step misses the tolerance.  With c linear
+/* auto's rules for the mean transmittance F = int_0^1 T(x) dx of a piece,
+ * T(x) = exp(-A x - B x^2), t1 = T(1) = e^-(A+B) (the exact optical depth,
+ * from the midpoint lookup).  The extinction in units of 1/l is
+ * a(x) = A + 2Bx, and T^(n) = P_n(a, a') T with P_{n+1} = P_n' - a P_n:
+ *   P_1 = -a,  P_3 = a (3a' - a^2),
+ *   P_6 = a^6 - 15 a^4 a' + 45 a^2 a'^2 - 15 a'^3.
+ * The trapezoid rule with the first two Euler-Maclaurin end corrections,
+ *   F ~ (1 + t1) / 2 - (T'(1) - T'(0)) / 12 + (T^(3)(1) - T^(3)(0)) / 720,
+ * needs only T at the ends; its error is B_6 / 6! T^(6)(xi) = T^(6)(xi) / 30240. */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_mean_transmittance_corrected)(PRAY_REAL A, PRAY_REAL B,
+                                                              PRAY_REAL t1) {
+  const PRAY_REAL a1 = A + (PRAY_REAL)2 * B, da = (PRAY_REAL)2 * B; /* a(1), a' */
+  const PRAY_REAL p0 = A * ((PRAY_REAL)3 * da - A * A), p1 = a1 * ((PRAY_REAL)3 * da - a1 * a1);
+  return (PRAY_REAL)0.5 * ((PRAY_REAL)1 + t1) + (a1 * t1 - A) * (PRAY_REAL)(1.0 / 12.0) +
+         (p1 * t1 - p0) * (PRAY_REAL)(1.0 / 720.0);
+}
+
+/* The corrected rule on each half, one exp more (T(1/2)): on [1/2, 1],
+ * T = T(1/2) exp(-(A + B) y / 2 - B y^2 / 4) with y = 2x - 1.  Each half's
+ * extinction is half the piece's and its change a quarter, so each P_6 term
+ * is 1/64 of the piece's: error T^(6) / (64 * 30240).  (A half that
+ * underflows contributes nothing.) */
+PRAY_OUTLINE PRAY_REAL PRAY_FN(pray_mean_transmittance_halves)(PRAY_REAL A, PRAY_REAL B,
+                                                               PRAY_REAL t1) {
+  const PRAY_REAL quarter_b = (PRAY_REAL)0.25 * B;
+  const PRAY_REAL t_half = PRAY_FN(pray_exp_neg)((PRAY_REAL)0.5 * A + quarter_b);
+  const PRAY_REAL t_rest = t_half > (PRAY_REAL)0 ? t1 / t_half : (PRAY_REAL)0;
+  const PRAY_REAL near =
+      PRAY_FN(pray_mean_transmittance_corrected)((PRAY_REAL)0.5 * A, quarter_b, t_half);
+  const PRAY_REAL far =
+      PRAY_FN(pray_mean_transmittance_corrected)((PRAY_REAL)0.5 * (A + B), quarter_b, t_rest);
+  return (PRAY_REAL)0.5 * (near + t_half * far);
+}
+
+/* The exact colour of a piece given its mean transmittance F (below). */
+PRAY_HOT void PRAY_FN(pray_piece_ends)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                       const PRAY_FN(PrayRgba) * c0, const PRAY_FN(PrayRgba) * c1,
+                                       PRAY_REAL F, PRAY_REAL t1) {
+  const PRAY_REAL w0 = acc->t * ((PRAY_REAL)1 - F), w1 = acc->t * (F - t1);
+  acc->r += w0 * c0->r + w1 * c1->r;
+  acc->g += w0 * c0->g + w1 * c1->g;
+  acc->b += w0 * c0->b + w1 * c1->b;
+  acc->t *= t1;
+  acc->cheap_pieces++;
+}
+
+/* auto, a piece with end values c0, c1 and transmittance t1.  With c linear
  * in x = t / l, the integral is exactly (the closed form's identity)
- *   C = c0 (1 - F) + c1 (F - T1),  F = int_0^1 T(x) dx,  T1 = T(1),
- * T(x) = exp(-A x - B x^2) with the exact optical depth (pray_piece_exact).
- * Only F is approximated: by Simpson's rule, F ~ (1 + 4 T(1/2) + T1) / 6,
- * one exp more than the midpoint rule, with error T^(4) / 2880 (the error
- * term of Simpson's rule on [0, 1]).  With the extinction a(x) = A + 2Bx of
- * the piece in units of 1/l (alpha its largest value, beta = |2B| its change),
- * T^(4) = (a^4 - 6 a^2 a' + 3 a'^2) T and T <= 1, so
- *   |error of C| <= |dc| (alpha^4 + 6 alpha^2 beta + 3 beta^2) / 2880.
- * Where that times the transmittance misses the tolerance (an optically
- * thick piece): the closed form with erfcx or Dawson's function.  The end
- * values by address: a 4-float struct by value travels in two registers,
- * stored in halves and reloaded whole, which stalls store forwarding. */
+ *   C = c0 (1 - F) + c1 (F - t1),
+ * so only F is approximated.  With alpha the largest extinction of the piece
+ * and beta = |a'| its change, both in units of 1/l, T <= 1 bounds the error
+ * of C by |dc| T^(6) / 30240 <= |dc| t6 / 30240 with
+ *   t6 = alpha^6 + 15 alpha^4 beta + 45 alpha^2 beta^2 + 15 beta^3
+ * for the corrected trapezoid rule (no exp) and by |dc| t6 / (64 * 30240)
+ * for the rule on halves (one exp); the first whose bound times the
+ * transmittance meets the tolerance is taken.  Else (an optically thick
+ * piece) the closed form with erfcx or Dawson's function.  The end values
+ * by address: a 4-float struct by value travels in two registers, stored in
+ * halves and reloaded whole, which stalls store forwarding. */
 PRAY_OUTLINE void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                  const PRAY_FN(PrayOptics) * o,
                                                  const PRAY_FN(PrayRgba) * c0,
-                                                 const PRAY_FN(PrayRgba) * c1, PRAY_REAL l) {
+                                                 const PRAY_FN(PrayRgba) * c1, PRAY_REAL l,
+                                                 PRAY_REAL t1) {
   const PRAY_REAL alpha = PRAY_FMAX(c0->a, c1->a) * l, beta = PRAY_FABS(c1->a - c0->a) * l;
-  const PRAY_REAL a2 = alpha * alpha;
-  const PRAY_REAL t4 = a2 * a2 + (PRAY_REAL)6 * a2 * beta + (PRAY_REAL)3 * beta * beta;
-  if (acc->t * PRAY_FN(pray_colour_change)(*c0, *c1) * t4 * (PRAY_REAL)(1.0 / 2880.0) <=
-      o->tolerance) {
-    const PRAY_REAL A = c0->a * l, B = (c1->a - c0->a) * l * (PRAY_REAL)0.5;
-    const PRAY_REAL t_half = PRAY_FN(pray_exp_neg)((PRAY_REAL)0.5 * A + (PRAY_REAL)0.25 * B);
-    const PRAY_REAL t_end = PRAY_FN(pray_exp_neg)(A + B);
-    const PRAY_REAL F = ((PRAY_REAL)1 + (PRAY_REAL)4 * t_half + t_end) * (PRAY_REAL)(1.0 / 6.0);
-    const PRAY_REAL w0 = acc->t * ((PRAY_REAL)1 - F), w1 = acc->t * (F - t_end);
-    acc->r += w0 * c0->r + w1 * c1->r;
-    acc->g += w0 * c0->g + w1 * c1->g;
-    acc->b += w0 * c0->b + w1 * c1->b;
-    acc->t *= t_end;
-    acc->cheap_pieces++;
-  } else {
-    PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
-  }
+  const PRAY_REAL a2 = alpha * alpha, b2 = beta * beta;
+  const PRAY_REAL t6 =
+      a2 * a2 * (a2 + (PRAY_REAL)15 * beta) + b2 * ((PRAY_REAL)45 * a2 + (PRAY_REAL)15 * beta);
+  const PRAY_REAL error = acc->t * PRAY_FN(pray_colour_change)(*c0, *c1) * t6;
+  const PRAY_REAL A = c0->a * l, B = (c1->a - c0->a) * l * (PRAY_REAL)0.5;
+  if (error * (PRAY_REAL)(1.0 / 30240.0) <= o->tolerance) PRAY_FN(pray_piece_ends)
+  (acc, c0, c1, PRAY_FN(pray_mean_transmittance_corrected)(A, B, t1), t1);
+  else if (error * (PRAY_REAL)(1.0 / 1935360.0) <= o->tolerance)
+      PRAY_FN(pray_piece_ends)(acc, c0, c1, PRAY_FN(pray_mean_transmittance_halves)(A, B, t1), t1);
+  else PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
 }
 
 /* exact and auto: the part [sa, sb] of one transfer-function piece (record
@@ -236,7 +281,8 @@ PRAY_OUTLINE void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTR
  * dc l (|da| + a_mid^2 l) / 12 (pray_midpoint_moment), with dc and da the
  * piece's slopes times |sb - sa|: no lookups at the ends, and the mean of the
  * end values is the value at the mid-scalar.  Else pray_piece_quadrature
- * (auto) or the closed form (exact), from the end values. */
+ * (auto, with the transmittance of the midpoint lookup: no exp more) or the
+ * closed form (exact), from the end values. */
 PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                          const PRAY_FN(PrayOptics) * o,
                                          PRAY_GLOBAL const float* rec, PRAY_REAL sa, PRAY_REAL sb,
@@ -247,48 +293,59 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
     const PRAY_REAL dc = (PRAY_REAL)rec[PRAY_TF_COLOUR_SLOPE] * ds;
     const PRAY_REAL da = PRAY_FABS((PRAY_REAL)rec[PRAY_TF_SLOPE + 3]) * ds;
     const PRAY_REAL moment = PRAY_FN(pray_midpoint_moment)(l, da, m.a);
+    const PRAY_REAL keep = PRAY_FN(pray_exp_neg)(m.a * l);
     if (acc->t * dc * PRAY_FMIN((PRAY_REAL)0.5, moment) <= o->tolerance) {
-      PRAY_FN(pray_composite_constant)(acc, m, l);
+      PRAY_FN(pray_composite_keep)(acc, m, keep);
       acc->cheap_pieces++;
-      return;
+    } else {
+      const PRAY_FN(PrayRgba) c0 = PRAY_FN(pray_tf_record_value)(rec, sa);
+      const PRAY_FN(PrayRgba) c1 = PRAY_FN(pray_tf_record_value)(rec, sb);
+      PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, l, keep);
     }
-  }
-  {
-    const PRAY_FN(PrayRgba) c0 = PRAY_FN(pray_tf_record_value)(rec, sa);
-    const PRAY_FN(PrayRgba) c1 = PRAY_FN(pray_tf_record_value)(rec, sb);
-    if (adaptive)
-      PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, l);
-    else
-      PRAY_FN(pray_piece_closed_form)(acc, c0, c1, l);
+  } else {
+    PRAY_FN(pray_piece_closed_form)
+    (acc, PRAY_FN(pray_tf_record_value)(rec, sa), PRAY_FN(pray_tf_record_value)(rec, sb), l);
   }
 }
 
-/* exact and auto, a segment from piece k0 (at s0) to piece k1 (at s1) across
- * the control points between: one pray_record_piece per piece, cut at the
- * pieces' ends; empty parts (an end on a control point, a piece emptied by
- * rounding) skipped. */
-PRAY_OUTLINE void PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                   const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
-                                                   PRAY_REAL s0, PRAY_REAL s1, int k0, int k1,
-                                                   int adaptive) {
+/* exact and auto, a segment from piece k0 (at s0) across the control points
+ * to s1: one pray_record_piece per piece, cut at the pieces' ends, walking
+ * from k0 towards s1 until the piece that holds s1.  The pieces partition
+ * the scalars and the walk enters each on the side of s0, so s1 lies in a
+ * piece exactly when it is short of the piece's far edge: one comparison a
+ * piece, no search; the walk stops at the end pieces whatever s1 is.  Empty
+ * parts (an end on a control point, a piece emptied by rounding) are
+ * skipped.  One loop for both directions, selects on the direction (a coin
+ * toss per segment); `adaptive` a constant where it is inlined.  Returns the
+ * piece of s1. */
+PRAY_HOT int PRAY_FN(pray_crossing_walk)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                         const PRAY_FN(PrayOptics) * o, PRAY_REAL len, PRAY_REAL s0,
+                                         PRAY_REAL s1, int k0, int adaptive) {
   const PRAY_REAL per_s = len / (s1 - s0); /* length per unit scalar */
+  const int up = s1 > s0, edge_slot = up ? PRAY_TF_HI : PRAY_TF_LO;
+  const int dk = up ? 1 : -1, last_k = up ? o->tf_n - 1 : -1;
+  PRAY_GLOBAL const float* rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k0);
   PRAY_REAL s = s0;
-  int k;
-  if (k1 > k0) {
-    for (k = k0; k <= k1; ++k) {
-      PRAY_GLOBAL const float* rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k);
-      const PRAY_REAL sb = k == k1 ? s1 : (PRAY_REAL)rec[PRAY_TF_HI];
-      if (sb > s) PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
-      s = PRAY_FMAX(s, sb);
-    }
-  } else {
-    for (k = k0; k >= k1; --k) {
-      PRAY_GLOBAL const float* rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k);
-      const PRAY_REAL sb = k == k1 ? s1 : (PRAY_REAL)rec[PRAY_TF_LO];
-      if (sb < s) PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
-      s = PRAY_FMIN(s, sb);
-    }
+  int k = k0;
+  for (;;) {
+    const PRAY_REAL edge = (PRAY_REAL)rec[edge_slot];
+    const int last = (up ? s1 < edge : s1 >= edge) | (k == last_k);
+    const PRAY_REAL sb = last ? s1 : edge;
+    const int part = up ? sb > s : sb < s;
+    if (part) PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
+    if (last) return k;
+    s = part ? sb : s;
+    k += dk;
+    rec += dk * PRAY_TF_RECORD;
   }
+}
+
+PRAY_OUTLINE int PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                                  const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
+                                                  PRAY_REAL s0, PRAY_REAL s1, int k0,
+                                                  int adaptive) {
+  return adaptive ? PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 1)
+                  : PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 0);
 }
 
 /* exact and auto: the pieces of [s0, s1] between the transfer function's
@@ -298,7 +355,7 @@ PRAY_OUTLINE void PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_RES
 PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                              const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                              PRAY_REAL s0, PRAY_REAL s1, int adaptive) {
-  int k0, k1;
+  int k0;
   PRAY_GLOBAL const float* rec;
   if (!(len > (PRAY_REAL)0)) return;
   k0 = PRAY_FN(pray_piece_cached)(acc, o, s0);
@@ -308,9 +365,7 @@ PRAY_HOT void PRAY_FN(pray_integrate_pieces)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
     PRAY_FN(pray_record_piece)(acc, o, rec, s0, s1, len, adaptive);
     return;
   }
-  k1 = PRAY_FN(pray_tf_piece_from)(o->tf, o->tf_n, s1, s1 > s0 ? k0 + 1 : k0 - 1);
-  acc->last_piece = k1;
-  PRAY_FN(pray_integrate_crossing)(acc, o, len, s0, s1, k0, k1, adaptive);
+  acc->last_piece = PRAY_FN(pray_integrate_crossing)(acc, o, len, s0, s1, k0, adaptive);
 }
 
 /* Dispatch on the integrator id.  The branch is uniform across a work-group,

@@ -152,33 +152,46 @@ TEST(Integrator, AutoModelsNoMoreThanTheSceneNeeds) {
   EXPECT_EQ(acc.exact_pieces, 10u);
 }
 
-// Where one midpoint step misses the tolerance by a few times, auto takes
-// 2-4 midpoint sub-steps (cheap, within the tolerance of the closed form);
-// far beyond, the closed form.  Colour ramp 0 -> 1, extinction 2: the
-// midpoint bound of a segment of length l over the whole ramp is l^2 / 3.
-TEST(Integrator, AutoTakesSimpsonBeforeTheClosedForm) {
-  // constant extinction 2, colour 0 -> 1 over the scalar range
-  const std::vector<float> tf = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 1, 1, 2});
+// Where one midpoint step misses the tolerance, auto takes the corrected
+// trapezoid rule (no exp more), then that rule on both halves (one more),
+// each where its bound meets the tolerance, and the closed form beyond.
+// Colour ramp 0 -> 1 over the piece (dc = 1) and transmittance 1 in front,
+// so the colour is F - t1 and each rung's error is its error of F.
+TEST(Integrator, AutoTakesTheCheapRungsBeforeTheClosedForm) {
   km::PrayOptics_d o{};
-  o.tf = tf.data();
   o.tf_n = 2;
   o.tolerance = 1e-3;
-  const auto run = [&](int kind, double len) {
+  const auto run = [&](const std::vector<float>& tf, int kind, double len) {
+    o.tf = tf.data();
     o.integrator = kind;
     km::PrayAccum_d acc = km::pray_accum_init_d();
     km::pray_integrate_segment_d(&acc, &o, len, 0.0, 1.0);
     return acc;
   };
-  // l = 0.1: the midpoint bound l^2 / 3 = 3.3e-3 misses, Simpson's 0.2^4 / 2880 = 5.6e-7 meets
-  const double l = 0.1;
-  const auto simpson = run(PRAY_INTEGRATOR_AUTO, l), exact = run(PRAY_INTEGRATOR_EXACT, l);
-  const auto one = run(PRAY_INTEGRATOR_CONSTANT, l);
-  EXPECT_EQ(simpson.cheap_pieces, 1u);
-  EXPECT_EQ(simpson.exact_pieces, 0u);
-  EXPECT_GT(std::fabs(one.r - exact.r), o.tolerance);  // one midpoint step misses
-  EXPECT_LT(std::fabs(simpson.r - exact.r), 5.6e-7);   // Simpson within its bound
-  EXPECT_NEAR(simpson.t, exact.t, 1e-15);              // optical depth exact anyway
-  const auto far = run(PRAY_INTEGRATOR_AUTO, 1.0);     // Simpson's bound 16 / 2880: closed form
+  // constant extinction 2: at l = 0.1 (alpha 0.2, beta 0) the midpoint bound
+  // l^2 / 3 = 3.3e-3 misses, the corrected rule's 0.2^6 / 30240 = 2.1e-9 meets
+  const std::vector<float> flat = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 1, 1, 2});
+  const auto corrected = run(flat, PRAY_INTEGRATOR_AUTO, 0.1);
+  const auto exact = run(flat, PRAY_INTEGRATOR_EXACT, 0.1);
+  EXPECT_GT(std::fabs(run(flat, PRAY_INTEGRATOR_CONSTANT, 0.1).r - exact.r), o.tolerance);
+  EXPECT_EQ(corrected.cheap_pieces, 1u);
+  EXPECT_EQ(corrected.exact_pieces, 0u);
+  EXPECT_LT(std::fabs(corrected.r - exact.r), 2.2e-9);
+  EXPECT_NEAR(corrected.t, exact.t, 1e-15);  // optical depth exact anyway
+  // extinction 0 -> 20, l = 0.1 (alpha = beta = 2, t6 = 1384): the corrected
+  // bound 1384 / 30240 = 0.046 misses, the halves' 1384 / 1935360 = 7.2e-4 meets
+  const std::vector<float> steep = pack_transfer_table({0, 0, 0, 0, 0, 1, 1, 1, 1, 20});
+  const auto halves = run(steep, PRAY_INTEGRATOR_AUTO, 0.1);
+  const double t1 = std::exp(-1.0);  // A = 0, B = 1
+  EXPECT_EQ(halves.cheap_pieces, 1u);
+  EXPECT_EQ(halves.exact_pieces, 0u);
+  EXPECT_NEAR(halves.r, km::pray_mean_transmittance_halves_d(0, 1, t1) - t1, 1e-15);
+  EXPECT_GT(std::fabs(km::pray_mean_transmittance_corrected_d(0, 1, t1) -
+                      km::pray_mean_transmittance_halves_d(0, 1, t1)),
+            1e-5);  // the two rules are told apart
+  EXPECT_LT(std::fabs(halves.r - run(steep, PRAY_INTEGRATOR_EXACT, 0.1).r), 7.2e-4);
+  // l = 5 on the flat ramp (alpha 10, t6 = 1e6): the halves' 0.52 misses: the closed form
+  const auto far = run(flat, PRAY_INTEGRATOR_AUTO, 5.0);
   EXPECT_EQ(far.exact_pieces, 1u);
   EXPECT_EQ(far.cheap_pieces, 0u);
 }
@@ -221,34 +234,62 @@ TEST(Integrator, AutoMeetsItsToleranceOnEverySegment) {
   EXPECT_GT(midpoint, cases / 4);  // the cheap rungs are taken, not only the closed form
 }
 
-// The Simpson piece's error bound |dc| (alpha^4 + 6 alpha^2 beta + 3 beta^2) / 2880
-// holds against the closed form on random pieces, thin to thick, either slope.
-TEST(Integrator, SimpsonPieceWithinItsBound) {
+// The rules for the mean transmittance F(A, B) hold their error bounds
+// against the closed form on random pieces, thin to thick, either slope:
+// t6 / 30240 for the corrected trapezoid rule and t6 / (64 * 30240) for it on
+// halves, t6 = alpha^6 + 15 alpha^4 beta + 45 alpha^2 beta^2 + 15 beta^3 with
+// alpha and beta the largest extinction and its change in units of 1/l.
+TEST(Integrator, MeanTransmittanceRulesWithinTheirBounds) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  double worst_corrected = 0, worst_halves = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double a0 = std::pow(10.0, -3 + 4 * u(rng)), a1 = std::pow(10.0, -3 + 4 * u(rng));
+    const double l = std::pow(10.0, -3 + 3 * u(rng));
+    const double A = a0 * l, B = (a1 - a0) * l * 0.5, t1 = std::exp(-(A + B));
+    const double alpha = std::max(a0, a1) * l, beta = std::fabs(a1 - a0) * l;
+    const double a2 = alpha * alpha, b2 = beta * beta;
+    const double t6 = a2 * a2 * a2 + 15 * a2 * a2 * beta + 45 * a2 * b2 + 15 * b2 * beta;
+    const double F = km::pray_gauss_integral_d(A, B);
+    const double err_corrected = std::fabs(km::pray_mean_transmittance_corrected_d(A, B, t1) - F);
+    const double err_halves = std::fabs(km::pray_mean_transmittance_halves_d(A, B, t1) - F);
+    ASSERT_LE(err_corrected, t6 / 30240 + 1e-13) << a0 << " " << a1 << " " << l;
+    ASSERT_LE(err_halves, t6 / 1935360 + 1e-13) << a0 << " " << a1 << " " << l;
+    if (t6 > 1e-4) worst_corrected = std::max(worst_corrected, err_corrected / (t6 / 30240));
+    if (t6 > 1e-2) worst_halves = std::max(worst_halves, err_halves / (t6 / 1935360));
+  }
+  EXPECT_GT(worst_corrected, 0.05);  // the bounds are not vacuous: some piece comes near
+  EXPECT_GT(worst_halves, 0.05);
+}
+
+// A piece through pray_piece_quadrature keeps the corrected rule's colour
+// bound, |dc| times its bound of F, against the closed form (tolerance
+// unbounded: the first rung is always taken); the transmittance is t1.
+TEST(Integrator, QuadraturePieceWithinItsBound) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
   km::PrayOptics_d o{};
-  o.tolerance = 1e30;  // always Simpson
-  double worst = 0;
+  o.tolerance = 1e30;
   for (int i = 0; i < 20000; ++i) {
     km::PrayRgba_d c0{u(rng), u(rng), u(rng), std::pow(10.0, -3 + 4 * u(rng))};
     km::PrayRgba_d c1{u(rng), u(rng), u(rng), std::pow(10.0, -3 + 4 * u(rng))};
     const double l = std::pow(10.0, -3 + 3 * u(rng));
+    const double t1 = std::exp(-0.5 * (c0.a + c1.a) * l);
     km::PrayAccum_d acc = km::pray_accum_init_d();
-    km::pray_piece_quadrature_d(&acc, &o, &c0, &c1, l);
+    km::pray_piece_quadrature_d(&acc, &o, &c0, &c1, l, t1);
     ASSERT_EQ(acc.cheap_pieces, 1u);
     const km::PrayRgba_d e = km::pray_piece_exact_d(c0, c1, l);
     const double alpha = std::max(c0.a, c1.a) * l, beta = std::fabs(c1.a - c0.a) * l;
+    const double a2 = alpha * alpha, b2 = beta * beta;
     const double dc =
         std::max({std::fabs(c1.r - c0.r), std::fabs(c1.g - c0.g), std::fabs(c1.b - c0.b)});
     const double bound =
-        dc * (std::pow(alpha, 4) + 6 * alpha * alpha * beta + 3 * beta * beta) / 2880;
+        dc * (a2 * a2 * a2 + 15 * a2 * a2 * beta + 45 * a2 * b2 + 15 * b2 * beta) / 30240;
     const double err =
         std::max({std::fabs(acc.r - e.r), std::fabs(acc.g - e.g), std::fabs(acc.b - e.b)});
     ASSERT_LE(err, bound + 1e-13) << c0.a << " " << c1.a << " " << l;
     ASSERT_NEAR(acc.t, e.a, 1e-15 + 1e-12 * e.a);
-    if (bound > 1e-9) worst = std::max(worst, err / bound);
   }
-  EXPECT_GT(worst, 0.05);  // the bound is not vacuous: some piece comes near it
 }
 
 }  // namespace
