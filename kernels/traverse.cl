@@ -128,10 +128,10 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
  *
  * The vector step (phase A) is pray_ray_step and, for these integrators,
  * the segment's integration when it is the common case: a consistent exit, a finite segment, one
- * transfer-function piece whose midpoint bound meets the tolerance (auto) or the hinted piece
- * (constant), e^-x in range.  It computes what they compute, in the same order, so a lane it
- * commits is bitwise where the scalar code would be.  A step whose walk is the common case but
- * whose segment is not (a crossing of a control point, Simpson's rule or the closed form, e^-x out
+ * transfer-function piece whose midpoint bound meets the tolerance or an empty segment (auto), or
+ * the hinted piece (constant), e^-x in range.  It computes what they compute, in the same order,
+ * so a lane it commits is bitwise where the scalar code would be.  A step whose walk is the common
+ * case but whose segment is not (a crossing of a control point, a slower rung, e^-x out
  * of range) is committed and phase B integrates its segment with pray_integrate_segment; any other
  * step (an inconsistent exit, a non-finite segment, the step cap)
  * leaves the lane untouched and phase B redoes it with pray_ray_step and
@@ -232,6 +232,10 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       PRAY_FN(PrayRay) ray;
       PRAY_FN(pray_ray_enter)(&ray, tets, sv, entry_face[begin], px[l], py[l]);
       PRAY_LANE_FROM_RAY(l, ray);
+      /* the entry scalar's piece as the hint, so that the first step finds
+       * it in phase A (a hint never changes a result: a lookup returns the
+       * piece that holds the scalar, pray_tf_piece_from) */
+      last_piece[l] = PRAY_FN(pray_tf_piece_from)(tf, tf_n, ray.s_in, last_piece[l]);
       status[l] = PRAY_RAY_ENTERED;
       active[l] = 1;
     }
@@ -300,10 +304,13 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
        * the walk's common case, then the segment's */
       const int walk_ok =
           on & (cur_steps < step_cap) & (r0 | r1 | r2) & isfinite(len) & isfinite(so);
-      /* auto (pray_integrate_pieces): len > 0, the cached piece, one piece, the
-       * midpoint bound; constant: the hinted piece holds the mid-scalar */
-      const int piece_ok = adaptive ? (len > 0.0f) & cached & (cached_s == sf) & (lo <= so) &
-                                          (so < hi) & (acc_t * dc * fmin(0.5f, moment) <= tolerance)
+      /* auto (pray_integrate_pieces): nothing for an empty segment, else the
+       * hinted piece holds both ends (pray_piece_cached finds that piece for
+       * s_in, from the cache or the hint) and the midpoint bound meets the
+       * tolerance; constant: the hinted piece holds the mid-scalar */
+      const int empty = !(len > 0.0f); /* pray_integrate_pieces does nothing */
+      const int piece_ok = adaptive ? empty | ((lo <= sf) & (sf < hi) & (lo <= so) & (so < hi) &
+                                               (acc_t * dc * fmin(0.5f, moment) <= tolerance))
                                     : (lo <= sm) & (sm < hi);
       const int seg_ok = in_range & (hint == piece) & piece_ok;
       const int ok = walk_ok & seg_ok;
@@ -342,8 +349,9 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       ag[l] = ok ? ag[l] + wt * m.g : ag[l];
       ab[l] = ok ? ab[l] + wt * m.b : ab[l];
       at[l] = ok ? t_new : acc_t;
-      last_s[l] = ok && adaptive ? so : cached_s;
-      cheap[l] += ok && adaptive ? 1u : 0u;
+      last_s[l] = ok && adaptive && !empty ? so : cached_s;
+      has_last[l] = ok && adaptive && !empty ? 1 : cached;
+      cheap[l] += ok && adaptive && !empty ? 1u : 0u;
     }
     /* phase B: the other steps, next entries and finished rays, lane by lane */
     for (l = 0; l < PRAY_LANES; ++l) {
@@ -398,6 +406,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
           PRAY_FN(PrayRay) ray;
           PRAY_FN(pray_ray_enter)(&ray, tets, sv, entry_face[entry[l]], px[l], py[l]);
           PRAY_LANE_FROM_RAY(l, ray);
+          last_piece[l] = PRAY_FN(pray_tf_piece_from)(tf, tf_n, ray.s_in, last_piece[l]); /* hint */
         } else {
           done = 1;
         }
