@@ -265,11 +265,14 @@ PRAY_OUTLINE void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTR
       a2 * a2 * (a2 + (PRAY_REAL)15 * beta) + b2 * ((PRAY_REAL)45 * a2 + (PRAY_REAL)15 * beta);
   const PRAY_REAL error = acc->t * PRAY_FN(pray_colour_change)(*c0, *c1) * t6;
   const PRAY_REAL A = c0->a * l, B = (c1->a - c0->a) * l * (PRAY_REAL)0.5;
-  if (error * (PRAY_REAL)(1.0 / 30240.0) <= o->tolerance) PRAY_FN(pray_piece_ends)
-  (acc, c0, c1, PRAY_FN(pray_mean_transmittance_corrected)(A, B, t1), t1);
-  else if (error * (PRAY_REAL)(1.0 / 1935360.0) <= o->tolerance)
-      PRAY_FN(pray_piece_ends)(acc, c0, c1, PRAY_FN(pray_mean_transmittance_halves)(A, B, t1), t1);
-  else PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
+  if (error * (PRAY_REAL)(1.0 / 30240.0) <= o->tolerance) {
+    PRAY_FN(pray_piece_ends)
+    (acc, c0, c1, PRAY_FN(pray_mean_transmittance_corrected)(A, B, t1), t1);
+  } else if (error * (PRAY_REAL)(1.0 / 1935360.0) <= o->tolerance) {
+    PRAY_FN(pray_piece_ends)(acc, c0, c1, PRAY_FN(pray_mean_transmittance_halves)(A, B, t1), t1);
+  } else {
+    PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
+  }
 }
 
 /* exact and auto: the part [sa, sb] of one transfer-function piece (record
