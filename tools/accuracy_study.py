@@ -58,9 +58,7 @@ def main():
     ap.add_argument("--rounds", type=int, default=2, help="timing rounds over all methods")
     ap.add_argument("--backend", default="opencl", choices=["opencl", "cpu"],
                     help="the backend timed (default: opencl, the CLI's default)")
-    ap.add_argument("--traversals", default="watertight plane",
-                    help="exit tests timed (the plane test's lost rays walk to the step cap: minutes "
-                         "a frame on the opencl backend's one-ray kernel)")
+    ap.add_argument("--traversals", default="watertight plane", help="exit tests timed")
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
@@ -94,9 +92,7 @@ def main():
                         # frames 0..3 at the same view: frame 0 writes the image (first
                         # round only), 1..3 are timed
                         cmd = base + ["--backend", args.backend, "--integrator", integ, "--precision", prec,
-                                      "--traversal", trav, "--frames", "4", "--stride", "0",
-                                      # bounds the plane test's endless loops (a lost ray each)
-                                      "--step-cap", "20000"]
+                                      "--traversal", trav, "--frames", "4", "--stride", "0"]
                         if rnd == 0:
                             cmd += ["--out", os.path.join(d, "m_%04d.exr")]
                         s = run(args.pray, cmd)

@@ -286,6 +286,13 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
   for (e = 0; e < n_entries; ++e) {
     PRAY_FN(PrayRay) ray;
     int where = PRAY_STEP_INSIDE;
+    /* The plane test's walks in circles: while the entry depth stays put a
+     * plane step is a function of (tet, face) alone, so a state seen again is
+     * a loop for ever.  Brent's cycle detection over those steps (the state
+     * saved at powers of two, forgotten at any progress) finds it within
+     * twice the loop's length: the ray is lost there, not at the step cap
+     * (the same image: a step without progress adds nothing). */
+    int saved_tet = -1, saved_face = 0, saved_power = 1, saved_age = 0;
     PRAY_FN(pray_ray_enter)(&ray, tets, sv, entries[e], px, py);
     status |= PRAY_RAY_ENTERED;
     while (where == PRAY_STEP_INSIDE) {
@@ -308,6 +315,16 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
       if (!PRAY_ISFINITE(len) || !PRAY_ISFINITE(s1)) {
         status |= PRAY_RAY_LOST;
         goto done;
+      }
+      if (traversal == PRAY_TRAVERSAL_PLANE && where == PRAY_STEP_INSIDE) {
+        if (len > (PRAY_REAL)0) {
+          saved_tet = -1, saved_power = 1, saved_age = 0;
+        } else if (ray.tet == saved_tet && ray.face == saved_face) {
+          status |= PRAY_RAY_LOST;
+          goto done;
+        } else if (++saved_age == saved_power) {
+          saved_tet = ray.tet, saved_face = ray.face, saved_power *= 2, saved_age = 0;
+        }
       }
       path += len;
       PRAY_FN(pray_integrate_segment)(acc, optics, len, s0, s1);

@@ -4,6 +4,8 @@
 // against the reference.  The per-method report is tests/tools/stability_report.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "stability_cases.h"
 
 namespace pray {
@@ -70,6 +72,28 @@ TEST_P(Stability, VectorLanesGiveWhatOneRayPerWorkItemGives) {
     EXPECT_EQ(a.counters.terminated_rays, b.counters.terminated_rays) << integrator;
     EXPECT_EQ(a.counters.cheap_pieces, b.counters.cheap_pieces) << integrator;
     EXPECT_EQ(a.counters.exact_pieces, b.counters.exact_pieces) << integrator;
+  }
+}
+
+// The plane test loses rays that walk in circles around an edge or a vertex
+// (docs/accuracy.md).  Such a walk must be found and stopped at the loop, on
+// both backends that run it, not run on to the step cap (tets + 16 by
+// default, where a lost ray cost more than all the others together).
+TEST_P(Stability, PlaneWalksInCirclesStopAtTheLoop) {
+  const Case c = stability::cases()[GetParam()];
+  SCOPED_TRACE(c.name + ": " + c.what);
+  const TetMesh mesh = c.mesh();
+  auto cpu = make_cpu_backend(2);
+  OpenClOptions o;
+  auto cl = make_opencl_backend(o);
+  const FrameResult w = stability::render_case(*cpu, c, mesh, PRAY_INTEGRATOR_CONSTANT,
+                                               PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+  const uint32_t longest = *std::max_element(w.buffers.steps.begin(), w.buffers.steps.end());
+  for (Backend* b : {cpu.get(), cl.get()}) {
+    const FrameResult p = stability::render_case(*b, c, mesh, PRAY_INTEGRATOR_CONSTANT,
+                                                 PRAY_TRAVERSAL_PLANE, Precision::Float);
+    EXPECT_LE(*std::max_element(p.buffers.steps.begin(), p.buffers.steps.end()), 2 * longest + 64)
+        << b->name() << ": " << p.counters.lost_rays << " lost rays";
   }
 }
 
