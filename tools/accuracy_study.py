@@ -9,7 +9,8 @@ the CLI's default; cpu for the C++ path) in every method, and records RMSE and m
 frame and steps/second: the median over --rounds rounds (every method once per
 round, so that a load burst of the shared machine hits one round of many
 methods, not all frames of one) of frames 1..3 of a fixed view.  Writes a
-Pareto chart per scene (pareto_<scene>.png), the error-vs-tet-count chart of
+Pareto chart per scene (pareto_<scene>.png: RMSE and max error against the
+time), the error-vs-tet-count chart of
 a refined cube (refinement.png), results.json and results.md (tables and the
 issue's targets, checked).
 """
@@ -127,22 +128,27 @@ def main():
             if not pts:
                 continue
             front = pareto(pts)
-            fig, ax = plt.subplots(figsize=(8, 5))
-            for i, p in enumerate(pts):
-                mark = "o" if p["traversal"] == "watertight" else "x"
-                color = "C0" if p["precision"] == "float" else "C1"
-                ax.scatter(p["ms"], p["rmse"], marker=mark, color=color, s=40 if i in front else 18,
-                           edgecolors="k" if i in front else None)
-                label = p["integrator"] + ("" if p["precision"] == "float" else " d") + ("" if p["traversal"] == "watertight" else " plane")
-                ax.annotate(label, (p["ms"], p["rmse"]), fontsize=6, xytext=(3, 2), textcoords="offset points")
-            fx = sorted((pts[i]["ms"], pts[i]["rmse"]) for i in front)
-            ax.plot([x for x, _ in fx], [y for _, y in fx], "k--", lw=0.8, label="Pareto front")
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel("ms per frame (render, 2 cores)")
-            ax.set_ylabel("RMSE against the reference")
-            ax.set_title(f"{name}, {size}^2 (o watertight, x plane; blue float, orange double)")
-            ax.legend(fontsize=7)
+            # RMSE (the front's measure) and max error against the time, one panel each
+            fig, axes = plt.subplots(1, 2, figsize=(13, 5))
+            for ax, key, what in ((axes[0], "rmse", "RMSE"), (axes[1], "max_abs", "max error")):
+                for i, p in enumerate(pts):
+                    mark = "o" if p["traversal"] == "watertight" else "x"
+                    color = "C0" if p["precision"] == "float" else "C1"
+                    y = max(p[key], 1e-9)
+                    ax.scatter(p["ms"], y, marker=mark, color=color, s=40 if i in front else 18,
+                               edgecolors="k" if i in front and mark == "o" else None)
+                    label = (p["integrator"] + ("" if p["precision"] == "float" else " d") +
+                             ("" if p["traversal"] == "watertight" else " plane"))
+                    ax.annotate(label, (p["ms"], y), fontsize=6, xytext=(3, 2), textcoords="offset points")
+                fx = sorted((pts[i]["ms"], max(pts[i][key], 1e-9)) for i in front)
+                ax.plot([x for x, _ in fx], [y for _, y in fx], "k--", lw=0.8,
+                        label="Pareto front (time, RMSE)")
+                ax.set_xscale("log")
+                ax.set_yscale("log")
+                ax.set_xlabel("ms per frame (render, 2 cores)")
+                ax.set_ylabel(what + " against the reference")
+                ax.legend(fontsize=7)
+            fig.suptitle(f"{name}, {size}^2 (o watertight, x plane; blue float, orange double)")
             fig.tight_layout()
             png = f"pareto_{name.split()[0].replace(':', '')}_{size}.png"
             fig.savefig(os.path.join(args.out, png), dpi=110)
