@@ -167,6 +167,18 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
     (RAY).z_in = z_in[L], (RAY).s_in = s_in[L];                             \
   } while (0)
 
+/* Lane L enters the mesh at its entry entry[L] (pray_ray_enter).  The entry
+ * scalar's piece becomes the hint, so that the first step finds it in phase A
+ * (a hint never changes a result: a lookup returns the piece that holds the
+ * scalar, pray_tf_piece_from). */
+#define PRAY_LANE_ENTER(L)                                                              \
+  do {                                                                                  \
+    PRAY_FN(PrayRay) entered;                                                           \
+    PRAY_FN(pray_ray_enter)(&entered, tets, sv, entry_face[entry[L]], px[L], py[L]);    \
+    PRAY_LANE_FROM_RAY(L, entered);                                                     \
+    last_piece[L] = PRAY_FN(pray_tf_piece_from)(tf, tf_n, entered.s_in, last_piece[L]); \
+  } while (0)
+
 __kernel __attribute__((reqd_work_group_size(PRAY_GROUP / PRAY_LANES, 1, 1))) void
 pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
                     __global const float* tf, int tf_n, int integrator, int substeps,
@@ -229,13 +241,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     entry[l] = begin;
     stop[l] = end;
     if (end > begin) {
-      PRAY_FN(PrayRay) ray;
-      PRAY_FN(pray_ray_enter)(&ray, tets, sv, entry_face[begin], px[l], py[l]);
-      PRAY_LANE_FROM_RAY(l, ray);
-      /* the entry scalar's piece as the hint, so that the first step finds
-       * it in phase A (a hint never changes a result: a lookup returns the
-       * piece that holds the scalar, pray_tf_piece_from) */
-      last_piece[l] = PRAY_FN(pray_tf_piece_from)(tf, tf_n, ray.s_in, last_piece[l]);
+      PRAY_LANE_ENTER(l);
       status[l] = PRAY_RAY_ENTERED;
       active[l] = 1;
     }
@@ -403,10 +409,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       }
       if (!done && exited) { /* the next entry face, near to far */
         if (++entry[l] < stop[l]) {
-          PRAY_FN(PrayRay) ray;
-          PRAY_FN(pray_ray_enter)(&ray, tets, sv, entry_face[entry[l]], px[l], py[l]);
-          PRAY_LANE_FROM_RAY(l, ray);
-          last_piece[l] = PRAY_FN(pray_tf_piece_from)(tf, tf_n, ray.s_in, last_piece[l]); /* hint */
+          PRAY_LANE_ENTER(l);
         } else {
           done = 1;
         }
