@@ -15,26 +15,16 @@ where two workers spread them by ~10% (docs/benchmarks/NOTES.md).
       --repeats 6 --frames 6 --workers 1
 """
 import argparse
-import json
 import os
 import statistics
-import subprocess
 import sys
-import tempfile
+
+from bench import render_stats  # tools/bench.py: one render process and its stats
 
 
 def render_times(binary, options, frames, env):
     """times_ms.render of every frame but the first of one process."""
-    fd, stats = tempfile.mkstemp(suffix=".json")
-    os.close(fd)
-    try:
-        cmd = [binary, "render", *options.split(), "--frames", str(frames), "--stride", "0",
-               "--stats", stats, "--quiet"]
-        subprocess.run(cmd, check=True, env=env)
-        with open(stats) as f:
-            frames_out = json.load(f)["frames"]
-    finally:
-        os.unlink(stats)
+    frames_out = render_stats(binary, options.split(), frames, env)["frames"]
     return [fr["times_ms"]["render"] for fr in frames_out[1:]]
 
 

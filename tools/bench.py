@@ -28,15 +28,22 @@ def cpu_name():
     return platform.processor()
 
 
-def frames_of(pray, scene, size, backend, frames, extra):
-    """(stats config, measured frames) of one process."""
+def render_stats(pray, args, frames, env=None):
+    """The --stats JSON of one `pray render` process of `frames` frames at one
+    view (--stride 0)."""
     with tempfile.TemporaryDirectory() as d:
         stats = os.path.join(d, "s.json")
-        cmd = [pray, "render", "--scene", scene, "--size", str(size), "--backend", backend,
-               "--frames", str(frames), "--stride", "0", "--stats", stats, "--quiet"] + extra
-        subprocess.run(cmd, check=True)
+        cmd = [pray, "render", *args, "--frames", str(frames), "--stride", "0", "--stats", stats,
+               "--quiet"]
+        subprocess.run(cmd, check=True, env=env)
         with open(stats) as f:
-            s = json.load(f)
+            return json.load(f)
+
+
+def frames_of(pray, scene, size, backend, frames, extra):
+    """(stats config, measured frames) of one process."""
+    s = render_stats(pray, ["--scene", scene, "--size", str(size), "--backend", backend] + extra,
+                     frames)
     return s["config"], (s["frames"][1:] if len(s["frames"]) > 1 else s["frames"])
 
 
