@@ -13,6 +13,17 @@ Pareto chart per scene (pareto_<scene>.png: RMSE and max error against the
 time), the error-vs-tet-count chart of
 a refined cube (refinement.png), results.json and results.md (tables and the
 issue's targets, checked).
+
+The study's medians move single points by 10-30% on a shared machine, more
+than the 1.2x target resolves, so the targets' time ratio is measured again
+side by side (targets.md, targets.json): auto against the fastest method of
+each cell, the two interleaved process by process with one PoCL worker
+(where copies of one binary agree within 1-2%, tools/ab.py), the first frame
+of each process dropped; the verdict on the 20th percentile.
+
+    tools/accuracy_study.py --targets-only [--target-repeats 8]
+
+re-measures only that, for the methods of an earlier results.json.
 """
 import argparse
 import json
@@ -20,6 +31,8 @@ import os
 import statistics
 import subprocess
 import tempfile
+
+from ab import render_times  # tools/ab.py: one process's frame times, the first dropped
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -51,6 +64,77 @@ def pareto(points):
     return front
 
 
+def scene_list():
+    """(name, source flag, source, transfer function, density, view) of every scene."""
+    scenes = [("cube:32", "--scene", "cube:32", "rainbow", 1.0, "0,30,0"),
+              ("shell:32", "--scene", "shell:32", "bands", 1.0, "20,40,0"),
+              ("post:32", "--scene", "post:32", "fire", 2.0, "60,30,0")]
+    part = os.path.join(ROOT, "out", "datasets", "bracket-small.vtk")
+    if os.path.exists(part):
+        scenes.append(("bracket (TetGen/Gmsh part)", "--mesh", part, "rainbow", 4.0, "20,30,0"))
+    return scenes
+
+
+def method_options(p):
+    return ["--integrator", p["integrator"], "--precision", p["precision"], "--traversal", p["traversal"]]
+
+
+def write_targets(args, scenes, results):
+    """auto / the fastest method of each cell, timed side by side (the module's
+    docstring); targets.json and targets.md in --out."""
+    env = dict(os.environ, POCL_MAX_PTHREAD_COUNT="1")
+    rows = []
+    for name, flag, src, tf, density, rot in scenes:
+        for size in sorted({r["size"] for r in results if r["scene"] == name}):
+            pts = [r for r in results if r["scene"] == name and r["size"] == size]
+            auto = next(p for p in pts if p["integrator"] == "auto" and p["precision"] == "float"
+                        and p["traversal"] == "watertight")
+            fast = min(pts, key=lambda p: p["ms"])
+            base = [flag, src, "--size", str(size), "--tf", tf, "--density", str(density), "--rotate", rot,
+                    "--backend", args.backend]
+            pair = {"auto": auto} if fast is auto else {"auto": auto, "fastest": fast}
+            times = {k: [] for k in pair}
+            for _ in range(max(1, args.target_repeats)):
+                for k, p in pair.items():  # interleaved, process by process
+                    times[k] += render_times(args.pray, " ".join(base + method_options(p)),
+                                             max(2, args.target_frames), env)
+            stat = {k: (min(v), sorted(v)[len(v) // 5], statistics.median(v)) for k, v in times.items()}
+            ratio = [a / f for a, f in zip(stat["auto"], stat.get("fastest", stat["auto"]))]
+            rows.append({"scene": name, "size": size,
+                         "fastest": " ".join([fast["integrator"], fast["precision"], fast["traversal"]]),
+                         "auto_ms": stat["auto"], "fastest_ms": stat.get("fastest", stat["auto"]),
+                         "ratio_min": ratio[0], "ratio_p20": ratio[1], "ratio_median": ratio[2],
+                         "study_ratio": auto["ms"] / fast["ms"],
+                         "auto_rmse": auto["rmse"], "auto_max": auto["max_abs"],
+                         "fastest_rmse": fast["rmse"], "fastest_max": fast["max_abs"],
+                         "frames": len(times["auto"])})
+            print(f"{name} {size}: auto / {rows[-1]['fastest']} = {ratio[0]:.2f} (min) "
+                  f"{ratio[1]:.2f} (p20) {ratio[2]:.2f} (median)", flush=True)
+    with open(os.path.join(args.out, "targets.json"), "w") as f:
+        json.dump(rows, f, indent=1)
+    md = ["# Targets: auto's time against the fastest method, side by side", "",
+          f"{args.backend} backend, one PoCL worker (POCL_MAX_PTHREAD_COUNT=1), auto (float, watertight, "
+          f"tolerance 1e-3) and the cell's fastest method in results.json interleaved process by process, "
+          f"{max(1, args.target_repeats)} processes x {max(2, args.target_frames) - 1} timed frames each "
+          "(times_ms.render, the first frame of each process dropped).  The target: auto within 1.2x of the "
+          "fastest method, judged on the 20th percentile.  Errors against the reference from results.json "
+          "(max: the largest pixel error; auto's tolerance bounds each piece, docs/accuracy.md).  "
+          "Generated by `tools/accuracy_study.py --targets-only`.", "",
+          "| scene | size | fastest | auto ms (p20) | fastest ms (p20) | auto / fastest: min | p20 | median "
+          "| study's medians | within 1.2x | auto RMSE | auto max | fastest RMSE | fastest max |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        md.append(f"| {r['scene']} | {r['size']} | {r['fastest']} | {r['auto_ms'][1]:.0f} | "
+                  f"{r['fastest_ms'][1]:.0f} | {r['ratio_min']:.2f} | {r['ratio_p20']:.2f} | "
+                  f"{r['ratio_median']:.2f} | {r['study_ratio']:.2f} | "
+                  f"{'yes' if r['ratio_p20'] <= 1.2 else 'no'} | {r['auto_rmse']:.1e} | {r['auto_max']:.1e} | "
+                  f"{r['fastest_rmse']:.1e} | {r['fastest_max']:.1e} |")
+    md.append("")
+    with open(os.path.join(args.out, "targets.md"), "w") as f:
+        f.write("\n".join(md))
+    print("\n".join(md))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
@@ -61,18 +145,22 @@ def main():
                     help="the backend timed (default: opencl, the CLI's default)")
     ap.add_argument("--traversals", default="watertight plane", help="exit tests timed")
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--targets-only", action="store_true",
+                    help="only the side-by-side timing of the targets, for the methods of --out's results.json")
+    ap.add_argument("--target-repeats", type=int, default=8, help="processes per method and cell (side by side)")
+    ap.add_argument("--target-frames", type=int, default=5, help="frames per process (the first dropped)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    scenes = scene_list()
+    if args.targets_only:
+        with open(os.path.join(args.out, "results.json")) as f:
+            results = json.load(f)
+        write_targets(args, scenes, results)
+        return
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    scenes = [("cube:32", "--scene", "cube:32", "rainbow", 1.0, "0,30,0"),
-              ("shell:32", "--scene", "shell:32", "bands", 1.0, "20,40,0"),
-              ("post:32", "--scene", "post:32", "fire", 2.0, "60,30,0")]
-    part = os.path.join(ROOT, "out", "datasets", "bracket-small.vtk")
-    if os.path.exists(part):
-        scenes.append(("bracket (TetGen/Gmsh part)", "--mesh", part, "rainbow", 4.0, "20,30,0"))
     sizes = [int(s) for s in args.sizes.split()]
     methods = [(i, p, t) for i in INTEGRATORS for p in ["float", "double"] for t in args.traversals.split()]
     if args.quick:
@@ -175,6 +263,8 @@ def main():
     for t in targets:
         md.append(f"| {t[0]} | {t[1]} | {'yes' if t[2] else 'no'} | {t[3]:.2f}x | {t[6]} | {t[4]:.2e} | {t[5]:.2e} | {t[7]} |")
     md.append("")
+    md += ["The time ratios above are the study's medians, which a burst of the shared machine moves by "
+           "10-30%; auto against the fastest method timed side by side: [targets.md](targets.md).", ""]
 
     # Error against tet count: cube refined 4 times.
     refine = [8, 16, 32, 64] if not args.quick else [8, 16]
@@ -211,6 +301,8 @@ def main():
         f.write("\n".join(md))
     print("\n".join(md[:20]))
     print("\n".join(l for l in md if l.startswith("| ") and "x |" in l))
+    if not args.quick:
+        write_targets(args, scenes, results)
 
 
 if __name__ == "__main__":
