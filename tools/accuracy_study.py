@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Accuracy against speed: every integrator x precision x traversal method.
 
-    tools/accuracy_study.py [--pray build/pray] [--out docs/benchmarks/accuracy] [--rounds 2] [--quick]
+    /usr/bin/python3 tools/accuracy_study.py [--pray build/pray] [--out docs/benchmarks/accuracy]
+        [--rounds 2] [--quick]
+
+(Debian's python, whose matplotlib tools/setup.sh installs: $PRAY_PYTHON there.)
 
 For each scene (a transfer function each) and image size, renders with the
 reference backend (the ground truth) and with --backend (default opencl,
