@@ -20,9 +20,10 @@ issue's targets, checked).
 The study's medians move single points by 10-30% on a shared machine, more
 than the 1.2x target resolves, so the targets' time ratio is measured again
 side by side (targets.md, targets.json): auto against the fastest method of
-each cell, the two interleaved process by process with one PoCL worker
-(where copies of one binary agree within 1-2%, tools/ab.py), the first frame
-of each process dropped; the verdict on the 20th percentile.
+each cell, the two interleaved process by process, the first frame of each
+process dropped, with PoCL's default workers (what the study and a user run)
+and with one worker (where copies of one binary agree within 1-2%,
+tools/ab.py); the verdict on the 20th percentile.
 
     tools/accuracy_study.py --targets-only [--target-repeats 8]
 
@@ -82,10 +83,17 @@ def method_options(p):
     return ["--integrator", p["integrator"], "--precision", p["precision"], "--traversal", p["traversal"]]
 
 
+def worker_label(workers):
+    if workers == 0:
+        return "PoCL's default workers (both cores)"
+    return "one PoCL worker" if workers == 1 else f"{workers} PoCL workers"
+
+
 def write_targets(args, scenes, results):
     """auto / the fastest method of each cell, timed side by side (the module's
-    docstring); targets.json and targets.md in --out."""
-    env = dict(os.environ, POCL_MAX_PTHREAD_COUNT="1")
+    docstring) with each --target-workers setting; targets.json and targets.md
+    in --out."""
+    workers = [int(w) for w in args.target_workers.split()]
     rows = []
     for name, flag, src, tf, density, rot in scenes:
         for size in sorted({r["size"] for r in results if r["scene"] == name}):
@@ -96,43 +104,54 @@ def write_targets(args, scenes, results):
             base = [flag, src, "--size", str(size), "--tf", tf, "--density", str(density), "--rotate", rot,
                     "--backend", args.backend]
             pair = {"auto": auto} if fast is auto else {"auto": auto, "fastest": fast}
-            times = {k: [] for k in pair}
-            for _ in range(max(1, args.target_repeats)):
-                for k, p in pair.items():  # interleaved, process by process
-                    times[k] += render_times(args.pray, " ".join(base + method_options(p)),
-                                             max(2, args.target_frames), env)
-            stat = {k: (min(v), sorted(v)[len(v) // 5], statistics.median(v)) for k, v in times.items()}
-            ratio = [a / f for a, f in zip(stat["auto"], stat.get("fastest", stat["auto"]))]
-            rows.append({"scene": name, "size": size,
-                         "fastest": " ".join([fast["integrator"], fast["precision"], fast["traversal"]]),
-                         "auto_ms": stat["auto"], "fastest_ms": stat.get("fastest", stat["auto"]),
-                         "ratio_min": ratio[0], "ratio_p20": ratio[1], "ratio_median": ratio[2],
-                         "study_ratio": auto["ms"] / fast["ms"],
-                         "auto_rmse": auto["rmse"], "auto_max": auto["max_abs"],
-                         "fastest_rmse": fast["rmse"], "fastest_max": fast["max_abs"],
-                         "frames": len(times["auto"])})
-            print(f"{name} {size}: auto / {rows[-1]['fastest']} = {ratio[0]:.2f} (min) "
-                  f"{ratio[1]:.2f} (p20) {ratio[2]:.2f} (median)", flush=True)
+            row = {"scene": name, "size": size,
+                   "fastest": " ".join([fast["integrator"], fast["precision"], fast["traversal"]]),
+                   "study_ratio": auto["ms"] / fast["ms"],
+                   "auto_rmse": auto["rmse"], "auto_max": auto["max_abs"],
+                   "fastest_rmse": fast["rmse"], "fastest_max": fast["max_abs"], "timed": {}}
+            for w in workers:
+                env = dict(os.environ)
+                if w > 0:
+                    env["POCL_MAX_PTHREAD_COUNT"] = str(w)
+                times = {k: [] for k in pair}
+                for _ in range(max(1, args.target_repeats)):
+                    for k, p in pair.items():  # interleaved, process by process
+                        times[k] += render_times(args.pray, " ".join(base + method_options(p)),
+                                                 max(2, args.target_frames), env)
+                stat = {k: (min(v), sorted(v)[len(v) // 5], statistics.median(v)) for k, v in times.items()}
+                ratio = [x / y for x, y in zip(stat["auto"], stat.get("fastest", stat["auto"]))]
+                row["timed"][str(w)] = {"auto_ms": stat["auto"], "fastest_ms": stat.get("fastest", stat["auto"]),
+                                        "ratio_min": ratio[0], "ratio_p20": ratio[1], "ratio_median": ratio[2],
+                                        "frames": len(times["auto"])}
+                print(f"{name} {size}, {worker_label(w)}: auto / {row['fastest']} = {ratio[0]:.2f} (min) "
+                      f"{ratio[1]:.2f} (p20) {ratio[2]:.2f} (median)", flush=True)
+            rows.append(row)
     with open(os.path.join(args.out, "targets.json"), "w") as f:
         json.dump(rows, f, indent=1)
     md = ["# Targets: auto's time against the fastest method, side by side", "",
-          f"{args.backend} backend, one PoCL worker (POCL_MAX_PTHREAD_COUNT=1), auto (float, watertight, "
-          f"tolerance 1e-3) and the cell's fastest method in results.json interleaved process by process, "
+          f"{args.backend} backend, {os.cpu_count()} cores.  auto (float, watertight, tolerance 1e-3) and the "
+          "cell's fastest method in results.json interleaved process by process, "
           f"{max(1, args.target_repeats)} processes x {max(2, args.target_frames) - 1} timed frames each "
-          "(times_ms.render, the first frame of each process dropped).  The target: auto within 1.2x of the "
-          "fastest method, judged on the 20th percentile.  Errors against the reference from results.json "
-          "(max: the largest pixel error; auto's tolerance bounds each piece, docs/accuracy.md).  "
-          "Generated by `tools/accuracy_study.py --targets-only`.", "",
-          "| scene | size | fastest | auto ms (p20) | fastest ms (p20) | auto / fastest: min | p20 | median "
-          "| study's medians | within 1.2x | auto RMSE | auto max | fastest RMSE | fastest max |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        md.append(f"| {r['scene']} | {r['size']} | {r['fastest']} | {r['auto_ms'][1]:.0f} | "
-                  f"{r['fastest_ms'][1]:.0f} | {r['ratio_min']:.2f} | {r['ratio_p20']:.2f} | "
-                  f"{r['ratio_median']:.2f} | {r['study_ratio']:.2f} | "
-                  f"{'yes' if r['ratio_p20'] <= 1.2 else 'no'} | {r['auto_rmse']:.1e} | {r['auto_max']:.1e} | "
-                  f"{r['fastest_rmse']:.1e} | {r['fastest_max']:.1e} |")
-    md.append("")
+          "(times_ms.render, the first frame of each process dropped), with "
+          + " and with ".join(worker_label(w) for w in workers) +
+          ".  PoCL's default is what the study and a user run; one worker is the steadier measure "
+          "(two copies of one binary agree within 1-2% there, ~10% with two workers; docs/benchmarks/NOTES.md).  "
+          "The target: auto within 1.2x of the fastest method, judged on the 20th percentile.  Errors against the "
+          "reference from results.json (max: the largest pixel error; auto's tolerance bounds each piece, "
+          "docs/accuracy.md).  Generated by `tools/accuracy_study.py --targets-only`.", ""]
+    for w in workers:
+        md += [f"## {worker_label(w)}", "",
+               "| scene | size | fastest | auto ms (p20) | fastest ms (p20) | auto / fastest: min | p20 | median "
+               "| study's medians | within 1.2x | auto RMSE | auto max | fastest RMSE | fastest max |",
+               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            t = r["timed"][str(w)]
+            md.append(f"| {r['scene']} | {r['size']} | {r['fastest']} | {t['auto_ms'][1]:.0f} | "
+                      f"{t['fastest_ms'][1]:.0f} | {t['ratio_min']:.2f} | {t['ratio_p20']:.2f} | "
+                      f"{t['ratio_median']:.2f} | {r['study_ratio']:.2f} | "
+                      f"{'yes' if t['ratio_p20'] <= 1.2 else 'no'} | {r['auto_rmse']:.1e} | {r['auto_max']:.1e} | "
+                      f"{r['fastest_rmse']:.1e} | {r['fastest_max']:.1e} |")
+        md.append("")
     with open(os.path.join(args.out, "targets.md"), "w") as f:
         f.write("\n".join(md))
     print("\n".join(md))
@@ -152,6 +171,8 @@ def main():
                     help="only the side-by-side timing of the targets, for the methods of --out's results.json")
     ap.add_argument("--target-repeats", type=int, default=8, help="processes per method and cell (side by side)")
     ap.add_argument("--target-frames", type=int, default=5, help="frames per process (the first dropped)")
+    ap.add_argument("--target-workers", default="0 1",
+                    help="PoCL worker settings timed (POCL_MAX_PTHREAD_COUNT; 0: PoCL's default)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     scenes = scene_list()
