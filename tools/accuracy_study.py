@@ -34,6 +34,7 @@ import json
 import os
 import statistics
 import subprocess
+import sys
 import tempfile
 
 from ab import render_times  # tools/ab.py: one process's frame times, the first dropped
@@ -85,7 +86,7 @@ def method_options(p):
 
 def worker_label(workers):
     if workers == 0:
-        return "PoCL's default workers (both cores)"
+        return f"PoCL's default workers ({os.cpu_count()} cores)"
     return "one PoCL worker" if workers == 1 else f"{workers} PoCL workers"
 
 
@@ -93,7 +94,9 @@ def write_targets(args, scenes, results):
     """auto / the fastest method of each cell, timed side by side (the module's
     docstring) with each --target-workers setting; targets.json and targets.md
     in --out."""
-    workers = [int(w) for w in args.target_workers.split()]
+    workers = [int(w) for w in args.target_workers.split() if w.isdigit()]
+    if not workers or len(workers) != len(args.target_workers.split()):
+        sys.exit(f"accuracy_study.py: --target-workers: worker counts >= 0, got '{args.target_workers}'")
     rows = []
     for name, flag, src, tf, density, rot in scenes:
         for size in sorted({r["size"] for r in results if r["scene"] == name}):
@@ -111,6 +114,7 @@ def write_targets(args, scenes, results):
                    "fastest_rmse": fast["rmse"], "fastest_max": fast["max_abs"], "timed": {}}
             for w in workers:
                 env = dict(os.environ)
+                env.pop("POCL_MAX_PTHREAD_COUNT", None)  # 0: PoCL's own choice
                 if w > 0:
                     env["POCL_MAX_PTHREAD_COUNT"] = str(w)
                 times = {k: [] for k in pair}
