@@ -22,10 +22,16 @@ import sys
 from bench import render_stats  # tools/bench.py: one render process and its stats
 
 
-def render_times(binary, options, frames, env):
-    """times_ms.render of every frame but the first of one process."""
-    frames_out = render_stats(binary, options.split(), frames, env)["frames"]
+def render_times(binary, args, frames, env):
+    """times_ms.render of every frame but the first of one process (args: a list)."""
+    frames_out = render_stats(binary, args, frames, env)["frames"]
     return [fr["times_ms"]["render"] for fr in frames_out[1:]]
+
+
+def low_stats(times):
+    """(minimum, 20th percentile, median) of a list of times."""
+    v = sorted(times)
+    return v[0], v[len(v) // 5], statistics.median(v)
 
 
 def main():
@@ -49,13 +55,12 @@ def main():
         for options in args.configs:
             for binary in args.bins:
                 times.setdefault((binary, options), []).extend(
-                    render_times(binary, options, args.frames, env))
+                    render_times(binary, options.split(), args.frames, env))
     for options in args.configs:
         print(options)
         base = None
         for binary in args.bins:
-            v = sorted(times[(binary, options)])
-            row = (v[0], v[len(v) // 5], statistics.median(v))
+            row = low_stats(times[(binary, options)])
             base = base or row
             ratios = " ".join(f"x{a / b:.3f}" for a, b in zip(row, base))
             print(f"  {binary:32s} min {row[0]:8.1f}  p20 {row[1]:8.1f}  median {row[2]:8.1f} ms"

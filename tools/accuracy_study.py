@@ -37,7 +37,7 @@ import subprocess
 import sys
 import tempfile
 
-from ab import render_times  # tools/ab.py: one process's frame times, the first dropped
+from ab import low_stats, render_times  # tools/ab.py: side-by-side timing
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -80,6 +80,19 @@ def scene_list():
     return scenes
 
 
+def scene_options(scene, size):
+    """The render options of a scene (scene_list's tuple) at one size."""
+    _, flag, src, tf, density, rot = scene
+    return [flag, src, "--size", str(size), "--tf", tf, "--density", str(density), "--rotate", rot]
+
+
+def default_and_fastest(pts):
+    """The default method's point (auto, float, watertight) and the fastest point of one cell."""
+    default = next(p for p in pts if p["integrator"] == "auto" and p["precision"] == "float"
+                   and p["traversal"] == "watertight")
+    return default, min(pts, key=lambda p: p["ms"])
+
+
 def method_options(p):
     return ["--integrator", p["integrator"], "--precision", p["precision"], "--traversal", p["traversal"]]
 
@@ -98,14 +111,12 @@ def write_targets(args, scenes, results):
     if not workers or len(workers) != len(args.target_workers.split()):
         sys.exit(f"accuracy_study.py: --target-workers: worker counts >= 0, got '{args.target_workers}'")
     rows = []
-    for name, flag, src, tf, density, rot in scenes:
+    for scene in scenes:
+        name = scene[0]
         for size in sorted({r["size"] for r in results if r["scene"] == name}):
             pts = [r for r in results if r["scene"] == name and r["size"] == size]
-            auto = next(p for p in pts if p["integrator"] == "auto" and p["precision"] == "float"
-                        and p["traversal"] == "watertight")
-            fast = min(pts, key=lambda p: p["ms"])
-            base = [flag, src, "--size", str(size), "--tf", tf, "--density", str(density), "--rotate", rot,
-                    "--backend", args.backend]
+            auto, fast = default_and_fastest(pts)
+            base = scene_options(scene, size) + ["--backend", args.backend]
             pair = {"auto": auto} if fast is auto else {"auto": auto, "fastest": fast}
             row = {"scene": name, "size": size,
                    "fastest": " ".join([fast["integrator"], fast["precision"], fast["traversal"]]),
@@ -120,9 +131,9 @@ def write_targets(args, scenes, results):
                 times = {k: [] for k in pair}
                 for _ in range(max(1, args.target_repeats)):
                     for k, p in pair.items():  # interleaved, process by process
-                        times[k] += render_times(args.pray, " ".join(base + method_options(p)),
+                        times[k] += render_times(args.pray, base + method_options(p),
                                                  max(2, args.target_frames), env)
-                stat = {k: (min(v), sorted(v)[len(v) // 5], statistics.median(v)) for k, v in times.items()}
+                stat = {k: low_stats(v) for k, v in times.items()}
                 ratio = [x / y for x, y in zip(stat["auto"], stat.get("fastest", stat["auto"]))]
                 row["timed"][str(w)] = {"auto_ms": stat["auto"], "fastest_ms": stat.get("fastest", stat["auto"]),
                                         "ratio_min": ratio[0], "ratio_p20": ratio[1], "ratio_median": ratio[2],
@@ -197,9 +208,10 @@ def main():
     results = []
     commands = []
     with tempfile.TemporaryDirectory() as d:
-        for name, flag, src, tf, density, rot in scenes:
+        for scene in scenes:
+            name = scene[0]
             for size in sizes:
-                base = [flag, src, "--size", str(size), "--tf", tf, "--density", str(density), "--rotate", rot]
+                base = scene_options(scene, size)
                 ref = os.path.join(d, "ref.exr")
                 run(args.pray, base + ["--backend", "reference", "--out", ref])
                 commands.append("pray render " + " ".join(base + ["--backend", "reference"]))
@@ -278,12 +290,8 @@ def main():
                           f"{'yes' if i in front else ''} |")
             md.append("")
             # Targets of issue #6.
-            default = next(i for i, p in enumerate(pts) if p["integrator"] == "auto" and p["precision"] == "float"
-                           and p["traversal"] == "watertight")
-            fastest = min(range(len(pts)), key=lambda i: pts[i]["ms"])
-            auto = pts[default]
-            fast = pts[fastest]
-            targets.append((name, size, default in front, auto["ms"] / fast["ms"], fast["rmse"], auto["rmse"],
+            auto, fast = default_and_fastest(pts)
+            targets.append((name, size, pts.index(auto) in front, auto["ms"] / fast["ms"], fast["rmse"], auto["rmse"],
                             fast["integrator"] + " " + fast["precision"] + " " + fast["traversal"], auto["lost_rays"]))
     md += ["## Targets", "",
            "| scene | size | default (auto, float, watertight) on the front | auto time / fastest | fastest | fastest RMSE | auto RMSE | default lost rays |",
