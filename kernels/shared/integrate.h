@@ -311,6 +311,30 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
   }
 }
 
+/* auto, the part [sa, sb] of length l of a piece of one colour (the record's
+ * colour slope 0: the faint background between the features of `bands`, 39%
+ * of the crossings' parts there): pray_record_piece's midpoint rule, whose
+ * bound is 0 here (dc = 0), without computing the bound; a part of optical
+ * depth under 1/64 absorbs 1 - e^-tau by its series (pray_absorbed_faint, in
+ * float), with no exp.  The image differs from the exp's by float rounding
+ * only; the piece counts are the same. */
+PRAY_HOT void PRAY_FN(pray_faint_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                       PRAY_GLOBAL const float* rec, PRAY_REAL sa, PRAY_REAL sb,
+                                       PRAY_REAL l) {
+  const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, (PRAY_REAL)0.5 * (sa + sb));
+  const PRAY_REAL tau = m.a * l;
+  if (!PRAY_SPECIAL_DOUBLE && tau >= (PRAY_REAL)0 && tau < (PRAY_REAL)0.015625) {
+    const PRAY_REAL w = acc->t * PRAY_FN(pray_absorbed_faint)(tau);
+    acc->r += w * m.r;
+    acc->g += w * m.g;
+    acc->b += w * m.b;
+    acc->t -= w;
+  } else {
+    PRAY_FN(pray_composite_keep)(acc, m, PRAY_FN(pray_exp_neg)(tau));
+  }
+  acc->cheap_pieces++;
+}
+
 /* exact and auto, a segment from piece k0 (at s0) across the control points
  * to s1: one pray_record_piece per piece, cut at the pieces' ends, walking
  * from k0 towards s1 until the piece that holds s1.  The pieces partition
@@ -318,14 +342,16 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
  * piece exactly when it is short of the piece's far edge: one comparison a
  * piece, no search; the walk stops at the end pieces whatever s1 is.  Empty
  * parts (an end on a control point, a piece emptied by rounding) are
- * skipped.  One loop for both directions, selects on the direction (a coin
- * toss per segment); `adaptive` a constant where it is inlined.  Returns the
- * piece of s1. */
+ * skipped; auto's parts of one-colour pieces take pray_faint_part.
+ * `adaptive` and the direction `up` (s1 > s0) are constants where it is
+ * inlined: four copies, so that each comparison of the loop is one
+ * comparison, not a select on a coin toss per segment.  Returns the piece
+ * of s1. */
 PRAY_HOT int PRAY_FN(pray_crossing_walk)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                          const PRAY_FN(PrayOptics) * o, PRAY_REAL len, PRAY_REAL s0,
-                                         PRAY_REAL s1, int k0, int adaptive) {
+                                         PRAY_REAL s1, int k0, int adaptive, int up) {
   const PRAY_REAL per_s = len / (s1 - s0); /* length per unit scalar */
-  const int up = s1 > s0, edge_slot = up ? PRAY_TF_HI : PRAY_TF_LO;
+  const int edge_slot = up ? PRAY_TF_HI : PRAY_TF_LO;
   const int dk = up ? 1 : -1, last_k = up ? o->tf_n - 1 : -1;
   PRAY_GLOBAL const float* rec = PRAY_FN(pray_tf_record)(o->tf, o->tf_n, k0);
   PRAY_REAL s = s0;
@@ -335,7 +361,12 @@ PRAY_HOT int PRAY_FN(pray_crossing_walk)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
     const int last = (up ? s1 < edge : s1 >= edge) | (k == last_k);
     const PRAY_REAL sb = last ? s1 : edge;
     const int part = up ? sb > s : sb < s;
-    if (part) PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
+    if (part) {
+      if (adaptive && rec[PRAY_TF_COLOUR_SLOPE] == 0.0f)
+        PRAY_FN(pray_faint_part)(acc, rec, s, sb, (sb - s) * per_s);
+      else
+        PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
+    }
     if (last) return k;
     s = part ? sb : s;
     k += dk;
@@ -347,8 +378,11 @@ PRAY_OUTLINE int PRAY_FN(pray_integrate_crossing)(PRAY_FN(PrayAccum) * PRAY_REST
                                                   const PRAY_FN(PrayOptics) * o, PRAY_REAL len,
                                                   PRAY_REAL s0, PRAY_REAL s1, int k0,
                                                   int adaptive) {
-  return adaptive ? PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 1)
-                  : PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 0);
+  if (s1 > s0)
+    return adaptive ? PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 1, 1)
+                    : PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 0, 1);
+  return adaptive ? PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 1, 0)
+                  : PRAY_FN(pray_crossing_walk)(acc, o, len, s0, s1, k0, 0, 0);
 }
 
 /* exact and auto: the pieces of [s0, s1] between the transfer function's

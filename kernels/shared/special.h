@@ -54,6 +54,14 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_exp_neg)(PRAY_REAL x) {
   }
 }
 
+/* 1 - e^-x for a faint part, 0 <= x < 1/64, in float: the Taylor series
+ * x (1 - x (1/2 - x / 6)), whose remainder (below x^4 / 24 < 2.5e-9) is under
+ * float's rounding of a transmittance near 1 (6e-8): no exp, no range check.
+ * Float only; a double program calls pray_exp_neg (pray_faint_part). */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_absorbed_faint)(PRAY_REAL x) {
+  return x * ((PRAY_REAL)1 - x * ((PRAY_REAL)0.5 - x * (PRAY_REAL)(1.0 / 6.0)));
+}
+
 /* erfcx(y) = exp(y^2) erfc(y) for y >= 0.
  * Float: erfcx(y) = t exp(P(t)), t = 2 / (2 + y), P of degree 11 (the form
  * of Numerical Recipes' erfcc, in which erfc's exp(-y^2) cancels; our own

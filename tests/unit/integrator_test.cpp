@@ -85,6 +85,70 @@ TEST(Integrator, FloatTransmittanceWithinTwoUlp) {
   EXPECT_EQ(km::pray_exp_neg_d(0.5), std::exp(-0.5));
 }
 
+// The faint parts' absorption (pray_absorbed_faint) against 1 - e^-x: its
+// series' remainder and float's rounding, far below a transmittance's ulp.
+TEST(Special, FaintAbsorptionIsOneMinusExpBelowFloatRounding) {
+  int cases = 0;
+  for (double x = 0; x < 0.015625; x = x * 1.01 + 1e-9) {
+    const float xf = float(x);
+    const double want = -std::expm1(-double(xf));
+    const double got = km::pray_absorbed_faint_f(xf);
+    ASSERT_LE(std::fabs(got - want), 3e-7 * want + 1e-12) << "x = " << xf;  // ~2.5 ulp of it
+    ASSERT_LE(std::fabs(got - want), 4e-9) << "x = " << xf;  // under 6e-8, an ulp of T near 1
+    ++cases;
+  }
+  EXPECT_GT(cases, 1000);
+  EXPECT_EQ(km::pray_absorbed_faint_f(0.0f), 0.0f);
+}
+
+// auto's walk over a crossing takes pray_faint_part for the parts in pieces of
+// one colour: the same result as pray_record_piece's midpoint rule on them
+// (to float rounding) and the same piece counts.  The parts are cut here as
+// the walk cuts them.
+TEST(Integrator, AutoFaintPartsAreTheMidpointRule) {
+  const auto loaded = load_transfer_function("bands");
+  const auto tf = loaded.packed(1.0);
+  const int n = loaded.size();
+  km::PrayOptics_f o{};
+  o.tf = tf.data();
+  o.tf_n = n;
+  o.integrator = PRAY_INTEGRATOR_AUTO;
+  o.tolerance = 1e-3f;
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<float> u(0, 1);
+  int crossings = 0, faint = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const float s0 = u(rng), s1 = s0 + 0.08f * (u(rng) - 0.5f), len = 0.1f * u(rng);
+    const int k0 = km::pray_tf_piece_f(tf.data(), n, s0),
+              k1 = km::pray_tf_piece_f(tf.data(), n, s1);
+    if (k0 == k1 || !(len > 0)) continue;
+    ++crossings;
+    km::PrayAccum_f walked = km::pray_accum_init_f(), parts = km::pray_accum_init_f();
+    walked.t = parts.t = 0.3f + 0.7f * u(rng);
+    km::pray_integrate_segment_f(&walked, &o, len, s0, s1);
+    const int dk = s1 > s0 ? 1 : -1;
+    float s = s0;
+    for (int k = k0;; k += dk) {
+      const float* rec = km::pray_tf_record_f(tf.data(), n, k);
+      const float sb = k == k1 ? s1 : rec[dk > 0 ? PRAY_TF_HI : PRAY_TF_LO];
+      if (sb != s) {
+        km::pray_record_piece_f(&parts, &o, rec, s, sb, (sb - s) * (len / (s1 - s0)), 1);
+        faint += rec[PRAY_TF_COLOUR_SLOPE] == 0.0f;
+      }
+      s = sb;
+      if (k == k1) break;
+    }
+    ASSERT_NEAR(walked.r, parts.r, 4e-7f) << i;
+    ASSERT_NEAR(walked.g, parts.g, 4e-7f) << i;
+    ASSERT_NEAR(walked.b, parts.b, 4e-7f) << i;
+    ASSERT_NEAR(walked.t, parts.t, 4e-7f) << i;
+    ASSERT_EQ(walked.cheap_pieces, parts.cheap_pieces) << i;
+    ASSERT_EQ(walked.exact_pieces, parts.exact_pieces) << i;
+  }
+  EXPECT_GT(crossings, 1000);
+  EXPECT_GT(faint, 1000);
+}
+
 // Random segments through the bands transfer function (thin, opaque bands:
 // many control points inside a segment) against the reference quadrature.
 TEST(Integrator, EveryIntegratorAgainstTheReference) {
