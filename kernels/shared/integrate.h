@@ -241,6 +241,21 @@ PRAY_HOT void PRAY_FN(pray_piece_ends)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
   acc->cheap_pieces++;
 }
 
+/* pray_piece_quadrature's rungs past the corrected rule (the rule on halves,
+ * the closed form; 7% of the bands' crossing parts): out of line, so that the
+ * corrected rule, on 31% of them, inlines into the walk without them. */
+PRAY_OUTLINE void PRAY_FN(pray_piece_thick)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                            const PRAY_FN(PrayOptics) * o,
+                                            const PRAY_FN(PrayRgba) * c0,
+                                            const PRAY_FN(PrayRgba) * c1, PRAY_REAL l, PRAY_REAL t1,
+                                            PRAY_REAL error, PRAY_REAL A, PRAY_REAL B) {
+  if (error * (PRAY_REAL)(1.0 / 1935360.0) <= o->tolerance) {
+    PRAY_FN(pray_piece_ends)(acc, c0, c1, PRAY_FN(pray_mean_transmittance_halves)(A, B, t1), t1);
+  } else {
+    PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
+  }
+}
+
 /* auto, a piece with end values c0, c1 and transmittance t1.  With c linear
  * in x = t / l, the integral is exactly (the closed form's identity)
  *   C = c0 (1 - F) + c1 (F - t1),
@@ -254,11 +269,11 @@ PRAY_HOT void PRAY_FN(pray_piece_ends)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
  * piece) the closed form with erfcx or Dawson's function.  The end values
  * by address: a 4-float struct by value travels in two registers, stored in
  * halves and reloaded whole, which stalls store forwarding. */
-PRAY_OUTLINE void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                                 const PRAY_FN(PrayOptics) * o,
-                                                 const PRAY_FN(PrayRgba) * c0,
-                                                 const PRAY_FN(PrayRgba) * c1, PRAY_REAL l,
-                                                 PRAY_REAL t1) {
+PRAY_HOT void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                             const PRAY_FN(PrayOptics) * o,
+                                             const PRAY_FN(PrayRgba) * c0,
+                                             const PRAY_FN(PrayRgba) * c1, PRAY_REAL l,
+                                             PRAY_REAL t1) {
   const PRAY_REAL alpha = PRAY_FMAX(c0->a, c1->a) * l, beta = PRAY_FABS(c1->a - c0->a) * l;
   const PRAY_REAL a2 = alpha * alpha, b2 = beta * beta;
   const PRAY_REAL t6 =
@@ -268,10 +283,8 @@ PRAY_OUTLINE void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTR
   if (error * (PRAY_REAL)(1.0 / 30240.0) <= o->tolerance) {
     PRAY_FN(pray_piece_ends)
     (acc, c0, c1, PRAY_FN(pray_mean_transmittance_corrected)(A, B, t1), t1);
-  } else if (error * (PRAY_REAL)(1.0 / 1935360.0) <= o->tolerance) {
-    PRAY_FN(pray_piece_ends)(acc, c0, c1, PRAY_FN(pray_mean_transmittance_halves)(A, B, t1), t1);
   } else {
-    PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
+    PRAY_FN(pray_piece_thick)(acc, o, c0, c1, l, t1, error, A, B);
   }
 }
 
