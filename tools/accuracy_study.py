@@ -93,6 +93,20 @@ def default_and_fastest(pts):
     return default, min(pts, key=lambda p: p["ms"])
 
 
+def fastest_candidates(pts, auto, margin=1.3, most=3):
+    """The methods other than auto whose study time is within `margin` of the
+    cell's fastest (auto included in that minimum), at most `most`, fastest
+    first; at least the fastest other method.  The study's medians move single
+    points by 10-30%, so the side-by-side timing decides among them."""
+    others = sorted((p for p in pts if p is not auto), key=lambda p: p["ms"])
+    floor = min(auto["ms"], others[0]["ms"])
+    return [p for p in others if p["ms"] <= margin * floor][:most] or others[:1]
+
+
+def method_name(p):
+    return " ".join([p["integrator"], p["precision"], p["traversal"]])
+
+
 def method_options(p):
     return ["--integrator", p["integrator"], "--precision", p["precision"], "--traversal", p["traversal"]]
 
@@ -104,9 +118,11 @@ def worker_label(workers):
 
 
 def write_targets(args, scenes, results):
-    """auto / the fastest method of each cell, timed side by side (the module's
-    docstring) with each --target-workers setting; targets.json and targets.md
-    in --out."""
+    """auto / the fastest other method of each cell, timed side by side (the
+    module's docstring) with each --target-workers setting: auto and the
+    study's few fastest other methods (fastest_candidates) interleaved, the
+    fastest of them by the 20th percentile; targets.json and targets.md in
+    --out."""
     workers = [int(w) for w in args.target_workers.split() if w.isdigit()]
     if not workers or len(workers) != len(args.target_workers.split()):
         sys.exit(f"accuracy_study.py: --target-workers: worker counts >= 0, got '{args.target_workers}'")
@@ -116,56 +132,62 @@ def write_targets(args, scenes, results):
         for size in sorted({r["size"] for r in results if r["scene"] == name}):
             pts = [r for r in results if r["scene"] == name and r["size"] == size]
             auto, fast = default_and_fastest(pts)
+            candidates = fastest_candidates(pts, auto)
             base = scene_options(scene, size) + ["--backend", args.backend]
-            pair = {"auto": auto} if fast is auto else {"auto": auto, "fastest": fast}
-            row = {"scene": name, "size": size,
-                   "fastest": " ".join([fast["integrator"], fast["precision"], fast["traversal"]]),
-                   "study_ratio": auto["ms"] / fast["ms"],
-                   "auto_rmse": auto["rmse"], "auto_max": auto["max_abs"],
-                   "fastest_rmse": fast["rmse"], "fastest_max": fast["max_abs"], "timed": {}}
+            methods = {"auto": auto}
+            methods.update((method_name(p), p) for p in candidates)
+            row = {"scene": name, "size": size, "candidates": [method_name(p) for p in candidates],
+                   "study_fastest": method_name(fast), "study_ratio": auto["ms"] / fast["ms"],
+                   "auto_rmse": auto["rmse"], "auto_max": auto["max_abs"], "timed": {}}
             for w in workers:
                 env = dict(os.environ)
                 env.pop("POCL_MAX_PTHREAD_COUNT", None)  # 0: PoCL's own choice
                 if w > 0:
                     env["POCL_MAX_PTHREAD_COUNT"] = str(w)
-                times = {k: [] for k in pair}
+                times = {k: [] for k in methods}
                 for _ in range(max(1, args.target_repeats)):
-                    for k, p in pair.items():  # interleaved, process by process
+                    for k, p in methods.items():  # interleaved, process by process
                         times[k] += render_times(args.pray, base + method_options(p),
                                                  max(2, args.target_frames), env)
                 stat = {k: low_stats(v) for k, v in times.items()}
-                ratio = [x / y for x, y in zip(stat["auto"], stat.get("fastest", stat["auto"]))]
-                row["timed"][str(w)] = {"auto_ms": stat["auto"], "fastest_ms": stat.get("fastest", stat["auto"]),
+                best = min((k for k in methods if k != "auto"), key=lambda k: stat[k][1])
+                ratio = [x / y for x, y in zip(stat["auto"], stat[best])]
+                row["timed"][str(w)] = {"fastest": best, "auto_ms": stat["auto"], "fastest_ms": stat[best],
+                                        "candidates_ms": {k: stat[k] for k in methods if k != "auto"},
                                         "ratio_min": ratio[0], "ratio_p20": ratio[1], "ratio_median": ratio[2],
-                                        "frames": len(times["auto"])}
-                print(f"{name} {size}, {worker_label(w)}: auto / {row['fastest']} = {ratio[0]:.2f} (min) "
-                      f"{ratio[1]:.2f} (p20) {ratio[2]:.2f} (median)", flush=True)
+                                        "fastest_rmse": methods[best]["rmse"],
+                                        "fastest_max": methods[best]["max_abs"], "frames": len(times["auto"])}
+                print(f"{name} {size}, {worker_label(w)}: auto / {best} = {ratio[0]:.2f} (min) "
+                      f"{ratio[1]:.2f} (p20) {ratio[2]:.2f} (median); candidates "
+                      + ", ".join(f"{k} {stat[k][1]:.0f} ms" for k in methods), flush=True)
             rows.append(row)
     with open(os.path.join(args.out, "targets.json"), "w") as f:
         json.dump(rows, f, indent=1)
     md = ["# Targets: auto's time against the fastest method, side by side", "",
           f"{args.backend} backend, {os.cpu_count()} cores.  auto (float, watertight, tolerance 1e-3) and the "
-          "cell's fastest method in results.json interleaved process by process, "
+          "cell's fastest other methods in results.json (those within 1.3x of the study's fastest time, at most 3: "
+          "the study's medians move single points by 10-30%) interleaved process by process, "
           f"{max(1, args.target_repeats)} processes x {max(2, args.target_frames) - 1} timed frames each "
           "(times_ms.render, the first frame of each process dropped), with "
           + " and with ".join(worker_label(w) for w in workers) +
-          ".  PoCL's default is what the study and a user run; one worker is the steadier measure "
+          "; the fastest is the candidate with the lowest 20th percentile.  PoCL's default is what the study and a "
+          "user run; one worker is the steadier measure "
           "(two copies of one binary agree within 1-2% there, ~10% with two workers; docs/benchmarks/NOTES.md).  "
           "The target: auto within 1.2x of the fastest method, judged on the 20th percentile.  Errors against the "
           "reference from results.json (max: the largest pixel error; auto's tolerance bounds each piece, "
           "docs/accuracy.md).  Generated by `tools/accuracy_study.py --targets-only`.", ""]
     for w in workers:
         md += [f"## {worker_label(w)}", "",
-               "| scene | size | fastest | auto ms (p20) | fastest ms (p20) | auto / fastest: min | p20 | median "
-               "| study's medians | within 1.2x | auto RMSE | auto max | fastest RMSE | fastest max |",
-               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+               "| scene | size | fastest | candidates | auto ms (p20) | fastest ms (p20) | auto / fastest: min | p20 "
+               "| median | study's medians | within 1.2x | auto RMSE | auto max | fastest RMSE | fastest max |",
+               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             t = r["timed"][str(w)]
-            md.append(f"| {r['scene']} | {r['size']} | {r['fastest']} | {t['auto_ms'][1]:.0f} | "
-                      f"{t['fastest_ms'][1]:.0f} | {t['ratio_min']:.2f} | {t['ratio_p20']:.2f} | "
-                      f"{t['ratio_median']:.2f} | {r['study_ratio']:.2f} | "
+            md.append(f"| {r['scene']} | {r['size']} | {t['fastest']} | {len(r['candidates'])} | "
+                      f"{t['auto_ms'][1]:.0f} | {t['fastest_ms'][1]:.0f} | {t['ratio_min']:.2f} | "
+                      f"{t['ratio_p20']:.2f} | {t['ratio_median']:.2f} | {r['study_ratio']:.2f} | "
                       f"{'yes' if t['ratio_p20'] <= 1.2 else 'no'} | {r['auto_rmse']:.1e} | {r['auto_max']:.1e} | "
-                      f"{r['fastest_rmse']:.1e} | {r['fastest_max']:.1e} |")
+                      f"{t['fastest_rmse']:.1e} | {t['fastest_max']:.1e} |")
         md.append("")
     with open(os.path.join(args.out, "targets.md"), "w") as f:
         f.write("\n".join(md))
