@@ -19,9 +19,10 @@ issue's targets, checked).
 
 The study's medians move single points by 10-30% on a shared machine, more
 than the 1.2x target resolves, so the targets' time ratio is measured again
-side by side (targets.md, targets.json): auto against the fastest method of
-each cell, the two interleaved process by process, the first frame of each
-process dropped, with PoCL's default workers (what the study and a user run)
+side by side (targets.md, targets.json): auto against the fastest methods of
+each cell (those within 1.3x of the study's fastest time, at most 3, the
+fastest of them side by side), all interleaved process by process, the
+first frame of each process dropped, with PoCL's default workers (what the study and a user run)
 and with one worker (where copies of one binary agree within 1-2%,
 tools/ab.py); the verdict on the 20th percentile.
 
