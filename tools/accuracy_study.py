@@ -315,7 +315,7 @@ def main():
             # Targets of issue #6.
             auto, fast = default_and_fastest(pts)
             targets.append((name, size, pts.index(auto) in front, auto["ms"] / fast["ms"], fast["rmse"], auto["rmse"],
-                            fast["integrator"] + " " + fast["precision"] + " " + fast["traversal"], auto["lost_rays"]))
+                            method_name(fast), auto["lost_rays"]))
     md += ["## Targets", "",
            "| scene | size | default (auto, float, watertight) on the front | auto time / fastest | fastest | fastest RMSE | auto RMSE | default lost rays |",
            "|---|---|---|---|---|---|---|---|"]

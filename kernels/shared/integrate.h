@@ -80,6 +80,17 @@ PRAY_HOT void PRAY_FN(pray_composite_keep)(PRAY_FN(PrayAccum) * PRAY_RESTRICT ac
   acc->t *= keep;
 }
 
+/* The same with the part's absorption 1 - keep given instead:
+ *   C += T c absorbed,  T -= T absorbed. */
+PRAY_HOT void PRAY_FN(pray_composite_absorbed)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                               PRAY_FN(PrayRgba) c, PRAY_REAL absorbed) {
+  PRAY_REAL w = acc->t * absorbed;
+  acc->r += w * c.r;
+  acc->g += w * c.g;
+  acc->b += w * c.b;
+  acc->t -= w;
+}
+
 /* Constant extinction a and colour c over length len: keep = e^{-a len}. */
 PRAY_HOT void PRAY_FN(pray_composite_constant)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                                PRAY_FN(PrayRgba) c, PRAY_REAL len) {
@@ -330,18 +341,16 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
  * bound is 0 here (dc = 0), without computing the bound; a part of optical
  * depth under 1/64 absorbs 1 - e^-tau by its series (pray_absorbed_faint, in
  * float), with no exp.  The image differs from the exp's by float rounding
- * only; the piece counts are the same. */
+ * only; the piece counts are the same.  Crossings only: the one-piece path
+ * stays pray_record_piece, which the lanes kernel's phase A restates
+ * bitwise. */
 PRAY_HOT void PRAY_FN(pray_faint_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                        PRAY_GLOBAL const float* rec, PRAY_REAL sa, PRAY_REAL sb,
                                        PRAY_REAL l) {
   const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, (PRAY_REAL)0.5 * (sa + sb));
   const PRAY_REAL tau = m.a * l;
   if (!PRAY_SPECIAL_DOUBLE && tau >= (PRAY_REAL)0 && tau < (PRAY_REAL)0.015625) {
-    const PRAY_REAL w = acc->t * PRAY_FN(pray_absorbed_faint)(tau);
-    acc->r += w * m.r;
-    acc->g += w * m.g;
-    acc->b += w * m.b;
-    acc->t -= w;
+    PRAY_FN(pray_composite_absorbed)(acc, m, PRAY_FN(pray_absorbed_faint)(tau));
   } else {
     PRAY_FN(pray_composite_keep)(acc, m, PRAY_FN(pray_exp_neg)(tau));
   }
