@@ -27,9 +27,11 @@
  *                  trapezoid rule with two end corrections (no exp more),
  *                  then by that rule on both halves (one more), when its
  *                  bound meets it (pray_piece_quadrature), else the exact
- *                  form: model no more than the scene needs.  Midpoint and
- *                  corrected pieces count as cheap_pieces, the exact form as
- *                  exact_pieces.
+ *                  form: model no more than the scene needs.  In a crossing
+ *                  of control points, a part whose colour varies skips the
+ *                  midpoint rule (pray_edge_part: there it costs about what
+ *                  the corrected rule costs).  Midpoint and corrected pieces
+ *                  count as cheap_pieces, the exact form as exact_pieces.
  */
 
 typedef struct PRAY_FN(PrayAccum) {
@@ -182,10 +184,9 @@ PRAY_COLD PRAY_FN(PrayRgba)
   return out;
 }
 
-/* The largest colour change between two transfer-function values. */
-PRAY_HOT PRAY_REAL PRAY_FN(pray_colour_change)(PRAY_FN(PrayRgba) c0, PRAY_FN(PrayRgba) c1) {
-  return PRAY_FMAX(PRAY_FABS(c1.r - c0.r),
-                   PRAY_FMAX(PRAY_FABS(c1.g - c0.g), PRAY_FABS(c1.b - c0.b)));
+/* The largest colour change max(|dr|, |dg|, |db|) of a change d. */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_colour_span)(const PRAY_FN(PrayRgba) * d) {
+  return PRAY_FMAX(PRAY_FABS(d->r), PRAY_FMAX(PRAY_FABS(d->g), PRAY_FABS(d->b)));
 }
 
 /* The midpoint rule's small-depth moment l (|da| + a^2 l) / 12 of a piece of
@@ -214,13 +215,21 @@ PRAY_INLINE void PRAY_FN(pray_piece_closed_form)(PRAY_FN(PrayAccum) * PRAY_RESTR
  *   P_6 = a^6 - 15 a^4 a' + 45 a^2 a'^2 - 15 a'^3.
  * The trapezoid rule with the first two Euler-Maclaurin end corrections,
  *   F ~ (1 + t1) / 2 - (T'(1) - T'(0)) / 12 + (T^(3)(1) - T^(3)(0)) / 720,
- * needs only T at the ends; its error is B_6 / 6! T^(6)(xi) = T^(6)(xi) / 30240. */
-PRAY_HOT PRAY_REAL PRAY_FN(pray_mean_transmittance_corrected)(PRAY_REAL A, PRAY_REAL B,
-                                                              PRAY_REAL t1) {
+ * needs only T at the ends; its error is B_6 / 6! T^(6)(xi) = T^(6)(xi) / 30240.
+ * This is the two corrections alone, F - (1 + t1) / 2: the colour needs only
+ * them (pray_piece_from_mid). */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_mean_transmittance_correction)(PRAY_REAL A, PRAY_REAL B,
+                                                               PRAY_REAL t1) {
   const PRAY_REAL a1 = A + (PRAY_REAL)2 * B, da = (PRAY_REAL)2 * B; /* a(1), a' */
   const PRAY_REAL p0 = A * ((PRAY_REAL)3 * da - A * A), p1 = a1 * ((PRAY_REAL)3 * da - a1 * a1);
-  return (PRAY_REAL)0.5 * ((PRAY_REAL)1 + t1) + (a1 * t1 - A) * (PRAY_REAL)(1.0 / 12.0) +
-         (p1 * t1 - p0) * (PRAY_REAL)(1.0 / 720.0);
+  return (a1 * t1 - A) * (PRAY_REAL)(1.0 / 12.0) + (p1 * t1 - p0) * (PRAY_REAL)(1.0 / 720.0);
+}
+
+/* F itself by that rule. */
+PRAY_HOT PRAY_REAL PRAY_FN(pray_mean_transmittance_corrected)(PRAY_REAL A, PRAY_REAL B,
+                                                              PRAY_REAL t1) {
+  return (PRAY_REAL)0.5 * ((PRAY_REAL)1 + t1) +
+         PRAY_FN(pray_mean_transmittance_correction)(A, B, t1);
 }
 
 /* The corrected rule on each half, one exp more (T(1/2)): on [1/2, 1],
@@ -240,62 +249,79 @@ PRAY_OUTLINE PRAY_REAL PRAY_FN(pray_mean_transmittance_halves)(PRAY_REAL A, PRAY
   return (PRAY_REAL)0.5 * (near + t_half * far);
 }
 
-/* The exact colour of a piece given its mean transmittance F (below). */
-PRAY_HOT void PRAY_FN(pray_piece_ends)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
-                                       const PRAY_FN(PrayRgba) * c0, const PRAY_FN(PrayRgba) * c1,
-                                       PRAY_REAL F, PRAY_REAL t1) {
-  const PRAY_REAL w0 = acc->t * ((PRAY_REAL)1 - F), w1 = acc->t * (F - t1);
-  acc->r += w0 * c0->r + w1 * c1->r;
-  acc->g += w0 * c0->g + w1 * c1->g;
-  acc->b += w0 * c0->b + w1 * c1->b;
+/* The exact colour of a piece from its mid-value m, its change d = c1 - c0
+ * over the piece (c = m + d (x - 1/2), x = t / l) and corr = F - (1 + t1) / 2
+ * of its mean transmittance F: the closed form's identity
+ *   C = c0 (1 - F) + c1 (F - t1) = m (1 - t1) + d corr,
+ * which needs neither end value and, with corr computed as such, does not
+ * cancel. */
+PRAY_HOT void PRAY_FN(pray_piece_from_mid)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                           const PRAY_FN(PrayRgba) * m, const PRAY_FN(PrayRgba) * d,
+                                           PRAY_REAL corr, PRAY_REAL t1) {
+  const PRAY_REAL w = acc->t * ((PRAY_REAL)1 - t1), wd = acc->t * corr;
+  acc->r += w * m->r + wd * d->r;
+  acc->g += w * m->g + wd * d->g;
+  acc->b += w * m->b + wd * d->b;
   acc->t *= t1;
   acc->cheap_pieces++;
 }
 
 /* pray_piece_quadrature's rungs past the corrected rule (the rule on halves,
  * the closed form; 7% of the bands' crossing parts): out of line, so that the
- * corrected rule, on 31% of them, inlines into the walk without them. */
+ * corrected rule inlines into the walk without them.  The closed form's end
+ * values are m -/+ d / 2, their extinction kept >= 0 against rounding. */
 PRAY_OUTLINE void PRAY_FN(pray_piece_thick)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                             const PRAY_FN(PrayOptics) * o,
-                                            const PRAY_FN(PrayRgba) * c0,
-                                            const PRAY_FN(PrayRgba) * c1, PRAY_REAL l, PRAY_REAL t1,
+                                            const PRAY_FN(PrayRgba) * m,
+                                            const PRAY_FN(PrayRgba) * d, PRAY_REAL l, PRAY_REAL t1,
                                             PRAY_REAL error, PRAY_REAL A, PRAY_REAL B) {
   if (error * (PRAY_REAL)(1.0 / 1935360.0) <= o->tolerance) {
-    PRAY_FN(pray_piece_ends)(acc, c0, c1, PRAY_FN(pray_mean_transmittance_halves)(A, B, t1), t1);
+    const PRAY_REAL F = PRAY_FN(pray_mean_transmittance_halves)(A, B, t1);
+    PRAY_FN(pray_piece_from_mid)(acc, m, d, F - (PRAY_REAL)0.5 * ((PRAY_REAL)1 + t1), t1);
   } else {
-    PRAY_FN(pray_piece_closed_form)(acc, *c0, *c1, l);
+    PRAY_FN(PrayRgba) c0, c1;
+    c0.r = PRAY_FMA(d->r, (PRAY_REAL)-0.5, m->r);
+    c0.g = PRAY_FMA(d->g, (PRAY_REAL)-0.5, m->g);
+    c0.b = PRAY_FMA(d->b, (PRAY_REAL)-0.5, m->b);
+    c0.a = PRAY_FMAX(PRAY_FMA(d->a, (PRAY_REAL)-0.5, m->a), (PRAY_REAL)0);
+    c1.r = PRAY_FMA(d->r, (PRAY_REAL)0.5, m->r);
+    c1.g = PRAY_FMA(d->g, (PRAY_REAL)0.5, m->g);
+    c1.b = PRAY_FMA(d->b, (PRAY_REAL)0.5, m->b);
+    c1.a = PRAY_FMAX(PRAY_FMA(d->a, (PRAY_REAL)0.5, m->a), (PRAY_REAL)0);
+    PRAY_FN(pray_piece_closed_form)(acc, c0, c1, l);
   }
 }
 
-/* auto, a piece with end values c0, c1 and transmittance t1.  With c linear
- * in x = t / l, the integral is exactly (the closed form's identity)
- *   C = c0 (1 - F) + c1 (F - t1),
- * so only F is approximated.  With alpha the largest extinction of the piece
- * and beta = |a'| its change, both in units of 1/l, T <= 1 bounds the error
- * of C by |dc| T^(6) / 30240 <= |dc| t6 / 30240 with
+/* auto, a piece of length l with mid-value m, change d = c1 - c0 from end to
+ * end and transmittance t1.  With c linear in x = t / l the colour is exact
+ * given F (pray_piece_from_mid), so only F is approximated.  With alpha the
+ * largest extinction of the piece, m.a l + |d.a| l / 2, and beta = |d.a| l its
+ * change, both in units of 1/l, T <= 1 bounds the error of C by
+ * |dc| T^(6) / 30240 <= |dc| t6 / 30240 with
  *   t6 = alpha^6 + 15 alpha^4 beta + 45 alpha^2 beta^2 + 15 beta^3
  * for the corrected trapezoid rule (no exp) and by |dc| t6 / (64 * 30240)
  * for the rule on halves (one exp); the first whose bound times the
  * transmittance meets the tolerance is taken.  Else (an optically thick
- * piece) the closed form with erfcx or Dawson's function.  The end values
- * by address: a 4-float struct by value travels in two registers, stored in
+ * piece) the closed form with erfcx or Dawson's function.  m and d by
+ * address: a 4-float struct by value travels in two registers, stored in
  * halves and reloaded whole, which stalls store forwarding. */
 PRAY_HOT void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                              const PRAY_FN(PrayOptics) * o,
-                                             const PRAY_FN(PrayRgba) * c0,
-                                             const PRAY_FN(PrayRgba) * c1, PRAY_REAL l,
+                                             const PRAY_FN(PrayRgba) * m,
+                                             const PRAY_FN(PrayRgba) * d, PRAY_REAL l,
                                              PRAY_REAL t1) {
-  const PRAY_REAL alpha = PRAY_FMAX(c0->a, c1->a) * l, beta = PRAY_FABS(c1->a - c0->a) * l;
+  const PRAY_REAL beta = PRAY_FABS(d->a) * l, tau = m->a * l;
+  const PRAY_REAL alpha = PRAY_FMA(beta, (PRAY_REAL)0.5, tau);
   const PRAY_REAL a2 = alpha * alpha, b2 = beta * beta;
   const PRAY_REAL t6 =
       a2 * a2 * (a2 + (PRAY_REAL)15 * beta) + b2 * ((PRAY_REAL)45 * a2 + (PRAY_REAL)15 * beta);
-  const PRAY_REAL error = acc->t * PRAY_FN(pray_colour_change)(*c0, *c1) * t6;
-  const PRAY_REAL A = c0->a * l, B = (c1->a - c0->a) * l * (PRAY_REAL)0.5;
+  const PRAY_REAL error = acc->t * PRAY_FN(pray_colour_span)(d) * t6;
+  const PRAY_REAL B = d->a * l * (PRAY_REAL)0.5, A = tau - B; /* a0 l = tau - B */
   if (error * (PRAY_REAL)(1.0 / 30240.0) <= o->tolerance) {
-    PRAY_FN(pray_piece_ends)
-    (acc, c0, c1, PRAY_FN(pray_mean_transmittance_corrected)(A, B, t1), t1);
+    PRAY_FN(pray_piece_from_mid)
+    (acc, m, d, PRAY_FN(pray_mean_transmittance_correction)(A, B, t1), t1);
   } else {
-    PRAY_FN(pray_piece_thick)(acc, o, c0, c1, l, t1, error, A, B);
+    PRAY_FN(pray_piece_thick)(acc, o, m, d, l, t1, error, A, B);
   }
 }
 
@@ -308,8 +334,9 @@ PRAY_HOT void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
  * dc l (|da| + a_mid^2 l) / 12 (pray_midpoint_moment), with dc and da the
  * piece's slopes times |sb - sa|: no lookups at the ends, and the mean of the
  * end values is the value at the mid-scalar.  Else pray_piece_quadrature
- * (auto, with the transmittance of the midpoint lookup: no exp more) or the
- * closed form (exact), from the end values. */
+ * (auto, with the transmittance of the midpoint lookup: no exp more, and the
+ * piece's change from its slopes: no end value) or the closed form (exact),
+ * from the end values. */
 PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                          const PRAY_FN(PrayOptics) * o,
                                          PRAY_GLOBAL const float* rec, PRAY_REAL sa, PRAY_REAL sb,
@@ -325,14 +352,29 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
       PRAY_FN(pray_composite_keep)(acc, m, keep);
       acc->cheap_pieces++;
     } else {
-      const PRAY_FN(PrayRgba) c0 = PRAY_FN(pray_tf_record_value)(rec, sa);
-      const PRAY_FN(PrayRgba) c1 = PRAY_FN(pray_tf_record_value)(rec, sb);
-      PRAY_FN(pray_piece_quadrature)(acc, o, &c0, &c1, l, keep);
+      const PRAY_FN(PrayRgba) d = PRAY_FN(pray_tf_record_change)(rec, sb - sa);
+      PRAY_FN(pray_piece_quadrature)(acc, o, &m, &d, l, keep);
     }
   } else {
     PRAY_FN(pray_piece_closed_form)
     (acc, PRAY_FN(pray_tf_record_value)(rec, sa), PRAY_FN(pray_tf_record_value)(rec, sb), l);
   }
+}
+
+/* auto, the part [sa, sb] of length l of a crossing in a piece whose colour
+ * varies (the edges of the features of `bands`): pray_piece_quadrature
+ * straight away, without the midpoint rule's bound.  Where both would do,
+ * the corrected rule costs ~20 flops more than the midpoint rule, with the
+ * same exp and lookup; on the bands the midpoint bound fails for 57% of these
+ * parts, and a branch on it is a coin toss (docs/benchmarks/NOTES.md, "Where
+ * auto loses on the bands", session 9).  Its error is within the same
+ * tolerance; the piece counts are the same (both cheap). */
+PRAY_HOT void PRAY_FN(pray_edge_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
+                                      const PRAY_FN(PrayOptics) * o, PRAY_GLOBAL const float* rec,
+                                      PRAY_REAL sa, PRAY_REAL sb, PRAY_REAL l) {
+  const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, (PRAY_REAL)0.5 * (sa + sb));
+  const PRAY_FN(PrayRgba) d = PRAY_FN(pray_tf_record_change)(rec, sb - sa);
+  PRAY_FN(pray_piece_quadrature)(acc, o, &m, &d, l, PRAY_FN(pray_exp_neg)(m.a * l));
 }
 
 /* auto, the part [sa, sb] of length l of a piece of one colour (the record's
@@ -384,10 +426,13 @@ PRAY_HOT int PRAY_FN(pray_crossing_walk)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
     const PRAY_REAL sb = last ? s1 : edge;
     const int part = up ? sb > s : sb < s;
     if (part) {
-      if (adaptive && rec[PRAY_TF_COLOUR_SLOPE] == 0.0f)
-        PRAY_FN(pray_faint_part)(acc, rec, s, sb, (sb - s) * per_s);
+      const PRAY_REAL l = (sb - s) * per_s;
+      if (!adaptive)
+        PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, l, 0);
+      else if (rec[PRAY_TF_COLOUR_SLOPE] == 0.0f)
+        PRAY_FN(pray_faint_part)(acc, rec, s, sb, l);
       else
-        PRAY_FN(pray_record_piece)(acc, o, rec, s, sb, (sb - s) * per_s, adaptive);
+        PRAY_FN(pray_edge_part)(acc, o, rec, s, sb, l);
     }
     if (last) return k;
     s = part ? sb : s;

@@ -79,6 +79,26 @@ PRAY_INLINE PRAY_FN(PrayRgba)
   return out;
 }
 
+/* The change of the value of the piece of record rec over a scalar change u:
+ * u * slope (the slope's low part only in double, as above). */
+PRAY_INLINE PRAY_FN(PrayRgba)
+    PRAY_FN(pray_tf_record_change)(PRAY_GLOBAL const float* rec, PRAY_REAL u) {
+  PRAY_GLOBAL const float* d = rec + PRAY_TF_SLOPE;
+  PRAY_FN(PrayRgba) out;
+  out.r = u * (PRAY_REAL)d[0];
+  out.g = u * (PRAY_REAL)d[1];
+  out.b = u * (PRAY_REAL)d[2];
+  out.a = u * (PRAY_REAL)d[3];
+  if (sizeof(PRAY_REAL) > sizeof(float)) {
+    PRAY_GLOBAL const float* e = rec + PRAY_TF_SLOPE_LO;
+    out.r = PRAY_FMA(u, (PRAY_REAL)e[0], out.r);
+    out.g = PRAY_FMA(u, (PRAY_REAL)e[1], out.g);
+    out.b = PRAY_FMA(u, (PRAY_REAL)e[2], out.b);
+    out.a = PRAY_FMA(u, (PRAY_REAL)e[3], out.a);
+  }
+  return out;
+}
+
 /* The value at s; *piece: in, a hint (any int); out, the piece of s. */
 PRAY_INLINE PRAY_FN(PrayRgba)
     PRAY_FN(pray_tf_eval_piece)(PRAY_GLOBAL const float* tf, int n, PRAY_REAL s, int* piece) {

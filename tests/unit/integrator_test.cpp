@@ -102,10 +102,11 @@ TEST(Special, FaintAbsorptionIsOneMinusExpBelowFloatRounding) {
 }
 
 // auto's walk over a crossing takes pray_faint_part for the parts in pieces of
-// one colour: the same result as pray_record_piece's midpoint rule on them
-// (to float rounding) and the same piece counts.  The parts are cut here as
-// the walk cuts them.
-TEST(Integrator, AutoFaintPartsAreTheMidpointRule) {
+// one colour, the same result as pray_record_piece's midpoint rule on them (to
+// float rounding), and pray_edge_part for the others; the piece counts are
+// those of the parts.  The parts are cut here as the walk cuts them.  Against
+// the closed form (exact) the walk is within the tolerance on every part.
+TEST(Integrator, AutoCrossingPartsTakeTheirRules) {
   const auto loaded = load_transfer_function("bands");
   const auto tf = loaded.packed(1.0);
   const int n = loaded.size();
@@ -114,26 +115,38 @@ TEST(Integrator, AutoFaintPartsAreTheMidpointRule) {
   o.tf_n = n;
   o.integrator = PRAY_INTEGRATOR_AUTO;
   o.tolerance = 1e-3f;
+  km::PrayOptics_f exact = o;
+  exact.integrator = PRAY_INTEGRATOR_EXACT;
   std::mt19937 rng(29);
   std::uniform_real_distribution<float> u(0, 1);
-  int crossings = 0, faint = 0;
+  int crossings = 0, faint = 0, edge = 0;
   for (int i = 0; i < 20000; ++i) {
     const float s0 = u(rng), s1 = s0 + 0.08f * (u(rng) - 0.5f), len = 0.1f * u(rng);
     const int k0 = km::pray_tf_piece_f(tf.data(), n, s0),
               k1 = km::pray_tf_piece_f(tf.data(), n, s1);
     if (k0 == k1 || !(len > 0)) continue;
     ++crossings;
-    km::PrayAccum_f walked = km::pray_accum_init_f(), parts = km::pray_accum_init_f();
-    walked.t = parts.t = 0.3f + 0.7f * u(rng);
+    km::PrayAccum_f walked = km::pray_accum_init_f(), parts = km::pray_accum_init_f(),
+                    closed = km::pray_accum_init_f();
+    walked.t = parts.t = closed.t = 0.3f + 0.7f * u(rng);
     km::pray_integrate_segment_f(&walked, &o, len, s0, s1);
+    km::pray_integrate_segment_f(&closed, &exact, len, s0, s1);
     const int dk = s1 > s0 ? 1 : -1;
     float s = s0;
+    int cut = 0;
     for (int k = k0;; k += dk) {
       const float* rec = km::pray_tf_record_f(tf.data(), n, k);
       const float sb = k == k1 ? s1 : rec[dk > 0 ? PRAY_TF_HI : PRAY_TF_LO];
       if (sb != s) {
-        km::pray_record_piece_f(&parts, &o, rec, s, sb, (sb - s) * (len / (s1 - s0)), 1);
-        faint += rec[PRAY_TF_COLOUR_SLOPE] == 0.0f;
+        const float l = (sb - s) * (len / (s1 - s0));
+        ++cut;
+        if (rec[PRAY_TF_COLOUR_SLOPE] == 0.0f) {
+          km::pray_record_piece_f(&parts, &o, rec, s, sb, l, 1);
+          ++faint;
+        } else {
+          km::pray_edge_part_f(&parts, &o, rec, s, sb, l);
+          ++edge;
+        }
       }
       s = sb;
       if (k == k1) break;
@@ -144,9 +157,16 @@ TEST(Integrator, AutoFaintPartsAreTheMidpointRule) {
     ASSERT_NEAR(walked.t, parts.t, 4e-7f) << i;
     ASSERT_EQ(walked.cheap_pieces, parts.cheap_pieces) << i;
     ASSERT_EQ(walked.exact_pieces, parts.exact_pieces) << i;
+    const float allowed = float(cut) * o.tolerance + 2e-6f;  // float's rounding of the closed form
+    ASSERT_NEAR(walked.r, closed.r, allowed) << i;
+    ASSERT_NEAR(walked.g, closed.g, allowed) << i;
+    ASSERT_NEAR(walked.b, closed.b, allowed) << i;
+    // the optical depth is exact: float's rounding of a depth up to ~30
+    ASSERT_NEAR(walked.t, closed.t, 1e-6f + 1e-5f * closed.t) << i;
   }
   EXPECT_GT(crossings, 1000);
   EXPECT_GT(faint, 1000);
+  EXPECT_GT(edge, 1000);
 }
 
 // Random segments through the bands transfer function (thin, opaque bands:
@@ -326,8 +346,8 @@ TEST(Integrator, MeanTransmittanceRulesWithinTheirBounds) {
   EXPECT_GT(worst_halves, 0.05);
 }
 
-// A piece through pray_piece_quadrature keeps the corrected rule's colour
-// bound, |dc| times its bound of F, against the closed form (tolerance
+// A piece through pray_piece_quadrature (from its mid-value and change) keeps
+// the corrected rule's colour bound, |dc| times its bound of F, against the closed form (tolerance
 // unbounded: the first rung is always taken); the transmittance is t1.
 TEST(Integrator, QuadraturePieceWithinItsBound) {
   std::mt19937 rng(7);
@@ -339,8 +359,11 @@ TEST(Integrator, QuadraturePieceWithinItsBound) {
     km::PrayRgba_d c1{u(rng), u(rng), u(rng), std::pow(10.0, -3 + 4 * u(rng))};
     const double l = std::pow(10.0, -3 + 3 * u(rng));
     const double t1 = std::exp(-0.5 * (c0.a + c1.a) * l);
+    const km::PrayRgba_d m{0.5 * (c0.r + c1.r), 0.5 * (c0.g + c1.g), 0.5 * (c0.b + c1.b),
+                           0.5 * (c0.a + c1.a)};
+    const km::PrayRgba_d d{c1.r - c0.r, c1.g - c0.g, c1.b - c0.b, c1.a - c0.a};
     km::PrayAccum_d acc = km::pray_accum_init_d();
-    km::pray_piece_quadrature_d(&acc, &o, &c0, &c1, l, t1);
+    km::pray_piece_quadrature_d(&acc, &o, &m, &d, l, t1);
     ASSERT_EQ(acc.cheap_pieces, 1u);
     const km::PrayRgba_d e = km::pray_piece_exact_d(c0, c1, l);
     const double alpha = std::max(c0.a, c1.a) * l, beta = std::fabs(c1.a - c0.a) * l;
