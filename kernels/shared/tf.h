@@ -57,18 +57,17 @@ PRAY_INLINE int PRAY_FN(pray_tf_piece_from)(PRAY_GLOBAL const float* tf, int n, 
   return PRAY_FN(pray_tf_piece)(tf, n, s);
 }
 
-/* The value at s of the piece of record rec: v + (s - origin) * slope.  The
+/* u * slope + base for the piece of record rec, channel by channel.  The
  * slope's low part only in double: in float it is below the rounding. */
 PRAY_INLINE PRAY_FN(PrayRgba)
-    PRAY_FN(pray_tf_record_value)(PRAY_GLOBAL const float* rec, PRAY_REAL s) {
-  const PRAY_REAL u = s - (PRAY_REAL)rec[PRAY_TF_ORIGIN];
-  PRAY_GLOBAL const float* v = rec + PRAY_TF_VALUE;
+    PRAY_FN(pray_tf_record_line)(PRAY_GLOBAL const float* rec, PRAY_REAL u, PRAY_REAL base_r,
+                                 PRAY_REAL base_g, PRAY_REAL base_b, PRAY_REAL base_a) {
   PRAY_GLOBAL const float* d = rec + PRAY_TF_SLOPE;
   PRAY_FN(PrayRgba) out;
-  out.r = PRAY_FMA(u, (PRAY_REAL)d[0], (PRAY_REAL)v[0]);
-  out.g = PRAY_FMA(u, (PRAY_REAL)d[1], (PRAY_REAL)v[1]);
-  out.b = PRAY_FMA(u, (PRAY_REAL)d[2], (PRAY_REAL)v[2]);
-  out.a = PRAY_FMA(u, (PRAY_REAL)d[3], (PRAY_REAL)v[3]);
+  out.r = PRAY_FMA(u, (PRAY_REAL)d[0], base_r);
+  out.g = PRAY_FMA(u, (PRAY_REAL)d[1], base_g);
+  out.b = PRAY_FMA(u, (PRAY_REAL)d[2], base_b);
+  out.a = PRAY_FMA(u, (PRAY_REAL)d[3], base_a);
   if (sizeof(PRAY_REAL) > sizeof(float)) {
     PRAY_GLOBAL const float* e = rec + PRAY_TF_SLOPE_LO;
     out.r = PRAY_FMA(u, (PRAY_REAL)e[0], out.r);
@@ -79,24 +78,20 @@ PRAY_INLINE PRAY_FN(PrayRgba)
   return out;
 }
 
+/* The value at s of the piece of record rec: v + (s - origin) * slope. */
+PRAY_INLINE PRAY_FN(PrayRgba)
+    PRAY_FN(pray_tf_record_value)(PRAY_GLOBAL const float* rec, PRAY_REAL s) {
+  PRAY_GLOBAL const float* v = rec + PRAY_TF_VALUE;
+  return PRAY_FN(pray_tf_record_line)(rec, s - (PRAY_REAL)rec[PRAY_TF_ORIGIN], (PRAY_REAL)v[0],
+                                      (PRAY_REAL)v[1], (PRAY_REAL)v[2], (PRAY_REAL)v[3]);
+}
+
 /* The change of the value of the piece of record rec over a scalar change u:
- * u * slope (the slope's low part only in double, as above). */
+ * u * slope (an FMA onto 0 is the product, rounded once). */
 PRAY_INLINE PRAY_FN(PrayRgba)
     PRAY_FN(pray_tf_record_change)(PRAY_GLOBAL const float* rec, PRAY_REAL u) {
-  PRAY_GLOBAL const float* d = rec + PRAY_TF_SLOPE;
-  PRAY_FN(PrayRgba) out;
-  out.r = u * (PRAY_REAL)d[0];
-  out.g = u * (PRAY_REAL)d[1];
-  out.b = u * (PRAY_REAL)d[2];
-  out.a = u * (PRAY_REAL)d[3];
-  if (sizeof(PRAY_REAL) > sizeof(float)) {
-    PRAY_GLOBAL const float* e = rec + PRAY_TF_SLOPE_LO;
-    out.r = PRAY_FMA(u, (PRAY_REAL)e[0], out.r);
-    out.g = PRAY_FMA(u, (PRAY_REAL)e[1], out.g);
-    out.b = PRAY_FMA(u, (PRAY_REAL)e[2], out.b);
-    out.a = PRAY_FMA(u, (PRAY_REAL)e[3], out.a);
-  }
-  return out;
+  return PRAY_FN(pray_tf_record_line)(rec, u, (PRAY_REAL)0, (PRAY_REAL)0, (PRAY_REAL)0,
+                                      (PRAY_REAL)0);
 }
 
 /* The value at s; *piece: in, a hint (any int); out, the piece of s. */
