@@ -347,8 +347,9 @@ TEST(Integrator, MeanTransmittanceRulesWithinTheirBounds) {
 }
 
 // A piece through pray_piece_quadrature (from its mid-value and change) keeps
-// the corrected rule's colour bound, |dc| times its bound of F, against the closed form (tolerance
-// unbounded: the first rung is always taken); the transmittance is t1.
+// the corrected rule's colour bound, |dc| times its bound of F, against the
+// closed form (tolerance unbounded: the first rung is always taken); the
+// transmittance is t1.
 TEST(Integrator, QuadraturePieceWithinItsBound) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 1);
