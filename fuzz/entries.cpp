@@ -17,6 +17,7 @@
 #include "io/image.h"
 #include "mesh/loaders.h"
 #include "mesh/mesh.h"
+#include "mesh/mesh_codec.h"
 #include "optics/transfer_function.h"
 
 // A broken promise: report it and abort, which the fuzzer records as a crash.
@@ -160,7 +161,7 @@ int32_t vertex_id(uint8_t b, int32_t nverts) {
 // byte 0: vertices - 1 (mod 32); byte 1: flags (1: scalars, 2: source lines);
 // 3 bytes per vertex; with scalars 1 byte per vertex; then cells: a byte with
 // bit 0 set starts a hexahedron (8 ids), clear a tetrahedron (4 ids).
-RawMesh decode_mesh(const uint8_t* data, size_t size) {
+RawMesh decode_raw_mesh(const uint8_t* data, size_t size) {
   RawMesh raw;
   raw.source = kMeshLabel;
   if (size < 2) return raw;
@@ -232,7 +233,7 @@ int tetgen(const uint8_t* data, size_t size) {
 }
 
 int mesh(const uint8_t* data, size_t size) {
-  build_all_ways(decode_mesh(data, size), kMeshLabel);
+  build_all_ways(decode_raw_mesh(data, size), kMeshLabel);
   return 0;
 }
 
@@ -314,7 +315,7 @@ int messages(const uint8_t* data, size_t size) {
   try {
     if (kind == 0) decode_plan(data + 1, size - 1);
     if (kind == 1) decode_result(data + 1, size - 1);
-    if (kind == 2) decode_mesh(data + 1, size - 1);
+    if (kind == 2) pray::decode_mesh(data + 1, size - 1);  // mesh/mesh_codec.h
   } catch (const std::runtime_error& e) {
     check_message(e, kind == 0 ? "bad plan" : kind == 1 ? "bad result" : "bad mesh");
   }

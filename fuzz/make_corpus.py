@@ -75,7 +75,7 @@ def tetgen_seeds():
 
 
 def mesh_seeds():
-    # fuzz/entries.cpp decode_mesh: vertices - 1, flags, 3 bytes per vertex,
+    # fuzz/entries.cpp decode_raw_mesh: vertices - 1, flags, 3 bytes per vertex,
     # scalars, then cells (a byte with bit 0 clear: tetrahedron, set: hexahedron).
     coord = lambda v: bytes(int(2 * c) for c in v)  # lattice value b % 8 * 0.5
     cube = bytes([7, 3]) + b"".join(coord(p) for p in CUBE_XYZ) + bytes(CUBE_S)

@@ -4,7 +4,7 @@
 
 #include "app/commands.h"
 #include "io/image.h"
-#include "io/stats.h"
+#include "app/stats.h"
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
 

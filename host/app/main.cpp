@@ -3,14 +3,17 @@
 #include <iostream>
 
 #include "app/commands.h"
-#include "mesh/mesh.h"
+#include "util/error.h"
 #include "util/log.h"
 
 namespace {
 
-// Exit codes: 0 ok, 1 failure while running, 2 bad input or options.
-constexpr int kExitFailure = 1;
-constexpr int kExitBadInput = 2;
+// The CLI's text for an option with a choice table: what it does, then its
+// choices.
+template <class Table>
+std::string choice_help(const char* what, const Table& table) {
+  return std::string(what) + ": " + table.help();
+}
 
 }  // namespace
 
@@ -21,8 +24,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   RenderOptions ro;
-  std::string size, rotate = "0,0,0", background = "0,0,0", precision = "float",
-                    projection = "quadtree", integrator = "auto", traversal = "watertight";
+  std::string size, rotate = "0,0,0", background = "0,0,0", backend = "auto", precision = "float",
+                    tiles = "adaptive", assign = "makespan", projection = "quadtree",
+                    cost = "steps", device_weights = "equal", integrator = "auto",
+                    traversal = "watertight";
   double tolerance = 1e-3;
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
   auto* src = render->add_option_group("source");
@@ -41,19 +46,20 @@ int main(int argc, char** argv) {
                      "transfer function preset (grey, rainbow, fire, bands) or file");
   render->add_option("--density", ro.density, "extinction scale");
   render->add_option("--background", background, "R,G,B under 8-bit outputs");
-  render->add_option("--backend", ro.backend, "opencl | cpu | reference");
+  render->add_option("--backend", backend, choice_help("renderer", kBackendChoices));
   render->add_option("--devices", ro.devices, "rendering devices per rank");
-  render->add_option("--precision", precision, "float | double");
-  render->add_option("--tiles", ro.tiles, "adaptive | regular:N");
+  render->add_option("--precision", precision, choice_help("arithmetic", kPrecisionChoices));
+  render->add_option("--tiles", tiles, "adaptive (quadtree, section 4.1.1) | regular:N (N x N)");
   render->add_option("--p", ro.p, "critical value adjustment parameter (eq. 4.9)");
-  render->add_option("--assign", ro.assign, "makespan | random");
-  render->add_option("--projection", projection, "quadtree | tiles | all");
-  render->add_option("--cost", ro.cost, "per-pixel cost estimate: steps | path");
-  render->add_option("--device-weights", ro.device_weights,
-                     "equal | measured: LPT by each device's throughput in the last frame");
+  render->add_option("--assign", assign, choice_help("tiles to devices", kAssignChoices));
+  render->add_option("--projection", projection,
+                     choice_help("boundary face projection", kProjectionChoices));
+  render->add_option("--cost", cost, choice_help("per-pixel cost estimate", kCostChoices));
+  render->add_option("--device-weights", device_weights,
+                     choice_help("device speeds of the LPT", kDeviceWeightChoices));
   render->add_option("--integrator", integrator,
-                     "constant | linear[:K] | preintegrated[:N] | exact | auto (docs/accuracy.md)");
-  render->add_option("--traversal", traversal, "exit test: watertight | plane (ME-Ray's)");
+                     choice_help("emission-absorption rule (docs/accuracy.md)", kIntegratorChoices));
+  render->add_option("--traversal", traversal, choice_help("exit test", kTraversalChoices));
   render->add_option("--tolerance", tolerance, "per-segment error target of --integrator auto");
   render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
   render->add_option("--cutoff", ro.cutoff, "early ray termination at this transmittance");
@@ -104,21 +110,22 @@ int main(int argc, char** argv) {
       }
       ro.rotate = parse_angles(rotate);
       ro.background = parse_colour(background);
-      ro.precision = parse_precision(precision);
-      ro.projection = parse_projection(projection);
+      ro.backend = kBackendChoices.parse(backend);
+      ro.precision = kPrecisionChoices.parse(precision);
+      ro.regular_tiles = parse_tiles(tiles);
+      ro.assign = kAssignChoices.parse(assign);
+      ro.projection = kProjectionChoices.parse(projection);
+      ro.cost = kCostChoices.parse(cost);
+      ro.device_weights = kDeviceWeightChoices.parse(device_weights);
       ro.integrator = parse_integrator(integrator, tolerance);
-      ro.integrator_name = integrator;
-      ro.traversal = parse_traversal(traversal);
+      ro.traversal = kTraversalChoices.parse(traversal);
       return run_render(ro);
     }
     if (*info) return run_info(info_path, info_field, info_repair);
     if (*compare) return run_compare(cmp_a, cmp_b);
-  } catch (const InputError& e) {
-    log_error(e.what());
-    return kExitBadInput;
   } catch (const std::exception& e) {
     log_error(e.what());
-    return kExitFailure;
+    return exit_code_of(e);
   }
   return kExitFailure;
 }

@@ -1,32 +1,33 @@
 // host/app/render_command.cpp — `pray render`: load, then per frame
-// decompose, schedule, render, gather statistics and write outputs.
+// camera -> plan -> render -> observe -> write, and the statistics.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <sstream>
 
 #include <unistd.h>
 
-#include <sstream>
-
 #include "app/commands.h"
-#include "cluster/executor.h"
-#include "cluster/messages.h"
-#include "cluster/span_codec.h"
 #include "app/progress.h"
+#include "app/stats.h"
+#include "cluster/executor.h"
+#include "cluster/span_codec.h"
 #include "io/image.h"
-#include "io/stats.h"
 #include "mesh/loaders.h"
+#include "mesh/mesh_codec.h"
 #include "mesh/scenes.h"
-#include "optics/preintegration.h"
 #include "optics/transfer_function.h"
+#include "plan/frame_planner.h"
 #include "render/backend.h"
+#include "render/frame_context.h"
+#include "render/render_memory.h"
 #include "schedule/schedule.h"
-#include "render/frame_planner.h"
+#include "util/error.h"
 #include "util/log.h"
 #include "util/memory.h"
+#include "util/timer.h"
 
 #ifdef PRAY_WITH_MPI
 #include "cluster/mpi_session.h"
@@ -35,34 +36,25 @@
 namespace pray {
 namespace {
 
-using clock_type = std::chrono::steady_clock;
-
-double ms_since(clock_type::time_point t) {
-  return std::chrono::duration<double, std::milli>(clock_type::now() - t).count();
-}
-
-// Default: opencl when a platform exists, else cpu with one warning.  An
+// auto: opencl when a platform exists, else cpu with one warning.  An
 // explicit --backend opencl without a platform is bad input (exit 2); kernels
 // that fail to build always fall back to cpu with one warning.
-std::unique_ptr<Backend> select_backend(RenderOptions& o) {
-  if (o.backend == "reference") return make_reference_backend(o.devices);
-  if (o.backend == "cpu") return make_cpu_backend(o.devices);
-  const bool explicit_opencl = o.backend == "opencl";
+std::unique_ptr<Backend> select_backend(const RenderOptions& o) {
+  if (o.backend == BackendChoice::Reference) return make_reference_backend(o.devices);
+  if (o.backend == BackendChoice::Cpu) return make_cpu_backend(o.devices);
   try {
     OpenClOptions cl;
     cl.devices = o.devices;
     cl.precision = o.precision;
     if (const char* extra = std::getenv("PRAY_OPENCL_BUILD_OPTIONS"))
       cl.extra_build_options = extra;
-    auto backend = make_opencl_backend(cl);
-    o.backend = "opencl";
-    return backend;
+    return make_opencl_backend(cl);
   } catch (const BackendUnavailable& e) {
-    if (explicit_opencl && e.reason() == BackendUnavailable::Reason::NoPlatform)
+    if (o.backend == BackendChoice::OpenCl &&
+        e.reason() == BackendUnavailable::Reason::NoPlatform)
       throw InputError(std::string("--backend opencl: ") + e.what());
     log_warning(std::string(e.what()) + "; using the cpu backend");
   }
-  o.backend = "cpu";
   return make_cpu_backend(o.devices);
 }
 
@@ -106,163 +98,199 @@ void check_frame_memory(const RenderOptions& o, const Setup& s) {
   shape.tets = int64_t(s.mesh.tets.size());
   shape.external_faces = int64_t(s.mesh.external_faces.size());
   shape.double_precision = o.precision == Precision::Double;
-  shape.opencl = o.backend == "opencl";
+  shape.opencl = s.backend->name() == "opencl";
   shape.project_all = o.projection == ProjectionScheme::All;
   check_render_memory(shape, s.mesh.source, available_memory());
 }
 
+FrameSettings frame_settings(const RenderOptions& o) {
+  FrameSettings f;
+  f.density = o.density;
+  f.integrator = o.integrator;
+  f.traversal = o.traversal;
+  f.precision = o.precision;
+  f.projection = o.projection;
+  f.cutoff = o.cutoff;
+  f.step_cap = o.step_cap;
+  return f;
+}
+
 // Transfer function, backend and frame context for a loaded mesh.
-void prepare(RenderOptions& o, Setup& s) {
+void prepare(const RenderOptions& o, Setup& s) {
   s.tf = load_transfer_function(o.tf);
   s.backend = select_backend(o);
-  s.ctx.mesh = &s.mesh;
-  s.ctx.tf = s.tf.packed(o.density);
-  s.ctx.tf_points = s.tf.size();
-  s.ctx.integrator = o.integrator;
-  s.ctx.traversal = o.traversal;
-  if (o.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED)
-    s.ctx.preintegration = build_preintegration_table(
-        s.ctx.tf, o.integrator.table_size, characteristic_segment_length(s.mesh));
-  s.ctx.precision = o.precision;
-  s.ctx.projection = o.projection;
-  s.ctx.cutoff = o.backend == "reference" ? 0.0 : o.cutoff;
-  s.ctx.step_cap = o.step_cap;
+  s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o));
+}
+
+PlannerOptions planner_options(const RenderOptions& o) {
+  PlannerOptions po;
+  po.adaptive = o.regular_tiles == 0;
+  po.regular_n = o.regular_tiles;
+  po.p = o.p;
+  po.assignment = o.assign;
+  po.seed = o.seed;
+  po.measure = o.cost;
+  po.virtual_devices = o.virtual_devices;
+  return po;
+}
+
+MeasuredFrame measured(const FrameBuffers& b) {
+  return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
+}
+
+// stats.json's record of frame f: what the plan chose, what the frame
+// measured, what the exchange cost, per device and in total.
+FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& camera,
+                               const FramePlan& plan, const FrameObservation& seen,
+                               FrameCounters counters, const ExchangeTimes& exchange) {
+  FrameStats fs;
+  fs.index = f;
+  fs.angles = camera.angles;
+  fs.width = o.width;
+  fs.height = o.height;
+  fs.tiles = int(plan.tiles.size());
+  fs.quadtree_height = plan.quadtree_height;
+  fs.critical_w = plan.critical_w;
+  fs.extra["critical_rounds"] = plan.rounds;
+
+  fs.estimate_error = seen.estimate_error;
+  fs.tile_cost_stddev_vs_regular32 = seen.tile_cost_stddev_vs_regular32;
+  fs.virtual_load_imbalance = seen.virtual_load_imbalance;
+  if (!seen.virtual_loads.empty()) {
+    fs.extra["virtual_device_loads"] = seen.virtual_loads;
+    fs.extra["virtual_device_pixels"] = seen.virtual_pixels;
+  }
+
+  fs.times.decomposition = plan.decomposition_ms;
+  fs.times.distribution = plan.distribution_ms + exchange.distribution;
+  fs.times.rotation = counters.rotation_ms;
+  fs.times.projection = counters.projection_ms;
+  fs.times.render = counters.render_ms;
+  fs.times.encode = exchange.encode;
+  fs.times.send = exchange.send;
+  fs.times.merge = exchange.merge;
+  fs.message_bytes = exchange.message_bytes;
+  fs.raw_bytes = exchange.raw_bytes;
+  fs.extra["steps_per_second"] =
+      fs.times.render > 0 ? double(counters.steps) / (fs.times.render / 1e3) : 0.0;
+
+  fs.rays = counters.rays;
+  fs.steps = counters.steps;
+  fs.lost_rays = counters.lost_rays;
+  fs.degenerate_rays = counters.degenerate_rays;
+  fs.terminated_rays = counters.terminated_rays;
+  if (o.integrator.kind == PRAY_INTEGRATOR_AUTO)
+    fs.extra["integration"] = {{"midpoint_pieces", counters.cheap_pieces},
+                               {"exact_pieces", counters.exact_pieces}};
+
+  const auto loads = device_loads(plan.assignment, plan.costs);
+  std::vector<double> device_ms;
+  for (size_t d = 0; d < counters.devices.size(); ++d) {
+    counters.devices[d].estimated_cost = d < loads.size() ? loads[d] : 0;
+    device_ms.push_back(counters.devices[d].render_ms);
+  }
+  fs.load_imbalance = load_imbalance(device_ms);
+  fs.devices = std::move(counters.devices);
+
+  if (o.stats_tiles) {
+    std::vector<int> device_of(plan.tiles.size(), -1);
+    for (size_t d = 0; d < plan.assignment.size(); ++d)
+      for (const int t : plan.assignment[d]) device_of[size_t(t)] = int(d);
+    nlohmann::json list = nlohmann::json::array();
+    for (size_t t = 0; t < plan.tiles.size(); ++t) {
+      const Tile& r = plan.tiles[t];
+      list.push_back({{"rect", {r.x0, r.y0, r.x1, r.y1}},
+                      {"device", device_of[t]},
+                      {"estimated_cost", plan.costs[t]},
+                      {"measured_cost", seen.measured_costs[t]}});
+    }
+    fs.extra["tile_list"] = list;
+  }
+  return fs;
+}
+
+// Writes frame f's image; its time is reported apart (write_ms), so that
+// times_ms.total compares across outputs.
+void write_frame(const RenderOptions& o, int f, const Image& image, FrameStats& fs) {
+  if (o.out.empty()) return;
+  const auto t0 = Clock::now();
+  WriteOptions wo;
+  wo.background = o.background;
+  wo.half = o.half;
+  write_image(frame_path(o.out, f, o.frames > 1), image, wo);
+  fs.extra["write_ms"] = ms_since(t0);
+}
+
+void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& executor,
+                 const std::vector<FrameStats>& stats) {
+  if (o.stats.empty()) return;
+  nlohmann::json config = o.config_json(setup.backend->name());
+  config["backend_devices"] = nlohmann::json::array();
+  for (int d = 0; d < executor.devices(); ++d)
+    config["backend_devices"].push_back(executor.device_name(d));
+  config["ranks"] = executor.ranks();
+  config["load_ms"] = setup.load_ms;
+  write_json(o.stats, stats_json(config, setup.mesh, stats));
+}
+
+// "rendered 12 frame(s) 512x512 with opencl (2 devices, 2 rank(s)): ..."
+void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& executor,
+                 const std::vector<FrameStats>& stats) {
+  int64_t lost = 0, steps = 0;
+  double render_ms = 0;
+  for (const auto& s : stats) lost += s.lost_rays, steps += s.steps, render_ms += s.times.render;
+  log_info("rendered " + std::to_string(o.frames) + " frame(s) " + std::to_string(o.width) + "x" +
+           std::to_string(o.height) + " with " + setup.backend->name() + " (" +
+           std::to_string(executor.devices()) + " devices, " + std::to_string(executor.ranks()) +
+           " rank(s)), integrator " + integrator_label(o.integrator) + ": " +
+           std::to_string(steps) + " steps, " +
+           std::to_string(render_ms > 0 ? double(steps) / render_ms / 1e3 : 0.0) +
+           " Msteps/s, lost_rays " + std::to_string(lost));
 }
 
 // The master's frame loop (the only loop of a single-process run).
-int frame_loop(RenderOptions& o, Setup& setup, FrameExecutor& executor) {
-  const TetMesh& mesh = setup.mesh;
+int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
   FrameContext& ctx = setup.ctx;
-  const int ndev = executor.devices();
-  PlannerOptions po;
-  po.adaptive = o.regular_tiles() == 0;
-  po.regular_n = o.regular_tiles();
-  po.p = o.p;
-  po.random_assign = o.assign == "random";
-  po.seed = o.seed;
-  po.measure = o.cost == "path" ? CostMeasure::Path : CostMeasure::Steps;
-  po.virtual_devices = o.virtual_devices;
-  FramePlanner planner(po);
+  FramePlanner planner(planner_options(o));
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
   ProgressBar progress(o.frames, !o.quiet);
-  const bool numbered = o.frames > 1;
   if (!o.out.empty()) make_parent(o.out);
   if (!o.stats.empty()) make_parent(o.stats);
 
   for (int f = 0; f < o.frames; ++f) {
-    const auto t_frame = clock_type::now();
-    FrameStats fs;
-    fs.index = f;
-    fs.angles = {o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
-    fs.width = o.width;
-    fs.height = o.height;
-    ctx.camera = fit_camera(mesh, fs.angles, o.width, o.height);
+    const auto t_frame = Clock::now();
+    const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
+    ctx.camera = fit_camera(setup.mesh, angles, o.width, o.height);
 
-    const std::vector<double> weights =
-        o.device_weights == "measured" ? executor.device_weights() : std::vector<double>{};
-    const FramePlan& plan = planner.plan(o.width, o.height, ndev, weights);
+    const FramePlan& plan = planner.plan(
+        o.width, o.height, executor.devices(),
+        o.device_weights == DeviceWeighting::Measured ? executor.device_weights()
+                                                      : std::vector<double>{});
     ctx.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
-    fs.times.decomposition = plan.decomposition_ms;
-    fs.times.distribution = plan.distribution_ms;
-    fs.tiles = int(plan.tiles.size());
-    fs.quadtree_height = plan.quadtree_height;
-    fs.critical_w = plan.critical_w;
 
     buffers.resize(o.width, o.height);
     FrameCounters counters;
     ExchangeTimes exchange;
     executor.render(ctx, f, plan, buffers, counters, exchange);
 
-    const FrameObservation seen = planner.observe(buffers, ctx.camera.scale);
-    fs.estimate_error = seen.estimate_error;
-    fs.tile_cost_stddev_vs_regular32 = seen.tile_cost_stddev_vs_regular32;
-    fs.virtual_load_imbalance = seen.virtual_load_imbalance;
-    if (!seen.virtual_loads.empty()) {
-      fs.extra["virtual_device_loads"] = seen.virtual_loads;
-      fs.extra["virtual_device_pixels"] = seen.virtual_pixels;
-    }
-    fs.times.rotation = counters.rotation_ms;
-    fs.times.projection = counters.projection_ms;
-    fs.times.render = counters.render_ms;
-    fs.rays = counters.rays;
-    fs.steps = counters.steps;
-    fs.lost_rays = counters.lost_rays;
-    fs.degenerate_rays = counters.degenerate_rays;
-    fs.terminated_rays = counters.terminated_rays;
-    if (o.integrator.kind == PRAY_INTEGRATOR_AUTO)
-      fs.extra["integration"] = {{"midpoint_pieces", counters.cheap_pieces},
-                                 {"exact_pieces", counters.exact_pieces}};
-    fs.times.distribution += exchange.distribution;
-    fs.times.encode = exchange.encode;
-    fs.times.send = exchange.send;
-    fs.times.merge = exchange.merge;
-    fs.message_bytes = exchange.message_bytes;
-    fs.raw_bytes = exchange.raw_bytes;
-    const auto loads = device_loads(plan.assignment, plan.costs);
-    std::vector<double> device_ms;
-    for (size_t d = 0; d < counters.devices.size(); ++d) {
-      counters.devices[d].estimated_cost = d < loads.size() ? loads[d] : 0;
-      device_ms.push_back(counters.devices[d].render_ms);
-    }
-    fs.load_imbalance = load_imbalance(device_ms);
-    fs.devices = counters.devices;
-    fs.extra["critical_rounds"] = plan.rounds;
-    if (o.stats_tiles) {
-      std::vector<int> device_of(plan.tiles.size(), -1);
-      for (size_t d = 0; d < plan.assignment.size(); ++d)
-        for (const int t : plan.assignment[d]) device_of[size_t(t)] = int(d);
-      nlohmann::json list = nlohmann::json::array();
-      for (size_t t = 0; t < plan.tiles.size(); ++t) {
-        const Tile& r = plan.tiles[t];
-        list.push_back({{"rect", {r.x0, r.y0, r.x1, r.y1}},
-                        {"device", device_of[t]},
-                        {"estimated_cost", plan.costs[t]},
-                        {"measured_cost", seen.measured_costs[t]}});
-      }
-      fs.extra["tile_list"] = list;
-    }
-
-    // The frame's phases end here; writing the image is reported apart
-    // (write_ms), so that times_ms.total compares across outputs.
+    const FrameObservation seen = planner.observe(measured(buffers), ctx.camera.scale);
+    FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);
     fs.times.total = ms_since(t_frame);
-    if (!o.out.empty()) {
-      const auto t0 = clock_type::now();
-      WriteOptions wo;
-      wo.background = o.background;
-      wo.half = o.half;
-      write_image(frame_path(o.out, f, numbered), buffers.image, wo);
-      fs.extra["write_ms"] = ms_since(t0);
-    }
-    fs.extra["steps_per_second"] =
-        fs.times.render > 0 ? double(fs.steps) / (fs.times.render / 1e3) : 0.0;
-    stats.push_back(fs);
-    progress.update(f + 1, std::to_string(int(fs.times.total)) + " ms/frame");
+
+    write_frame(o, f, buffers.image, fs);
+    stats.push_back(std::move(fs));
+    progress.update(f + 1, std::to_string(int(stats.back().times.total)) + " ms/frame");
   }
   progress.finish();
-
-  if (!o.stats.empty()) {
-    nlohmann::json config = o.config_json();
-    config["backend_devices"] = nlohmann::json::array();
-    for (int d = 0; d < ndev; ++d) config["backend_devices"].push_back(executor.device_name(d));
-    config["ranks"] = executor.ranks();
-    config["load_ms"] = setup.load_ms;
-    write_json(o.stats, stats_json(config, mesh, stats));
-  }
-  int64_t lost = 0, steps = 0;
-  double render_ms = 0;
-  for (const auto& s : stats) lost += s.lost_rays, steps += s.steps, render_ms += s.times.render;
-  log_info("rendered " + std::to_string(o.frames) + " frame(s) " + std::to_string(o.width) + "x" +
- std::to_string(o.height) + " with " + o.backend + " (" + std::to_string(ndev) +
-           " devices, " + std::to_string(executor.ranks()) + " rank(s)): " + std::to_string(steps) + " steps, " +
-           std::to_string(render_ms > 0 ? double(steps) / render_ms / 1e3 : 0.0) +
-           " Msteps/s, lost_rays " + std::to_string(lost));
+  write_stats(o, setup, executor, stats);
+  log_summary(o, setup, executor, stats);
   return 0;
 }
 
 int run_local(RenderOptions& o) {
   Setup setup;
-  const auto t0 = clock_type::now();
+  const auto t0 = Clock::now();
   setup.mesh = load_mesh(o);
   prepare(o, setup);
   check_frame_memory(o, setup);
@@ -282,7 +310,7 @@ SpanCodecOptions codec_for(const RenderOptions& o) {
   else if (ext == ".exr" && o.half)
     c.format = PixelFormat::Half;
   c.background = o.background;
-  c.path_cost = o.cost == "path";
+  c.path_cost = o.cost == CostMeasure::Path;
   return c;
 }
 
@@ -304,13 +332,13 @@ int run_cluster(RenderOptions& o) {
       fn();
     } catch (const std::exception& e) {
       error = e.what();
-      error_code = dynamic_cast<const InputError*>(&e) ? 2 : 1;
+      error_code = exit_code_of(e);
     }
     if (session.agree(error.empty(), error, error_code, message, code)) return true;
     if (master) log_error(message);
     return false;
   };
-  const auto t0 = clock_type::now();
+  const auto t0 = Clock::now();
   const bool readable = o.mesh_path.empty() || ::access(o.mesh_path.c_str(), R_OK) == 0;
   const bool everywhere = session.all_true(readable);
   std::vector<uint8_t> bytes;
@@ -360,8 +388,8 @@ int run_cluster(RenderOptions& o) {
     return rc;
   } catch (const std::exception& e) {
     // A failure in the middle of a frame: stop every rank now, with one line.
-    log_error(std::string(master ? "" : "") + e.what());
-    session.abort(dynamic_cast<const InputError*>(&e) ? 2 : 1);
+    log_error(e.what());
+    session.abort(exit_code_of(e));
   }
 }
 #endif

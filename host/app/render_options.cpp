@@ -4,7 +4,7 @@
 #include <sstream>
 #include <vector>
 
-#include "mesh/mesh.h"
+#include "util/error.h"
 
 namespace pray {
 namespace {
@@ -55,86 +55,97 @@ std::array<float, 3> parse_colour(const std::string& text) {
   return {float(v[0]), float(v[1]), float(v[2])};
 }
 
+const ChoiceTable<BackendChoice, 4> kBackendChoices{
+    "--backend",
+    {{"auto", BackendChoice::Auto, "opencl when a platform exists, else cpu"},
+     {"opencl", BackendChoice::OpenCl, "the kernels on every OpenCL device"},
+     {"cpu", BackendChoice::Cpu, "the same maths as the kernels, on threads"},
+     {"reference", BackendChoice::Reference, "double precision ground truth"}}};
+
+const ChoiceTable<Precision, 2> kPrecisionChoices{
+    "--precision",
+    {{"float", Precision::Float, "32-bit traversal and integration"},
+     {"double", Precision::Double, "64-bit"}}};
+
+const ChoiceTable<Assignment, 2> kAssignChoices{
+    "--assign",
+    {{"makespan", Assignment::Makespan, "LPT over all devices, section 4.1.2"},
+     {"random", Assignment::Random, "shuffled round robin, the baseline"}}};
+
+const ChoiceTable<ProjectionScheme, 3> kProjectionChoices{
+    "--projection",
+    {{"quadtree", ProjectionScheme::Quadtree, "faces per quadtree node"},
+     {"tiles", ProjectionScheme::Tiles, "faces per tile"},
+     {"all", ProjectionScheme::All, "every face over the whole screen once"}}};
+
+const ChoiceTable<CostMeasure, 2> kCostChoices{
+    "--cost",
+    {{"steps", CostMeasure::Steps, "tetrahedron steps of each pixel's ray"},
+     {"path", CostMeasure::Path, "length of each pixel's ray inside the mesh"}}};
+
+const ChoiceTable<DeviceWeighting, 2> kDeviceWeightChoices{
+    "--device-weights",
+    {{"equal", DeviceWeighting::Equal, "every device as fast"},
+     {"measured", DeviceWeighting::Measured, "each device's throughput in the last frame"}}};
+
+const ChoiceTable<int, 2> kTraversalChoices{
+    "--traversal",
+    {{"watertight", PRAY_TRAVERSAL_WATERTIGHT, "exit test on shared edge values"},
+     {"plane", PRAY_TRAVERSAL_PLANE, "ME-Ray's plane test"}}};
+
+const ChoiceTable<int, 5> kIntegratorChoices{
+    "--integrator",
+    {{"constant", PRAY_INTEGRATOR_CONSTANT, "midpoint scalar per segment"},
+     {"linear", PRAY_INTEGRATOR_LINEAR, "linear:K, K sub-steps per segment"},
+     {"preintegrated", PRAY_INTEGRATOR_PREINTEGRATED, "preintegrated:N, an N x N table"},
+     {"exact", PRAY_INTEGRATOR_EXACT, "the closed form per piece"},
+     {"auto", PRAY_INTEGRATOR_AUTO, "the cheapest rule meeting --tolerance"}}};
+
 IntegratorConfig parse_integrator(const std::string& text, double tolerance) {
   IntegratorConfig c;
   c.tolerance = tolerance;
   const auto colon = text.find(':');
   const std::string name = text.substr(0, colon);
   const std::string arg = colon == std::string::npos ? "" : text.substr(colon + 1);
-  if (name == "constant" && arg.empty()) {
-    c.kind = PRAY_INTEGRATOR_CONSTANT;
-  } else if (name == "linear") {
-    c.kind = PRAY_INTEGRATOR_LINEAR;
+  const bool takes_arg = name == "linear" || name == "preintegrated";
+  try {
+    c.kind = kIntegratorChoices.parse(name);
+  } catch (const InputError&) {
+    c.kind = -1;
+  }
+  if (c.kind < 0 || (!takes_arg && !arg.empty()))
+    throw InputError("--integrator: unknown integrator '" + text +
+                     "' (constant, linear[:K], preintegrated[:N], exact, auto)");
+  if (c.kind == PRAY_INTEGRATOR_LINEAR) {
     c.substeps = arg.empty() ? 4 : parse_int("--integrator", arg);
     if (c.substeps < 1 || c.substeps > 1024)
       throw InputError("--integrator: linear:K needs 1 <= K <= 1024");
-  } else if (name == "preintegrated") {
-    c.kind = PRAY_INTEGRATOR_PREINTEGRATED;
+  } else if (c.kind == PRAY_INTEGRATOR_PREINTEGRATED) {
     c.table_size = arg.empty() ? 256 : parse_int("--integrator", arg);
     if (c.table_size < 2 || c.table_size > 4096)
       throw InputError("--integrator: preintegrated:N needs 2 <= N <= 4096");
-  } else if (name == "exact" && arg.empty()) {
-    c.kind = PRAY_INTEGRATOR_EXACT;
-  } else if (name == "auto" && arg.empty()) {
-    c.kind = PRAY_INTEGRATOR_AUTO;
-  } else {
-    throw InputError("--integrator: unknown integrator '" + text +
-                     "' (constant, linear[:K], preintegrated[:N], exact, auto)");
   }
   return c;
 }
 
-Precision parse_precision(const std::string& text) {
-  if (text == "float") return Precision::Float;
-  if (text == "double") return Precision::Double;
-  throw InputError("--precision: '" + text + "' is not float or double");
-}
-
-int parse_traversal(const std::string& text) {
-  if (text == "watertight") return PRAY_TRAVERSAL_WATERTIGHT;
-  if (text == "plane") return PRAY_TRAVERSAL_PLANE;
-  throw InputError("--traversal: '" + text + "' is not watertight or plane");
-}
-
-const char* traversal_name(int t) { return t == PRAY_TRAVERSAL_PLANE ? "plane" : "watertight"; }
-
-ProjectionScheme parse_projection(const std::string& text) {
-  if (text == "all") return ProjectionScheme::All;
-  if (text == "tiles") return ProjectionScheme::Tiles;
-  if (text == "quadtree") return ProjectionScheme::Quadtree;
-  throw InputError("--projection: '" + text + "' is not quadtree, tiles or all");
-}
-
-const char* projection_name(ProjectionScheme p) {
-  switch (p) {
-    case ProjectionScheme::All:
-      return "all";
-    case ProjectionScheme::Tiles:
-      return "tiles";
-    case ProjectionScheme::Quadtree:
-      return "quadtree";
-  }
-  return "?";
-}
-
-const char* precision_name(Precision p) {
-  return p == Precision::Double ? "double" : "float";
-}
-
 std::string integrator_label(const IntegratorConfig& c) {
-  switch (c.kind) {
-    case PRAY_INTEGRATOR_CONSTANT:
-      return "constant";
-    case PRAY_INTEGRATOR_LINEAR:
-      return "linear:" + std::to_string(c.substeps);
-    default:
-      return "unknown";
-  }
+  const std::string name = kIntegratorChoices.name(c.kind);
+  if (c.kind == PRAY_INTEGRATOR_LINEAR) return name + ":" + std::to_string(c.substeps);
+  if (c.kind == PRAY_INTEGRATOR_PREINTEGRATED) return name + ":" + std::to_string(c.table_size);
+  return name;
 }
 
-int RenderOptions::regular_tiles() const {
-  if (tiles.rfind("regular:", 0) == 0) return parse_int("--tiles", tiles.substr(8));
-  return 0;
+int parse_tiles(const std::string& text) {
+  if (text == "adaptive") return 0;
+  if (text.rfind("regular:", 0) != 0)
+    throw InputError("--tiles: '" + text + "' is not adaptive or regular:N");
+  const int n = parse_int("--tiles", text.substr(8));
+  if (n < 1 || n > 1024) throw InputError("--tiles: regular:N needs 1 <= N <= 1024");
+  return n;
+}
+
+std::string tiles_label(int regular_tiles) {
+  return regular_tiles > 0 ? "regular:" + std::to_string(regular_tiles) : "adaptive";
 }
 
 void validate(RenderOptions& o) {
@@ -146,22 +157,10 @@ void validate(RenderOptions& o) {
   if (!std::isfinite(o.stride)) throw InputError("--stride: not a number");
   // a float extinction times the density must stay finite
   if (!(o.density >= 0 && o.density <= 1e6)) throw InputError("--density: must lie in [0, 1e6]");
-  if (!o.backend.empty() && o.backend != "opencl" && o.backend != "cpu" && o.backend != "reference")
-    throw InputError("--backend: '" + o.backend + "' is not opencl, cpu or reference");
   if (o.devices < 0 || o.devices > 256) throw InputError("--devices: must lie in [1, 256]");
-  if (o.tiles != "adaptive") {
-    if (o.tiles.rfind("regular:", 0) != 0)
-      throw InputError("--tiles: '" + o.tiles + "' is not adaptive or regular:N");
-    const int n = o.regular_tiles();
-    if (n < 1 || n > 1024) throw InputError("--tiles: regular:N needs 1 <= N <= 1024");
-  }
+  if (o.regular_tiles < 0 || o.regular_tiles > 1024)
+    throw InputError("--tiles: regular:N needs 1 <= N <= 1024");
   if (!(o.p > 1) || !std::isfinite(o.p)) throw InputError("--p: must be > 1");
-  if (o.assign != "makespan" && o.assign != "random")
-    throw InputError("--assign: '" + o.assign + "' is not makespan or random");
-  if (o.cost != "steps" && o.cost != "path")
-    throw InputError("--cost: '" + o.cost + "' is not steps or path");
-  if (o.device_weights != "equal" && o.device_weights != "measured")
-    throw InputError("--device-weights: '" + o.device_weights + "' is not equal or measured");
   if (o.virtual_devices < 0 || o.virtual_devices > 1 << 20)
     throw InputError("--virtual-devices: must lie in [0, 1048576]");
   if (!(o.integrator.tolerance > 0)) throw InputError("--tolerance: must be > 0");
@@ -170,7 +169,7 @@ void validate(RenderOptions& o) {
   if (!(o.cutoff >= 0 && o.cutoff < 1)) throw InputError("--cutoff: must lie in [0, 1)");
 }
 
-nlohmann::json RenderOptions::config_json() const {
+nlohmann::json RenderOptions::config_json(const std::string& backend_used) const {
   using nlohmann::json;
   auto or_null = [](const std::string& s) { return s.empty() ? json(nullptr) : json(s); };
   return json{{"mesh", or_null(mesh_path)},
@@ -185,17 +184,17 @@ nlohmann::json RenderOptions::config_json() const {
               {"tf", tf},
               {"density", density},
               {"background", background},
-              {"backend", backend},
+              {"backend", backend_used},
               {"devices", devices},
-              {"precision", precision_name(precision)},
-              {"tiles", tiles},
+              {"precision", kPrecisionChoices.name(precision)},
+              {"tiles", tiles_label(regular_tiles)},
               {"p", p},
-              {"assign", assign},
-              {"projection", projection_name(projection)},
-              {"cost", cost},
-              {"device_weights", device_weights},
+              {"assign", kAssignChoices.name(assign)},
+              {"projection", kProjectionChoices.name(projection)},
+              {"cost", kCostChoices.name(cost)},
+              {"device_weights", kDeviceWeightChoices.name(device_weights)},
               {"integrator", integrator_label(integrator)},
-              {"traversal", traversal_name(traversal)},
+              {"traversal", kTraversalChoices.name(traversal)},
               {"tolerance", integrator.tolerance},
               {"virtual_devices", virtual_devices},
               {"cutoff", cutoff},

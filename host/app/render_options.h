@@ -1,16 +1,36 @@
 // host/app/render_options.h — every option of `pray render` (SPEC.md), parsed
-// and checked.  Owns: defaults, validation with one-line errors, and the
-// "config" object of stats.json (every option in force).
+// and checked.  Owns: defaults, the choice tables of the options that name
+// one of a few values (choices.h: read by the CLI's help and validation, by
+// config_json() and by the summary line), validation with one-line errors,
+// and the "config" object of stats.json (every option in force).
 #pragma once
 
 #include <array>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "app/choices.h"
 #include "render/frame.h"
+#include "schedule/schedule.h"
+#include "tiling/cost_map.h"
 #include "view/camera.h"
 
 namespace pray {
+
+// --backend: auto picks opencl when a platform exists, else cpu.
+enum class BackendChoice { Auto, OpenCl, Cpu, Reference };
+// --device-weights: LPT with equal devices, or with each device's measured
+// throughput of the last frame.
+enum class DeviceWeighting { Equal, Measured };
+
+extern const ChoiceTable<BackendChoice, 4> kBackendChoices;
+extern const ChoiceTable<Precision, 2> kPrecisionChoices;
+extern const ChoiceTable<Assignment, 2> kAssignChoices;
+extern const ChoiceTable<ProjectionScheme, 3> kProjectionChoices;
+extern const ChoiceTable<CostMeasure, 2> kCostChoices;
+extern const ChoiceTable<DeviceWeighting, 2> kDeviceWeightChoices;
+extern const ChoiceTable<int, 2> kTraversalChoices;   // PRAY_TRAVERSAL_*
+extern const ChoiceTable<int, 5> kIntegratorChoices;  // PRAY_INTEGRATOR_* (":K", ":N" apart)
 
 struct RenderOptions {
   std::string mesh_path, scene, field;
@@ -22,17 +42,16 @@ struct RenderOptions {
   std::string tf = "rainbow";
   double density = 1.0;
   std::array<float, 3> background{0, 0, 0};
-  std::string backend;  // "" = opencl if available, else cpu
-  int devices = 0;      // 0 = backend default
+  BackendChoice backend = BackendChoice::Auto;
+  int devices = 0;  // 0 = backend default
   Precision precision = Precision::Float;
-  std::string tiles = "adaptive";  // adaptive | regular:N
+  int regular_tiles = 0;  // --tiles: 0 = adaptive, N = regular:N
   double p = 2.9;
-  std::string assign = "makespan";  // makespan | random
+  Assignment assign = Assignment::Makespan;
   ProjectionScheme projection = ProjectionScheme::Quadtree;
-  std::string cost = "steps";  // steps | path: per-pixel cost of the estimate
-  std::string device_weights = "equal";  // equal | measured (throughput of the last frame)
+  CostMeasure cost = CostMeasure::Steps;  // per-pixel cost of the estimate
+  DeviceWeighting device_weights = DeviceWeighting::Equal;
   IntegratorConfig integrator;
-  std::string integrator_name = "auto";
   int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   int virtual_devices = 0;
   double cutoff = 1e-4;
@@ -44,22 +63,21 @@ struct RenderOptions {
   uint64_t seed = 1;
   double timeout = 600;  // cluster: longest wait for a rank's message (s)
 
-  int regular_tiles() const;  // N of regular:N, or 0 for adaptive
-  nlohmann::json config_json() const;
+  // The config object of stats.json; `backend_used` is the backend that
+  // rendered (what --backend auto chose).
+  nlohmann::json config_json(const std::string& backend_used) const;
 };
 
 // Parsers for option values; throw InputError with one line naming the option.
 ViewAngles parse_angles(const std::string& text);
 std::array<float, 3> parse_colour(const std::string& text);
 IntegratorConfig parse_integrator(const std::string& text, double tolerance);
-Precision parse_precision(const std::string& text);
-ProjectionScheme parse_projection(const std::string& text);
-int parse_traversal(const std::string& text);
-const char* traversal_name(int traversal);
-void validate(RenderOptions& options);  // also fills derived fields
+int parse_tiles(const std::string& text);  // "adaptive" -> 0, "regular:N" -> N
+void validate(RenderOptions& options);
 
-const char* projection_name(ProjectionScheme p);
-const char* precision_name(Precision p);
+// "auto", "linear:4", "preintegrated:256", ... as --integrator takes it.
 std::string integrator_label(const IntegratorConfig& c);
+// "adaptive" or "regular:N".
+std::string tiles_label(int regular_tiles);
 
 }  // namespace pray

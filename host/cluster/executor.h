@@ -1,6 +1,6 @@
 // host/cluster/executor.h — renders a planned frame on every device of the
 // job: the devices of this process (LocalExecutor) or of all MPI ranks
-// (the master's MpiExecutor, mpi_session.h).  Owns the division of one
+// (the master's MasterExecutor, mpi_session.cpp).  Owns the division of one
 // frame's work among processes and the merging of their sub-images; the
 // frame loop (app) sees the same interface either way.
 #pragma once
@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "render/backend.h"
-#include "render/frame_planner.h"
+#include "plan/frame_planner.h"
 
 namespace pray {
 

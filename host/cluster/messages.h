@@ -1,16 +1,15 @@
 // host/cluster/messages.h — what the master and the leaders say to each other.
 // Owns: the byte layout of a rank's frame plan (its tiles, which of its
 // devices renders each, its sub-quadtree of Figure 4.9), of a rank's result
-// (counters, per-device reports, throughput, the encoded sub-image) and of a
-// broadcast mesh.  Tiles and spans only: the MPI layer never sees tetrahedra
-// except as the opaque mesh payload.
+// (counters, per-device reports, throughput, the encoded sub-image).  Tiles
+// and spans only: the MPI layer never sees tetrahedra (the broadcast mesh is
+// mesh/mesh_codec.h's bytes).
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "mesh/mesh.h"
 #include "render/frame.h"
 #include "tiling/quadtree.h"
 #include "view/camera.h"
@@ -40,8 +39,5 @@ RankPlan decode_plan(const uint8_t* data, size_t size);
 
 std::vector<uint8_t> encode_result(const RankResult& result);
 RankResult decode_result(const uint8_t* data, size_t size);
-
-std::vector<uint8_t> encode_mesh(const TetMesh& mesh);
-TetMesh decode_mesh(const uint8_t* data, size_t size);
 
 }  // namespace pray

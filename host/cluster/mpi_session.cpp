@@ -10,8 +10,10 @@
 #include <thread>
 
 #include "cluster/messages.h"
-#include "mesh/mesh.h"
+#include "util/error.h"
+#include "util/fault.h"
 #include "util/log.h"
+#include "util/timer.h"
 
 namespace pray::mpi {
 namespace {
@@ -19,11 +21,6 @@ namespace {
 constexpr int kTagPlan = 1;
 constexpr int kTagResult = 2;
 constexpr int kTagError = 3;
-
-using clock_type = std::chrono::steady_clock;
-double ms_since(clock_type::time_point t) {
-  return std::chrono::duration<double, std::milli>(clock_type::now() - t).count();
-}
 
 void check(int rc, const char* call) {
   if (rc != MPI_SUCCESS) {
@@ -37,7 +34,7 @@ void check(int rc, const char* call) {
 // Waits for any message with one of `tags` from `source` (or any), polling
 // so that a dead or hung peer turns into an error after timeout_s.
 MPI_Status wait_message(int source, double timeout_s, const char* what) {
-  const auto start = clock_type::now();
+  const auto start = Clock::now();
   int delay_us = 20;
   for (;;) {
     int flag = 0;
@@ -57,7 +54,7 @@ MPI_Status wait_message(int source, double timeout_s, const char* what) {
 // an Isend only progresses inside MPI calls, so the leaders would otherwise
 // start when the master has finished its own tiles.
 void complete_all(std::vector<MPI_Request>& requests, double timeout_s, const char* what) {
-  const auto start = clock_type::now();
+  const auto start = Clock::now();
   for (;;) {
     int done = 0;
     check(MPI_Testall(int(requests.size()), requests.data(), &done, MPI_STATUSES_IGNORE),
@@ -87,8 +84,6 @@ std::vector<uint8_t> error_bytes(int code, const std::string& text) {
   std::copy(text.begin(), text.end(), b.begin() + 1);
   return b;
 }
-
-int exit_code_of(const std::exception& e) { return dynamic_cast<const InputError*>(&e) ? 2 : 1; }
 
 }  // namespace
 
@@ -176,20 +171,12 @@ void Session::abort(int exit_code) {
 }
 
 void maybe_inject_fault(int rank, int frame) {
-  const char* spec = std::getenv("PRAY_FAULT");
-  if (!spec) return;
-  const std::string s(spec);
-  const auto at = s.find('@');
-  if (at == std::string::npos) return;
-  const std::string kind = s.substr(0, at);
-  const std::string where = s.substr(at + 1);
-  const auto colon = where.find(':');
-  const int fault_rank = std::atoi(where.substr(0, colon).c_str());
-  const int fault_frame = colon == std::string::npos ? 0 : std::atoi(where.substr(colon + 1).c_str());
-  if (rank != fault_rank || frame != fault_frame) return;
-  if (kind == "throw") throw std::runtime_error("injected fault (PRAY_FAULT=" + s + ")");
-  if (kind == "exit") std::_Exit(3);
-  if (kind == "hang")
+  const auto& fault = injected_fault();
+  if (!fault) return;
+  if (fault_injected("throw", rank, frame))
+    throw std::runtime_error("injected fault (PRAY_FAULT=" + fault->spec + ")");
+  if (fault_injected("exit", rank, frame)) std::_Exit(3);
+  if (fault_injected("hang", rank, frame))
     for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
 }
 
@@ -220,7 +207,7 @@ class MasterExecutor final : public FrameExecutor {
               FrameCounters& counters, ExchangeTimes& times) override {
     const int size = session_.size();
     // Plans out (Figure 4.9: each leader gets its tiles and its sub-quadtree).
-    auto t0 = clock_type::now();
+    auto t0 = Clock::now();
     std::vector<std::vector<uint8_t>> sent(static_cast<size_t>(size));
     std::vector<MPI_Request> requests;
     for (int r = 1; r < size; ++r) {
@@ -263,7 +250,7 @@ class MasterExecutor final : public FrameExecutor {
     update_weights(0, local_.device_weights());
 
     // Sub-images in, merged as they arrive.
-    t0 = clock_type::now();
+    t0 = Clock::now();
     double merge_ms = 0;
     int64_t bytes = 0;
     const size_t record = pixel_record_bytes(options_.codec);
@@ -276,7 +263,7 @@ class MasterExecutor final : public FrameExecutor {
                   std::string(msg.begin() + (msg.empty() ? 0 : 1), msg.end()));
         session_.abort(code);
       }
-      const auto m0 = clock_type::now();
+      const auto m0 = Clock::now();
       const RankResult res = decode_result(msg.data(), msg.size());
       if (res.frame != frame) throw std::runtime_error("rank " + std::to_string(res.rank) + " sent frame " + std::to_string(res.frame));
       decode_spans(res.spans.data(), res.spans.size(), options_.codec, out);
@@ -360,7 +347,7 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
       local.render(ctx, plan.tiles, plan.device_tiles, buffers, res.counters);
       for (auto& d : res.counters.devices) d.rank = session.rank();
       res.weights = local.device_weights();
-      const auto t0 = clock_type::now();
+      const auto t0 = Clock::now();
       encode_spans(buffers, plan.tiles, options.codec, res.spans);
       res.encode_ms = ms_since(t0);
       const auto msg = encode_result(res);

@@ -65,8 +65,9 @@ std::unique_ptr<FrameExecutor> make_master_executor(Session& session, Backend& l
 // encode, send.  `ctx` is complete except for camera and quadtree.
 void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOptions& options);
 
-// Test hook (docs/reliability.md): PRAY_FAULT=throw@R[:F] | exit@R[:F] |
-// hang@R[:F] makes rank R throw, die or hang at frame F (default 0).
+// Test hook (docs/reliability.md, util/fault.h): PRAY_FAULT=throw@R[:F] |
+// exit@R[:F] | hang@R[:F] makes rank R throw, die or hang at frame F (without
+// :F at the first frame it renders).
 void maybe_inject_fault(int rank, int frame);
 
 }  // namespace pray::mpi

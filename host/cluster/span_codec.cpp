@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "cluster/wire.h"
+#include "util/wire.h"
 #include "io/image.h"
 
 namespace pray {

@@ -9,14 +9,14 @@
 #include <string_view>
 
 #include "mesh/loaders.h"
-#include "mesh/text_reader.h"
+#include "util/text_reader.h"
 
 namespace pray {
 
-using mesh_text::TextReader;
+using text::TextReader;
 
 RawMesh load_off(const std::string& path) {
-  return parse_off(path, mesh_text::read_whole_file(path));
+  return parse_off(path, text::read_whole_file(path));
 }
 
 RawMesh parse_off(const std::string& path, std::string_view bytes) {
@@ -30,7 +30,7 @@ RawMesh parse_off(const std::string& path, std::string_view bytes) {
   if (!in.next_record(tok, kMaxTokens, n))
     in.fail("empty file: expected the header 'nverts ntets'");
   size_t first = 0;
-  if (mesh_text::equals_ignore_case(tok[0],
+  if (text::equals_ignore_case(tok[0],
                                     "OFF")) {  // optional keyword, alone or before the counts
     first = 1;
     if (n == 1) {
@@ -74,7 +74,7 @@ RawMesh parse_off(const std::string& path, std::string_view bytes) {
     if (n != 4) in.fail("expected a tetrahedron 'a b c d', found " + std::to_string(n) + " fields");
     for (size_t k = 0; k < 4; ++k) {
       const int64_t id = in.integer(tok[k], "vertex index");
-      const std::string problem = mesh_text::index_problem(id, 0, nverts);
+      const std::string problem = text::index_problem(id, 0, nverts);
       if (!problem.empty()) in.fail(problem);
       raw.tets.push_back(int32_t(id));
     }

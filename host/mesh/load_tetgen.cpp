@@ -9,12 +9,12 @@
 #include <vector>
 
 #include "mesh/loaders.h"
-#include "mesh/text_reader.h"
+#include "util/text_reader.h"
 
 namespace pray {
 namespace {
 
-using mesh_text::TextReader;
+using text::TextReader;
 
 // Reads a header line of 1..max counts, defaulting the missing trailing ones.
 std::vector<int64_t> read_header(TextReader& in, const std::vector<int64_t>& defaults,
@@ -110,7 +110,7 @@ void read_elements(const std::string& path, std::string_view bytes, const NodeFi
     // A 10-node (quadratic) tetrahedron lists its corners first.
     for (size_t k = 1; k <= 4; ++k) {
       const int64_t id = in.integer(tok[k], "vertex index");
-      const std::string problem = mesh_text::index_problem(id, nodes.first_id, nverts);
+      const std::string problem = text::index_problem(id, nodes.first_id, nverts);
       if (!problem.empty()) in.fail(problem);
       raw.tets.push_back(int32_t(id - nodes.first_id));
     }
@@ -125,13 +125,13 @@ void read_elements(const std::string& path, std::string_view bytes, const NodeFi
 RawMesh load_tetgen(const std::string& path) {
   namespace fs = std::filesystem;
   const fs::path given(path);
-  const std::string ext = mesh_text::lower_extension(path);
+  const std::string ext = text::lower_extension(path);
   if (ext != ".node" && ext != ".ele")
     throw InputError(path + ": expected a TetGen .node or .ele file");
   const std::string node_path = fs::path(given).replace_extension(".node").string();
   const std::string ele_path = fs::path(given).replace_extension(".ele").string();
-  const std::string node_bytes = mesh_text::read_whole_file(node_path);
-  const std::string ele_bytes = mesh_text::read_whole_file(ele_path);
+  const std::string node_bytes = text::read_whole_file(node_path);
+  const std::string ele_bytes = text::read_whole_file(ele_path);
   return parse_tetgen(node_path, node_bytes, ele_path, ele_bytes);
 }
 

@@ -13,14 +13,14 @@
 #include <vector>
 
 #include "mesh/loaders.h"
-#include "mesh/text_reader.h"
+#include "util/text_reader.h"
 #include "util/log.h"
 
 namespace pray {
 namespace {
 
-using mesh_text::equals_ignore_case;
-using mesh_text::TextReader;
+using text::equals_ignore_case;
+using text::TextReader;
 
 // --- value types --------------------------------------------------------------------------
 
@@ -268,7 +268,7 @@ class ArrayValues {
   // ... or one the caller counts (the cells of a 4.2 CELLS array).
   [[noreturn]] void fail_record(uint64_t record, const std::string& problem) const {
     if (!binary_) in_.fail(problem);
-    throw InputError(mesh_text::printable(in_.path() + ": " + section_ + " record " +
+    throw InputError(text::printable(in_.path() + ": " + section_ + " record " +
                                           std::to_string(record) + ": " + problem));
   }
 
@@ -354,7 +354,7 @@ class ScalarChoice {
     std::string other;
     for (const auto& n : others_)
       if (n.compare(0, wanted_.size() + 2, wanted_ + " (") == 0) other = n;
-    throw InputError(mesh_text::printable(
+    throw InputError(text::printable(
         path + ": " +
         (other.empty() ? "no point-data array named '" + wanted_ + "'"
                        : "point-data array " + other + " is not a scalar field") +
@@ -434,7 +434,7 @@ class VtkReader {
     while (true) {
       std::string_view line;
       if (!in_.next_data_line(line)) return false;
-      ntok_ = mesh_text::split_tokens(line, tok_.data(), kMaxTokens);
+      ntok_ = text::split_tokens(line, tok_.data(), kMaxTokens);
       if (!keyword_is("METADATA")) return true;
       skip_metadata_block();
     }
@@ -466,7 +466,7 @@ class VtkReader {
     if (keyword_is("FACES") || keyword_is("FACE_OFFSETS"))
       in_.fail("polyhedron cells (VTK type 42) are not supported");
     double number = 0;
-    if (mesh_text::parse_real(tok_[0], number))
+    if (text::parse_real(tok_[0], number))
       in_.fail("unexpected value '" + std::string(tok_[0]) +
                "' where a keyword was expected (more values than the header's count?)");
     in_.fail("unknown keyword '" + std::string(tok_[0]) + "'");
@@ -485,7 +485,7 @@ class VtkReader {
     raw_.xyz.reserve(values.count());
     for (uint64_t i = 0; i < values.count(); ++i) {
       const double v = values.real("coordinate");
-      const std::string problem = mesh_text::float_problem(v, "coordinate");
+      const std::string problem = text::float_problem(v, "coordinate");
       if (!problem.empty()) values.fail(problem);
       raw_.xyz.push_back(float(v));
     }
@@ -497,7 +497,7 @@ class VtkReader {
   int32_t vertex_id(ArrayValues& values, uint64_t record) {
     const int64_t id = values.integer("vertex index");
     const std::string problem =
-        mesh_text::index_problem(id, 0, npoints_ >= 0 ? npoints_ : INT32_MAX);
+        text::index_problem(id, 0, npoints_ >= 0 ? npoints_ : INT32_MAX);
     if (!problem.empty()) values.fail_record(record, problem);
     return int32_t(id);
   }
@@ -510,9 +510,9 @@ class VtkReader {
     // The 5.1 layout announces itself with an OFFSETS line right after CELLS.
     const TextReader::Mark before = in_.mark();
     std::string_view line, word;
-    if (in_.next_data_line(line) && mesh_text::split_tokens(line, &word, 1) > 0 &&
+    if (in_.next_data_line(line) && text::split_tokens(line, &word, 1) > 0 &&
         equals_ignore_case(word, "OFFSETS")) {
-      ntok_ = mesh_text::split_tokens(line, tok_.data(), kMaxTokens);
+      ntok_ = text::split_tokens(line, tok_.data(), kMaxTokens);
       read_cells_51(first, second);
     } else {
       in_.reset(before);
@@ -655,7 +655,7 @@ class VtkReader {
   void skip_lookup_table_line() {
     const TextReader::Mark before = in_.mark();
     std::string_view line, tok[3];
-    if (in_.next_data_line(line) && mesh_text::split_tokens(line, tok, 3) == 2 &&
+    if (in_.next_data_line(line) && text::split_tokens(line, tok, 3) == 2 &&
         equals_ignore_case(tok[0], "LOOKUP_TABLE"))
       return;
     in_.reset(before);
@@ -692,7 +692,7 @@ class VtkReader {
     raw_.scalar.reserve(size_t(tuples));
     for (int64_t i = 0; i < tuples; ++i) {
       const double v = values.real("scalar");
-      const std::string problem = mesh_text::float_problem(v, "scalar");
+      const std::string problem = text::float_problem(v, "scalar");
       if (!problem.empty()) values.fail(problem);
       raw_.scalar.push_back(float(v));
     }
@@ -717,7 +717,7 @@ class VtkReader {
     const std::string where =
         binary_ ? "CELLS record " + std::to_string(cell)
                 : "line " + std::to_string(cell_lines_[cell]) + ": cell " + std::to_string(cell);
-    throw InputError(mesh_text::printable(in_.path() + ": " + where + ": " + problem));
+    throw InputError(text::printable(in_.path() + ": " + where + ": " + problem));
   }
 
   // Cells into tetrahedra, once everything is read.
@@ -750,7 +750,7 @@ class VtkReader {
       std::array<int32_t, 8> v{};
       for (size_t k = 0; k < size; ++k) {
         v[k] = connectivity_[begin + k];
-        const std::string problem = mesh_text::index_problem(v[k], 0, npoints_);
+        const std::string problem = text::index_problem(v[k], 0, npoints_);
         if (!problem.empty()) fail_cell(c, problem);
       }
       const int64_t record = binary_ ? -1 : cell_lines_[c];
@@ -789,7 +789,7 @@ class VtkReader {
 }  // namespace
 
 RawMesh load_vtk(const std::string& path, const std::string& field) {
-  return parse_vtk(path, mesh_text::read_whole_file(path), field);
+  return parse_vtk(path, text::read_whole_file(path), field);
 }
 
 RawMesh parse_vtk(const std::string& path, std::string_view bytes, const std::string& field) {

@@ -1,12 +1,13 @@
 // host/mesh/loaders.cpp — picks the loader by file extension.
 #include "mesh/loaders.h"
 
-#include "mesh/text_reader.h"
+#include "util/text_reader.h"
 #include "util/log.h"
+#include "util/memory.h"
 
 namespace pray {
 RawMesh load_mesh_file(const std::string& path, const std::string& field) {
-  const std::string ext = mesh_text::lower_extension(path);
+  const std::string ext = text::lower_extension(path);
   if (ext == ".vtk") return load_vtk(path, field);
   if (ext != ".off" && ext != ".node" && ext != ".ele")
     throw InputError(path + ": unknown mesh format '" + ext +
@@ -17,6 +18,12 @@ RawMesh load_mesh_file(const std::string& path, const std::string& field) {
     log_warning(path + ": --field " + field + " ignored: only .vtk files have named fields");
   if (ext == ".off") return load_off(path);
   return load_tetgen(path);
+}
+
+uint64_t estimate_load_memory(uint64_t file_bytes) {
+  // Every format parses into at least half its size (binary VTK with double
+  // coordinates: 24 file bytes -> 12 for a point), on top of the bytes.
+  return saturating_add(file_bytes, file_bytes / 2);
 }
 
 }  // namespace pray

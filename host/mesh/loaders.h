@@ -6,6 +6,7 @@
 // build_mesh()'s (mesh.h).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -28,5 +29,10 @@ RawMesh parse_off(const std::string& path, std::string_view bytes);
 RawMesh parse_vtk(const std::string& path, std::string_view bytes, const std::string& field = "");
 RawMesh parse_tetgen(const std::string& node_path, std::string_view node_bytes,
                      const std::string& ele_path, std::string_view ele_bytes);
+
+// Peak while loading a mesh file of `file_bytes` and building it: the file
+// in memory plus a lower bound of what its records parse into (so that the
+// check refuses only files that cannot fit; util/memory.h).
+uint64_t estimate_load_memory(uint64_t file_bytes);
 
 }  // namespace pray

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "util/log.h"
+#include "util/memory.h"
 
 namespace pray {
 
@@ -378,6 +379,14 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
   mesh.radius = std::sqrt(r2);
   mesh.tets = std::move(tets);
   return mesh;
+}
+
+uint64_t estimate_build_memory(int64_t vertices, int64_t tets) {
+  // Per tet: raw ids and source line (16 + 8), PrayTet (32), its origin (8)
+  // and 4 face records (48).  Per vertex: raw position and scalar (16), the
+  // face table's bucket offsets and fill cursors (16), the Vertex (16).
+  return saturating_add(saturating_bytes(double(std::max<int64_t>(tets, 0)), 112),
+                        saturating_bytes(double(std::max<int64_t>(vertices, 0)), 48));
 }
 
 }  // namespace pray

@@ -14,15 +14,9 @@
 #include <vector>
 
 #include "shared/types.h"
+#include "util/error.h"
 
 namespace pray {
-
-// Bad input: a file that cannot be trusted.  what() is one line naming the
-// file, the line or record and the problem; the CLI prints it and exits 2.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // What a loader produces, before validation.  Coordinates and scalars as read.
 struct RawMesh {
@@ -103,6 +97,11 @@ struct BuildOptions {
 // Validates, reorients, computes adjacency and boundary faces, normalises the
 // scalar.  Throws InputError on anything that would render a wrong picture.
 TetMesh build_mesh(RawMesh raw, const BuildOptions& options = {});
+
+// Peak of build_mesh() for a loaded mesh: the raw arrays, the face table and
+// the render-ready arrays, alive together (checked before building;
+// util/memory.h).
+uint64_t estimate_build_memory(int64_t vertices, int64_t tets);
 
 // 6 x signed volume of the tetrahedron (a, b, c, d), in double.
 double tet_volume6(const float* a, const float* b, const float* c, const float* d);

@@ -8,8 +8,8 @@
 
 #include "shared/types.h"
 
-#include "mesh/mesh.h"
-#include "mesh/text_reader.h"
+#include "util/error.h"
+#include "util/text_reader.h"
 
 namespace pray {
 namespace {
@@ -58,12 +58,12 @@ TransferFunction preset(const std::string& name) {
 TransferFunction read_file(const std::string& path) {
   std::string bytes;
   try {
-    bytes = mesh_text::read_whole_file(path);
+    bytes = text::read_whole_file(path);
   } catch (const InputError& e) {
     throw InputError(std::string(e.what()) +
                      " (transfer function presets: grey, rainbow, fire, bands)");
   }
-  mesh_text::TextReader in(path, bytes, /*hash_comments=*/true);
+  text::TextReader in(path, bytes, /*hash_comments=*/true);
   TransferFunction tf;
   tf.name = path;
   static constexpr const char* kNames[5] = {"s", "r", "g", "b", "a"};
@@ -81,7 +81,7 @@ TransferFunction read_file(const std::string& path) {
       in.fail("colour must lie in [0, 1]");
     if (v[4] < 0) in.fail("extinction must be >= 0");
     // a * --density becomes a float in the kernels' table.
-    if (v[4] > 1e30) in.fail("extinction " + mesh_text::format_real(v[4]) + " is too large");
+    if (v[4] > 1e30) in.fail("extinction " + text::format_real(v[4]) + " is too large");
     if (!tf.points.empty() && v[0] <= tf.points.back().s)
       in.fail("s must increase strictly from line to line");
     if (tf.points.size() >= kMaxPoints)

@@ -1,12 +1,12 @@
 #include "render/projection.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 
 #include "util/kernel_math.h"
 #include "tiling/quadtree.h"
+#include "util/timer.h"
 
 namespace pray {
 
@@ -171,13 +171,12 @@ void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const V
 template <class Real>
 void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
                             FrameGeometry<Real>& g) {
-  using clock = std::chrono::steady_clock;
   const TetMesh& mesh = *ctx.mesh;
   const int width = ctx.camera.width, height = ctx.camera.height;
-  auto t0 = clock::now();
+  auto t0 = Clock::now();
   screen_vertices(mesh, ctx.camera, screen);
-  g.rotation_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
-  t0 = clock::now();
+  g.rotation_ms = ms_since(t0);
+  t0 = Clock::now();
   g.faces = find_visible_faces(mesh, screen, width, height);
   g.project_all = ctx.projection == ProjectionScheme::All;
   if (g.project_all) {  // every visible face over the whole screen, once
@@ -186,7 +185,7 @@ void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
     project_faces(mesh, screen, g.faces, every.data(), every.size(), Tile{0, 0, width, height},
                   height, g.whole);
   }
-  g.projection_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+  g.projection_ms = ms_since(t0);
 }
 
 template void prepare_frame_geometry<float>(const FrameContext&, std::vector<float>&,

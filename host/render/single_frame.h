@@ -5,22 +5,16 @@
 
 #include <string>
 
-#include "optics/transfer_function.h"
 #include "render/backend.h"
+#include "render/frame_context.h"
 
 namespace pray {
 
-struct FrameSpec {
+struct FrameSpec : FrameSettings {
   ViewAngles angles;
   int width = 256, height = 256;
   int tiles = 8;  // regular n x n
   std::string tf = "rainbow";
-  double density = 1.0;
-  IntegratorConfig integrator;
-  int traversal = PRAY_TRAVERSAL_WATERTIGHT;
-  Precision precision = Precision::Float;
-  ProjectionScheme projection = ProjectionScheme::Tiles;
-  double cutoff = 1e-4;
 };
 
 struct FrameResult {

@@ -7,19 +7,13 @@
 // quadrature loop).
 #pragma once
 
-#include <chrono>
-#include <thread>
-
 #include "render/frame.h"
 #include "render/projection.h"
 #include "util/kernel_math.h"
+#include "util/parallel.h"
+#include "util/timer.h"
 
 namespace pray {
-
-inline double elapsed_ms(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since)
-      .count();
-}
 
 // What a ray function returns for one pixel.
 template <class Real>
@@ -50,7 +44,6 @@ template <class Real, class Trace>
 void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& tiles,
                              const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
                              FrameCounters& counters, std::vector<Real>& screen, Trace&& trace) {
-  using clock = std::chrono::steady_clock;
   const TetMesh& mesh = *ctx.mesh;
   const int width = ctx.camera.width, height = ctx.camera.height;
 
@@ -69,12 +62,12 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
     std::vector<std::vector<int32_t>> candidates;
     DeviceReport& rep = reports[d];
     rep.device = int(d);
-    const auto start = clock::now();
+    const auto start = Clock::now();
     double projection_ms = 0;
     if (!project_all) {  // faces-per-tile or faces-per-quadtree for all its tiles
-      const auto p0 = clock::now();
+      const auto p0 = Clock::now();
       device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.quadtree, candidates);
-      projection_ms += elapsed_ms(p0);
+      projection_ms += ms_since(p0);
     }
     for (size_t k = 0; k < device_tiles[d].size(); ++k) {
       const Tile& tile = tiles[size_t(device_tiles[d][k])];
@@ -83,10 +76,10 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
       if (!project_all && candidates[k].empty()) continue;  // no ray enters: left as cleared
       const EntryLists<Real>* src = &whole;
       if (!project_all) {
-        const auto p0 = clock::now();
+        const auto p0 = Clock::now();
         project_faces(mesh, screen, faces, candidates[k].data(), candidates[k].size(), tile, height,
                       lists);
-        projection_ms += elapsed_ms(p0);
+        projection_ms += ms_since(p0);
         src = &lists;
       }
       const int sw = src->region.x1 - src->region.x0;
@@ -113,16 +106,13 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
       }
     }
     rep.projection_ms = projection_ms;
-    rep.render_ms = elapsed_ms(start);
+    rep.render_ms = ms_since(start);
     rep.steps = partial[d].steps;
   };
 
-  const auto t0 = clock::now();
-  std::vector<std::thread> pool;
-  for (size_t d = 1; d < ndev; ++d) pool.emplace_back(work, d);
-  if (ndev > 0) work(0);
-  for (auto& t : pool) t.join();
-  counters.render_ms = elapsed_ms(t0);
+  const auto t0 = Clock::now();
+  run_on_threads(ndev, work);
+  counters.render_ms = ms_since(t0);
 
   counters.gather(partial, std::move(reports), geometry.projection_ms);
 }

@@ -11,6 +11,9 @@
 
 namespace pray {
 
+// How tiles are assigned: Makespan (LPT) or the random baseline.
+enum class Assignment { Makespan, Random };
+
 // Tiles (by index into costs) per device.  weights[d] is device d's relative
 // speed (empty = all 1): LPT then minimises the finishing time load/weight.
 // Deterministic: ties go to the lower device index, equal costs keep order.

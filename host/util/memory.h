@@ -1,8 +1,10 @@
-// host/util/memory.h — how much memory a render needs and how much it may have.
+// host/util/memory.h — how much memory this process may have, and the check
+// that refuses a job that would not fit.
 // Owns: available memory (MemAvailable, cgroup v1/v2 limits, PRAY_MEMORY_LIMIT),
-// the estimate of what loading a mesh and rendering a frame allocate (modelled
-// on FrameBuffers, CostMap, EntryLists, the tile workers and the OpenCL
-// batches), and the check that refuses a job before any work starts.
+// byte counts as text both ways, and check_memory().  The estimates of what a
+// step allocates live beside the step: estimate_load_memory (mesh/loaders.h),
+// estimate_build_memory (mesh/mesh.h), estimate_render_memory
+// (render/render_memory.h).
 #pragma once
 
 #include <cstdint>
@@ -31,51 +33,15 @@ std::optional<uint64_t> parse_byte_count(std::string_view text);
 // "512 B", "1.0 KiB", "11.2 GiB": one decimal, binary units.
 std::string format_bytes(uint64_t bytes);
 
-// The OpenCL backend's batch shape (host/render/opencl), here so that the
-// estimate below and the backend share it: at most kOpenClBatchPixels pixels
-// per batch, kOpenClEntrySlots entry slots per pixel in its one-pass
-// projection.
-constexpr int64_t kOpenClBatchPixels = int64_t(1) << 18;
-constexpr int kOpenClEntrySlots = 4;
-
-// What one rank renders with.
-struct RenderShape {
-  int64_t width = 0, height = 0;
-  int devices = 1;       // threads of cpu/reference, or OpenCL devices of this rank
-  int64_t vertices = 0;  // the render-ready mesh (0 before it is loaded)
-  int64_t tets = 0;
-  int64_t external_faces = 0;  // boundary faces; 0: estimated from the tets
-  bool double_precision = false;
-  bool opencl = false;       // device buffers counted too (PoCL keeps them in host memory)
-  bool project_all = false;  // ProjectionScheme::All: one whole-screen entry list
-  int64_t tile_pixels = 0;   // the largest tile; 0: that of the default 16 x 16 grid
-};
-
-// Bytes, by what holds them.
-struct MemoryEstimate {
-  uint64_t frame = 0;    // full-frame buffers: image, per-pixel cost/status, cost maps
-  uint64_t mesh = 0;     // the render-ready mesh, its screen vertices and visible faces
-  uint64_t devices = 0;  // working sets of all devices together (entry lists, batches)
-  uint64_t total() const { return frame + mesh + devices; }
-};
-MemoryEstimate estimate_render_memory(const RenderShape& shape);
-
-// Peak while loading a mesh file of `file_bytes` and building it: the file
-// in memory plus a lower bound of what its records parse into (so that the
-// check refuses only files that cannot fit).
-uint64_t estimate_load_memory(uint64_t file_bytes);
-// Peak of build_mesh() for a loaded mesh: the raw arrays, the face table and
-// the render-ready arrays, alive together.
-uint64_t estimate_build_memory(int64_t vertices, int64_t tets);
+// Byte counts from shapes that come from user input: a + b and a * b * c
+// (negative factors count as 0), both saturating at UINT64_MAX.
+uint64_t saturating_add(uint64_t a, uint64_t b);
+uint64_t saturating_bytes(double a, double b = 1, double c = 1);
 
 // Throws InputError "<who>: <what> needs <n>, <m> available (<source>)" when
 // `needed` exceeds `available`, e.g. "--size 65536: the frame needs 96.0 GiB,
 // 11.2 GiB available (MemAvailable)".
 void check_memory(const std::string& who, const std::string& what, uint64_t needed,
                   const AvailableMemory& available);
-// check_memory for a render: `who` is the --size (or the mesh, when the mesh
-// is the larger part); the message breaks the estimate down.
-void check_render_memory(const RenderShape& shape, const std::string& mesh_label,
-                         const AvailableMemory& available);
 
 }  // namespace pray

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <thread>
 
+#include "util/parallel.h"
+
 namespace pray {
 namespace {
 constexpr double kDegree = 3.14159265358979323846 / 180.0;
@@ -72,11 +74,8 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
     work(0, n);
     return;
   }
-  std::vector<std::thread> pool;
   const size_t chunk = (n + workers - 1) / workers;
-  for (unsigned w = 0; w < workers; ++w)
-    pool.emplace_back(work, std::min(n, w * chunk), std::min(n, (w + 1) * chunk));
-  for (auto& t : pool) t.join();
+  run_on_threads(workers, [&](size_t w) { work(std::min(n, w * chunk), std::min(n, (w + 1) * chunk)); });
 }
 }  // namespace
 

@@ -5,6 +5,7 @@
 
 #include "cluster/messages.h"
 #include "cluster/span_codec.h"
+#include "mesh/mesh_codec.h"
 #include "io/image.h"
 #include "mesh/scenes.h"
 #include "tiling/regular.h"

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "mesh/scenes.h"
-#include "render/frame_planner.h"
+#include "plan/frame_planner.h"
 #include "render/single_frame.h"
 #include "schedule/schedule.h"
 #include "tiling/quadtree.h"
@@ -249,7 +249,8 @@ TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
   const FramePlan& p0 = planner.plan(120, 100, 3, {});
   ctx.quadtree = &p0.quadtree;
   cpu->render(ctx, p0.tiles, p0.assignment, warm, wc);
-  planner.observe(warm, ctx.camera.scale);
+  planner.observe({120, 100, warm.steps.data(), warm.path.data(), warm.status.data()},
+                  ctx.camera.scale);
   const FramePlan& plan = planner.plan(120, 100, 3, {});
   ASSERT_TRUE(plan.critical_w.has_value());
   ctx.quadtree = &plan.quadtree;

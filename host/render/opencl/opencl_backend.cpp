@@ -14,19 +14,18 @@
 // screen once, sequentially (the traditional scheme), and each batch gets
 // its slice of those lists.
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
-#include <cstring>
 #include <exception>
-#include <mutex>
-#include <thread>
 
 #include "render/backend.h"
+#include "render/opencl/batch.h"
 #include "render/opencl/cl_runtime.h"
 #include "render/projection.h"
 #include "render/tile_worker.h"
+#include "util/fault.h"
 #include "util/log.h"
-#include "util/memory.h"
+#include "util/parallel.h"
+#include "util/timer.h"
 
 extern const char* pray_kernel_source(const char* name);
 
@@ -34,13 +33,9 @@ namespace pray {
 namespace {
 
 using cl_runtime::guard;
-constexpr size_t kBatchPixels = size_t(kOpenClBatchPixels);  // util/memory.h
+constexpr size_t kBatchPixels = size_t(kOpenClBatchPixels);  // batch.h
+constexpr int kEntrySlots = kOpenClEntrySlots;                // batch.h
 constexpr int kScanChunk = 256;
-// Entry slots per pixel of the one-pass projection: a ray enters the mesh
-// once per front boundary face it crosses, 1-2 times on most scenes (shell,
-// post: 2), so 4 slots cover nearly every batch; a batch with a pixel that
-// has more is projected again into per-pixel lists.
-constexpr int kEntrySlots = kOpenClEntrySlots;  // util/memory.h
 // Work-group size of every kernel.  PoCL's own choice for these divergent,
 // loop-heavy kernels halves throughput on its pthread device (few, huge
 // work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
@@ -51,14 +46,6 @@ constexpr size_t kLanes = 8;
 
 size_t round_up(size_t n, size_t to) {
   return (n + to - 1) / to * to;
-}
-
-// Test hook (docs/reliability.md): PRAY_FAULT=cl@D makes device D fail in
-// the middle of its first batch, cl@* every device.
-bool injected_device_fault(size_t device) {
-  const char* spec = std::getenv("PRAY_FAULT");
-  if (!spec || std::strncmp(spec, "cl@", 3) != 0) return false;
-  return spec[3] == '*' || std::strtoul(spec + 3, nullptr, 10) == device;
 }
 
 // A buffer that grows (never shrinks) to the bytes asked for.
@@ -189,7 +176,6 @@ class OpenClBackend final : public Backend {
   void run(const FrameContext& ctx, const std::vector<Tile>& tiles,
            const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
            FrameCounters& counters, std::vector<Real>& screen) {
-    using clock = std::chrono::steady_clock;
     const TetMesh& mesh = *ctx.mesh;
     cl::CommandQueue& q0 = states_[0].queue;
 
@@ -242,21 +228,19 @@ class OpenClBackend final : public Backend {
     std::vector<std::exception_ptr> errors(ndev);
     auto work = [&](size_t d) {
       try {
-        const auto start = clock::now();
+        const auto start = Clock::now();
         reports[d].device = int(d);
         render_device(ctx, faces, project_all ? &whole : nullptr, tiles, device_tiles[d],
-                      states_[d], out, partial[d], reports[d], injected_device_fault(d));
-        reports[d].render_ms = elapsed_ms(start);
+                      states_[d], out, partial[d], reports[d],
+                      fault_injected("cl", int(d), frames_));  // test hook, util/fault.h
+        reports[d].render_ms = ms_since(start);
         reports[d].steps = partial[d].steps;
       } catch (...) {
         errors[d] = std::current_exception();
       }
     };
-    const auto t0 = clock::now();
-    std::vector<std::thread> pool;
-    for (size_t d = 1; d < ndev; ++d) pool.emplace_back(work, d);
-    if (ndev > 0) work(0);
-    for (auto& t : pool) t.join();
+    const auto t0 = Clock::now();
+    run_on_threads(ndev, work);
     // A device that failed in the middle of the frame: its tiles (some maybe
     // half written) are rendered again on a device that did not fail; with
     // none left the frame fails (and nothing is written as if complete).
@@ -277,17 +261,17 @@ class OpenClBackend final : public Backend {
       partial[d] = FrameCounters{};
       reports[d] = DeviceReport{};
       reports[d].device = int(d);
-      const auto start = clock::now();
+      const auto start = Clock::now();
       render_device(ctx, faces, project_all ? &whole : nullptr, tiles, device_tiles[d],
                     states_[healthy], out, partial[d], reports[d], false);
-      reports[d].render_ms = elapsed_ms(start);
+      reports[d].render_ms = ms_since(start);
       reports[d].steps = partial[d].steps;
-      failed_devices_++;
     }
-    counters.render_ms = elapsed_ms(t0);
+    counters.render_ms = ms_since(t0);
 
     update_weights(reports);
     counters.gather(partial, std::move(reports), geometry.projection_ms);
+    ++frames_;
   }
 
   // Relative throughput (steps per ms) of each device in the last frame.
@@ -311,9 +295,9 @@ class OpenClBackend final : public Backend {
                      const std::vector<int>& list, DeviceState& s, FrameBuffers& out,
                      FrameCounters& partial, DeviceReport& report, bool fail_midway) {
     if (!whole) {  // faces-per-tile or faces-per-quadtree, once for all its tiles
-      const auto p0 = std::chrono::steady_clock::now();
+      const auto p0 = Clock::now();
       device_candidates(faces, tiles, list, ctx.projection, ctx.quadtree, s.candidates);
-      report.projection_ms += elapsed_ms(p0);
+      report.projection_ms += ms_since(p0);
     }
     size_t i = 0;
     while (i < list.size()) {
@@ -345,15 +329,35 @@ class OpenClBackend final : public Backend {
     }
   }
 
+  // The padded shape of a staged batch.
+  struct BatchShape {
+    size_t pixels = 0;  // work-groups x kLocal
+    size_t groups = 0;
+  };
+
+  // One batch of consecutive tiles of a device: stage its tiles on the host,
+  // project their entry lists on the device, traverse, scatter the results
+  // into the frame.
   template <class Real>
   void run_batch(const FrameContext& ctx, const EntryLists<Real>* whole,
                  const std::vector<Tile>& tiles, const std::vector<int>& list,
                  const std::vector<int>& batch, DeviceState& s, FrameBuffers& out,
                  FrameCounters& partial, DeviceReport& report) {
-    using clock = std::chrono::steady_clock;
+    const auto p0 = Clock::now();
+    const BatchShape shape = stage_batch(tiles, list, batch, s, whole != nullptr);
+    const int slots = whole ? upload_whole_lists(*whole, tiles, list, batch, s, shape)
+                            : project_batch<Real>(ctx.camera.height, s, shape);
+    report.projection_ms += ms_since(p0);
+    traverse_batch<Real>(ctx, s, shape, slots);
+    scatter_batch(tiles, list, batch, s, shape, out, partial);
+  }
+
+  // Host arrays of the batch and their upload: tile rectangles, each tile's
+  // first batch pixel, the tile of every work-group and the candidate faces
+  // of every tile.
+  BatchShape stage_batch(const std::vector<Tile>& tiles, const std::vector<int>& list,
+                         const std::vector<int>& batch, DeviceState& s, bool whole) {
     const cl::Context& cx = devices_.context;
-    const int height = ctx.camera.height, width = ctx.camera.width;
-    const auto p0 = clock::now();
     s.rects.clear();
     s.bases.assign(1, 0);
     s.group_tiles.clear();
@@ -376,150 +380,169 @@ class OpenClBackend final : public Backend {
       }
     }
     cl::CommandQueue& q = s.queue;
-    const size_t npix = size_t(s.bases.back());  // padded: groups x kLocal
-    const size_t groups = s.group_tiles.size();
-    const cl_int n = cl_int(npix);
+    BatchShape shape;
+    shape.pixels = size_t(s.bases.back());
+    shape.groups = s.group_tiles.size();
     s.tile_rect.ensure(cx, s.rects.size() * sizeof(cl_int4));
     s.tile_base.ensure(cx, s.bases.size() * sizeof(cl_int));
-    s.group_tile.ensure(cx, groups * sizeof(cl_int));
-    q.enqueueWriteBuffer(s.group_tile.buffer, CL_FALSE, 0, groups * sizeof(cl_int),
+    s.group_tile.ensure(cx, shape.groups * sizeof(cl_int));
+    q.enqueueWriteBuffer(s.group_tile.buffer, CL_FALSE, 0, shape.groups * sizeof(cl_int),
                          s.group_tiles.data());
     q.enqueueWriteBuffer(s.tile_rect.buffer, CL_FALSE, 0, s.rects.size() * sizeof(cl_int4),
                          s.rects.data());
     q.enqueueWriteBuffer(s.tile_base.buffer, CL_FALSE, 0, s.bases.size() * sizeof(cl_int),
                          s.bases.data());
-    s.offsets.ensure(cx, (npix + 1) * sizeof(cl_int));
-    cl_int total = 0;
-    int slots = 0;  // > 0: entries in fixed slots, counts in s.counts; 0: CSR lists
-    if (whole) {
-      // Traditional scheme: this batch's slice of the whole-screen lists.
-      std::vector<cl_int> offsets(npix + 1, 0);
-      std::vector<cl_int> ef;
-      std::vector<Real> ed;
-      const int sw = whole->region.x1 - whole->region.x0;
-      for (size_t k = 0; k < batch.size(); ++k) {
-        const Tile& t = tiles[size_t(list[size_t(batch[k])])];
-        size_t p = size_t(s.bases[k]);
-        for (int row = t.y0; row < t.y1; ++row)
-          for (int col = t.x0; col < t.x1; ++col, ++p) {
-            const size_t at = size_t(row) * size_t(sw) + size_t(col);
-            for (int32_t e = whole->offset[at]; e < whole->offset[at + 1]; ++e) {
-              ef.push_back(whole->face[size_t(e)]);
-              ed.push_back(whole->depth[size_t(e)]);
-            }
-            offsets[p + 1] = cl_int(ef.size());
-          }
-        for (; p < size_t(s.bases[k + 1]); ++p) offsets[p + 1] = cl_int(ef.size());  // padding
-      }
-      total = cl_int(ef.size());
-      s.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
-      s.entry_depth.ensure(cx, ed.size() * sizeof(Real));
-      q.enqueueWriteBuffer(s.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
-                           offsets.data());
-      if (total > 0) {
-        q.enqueueWriteBuffer(s.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int),
-                             ef.data());
-        q.enqueueWriteBuffer(s.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real),
-                             ed.data());
-      }
-      q.finish();
-    } else {
-      const cl_int ncand = cl_int(s.cand_f.size());
-      s.cand_face.ensure(cx, s.cand_f.size() * sizeof(cl_int));
-      s.cand_tile.ensure(cx, s.cand_t.size() * sizeof(cl_int));
-      if (ncand > 0) {
-        q.enqueueWriteBuffer(s.cand_face.buffer, CL_FALSE, 0, s.cand_f.size() * sizeof(cl_int),
-                             s.cand_f.data());
-        q.enqueueWriteBuffer(s.cand_tile.buffer, CL_FALSE, 0, s.cand_t.size() * sizeof(cl_int),
-                             s.cand_t.data());
-      }
-      s.counts.ensure(cx, npix * sizeof(cl_int));
-      q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
-      auto set_projection_args = [&](cl::Kernel& k) {
-        k.setArg(0, tets_);
-        k.setArg(1, sv_.buffer);
-        k.setArg(2, face_code_.buffer);
-        k.setArg(3, face_box_.buffer);
-        k.setArg(4, s.cand_face.buffer);
-        k.setArg(5, s.cand_tile.buffer);
-        k.setArg(6, ncand);
-        k.setArg(7, s.tile_rect.buffer);
-        k.setArg(8, s.tile_base.buffer);
-        k.setArg(9, cl_int(height));
-      };
-      // One pass into fixed slots; the per-pixel lists only when a pixel
-      // overflowed them.
-      cl_int overflow = 0;
-      s.entry_face.ensure(cx, npix * kEntrySlots * sizeof(cl_int));
-      s.entry_depth.ensure(cx, npix * kEntrySlots * sizeof(Real));
-      if (ncand > 0) {
-        s.overflow.ensure(cx, sizeof(cl_int));
-        q.enqueueFillBuffer(s.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
-        set_projection_args(s.fill_slots);
-        s.fill_slots.setArg(10, cl_int(kEntrySlots));
-        s.fill_slots.setArg(11, s.counts.buffer);
-        s.fill_slots.setArg(12, s.entry_face.buffer);
-        s.fill_slots.setArg(13, s.entry_depth.buffer);
-        s.fill_slots.setArg(14, s.overflow.buffer);
-        q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange,
-                               cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
-        q.enqueueReadBuffer(s.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
-      }
-      slots = overflow ? 0 : kEntrySlots;
-      if (slots == 0) {
-        q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
-        s.cursor.ensure(cx, npix * sizeof(cl_int));
-        const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
-        s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
-        s.total.ensure(cx, sizeof(cl_int));
-        if (ncand > 0) {
-          set_projection_args(s.count);
-          s.count.setArg(10, s.counts.buffer);
-          q.enqueueNDRangeKernel(s.count, cl::NullRange,
-                                 cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
-        }
-        s.scan_chunks.setArg(0, s.counts.buffer);
-        s.scan_chunks.setArg(1, n);
-        s.scan_chunks.setArg(2, cl_int(kScanChunk));
-        s.scan_chunks.setArg(3, s.chunk_sum.buffer);
-        q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
-                               cl::NDRange(kLocal));
-        s.scan_sums.setArg(0, s.chunk_sum.buffer);
-        s.scan_sums.setArg(1, cl_int(nchunks));
-        s.scan_sums.setArg(2, s.total.buffer);
-        q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
-        s.scan_write.setArg(0, s.counts.buffer);
-        s.scan_write.setArg(1, n);
-        s.scan_write.setArg(2, cl_int(kScanChunk));
-        s.scan_write.setArg(3, s.chunk_sum.buffer);
-        s.scan_write.setArg(4, s.offsets.buffer);
-        s.scan_write.setArg(5, s.cursor.buffer);
-        s.scan_write.setArg(6, s.total.buffer);
-        q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
-                               cl::NDRange(kLocal));
-        q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
-        s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
-        s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
-        if (ncand > 0 && total > 0) {
-          set_projection_args(s.fill);
-          s.fill.setArg(10, s.cursor.buffer);
-          s.fill.setArg(11, s.entry_face.buffer);
-          s.fill.setArg(12, s.entry_depth.buffer);
-          q.enqueueNDRangeKernel(s.fill, cl::NullRange,
-                                 cl::NDRange(round_up(size_t(ncand), kLocal)), cl::NDRange(kLocal));
-        }
-      }
-      q.finish();
-    }
-    report.projection_ms += elapsed_ms(p0);
+    s.offsets.ensure(cx, (shape.pixels + 1) * sizeof(cl_int));
+    return shape;
+  }
 
+  // Traditional scheme: this batch's slice of the whole-screen lists, as
+  // per-pixel lists.  Returns 0 (no fixed slots).
+  template <class Real>
+  int upload_whole_lists(const EntryLists<Real>& whole, const std::vector<Tile>& tiles,
+                         const std::vector<int>& list, const std::vector<int>& batch,
+                         DeviceState& s, const BatchShape& shape) {
+    const cl::Context& cx = devices_.context;
+    cl::CommandQueue& q = s.queue;
+    std::vector<cl_int> offsets(shape.pixels + 1, 0);
+    std::vector<cl_int> ef;
+    std::vector<Real> ed;
+    const int sw = whole.region.x1 - whole.region.x0;
+    for (size_t k = 0; k < batch.size(); ++k) {
+      const Tile& t = tiles[size_t(list[size_t(batch[k])])];
+      size_t p = size_t(s.bases[k]);
+      for (int row = t.y0; row < t.y1; ++row)
+        for (int col = t.x0; col < t.x1; ++col, ++p) {
+          const size_t at = size_t(row) * size_t(sw) + size_t(col);
+          for (int32_t e = whole.offset[at]; e < whole.offset[at + 1]; ++e) {
+            ef.push_back(whole.face[size_t(e)]);
+            ed.push_back(whole.depth[size_t(e)]);
+          }
+          offsets[p + 1] = cl_int(ef.size());
+        }
+      for (; p < size_t(s.bases[k + 1]); ++p) offsets[p + 1] = cl_int(ef.size());  // padding
+    }
+    s.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
+    s.entry_depth.ensure(cx, ed.size() * sizeof(Real));
+    q.enqueueWriteBuffer(s.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
+                         offsets.data());
+    if (!ef.empty()) {
+      q.enqueueWriteBuffer(s.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int),
+                           ef.data());
+      q.enqueueWriteBuffer(s.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real),
+                           ed.data());
+    }
+    q.finish();
+    return 0;
+  }
+
+  // Faces-per-tile or faces-per-quadtree on the device: one pass into fixed
+  // slots; the per-pixel lists (count -> scan -> fill) only when a pixel
+  // overflowed them.  Returns the slots per pixel, or 0 for per-pixel lists.
+  template <class Real>
+  int project_batch(int height, DeviceState& s, const BatchShape& shape) {
+    const cl::Context& cx = devices_.context;
+    cl::CommandQueue& q = s.queue;
+    const size_t npix = shape.pixels;
+    const cl_int n = cl_int(npix);
+    const cl_int ncand = cl_int(s.cand_f.size());
+    s.cand_face.ensure(cx, s.cand_f.size() * sizeof(cl_int));
+    s.cand_tile.ensure(cx, s.cand_t.size() * sizeof(cl_int));
+    if (ncand > 0) {
+      q.enqueueWriteBuffer(s.cand_face.buffer, CL_FALSE, 0, s.cand_f.size() * sizeof(cl_int),
+                           s.cand_f.data());
+      q.enqueueWriteBuffer(s.cand_tile.buffer, CL_FALSE, 0, s.cand_t.size() * sizeof(cl_int),
+                           s.cand_t.data());
+    }
+    s.counts.ensure(cx, npix * sizeof(cl_int));
+    q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+    auto set_projection_args = [&](cl::Kernel& k) {
+      k.setArg(0, tets_);
+      k.setArg(1, sv_.buffer);
+      k.setArg(2, face_code_.buffer);
+      k.setArg(3, face_box_.buffer);
+      k.setArg(4, s.cand_face.buffer);
+      k.setArg(5, s.cand_tile.buffer);
+      k.setArg(6, ncand);
+      k.setArg(7, s.tile_rect.buffer);
+      k.setArg(8, s.tile_base.buffer);
+      k.setArg(9, cl_int(height));
+    };
+    const cl::NDRange candidates_range(round_up(size_t(ncand), kLocal));
+    cl_int overflow = 0;
+    s.entry_face.ensure(cx, npix * kEntrySlots * sizeof(cl_int));
+    s.entry_depth.ensure(cx, npix * kEntrySlots * sizeof(Real));
+    if (ncand > 0) {
+      s.overflow.ensure(cx, sizeof(cl_int));
+      q.enqueueFillBuffer(s.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
+      set_projection_args(s.fill_slots);
+      s.fill_slots.setArg(10, cl_int(kEntrySlots));
+      s.fill_slots.setArg(11, s.counts.buffer);
+      s.fill_slots.setArg(12, s.entry_face.buffer);
+      s.fill_slots.setArg(13, s.entry_depth.buffer);
+      s.fill_slots.setArg(14, s.overflow.buffer);
+      q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange, candidates_range, cl::NDRange(kLocal));
+      q.enqueueReadBuffer(s.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
+    }
+    if (!overflow) {
+      q.finish();
+      return kEntrySlots;
+    }
+    q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+    s.cursor.ensure(cx, npix * sizeof(cl_int));
+    const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
+    s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
+    s.total.ensure(cx, sizeof(cl_int));
+    set_projection_args(s.count);
+    s.count.setArg(10, s.counts.buffer);
+    q.enqueueNDRangeKernel(s.count, cl::NullRange, candidates_range, cl::NDRange(kLocal));
+    s.scan_chunks.setArg(0, s.counts.buffer);
+    s.scan_chunks.setArg(1, n);
+    s.scan_chunks.setArg(2, cl_int(kScanChunk));
+    s.scan_chunks.setArg(3, s.chunk_sum.buffer);
+    q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
+                           cl::NDRange(kLocal));
+    s.scan_sums.setArg(0, s.chunk_sum.buffer);
+    s.scan_sums.setArg(1, cl_int(nchunks));
+    s.scan_sums.setArg(2, s.total.buffer);
+    q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
+    s.scan_write.setArg(0, s.counts.buffer);
+    s.scan_write.setArg(1, n);
+    s.scan_write.setArg(2, cl_int(kScanChunk));
+    s.scan_write.setArg(3, s.chunk_sum.buffer);
+    s.scan_write.setArg(4, s.offsets.buffer);
+    s.scan_write.setArg(5, s.cursor.buffer);
+    s.scan_write.setArg(6, s.total.buffer);
+    q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
+                           cl::NDRange(kLocal));
+    cl_int total = 0;
+    q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
+    s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
+    s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
+    if (total > 0) {
+      set_projection_args(s.fill);
+      s.fill.setArg(10, s.cursor.buffer);
+      s.fill.setArg(11, s.entry_face.buffer);
+      s.fill.setArg(12, s.entry_depth.buffer);
+      q.enqueueNDRangeKernel(s.fill, cl::NullRange, candidates_range, cl::NDRange(kLocal));
+    }
+    q.finish();
+    return 0;
+  }
+
+  // Enqueues the traversal of the batch's pixels: several rays per
+  // work-item in vector lanes where that kernel covers the frame's options
+  // (kernels/traverse.cl, pray_traverse_lanes), else one.
+  template <class Real>
+  void traverse_batch(const FrameContext& ctx, DeviceState& s, const BatchShape& shape,
+                      int slots) {
+    const cl::Context& cx = devices_.context;
+    const size_t npix = shape.pixels;
     s.out_rgba.ensure(cx, npix * 4 * sizeof(float));
     s.out_steps.ensure(cx, npix * sizeof(cl_uint));
     s.out_path.ensure(cx, npix * sizeof(float));
     s.out_status.ensure(cx, npix * sizeof(cl_uchar));
     s.out_entry.ensure(cx, npix * sizeof(cl_int));
-    // Several rays per work-item in vector lanes where that kernel covers
-    // the frame's options (kernels/traverse.cl, pray_traverse_lanes).
     const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
                        ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
                        (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
@@ -540,8 +563,8 @@ class OpenClBackend final : public Backend {
     k.setArg(12, s.tile_rect.buffer);
     k.setArg(13, s.tile_base.buffer);
     k.setArg(14, s.group_tile.buffer);
-    k.setArg(15, n);
-    k.setArg(16, cl_int(height));
+    k.setArg(15, cl_int(npix));
+    k.setArg(16, cl_int(ctx.camera.height));
     k.setArg(17, slots > 0 ? s.counts.buffer : s.offsets.buffer);
     k.setArg(18, s.entry_face.buffer);
     k.setArg(19, s.entry_depth.buffer);
@@ -550,37 +573,45 @@ class OpenClBackend final : public Backend {
     k.setArg(22, s.out_path.buffer);
     k.setArg(23, s.out_status.buffer);
     k.setArg(24, s.out_entry.buffer);
-    s.piece_counts.ensure(cx, 2 * groups * sizeof(cl_uint));  // a counter pair per work-group
-    q.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0, 2 * groups * sizeof(cl_uint));
+    s.piece_counts.ensure(cx, 2 * shape.groups * sizeof(cl_uint));  // a pair per work-group
+    s.queue.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0,
+                              2 * shape.groups * sizeof(cl_uint));
     k.setArg(25, s.piece_counts.buffer);
     k.setArg(26, cl_int(slots));
     if (lanes)
-      q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
-                             cl::NDRange(kLocal / kLanes));
+      s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
+                                   cl::NDRange(kLocal / kLanes));
     else
-      q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
-    MappedOutputs mapped{q, {}};
+      s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
+  }
+
+  // Waits for the traversal and copies the batch into the frame (tiles are
+  // disjoint: no locking), counting rays on the way into a local (partial's
+  // fields, behind a reference, could alias the byte-sized status: every
+  // increment stored).
+  void scatter_batch(const std::vector<Tile>& tiles, const std::vector<int>& list,
+                     const std::vector<int>& batch, DeviceState& s, const BatchShape& shape,
+                     FrameBuffers& out, FrameCounters& partial) {
+    const size_t npix = shape.pixels;
+    const size_t width = size_t(out.image.width);
+    MappedOutputs mapped{s.queue, {}};
     const float* rgba = mapped.map<float>(s.out_rgba.buffer, npix * 4);
     const cl_uint* steps = mapped.map<cl_uint>(s.out_steps.buffer, npix);
     const float* path = mapped.map<float>(s.out_path.buffer, npix);
     const cl_uchar* status = mapped.map<cl_uchar>(s.out_status.buffer, npix);
     const cl_int* entry = mapped.map<cl_int>(s.out_entry.buffer, npix);
-    const cl_uint* group_counts = mapped.map<cl_uint>(s.piece_counts.buffer, 2 * groups);
-    q.finish();
-    for (size_t g = 0; g < groups; ++g) {
-      partial.cheap_pieces += group_counts[2 * g];
-      partial.exact_pieces += group_counts[2 * g + 1];
-    }
-
-    // Scatter the batch into the frame (tiles are disjoint: no locking),
-    // counting rays on the way into a local (partial's fields, behind a
-    // reference, could alias the byte-sized status: every increment stored).
+    const cl_uint* group_counts = mapped.map<cl_uint>(s.piece_counts.buffer, 2 * shape.groups);
+    s.queue.finish();
     FrameCounters seen;
+    for (size_t g = 0; g < shape.groups; ++g) {
+      seen.cheap_pieces += group_counts[2 * g];
+      seen.exact_pieces += group_counts[2 * g + 1];
+    }
     for (size_t b = 0; b < batch.size(); ++b) {
       const Tile& t = tiles[size_t(list[size_t(batch[b])])];
       size_t p = size_t(s.bases[b]);
       for (int row = t.y0; row < t.y1; ++row) {
-        const size_t pix = size_t(row) * size_t(width) + size_t(t.x0);
+        const size_t pix = size_t(row) * width + size_t(t.x0);
         const size_t w = size_t(t.x1 - t.x0);
         std::copy_n(rgba + 4 * p, 4 * w, &out.image.rgba[4 * pix]);
         std::copy_n(steps + p, w, &out.steps[pix]);
@@ -606,7 +637,7 @@ class OpenClBackend final : public Backend {
   std::vector<float> screen_f_;
   std::vector<double> screen_d_;
   std::vector<double> weights_;
-  int failed_devices_ = 0;
+  int frames_ = 0;  // frames rendered (PRAY_FAULT's frame number)
 };
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "io/stats.h"
+#include "app/stats.h"
 
 #include <unistd.h>
 

@@ -1,6 +1,7 @@
-// host/mesh/text_reader.h — internal to the mesh loaders: the whole file in
+// host/util/text_reader.h — input files read as text: the whole file in
 // memory, read as lines, whitespace-separated tokens or raw bytes, with the
-// position kept for one-line error messages.
+// position kept for one-line error messages (the mesh loaders, transfer
+// function files).
 //
 // Owns: reading a file in one go, full-token number parsing (no atof), the
 // "<path>: line <n>: <problem>" message format, and the checks that keep a
@@ -12,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-namespace pray::mesh_text {
+namespace pray::text {
 
 // The file's bytes, read in one go.  Throws InputError "<path>: cannot open: ...".
 std::string read_whole_file(const std::string& path);
@@ -120,4 +121,4 @@ class TextReader {
   int64_t item_line_ = 1;  // its line number
 };
 
-}  // namespace pray::mesh_text
+}  // namespace pray::text

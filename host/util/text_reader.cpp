@@ -1,4 +1,4 @@
-#include "mesh/text_reader.h"
+#include "util/text_reader.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -12,9 +12,9 @@
 #include <filesystem>
 #include <limits>
 
-#include "mesh/mesh.h"
+#include "util/error.h"
 
-namespace pray::mesh_text {
+namespace pray::text {
 namespace {
 
 bool is_space(char c) {
@@ -265,4 +265,4 @@ void TextReader::check_binary_claim(const std::string& who, uint64_t count, uint
   check_claim(who, count, bytes_each, 0, noun);
 }
 
-}  // namespace pray::mesh_text
+}  // namespace pray::text

@@ -1,20 +1,17 @@
-#include "render/frame_planner.h"
+#include "plan/frame_planner.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <utility>
 
 #include "schedule/schedule.h"
+#include "shared/types.h"
 #include "tiling/regular.h"
+#include "util/timer.h"
 
 namespace pray {
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
 
 // The per-pixel base cost of the estimate (ray set-up, projection): one
 // step's worth, so that empty regions still weigh their pixels.
@@ -40,12 +37,11 @@ double coefficient_of_variation(const std::vector<double>& v) {
 
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
                                     const std::vector<double>& weights) {
-  using clock = std::chrono::steady_clock;
   const bool have_estimate =
       !estimate_.empty() && estimate_.width() == width && estimate_.height() == height;
   const CostModel model{have_estimate ? &estimate_ : nullptr, kBasePixelCost};
   FramePlan p;
-  auto t0 = clock::now();
+  auto t0 = Clock::now();
   if (options_.adaptive) {
     const bool same_screen = decomposition_ && decomposition_->tree.node_count() > 0 &&
                              decomposition_->tree.node(0).rect.x1 == width &&
@@ -74,8 +70,8 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
   }
   p.decomposition_ms = ms_since(t0);
 
-  t0 = clock::now();
-  p.assignment = options_.random_assign
+  t0 = Clock::now();
+  p.assignment = options_.assignment == Assignment::Random
                      ? assign_random(p.tiles.size(), devices, options_.seed + uint64_t(frames_))
                      : assign_makespan(p.costs, devices, weights);
   p.distribution_ms = ms_since(t0);
@@ -83,8 +79,8 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
   return plan_;
 }
 
-FrameObservation FramePlanner::observe(const FrameBuffers& frame, double pixels_per_unit) {
-  const int w = frame.image.width, h = frame.image.height;
+FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels_per_unit) {
+  const int w = frame.width, h = frame.height;
   CostMap& actual = spare_;  // last frame's storage, refilled
   if (options_.measure == CostMeasure::Steps)
     actual.refill(w, h, [&](size_t i) { return double(frame.steps[i]); });
@@ -102,7 +98,7 @@ FrameObservation FramePlanner::observe(const FrameBuffers& frame, double pixels_
   if (options_.virtual_devices > 0) {
     // The same policy on P simulated devices, judged by the measured costs.
     const auto virtual_assignment =
-        options_.random_assign ? assign_random(plan_.tiles.size(), options_.virtual_devices,
+        options_.assignment == Assignment::Random ? assign_random(plan_.tiles.size(), options_.virtual_devices,
                                                options_.seed + uint64_t(frames_))
                                : assign_makespan(plan_.costs, options_.virtual_devices);
     o.virtual_loads = device_loads(virtual_assignment, o.measured_costs);

@@ -1,4 +1,4 @@
-// host/render/frame_planner.h — decomposition and distribution of a frame,
+// host/plan/frame_planner.h — decomposition and distribution of a frame,
 // and what the frame taught us for the next one (sections 4.1, 5.3).
 // Owns: the frame-to-frame state of the master: the previous quadtree and
 // the per-pixel cost estimate; the choice of tiles (adaptive quadtree with
@@ -14,9 +14,10 @@
 #include <optional>
 #include <vector>
 
-#include "render/frame.h"
+#include "schedule/schedule.h"
 #include "tiling/cost_map.h"
 #include "tiling/quadtree.h"
+#include "tiling/tile.h"
 
 namespace pray {
 
@@ -24,7 +25,7 @@ struct PlannerOptions {
   bool adaptive = true;
   int regular_n = 32;       // regular:N
   double p = 2.9;           // eq. (4.9)
-  bool random_assign = false;
+  Assignment assignment = Assignment::Makespan;
   uint64_t seed = 1;
   CostMeasure measure = CostMeasure::Steps;
   int min_side = 4;         // smallest tile side of the quadtree
@@ -41,6 +42,15 @@ struct FramePlan {
   std::optional<int> quadtree_height;
   int rounds = 0;  // rounds of the literal critical-value loop this plan stands for
   double decomposition_ms = 0, distribution_ms = 0;
+};
+
+// What a rendered frame measured, per pixel, as the planner reads it (views
+// of the frame buffers' arrays, render/frame.h; width x height each).
+struct MeasuredFrame {
+  int width = 0, height = 0;
+  const uint32_t* steps = nullptr;  // tetrahedron steps of the pixel's ray
+  const float* path = nullptr;      // world length of the ray inside the mesh
+  const uint8_t* status = nullptr;  // PRAY_RAY_* bits (shared/types.h)
 };
 
 struct FrameObservation {
@@ -64,7 +74,7 @@ class FramePlanner {
 
   // After rendering: the frame's per-pixel costs become the next estimate.
   // `pixels_per_unit` converts path lengths to pixel units (--cost path).
-  FrameObservation observe(const FrameBuffers& frame, double pixels_per_unit);
+  FrameObservation observe(const MeasuredFrame& frame, double pixels_per_unit);
 
   const PlannerOptions& options() const { return options_; }
 

@@ -1,4 +1,4 @@
-// host/cluster/wire.h — little-endian byte writing and bounds-checked
+// host/util/wire.h — little-endian byte writing and bounds-checked
 // reading for the cluster's messages (plans, sub-images, results).  The
 // layout never depends on the host; a short or malformed message throws
 // std::runtime_error instead of reading past its end.

@@ -1,0 +1,25 @@
+#include "render/frame_context.h"
+
+#include "optics/preintegration.h"
+
+namespace pray {
+
+FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
+                                const FrameSettings& s) {
+  FrameContext ctx;
+  ctx.mesh = &mesh;
+  ctx.tf = tf.packed(s.density);
+  ctx.tf_points = tf.size();
+  ctx.integrator = s.integrator;
+  ctx.traversal = s.traversal;
+  if (s.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED)
+    ctx.preintegration = build_preintegration_table(ctx.tf, s.integrator.table_size,
+                                                    characteristic_segment_length(mesh));
+  ctx.precision = s.precision;
+  ctx.projection = s.projection;
+  ctx.cutoff = s.cutoff;
+  ctx.step_cap = s.step_cap;
+  return ctx;
+}
+
+}  // namespace pray

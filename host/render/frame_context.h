@@ -1,0 +1,27 @@
+// host/render/frame_context.h — the part of a FrameContext that every frame
+// of a run shares, built once.
+// Owns: FrameSettings (how to integrate, walk and project) and the one
+// function that turns them, a mesh and a transfer function into a context:
+// the packed transfer function with its density, the preintegration table
+// when that integrator is asked for.  Camera and quadtree are set per frame.
+#pragma once
+
+#include "optics/transfer_function.h"
+#include "render/frame.h"
+
+namespace pray {
+
+struct FrameSettings {
+  double density = 1.0;
+  IntegratorConfig integrator;
+  int traversal = PRAY_TRAVERSAL_WATERTIGHT;
+  Precision precision = Precision::Float;
+  ProjectionScheme projection = ProjectionScheme::Tiles;
+  double cutoff = 1e-4;  // early ray termination (the reference backend ignores it)
+  int64_t step_cap = 0;  // 0: number of tets + 16
+};
+
+FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
+                                const FrameSettings& settings);
+
+}  // namespace pray

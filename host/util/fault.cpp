@@ -1,0 +1,56 @@
+#include "util/fault.h"
+
+#include <charconv>
+#include <cstdlib>
+#include <string_view>
+
+namespace pray {
+namespace {
+
+// A whole non-negative decimal number, or '*' (-1).
+std::optional<int> parse_target(std::string_view text) {
+  if (text == "*") return -1;
+  int value = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value < 0)
+    return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+std::optional<InjectedFault> parse_fault(const std::string& spec) {
+  const auto at = spec.find('@');
+  if (at == std::string::npos) return std::nullopt;
+  InjectedFault f;
+  f.spec = spec;
+  f.kind = spec.substr(0, at);
+  if (f.kind != "throw" && f.kind != "exit" && f.kind != "hang" && f.kind != "cl")
+    return std::nullopt;
+  const std::string_view where = std::string_view(spec).substr(at + 1);
+  const auto colon = where.find(':');
+  const auto target = parse_target(where.substr(0, colon));
+  if (!target) return std::nullopt;
+  f.target = *target;
+  if (colon != std::string_view::npos) {
+    const auto frame = parse_target(where.substr(colon + 1));
+    if (!frame) return std::nullopt;
+    f.frame = *frame;
+  }
+  return f;
+}
+
+const std::optional<InjectedFault>& injected_fault() {
+  static const std::optional<InjectedFault> fault = [] {
+    const char* spec = std::getenv("PRAY_FAULT");
+    return spec ? parse_fault(spec) : std::nullopt;
+  }();
+  return fault;
+}
+
+bool fault_injected(const std::string& kind, int target, int frame) {
+  const auto& f = injected_fault();
+  return f && f->hits(kind, target, frame);
+}
+
+}  // namespace pray

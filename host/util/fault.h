@@ -1,0 +1,34 @@
+// host/util/fault.h — the test hook that makes a rank or a device fail on
+// purpose (docs/reliability.md).
+// Owns: the one grammar of PRAY_FAULT, KIND@TARGET[:FRAME], read once:
+//   throw@R[:F]  rank R throws at frame F      exit@R[:F]  rank R dies (exit 3)
+//   hang@R[:F]   rank R stops answering        cl@D[:F]    OpenCL device D fails
+//                                                          after its first batch
+// TARGET is a number or '*' (every rank or device); without :F every frame.
+// Anything else in PRAY_FAULT injects nothing.
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace pray {
+
+struct InjectedFault {
+  std::string kind;  // "throw", "exit", "hang", "cl"
+  int target = -1;   // rank or device; -1: every one
+  int frame = -1;    // -1: every frame
+  std::string spec;  // as written, for messages
+
+  bool hits(const std::string& k, int t, int f) const {
+    return kind == k && (target < 0 || target == t) && (frame < 0 || frame == f);
+  }
+};
+
+// `spec` parsed; nullopt when it is not of the grammar above.
+std::optional<InjectedFault> parse_fault(const std::string& spec);
+// PRAY_FAULT of this process, parsed at the first call.
+const std::optional<InjectedFault>& injected_fault();
+// True when PRAY_FAULT asks `kind` to fail at `target` in `frame`.
+bool fault_injected(const std::string& kind, int target, int frame);
+
+}  // namespace pray
