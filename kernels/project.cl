@@ -9,43 +9,45 @@
  * falls back to per-pixel entry lists (CSR) in three steps: count, scan,
  * fill.  Entry order inside a pixel is sorted later (traverse.cl), so the
  * atomics leave no trace in the result. */
+/* The prelude first, then the types, then the maths. */
+/* clang-format off */
 #include "shared/cl_prelude.h"
 #include "shared/types.h"
 #include "shared/math.h"
+/* clang-format on */
 
 /* Pixel index inside the batch, or -1 when p is not in the face. */
-#define PRAY_FOR_EACH_HIT(BODY)                                                       \
-  int c = get_global_id(0);                                                           \
-  if (c >= n_cand) return;                                                            \
-  {                                                                                   \
-    int f = cand_face[c], t = cand_tile[c];                                           \
-    int4 r = tile_rect[t], b = face_box[f];                                           \
-    int code = face_code[f];                                                          \
-    int x0 = max(b.x, r.x), x1 = min(b.z, r.z - 1);                                   \
-    int y0 = max(b.y, r.y), y1 = min(b.w, r.w - 1);                                   \
-    int w = r.z - r.x, row, col, c0, c1;                                              \
-    PRAY_REAL fx[3], fy[3];                                                           \
-    PRAY_FN(pray_face_screen)(tets, sv, code, fx, fy);                                \
-    for (row = y0; row <= y1; ++row) {                                                \
-      PRAY_REAL py = (PRAY_REAL)(height - row) - (PRAY_REAL)0.5;                      \
-      if (!PRAY_FN(pray_face_row_span)(fx, fy, py, &c0, &c1)) continue;               \
-      for (col = max(x0, c0); col <= min(x1, c1); ++col) {                            \
-        PRAY_REAL px = (PRAY_REAL)col + (PRAY_REAL)0.5;                               \
-        PRAY_FN(PrayRay) ray;                                                         \
-        if (PRAY_FN(pray_ray_enter)(&ray, tets, sv, code, px, py)) {                  \
-          int pix = tile_base[t] + (row - r.y) * w + (col - r.x);                     \
-          BODY                                                                        \
-        }                                                                             \
-      }                                                                               \
-    }                                                                                 \
+#define PRAY_FOR_EACH_HIT(BODY)                                         \
+  int c = get_global_id(0);                                             \
+  if (c >= n_cand) return;                                              \
+  {                                                                     \
+    int f = cand_face[c], t = cand_tile[c];                             \
+    int4 r = tile_rect[t], b = face_box[f];                             \
+    int code = face_code[f];                                            \
+    int x0 = max(b.x, r.x), x1 = min(b.z, r.z - 1);                     \
+    int y0 = max(b.y, r.y), y1 = min(b.w, r.w - 1);                     \
+    int w = r.z - r.x, row, col, c0, c1;                                \
+    PRAY_REAL fx[3], fy[3];                                             \
+    PRAY_FN(pray_face_screen)(tets, sv, code, fx, fy);                  \
+    for (row = y0; row <= y1; ++row) {                                  \
+      PRAY_REAL py = (PRAY_REAL)(height - row) - (PRAY_REAL)0.5;        \
+      if (!PRAY_FN(pray_face_row_span)(fx, fy, py, &c0, &c1)) continue; \
+      for (col = max(x0, c0); col <= min(x1, c1); ++col) {              \
+        PRAY_REAL px = (PRAY_REAL)col + (PRAY_REAL)0.5;                 \
+        PRAY_FN(PrayRay) ray;                                           \
+        if (PRAY_FN(pray_ray_enter)(&ray, tets, sv, code, px, py)) {    \
+          int pix = tile_base[t] + (row - r.y) * w + (col - r.x);       \
+          BODY                                                          \
+        }                                                               \
+      }                                                                 \
+    }                                                                   \
   }
 
 __kernel void pray_count_entries(__global const PrayTet* tets, __global const PRAY_REAL* sv,
                                  __global const int* face_code, __global const int4* face_box,
                                  __global const int* cand_face, __global const int* cand_tile,
                                  int n_cand, __global const int4* tile_rect,
-                                 __global const int* tile_base, int height,
-                                 __global int* counts) {
+                                 __global const int* tile_base, int height, __global int* counts) {
   PRAY_FOR_EACH_HIT(atomic_inc(&counts[pix]);)
 }
 
@@ -53,9 +55,8 @@ __kernel void pray_fill_entries(__global const PrayTet* tets, __global const PRA
                                 __global const int* face_code, __global const int4* face_box,
                                 __global const int* cand_face, __global const int* cand_tile,
                                 int n_cand, __global const int4* tile_rect,
-                                __global const int* tile_base, int height,
-                                __global int* cursor, __global int* entry_face,
-                                __global PRAY_REAL* entry_depth) {
+                                __global const int* tile_base, int height, __global int* cursor,
+                                __global int* entry_face, __global PRAY_REAL* entry_depth) {
   PRAY_FOR_EACH_HIT(int slot = atomic_inc(&cursor[pix]); entry_face[slot] = code;
                     entry_depth[slot] = ray.z_in;)
 }

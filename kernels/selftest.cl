@@ -1,9 +1,12 @@
 /* kernels/selftest.cl — thin wrappers that run the shared functions of
  * kernels/shared on arrays, so the kernel tests can compare them with the
  * same functions compiled as C++ (tests/kernel).  Not used for rendering. */
+/* The prelude first, then the types, then the maths. */
+/* clang-format off */
 #include "shared/cl_prelude.h"
 #include "shared/types.h"
 #include "shared/math.h"
+/* clang-format on */
 
 __kernel void selftest_edge_value(__global const int* ids, __global const PRAY_REAL* xy,
                                   __global PRAY_REAL* out, int n) {

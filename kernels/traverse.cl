@@ -9,9 +9,12 @@
  * pray_traverse_lanes (below) does the same for 8 pixels per work-item, the
  * common step as vector code; the host picks it on CPU devices for float, the
  * watertight walk and the constant or auto integrator. */
+/* The prelude first, then the types, then the maths. */
+/* clang-format off */
 #include "shared/cl_prelude.h"
 #include "shared/types.h"
 #include "shared/math.h"
+/* clang-format on */
 
 #define PRAY_GROUP 64 /* pixels per work-group: kLocal of the host (opencl_backend.cpp) */
 
@@ -62,18 +65,15 @@ inline void pray_sort_entries(__global int* entry_face, __global PRAY_REAL* entr
   }
 }
 
-__kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_traverse(__global const PrayTet* tets, __global const PRAY_REAL* sv,
-                            __global const float* tf, int tf_n, int integrator, int substeps,
-                            PRAY_REAL tolerance, __global const float* table, int table_n,
-                            int traversal, PRAY_REAL cutoff, int step_cap,
-                            __global const int4* tile_rect,
-                            __global const int* tile_base, __global const int* group_tile,
-                            int n_pixels,
-                            int height, __global const int* offsets, __global int* entry_face,
-                            __global PRAY_REAL* entry_depth, __global float* out_rgba,
-                            __global uint* out_steps, __global float* out_path,
-                            __global uchar* out_status, __global int* out_entry,
-                            __global uint* piece_counts, int capacity) {
+__kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_traverse(
+    __global const PrayTet* tets, __global const PRAY_REAL* sv, __global const float* tf, int tf_n,
+    int integrator, int substeps, PRAY_REAL tolerance, __global const float* table, int table_n,
+    int traversal, PRAY_REAL cutoff, int step_cap, __global const int4* tile_rect,
+    __global const int* tile_base, __global const int* group_tile, int n_pixels, int height,
+    __global const int* offsets, __global int* entry_face, __global PRAY_REAL* entry_depth,
+    __global float* out_rgba, __global uint* out_steps, __global float* out_path,
+    __global uchar* out_status, __global int* out_entry, __global uint* piece_counts,
+    int capacity) {
   int p = get_global_id(0);
   int t, local_index, w, col, row, begin, end, steps = 0;
   int4 r;

@@ -34,6 +34,14 @@ if(PRAY_WITH_MPI)
   add_subdirectory(mpi)
 endif()
 
+# Checks on the tree itself (docs/architecture.md): every include points down
+# the layer list, and the sources are as clang-format writes them.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layering.IncludesPointDown
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME Format.TreeIsClangFormatted COMMAND ${PROJECT_SOURCE_DIR}/tools/check_format.sh)
+set_tests_properties(Layering.IncludesPointDown Format.TreeIsClangFormatted PROPERTIES LABELS unit)
+
 # Not a test: the per-method table of the stability suite (docs/accuracy.md).
 add_executable(stability_report tools/stability_report.cpp support/stability_cases.cpp)
 target_include_directories(stability_report PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)

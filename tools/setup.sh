@@ -10,7 +10,7 @@ PRAY_BUILD_DIR="${PRAY_BUILD_DIR:-$PRAY_ROOT/build}"
 export PRAY_ROOT PRAY_BUILD_DIR
 
 PRAY_PACKAGES=(
-  build-essential cmake pkg-config clang
+  build-essential cmake pkg-config clang clang-format
   libgtest-dev libbenchmark-dev libglm-dev libopenexr-dev libpng-dev
   nlohmann-json3-dev libcli11-dev
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo

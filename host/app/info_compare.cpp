@@ -3,8 +3,8 @@
 #include <iostream>
 
 #include "app/commands.h"
-#include "io/image.h"
 #include "app/stats.h"
+#include "io/image.h"
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
 

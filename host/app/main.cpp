@@ -57,13 +57,15 @@ int main(int argc, char** argv) {
   render->add_option("--cost", cost, choice_help("per-pixel cost estimate", kCostChoices));
   render->add_option("--device-weights", device_weights,
                      choice_help("device speeds of the LPT", kDeviceWeightChoices));
-  render->add_option("--integrator", integrator,
-                     choice_help("emission-absorption rule (docs/accuracy.md)", kIntegratorChoices));
+  render->add_option(
+      "--integrator", integrator,
+      choice_help("emission-absorption rule (docs/accuracy.md)", kIntegratorChoices));
   render->add_option("--traversal", traversal, choice_help("exit test", kTraversalChoices));
   render->add_option("--tolerance", tolerance, "per-segment error target of --integrator auto");
   render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
   render->add_option("--cutoff", ro.cutoff, "early ray termination at this transmittance");
-  render->add_option("--step-cap", ro.step_cap, "steps per ray before it counts as lost (0: tets + 16)");
+  render->add_option("--step-cap", ro.step_cap,
+                     "steps per ray before it counts as lost (0: tets + 16)");
   render->add_option("--seed", ro.seed, "seed of --assign random");
   render->add_option("--timeout", ro.timeout,
                      "cluster: seconds to wait for a rank before stopping the job");

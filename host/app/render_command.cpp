@@ -1,13 +1,13 @@
 // host/app/render_command.cpp — `pray render`: load, then per frame
 // camera -> plan -> render -> observe -> write, and the statistics.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "app/commands.h"
 #include "app/progress.h"
@@ -50,8 +50,7 @@ std::unique_ptr<Backend> select_backend(const RenderOptions& o) {
       cl.extra_build_options = extra;
     return make_opencl_backend(cl);
   } catch (const BackendUnavailable& e) {
-    if (o.backend == BackendChoice::OpenCl &&
-        e.reason() == BackendUnavailable::Reason::NoPlatform)
+    if (o.backend == BackendChoice::OpenCl && e.reason() == BackendUnavailable::Reason::NoPlatform)
       throw InputError(std::string("--backend opencl: ") + e.what());
     log_warning(std::string(e.what()) + "; using the cpu backend");
   }
@@ -263,10 +262,10 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
     const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
     ctx.camera = fit_camera(setup.mesh, angles, o.width, o.height);
 
-    const FramePlan& plan = planner.plan(
-        o.width, o.height, executor.devices(),
-        o.device_weights == DeviceWeighting::Measured ? executor.device_weights()
-                                                      : std::vector<double>{});
+    const FramePlan& plan =
+        planner.plan(o.width, o.height, executor.devices(),
+                     o.device_weights == DeviceWeighting::Measured ? executor.device_weights()
+                                                                   : std::vector<double>{});
     ctx.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
 
     buffers.resize(o.width, o.height);

@@ -10,17 +10,17 @@
 #include <string>
 #include <vector>
 
-#include "render/backend.h"
 #include "plan/frame_planner.h"
+#include "render/backend.h"
 
 namespace pray {
 
 // Master-side times of the phases of section 5.2 that happen here.
 struct ExchangeTimes {
-  double distribution = 0;  // encoding and sending the plans
-  double encode = 0;        // slowest leader's encoding of its sub-image
-  double send = 0;          // waiting for sub-images after rendering its own
-  double merge = 0;         // decoding them into the final raster
+  double distribution = 0;               // encoding and sending the plans
+  double encode = 0;                     // slowest leader's encoding of its sub-image
+  double send = 0;                       // waiting for sub-images after rendering its own
+  double merge = 0;                      // decoding them into the final raster
   std::optional<int64_t> message_bytes;  // encoded sub-images received
   int64_t raw_bytes = 0;                 // the full rasters they stand for
 };
@@ -34,8 +34,8 @@ class FrameExecutor {
   virtual std::vector<double> device_weights() const = 0;
   // Renders plan on all devices into out (zeroed, full size).  counters
   // sums every rank; counters.devices lists every device with its rank.
-  virtual void render(const FrameContext& ctx, int frame, const FramePlan& plan,
-                      FrameBuffers& out, FrameCounters& counters, ExchangeTimes& times) = 0;
+  virtual void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
+                      FrameCounters& counters, ExchangeTimes& times) = 0;
   // After the last frame (tells leaders to leave their loop).
   virtual void finish() {}
 };

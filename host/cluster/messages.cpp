@@ -83,7 +83,8 @@ std::vector<uint8_t> encode_result(const RankResult& res) {
   const FrameCounters& c = res.counters;
   w.u32(kResultMagic);
   w.i32(res.frame), w.i32(res.rank);
-  w.i64(c.rays), w.i64(c.steps), w.i64(c.lost_rays), w.i64(c.degenerate_rays), w.i64(c.terminated_rays);
+  w.i64(c.rays), w.i64(c.steps), w.i64(c.lost_rays), w.i64(c.degenerate_rays),
+      w.i64(c.terminated_rays);
   w.f64(c.rotation_ms), w.f64(c.projection_ms), w.f64(c.render_ms), w.f64(res.encode_ms);
   w.u32(uint32_t(c.devices.size()));
   for (const auto& d : c.devices) {

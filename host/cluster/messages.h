@@ -28,7 +28,7 @@ struct RankPlan {
 struct RankResult {
   int frame = 0;
   int rank = 0;
-  FrameCounters counters;  // devices[] carry their rank
+  FrameCounters counters;       // devices[] carry their rank
   std::vector<double> weights;  // measured relative throughput per local device
   double encode_ms = 0;
   std::vector<uint8_t> spans;  // span_codec.h

@@ -42,8 +42,8 @@ MPI_Status wait_message(int source, double timeout_s, const char* what) {
     check(MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
     if (flag) return st;
     if (ms_since(start) > timeout_s * 1e3)
-      throw std::runtime_error(std::string("no ") + what + " after " + std::to_string(int(timeout_s)) +
-                               " s (a rank hung or died)");
+      throw std::runtime_error(std::string("no ") + what + " after " +
+                               std::to_string(int(timeout_s)) + " s (a rank hung or died)");
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
     delay_us = std::min(delay_us * 2, 2000);
   }
@@ -88,7 +88,8 @@ std::vector<uint8_t> error_bytes(int code, const std::string& text) {
 }  // namespace
 
 bool launched_under_mpi() {
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"})
+  for (const char* v :
+       {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE", "MPI_LOCALNRANKS"})
     if (std::getenv(v)) return true;
   return false;
 }
@@ -103,7 +104,9 @@ Session::Session() {
   if (size_ > 1) set_log_prefix("pray[rank " + std::to_string(rank_) + "]");
 }
 
-Session::~Session() { MPI_Finalize(); }
+Session::~Session() {
+  MPI_Finalize();
+}
 
 bool Session::all_true(bool mine) {
   int in = mine ? 1 : 0, out = 0;
@@ -111,8 +114,8 @@ bool Session::all_true(bool mine) {
   return out == 1;
 }
 
-bool Session::agree(bool ok, const std::string& my_message, int my_exit_code,
-                    std::string& message, int& exit_code) {
+bool Session::agree(bool ok, const std::string& my_message, int my_exit_code, std::string& message,
+                    int& exit_code) {
   int first = ok ? size_ : rank_;
   int lowest = size_;
   check(MPI_Allreduce(&first, &lowest, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD), "MPI_Allreduce");
@@ -142,8 +145,8 @@ std::vector<std::string> Session::gather_to_master(const std::string& mine) {
   int total = 0;
   for (int r = 0; r < size_; ++r) offsets[size_t(r)] = total, total += sizes[size_t(r)];
   std::vector<char> all(size_t(std::max(total, 1)));
-  check(MPI_Gatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR,
-                    0, MPI_COMM_WORLD),
+  check(MPI_Gatherv(mine.data(), n, MPI_CHAR, all.data(), sizes.data(), offsets.data(), MPI_CHAR, 0,
+                    MPI_COMM_WORLD),
         "MPI_Gatherv");
   std::vector<std::string> out;
   if (rank_ == 0)
@@ -265,7 +268,9 @@ class MasterExecutor final : public FrameExecutor {
       }
       const auto m0 = Clock::now();
       const RankResult res = decode_result(msg.data(), msg.size());
-      if (res.frame != frame) throw std::runtime_error("rank " + std::to_string(res.rank) + " sent frame " + std::to_string(res.frame));
+      if (res.frame != frame)
+        throw std::runtime_error("rank " + std::to_string(res.rank) + " sent frame " +
+                                 std::to_string(res.frame));
       decode_spans(res.spans.data(), res.spans.size(), options_.codec, out);
       merge_ms += ms_since(m0);
       bytes += int64_t(res.spans.size());
@@ -284,7 +289,8 @@ class MasterExecutor final : public FrameExecutor {
     times.send = ms_since(t0) - merge_ms;
     times.merge = merge_ms;
     times.message_bytes = bytes;
-    times.raw_bytes = int64_t(size - 1) * int64_t(out.image.width) * out.image.height * int64_t(record);
+    times.raw_bytes =
+        int64_t(size - 1) * int64_t(out.image.width) * out.image.height * int64_t(record);
     std::sort(counters.devices.begin(), counters.devices.end(),
               [](const DeviceReport& a, const DeviceReport& b) { return a.device < b.device; });
   }
@@ -294,7 +300,8 @@ class MasterExecutor final : public FrameExecutor {
     done.done = true;
     const auto bytes = encode_plan(done);
     for (int r = 1; r < session_.size(); ++r)
-      check(MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, r, kTagPlan, MPI_COMM_WORLD), "MPI_Send");
+      check(MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, r, kTagPlan, MPI_COMM_WORLD),
+            "MPI_Send");
   }
 
  private:
@@ -351,7 +358,8 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
       encode_spans(buffers, plan.tiles, options.codec, res.spans);
       res.encode_ms = ms_since(t0);
       const auto msg = encode_result(res);
-      check(MPI_Send(msg.data(), int(msg.size()), MPI_BYTE, 0, kTagResult, MPI_COMM_WORLD), "MPI_Send");
+      check(MPI_Send(msg.data(), int(msg.size()), MPI_BYTE, 0, kTagResult, MPI_COMM_WORLD),
+            "MPI_Send");
     } catch (const std::exception& e) {
       // Report to the master, which stops the job; do not leave on our own
       // (an MPI_Finalize here would hang the others).

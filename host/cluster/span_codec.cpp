@@ -6,17 +6,20 @@
 #include <stdexcept>
 #include <string>
 
-#include "util/wire.h"
 #include "io/image.h"
+#include "util/wire.h"
 
 namespace pray {
 namespace {
 
 size_t colour_bytes(PixelFormat f) {
   switch (f) {
-    case PixelFormat::Float32: return 16;
-    case PixelFormat::Half: return 8;
-    case PixelFormat::Rgb8: return 3;
+    case PixelFormat::Float32:
+      return 16;
+    case PixelFormat::Half:
+      return 8;
+    case PixelFormat::Rgb8:
+      return 3;
   }
   return 16;
 }
@@ -78,7 +81,9 @@ void get_pixel(wire::Reader& r, const SpanCodecOptions& o, FrameBuffers& frame, 
 
 }  // namespace
 
-size_t pixel_record_bytes(const SpanCodecOptions& o) { return colour_bytes(o.format) + 4 + 1; }
+size_t pixel_record_bytes(const SpanCodecOptions& o) {
+  return colour_bytes(o.format) + 4 + 1;
+}
 
 size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
                     const SpanCodecOptions& options, std::vector<uint8_t>& out) {

@@ -12,8 +12,8 @@
 #include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
-#include <half.h>
 #include <fcntl.h>
+#include <half.h>
 #include <png.h>
 #include <sys/stat.h>
 #include <sys/types.h>

@@ -31,7 +31,7 @@ RawMesh parse_off(const std::string& path, std::string_view bytes) {
     in.fail("empty file: expected the header 'nverts ntets'");
   size_t first = 0;
   if (text::equals_ignore_case(tok[0],
-                                    "OFF")) {  // optional keyword, alone or before the counts
+                               "OFF")) {  // optional keyword, alone or before the counts
     first = 1;
     if (n == 1) {
       if (!in.next_record(tok, kMaxTokens, n))

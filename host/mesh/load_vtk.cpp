@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "mesh/loaders.h"
-#include "util/text_reader.h"
 #include "util/log.h"
+#include "util/text_reader.h"
 
 namespace pray {
 namespace {
@@ -269,7 +269,7 @@ class ArrayValues {
   [[noreturn]] void fail_record(uint64_t record, const std::string& problem) const {
     if (!binary_) in_.fail(problem);
     throw InputError(text::printable(in_.path() + ": " + section_ + " record " +
-                                          std::to_string(record) + ": " + problem));
+                                     std::to_string(record) + ": " + problem));
   }
 
  private:
@@ -354,12 +354,12 @@ class ScalarChoice {
     std::string other;
     for (const auto& n : others_)
       if (n.compare(0, wanted_.size() + 2, wanted_ + " (") == 0) other = n;
-    throw InputError(text::printable(
-        path + ": " +
-        (other.empty() ? "no point-data array named '" + wanted_ + "'"
-                       : "point-data array " + other + " is not a scalar field") +
-        (names.empty() ? " (the file has no 1-component point-data arrays)"
-                       : " (available: " + names + ")")));
+    throw InputError(
+        text::printable(path + ": " +
+                        (other.empty() ? "no point-data array named '" + wanted_ + "'"
+                                       : "point-data array " + other + " is not a scalar field") +
+                        (names.empty() ? " (the file has no 1-component point-data arrays)"
+                                       : " (available: " + names + ")")));
   }
 
  private:
@@ -496,8 +496,7 @@ class VtkReader {
   // `record` names it in binary messages.
   int32_t vertex_id(ArrayValues& values, uint64_t record) {
     const int64_t id = values.integer("vertex index");
-    const std::string problem =
-        text::index_problem(id, 0, npoints_ >= 0 ? npoints_ : INT32_MAX);
+    const std::string problem = text::index_problem(id, 0, npoints_ >= 0 ? npoints_ : INT32_MAX);
     if (!problem.empty()) values.fail_record(record, problem);
     return int32_t(id);
   }

@@ -1,9 +1,9 @@
 // host/mesh/loaders.cpp — picks the loader by file extension.
 #include "mesh/loaders.h"
 
-#include "util/text_reader.h"
 #include "util/log.h"
 #include "util/memory.h"
+#include "util/text_reader.h"
 
 namespace pray {
 RawMesh load_mesh_file(const std::string& path, const std::string& field) {

@@ -7,7 +7,6 @@
 #include <string_view>
 
 #include "shared/types.h"
-
 #include "util/error.h"
 #include "util/text_reader.h"
 
@@ -127,10 +126,9 @@ std::vector<float> pack_transfer_table(const std::vector<float>& points) {
       const double width = double(to[0]) - double(from[0]);
       // Two control points may round to one float s: that piece is empty
       // (lo == hi) and never evaluated.  The clamp keeps absurd ones finite.
-      const double slope =
-          width > 0 ? std::clamp((double(to[1 + c]) - double(from[1 + c])) / width,
-                                 -double(kBig), double(kBig))
-                    : 0.0;
+      const double slope = width > 0 ? std::clamp((double(to[1 + c]) - double(from[1 + c])) / width,
+                                                  -double(kBig), double(kBig))
+                                     : 0.0;
       rec[PRAY_TF_SLOPE + c] = float(slope);
       rec[PRAY_TF_SLOPE_LO + c] = float(slope - double(float(slope)));
       if (c < 3) colour_slope = std::max(colour_slope, std::fabs(slope));

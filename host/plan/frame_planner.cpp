@@ -51,9 +51,8 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
           adapt(decomposition_->tree, model, options_.p, initial_leaves_));
       p.critical_w = decomposition_->critical_w;
     } else {  // first frame: full tree, all costs 1, at least one tile per device
-      decomposition_ = std::make_unique<Decomposition>(
-          first_decomposition(width, height, std::max(devices, options_.virtual_devices), 4,
-                              options_.min_side));
+      decomposition_ = std::make_unique<Decomposition>(first_decomposition(
+          width, height, std::max(devices, options_.virtual_devices), 4, options_.min_side));
       initial_leaves_ = int(decomposition_->tiles.size());
     }
     p.tiles = decomposition_->tiles;
@@ -93,14 +92,16 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
   const CostModel measured{&actual, kBasePixelCost};
   o.measured_costs = tile_costs(plan_.tiles, measured);
   const double cv_regular = coefficient_of_variation(tile_costs(regular_tiles(w, h, 32), measured));
-  if (cv_regular > 0) o.tile_cost_stddev_vs_regular32 = coefficient_of_variation(o.measured_costs) / cv_regular;
+  if (cv_regular > 0)
+    o.tile_cost_stddev_vs_regular32 = coefficient_of_variation(o.measured_costs) / cv_regular;
 
   if (options_.virtual_devices > 0) {
     // The same policy on P simulated devices, judged by the measured costs.
     const auto virtual_assignment =
-        options_.assignment == Assignment::Random ? assign_random(plan_.tiles.size(), options_.virtual_devices,
-                                               options_.seed + uint64_t(frames_))
-                               : assign_makespan(plan_.costs, options_.virtual_devices);
+        options_.assignment == Assignment::Random
+            ? assign_random(plan_.tiles.size(), options_.virtual_devices,
+                            options_.seed + uint64_t(frames_))
+            : assign_makespan(plan_.costs, options_.virtual_devices);
     o.virtual_loads = device_loads(virtual_assignment, o.measured_costs);
     o.virtual_load_imbalance = load_imbalance(o.virtual_loads);
     for (const auto& list : virtual_assignment) {

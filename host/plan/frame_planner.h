@@ -23,8 +23,8 @@ namespace pray {
 
 struct PlannerOptions {
   bool adaptive = true;
-  int regular_n = 32;       // regular:N
-  double p = 2.9;           // eq. (4.9)
+  int regular_n = 32;  // regular:N
+  double p = 2.9;      // eq. (4.9)
   Assignment assignment = Assignment::Makespan;
   uint64_t seed = 1;
   CostMeasure measure = CostMeasure::Steps;
@@ -34,8 +34,8 @@ struct PlannerOptions {
 
 struct FramePlan {
   std::vector<Tile> tiles;
-  std::vector<double> costs;                  // estimated cost of each tile
-  std::vector<std::vector<int>> assignment;   // tiles of each device (all ranks)
+  std::vector<double> costs;                     // estimated cost of each tile
+  std::vector<std::vector<int>> assignment;      // tiles of each device (all ranks)
   const Decomposition* decomposition = nullptr;  // when adaptive
   SubQuadtree quadtree;  // the whole tree as a sub-quadtree of every tile (when adaptive)
   std::optional<double> critical_w;

@@ -22,9 +22,9 @@ enum class ProjectionScheme { All, Tiles, Quadtree };
 
 struct IntegratorConfig {
   int kind = PRAY_INTEGRATOR_AUTO;  // PRAY_INTEGRATOR_* (types.h); docs/accuracy.md
-  int substeps = 4;                     // linear: sub-steps per segment
-  double tolerance = 1e-3;              // auto: per-piece error target
-  int table_size = 256;                 // preintegrated: n x n table
+  int substeps = 4;                 // linear: sub-steps per segment
+  double tolerance = 1e-3;          // auto: per-piece error target
+  int table_size = 256;             // preintegrated: n x n table
 };
 
 struct FrameContext {
@@ -87,8 +87,8 @@ struct FrameCounters {
   int64_t rays = 0;   // rays that entered the mesh
   int64_t steps = 0;  // ray-tetrahedron steps
   int64_t lost_rays = 0;
-  int64_t degenerate_rays = 0;  // rays that needed the fallback exit at least once
-  int64_t terminated_rays = 0;  // stopped by the opacity cut-off
+  int64_t degenerate_rays = 0;                 // rays that needed the fallback exit at least once
+  int64_t terminated_rays = 0;                 // stopped by the opacity cut-off
   int64_t cheap_pieces = 0, exact_pieces = 0;  // --integrator auto: the mix
   double rotation_ms = 0;
   double projection_ms = 0;  // mean over devices
@@ -114,8 +114,8 @@ struct FrameCounters {
       add(partial[d]);
       projection_sum += reports[d].projection_ms;
     }
-    projection_ms = shared_projection_ms +
-                    (partial.empty() ? 0.0 : projection_sum / double(partial.size()));
+    projection_ms =
+        shared_projection_ms + (partial.empty() ? 0.0 : projection_sum / double(partial.size()));
     devices = std::move(reports);
   }
 

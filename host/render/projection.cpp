@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "util/kernel_math.h"
 #include "tiling/quadtree.h"
+#include "util/kernel_math.h"
 #include "util/timer.h"
 
 namespace pray {

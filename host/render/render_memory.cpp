@@ -27,7 +27,6 @@ constexpr double kClDevicePerPixel = 4 + 4 + 4 + 16 + 4 + 4 + 1 + 4;
 // ... and the host staging copies of the outputs.
 constexpr double kClHostPerPixel = 16 + 4 + 4 + 1 + 4;
 
-
 }  // namespace
 
 MemoryEstimate estimate_render_memory(const RenderShape& s) {
@@ -70,11 +69,10 @@ MemoryEstimate estimate_render_memory(const RenderShape& s) {
     per_device = (s.project_all ? 0 : entry_lists(std::min(tile, px))) + 4 * visible;
   }
   e.mesh = saturating_bytes(mesh, 1);
-  e.devices =
-      saturating_add(saturating_bytes(per_device, devices), s.project_all ? saturating_bytes(entry_lists(px), 1) : 0);
+  e.devices = saturating_add(saturating_bytes(per_device, devices),
+                             s.project_all ? saturating_bytes(entry_lists(px), 1) : 0);
   return e;
 }
-
 
 void check_render_memory(const RenderShape& shape, const std::string& mesh_label,
                          const AvailableMemory& available) {

@@ -32,8 +32,8 @@ void Quadtree::split_leaf(int i, const CostModel& model) {
   const Tile r = nodes_[size_t(i)].rect;
   const int xm = (r.x0 + r.x1) / 2, ym = (r.y0 + r.y1) / 2;
   // Counter-clockwise from the lower left (rows grow downwards).
-  const Tile quads[4] = {{r.x0, ym, xm, r.y1}, {xm, ym, r.x1, r.y1}, {xm, r.y0, r.x1, ym},
-                         {r.x0, r.y0, xm, ym}};
+  const Tile quads[4] = {
+      {r.x0, ym, xm, r.y1}, {xm, ym, r.x1, r.y1}, {xm, r.y0, r.x1, ym}, {r.x0, r.y0, xm, ym}};
   for (int k = 0; k < 4; ++k) {
     QuadNode c;
     c.rect = quads[k];
@@ -172,8 +172,7 @@ struct DepthCounts {
 
 }  // namespace
 
-Decomposition first_decomposition(int width, int height, int devices, int min_depth,
-                                  int min_side) {
+Decomposition first_decomposition(int width, int height, int devices, int min_depth, int min_side) {
   // At least one tile per device (4.1.1); we ask for 16, so that Makespan
   // has room to balance and W0 (eq. 4.1) scales with the machine.
   int depth = min_depth;
@@ -261,7 +260,8 @@ double literal_critical_value(Quadtree& tree, const CostModel& model, double p, 
     if (!(next_w > 0)) break;
     Quadtree trial = tree;
     trial.rearrange(next_w, model);
-    const double now = density_displacement(next_w, trial.height(), trial.generational_difference());
+    const double now =
+        density_displacement(next_w, trial.height(), trial.generational_difference());
     tree = std::move(trial);
     w = next_w;
     if (now >= p * prev) break;  // eq. (4.9)

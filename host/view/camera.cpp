@@ -75,7 +75,8 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
     return;
   }
   const size_t chunk = (n + workers - 1) / workers;
-  run_on_threads(workers, [&](size_t w) { work(std::min(n, w * chunk), std::min(n, (w + 1) * chunk)); });
+  run_on_threads(workers,
+                 [&](size_t w) { work(std::min(n, w * chunk), std::min(n, (w + 1) * chunk)); });
 }
 }  // namespace
 

@@ -2,7 +2,7 @@
  * Include (without guard) after defining PRAY_REAL (float | double) and
  * PRAY_FN(name) (a suffix per precision), once per precision:
  *   OpenCL: the kernels/ .cl files, with -DPRAY_USE_DOUBLE for double programs;
- *   C++:    host/render/kernel_math.h, float and double side by side.
+ *   C++:    host/util/kernel_math.h, float and double side by side.
  */
 /* The order is the dependency order. */
 /* clang-format off */

@@ -23,7 +23,7 @@ typedef struct PRAY_FN(PrayRgba) {
 
 /* The record of piece k (-1 <= k <= n - 1). */
 PRAY_INLINE PRAY_GLOBAL const float* PRAY_FN(pray_tf_record)(PRAY_GLOBAL const float* tf, int n,
-                                                              int k) {
+                                                             int k) {
   return tf + 5 * n + PRAY_TF_RECORD * (k + 1);
 }
 

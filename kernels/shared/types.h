@@ -34,8 +34,8 @@ PRAY_INLINE int pray_face_local(int face_code) {
 }
 
 /* Transfer function piece records (tf.h): the offsets in floats. */
-#define PRAY_TF_RECORD 16      /* floats per record */
-#define PRAY_TF_LO 0           /* the piece covers lo <= s < hi */
+#define PRAY_TF_RECORD 16 /* floats per record */
+#define PRAY_TF_LO 0      /* the piece covers lo <= s < hi */
 #define PRAY_TF_HI 1
 #define PRAY_TF_ORIGIN 2       /* s of the value below */
 #define PRAY_TF_COLOUR_SLOPE 3 /* max(|dr|, |dg|, |db|) / ds */

@@ -319,7 +319,8 @@ TetMesh stacked_slabs(int count) {
       for (int j = 0; j <= n; ++j)
         for (int i = 0; i <= n; ++i) {
           const double x = -1 + 2.0 * i / n, y = -1 + 2.0 * j / n, z = -1 + 0.3 * slab + 0.2 * k;
-          m.add_vertex(float(x), float(y), float(z), float(0.5 + 0.4 * std::sin(2 * x + y + 3 * z)));
+          m.add_vertex(float(x), float(y), float(z),
+                       float(0.5 + 0.4 * std::sin(2 * x + y + 3 * z)));
         }
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)

@@ -5,8 +5,8 @@
 
 #include "cluster/messages.h"
 #include "cluster/span_codec.h"
-#include "mesh/mesh_codec.h"
 #include "io/image.h"
+#include "mesh/mesh_codec.h"
 #include "mesh/scenes.h"
 #include "tiling/regular.h"
 

@@ -1,9 +1,6 @@
 // tests/unit/memory_test.cpp — host/util/memory: available memory from fake
 // /proc and /sys trees (cgroup v1 and v2), byte counts, the render estimate
 // and the refusal message.
-#include "mesh/loaders.h"
-#include "mesh/mesh.h"
-#include "render/render_memory.h"
 #include "util/memory.h"
 
 #include <gtest/gtest.h>
@@ -11,7 +8,9 @@
 #include <cstdlib>
 #include <string>
 
+#include "mesh/loaders.h"
 #include "mesh/mesh.h"
+#include "render/render_memory.h"
 #include "test_support.h"
 
 namespace pray {

@@ -55,7 +55,8 @@ double median_neighbour_distance(const TetMesh& mesh) {
   std::vector<double> d;
   for (size_t t = 0; t < mesh.tets.size(); ++t)
     for (int f = 0; f < 4; ++f)
-      if (mesh.tets[t].n[f] >= 0) d.push_back(std::fabs(double(mesh.tets[t].n[f] >> 2) - double(t)));
+      if (mesh.tets[t].n[f] >= 0)
+        d.push_back(std::fabs(double(mesh.tets[t].n[f] >> 2) - double(t)));
   std::nth_element(d.begin(), d.begin() + std::ptrdiff_t(d.size() / 2), d.end());
   return d[d.size() / 2];
 }

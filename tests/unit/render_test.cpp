@@ -99,9 +99,8 @@ TEST(Integrator, LinearScalarInOneTetMatchesClosedForms) {
 TEST(Integrator, ReferenceSplitsAtTransferFunctionKinks) {
   // A spike in extinction between two control points inside the segment:
   // the reference must see it, the midpoint rule cannot.
-  const std::vector<float> tf =
-      pack_transfer_table({0,     1, 1, 1, 0,  0.45f, 1, 1, 1, 0, 0.5f, 1, 1,
-                           1,     50, 0.55f, 1, 1, 1, 0, 1, 1, 1, 1, 0});
+  const std::vector<float> tf = pack_transfer_table(
+      {0, 1, 1, 1, 0, 0.45f, 1, 1, 1, 0, 0.5f, 1, 1, 1, 50, 0.55f, 1, 1, 1, 0, 1, 1, 1, 1, 0});
   std::array<double, 3> rgb{0, 0, 0};
   double t = 1;
   ReferenceIntegrator{tf.data(), 5}.segment(1.0, 0.0, 1.0, rgb, t);

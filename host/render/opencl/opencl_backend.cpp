@@ -34,7 +34,7 @@ namespace {
 
 using cl_runtime::guard;
 constexpr size_t kBatchPixels = size_t(kOpenClBatchPixels);  // batch.h
-constexpr int kEntrySlots = kOpenClEntrySlots;                // batch.h
+constexpr int kEntrySlots = kOpenClEntrySlots;               // batch.h
 constexpr int kScanChunk = 256;
 // Work-group size of every kernel.  PoCL's own choice for these divergent,
 // loop-heavy kernels halves throughput on its pthread device (few, huge
@@ -427,10 +427,8 @@ class OpenClBackend final : public Backend {
     q.enqueueWriteBuffer(s.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
                          offsets.data());
     if (!ef.empty()) {
-      q.enqueueWriteBuffer(s.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int),
-                           ef.data());
-      q.enqueueWriteBuffer(s.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real),
-                           ed.data());
+      q.enqueueWriteBuffer(s.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int), ef.data());
+      q.enqueueWriteBuffer(s.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real), ed.data());
     }
     q.finish();
     return 0;
@@ -534,8 +532,7 @@ class OpenClBackend final : public Backend {
   // work-item in vector lanes where that kernel covers the frame's options
   // (kernels/traverse.cl, pray_traverse_lanes), else one.
   template <class Real>
-  void traverse_batch(const FrameContext& ctx, DeviceState& s, const BatchShape& shape,
-                      int slots) {
+  void traverse_batch(const FrameContext& ctx, DeviceState& s, const BatchShape& shape, int slots) {
     const cl::Context& cx = devices_.context;
     const size_t npix = shape.pixels;
     s.out_rgba.ensure(cx, npix * 4 * sizeof(float));

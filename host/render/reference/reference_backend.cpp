@@ -9,9 +9,9 @@
 #include <thread>
 
 #include "render/backend.h"
-#include "util/kernel_math.h"
 #include "render/reference/reference_integrator.h"
 #include "render/tile_worker.h"
+#include "util/kernel_math.h"
 
 namespace pray {
 namespace {
