@@ -270,69 +270,29 @@ double literal_critical_value(Quadtree& tree, const CostModel& model, double p, 
   return w;
 }
 
-SubQuadtree sub_quadtree(const Decomposition& d, const std::vector<int>& device_tiles) {
-  SubQuadtree s;
-  if (device_tiles.empty() || d.tree.node_count() == 0) return s;
-  // Which tree nodes hold one of this device's leaves.
-  std::vector<int> tile_of(d.tree.node_count(), -1);
-  for (const int t : device_tiles) tile_of[size_t(d.leaf_node[size_t(t)])] = t;
-  std::vector<char> keep(d.tree.node_count(), 0);
-  // Nodes are stored parents first (compact() and split() both append
-  // children after their parent), so a reverse sweep sees children first.
-  for (size_t i = d.tree.node_count(); i-- > 0;) {
-    const QuadNode& n = d.tree.node(int(i));
-    if (n.leaf()) {
-      keep[i] = tile_of[i] >= 0;
-    } else {
-      for (int k = 0; k < 4; ++k) keep[i] = keep[i] || keep[size_t(n.child[k])];
-    }
-  }
-  // Copy the kept part, root first.
-  std::vector<std::pair<int, int>> stack{{0, 0}};
-  s.nodes.push_back({});
-  while (!stack.empty()) {
-    const auto [old, slot] = stack.back();
-    stack.pop_back();
-    const QuadNode& n = d.tree.node(old);
-    s.nodes[size_t(slot)].rect = n.rect;
-    s.nodes[size_t(slot)].tile = tile_of[size_t(old)];
-    if (n.leaf()) continue;
-    for (int k = 0; k < 4; ++k) {
-      const int c = n.child[k];
-      if (!keep[size_t(c)]) continue;
-      const int cs = int(s.nodes.size());
-      s.nodes[size_t(slot)].child[k] = cs;
-      s.nodes.push_back({});
-      stack.push_back({c, cs});
-    }
-  }
-  return s;
-}
+namespace {
 
-SubQuadtree restrict_quadtree(const SubQuadtree& tree, const std::vector<int>& tiles) {
+// The part of a tree (nodes stored parents first: compact() and split() both
+// append children after their parent) that holds the tiles tile_of(i) >= 0
+// names: a reverse sweep marks the nodes with a kept tile below them, then
+// the marked nodes are copied root first.  node_at(i) has .rect and .child[4].
+template <class NodeAt, class TileOf>
+SubQuadtree kept_subtree(size_t count, NodeAt&& node_at, TileOf&& tile_of) {
   SubQuadtree s;
-  if (tree.nodes.empty() || tiles.empty()) return s;
-  int max_tile = -1;
-  for (const auto& n : tree.nodes) max_tile = std::max(max_tile, n.tile);
-  std::vector<char> wanted(size_t(max_tile + 1), 0);
-  for (const int t : tiles)
-    if (t >= 0 && t <= max_tile) wanted[size_t(t)] = 1;
-  // Children are stored after their parents: a reverse sweep sees them first.
-  std::vector<char> keep(tree.nodes.size(), 0);
-  for (size_t i = tree.nodes.size(); i-- > 0;) {
-    const auto& n = tree.nodes[i];
-    keep[i] = n.tile >= 0 && wanted[size_t(n.tile)];
-    for (const int c : n.child) keep[i] = keep[i] || (c >= 0 && keep[size_t(c)]);
+  std::vector<char> keep(count, 0);
+  for (size_t i = count; i-- > 0;) {
+    keep[i] = tile_of(int(i)) >= 0;
+    for (const int c : node_at(int(i)).child) keep[i] = keep[i] || (c >= 0 && keep[size_t(c)]);
   }
-  if (!keep[0]) return s;
+  if (count == 0 || !keep[0]) return s;
   std::vector<std::pair<int, int>> stack{{0, 0}};
   s.nodes.push_back({});
   while (!stack.empty()) {
     const auto [old, slot] = stack.back();
     stack.pop_back();
-    const auto& n = tree.nodes[size_t(old)];
+    const auto& n = node_at(old);
     s.nodes[size_t(slot)].rect = n.rect;
-    s.nodes[size_t(slot)].tile = n.tile >= 0 && wanted[size_t(n.tile)] ? n.tile : -1;
+    s.nodes[size_t(slot)].tile = tile_of(old);
     for (int k = 0; k < 4; ++k) {
       const int c = n.child[k];
       if (c < 0 || !keep[size_t(c)]) continue;
@@ -343,6 +303,33 @@ SubQuadtree restrict_quadtree(const SubQuadtree& tree, const std::vector<int>& t
     }
   }
   return s;
+}
+
+}  // namespace
+
+SubQuadtree sub_quadtree(const Decomposition& d, const std::vector<int>& device_tiles) {
+  if (device_tiles.empty() || d.tree.node_count() == 0) return {};
+  // Which tree nodes hold one of this device's leaves.
+  std::vector<int> tile_of(d.tree.node_count(), -1);
+  for (const int t : device_tiles) tile_of[size_t(d.leaf_node[size_t(t)])] = t;
+  return kept_subtree(
+      d.tree.node_count(), [&](int i) -> const QuadNode& { return d.tree.node(i); },
+      [&](int i) { return tile_of[size_t(i)]; });
+}
+
+SubQuadtree restrict_quadtree(const SubQuadtree& tree, const std::vector<int>& tiles) {
+  if (tree.nodes.empty() || tiles.empty()) return {};
+  int max_tile = -1;
+  for (const auto& n : tree.nodes) max_tile = std::max(max_tile, n.tile);
+  std::vector<char> wanted(size_t(max_tile + 1), 0);
+  for (const int t : tiles)
+    if (t >= 0 && t <= max_tile) wanted[size_t(t)] = 1;
+  return kept_subtree(
+      tree.nodes.size(), [&](int i) -> const SubQuadtree::Node& { return tree.nodes[size_t(i)]; },
+      [&](int i) {
+        const int t = tree.nodes[size_t(i)].tile;
+        return t >= 0 && wanted[size_t(t)] ? t : -1;
+      });
 }
 
 }  // namespace pray

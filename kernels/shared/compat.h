@@ -3,8 +3,8 @@
  * both compilers.  Owns: address-space qualifiers, inline, the maths builtins.
  * Must not hold any maths of its own.
  *
- * Precision-dependent headers (predicates.h, tf.h, integrate.h, traverse.h,
- * project.h) are "instantiated" by defining PRAY_REAL (float or double) and
+ * Precision-dependent headers (predicates.h, tf.h, special.h, integrate.h,
+ * traverse.h) are "instantiated" by defining PRAY_REAL (float or double) and
  * PRAY_FN(name) (name suffix) before including them; see kernels/shared/math.h.
  */
 #ifndef PRAY_SHARED_COMPAT_H

@@ -267,8 +267,8 @@ PRAY_HOT void PRAY_FN(pray_piece_from_mid)(PRAY_FN(PrayAccum) * PRAY_RESTRICT ac
 }
 
 /* pray_piece_quadrature's rungs past the corrected rule (the rule on halves,
- * the closed form; 7% of the bands' crossing parts): out of line, so that the
- * corrected rule inlines into the walk without them.  The closed form's end
+ * the closed form; the rare parts, docs/benchmarks/NOTES.md counts them): out
+ * of line, so that the corrected rule inlines into the walk without them.  The closed form's end
  * values are m -/+ d / 2, their extinction kept >= 0 against rounding. */
 PRAY_OUTLINE void PRAY_FN(pray_piece_thick)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                             const PRAY_FN(PrayOptics) * o,
@@ -365,10 +365,10 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
  * varies (the edges of the features of `bands`): pray_piece_quadrature
  * straight away, without the midpoint rule's bound.  Where both would do,
  * the corrected rule costs ~20 flops more than the midpoint rule, with the
- * same exp and lookup; on the bands the midpoint bound fails for 57% of these
- * parts, and a branch on it is a coin toss (docs/benchmarks/NOTES.md, "Where
- * auto loses on the bands", session 9).  Its error is within the same
- * tolerance; the piece counts are the same (both cheap). */
+ * same exp and lookup, and on such parts the midpoint bound fails about as
+ * often as it holds, so a branch on it is mispredicted (the counts are in
+ * docs/benchmarks/NOTES.md, "Where auto loses on the bands").  Its error is
+ * within the same tolerance; the piece counts are the same (both cheap). */
 PRAY_HOT void PRAY_FN(pray_edge_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                       const PRAY_FN(PrayOptics) * o, PRAY_GLOBAL const float* rec,
                                       PRAY_REAL sa, PRAY_REAL sb, PRAY_REAL l) {
@@ -378,8 +378,8 @@ PRAY_HOT void PRAY_FN(pray_edge_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
 }
 
 /* auto, the part [sa, sb] of length l of a piece of one colour (the record's
- * colour slope 0: the faint background between the features of `bands`, 39%
- * of the crossings' parts there): pray_record_piece's midpoint rule, whose
+ * colour slope 0: the faint background between the features of `bands`):
+ * pray_record_piece's midpoint rule, whose
  * bound is 0 here (dc = 0), without computing the bound; a part of optical
  * depth under 1/64 absorbs 1 - e^-tau by its series (pray_absorbed_faint, in
  * float), with no exp.  The image differs from the exp's by float rounding

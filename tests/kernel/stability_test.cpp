@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-#include "stability_cases.h"
+#include "stability_checks.h"
 
 namespace pray {
 namespace {
@@ -27,20 +27,8 @@ TEST_P(Stability, DefaultMethodLosesNoRayAndMeetsItsBound) {
                                                PRAY_TRAVERSAL_WATERTIGHT, Precision::Double);
   EXPECT_EQ(r.counters.lost_rays, 0);
   ASSERT_GT(r.counters.rays, 100);
-  for (Backend* b : {cpu.get(), cl.get()}) {
-    // The exact integrator's bound: float rounding and the 1e-4 opacity
-    // cut-off; a lost or wrongly walked segment shows far above it.
-    const FrameResult f = stability::render_case(*b, c, mesh, PRAY_INTEGRATOR_EXACT,
-                                                 PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
-    EXPECT_EQ(f.counters.lost_rays, 0) << b->name();
-    // float and double may disagree on a silhouette pixel that is exactly tangent
-    EXPECT_NEAR(double(f.counters.rays), double(r.counters.rays),
-                1e-3 * double(r.counters.rays) + 1)
-        << b->name();
-    const auto e = stability::image_error(f.buffers.image, r.buffers.image);
-    EXPECT_LT(e.max_abs, 2e-3) << b->name();
-    EXPECT_LT(e.rmse, 1e-4) << b->name();
-  }
+  for (Backend* b : {cpu.get(), cl.get()})
+    stability::expect_default_meets_reference(*b, c, mesh, r);
 }
 
 // The vector-lanes traversal kernel (several rays per work-item, the common

@@ -1,6 +1,7 @@
-// The analytic integrator's special functions and every integrator against
-// the reference quadrature on random segments (kernels/shared/special.h,
-// integrate.h).
+// The integrators: closed forms on constant and linear segments, the
+// reference's splits, the analytic integrator's special functions and every
+// integrator against the reference quadrature on random segments
+// (kernels/shared/special.h, integrate.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,98 @@
 
 namespace pray {
 namespace {
+
+std::vector<float> flat_tf(float r, float g, float b, float a) {
+  return pack_transfer_table({0, r, g, b, a, 1, r, g, b, a});
+}
+
+km::PrayOptics_d optics(const std::vector<float>& tf, int kind, int substeps = 4) {
+  km::PrayOptics_d o{};
+  o.tf = tf.data();
+  o.tf_n = transfer_table_points(tf);
+  o.integrator = kind;
+  o.substeps = substeps;
+  o.tolerance = 1e-3;
+  return o;
+}
+
+TEST(Integrator, ConstantCoefficientsAreExactForEveryIntegrator) {
+  const auto tf = flat_tf(0.2f, 0.5f, 1.0f, 3.0f);
+  const double len = 0.4, t_expected = std::exp(-3.0 * 0.4);
+  for (int kind : {PRAY_INTEGRATOR_CONSTANT, PRAY_INTEGRATOR_LINEAR, PRAY_INTEGRATOR_EXACT,
+                   PRAY_INTEGRATOR_AUTO}) {
+    km::PrayAccum_d acc = km::pray_accum_init_d();
+    const auto o = optics(tf, kind, 5);
+    km::pray_integrate_segment_d(&acc, &o, len, 0.1, 0.9);
+    EXPECT_NEAR(acc.t, t_expected, 1e-14);
+    EXPECT_NEAR(acc.g, 0.5 * (1 - t_expected), 1e-14);
+  }
+  std::array<double, 3> rgb{0, 0, 0};
+  double t = 1;
+  ReferenceIntegrator{tf.data(), 2}.segment(len, 0.1, 0.9, rgb, t);
+  EXPECT_NEAR(t, t_expected, 1e-14);
+  EXPECT_NEAR(rgb[2], 1.0 * (1 - t_expected), 1e-12);
+}
+
+TEST(Integrator, LinearScalarInOneTetMatchesClosedForms) {
+  // Extinction linear in s, colour constant: T = exp(-(a0 + a1) L / 2) and
+  // C = c (1 - T) exactly, for any a(s).
+  const std::vector<float> tf = pack_transfer_table({0, 1, 1, 1, 0.5f, 1, 1, 1, 1, 4.5f});
+  const double len = 0.8, s0 = 0.2, s1 = 0.7;
+  const double a0 = 0.5 + 4 * s0, a1 = 0.5 + 4 * s1;
+  const double t_exact = std::exp(-(a0 + a1) * len / 2);
+  std::array<double, 3> rgb{0, 0, 0};
+  double t = 1;
+  ReferenceIntegrator{tf.data(), 2}.segment(len, s0, s1, rgb, t);
+  EXPECT_NEAR(t, t_exact, 1e-13);
+  EXPECT_NEAR(rgb[0], 1 - t_exact, 1e-12);
+  // The midpoint rule is exact for the optical depth of a linear extinction.
+  km::PrayAccum_d acc = km::pray_accum_init_d();
+  const auto oc = optics(tf, PRAY_INTEGRATOR_CONSTANT);
+  km::pray_integrate_segment_d(&acc, &oc, len, s0, s1);
+  EXPECT_NEAR(acc.t, t_exact, 1e-14);
+  // The analytic integrator: both closed forms.
+  km::PrayAccum_d ex = km::pray_accum_init_d();
+  const auto oe = optics(tf, PRAY_INTEGRATOR_EXACT);
+  km::pray_integrate_segment_d(&ex, &oe, len, s0, s1);
+  EXPECT_NEAR(ex.t, t_exact, 1e-14);
+  EXPECT_NEAR(ex.r, 1 - t_exact, 1e-13);
+
+  // Colour linear, extinction constant a: C = c0 - c1 T + (c1 - c0)(1 - T)/(a L).
+  const std::vector<float> tf2 = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 0, 0, 2});
+  rgb = {0, 0, 0};
+  t = 1;
+  ReferenceIntegrator{tf2.data(), 2}.segment(len, 0.0, 1.0, rgb, t);
+  const double T = std::exp(-2 * len);
+  const double c_exact = 0 - 1 * T + (1 - 0) * (1 - T) / (2 * len);
+  EXPECT_NEAR(rgb[0], c_exact, 1e-12);
+  // Sub-stepping converges to it (second order).
+  double prev_err = 1;
+  for (int k : {1, 4, 16}) {
+    km::PrayAccum_d a = km::pray_accum_init_d();
+    const auto ol = optics(tf2, PRAY_INTEGRATOR_LINEAR, k);
+    km::pray_integrate_segment_d(&a, &ol, len, 0.0, 1.0);
+    const double err = std::fabs(a.r - c_exact);
+    EXPECT_LT(err, prev_err / (k == 1 ? 1 : 10));
+    prev_err = err;
+  }
+  km::PrayAccum_d ex2 = km::pray_accum_init_d();
+  const auto oe2 = optics(tf2, PRAY_INTEGRATOR_EXACT);
+  km::pray_integrate_segment_d(&ex2, &oe2, len, 0.0, 1.0);
+  EXPECT_NEAR(ex2.r, c_exact, 1e-13);
+}
+
+TEST(Integrator, ReferenceSplitsAtTransferFunctionKinks) {
+  // A spike in extinction between two control points inside the segment:
+  // the reference must see it, the midpoint rule cannot.
+  const std::vector<float> tf = pack_transfer_table(
+      {0, 1, 1, 1, 0, 0.45f, 1, 1, 1, 0, 0.5f, 1, 1, 1, 50, 0.55f, 1, 1, 1, 0, 1, 1, 1, 1, 0});
+  std::array<double, 3> rgb{0, 0, 0};
+  double t = 1;
+  ReferenceIntegrator{tf.data(), 5}.segment(1.0, 0.0, 1.0, rgb, t);
+  // Optical depth of the triangle: 50 * width / 2 (width = 0.1 up to float).
+  EXPECT_NEAR(t, std::exp(-50.0 * (double(0.55f) - double(0.45f)) / 2), 1e-13);
+}
 
 // F(A, B) by brute force: composite Simpson with many panels (smooth integrand).
 double gauss_integral_quadrature(double A, double B) {

@@ -1,5 +1,5 @@
-// Quadtree decomposition (Rule 1, critical value adjustment), Makespan, and
-// the projection schemes (section 4.1, 4.2).
+// Quadtree decomposition (Rule 1, critical value adjustment, section 4.1.1),
+// cost maps and sub-quadtrees (Figure 4.9).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -164,53 +164,7 @@ TEST(Quadtree, AdaptationIsStableFromFrameToFrame) {
   }
 }
 
-TEST(Makespan, Figure48SevenTilesOnTwoDevices) {
-  const std::vector<double> costs = {4, 17, 1, 3, 2, 1, 2};
-  const auto a = assign_makespan(costs, 2);
-  const auto loads = device_loads(a, costs);
-  EXPECT_EQ(loads[0], 17);
-  EXPECT_EQ(loads[1], 13);
-  EXPECT_NEAR(load_imbalance(loads), 1 - 15.0 / 17.0, 1e-12);
-}
-
-TEST(Makespan, LptIsWithinGrahamsBoundOfOptimal) {
-  std::mt19937 rng(23);
-  for (int trial = 0; trial < 300; ++trial) {
-    const int m = 2 + int(rng() % 2), n = 3 + int(rng() % 6);
-    std::vector<double> costs;
-    for (int i = 0; i < n; ++i) costs.push_back(double(1 + rng() % 20));
-    // brute force the optimal makespan over all m^n assignments
-    double best = 1e30;
-    std::vector<int> pick(size_t(n), 0);
-    for (;;) {
-      std::vector<double> load(size_t(m), 0);
-      for (int i = 0; i < n; ++i) load[size_t(pick[size_t(i)])] += costs[size_t(i)];
-      best = std::min(best, *std::max_element(load.begin(), load.end()));
-      int i = 0;
-      while (i < n && ++pick[size_t(i)] == m) pick[size_t(i++)] = 0;
-      if (i == n) break;
-    }
-    const auto loads = device_loads(assign_makespan(costs, m), costs);
-    const double lpt = *std::max_element(loads.begin(), loads.end());
-    EXPECT_LE(lpt, (4.0 / 3.0 - 1.0 / (3.0 * m)) * best + 1e-9);
-  }
-}
-
-TEST(Makespan, WeightsMakeUnequalDevicesFinishTogether) {
-  const std::vector<double> costs(60, 1.0);
-  const auto a = assign_makespan(costs, 2, {1.0, 2.0});
-  const auto loads = device_loads(a, costs);
-  EXPECT_NEAR(loads[1] / loads[0], 2.0, 0.1);
-}
-
-TEST(Makespan, RandomIsARoundRobinOfAShuffle) {
-  const auto a = assign_random(10, 3, 42);
-  EXPECT_EQ(a[0].size(), 4u);
-  EXPECT_EQ(a[2].size(), 3u);
-  EXPECT_EQ(assign_random(10, 3, 42), a);
-}
-
-TEST(Planner, SubQuadtreeHoldsExactlyTheDevicesLeaves) {
+TEST(SubQuadtree, HoldsExactlyTheDevicesLeaves) {
   std::mt19937 rng(9);
   const CostMap map = random_map(128, 96, rng);
   Decomposition d = first_decomposition(128, 96, 3);
@@ -226,43 +180,6 @@ TEST(Planner, SubQuadtreeHoldsExactlyTheDevicesLeaves) {
     std::sort(want.begin(), want.end());
     EXPECT_EQ(found, want);
   }
-}
-
-TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
-  const TetMesh mesh = build_mesh(make_scene("shell:16"));
-  auto cpu = make_cpu_backend(3);
-  PlannerOptions po;
-  FramePlanner planner(po);
-  FrameResult results[3];
-  const ProjectionScheme schemes[3] = {ProjectionScheme::All, ProjectionScheme::Tiles,
-                                       ProjectionScheme::Quadtree};
-  const TransferFunction tf = load_transfer_function("rainbow");
-  FrameContext ctx;
-  ctx.mesh = &mesh;
-  ctx.camera = fit_camera(mesh, {20, 40, 0}, 120, 100);
-  ctx.tf = tf.packed(1.0);
-  ctx.tf_points = tf.size();
-  // Two frames so that the second one uses an adapted (irregular) quadtree.
-  FrameBuffers warm;
-  warm.resize(120, 100);
-  FrameCounters wc;
-  const FramePlan& p0 = planner.plan(120, 100, 3, {});
-  ctx.quadtree = &p0.quadtree;
-  cpu->render(ctx, p0.tiles, p0.assignment, warm, wc);
-  planner.observe({120, 100, warm.steps.data(), warm.path.data(), warm.status.data()},
-                  ctx.camera.scale);
-  const FramePlan& plan = planner.plan(120, 100, 3, {});
-  ASSERT_TRUE(plan.critical_w.has_value());
-  ctx.quadtree = &plan.quadtree;
-  for (int s = 0; s < 3; ++s) {
-    ctx.projection = schemes[s];
-    results[s].buffers.resize(120, 100);
-    cpu->render(ctx, plan.tiles, plan.assignment, results[s].buffers, results[s].counters);
-  }
-  EXPECT_EQ(results[0].buffers.entry, results[1].buffers.entry);
-  EXPECT_EQ(results[0].buffers.entry, results[2].buffers.entry);
-  EXPECT_EQ(results[0].buffers.image.rgba, results[2].buffers.image.rgba);
-  EXPECT_EQ(results[1].buffers.steps, results[2].buffers.steps);
 }
 
 }  // namespace
