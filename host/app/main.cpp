@@ -47,6 +47,10 @@ int main(int argc, char** argv) {
   render->add_option("--density", ro.density, "extinction scale");
   render->add_option("--background", background, "R,G,B under 8-bit outputs");
   render->add_option("--backend", backend, choice_help("renderer", kBackendChoices));
+  std::string variant = "auto";
+  render->add_option("--variant", variant, choice_help("OpenCL traversal kernel", kVariantChoices));
+  render->add_flag("--calibrate", ro.calibrate,
+                   "--backend auto: race the paths again instead of taking the cached choice");
   render->add_option("--devices", ro.devices, "rendering devices per rank");
   render->add_option("--precision", precision, choice_help("arithmetic", kPrecisionChoices));
   render->add_option("--tiles", tiles, "adaptive (quadtree, section 4.1.1) | regular:N (N x N)");
@@ -113,6 +117,7 @@ int main(int argc, char** argv) {
       ro.rotate = parse_angles(rotate);
       ro.background = parse_colour(background);
       ro.backend = kBackendChoices.parse(backend);
+      ro.variant = kVariantChoices.parse(variant);
       ro.precision = kPrecisionChoices.parse(precision);
       ro.regular_tiles = parse_tiles(tiles);
       ro.assign = kAssignChoices.parse(assign);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
@@ -21,6 +22,7 @@
 #include "optics/transfer_function.h"
 #include "plan/frame_planner.h"
 #include "render/backend.h"
+#include "render/calibration.h"
 #include "render/frame_context.h"
 #include "render/render_memory.h"
 #include "schedule/schedule.h"
@@ -36,25 +38,71 @@
 namespace pray {
 namespace {
 
-// auto: opencl when a platform exists, else cpu with one warning.  An
-// explicit --backend opencl without a platform is bad input (exit 2); kernels
-// that fail to build always fall back to cpu with one warning.
-std::unique_ptr<Backend> select_backend(const RenderOptions& o) {
-  if (o.backend == BackendChoice::Reference) return make_reference_backend(o.devices);
-  if (o.backend == BackendChoice::Cpu) return make_cpu_backend(o.devices);
+OpenClOptions opencl_options(const RenderOptions& o, bool lanes) {
+  OpenClOptions cl;
+  cl.devices = o.devices;
+  cl.precision = o.precision;
+  cl.vector_lanes = lanes;
+  if (const char* extra = std::getenv("PRAY_OPENCL_BUILD_OPTIONS")) cl.extra_build_options = extra;
+  return cl;
+}
+
+// Whether the lanes kernel covers these frame options (else the opencl
+// backend walks one ray a work-item whatever its variant).
+bool lanes_apply(const RenderOptions& o) {
+  return o.precision == Precision::Float && o.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
+         (o.integrator.kind == PRAY_INTEGRATOR_AUTO ||
+          o.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
+}
+
+// The paths --backend and --variant leave open, fastest first where known.
+std::vector<PathCandidate> path_candidates(const RenderOptions& o) {
+  std::vector<PathCandidate> c;
+  const bool any_backend = o.backend == BackendChoice::Auto;
+  const bool any_variant = o.variant == KernelVariant::Auto;
+  if (o.backend == BackendChoice::Reference)
+    return {{"reference", [&] { return make_reference_backend(o.devices); }}};
+  if ((any_backend && any_variant) || o.backend == BackendChoice::Cpu)
+    c.push_back({"cpu", [&] { return make_cpu_backend(o.devices); }});
+  if (any_backend || o.backend == BackendChoice::OpenCl) {
+    const bool lanes_here = lanes_apply(o);
+    // opencl's default variant is lanes: asked for explicitly, it is not raced
+    const bool race_variants = any_backend && any_variant && lanes_here;
+    if (o.variant == KernelVariant::Lanes || (any_variant && lanes_here))
+      c.push_back({"opencl-lanes", [&] { return make_opencl_backend(opencl_options(o, true)); }});
+    if (o.variant == KernelVariant::Ray || race_variants || (any_variant && !lanes_here))
+      c.push_back({"opencl-ray", [&] { return make_opencl_backend(opencl_options(o, false)); }});
+  }
+  return c;
+}
+
+// --backend auto: the fastest path here (render/calibration.h), raced on the
+// first frame's sample once and cached; opencl that cannot run here leaves
+// the cpu backend with one warning.  An explicit --backend opencl without a
+// platform is bad input (exit 2); kernels that fail to build always fall
+// back to cpu with one warning.
+PathChoice select_backend(const RenderOptions& o, const FrameContext& first_frame) {
+  const std::vector<PathCandidate> candidates = path_candidates(o);
+  const bool raced = candidates.size() > 1;
   try {
-    OpenClOptions cl;
-    cl.devices = o.devices;
-    cl.precision = o.precision;
-    if (const char* extra = std::getenv("PRAY_OPENCL_BUILD_OPTIONS"))
-      cl.extra_build_options = extra;
-    return make_opencl_backend(cl);
+    PathChoice p = choose_path(first_frame, o.devices, candidates, !o.calibrate);
+    if (!raced) p.source = "asked";
+    for (const auto& why : p.left_out)
+      if (p.chosen == "cpu" && why.rfind("opencl", 0) == 0) {
+        log_warning(why.substr(why.find(": ") + 2) + "; using the cpu backend");
+        break;
+      }
+    return p;
   } catch (const BackendUnavailable& e) {
     if (o.backend == BackendChoice::OpenCl && e.reason() == BackendUnavailable::Reason::NoPlatform)
       throw InputError(std::string("--backend opencl: ") + e.what());
     log_warning(std::string(e.what()) + "; using the cpu backend");
   }
-  return make_cpu_backend(o.devices);
+  PathChoice p;
+  p.backend = make_cpu_backend(o.devices);
+  p.chosen = "cpu";
+  p.source = "fallback";
+  return p;
 }
 
 void make_parent(const std::string& path) {
@@ -67,6 +115,7 @@ struct Setup {
   TetMesh mesh;
   TransferFunction tf;
   std::unique_ptr<Backend> backend;
+  PathChoice path;  // how the backend was chosen (its rates when raced); backend moved out
   FrameContext ctx;
   double load_ms = 0;
 };
@@ -114,11 +163,39 @@ FrameSettings frame_settings(const RenderOptions& o) {
   return f;
 }
 
-// Transfer function, backend and frame context for a loaded mesh.
+// Transfer function, frame context and backend for a loaded mesh (the
+// backend raced on the first frame's view).
 void prepare(const RenderOptions& o, Setup& s) {
   s.tf = load_transfer_function(o.tf);
-  s.backend = select_backend(o);
   s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o));
+  s.ctx.camera = fit_camera(s.mesh, o.rotate, o.width, o.height);
+  s.path = select_backend(o, s.ctx);
+  s.backend = std::move(s.path.backend);
+}
+
+// stats.json's account of the path: which, why, and the race's rates.
+nlohmann::json path_json(const PathChoice& p) {
+  nlohmann::json rates = nlohmann::json::array();
+  for (const auto& r : p.rates)
+    rates.push_back({{"name", r.name}, {"msteps_per_s", r.msteps_per_s}, {"sample_ms", r.ms}});
+  return {{"chosen", p.chosen},
+          {"source", p.source},
+          {"rates", rates},
+          {"left_out", p.left_out},
+          {"race_ms", p.race_ms}};
+}
+
+// "cpu (raced: cpu 31.2, opencl-lanes 14.0, opencl-ray 17.3 Msteps/s)"
+std::string path_summary(const PathChoice& p) {
+  std::string s = p.chosen;
+  if (p.rates.empty()) return s + " (" + p.source + ")";
+  s += std::string(" (") + (p.source == "cached" ? "cached race" : "raced") + ":";
+  for (size_t i = 0; i < p.rates.size(); ++i) {
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%.1f", p.rates[i].msteps_per_s);
+    s += std::string(i ? ", " : " ") + p.rates[i].name + " " + rate;
+  }
+  return s + " Msteps/s)";
 }
 
 PlannerOptions planner_options(const RenderOptions& o) {
@@ -224,6 +301,7 @@ void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
                  const std::vector<FrameStats>& stats) {
   if (o.stats.empty()) return;
   nlohmann::json config = o.config_json(setup.backend->name());
+  config["path"] = path_json(setup.path);
   config["backend_devices"] = nlohmann::json::array();
   for (int d = 0; d < executor.devices(); ++d)
     config["backend_devices"].push_back(executor.device_name(d));
@@ -239,7 +317,7 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
   double render_ms = 0;
   for (const auto& s : stats) lost += s.lost_rays, steps += s.steps, render_ms += s.times.render;
   log_info("rendered " + std::to_string(o.frames) + " frame(s) " + std::to_string(o.width) + "x" +
-           std::to_string(o.height) + " with " + setup.backend->name() + " (" +
+           std::to_string(o.height) + " with " + path_summary(setup.path) + " (" +
            std::to_string(executor.devices()) + " devices, " + std::to_string(executor.ranks()) +
            " rank(s)), integrator " + integrator_label(o.integrator) + ": " +
            std::to_string(steps) + " steps, " +

@@ -57,10 +57,16 @@ std::array<float, 3> parse_colour(const std::string& text) {
 
 const ChoiceTable<BackendChoice, 4> kBackendChoices{
     "--backend",
-    {{"auto", BackendChoice::Auto, "opencl when a platform exists, else cpu"},
+    {{"auto", BackendChoice::Auto, "the fastest here, raced once and cached"},
      {"opencl", BackendChoice::OpenCl, "the kernels on every OpenCL device"},
      {"cpu", BackendChoice::Cpu, "the same maths as the kernels, on threads"},
      {"reference", BackendChoice::Reference, "double precision ground truth"}}};
+
+const ChoiceTable<KernelVariant, 3> kVariantChoices{
+    "--variant",
+    {{"auto", KernelVariant::Auto, "raced with --backend auto, else lanes"},
+     {"lanes", KernelVariant::Lanes, "8 rays a work-item in vector lanes"},
+     {"ray", KernelVariant::Ray, "one ray a work-item"}}};
 
 const ChoiceTable<Precision, 2> kPrecisionChoices{
     "--precision",
@@ -158,6 +164,11 @@ void validate(RenderOptions& o) {
   // a float extinction times the density must stay finite
   if (!(o.density >= 0 && o.density <= 1e6)) throw InputError("--density: must lie in [0, 1e6]");
   if (o.devices < 0 || o.devices > 256) throw InputError("--devices: must lie in [1, 256]");
+  if (o.variant != KernelVariant::Auto && o.backend != BackendChoice::Auto &&
+      o.backend != BackendChoice::OpenCl)
+    throw InputError(std::string("--variant ") + kVariantChoices.name(o.variant) +
+                     ": a variant of the opencl backend, not of " +
+                     kBackendChoices.name(o.backend));
   if (o.regular_tiles < 0 || o.regular_tiles > 1024)
     throw InputError("--tiles: regular:N needs 1 <= N <= 1024");
   if (!(o.p > 1) || !std::isfinite(o.p)) throw InputError("--p: must be > 1");
@@ -185,6 +196,8 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
               {"density", density},
               {"background", background},
               {"backend", backend_used},
+              {"variant", kVariantChoices.name(variant)},
+              {"calibrate", calibrate},
               {"devices", devices},
               {"precision", kPrecisionChoices.name(precision)},
               {"tiles", tiles_label(regular_tiles)},

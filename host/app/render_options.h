@@ -19,11 +19,16 @@ namespace pray {
 
 // --backend: auto picks opencl when a platform exists, else cpu.
 enum class BackendChoice { Auto, OpenCl, Cpu, Reference };
+// --variant: the OpenCL traversal kernel, 8 rays a work-item in vector lanes
+// or one ray a work-item; auto: whichever the race (--backend auto) or the
+// backend's default (lanes) picks.
+enum class KernelVariant { Auto, Lanes, Ray };
 // --device-weights: LPT with equal devices, or with each device's measured
 // throughput of the last frame.
 enum class DeviceWeighting { Equal, Measured };
 
 extern const ChoiceTable<BackendChoice, 4> kBackendChoices;
+extern const ChoiceTable<KernelVariant, 3> kVariantChoices;
 extern const ChoiceTable<Precision, 2> kPrecisionChoices;
 extern const ChoiceTable<Assignment, 2> kAssignChoices;
 extern const ChoiceTable<ProjectionScheme, 3> kProjectionChoices;
@@ -43,7 +48,9 @@ struct RenderOptions {
   double density = 1.0;
   std::array<float, 3> background{0, 0, 0};
   BackendChoice backend = BackendChoice::Auto;
-  int devices = 0;  // 0 = backend default
+  KernelVariant variant = KernelVariant::Auto;
+  bool calibrate = false;  // race the paths again, not taking the cached choice
+  int devices = 0;         // 0 = backend default
   Precision precision = Precision::Float;
   int regular_tiles = 0;  // --tiles: 0 = adaptive, N = regular:N
   double p = 2.9;

@@ -57,5 +57,8 @@ struct OpenClOptions {
 };
 // Throws BackendUnavailable when this build or machine has no usable OpenCL.
 std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions& options);
+// The first OpenCL platform's name and version ("PoCL: OpenCL 3.0 PoCL 3.1 ..."),
+// or "no OpenCL" (a build without it, or no platform).
+std::string opencl_platform_version();
 
 }  // namespace pray

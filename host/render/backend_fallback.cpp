@@ -8,5 +8,8 @@ std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions&) {
   throw BackendUnavailable(BackendUnavailable::Reason::NoPlatform,
                            "this pray was built without OpenCL");
 }
+std::string opencl_platform_version() {
+  return "no OpenCL";
+}
 }  // namespace pray
 #endif

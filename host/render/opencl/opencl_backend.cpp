@@ -643,4 +643,17 @@ std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions& options) {
   return std::make_unique<OpenClBackend>(options);
 }
 
+std::string opencl_platform_version() {
+  cl_runtime::ensure_kernel_cache_dir();
+  std::vector<cl::Platform> platforms;
+  try {
+    cl::Platform::get(&platforms);
+    if (!platforms.empty())
+      return platforms[0].getInfo<CL_PLATFORM_NAME>() + ": " +
+             platforms[0].getInfo<CL_PLATFORM_VERSION>();
+  } catch (const cl::Error&) {
+  }
+  return "no OpenCL";
+}
+
 }  // namespace pray

@@ -1,0 +1,198 @@
+// The race of rendering paths (host/render/calibration): the fastest
+// candidate wins, the choice is cached per key and taken from the cache,
+// unbuildable candidates are left out; and from the CLI, the default run
+// says what it chose and why.
+#include "render/calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "mesh/scenes.h"
+#include "render/frame_context.h"
+#include "test_support.h"
+
+namespace pray {
+namespace {
+
+// A backend that takes `ms_per_tile` for each tile and counts one step a pixel.
+class FakeBackend final : public Backend {
+ public:
+  FakeBackend(std::string name, double ms_per_tile, int* renders)
+      : name_(std::move(name)), ms_(ms_per_tile), renders_(renders) {}
+  std::string name() const override { return name_; }
+  int device_count() const override { return 1; }
+  std::string device_name(int) const override { return name_; }
+  void render(const FrameContext&, const std::vector<Tile>& tiles,
+              const std::vector<std::vector<int>>& device_tiles, FrameBuffers&,
+              FrameCounters& counters) override {
+    ++*renders_;
+    for (const auto& list : device_tiles)
+      for (const int t : list) {
+        std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(ms_));
+        counters.steps += tiles[size_t(t)].pixels();
+      }
+  }
+
+ private:
+  std::string name_;
+  double ms_;
+  int* renders_;
+};
+
+struct Race {
+  int slow_renders = 0, fast_renders = 0, builds = 0;
+  std::vector<PathCandidate> candidates() {
+    return {{"slow",
+             [this] {
+               ++builds;
+               return std::make_unique<FakeBackend>("slow", 8, &slow_renders);
+             }},
+            {"fast",
+             [this] {
+               ++builds;
+               return std::make_unique<FakeBackend>("fast", 1, &fast_renders);
+             }},
+            {"absent", []() -> std::unique_ptr<Backend> {
+               throw BackendUnavailable(BackendUnavailable::Reason::NoPlatform, "not here");
+             }}};
+  }
+};
+
+FrameContext context(const TetMesh& mesh, int size) {
+  FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
+  ctx.camera = fit_camera(mesh, {20, 30, 0}, size, size);
+  return ctx;
+}
+
+class Calibration : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::temp_dir("calibration");
+    ::setenv("PRAY_CACHE_DIR", dir_.c_str(), 1);
+  }
+  void TearDown() override { ::unsetenv("PRAY_CACHE_DIR"); }
+  std::string dir_;
+};
+
+TEST_F(Calibration, TheFastestCandidateWinsAndIsCached) {
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
+  const FrameContext ctx = context(mesh, 64);
+  Race race;
+  PathChoice first = choose_path(ctx, 0, race.candidates(), true);
+  EXPECT_EQ(first.chosen, "fast");
+  EXPECT_EQ(first.source, "measured");
+  ASSERT_TRUE(first.backend);
+  EXPECT_EQ(first.backend->name(), "fast");
+  ASSERT_EQ(first.rates.size(), 2u);  // "absent" left out, with why
+  ASSERT_EQ(first.left_out.size(), 1u);
+  EXPECT_NE(first.left_out[0].find("absent: not here"), std::string::npos);
+  EXPECT_GT(first.rates[1].msteps_per_s, first.rates[0].msteps_per_s);
+  EXPECT_EQ(race.slow_renders, 3);  // warm-up and two timed rounds
+  const auto cache = nlohmann::json::parse(test::read_file(calibration_cache_path()));
+  EXPECT_EQ(cache[first.key]["chosen"], "fast");
+
+  Race again;
+  const PathChoice cached = choose_path(ctx, 0, again.candidates(), true);
+  EXPECT_EQ(cached.chosen, "fast");
+  EXPECT_EQ(cached.source, "cached");
+  EXPECT_EQ(again.builds, 1);  // only the winner built, nothing raced
+  EXPECT_EQ(again.slow_renders + again.fast_renders, 0);
+  EXPECT_EQ(cached.rates.size(), 2u);  // the cached race's rates
+
+  Race fresh;  // --calibrate: race again
+  EXPECT_EQ(choose_path(ctx, 0, fresh.candidates(), false).source, "measured");
+  EXPECT_EQ(fresh.slow_renders, 3);
+}
+
+TEST_F(Calibration, TheKeyHoldsWhatSelectsTheKernels) {
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
+  FrameContext ctx = context(mesh, 64);
+  const std::string base = calibration_key(ctx, 0);
+  EXPECT_NE(base, calibration_key(ctx, 2));
+  ctx.precision = Precision::Double;
+  EXPECT_NE(base, calibration_key(ctx, 0));
+  ctx = context(mesh, 64);
+  ctx.integrator.kind = PRAY_INTEGRATOR_LINEAR;
+  EXPECT_NE(base, calibration_key(ctx, 0));
+  ctx = context(mesh, 64);
+  EXPECT_EQ(base, calibration_key(ctx, 0));
+  // a cache entry for another key is not taken
+  Race race;
+  choose_path(ctx, 0, race.candidates(), true);
+  ctx.traversal = PRAY_TRAVERSAL_PLANE;
+  Race other;
+  EXPECT_EQ(choose_path(ctx, 0, other.candidates(), true).source, "measured");
+}
+
+TEST_F(Calibration, ADamagedCacheIsRacedAgain) {
+  test::write_file(calibration_cache_path(), "{ not json");
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
+  Race race;
+  EXPECT_EQ(choose_path(context(mesh, 64), 0, race.candidates(), true).chosen, "fast");
+  EXPECT_NO_THROW(nlohmann::json::parse(test::read_file(calibration_cache_path())));
+}
+
+TEST(CalibrationSample, CentralSixteenthOfTheFrame) {
+  for (const int size : {64, 100, 512, 7}) {
+    const auto sample = calibration_sample(size, size);
+    int64_t pixels = 0;
+    for (const Tile& t : sample) {
+      pixels += t.pixels();
+      EXPECT_GE(t.x0, 0);
+      EXPECT_LE(t.x1, size);
+    }
+    EXPECT_GT(pixels, 0) << size;
+    if (size >= 64) {
+      EXPECT_NEAR(double(pixels) / (size * size), 1.0 / 16, 0.02) << size;
+    }
+  }
+}
+
+TEST(CalibrationCli, TheDefaultRunSaysWhatItChoseAndWhy) {
+  const std::string dir = test::temp_dir("cli-path");
+  const std::string env = "PRAY_CACHE_DIR=" + dir;
+  const std::string args = "render --scene cube:8 --size 64 --quiet --stats " + dir;
+  const auto r = test::run_pray(args + "/a.json", env);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto a = nlohmann::json::parse(test::read_file(dir + "/a.json"))["config"]["path"];
+  // A build without OpenCL has the cpu backend alone: nothing to race.
+  const bool raced = a["rates"].size() > 1;
+  EXPECT_EQ(a["source"], raced ? "measured" : "only candidate");
+  if (!raced) {
+    EXPECT_EQ(a["chosen"], "cpu");
+  }
+  double best = 0;
+  std::string fastest;
+  for (const auto& rate : a["rates"])
+    if (rate["msteps_per_s"].get<double>() > best)
+      best = rate["msteps_per_s"], fastest = rate["name"];
+  if (raced) {
+    EXPECT_EQ(a["chosen"], fastest);
+  }
+  const auto second = test::run_pray(args + "/b.json", env);
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  const auto b = nlohmann::json::parse(test::read_file(dir + "/b.json"))["config"]["path"];
+  EXPECT_EQ(b["source"], raced ? "cached" : "only candidate");
+  EXPECT_EQ(b["chosen"], a["chosen"]);
+  const auto third = test::run_pray(args + "/c.json --calibrate", env);
+  ASSERT_EQ(third.exit_code, 0) << third.err;
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/c.json"))["config"]["path"]["source"],
+            raced ? "measured" : "only candidate");
+  // asked for: no race
+  const auto asked = test::run_pray(args + "/d.json --backend cpu", env);
+  ASSERT_EQ(asked.exit_code, 0) << asked.err;
+  const auto d = nlohmann::json::parse(test::read_file(dir + "/d.json"))["config"]["path"];
+  EXPECT_EQ(d["chosen"], "cpu");
+  EXPECT_EQ(d["source"], "asked");
+  // a variant belongs to opencl
+  const auto bad = test::run_pray("render --scene cube:4 --backend cpu --variant ray --quiet", env);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--variant ray"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace pray
