@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
-"""Side-by-side throughput of pray's backends (called by tools/bench.sh).
+"""Side-by-side throughput of pray's rendering paths (called by tools/bench.sh).
 
-For every scene x size, the backends take turns for --rounds rounds; each
-turn renders --repeats frames in one process (frame 0 warms caches and PoCL's
+For every scene x size, the paths take turns for --rounds rounds; each turn
+renders --repeats frames in one process (frame 0 warms caches and PoCL's
 kernel cache; its time is dropped).  Reported: the median over all measured
-frames of a backend of the render phase's steps/second, plus the ratio
-opencl / cpu.  Taking turns spreads the shared machine's load bursts over
-both backends instead of letting one of them catch a burst alone.
+frames of a path of the render phase's steps/second (and per core), plus the
+ratios opencl / cpu and default / fastest.  Taking turns spreads the shared
+machine's load bursts over the paths instead of letting one catch a burst.
+
+Paths: "default" (no --backend: the raced, cached choice), "cpu", "opencl"
+(the lanes kernel), "opencl-ray" (one ray a work-item).  With --record the
+run's rows are appended to docs/benchmarks/machines.md under this machine's
+CPU model, ISA and PoCL device (every machine's rows are kept there).
 """
 import argparse
 import json
@@ -15,6 +20,7 @@ import platform
 import statistics
 import subprocess
 import tempfile
+import time
 
 
 def cpu_name():
@@ -26,6 +32,25 @@ def cpu_name():
     except OSError:
         pass
     return platform.processor()
+
+
+def cpu_isa():
+    """The widest vector ISA the kernel reports: avx512f, avx2, sse4_2 or ''."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+                    for isa in ("avx512f", "avx2", "sse4_2"):
+                        if isa in flags:
+                            return isa + ("+fma" if "fma" in flags else "")
+    except OSError:
+        pass
+    return ""
+
+
+PATHS = {"default": [], "cpu": ["--backend", "cpu"], "opencl": ["--backend", "opencl"],
+         "opencl-ray": ["--backend", "opencl", "--variant", "ray"]}
 
 
 def render_stats(pray, args, frames, env=None):
@@ -40,17 +65,17 @@ def render_stats(pray, args, frames, env=None):
             return json.load(f)
 
 
-def frames_of(pray, scene, size, backend, frames, extra):
+def frames_of(pray, scene, size, path, frames, extra):
     """(stats config, measured frames) of one process."""
-    s = render_stats(pray, ["--scene", scene, "--size", str(size), "--backend", backend] + extra,
-                     frames)
+    s = render_stats(pray, ["--scene", scene, "--size", str(size)] + PATHS[path] + extra, frames)
     return s["config"], (s["frames"][1:] if len(s["frames"]) > 1 else s["frames"])
 
 
 def summarise(scene, size, backend, config, fr):
     sps = [f["steps"] / (f["times_ms"]["render"] / 1e3) for f in fr]
     tot = [f["times_ms"]["total"] for f in fr]
-    return {"scene": scene, "size": size, "backend": backend,
+    chosen = config.get("path", {}).get("chosen", config.get("backend", ""))
+    return {"scene": scene, "size": size, "backend": backend, "chosen": chosen,
             "devices": len(config.get("backend_devices", [])),
             "steps": fr[0]["steps"], "lost_rays": fr[0]["lost_rays"],
             "median_steps_per_s": statistics.median(sps), "median_total_ms": statistics.median(tot),
@@ -65,12 +90,18 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--scenes", default="cube:64 shell:64")
     ap.add_argument("--sizes", default="1024 2048")
-    ap.add_argument("--backends", default="cpu opencl")
+    ap.add_argument("--backends", default="default cpu opencl opencl-ray",
+                    help="paths: " + ", ".join(PATHS))
     ap.add_argument("--repeats", type=int, default=3, help="measured frames per process")
     ap.add_argument("--rounds", type=int, default=3, help="turns per backend, interleaved")
     ap.add_argument("--quick", action="store_true", help="one scene, 512^2, 3 repeats, 1 round")
     ap.add_argument("--extra", default="", help="extra pray render options")
+    ap.add_argument("--record", metavar="MD", nargs="?", const="docs/benchmarks/machines.md",
+                    help="append the rows to this machine's table (default docs/benchmarks/machines.md)")
     args = ap.parse_args()
+    for b in args.backends.split():
+        if b not in PATHS:
+            ap.error(f"--backends: unknown path {b!r} ({', '.join(PATHS)})")
     if args.quick:
         args.scenes, args.sizes, args.repeats, args.rounds = "cube:32", "512", 3, 1
     os.makedirs(args.out, exist_ok=True)
@@ -86,21 +117,79 @@ def main():
                                                     args.repeats + 1, args.extra.split())
                     got[backend] += fr
             rows += [summarise(scene, size, b, config[b], got[b]) for b in backends]
-    result = {"cpu": cpu_name(), "cores": os.cpu_count(), "rows": rows}
+    pocl = next((c["backend_devices"][0] for c in config.values()
+                 if c.get("backend") == "opencl" and c.get("backend_devices")), "")
+    cores = len(os.sched_getaffinity(0))
+    for r in rows:
+        r["median_steps_per_s_per_core"] = r["median_steps_per_s"] / cores
+    result = {"cpu": cpu_name(), "isa": cpu_isa(), "pocl_device": pocl, "cores": cores,
+              "commit": git_commit(), "date": time.strftime("%Y-%m-%d %H:%M"), "rows": rows}
     with open(os.path.join(args.out, "bench.json"), "w") as f:
         json.dump(result, f, indent=2)
-    print(f"# {result['cpu']}, {result['cores']} cores; medians of {args.rounds} x "
-          f"{args.repeats} frames, backends taking turns")
-    print(f"{'scene':10} {'size':>5} {'backend':8} {'Msteps/s':>9} {'render ms':>10} {'proj ms':>8} {'total ms':>9} {'lost':>5}")
+    print(f"# {result['cpu']} ({result['isa']}, PoCL {pocl or '-'}), {cores} cores, "
+          f"{result['commit']}; medians of {args.rounds} x {args.repeats} frames, paths taking turns")
+    print(f"{'scene':10} {'size':>5} {'path':11} {'chosen':13} {'Msteps/s':>9} {'/core':>6} "
+          f"{'render ms':>10} {'proj ms':>8} {'total ms':>9} {'lost':>5}")
     for r in rows:
-        print(f"{r['scene']:10} {r['size']:5d} {r['backend']:8} {r['median_steps_per_s'] / 1e6:9.1f} "
-              f"{r['median_render_ms']:10.1f} {r['median_projection_ms']:8.1f} {r['median_total_ms']:9.1f} {r['lost_rays']:5d}")
+        print(f"{r['scene']:10} {r['size']:5d} {r['backend']:11} {r['chosen']:13} "
+              f"{r['median_steps_per_s'] / 1e6:9.1f} {r['median_steps_per_s_per_core'] / 1e6:6.1f} "
+              f"{r['median_render_ms']:10.1f} {r['median_projection_ms']:8.1f} "
+              f"{r['median_total_ms']:9.1f} {r['lost_rays']:5d}")
+    for line in ratio_lines(rows):
+        print(line)
+    if args.record:
+        record(args.record, result, args)
+
+
+def git_commit():
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, cwd=os.path.dirname(os.path.abspath(__file__)),
+                              check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def ratio_lines(rows):
     by = {}
     for r in rows:
         by.setdefault((r["scene"], r["size"]), {})[r["backend"]] = r["median_steps_per_s"]
+    out = []
     for (scene, size), b in by.items():
         if "cpu" in b and "opencl" in b:
-            print(f"ratio opencl/cpu {scene} {size}: {b['opencl'] / b['cpu']:.2f}")
+            out.append(f"ratio opencl/cpu {scene} {size}: {b['opencl'] / b['cpu']:.2f}")
+        if "default" in b and len(b) > 1:
+            out.append(f"ratio default/fastest {scene} {size}: {b['default'] / max(b.values()):.2f}")
+    return out
+
+
+def record(path, result, args):
+    """Appends this run under its machine's heading (created when new)."""
+    heading = f"## {result['cpu']} ({result['isa']}, PoCL device {result['pocl_device'] or '-'})"
+    lines = open(path).read().splitlines() if os.path.exists(path) else [
+        "# tools/bench.sh on every machine it ran on", "",
+        "Appended by `tools/bench.sh --record` (tools/bench.py); one table a machine, every run's "
+        "rows kept. Msteps/s: median of the render phase over the measured frames; /core: divided "
+        "by the CPUs the process may use.", ""]
+    rows = [f"| {result['date']} | {result['commit']} | {r['scene']} | {r['size']} | {r['backend']} | "
+            f"{r['chosen']} | {r['median_steps_per_s'] / 1e6:.1f} | "
+            f"{r['median_steps_per_s_per_core'] / 1e6:.1f} | {r['median_render_ms']:.0f} | "
+            f"{r['lost_rays']} |" for r in result["rows"]]
+    if heading not in lines:
+        lines += [heading, "", f"{result['cores']} cores.", "",
+                  "| date | commit | scene | size | path | chosen | Msteps/s | /core | render ms | lost |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        at = len(lines)
+    else:
+        at = lines.index(heading) + 1
+        while at < len(lines) and not lines[at].startswith("## "):
+            at += 1
+        while lines[at - 1] == "":
+            at -= 1
+    lines[at:at] = rows
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    print(f"recorded in {path}")
 
 
 if __name__ == "__main__":

@@ -197,12 +197,19 @@ PathChoice choose_path(const FrameContext& ctx, int devices,
     std::vector<double> best_ms(built.size(), 1e300);
     std::vector<int64_t> steps(built.size(), 0);
     for (auto& b : built) render_sample(*b, ctx, sample);  // warm-up: buffers, first launches
-    for (int r = 0; r < std::max(1, rounds); ++r)
+    // Timed rounds, interleaved so that a burst of load on a shared machine
+    // does not land on one candidate; while the two best are within 10% of
+    // each other (noise can swap them), up to twice as many rounds.
+    for (int r = 0; r < 2 * std::max(1, rounds); ++r) {
       for (size_t i = 0; i < built.size(); ++i) {
         const auto [s, ms] = render_sample(*built[i], ctx, sample);
         steps[i] = s;
         best_ms[i] = std::min(best_ms[i], ms);
       }
+      std::vector<double> sorted = best_ms;
+      std::sort(sorted.begin(), sorted.end());
+      if (r + 1 >= rounds && sorted[1] > 1.1 * sorted[0]) break;
+    }
     for (size_t i = 0; i < built.size(); ++i) {
       // The candidates walk the same rays; with no step in the sample the time decides.
       const double rate = best_ms[i] > 0 ? double(steps[i]) / best_ms[i] / 1e3 : 0;

@@ -54,8 +54,9 @@ std::vector<Tile> calibration_sample(int width, int height);
 // Chooses among `candidates` for frames like `ctx` (camera set: the first
 // frame's): the cached winner when `use_cache` and the cache has this key,
 // else races every candidate that builds on the sample (one untimed run,
-// then `rounds` timed runs interleaved across candidates; the best run of
-// each counts), writes the cache and returns the fastest by steps a second.
+// then `rounds` timed runs interleaved across candidates, up to 2 x rounds
+// while the two best are within 10%; the best run of each counts), writes
+// the cache and returns the fastest by steps a second.
 // With one candidate it is chosen without a race.  Throws the first
 // candidate's BackendUnavailable when none builds.
 PathChoice choose_path(const FrameContext& ctx, int devices,

@@ -91,7 +91,7 @@ TEST_F(Calibration, TheFastestCandidateWinsAndIsCached) {
   ASSERT_EQ(first.left_out.size(), 1u);
   EXPECT_NE(first.left_out[0].find("absent: not here"), std::string::npos);
   EXPECT_GT(first.rates[1].msteps_per_s, first.rates[0].msteps_per_s);
-  EXPECT_EQ(race.slow_renders, 3);  // warm-up and two timed rounds
+  EXPECT_EQ(race.slow_renders, 3);  // warm-up and two timed rounds (8x apart: no more)
   const auto cache = nlohmann::json::parse(test::read_file(calibration_cache_path()));
   EXPECT_EQ(cache[first.key]["chosen"], "fast");
 
