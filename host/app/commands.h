@@ -9,7 +9,9 @@
 namespace pray {
 
 int run_render(RenderOptions options);
-int run_info(const std::string& path, const std::string& field, bool repair);
+// With a transfer function (tf not empty), also the culling it allows.
+int run_info(const std::string& path, const std::string& field, bool repair,
+             const std::string& tf = "", double density = 1.0);
 int run_compare(const std::string& a, const std::string& b);
 
 }  // namespace pray

@@ -7,16 +7,33 @@
 #include "io/image.h"
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
+#include "render/frame_context.h"
+#include "util/timer.h"
 
 namespace pray {
 
-int run_info(const std::string& path, const std::string& field, bool repair) {
+int run_info(const std::string& path, const std::string& field, bool repair, const std::string& tf,
+             double density) {
   // Lenient: count degenerate and non-manifold cells instead of failing, so
   // that info can report them; structural errors still fail (exit 2).
   RawMesh raw =
       path.rfind("scene:", 0) == 0 ? make_scene(path.substr(6)) : load_mesh_file(path, field);
   const TetMesh mesh = build_mesh(std::move(raw), BuildOptions{repair, !repair});
-  std::cout << mesh_json(mesh).dump(2) << std::endl;
+  nlohmann::json j = mesh_json(mesh);
+  if (!tf.empty()) {
+    if (!(density >= 0 && density <= 1e6)) throw InputError("--density: must lie in [0, 1e6]");
+    FrameSettings settings;
+    settings.density = density;
+    const FrameContext ctx = make_frame_context(mesh, load_transfer_function(tf), settings);
+    const auto t0 = Clock::now();
+    const TetMesh walked = visible_submesh(mesh, ctx);
+    CullReport cull{true, int64_t(walked.tets.size()), int64_t(walked.external_faces.size()),
+                    ms_since(t0)};
+    j["culling"] = cull_json(cull, mesh);
+    j["culling"]["tf"] = tf;
+    j["culling"]["density"] = density;
+  }
+  std::cout << j.dump(2) << std::endl;
   return 0;
 }
 

@@ -45,6 +45,8 @@ int main(int argc, char** argv) {
   render->add_option("--tf", ro.tf,
                      "transfer function preset (grey, rainbow, fire, bands) or file");
   render->add_option("--density", ro.density, "extinction scale");
+  std::string cull = "on";
+  render->add_option("--cull", cull, choice_help("culling", kCullChoices));
   render->add_option("--background", background, "R,G,B under 8-bit outputs");
   render->add_option("--backend", backend, choice_help("renderer", kBackendChoices));
   std::string variant = "auto";
@@ -86,6 +88,11 @@ int main(int argc, char** argv) {
   info->add_option("path", info_path, "mesh file, or scene:NAME[:RES]")->required();
   info->add_option("--field", info_field, "scalar field");
   info->add_flag("--repair", info_repair, "apply --repair first");
+  std::string info_tf;
+  double info_density = 1.0;
+  info->add_option("--tf", info_tf,
+                   "also report what this transfer function lets --cull drop (preset or file)");
+  info->add_option("--density", info_density, "extinction scale of --tf");
 
   std::string cmp_a, cmp_b;
   auto* compare = app.add_subcommand("compare", "RMSE, max error, PSNR between two images");
@@ -118,6 +125,7 @@ int main(int argc, char** argv) {
       ro.background = parse_colour(background);
       ro.backend = kBackendChoices.parse(backend);
       ro.variant = kVariantChoices.parse(variant);
+      ro.cull = kCullChoices.parse(cull);
       ro.precision = kPrecisionChoices.parse(precision);
       ro.regular_tiles = parse_tiles(tiles);
       ro.assign = kAssignChoices.parse(assign);
@@ -128,7 +136,7 @@ int main(int argc, char** argv) {
       ro.traversal = kTraversalChoices.parse(traversal);
       return run_render(ro);
     }
-    if (*info) return run_info(info_path, info_field, info_repair);
+    if (*info) return run_info(info_path, info_field, info_repair, info_tf, info_density);
     if (*compare) return run_compare(cmp_a, cmp_b);
   } catch (const std::exception& e) {
     log_error(e.what());

@@ -112,7 +112,9 @@ void make_parent(const std::string& path) {
 
 // Everything a rank needs before its first frame.
 struct Setup {
-  TetMesh mesh;
+  TetMesh mesh;    // as loaded
+  TetMesh walked;  // the tets the transfer function can see (--cull on), else empty
+  CullReport cull;
   TransferFunction tf;
   std::unique_ptr<Backend> backend;
   PathChoice path;  // how the backend was chosen (its rates when raced); backend moved out
@@ -142,9 +144,10 @@ void check_frame_memory(const RenderOptions& o, const Setup& s) {
   shape.width = o.width;
   shape.height = o.height;
   shape.devices = s.backend->device_count();
-  shape.vertices = int64_t(s.mesh.vertices.size());
-  shape.tets = int64_t(s.mesh.tets.size());
-  shape.external_faces = int64_t(s.mesh.external_faces.size());
+  const TetMesh& walked = *s.ctx.mesh;
+  shape.vertices = int64_t(walked.vertices.size());
+  shape.tets = int64_t(walked.tets.size());
+  shape.external_faces = int64_t(walked.external_faces.size());
   shape.double_precision = o.precision == Precision::Double;
   shape.opencl = s.backend->name() == "opencl";
   shape.project_all = o.projection == ProjectionScheme::All;
@@ -163,11 +166,26 @@ FrameSettings frame_settings(const RenderOptions& o) {
   return f;
 }
 
+// The walked sub-mesh (render/frame_context.h), timed.
+TetMesh cull_invisible(const TetMesh& mesh, const FrameContext& ctx, CullReport& report) {
+  const auto t0 = Clock::now();
+  TetMesh walked = visible_submesh(mesh, ctx);
+  report.enabled = true;
+  report.visible_tets = int64_t(walked.tets.size());
+  report.boundary_faces = int64_t(walked.external_faces.size());
+  report.build_ms = ms_since(t0);
+  return walked;
+}
+
 // Transfer function, frame context and backend for a loaded mesh (the
 // backend raced on the first frame's view).
 void prepare(const RenderOptions& o, Setup& s) {
   s.tf = load_transfer_function(o.tf);
   s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o));
+  if (o.cull) {
+    s.walked = cull_invisible(s.mesh, s.ctx, s.cull);
+    s.ctx.mesh = &s.walked;
+  }
   s.ctx.camera = fit_camera(s.mesh, o.rotate, o.width, o.height);
   s.path = select_backend(o, s.ctx);
   s.backend = std::move(s.path.backend);
@@ -307,7 +325,19 @@ void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
     config["backend_devices"].push_back(executor.device_name(d));
   config["ranks"] = executor.ranks();
   config["load_ms"] = setup.load_ms;
-  write_json(o.stats, stats_json(config, setup.mesh, stats));
+  nlohmann::json j = stats_json(config, setup.mesh, stats);
+  j["mesh"]["culling"] = cull_json(setup.cull, setup.mesh);
+  write_json(o.stats, j);
+}
+
+// ", 34% of the tets walked" when culling dropped any.
+std::string cull_summary(const CullReport& c, const TetMesh& whole) {
+  if (!c.enabled || c.visible_tets == int64_t(whole.tets.size())) return "";
+  char text[64];
+  std::snprintf(
+      text, sizeof text, ", %.0f%% of the tets walked",
+      whole.tets.empty() ? 0.0 : 100.0 * double(c.visible_tets) / double(whole.tets.size()));
+  return text;
 }
 
 // "rendered 12 frame(s) 512x512 with opencl (2 devices, 2 rank(s)): ..."
@@ -319,8 +349,8 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
   log_info("rendered " + std::to_string(o.frames) + " frame(s) " + std::to_string(o.width) + "x" +
            std::to_string(o.height) + " with " + path_summary(setup.path) + " (" +
            std::to_string(executor.devices()) + " devices, " + std::to_string(executor.ranks()) +
-           " rank(s)), integrator " + integrator_label(o.integrator) + ": " +
-           std::to_string(steps) + " steps, " +
+           " rank(s)), integrator " + integrator_label(o.integrator) +
+           cull_summary(setup.cull, setup.mesh) + ": " + std::to_string(steps) + " steps, " +
            std::to_string(render_ms > 0 ? double(steps) / render_ms / 1e3 : 0.0) +
            " Msteps/s, lost_rays " + std::to_string(lost));
 }

@@ -68,6 +68,11 @@ const ChoiceTable<KernelVariant, 3> kVariantChoices{
      {"lanes", KernelVariant::Lanes, "8 rays a work-item in vector lanes"},
      {"ray", KernelVariant::Ray, "one ray a work-item"}}};
 
+const ChoiceTable<bool, 2> kCullChoices{
+    "--cull",
+    {{"on", true, "walk only the tets the transfer function can see"},
+     {"off", false, "walk every tet a ray crosses"}}};
+
 const ChoiceTable<Precision, 2> kPrecisionChoices{
     "--precision",
     {{"float", Precision::Float, "32-bit traversal and integration"},
@@ -198,6 +203,7 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
               {"backend", backend_used},
               {"variant", kVariantChoices.name(variant)},
               {"calibrate", calibrate},
+              {"cull", kCullChoices.name(cull)},
               {"devices", devices},
               {"precision", kPrecisionChoices.name(precision)},
               {"tiles", tiles_label(regular_tiles)},

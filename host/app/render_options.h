@@ -29,6 +29,7 @@ enum class DeviceWeighting { Equal, Measured };
 
 extern const ChoiceTable<BackendChoice, 4> kBackendChoices;
 extern const ChoiceTable<KernelVariant, 3> kVariantChoices;
+extern const ChoiceTable<bool, 2> kCullChoices;
 extern const ChoiceTable<Precision, 2> kPrecisionChoices;
 extern const ChoiceTable<Assignment, 2> kAssignChoices;
 extern const ChoiceTable<ProjectionScheme, 3> kProjectionChoices;
@@ -50,6 +51,7 @@ struct RenderOptions {
   BackendChoice backend = BackendChoice::Auto;
   KernelVariant variant = KernelVariant::Auto;
   bool calibrate = false;  // race the paths again, not taking the cached choice
+  bool cull = true;        // walk only the tets the transfer function can see
   int devices = 0;         // 0 = backend default
   Precision precision = Precision::Float;
   int regular_tiles = 0;  // --tiles: 0 = adaptive, N = regular:N

@@ -30,6 +30,17 @@ nlohmann::json mesh_json(const TetMesh& mesh) {
               {"dropped_tets", mesh.report.dropped_tets}};
 }
 
+nlohmann::json cull_json(const CullReport& c, const TetMesh& whole) {
+  using nlohmann::json;
+  if (!c.enabled) return json{{"enabled", false}};
+  const double all = double(whole.tets.size());
+  return json{{"enabled", true},
+              {"visible_tets", c.visible_tets},
+              {"visible_fraction", all > 0 ? double(c.visible_tets) / all : 0.0},
+              {"boundary_faces", c.boundary_faces},
+              {"build_ms", c.build_ms}};
+}
+
 nlohmann::json frame_json(const FrameStats& f) {
   using nlohmann::json;
   json devices = json::array();

@@ -37,7 +37,17 @@ struct FrameStats {
   nlohmann::json extra = nlohmann::json::object();  // backend- or study-specific fields
 };
 
+// What --cull did: the sub-mesh the renderers walk and the time to build it.
+struct CullReport {
+  bool enabled = false;
+  int64_t visible_tets = 0;    // tets the transfer function can see
+  int64_t boundary_faces = 0;  // boundary faces of their sub-mesh
+  double build_ms = 0;
+};
+
 nlohmann::json mesh_json(const TetMesh& mesh);
+// {"enabled", "visible_tets", "visible_fraction", "boundary_faces", "build_ms"}
+nlohmann::json cull_json(const CullReport& cull, const TetMesh& whole);
 nlohmann::json frame_json(const FrameStats& frame);
 // {"version":1, "config":..., "mesh":..., "frames":[...], "summary":...}
 nlohmann::json stats_json(const nlohmann::json& config, const TetMesh& mesh,

@@ -206,6 +206,11 @@ void order_spatially(RawMesh& raw, std::vector<PrayTet>& tets, std::vector<size_
 
 }  // namespace
 
+uint64_t next_mesh_id() {
+  static std::atomic<uint64_t> next{1};
+  return next++;
+}
+
 TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
   const size_t nv = raw.vertex_count();
   if (raw.xyz.size() % 3 != 0 || raw.tets.size() % 4 != 0)
@@ -229,9 +234,8 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
       throw InputError(raw.source + ": vertex " + std::to_string(i) +
                        ": scalar is not finite (NaN or Inf)");
 
-  static std::atomic<uint64_t> next_id{1};
   TetMesh mesh;
-  mesh.id = next_id++;
+  mesh.id = next_mesh_id();
   mesh.source = raw.source;
   mesh.field = raw.field;
   MeshReport& rep = mesh.report;

@@ -94,6 +94,9 @@ struct BuildOptions {
   bool lenient = false;
 };
 
+// A fresh TetMesh::id, distinct from every other of this process.
+uint64_t next_mesh_id();
+
 // Validates, reorients, computes adjacency and boundary faces, normalises the
 // scalar.  Throws InputError on anything that would render a wrong picture.
 TetMesh build_mesh(RawMesh raw, const BuildOptions& options = {});

@@ -1,6 +1,8 @@
 #include "render/frame_context.h"
 
+#include "mesh/submesh.h"
 #include "optics/preintegration.h"
+#include "optics/visibility.h"
 
 namespace pray {
 
@@ -20,6 +22,12 @@ FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
   ctx.cutoff = s.cutoff;
   ctx.step_cap = s.step_cap;
   return ctx;
+}
+
+TetMesh visible_submesh(const TetMesh& mesh, const FrameContext& ctx) {
+  const int table =
+      ctx.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED ? ctx.integrator.table_size : 0;
+  return submesh(mesh, visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table)));
 }
 
 }  // namespace pray

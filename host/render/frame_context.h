@@ -24,4 +24,10 @@ struct FrameSettings {
 FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
                                 const FrameSettings& settings);
 
+// The sub-mesh of the tets the context's transfer function can see
+// (optics/visibility.h, mesh/submesh.h), for the renderers to walk instead
+// of `mesh` (--cull on): the same picture up to rounding, fewer steps.
+// Built once per transfer function, not per frame.
+TetMesh visible_submesh(const TetMesh& mesh, const FrameContext& ctx);
+
 }  // namespace pray

@@ -7,6 +7,7 @@
 #include <algorithm>
 
 #include "stability_checks.h"
+#include "test_support.h"
 
 namespace pray {
 namespace {
@@ -82,6 +83,40 @@ TEST_P(Stability, PlaneWalksInCirclesStopAtTheLoop) {
                                                  PRAY_TRAVERSAL_PLANE, Precision::Float);
     EXPECT_LE(*std::max_element(p.buffers.steps.begin(), p.buffers.steps.end()), 2 * longest + 64)
         << b->name() << ": " << p.counters.lost_rays << " lost rays";
+  }
+}
+
+// Culling (--cull on, render/frame_context.h visible_submesh) on every case,
+// with transfer functions that hide most of it: a threshold and thin bands
+// on an empty background.  The walked sub-mesh's boundary faces (between a
+// visible and a culled tet) meet the case's ties, slivers and re-entries;
+// the picture must stay the whole mesh's, with no lost ray.
+TEST_P(Stability, CullingKeepsThePicture) {
+  const Case base = stability::cases()[GetParam()];
+  SCOPED_TRACE(base.name + ": " + base.what);
+  const TetMesh mesh = base.mesh();
+  const std::string dir = test::temp_dir("stability-cull");
+  const std::string tfs[] = {
+      test::write_file(dir + "/threshold.txt", "0 0 0 0 0\n0.55 0 0 1 0\n0.7 0 1 0 3\n1 1 0 0 6\n"),
+      test::write_file(dir + "/bands.txt",
+                       "0.238 0 0 0 0\n0.25 0.1 0.4 1 40\n0.262 0 0 0 0\n0.738 0 0 0 0\n"
+                       "0.75 1 0.3 0.1 40\n0.762 0 0 0 0\n")};
+  auto cl = make_opencl_backend(OpenClOptions{});
+  for (const std::string& tf : tfs) {
+    Case c = base;
+    c.tf = tf;
+    FrameSpec spec;
+    spec.density = c.density;
+    const TetMesh walked =
+        visible_submesh(mesh, make_frame_context(mesh, load_transfer_function(tf), spec));
+    const FrameResult whole = stability::render_case(*cl, c, mesh, PRAY_INTEGRATOR_AUTO,
+                                                     PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+    const FrameResult culled = stability::render_case(*cl, c, walked, PRAY_INTEGRATOR_AUTO,
+                                                      PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+    EXPECT_EQ(culled.counters.lost_rays, 0) << tf;
+    EXPECT_LE(culled.counters.steps, whole.counters.steps) << tf;
+    const auto e = stability::image_error(culled.buffers.image, whole.buffers.image);
+    EXPECT_LE(e.rmse, 1e-5) << tf;
   }
 }
 

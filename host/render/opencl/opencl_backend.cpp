@@ -181,9 +181,13 @@ class OpenClBackend final : public Backend {
 
     guard([&] {
       if (mesh_id_ != mesh.id) {  // once per run (per mesh)
-        tets_ =
-            cl::Buffer(devices_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                       mesh.tets.size() * sizeof(PrayTet), const_cast<PrayTet*>(mesh.tets.data()));
+        // A mesh with no tets (everything culled) still gets a buffer: no
+        // kernel reads it, but OpenCL has no empty buffers.
+        static const PrayTet kNone{};
+        const PrayTet* data = mesh.tets.empty() ? &kNone : mesh.tets.data();
+        tets_ = cl::Buffer(devices_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                           std::max<size_t>(mesh.tets.size(), 1) * sizeof(PrayTet),
+                           const_cast<PrayTet*>(data));
         mesh_id_ = mesh.id;
       }
       return 0;
