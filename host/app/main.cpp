@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   render->add_option("--projection", projection,
                      choice_help("boundary face projection", kProjectionChoices));
   render->add_option("--cost", cost, choice_help("per-pixel cost estimate", kCostChoices));
+  std::string estimate = "warp";
+  render->add_option("--estimate", estimate, choice_help("next frame's cost", kEstimateChoices));
   render->add_option("--device-weights", device_weights,
                      choice_help("device speeds of the LPT", kDeviceWeightChoices));
   render->add_option(
@@ -131,7 +133,8 @@ int main(int argc, char** argv) {
       ro.assign = kAssignChoices.parse(assign);
       ro.projection = kProjectionChoices.parse(projection);
       ro.cost = kCostChoices.parse(cost);
-      ro.device_weights = kDeviceWeightChoices.parse(device_weights);
+      ro.warp_estimate = kEstimateChoices.parse(estimate);
+      parse_device_weights(device_weights, ro);
       ro.integrator = parse_integrator(integrator, tolerance);
       ro.traversal = kTraversalChoices.parse(traversal);
       return run_render(ro);

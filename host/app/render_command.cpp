@@ -24,6 +24,7 @@
 #include "render/backend.h"
 #include "render/calibration.h"
 #include "render/frame_context.h"
+#include "render/projection.h"
 #include "render/render_memory.h"
 #include "schedule/schedule.h"
 #include "util/error.h"
@@ -224,12 +225,32 @@ PlannerOptions planner_options(const RenderOptions& o) {
   po.assignment = o.assign;
   po.seed = o.seed;
   po.measure = o.cost;
+  if (!o.warp_estimate) po.warp_points = 0;
   po.virtual_devices = o.virtual_devices;
   return po;
 }
 
-MeasuredFrame measured(const FrameBuffers& b) {
-  return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
+// Each device's throughput in a frame: the measured cost of its tiles (the
+// units the LPT balances: steps plus one a pixel) a millisecond of its
+// render time, normalised over every device of every rank at once.
+std::vector<double> measured_weights(const FramePlan& plan, const FrameObservation& seen,
+                                     const FrameCounters& counters) {
+  const std::vector<double> work = device_loads(plan.assignment, seen.measured_costs);
+  std::vector<double> ms(work.size(), 0.0);
+  for (const auto& d : counters.devices)
+    if (d.device >= 0 && size_t(d.device) < ms.size()) ms[size_t(d.device)] = d.render_ms;
+  return throughput_weights(work, ms);
+}
+
+// What the planner learns from a frame: its per-pixel costs and, for the
+// warped estimate, its camera and the depths where its rays entered.
+// The depths only when the planner will warp (it balances several devices).
+MeasuredFrame measured(const FrameBuffers& b, const FrameContext& ctx, bool warp,
+                       std::vector<float>& depth) {
+  if (!warp) return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
+  entry_depths(*ctx.mesh, ctx.camera, b.entry, depth);
+  return {b.image.width,   b.image.height, b.steps.data(), b.path.data(),
+          b.status.data(), &ctx.camera,    depth.data()};
 }
 
 // stats.json's record of frame f: what the plan chose, what the frame
@@ -361,6 +382,17 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
   FramePlanner planner(planner_options(o));
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
+  std::vector<float> entry_depth;
+  const bool warp = o.warp_estimate && std::max(executor.devices(), o.virtual_devices) > 1;
+  // Relative device speeds for the LPT: none (equal), the given ones, or
+  // from each frame's measured throughput of all devices of all ranks.
+  std::vector<double> weights;
+  if (o.device_weights == DeviceWeighting::Given) {
+    if (o.given_weights.size() != size_t(executor.devices()))
+      throw InputError("--device-weights: " + std::to_string(o.given_weights.size()) +
+                       " speeds for " + std::to_string(executor.devices()) + " devices");
+    weights = o.given_weights;
+  }
   ProgressBar progress(o.frames, !o.quiet);
   if (!o.out.empty()) make_parent(o.out);
   if (!o.stats.empty()) make_parent(o.stats);
@@ -371,9 +403,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
     ctx.camera = fit_camera(setup.mesh, angles, o.width, o.height);
 
     const FramePlan& plan =
-        planner.plan(o.width, o.height, executor.devices(),
-                     o.device_weights == DeviceWeighting::Measured ? executor.device_weights()
-                                                                   : std::vector<double>{});
+        planner.plan(o.width, o.height, executor.devices(), weights, &ctx.camera);
     ctx.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
 
     buffers.resize(o.width, o.height);
@@ -381,8 +411,13 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
     ExchangeTimes exchange;
     executor.render(ctx, f, plan, buffers, counters, exchange);
 
-    const FrameObservation seen = planner.observe(measured(buffers), ctx.camera.scale);
+    const auto t_observe = Clock::now();
+    const FrameObservation seen =
+        planner.observe(measured(buffers, ctx, warp, entry_depth), ctx.camera.scale);
+    if (o.device_weights == DeviceWeighting::Measured)
+      weights = measured_weights(plan, seen, counters);
     FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);
+    fs.extra["observe_ms"] = ms_since(t_observe);
     fs.times.total = ms_since(t_frame);
 
     write_frame(o, f, buffers.image, fs);

@@ -1,5 +1,6 @@
 #include "app/render_options.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -73,6 +74,11 @@ const ChoiceTable<bool, 2> kCullChoices{
     {{"on", true, "walk only the tets the transfer function can see"},
      {"off", false, "walk every tet a ray crosses"}}};
 
+const ChoiceTable<bool, 2> kEstimateChoices{
+    "--estimate",
+    {{"warp", true, "the last frame's costs moved with the camera"},
+     {"last", false, "the last frame's costs where they were"}}};
+
 const ChoiceTable<Precision, 2> kPrecisionChoices{
     "--precision",
     {{"float", Precision::Float, "32-bit traversal and integration"},
@@ -94,10 +100,11 @@ const ChoiceTable<CostMeasure, 2> kCostChoices{
     {{"steps", CostMeasure::Steps, "tetrahedron steps of each pixel's ray"},
      {"path", CostMeasure::Path, "length of each pixel's ray inside the mesh"}}};
 
-const ChoiceTable<DeviceWeighting, 2> kDeviceWeightChoices{
+const ChoiceTable<DeviceWeighting, 3> kDeviceWeightChoices{
     "--device-weights",
     {{"equal", DeviceWeighting::Equal, "every device as fast"},
-     {"measured", DeviceWeighting::Measured, "each device's throughput in the last frame"}}};
+     {"measured", DeviceWeighting::Measured, "each device's throughput in the last frame"},
+     {"W1,W2,...", DeviceWeighting::Given, "the devices' relative speeds, one a device"}}};
 
 const ChoiceTable<int, 2> kTraversalChoices{
     "--traversal",
@@ -153,6 +160,18 @@ int parse_tiles(const std::string& text) {
   const int n = parse_int("--tiles", text.substr(8));
   if (n < 1 || n > 1024) throw InputError("--tiles: regular:N needs 1 <= N <= 1024");
   return n;
+}
+
+void parse_device_weights(const std::string& text, RenderOptions& o) {
+  if (text.find_first_of("0123456789") == std::string::npos) {
+    o.device_weights = kDeviceWeightChoices.parse(text);
+    return;
+  }
+  const size_t n = size_t(std::count(text.begin(), text.end(), ',')) + 1;
+  o.given_weights = parse_numbers("--device-weights", text, n);
+  for (const double w : o.given_weights)
+    if (!(w > 0)) throw InputError("--device-weights: speeds must be > 0");
+  o.device_weights = DeviceWeighting::Given;
 }
 
 std::string tiles_label(int regular_tiles) {
@@ -211,7 +230,10 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
               {"assign", kAssignChoices.name(assign)},
               {"projection", kProjectionChoices.name(projection)},
               {"cost", kCostChoices.name(cost)},
-              {"device_weights", kDeviceWeightChoices.name(device_weights)},
+              {"device_weights", device_weights == DeviceWeighting::Given
+                                     ? json(given_weights)
+                                     : json(kDeviceWeightChoices.name(device_weights))},
+              {"estimate", kEstimateChoices.name(warp_estimate)},
               {"integrator", integrator_label(integrator)},
               {"traversal", kTraversalChoices.name(traversal)},
               {"tolerance", integrator.tolerance},

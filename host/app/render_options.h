@@ -8,6 +8,7 @@
 #include <array>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "app/choices.h"
 #include "render/frame.h"
@@ -23,18 +24,19 @@ enum class BackendChoice { Auto, OpenCl, Cpu, Reference };
 // or one ray a work-item; auto: whichever the race (--backend auto) or the
 // backend's default (lanes) picks.
 enum class KernelVariant { Auto, Lanes, Ray };
-// --device-weights: LPT with equal devices, or with each device's measured
-// throughput of the last frame.
-enum class DeviceWeighting { Equal, Measured };
+// --device-weights: LPT with equal devices, with each device's measured
+// throughput of the last frame, or with the given relative speeds.
+enum class DeviceWeighting { Equal, Measured, Given };
 
 extern const ChoiceTable<BackendChoice, 4> kBackendChoices;
 extern const ChoiceTable<KernelVariant, 3> kVariantChoices;
 extern const ChoiceTable<bool, 2> kCullChoices;
+extern const ChoiceTable<bool, 2> kEstimateChoices;
 extern const ChoiceTable<Precision, 2> kPrecisionChoices;
 extern const ChoiceTable<Assignment, 2> kAssignChoices;
 extern const ChoiceTable<ProjectionScheme, 3> kProjectionChoices;
 extern const ChoiceTable<CostMeasure, 2> kCostChoices;
-extern const ChoiceTable<DeviceWeighting, 2> kDeviceWeightChoices;
+extern const ChoiceTable<DeviceWeighting, 3> kDeviceWeightChoices;
 extern const ChoiceTable<int, 2> kTraversalChoices;   // PRAY_TRAVERSAL_*
 extern const ChoiceTable<int, 5> kIntegratorChoices;  // PRAY_INTEGRATOR_* (":K", ":N" apart)
 
@@ -60,6 +62,8 @@ struct RenderOptions {
   ProjectionScheme projection = ProjectionScheme::Quadtree;
   CostMeasure cost = CostMeasure::Steps;  // per-pixel cost of the estimate
   DeviceWeighting device_weights = DeviceWeighting::Equal;
+  std::vector<double> given_weights;  // --device-weights W1,W2,...: one per device
+  bool warp_estimate = true;          // --estimate warp | last
   IntegratorConfig integrator;
   int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   int virtual_devices = 0;
@@ -82,6 +86,8 @@ ViewAngles parse_angles(const std::string& text);
 std::array<float, 3> parse_colour(const std::string& text);
 IntegratorConfig parse_integrator(const std::string& text, double tolerance);
 int parse_tiles(const std::string& text);  // "adaptive" -> 0, "regular:N" -> N
+// "equal", "measured" or "W1,W2,..." (positive speeds) into the options.
+void parse_device_weights(const std::string& text, RenderOptions& options);
 void validate(RenderOptions& options);
 
 // "auto", "linear:4", "preintegrated:256", ... as --integrator takes it.

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <utility>
 
+#include "plan/estimate_warp.h"
 #include "schedule/schedule.h"
 #include "shared/types.h"
 #include "tiling/regular.h"
@@ -16,6 +18,26 @@ namespace {
 // The per-pixel base cost of the estimate (ray set-up, projection): one
 // step's worth, so that empty regions still weigh their pixels.
 constexpr double kBasePixelCost = 1.0;
+
+// Tiles a device gets on the first frame, which has no estimate to balance
+// with; W0 (eq. 4.1) is the mean of these leaves' costs on every frame after.
+constexpr int kFirstTilesPerDevice = 4;
+
+// Enough tiles: Makespan (LPT) on the leaves' estimated costs leaves at most
+// `target` imbalance (eq. 4.10) over `devices` devices.  One device is
+// always balanced; a leaf costing more than a device may carry is never.
+BalanceTest balance_test(int devices, double target) {
+  return [devices, target](const std::vector<double>& costs) {
+    if (devices <= 1) return true;
+    if (costs.size() < size_t(devices)) return false;
+    double total = 0, largest = 0;
+    for (const double c : costs) total += c, largest = std::max(largest, c);
+    const double mean = total / devices;
+    // the device with the largest leaf finishes no earlier than it
+    if (largest > mean / (1 - target)) return false;
+    return load_imbalance(device_loads(assign_makespan(costs, devices), costs)) <= target;
+  };
+}
 
 std::vector<double> tile_costs(const std::vector<Tile>& tiles, const CostModel& model) {
   std::vector<double> c;
@@ -36,23 +58,35 @@ double coefficient_of_variation(const std::vector<double>& v) {
 }
 
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
-                                    const std::vector<double>& weights) {
+                                    const std::vector<double>& weights, const Camera* camera) {
   const bool have_estimate =
       !estimate_.empty() && estimate_.width() == width && estimate_.height() == height;
-  const CostModel model{have_estimate ? &estimate_ : nullptr, kBasePixelCost};
-  FramePlan p;
   auto t0 = Clock::now();
+  used_ = have_estimate ? &estimate_ : nullptr;
+  // One device needs no balance: then the warp would only cost time.
+  const bool balancing = std::max(devices, options_.virtual_devices) > 1;
+  if (have_estimate && balancing && camera && have_camera_ && options_.warp_points > 0 &&
+      camera->width == width && camera->height == height) {
+    warp_costs(estimate_.values(), depth_.data(), path_.data(), camera_, *camera,
+               options_.warp_points, scratch_);
+    warped_.refill(width, height, [&](size_t i) { return scratch_[i]; });
+    used_ = &warped_;
+  }
+  const CostModel model{used_, kBasePixelCost};
+  FramePlan p;
   if (options_.adaptive) {
     const bool same_screen = decomposition_ && decomposition_->tree.node_count() > 0 &&
                              decomposition_->tree.node(0).rect.x1 == width &&
                              decomposition_->tree.node(0).rect.y1 == height;
+    const int balanced_devices = std::max(devices, options_.virtual_devices);
     if (have_estimate && same_screen) {
       decomposition_ = std::make_unique<Decomposition>(
-          adapt(decomposition_->tree, model, options_.p, initial_leaves_));
+          adapt(decomposition_->tree, model, options_.p, initial_leaves_,
+                balance_test(balanced_devices, options_.balance_target)));
       p.critical_w = decomposition_->critical_w;
-    } else {  // first frame: full tree, all costs 1, at least one tile per device
+    } else {  // first frame: full tree, all costs 1, a few tiles per device
       decomposition_ = std::make_unique<Decomposition>(first_decomposition(
-          width, height, std::max(devices, options_.virtual_devices), 4, options_.min_side));
+          width, height, balanced_devices, 1, options_.min_side, kFirstTilesPerDevice));
       initial_leaves_ = int(decomposition_->tiles.size());
     }
     p.tiles = decomposition_->tiles;
@@ -86,8 +120,10 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
   else
     actual.refill(w, h, [&](size_t i) { return double(frame.path[i]) * pixels_per_unit; });
   FrameObservation o;
-  const double err = estimate_error(estimate_, actual);
-  if (err >= 0) o.estimate_error = err;
+  if (used_) {
+    const double err = estimate_error(*used_, actual);
+    if (err >= 0) o.estimate_error = err;
+  }
 
   const CostModel measured{&actual, kBasePixelCost};
   o.measured_costs = tile_costs(plan_.tiles, measured);
@@ -116,6 +152,15 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
     }
   }
   std::swap(estimate_, spare_);
+  have_camera_ = frame.camera && frame.path;
+  if (have_camera_) {
+    camera_ = *frame.camera;
+    path_.assign(frame.path, frame.path + size_t(w) * size_t(h));
+    if (frame.entry_depth)
+      depth_.assign(frame.entry_depth, frame.entry_depth + size_t(w) * size_t(h));
+    else
+      depth_.assign(size_t(w) * size_t(h), std::numeric_limits<float>::quiet_NaN());
+  }
   ++frames_;
   return o;
 }

@@ -18,6 +18,7 @@
 #include "tiling/cost_map.h"
 #include "tiling/quadtree.h"
 #include "tiling/tile.h"
+#include "view/camera.h"
 
 namespace pray {
 
@@ -28,7 +29,15 @@ struct PlannerOptions {
   Assignment assignment = Assignment::Makespan;
   uint64_t seed = 1;
   CostMeasure measure = CostMeasure::Steps;
-  int min_side = 4;         // smallest tile side of the quadtree
+  int min_side = 4;  // smallest tile side of the quadtree
+  // The adjustment stops splitting once Makespan on the estimated tile costs
+  // leaves at most this imbalance (eq. 4.10) over the devices (and the
+  // virtual devices): the fewest tiles that balance.  The measured imbalance
+  // adds the estimate's error.
+  double balance_target = 0.01;
+  // The estimate follows the camera (plan/estimate_warp.h), with this many
+  // points along each ray; 0: the last frame's costs where they were.
+  int warp_points = 4;
   int virtual_devices = 0;  // > 0: also report the imbalance of P devices
 };
 
@@ -41,7 +50,7 @@ struct FramePlan {
   std::optional<double> critical_w;
   std::optional<int> quadtree_height;
   int rounds = 0;  // rounds of the literal critical-value loop this plan stands for
-  double decomposition_ms = 0, distribution_ms = 0;
+  double decomposition_ms = 0, distribution_ms = 0;  // decomposition: with the warp
 };
 
 // What a rendered frame measured, per pixel, as the planner reads it (views
@@ -51,6 +60,10 @@ struct MeasuredFrame {
   const uint32_t* steps = nullptr;  // tetrahedron steps of the pixel's ray
   const float* path = nullptr;      // world length of the ray inside the mesh
   const uint8_t* status = nullptr;  // PRAY_RAY_* bits (shared/types.h)
+  // For the warped estimate: the camera of the frame and the depth at which
+  // each pixel's ray entered (NaN where unknown); null: not warped.
+  const Camera* camera = nullptr;
+  const float* entry_depth = nullptr;
 };
 
 struct FrameObservation {
@@ -69,8 +82,10 @@ class FramePlanner {
   explicit FramePlanner(const PlannerOptions& options) : options_(options) {}
 
   // Tiles and their assignment to `devices` devices with relative speeds
-  // `weights` (empty: equal).
-  const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights);
+  // `weights` (empty: equal).  With `camera` (the frame's), the estimate is
+  // the last frame's costs warped to it.
+  const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,
+                        const Camera* camera = nullptr);
 
   // After rendering: the frame's per-pixel costs become the next estimate.
   // `pixels_per_unit` converts path lengths to pixel units (--cost path).
@@ -82,8 +97,15 @@ class FramePlanner {
   PlannerOptions options_;
   FramePlan plan_;
   std::unique_ptr<Decomposition> decomposition_;
-  CostMap estimate_;  // raw per-pixel cost of the previous frame
-  CostMap spare_;     // the one before: storage for the next observation
+  CostMap estimate_;               // raw per-pixel cost of the previous frame
+  CostMap spare_;                  // the one before: storage for the next observation
+  CostMap warped_;                 // estimate_ warped to this frame's camera
+  const CostMap* used_ = nullptr;  // the estimate this frame was planned with
+  // what the warp needs of the previous frame
+  std::vector<float> depth_, path_;
+  Camera camera_;
+  bool have_camera_ = false;
+  std::vector<double> scratch_;
   int frames_ = 0;
   int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
 };

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <thread>
 
 #include "tiling/quadtree.h"
 #include "util/kernel_math.h"
+#include "util/parallel.h"
 #include "util/timer.h"
 
 namespace pray {
@@ -186,6 +189,39 @@ void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
                   height, g.whole);
   }
   g.projection_ms = ms_since(t0);
+}
+
+void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<int32_t>& entry,
+                  std::vector<float>& depth) {
+  const int width = camera.width, height = camera.height;
+  depth.assign(entry.size(), std::numeric_limits<float>::quiet_NaN());
+  std::vector<double> sv;
+  screen_vertices(mesh, camera, sv);
+  const size_t workers = height >= 256 ? 4 : 1;
+  run_on_threads(workers, [&](size_t w) {
+    for (int row = int(w); row < height; row += int(workers))
+      for (int col = 0; col < width; ++col) {
+        const size_t i = size_t(row) * size_t(width) + size_t(col);
+        const int32_t code = entry[i];
+        if (code < 0 || size_t(code >> 2) >= mesh.tets.size()) continue;
+        const PrayTet& t = mesh.tets[size_t(code >> 2)];
+        const double* q[3];
+        for (int k = 0; k < 3; ++k)
+          q[k] = &sv[4 * size_t(t.v[pray_face_local_vertex(code & 3, k)])];
+        // Barycentric weights of the pixel centre in the face's screen triangle.
+        const double px = camera.pixel_x(col), py = camera.pixel_y(row);
+        const double ax = q[1][0] - q[0][0], ay = q[1][1] - q[0][1];
+        const double bx = q[2][0] - q[0][0], by = q[2][1] - q[0][1];
+        const double det = ax * by - bx * ay;
+        if (!(std::fabs(det) > 0)) {  // seen edge-on
+          depth[i] = float((q[0][2] + q[1][2] + q[2][2]) / 3);
+          continue;
+        }
+        const double b1 = ((px - q[0][0]) * by - bx * (py - q[0][1])) / det;
+        const double b2 = (ax * (py - q[0][1]) - (px - q[0][0]) * ay) / det;
+        depth[i] = float(q[0][2] + b1 * (q[1][2] - q[0][2]) + b2 * (q[2][2] - q[0][2]));
+      }
+  });
 }
 
 template void prepare_frame_geometry<float>(const FrameContext&, std::vector<float>&,

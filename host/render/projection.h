@@ -71,6 +71,13 @@ template <class Real>
 void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
                             FrameGeometry<Real>& geometry);
 
+// The depth at which each pixel's ray first enters the mesh: the plane of
+// its entry face (FrameBuffers::entry, a face code or -1) at the pixel
+// centre, or NaN where no ray entered.  From the mesh and camera alone, so
+// the master can compute it for any frame it holds the entry faces of.
+void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<int32_t>& entry,
+                  std::vector<float>& depth);
+
 // Projects the candidate faces into `region`: only pixels inside the region
 // are written (so a face spanning several tiles is never projected twice).
 template <class Real>

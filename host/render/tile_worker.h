@@ -7,8 +7,11 @@
 // quadrature loop).
 #pragma once
 
+#include <thread>
+
 #include "render/frame.h"
 #include "render/projection.h"
+#include "util/fault.h"
 #include "util/kernel_math.h"
 #include "util/parallel.h"
 #include "util/timer.h"
@@ -69,9 +72,11 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
       device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.quadtree, candidates);
       projection_ms += ms_since(p0);
     }
+    const bool slow = fault_injected("slow", int(d), -1);  // test hook, util/fault.h
     for (size_t k = 0; k < device_tiles[d].size(); ++k) {
       const Tile& tile = tiles[size_t(device_tiles[d][k])];
       if (tile.empty()) continue;
+      const auto tile_start = Clock::now();
       ++rep.tiles;
       if (!project_all && candidates[k].empty()) continue;  // no ray enters: left as cleared
       const EntryLists<Real>* src = &whole;
@@ -104,6 +109,9 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
           partial[d].exact_pieces += r.exact_pieces;
         }
       }
+      if (slow)
+        std::this_thread::sleep_for(
+            std::chrono::duration<double, std::milli>(ms_since(tile_start)));
     }
     rep.projection_ms = projection_ms;
     rep.render_ms = ms_since(start);

@@ -16,7 +16,28 @@ std::vector<std::vector<int>> assign_makespan(const std::vector<double>& costs, 
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return costs[size_t(a)] > costs[size_t(b)]; });
-  // R: devices by increasing finishing time; each tile goes to the first.
+  std::vector<double> speed(m, 1.0);
+  bool equal = true;
+  for (size_t d = 0; d < m && d < weights.size(); ++d) {
+    if (weights[d] > 0) speed[d] = weights[d];
+    equal = equal && speed[d] == speed[0];
+  }
+  std::vector<double> load(m, 0.0);
+  if (!equal) {
+    // Unequal devices: each tile to the device that would finish first
+    // with it, (load + cost) / speed; ties to the lower index.
+    for (const int tile : order) {
+      const double c = costs[size_t(tile)];
+      size_t best = 0;
+      for (size_t d = 1; d < m; ++d)
+        if ((load[d] + c) / speed[d] < (load[best] + c) / speed[best]) best = d;
+      out[best].push_back(tile);
+      load[best] += c;
+    }
+    return out;
+  }
+  // Equal devices: the one that finishes first with a tile is the least
+  // loaded.  R: devices by increasing load; each tile goes to the first.
   struct Slot {
     double finish;
     size_t device;
@@ -25,17 +46,33 @@ std::vector<std::vector<int>> assign_makespan(const std::vector<double>& costs, 
     }
   };
   std::priority_queue<Slot, std::vector<Slot>, std::greater<Slot>> r;
-  std::vector<double> load(m, 0.0);
   for (size_t d = 0; d < m; ++d) r.push({0.0, d});
   for (const int tile : order) {
     Slot s = r.top();
     r.pop();
     out[s.device].push_back(tile);
     load[s.device] += costs[size_t(tile)];
-    const double w = s.device < weights.size() && weights[s.device] > 0 ? weights[s.device] : 1.0;
-    r.push({load[s.device] / w, s.device});
+    r.push({load[s.device], s.device});
   }
   return out;
+}
+
+std::vector<double> throughput_weights(const std::vector<double>& work,
+                                       const std::vector<double>& ms) {
+  std::vector<double> rate(work.size(), 0.0);
+  double sum = 0;
+  int known = 0;
+  for (size_t d = 0; d < work.size(); ++d) {
+    if (d < ms.size() && ms[d] > 0 && work[d] > 0) {
+      rate[d] = work[d] / ms[d];
+      sum += rate[d];
+      ++known;
+    }
+  }
+  if (known == 0) return std::vector<double>(work.size(), 1.0);
+  const double mean = sum / known;
+  for (double& r : rate) r = r > 0 ? r / mean : 1.0;  // a device that did nothing: average
+  return rate;
 }
 
 std::vector<std::vector<int>> assign_random(size_t tiles, int devices, uint64_t seed) {

@@ -14,15 +14,24 @@ namespace pray {
 // How tiles are assigned: Makespan (LPT) or the random baseline.
 enum class Assignment { Makespan, Random };
 
-// Tiles (by index into costs) per device.  weights[d] is device d's relative
-// speed (empty = all 1): LPT then minimises the finishing time load/weight.
-// Deterministic: ties go to the lower device index, equal costs keep order.
+// Tiles (by index into costs) per device: Graham's LPT, each tile in
+// decreasing cost to the device that would finish first with it.
+// weights[d] is device d's relative speed (empty = all 1): a device's
+// finishing time is load / weight.  Deterministic: ties go to the lower
+// device index, equal costs keep their order.
 std::vector<std::vector<int>> assign_makespan(const std::vector<double>& costs, int devices,
                                               const std::vector<double>& weights = {});
 
 // Tiles shuffled with `seed`, then dealt round-robin (the "traditional
 // parallel raycast" of section 5.1).
 std::vector<std::vector<int>> assign_random(size_t tiles, int devices, uint64_t seed);
+
+// Relative speeds of devices from what each did in a frame (work units and
+// milliseconds): rates normalised to mean 1 over all devices at once (a
+// rank's devices are not normalised among themselves, so a slower node
+// stays slower); a device with no measurement gets 1.
+std::vector<double> throughput_weights(const std::vector<double>& work,
+                                       const std::vector<double>& ms);
 
 // Sum of costs per device.
 std::vector<double> device_loads(const std::vector<std::vector<int>>& assignment,

@@ -28,6 +28,9 @@ double estimate_error(const CostMap& estimated, const CostMap& actual) {
     if (a[i] > 0) {
       sum += std::fabs(e[i] - a[i]) / a[i];
       ++n;
+    } else if (e[i] >= kPredictedBusy) {  // predicted busy, came out empty: a full miss
+      sum += 1;
+      ++n;
     }
   return n ? sum / double(n) : -1;
 }

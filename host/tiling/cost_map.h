@@ -58,8 +58,11 @@ class CostMap {
   std::vector<double> integral_;  // (width+1) x (height+1) summed-area table
 };
 
-// Mean over pixels with actual cost > 0 of |estimated - actual| / actual.
-// Null (negative) when sizes differ or no pixel has a cost.
+// Mean per-pixel relative error of an estimate: |estimated - actual| / actual
+// over the pixels whose actual cost is > 0, and 1 (a full miss) for each
+// pixel estimated at >= kPredictedBusy that came out empty.  Negative when
+// sizes differ or no pixel counts.
+constexpr double kPredictedBusy = 0.5;  // half a step (or half a pixel of path)
 double estimate_error(const CostMap& estimated, const CostMap& actual);
 
 }  // namespace pray

@@ -172,19 +172,33 @@ struct DepthCounts {
 
 }  // namespace
 
-Decomposition first_decomposition(int width, int height, int devices, int min_depth, int min_side) {
-  // At least one tile per device (4.1.1); we ask for 16, so that Makespan
-  // has room to balance and W0 (eq. 4.1) scales with the machine.
+Decomposition first_decomposition(int width, int height, int devices, int min_depth, int min_side,
+                                  int tiles_per_device) {
+  // At least one tile per device (4.1.1); a few more give Makespan room on a
+  // first frame that has no estimate.
   int depth = min_depth;
-  while ((int64_t(1) << (2 * depth)) < 16 * int64_t(devices) && depth < 12) ++depth;
+  while ((int64_t(1) << (2 * depth)) < int64_t(tiles_per_device) * int64_t(devices) && depth < 12)
+    ++depth;
   return finish(Quadtree::full(width, height, depth, min_side));
 }
 
-Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, int leaves0) {
+namespace {
+
+std::vector<double> leaf_costs(const Quadtree& tree) {
+  std::vector<double> c;
+  for (const int i : tree.leaves()) c.push_back(tree.node(i).cost);
+  return c;
+}
+
+}  // namespace
+
+Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, int leaves0,
+                    const BalanceTest& balanced) {
   Quadtree tree = previous;
   tree.update_costs(model);
   const double w0 = tree.node(0).cost / double(std::max(1, leaves0));  // eq. (4.1)
   tree.rearrange(w0, model);
+  const auto accepted = [&] { return balanced && balanced(leaf_costs(tree)); };
 
   // Splittable leaves by cost (max first) and the leaf depth histogram.
   using Entry = std::pair<double, int>;
@@ -203,8 +217,8 @@ Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, 
   const int64_t last_round = int64_t(std::ceil(w0)) - 1;
   int64_t j = 0;
   double w = w0;
-  bool found = false;
-  while (!heap.empty()) {
+  bool found = accepted();
+  while (!found && !heap.empty()) {
     const double c_max = heap.top().first;
     // The next round that changes the tree: first j* > j with w0 - j* < c_max.
     const int64_t jstar = std::max<int64_t>(j + 1, int64_t(std::floor(w0 - c_max)) + 1);
@@ -234,7 +248,8 @@ Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, 
     }
     j = jstar;
     w = wstar;
-    if (displacement(wstar) >= p * before) {  // eq. (4.9): critical value
+    // eq. (4.9), or with a balance test: the first tree that balances
+    if (balanced ? accepted() : displacement(wstar) >= p * before) {
       found = true;
       break;
     }
@@ -250,10 +265,11 @@ Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, 
 }
 
 double literal_critical_value(Quadtree& tree, const CostModel& model, double p, int leaves0,
-                              int64_t max_rounds) {
+                              int64_t max_rounds, const BalanceTest& balanced) {
   tree.update_costs(model);
   double w = tree.node(0).cost / double(std::max(1, leaves0));
   tree.rearrange(w, model);
+  if (balanced && balanced(leaf_costs(tree))) return w;
   double prev = density_displacement(w, tree.height(), tree.generational_difference());
   for (int64_t j = 1; j < max_rounds; ++j) {
     const double next_w = w - 1;
@@ -264,7 +280,8 @@ double literal_critical_value(Quadtree& tree, const CostModel& model, double p, 
         density_displacement(next_w, trial.height(), trial.generational_difference());
     tree = std::move(trial);
     w = next_w;
-    if (now >= p * prev) break;  // eq. (4.9)
+    // eq. (4.9), or with a balance test: the first tree that balances
+    if (balanced ? balanced(leaf_costs(tree)) : now >= p * prev) break;
     prev = now;
   }
   return w;

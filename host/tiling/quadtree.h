@@ -21,6 +21,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "tiling/cost_map.h"
@@ -94,23 +95,33 @@ struct Decomposition {
   int rounds = 0;              // rounds j of the literal loop this stands for
 };
 
+// Whether a tree's leaves, as tiles, are enough to balance the devices
+// (plan/ answers it with the schedule's LPT; tiling does not know devices).
+// Asked with the leaves' estimated costs.
+using BalanceTest = std::function<bool(const std::vector<double>& leaf_costs)>;
+
 // Section 4.1.1 for one frame: the previous frame's tree re-costed with the
 // new estimate, then the critical value adjustment with parameter p.
 // W0 (eq. 4.1) is the mean leaf cost of the *initial* quadtree, `leaves0`
-// leaves (the first frame's full tree): taking the mean over the previous
-// frame's leaves instead deepens the tree every frame (each critical tree has
-// smaller leaves, so a smaller W0, so a deeper next tree) until every tile is
-// minimal — see docs/algorithms.md.
-Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, int leaves0);
-// First frame: a full tree with at least 16 leaves per device (and depth
-// >= min_depth), all costs 1.
+// leaves: taking the mean over the previous frame's leaves instead deepens
+// the tree every frame (each critical tree has smaller leaves, so a smaller
+// W0, so a deeper next tree) until every tile is minimal — see
+// docs/algorithms.md.  With `balanced`, the adjustment stops at the first
+// round whose tree the test accepts instead of where eq. (4.9) fires ("as
+// few areas as possible": lowering W further only adds tiles; eq. 4.9 alone
+// splits on to the minimum tile or stops before the devices balance).
+Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, int leaves0,
+                    const BalanceTest& balanced = {});
+// First frame: a full tree with at least `tiles_per_device` leaves per
+// device (and depth >= min_depth), all costs 1.
 Decomposition first_decomposition(int width, int height, int devices, int min_depth = 4,
-                                  int min_side = 4);
+                                  int min_side = 4, int tiles_per_device = 16);
 
-// The literal loop of section 4.1.1 (W decremented by 1), for tests on small
-// trees.  Returns W_critical and leaves the tree in its final state.
+// The literal loop of section 4.1.1 (W decremented by 1, `balanced` asked
+// every round), for tests on small trees.  Returns W_critical and leaves the
+// tree in its final state.
 double literal_critical_value(Quadtree& tree, const CostModel& model, double p, int leaves0,
-                              int64_t max_rounds = 1 << 22);
+                              int64_t max_rounds = 1 << 22, const BalanceTest& balanced = {});
 
 // Figure 4.9: the part of the tree holding one device's leaves.
 struct SubQuadtree {

@@ -25,7 +25,8 @@ std::optional<InjectedFault> parse_fault(const std::string& spec) {
   InjectedFault f;
   f.spec = spec;
   f.kind = spec.substr(0, at);
-  if (f.kind != "throw" && f.kind != "exit" && f.kind != "hang" && f.kind != "cl")
+  if (f.kind != "throw" && f.kind != "exit" && f.kind != "hang" && f.kind != "cl" &&
+      f.kind != "slow")
     return std::nullopt;
   const std::string_view where = std::string_view(spec).substr(at + 1);
   const auto colon = where.find(':');

@@ -4,6 +4,8 @@
 //   throw@R[:F]  rank R throws at frame F      exit@R[:F]  rank R dies (exit 3)
 //   hang@R[:F]   rank R stops answering        cl@D[:F]    OpenCL device D fails
 //                                                          after its first batch
+//   slow@D       device D of the cpu and reference backends (every rank's)
+//                runs at half speed: it waits as long as each tile took
 // TARGET is a number or '*' (every rank or device); without :F every frame.
 // Anything else in PRAY_FAULT injects nothing.
 #pragma once
@@ -14,7 +16,7 @@
 namespace pray {
 
 struct InjectedFault {
-  std::string kind;  // "throw", "exit", "hang", "cl"
+  std::string kind;  // "throw", "exit", "hang", "cl", "slow"
   int target = -1;   // rank or device; -1: every one
   int frame = -1;    // -1: every frame
   std::string spec;  // as written, for messages

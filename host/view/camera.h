@@ -31,6 +31,11 @@ struct Camera {
     const glm::dvec3 r = (p - center) * rotation;  // row vector times matrix
     return {origin_x + scale * r.x, origin_y + scale * r.y, r.z};
   }
+  // The world point at screen position (x, y) and depth z: to_screen's inverse.
+  glm::dvec3 from_screen(double x, double y, double z) const {
+    const glm::dvec3 r{(x - origin_x) / scale, (y - origin_y) / scale, z};
+    return center + rotation * r;  // rotation is orthonormal: (v * R) * R^T = v
+  }
   // Centre of pixel (col, row) in screen space.
   double pixel_x(int col) const { return col + 0.5; }
   double pixel_y(int row) const { return height - row - 0.5; }

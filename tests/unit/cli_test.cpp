@@ -188,5 +188,46 @@ TEST(Cli, BadOptionsExitTwo) {
   EXPECT_EQ(run_pray("render --help").exit_code, 0);
 }
 
+// Device speeds in the LPT (section 4.1.2): given ones share the work by
+// speed; measured ones are each device's throughput in the frame before
+// (the measured cost of its tiles a millisecond), so a frame's shares
+// follow the rates the stats report for the previous one.  PRAY_FAULT=
+// slow@1 makes device 1 wait as long as each tile took, so the rates
+// differ (by how much depends on the machine's load: not asserted).
+TEST(Cli, DeviceWeightsGivenAndMeasured) {
+  const std::string dir = test::temp_dir("cli-weights");
+  auto run = [&](const std::string& weights, const std::string& env) {
+    const auto r = run_pray(
+        "render --scene cube:16 --size 96 --backend cpu --devices 2 --frames 4 "
+        "--stride 0 --quiet --stats-tiles --device-weights " +
+            weights + " --stats " + dir + "/s.json",
+        env);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(test::read_file(dir + "/s.json"));
+  };
+  auto share_of_1 = [](const nlohmann::json& frame, const char* key) {
+    double c[2] = {0, 0};
+    for (const auto& t : frame["tile_list"]) c[t["device"].get<int>()] += t[key].get<double>();
+    return c[1] / (c[0] + c[1]);
+  };
+  EXPECT_NEAR(share_of_1(run("1,3", "")["frames"].back(), "estimated_cost"), 0.75, 0.05);
+  const auto j = run("measured", "PRAY_FAULT=slow@1");
+  for (size_t f = 2; f < j["frames"].size(); ++f) {
+    const auto& before = j["frames"][f - 1];
+    double rate[2];
+    for (int d = 0; d < 2; ++d) {
+      double work = 0;
+      for (const auto& t : before["tile_list"])
+        if (t["device"] == d) work += t["measured_cost"].get<double>();
+      rate[d] = work / before["devices"][size_t(d)]["render_ms"].get<double>();
+    }
+    EXPECT_NEAR(share_of_1(j["frames"][f], "estimated_cost"), rate[1] / (rate[0] + rate[1]), 0.08)
+        << "frame " << f;
+  }
+  const auto bad = run_pray("render --scene cube:4 --backend cpu --devices 2 --device-weights 1,0");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--device-weights: speeds must be > 0"), std::string::npos) << bad.err;
+}
+
 }  // namespace
 }  // namespace pray

@@ -5,6 +5,7 @@
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
 #include "plan/frame_planner.h"
+#include "render/projection.h"
 #include "render/single_frame.h"
 
 namespace pray {
@@ -45,6 +46,80 @@ TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
   EXPECT_EQ(results[0].buffers.entry, results[2].buffers.entry);
   EXPECT_EQ(results[0].buffers.image.rgba, results[2].buffers.image.rgba);
   EXPECT_EQ(results[1].buffers.steps, results[2].buffers.steps);
+}
+
+}  // namespace
+}  // namespace pray
+
+namespace pray {
+namespace {
+
+struct PlannedFrame {
+  size_t tiles = 0;
+  double estimate_error = -1, virtual_imbalance = -1;
+};
+
+// `frames` frames of an orbit of `stride` degrees, planned for `devices`
+// devices (and `virtual_devices`), rendered by the cpu backend, observed.
+std::vector<PlannedFrame> orbit(const std::string& scene, int size, double stride, int frames,
+                                int devices, int virtual_devices, int warp_points) {
+  const TetMesh mesh = build_mesh(make_scene(scene));
+  auto cpu = make_cpu_backend(devices);
+  PlannerOptions po;
+  po.virtual_devices = virtual_devices;
+  po.warp_points = warp_points;
+  FramePlanner planner(po);
+  FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
+  ctx.projection = ProjectionScheme::Quadtree;
+  std::vector<PlannedFrame> out;
+  std::vector<float> depth;
+  for (int f = 0; f < frames; ++f) {
+    ctx.camera = fit_camera(mesh, {20, 30 + f * stride, 0}, size, size);
+    const FramePlan& plan = planner.plan(size, size, devices, {}, &ctx.camera);
+    ctx.quadtree = &plan.quadtree;
+    FrameResult r;
+    r.buffers.resize(size, size);
+    cpu->render(ctx, plan.tiles, plan.assignment, r.buffers, r.counters);
+    entry_depths(mesh, ctx.camera, r.buffers.entry, depth);
+    const FrameObservation seen =
+        planner.observe({size, size, r.buffers.steps.data(), r.buffers.path.data(),
+                         r.buffers.status.data(), &ctx.camera, depth.data()},
+                        ctx.camera.scale);
+    out.push_back({plan.tiles.size(), seen.estimate_error.value_or(-1),
+                   seen.virtual_load_imbalance.value_or(-1)});
+  }
+  return out;
+}
+
+// Section 4.1.1's "as few areas as possible": the adjustment stops at the
+// first tree whose tiles Makespan balances (PlannerOptions::balance_target).
+TEST(Planner, AsFewTilesAsBalanceNeeds) {
+  for (const char* scene : {"cube:32", "post:32", "shell:32"}) {
+    SCOPED_TRACE(scene);
+    for (const auto& f : orbit(scene, 256, 2, 4, 1, 0, 4)) EXPECT_LE(f.tiles, 16u);
+    const auto many = orbit(scene, 256, 2, 4, 1, 64, 4);
+    for (size_t k = 1; k < many.size(); ++k) {
+      EXPECT_LE(many[k].tiles, 16u * 64u);
+      // measured costs (steps: deterministic); the shell's hole is what the
+      // warp's one span a ray models least well (docs/algorithms.md)
+      EXPECT_LE(many[k].virtual_imbalance, std::string(scene) == "shell:32" ? 0.04 : 0.03);
+    }
+  }
+}
+
+// The estimate follows the camera: the last frame's costs warped to the new
+// view (plan/estimate_warp.h) predict the next frame's per-pixel costs
+// better than the costs where they were.
+TEST(Planner, TheWarpedEstimateFollowsTheMotion) {
+  for (const char* scene : {"cube:32", "post:32"}) {
+    SCOPED_TRACE(scene);
+    for (const double stride : {2.0, 6.0}) {
+      const auto warped = orbit(scene, 192, stride, 2, 2, 0, 4);
+      const auto kept = orbit(scene, 192, stride, 2, 2, 0, 0);
+      EXPECT_LT(warped[1].estimate_error, 0.9 * kept[1].estimate_error) << stride;
+      EXPECT_LT(warped[1].estimate_error, stride < 3 ? 0.05 : 0.10) << stride;
+    }
+  }
 }
 
 }  // namespace

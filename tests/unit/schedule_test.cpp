@@ -50,6 +50,37 @@ TEST(Makespan, WeightsMakeUnequalDevicesFinishTogether) {
   EXPECT_NEAR(loads[1] / loads[0], 2.0, 0.1);
 }
 
+// Weighted LPT sends each tile to the device that would finish first with
+// it: devices of speeds 1, 2 and 4 finish within 3% of each other (eq. 4.10
+// on finishing times), which equal weights are far from.
+TEST(Makespan, UnequalDevicesFinishTogetherWithTheirSpeeds) {
+  std::mt19937 rng(3);
+  std::vector<double> costs;
+  for (int i = 0; i < 120; ++i) costs.push_back(1 + double(rng() % 100));
+  const std::vector<double> speed = {1, 2, 4};
+  auto finish = [&](const std::vector<std::vector<int>>& a) {
+    auto loads = device_loads(a, costs);
+    for (size_t d = 0; d < loads.size(); ++d) loads[d] /= speed[d];
+    return load_imbalance(loads);
+  };
+  EXPECT_LE(finish(assign_makespan(costs, 3, speed)), 0.03);
+  EXPECT_GT(finish(assign_makespan(costs, 3)), 0.3);
+  // earliest finish, not least load / speed: one big tile goes to the fast device
+  const auto one = assign_makespan({10, 1}, 2, {1, 4});
+  EXPECT_EQ(one[1].front(), 0);
+}
+
+TEST(Makespan, ThroughputWeightsAreNormalisedOverAllDevicesAtOnce) {
+  // two ranks of two devices; the second rank is half as fast
+  const auto w = throughput_weights({100, 100, 50, 50}, {10, 10, 10, 10});
+  ASSERT_EQ(w.size(), 4u);
+  EXPECT_NEAR(w[0] / w[2], 2.0, 1e-12);  // the slower rank stays slower
+  EXPECT_NEAR((w[0] + w[1] + w[2] + w[3]) / 4, 1.0, 1e-12);
+  // a device that measured nothing counts as average
+  const auto u = throughput_weights({100, 0}, {10, 0});
+  EXPECT_EQ(u[1], 1.0);
+}
+
 TEST(Makespan, RandomIsARoundRobinOfAShuffle) {
   const auto a = assign_random(10, 3, 42);
   EXPECT_EQ(a[0].size(), 4u);

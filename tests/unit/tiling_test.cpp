@@ -150,6 +150,30 @@ TEST(Quadtree, EventDrivenAdjustmentEqualsTheLiteralLoop) {
   EXPECT_GT(long_loops, 30);  // most trials really ran many rounds of W - 1
 }
 
+// With a balance test the adjustment stops at the first round whose tree it
+// accepts: the event-driven loop and the literal one still agree.
+TEST(Quadtree, BalanceStopEqualsTheLiteralLoop) {
+  std::mt19937 rng(29);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int w = 32 + int(rng() % 33), h = 32 + int(rng() % 33);
+    const CostMap map = random_map(w, h, rng);
+    const CostModel model{&map, 1.0};
+    const size_t wanted = 4 + rng() % 40;  // "balanced" once there are this many leaves
+    const BalanceTest enough = [wanted](const std::vector<double>& c) {
+      return c.size() >= wanted;
+    };
+    Quadtree start = Quadtree::full(w, h, 1, 2);
+    const int leaves0 = int(start.leaves().size());
+    Quadtree literal = start;
+    const double w_literal = literal_critical_value(literal, model, 2.9, leaves0, 1 << 22, enough);
+    const Decomposition fast = adapt(start, model, 2.9, leaves0, enough);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    EXPECT_DOUBLE_EQ(fast.critical_w, w_literal);
+    EXPECT_EQ(fast.tiles.size(), literal.leaves().size());
+    expect_partition(fast.tiles, w, h);
+  }
+}
+
 TEST(Quadtree, AdaptationIsStableFromFrameToFrame) {
   std::mt19937 rng(5);
   const CostMap map = random_map(256, 256, rng);
