@@ -53,6 +53,8 @@ find_package(glm REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(EXPAT REQUIRED)  # VTK XML files (.vtu, .pvtu, .pvd)
+find_package(ZLIB REQUIRED)   # their vtkZLibDataCompressor blocks
 find_package(CLI11 QUIET CONFIG)
 if(NOT CLI11_FOUND)
   find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)

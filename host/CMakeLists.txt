@@ -14,7 +14,8 @@ target_include_directories(pray_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJEC
 target_compile_options(pray_core PRIVATE ${PRAY_WARNINGS})
 target_compile_definitions(pray_core PUBLIC PRAY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(pray_core PUBLIC Threads::Threads glm::glm OpenEXR::OpenEXR PNG::PNG
-                      nlohmann_json::nlohmann_json CLI11::CLI11 pray_kernel_sources)
+                      nlohmann_json::nlohmann_json CLI11::CLI11 EXPAT::EXPAT ZLIB::ZLIB
+                      pray_kernel_sources)
 if(PRAY_WITH_OPENCL)
   target_compile_definitions(pray_core PUBLIC PRAY_WITH_OPENCL=1 CL_TARGET_OPENCL_VERSION=120)
   target_link_libraries(pray_core PUBLIC OpenCL::OpenCL)
