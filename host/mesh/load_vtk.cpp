@@ -5,7 +5,9 @@
 // Keyword lines are read as lines (their arguments are on the same line, as
 // every writer does it); ASCII values as whitespace-separated tokens; binary
 // values as raw bytes right after their keyword line's newline.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -13,6 +15,7 @@
 #include <vector>
 
 #include "mesh/loaders.h"
+#include "mesh/vtk_cells.h"
 #include "util/log.h"
 #include "util/text_reader.h"
 
@@ -114,79 +117,6 @@ bool is_section_keyword(std::string_view token) {
   for (const char* k : kKeywords)
     if (equals_ignore_case(token, k)) return true;
   return false;
-}
-
-// --- cell types ---------------------------------------------------------------------------
-
-enum class CellUse { kTetra, kHexahedron, kVoxel, kLowerDimension, kUnsupported3D, kUnknown };
-
-struct CellTypeInfo {
-  int code;
-  const char* name;
-  CellUse use;
-};
-
-constexpr CellTypeInfo kCellTypes[] = {
-    {0, "empty cell", CellUse::kLowerDimension},
-    {1, "vertex", CellUse::kLowerDimension},
-    {2, "poly-vertex", CellUse::kLowerDimension},
-    {3, "line", CellUse::kLowerDimension},
-    {4, "poly-line", CellUse::kLowerDimension},
-    {5, "triangle", CellUse::kLowerDimension},
-    {6, "triangle strip", CellUse::kLowerDimension},
-    {7, "polygon", CellUse::kLowerDimension},
-    {8, "pixel", CellUse::kLowerDimension},
-    {9, "quad", CellUse::kLowerDimension},
-    {10, "tetrahedron", CellUse::kTetra},
-    {11, "voxel", CellUse::kVoxel},
-    {12, "hexahedron", CellUse::kHexahedron},
-    {13, "wedge", CellUse::kUnsupported3D},
-    {14, "pyramid", CellUse::kUnsupported3D},
-    {15, "pentagonal prism", CellUse::kUnsupported3D},
-    {16, "hexagonal prism", CellUse::kUnsupported3D},
-    {21, "quadratic edge", CellUse::kLowerDimension},
-    {22, "quadratic triangle", CellUse::kLowerDimension},
-    {23, "quadratic quad", CellUse::kLowerDimension},
-    {24, "quadratic tetrahedron", CellUse::kUnsupported3D},
-    {25, "quadratic hexahedron", CellUse::kUnsupported3D},
-    {26, "quadratic wedge", CellUse::kUnsupported3D},
-    {27, "quadratic pyramid", CellUse::kUnsupported3D},
-    {28, "biquadratic quad", CellUse::kLowerDimension},
-    {29, "triquadratic hexahedron", CellUse::kUnsupported3D},
-    {30, "quadratic polygon", CellUse::kLowerDimension},
-    {31, "triquadratic pyramid", CellUse::kUnsupported3D},
-    {32, "quadratic linear wedge", CellUse::kUnsupported3D},
-    {33, "biquadratic quadratic wedge", CellUse::kUnsupported3D},
-    {34, "biquadratic triangle", CellUse::kLowerDimension},
-    {35, "cubic line", CellUse::kLowerDimension},
-    {36, "quadratic linear quad", CellUse::kLowerDimension},
-    {37, "biquadratic quadratic hexahedron", CellUse::kUnsupported3D},
-    {42, "polyhedron", CellUse::kUnsupported3D},
-    {68, "Lagrange curve", CellUse::kLowerDimension},
-    {69, "Lagrange triangle", CellUse::kLowerDimension},
-    {70, "Lagrange quadrilateral", CellUse::kLowerDimension},
-    {71, "Lagrange tetrahedron", CellUse::kUnsupported3D},
-    {72, "Lagrange hexahedron", CellUse::kUnsupported3D},
-    {73, "Lagrange wedge", CellUse::kUnsupported3D},
-    {74, "Lagrange pyramid", CellUse::kUnsupported3D},
-    {75, "Bezier curve", CellUse::kLowerDimension},
-    {76, "Bezier triangle", CellUse::kLowerDimension},
-    {77, "Bezier quadrilateral", CellUse::kLowerDimension},
-    {78, "Bezier tetrahedron", CellUse::kUnsupported3D},
-    {79, "Bezier hexahedron", CellUse::kUnsupported3D},
-    {80, "Bezier wedge", CellUse::kUnsupported3D},
-    {81, "Bezier pyramid", CellUse::kUnsupported3D},
-};
-
-const CellTypeInfo* find_cell_type(int64_t code) {
-  for (const auto& t : kCellTypes)
-    if (t.code == code) return &t;
-  return nullptr;
-}
-
-CellUse cell_use(int64_t code) {
-  const CellTypeInfo* info = find_cell_type(code);
-  return info ? info->use : CellUse::kUnknown;
 }
 
 // --- one array's values -------------------------------------------------------------------
@@ -325,64 +255,28 @@ class ArrayValues {
   const unsigned char* data_ = nullptr;
 };
 
-// --- the scalar field ---------------------------------------------------------------------
-
-// Which point-data array becomes RawMesh::scalar: the first 1-component
-// numeric array in file order, or the one named by --field.
-class ScalarChoice {
- public:
-  explicit ScalarChoice(std::string wanted) : wanted_(std::move(wanted)) {}
-
-  // Called for every point-data array in file order; true if this one is
-  // taken.  `why_not` says why an array cannot be the scalar ("" if it can).
-  bool take(const std::string& name, const std::string& why_not) {
-    if (!why_not.empty()) {
-      others_.push_back(name + " (" + why_not + ")");
-      return false;
-    }
-    candidates_.push_back(name);
-    if (taken_ || !(wanted_.empty() || wanted_ == name)) return false;
-    taken_ = true;
-    return true;
-  }
-
-  // Throws when --field named an array that is not a scalar candidate.
-  void check(const std::string& path) const {
-    if (taken_ || wanted_.empty()) return;
-    std::string names;
-    for (const auto& n : candidates_) names += (names.empty() ? "" : ", ") + n;
-    std::string other;
-    for (const auto& n : others_)
-      if (n.compare(0, wanted_.size() + 2, wanted_ + " (") == 0) other = n;
-    throw InputError(
-        text::printable(path + ": " +
-                        (other.empty() ? "no point-data array named '" + wanted_ + "'"
-                                       : "point-data array " + other + " is not a scalar field") +
-                        (names.empty() ? " (the file has no 1-component point-data arrays)"
-                                       : " (available: " + names + ")")));
-  }
-
- private:
-  std::string wanted_;
-  bool taken_ = false;
-  std::vector<std::string> candidates_;
-  std::vector<std::string> others_;
-};
-
 // --- the file -----------------------------------------------------------------------------
 
 class VtkReader {
  public:
-  VtkReader(const std::string& path, std::string_view bytes, const std::string& field)
-      : in_(path, bytes, /*hash_comments=*/false), scalar_(field) {
+  VtkReader(const std::string& path, std::string_view bytes, const FieldRequest& field)
+      : in_(path, bytes, /*hash_comments=*/false), request_(field), choice_(field.name) {
     raw_.source = path;
   }
 
   RawMesh read() {
     read_header();
     while (next_keyword_line()) dispatch();
-    assemble();
-    scalar_.check(in_.path());
+    CellSplitter split(raw_);
+    assemble(split);
+    FieldChoice::Result field = choice_.finish(in_.path());
+    if (field.found && field.association == Association::Cell &&
+        field.values.size() != cell_types_.size())
+      throw InputError(text::printable(in_.path() + ": CELL_DATA array " + field.name + " has " +
+                                       std::to_string(field.values.size()) +
+                                       " tuples but CELLS has " +
+                                       std::to_string(cell_types_.size()) + " cells"));
+    set_field(raw_, std::move(field), split.tet_cell(), request_.cell_to_point);
     return std::move(raw_);
   }
 
@@ -597,15 +491,15 @@ class VtkReader {
     cell_types_.reserve(size_t(n));
     for (int64_t c = 0; c < n; ++c) {
       const int64_t code = values.integer("cell type");
-      const CellUse use = cell_use(code);
-      if (use == CellUse::kUnknown)
+      const VtkCellType* type = find_vtk_cell_type(code);
+      if (!type)
         values.fail("cell " + std::to_string(c) + " has unknown VTK cell type " +
                     std::to_string(code));
-      if (use == CellUse::kUnsupported3D)
+      if (type->shape == CellShape::Unsupported)
         values.fail("cell " + std::to_string(c) + " has VTK type " + std::to_string(code) + " (" +
-                    find_cell_type(code)->name +
-                    "), which pray does not read: only tetrahedra (10) and hexahedra (12); "
-                    "split it into tetrahedra first");
+                    type->name +
+                    "), which pray does not read: tetrahedra, hexahedra, voxels, wedges and "
+                    "pyramids (and their quadratic forms); split it into tetrahedra first");
       cell_types_.push_back(uint8_t(code));
     }
   }
@@ -675,33 +569,64 @@ class VtkReader {
     }
   }
 
-  // A data array: kept as the scalar if it is the chosen point-data array,
-  // otherwise skipped.  `kind_of_data`, when given, rules it out as a scalar.
+  // A data array: read if it is (so far) the chosen point- or cell-data
+  // array, otherwise skipped (or, for pray info, summarised).
+  // `kind_of_data`, when given, rules it out as a scalar.
   void read_array(const std::string& section, const std::string& name, const VtkType& type,
                   int64_t tuples, int64_t components, const char* kind_of_data = "") {
     std::string why_not = kind_of_data;
     if (why_not.empty() && components != 1) why_not = std::to_string(components) + " components";
     if (why_not.empty() && !is_numeric_kind(type.kind)) why_not = "not numeric";
-    if (context_ != Context::kPointData || !scalar_.take(name, why_not))
-      return skip_array(section, type, tuples, components);
+    const Association a = context_ == Context::kPointData ? Association::Point : Association::Cell;
+    if (context_ == Context::kDataset || !choice_.offer(a, name, why_not))
+      return skip_array(section, type, tuples, components, name);
     if (tuples != context_count_)
-      in_.fail(section + " has " + std::to_string(tuples) + " tuples but POINT_DATA has " +
+      in_.fail(section + " has " + std::to_string(tuples) + " tuples but " +
+               (a == Association::Point ? "POINT_DATA" : "CELL_DATA") + " has " +
                std::to_string(context_count_));
     ArrayValues values(in_, binary_, section, type, uint64_t(tuples), 1, "values");
-    raw_.scalar.reserve(size_t(tuples));
+    std::vector<float> kept;
+    kept.reserve(size_t(tuples));
     for (int64_t i = 0; i < tuples; ++i) {
       const double v = values.real("scalar");
       const std::string problem = text::float_problem(v, "scalar");
       if (!problem.empty()) values.fail(problem);
-      raw_.scalar.push_back(float(v));
+      kept.push_back(float(v));
     }
-    raw_.field = name;
+    if (request_.list_arrays) {
+      ArrayInfo info{a, name, 1, true, std::nan(""), std::nan("")};
+      for (const float v : kept) include(info, v);
+      raw_.arrays.push_back(info);
+    }
+    choice_.keep(a, name, std::move(kept));
   }
 
+  // Skips an array's values; for pray info (FieldRequest::list_arrays) reads
+  // them into its summary.
   void skip_array(const std::string& section, const VtkType& type, int64_t tuples,
-                  int64_t components) {
-    ArrayValues(in_, binary_, section, type, uint64_t(tuples), uint64_t(components), "tuples")
-        .skip_all();
+                  int64_t components, const std::string& name = "") {
+    ArrayValues values(in_, binary_, section, type, uint64_t(tuples), uint64_t(components),
+                       "tuples");
+    if (!request_.list_arrays || name.empty() || context_ == Context::kDataset)
+      return values.skip_all();
+    ArrayInfo info{context_ == Context::kPointData ? Association::Point : Association::Cell,
+                   name,
+                   components,
+                   is_numeric_kind(type.kind) || type.kind == Kind::kBit,
+                   std::nan(""),
+                   std::nan("")};
+    if (!info.numeric) {
+      values.skip_all();
+    } else {
+      for (uint64_t i = 0; i < values.count(); ++i) include(info, values.real("value"));
+    }
+    raw_.arrays.push_back(info);
+  }
+
+  static void include(ArrayInfo& info, double v) {
+    if (!std::isfinite(v)) return;
+    info.min = std::isnan(info.min) ? v : std::min(info.min, v);
+    info.max = std::isnan(info.max) ? v : std::max(info.max, v);
   }
 
   // Once both are known (at POINT_DATA, or at the end if POINTS comes later).
@@ -720,52 +645,29 @@ class VtkReader {
   }
 
   // Cells into tetrahedra, once everything is read.
-  void assemble() {
+  void assemble(CellSplitter& split) {
     if (npoints_ < 0) throw InputError(in_.path() + ": no POINTS section");
     if (!have_cells_) throw InputError(in_.path() + ": no CELLS section");
     if (!have_types_) throw InputError(in_.path() + ": no CELL_TYPES section");
     check_point_data_count();
     size_t ntets = 0;
     for (const uint8_t type : cell_types_)
-      ntets += cell_use(type) == CellUse::kTetra            ? 1
-               : cell_use(type) == CellUse::kLowerDimension ? 0
-                                                            : 6;
+      ntets += CellSplitter::tets_of(find_vtk_cell_type(type)->shape);
     raw_.tets.reserve(4 * ntets);
     if (!binary_) raw_.tet_record.reserve(ntets);
 
-    int64_t skipped = 0;
     for (size_t c = 0; c < cell_types_.size(); ++c) {
-      const CellUse use = cell_use(cell_types_[c]);
-      if (use == CellUse::kLowerDimension) {
-        ++skipped;
-        continue;
-      }
       const size_t begin = size_t(offsets_[c]), size = size_t(offsets_[c + 1]) - begin;
-      const size_t expected = use == CellUse::kTetra ? 4 : 8;
-      if (size != expected)
-        fail_cell(c, std::string("a ") + find_cell_type(cell_types_[c])->name + " needs " +
-                         std::to_string(expected) + " vertices, this one has " +
-                         std::to_string(size));
-      std::array<int32_t, 8> v{};
       for (size_t k = 0; k < size; ++k) {
-        v[k] = connectivity_[begin + k];
-        const std::string problem = text::index_problem(v[k], 0, npoints_);
+        const std::string problem = text::index_problem(connectivity_[begin + k], 0, npoints_);
         if (!problem.empty()) fail_cell(c, problem);
       }
-      const int64_t record = binary_ ? -1 : cell_lines_[c];
-      if (use == CellUse::kTetra) {
-        raw_.tets.insert(raw_.tets.end(), v.begin(), v.begin() + 4);
-        if (record >= 0) raw_.tet_record.push_back(record);
-      } else if (use == CellUse::kHexahedron) {
-        raw_.add_hexahedron(v, record);
-      } else {  // a voxel is a hexahedron with its vertices in lexicographic order
-        raw_.add_hexahedron({v[0], v[1], v[3], v[2], v[4], v[5], v[7], v[6]}, record);
-      }
+      const std::string problem =
+          split.add(*find_vtk_cell_type(cell_types_[c]), connectivity_.data() + begin, size,
+                    int64_t(c), binary_ ? -1 : cell_lines_[c]);
+      if (!problem.empty()) fail_cell(c, problem);
     }
-    if (skipped > 0)
-      log_warning(in_.path() + ": skipped " + std::to_string(skipped) +
-                  (skipped == 1 ? " cell" : " cells") +
-                  " of lower dimension (vertices, lines or polygons)");
+    split.warn(in_.path());
   }
 
   TextReader in_;
@@ -773,7 +675,8 @@ class VtkReader {
   std::array<std::string_view, kMaxTokens> tok_{};
   size_t ntok_ = 0;
   RawMesh raw_;
-  ScalarChoice scalar_;
+  const FieldRequest& request_;
+  FieldChoice choice_;
   Context context_ = Context::kDataset;
   int64_t context_count_ = 0;
   int64_t point_data_count_ = -1;
@@ -788,10 +691,22 @@ class VtkReader {
 }  // namespace
 
 RawMesh load_vtk(const std::string& path, const std::string& field) {
+  FieldRequest request;
+  request.name = field;
+  return load_vtk(path, request);
+}
+
+RawMesh load_vtk(const std::string& path, const FieldRequest& field) {
   return parse_vtk(path, text::read_whole_file(path), field);
 }
 
 RawMesh parse_vtk(const std::string& path, std::string_view bytes, const std::string& field) {
+  FieldRequest request;
+  request.name = field;
+  return parse_vtk(path, bytes, request);
+}
+
+RawMesh parse_vtk(const std::string& path, std::string_view bytes, const FieldRequest& field) {
   return VtkReader(path, bytes, field).read();
 }
 

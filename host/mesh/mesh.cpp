@@ -233,6 +233,13 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
     if (!std::isfinite(raw.scalar[i]))
       throw InputError(raw.source + ": vertex " + std::to_string(i) +
                        ": scalar is not finite (NaN or Inf)");
+  if (!raw.cell_scalar.empty() && raw.cell_scalar.size() != raw.tet_count())
+    throw InputError(raw.source + ": " + std::to_string(raw.cell_scalar.size()) +
+                     " cell scalar values for " + std::to_string(raw.tet_count()) + " tetrahedra");
+  for (size_t i = 0; i < raw.cell_scalar.size(); ++i)
+    if (!std::isfinite(raw.cell_scalar[i]))
+      throw InputError(raw.source + ": cell " + std::to_string(i) +
+                       ": scalar is not finite (NaN or Inf)");
 
   TetMesh mesh;
   mesh.id = next_mesh_id();
@@ -358,15 +365,23 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
     for (int f = 0; f < 4; ++f)
       if (tets[i].n[f] < 0) mesh.external_faces.push_back(int32_t(i << 2) | f);
 
-  // Vertices: bounds, radius, normalised scalar.
+  // Vertices: bounds, radius, normalised scalar (of the vertices, or of the
+  // kept tets for cell data, whose tets follow `origin`).
   mesh.vertices.resize(nv);
   double smin = 0, smax = 0;
-  if (!raw.scalar.empty()) {
-    auto mm = std::minmax_element(raw.scalar.begin(), raw.scalar.end());
+  const std::vector<float>& values = raw.cell_scalar.empty() ? raw.scalar : raw.cell_scalar;
+  if (!values.empty()) {
+    auto mm = std::minmax_element(values.begin(), values.end());
     smin = *mm.first, smax = *mm.second;
   }
   mesh.scalar_min = smin, mesh.scalar_max = smax;
+  if (options.has_range) smin = options.range_lo, smax = options.range_hi;
   const double srange = smax > smin ? smax - smin : 1.0;
+  if (!raw.cell_scalar.empty()) {
+    mesh.tet_scalar.resize(tets.size());
+    for (size_t i = 0; i < tets.size(); ++i)
+      mesh.tet_scalar[i] = float((raw.cell_scalar[origin[i]] - smin) / srange);
+  }
   for (size_t i = 0; i < nv; ++i) {
     Vertex& v = mesh.vertices[i];
     v.x = raw.xyz[3 * i], v.y = raw.xyz[3 * i + 1], v.z = raw.xyz[3 * i + 2];

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh/field.h"
 #include "shared/types.h"
 #include "util/error.h"
 
@@ -26,6 +27,10 @@ struct RawMesh {
   std::string field;                // name of the scalar field, "" if none
   std::vector<int32_t> tets;        // 4 vertex ids per tetrahedron
   std::vector<int64_t> tet_record;  // optional: source record (line) of each tet
+  // Cell data: the scalar of each tet (its source cell's value), constant
+  // on it; `scalar` is then empty.  Empty for point data.
+  std::vector<float> cell_scalar;
+  std::vector<ArrayInfo> arrays;  // the file's data arrays (FieldRequest::list_arrays)
   // Vertices and cells already numbered in space-filling order (the built-in
   // scenes' structured grids): build_mesh keeps the numbering.
   bool spatially_ordered = false;
@@ -74,12 +79,15 @@ struct TetMesh {
   Bounds bounds;
   double radius = 0;  // max distance of a vertex from bounds.center()
   double scalar_min = 0, scalar_max = 0;
+  // Cell data: the normalised scalar of each tet, constant on it (the
+  // vertices' s are then 0); empty for point data.
+  std::vector<float> tet_scalar;
   MeshReport report;
 
   // Host memory of the render-ready arrays.
   size_t bytes() const {
     return vertices.size() * sizeof(Vertex) + tets.size() * sizeof(PrayTet) +
-           external_faces.size() * sizeof(int32_t);
+           external_faces.size() * sizeof(int32_t) + tet_scalar.size() * sizeof(float);
   }
   double bytes_per_tet() const {
     return tets.empty() ? 0.0 : double(bytes()) / double(tets.size());
@@ -92,6 +100,11 @@ struct BuildOptions {
   bool repair = false;
   // Count problems instead of failing (pray info).
   bool lenient = false;
+  // --range LO,HI: the scalar is normalised over [lo, hi] instead of its own
+  // range (values outside fall beyond [0, 1], where the transfer function
+  // holds its end values).
+  bool has_range = false;
+  double range_lo = 0, range_hi = 1;
 };
 
 // A fresh TetMesh::id, distinct from every other of this process.

@@ -26,6 +26,8 @@ std::vector<uint8_t> encode_mesh(const TetMesh& m) {
     for (int k = 0; k < 4; ++k) w.i32(t.v[k]), w.i32(t.n[k]);
   w.u64(m.external_faces.size());
   for (const int32_t f : m.external_faces) w.i32(f);
+  w.u64(m.tet_scalar.size());
+  for (const float s : m.tet_scalar) w.f32(s);
   return out;
 }
 
@@ -50,7 +52,11 @@ TetMesh decode_mesh(const uint8_t* data, size_t size) {
     for (int k = 0; k < 4; ++k) t.v[k] = r.i32(), t.n[k] = r.i32();
   m.external_faces.resize(count(4));
   for (auto& f : m.external_faces) f = r.i32();
+  m.tet_scalar.resize(count(4));
+  for (auto& s : m.tet_scalar) s = r.f32();
   if (r.left()) r.fail("trailing bytes");
+  if (!m.tet_scalar.empty() && m.tet_scalar.size() != m.tets.size())
+    r.fail("cell scalars do not match the tetrahedra");
   // The broadcast mesh is trusted content from rank 0, but ids must still be
   // in range before any kernel indexes with them.
   for (const auto& t : m.tets)

@@ -425,8 +425,10 @@ TEST(VtkLoader, SkipsLowerDimensionalCellsWithOneWarning) {
   const RawMesh raw = load_vtk(path);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(raw.tets, kCubeTets);
+  // One line for the skipped cells, one for the missing arrays.
   EXPECT_CONTAINS(err, "skipped 4 cells of lower dimension");
-  EXPECT_EQ(err.find('\n'), err.size() - 1) << err;  // exactly one line
+  EXPECT_CONTAINS(err, "no data arrays: the scalar is 0 everywhere");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 2) << err;
 }
 
 // Two unit hexahedra side by side, sharing the face x = 1.
@@ -523,12 +525,16 @@ TEST(VtkLoader, SelectsTheFieldByNameAndListsTheNamesWhenItIsMissing) {
   EXPECT_EQ(density.scalar, (std::vector<float>{0.1f, 0.2f, 0.3f, 0.4f}));
   EXPECT_EQ(load_vtk(path, "flags").scalar, (std::vector<float>{1, 0, 1, 0}));
   const std::string missing = error_of([&] { load_vtk(path, "nope"); }, path);
-  EXPECT_CONTAINS(missing, "no point-data array named 'nope'");
-  EXPECT_CONTAINS(missing, "available: pressure, my density, flags");
+  EXPECT_CONTAINS(missing, "no point- or cell-data array named 'nope'");
+  EXPECT_CONTAINS(missing,
+                  "available: pressure, my density, flags, material (cell), quality (cell)");
   const std::string multi = error_of([&] { load_vtk(path, "velocity"); }, path);
   EXPECT_CONTAINS(multi, "array velocity (3 components) is not a scalar field");
-  // Cell data is never a point scalar.
-  EXPECT_CONTAINS(error_of([&] { load_vtk(path, "material"); }, path), "named 'material'");
+  // --field finds cell data too: a value per tetrahedron, no point scalar.
+  const RawMesh material = load_vtk(path, "material");
+  EXPECT_EQ(material.field, "material");
+  EXPECT_TRUE(material.scalar.empty());
+  EXPECT_EQ(material.cell_scalar.size(), material.tet_count());
   // load_mesh_file passes the field through.
   EXPECT_EQ(load_mesh_file(path, "flags").field, "flags");
 }
@@ -602,7 +608,9 @@ TEST(VtkLoader, RejectsBadAsciiInput) {
       {"extra_value", replaced(v42, "\nPOINT_DATA", " 10\nPOINT_DATA"),
        "unexpected value '10' where a keyword was expected"},
       {"wedge", replaced(v42, "CELL_TYPES 7\n10 10", "CELL_TYPES 7\n10 13"),
-       "line 10: cell 1 has VTK type 13 (wedge)"},
+       "line 8: cell 1: a wedge needs 6 vertices, this one has 4"},
+      {"hexagonal_prism", replaced(v42, "CELL_TYPES 7\n10 10", "CELL_TYPES 7\n10 16"),
+       "line 10: cell 1 has VTK type 16 (hexagonal prism)"},
       {"polyhedron", replaced(v42, "CELL_TYPES 7\n10 10", "CELL_TYPES 7\n10 42"),
        "cell 1 has VTK type 42 (polyhedron)"},
       {"unknown_type", replaced(v42, "CELL_TYPES 7\n10 10", "CELL_TYPES 7\n10 200"),
@@ -676,7 +684,7 @@ TEST(VtkLoader, RejectsBadBinaryInputNamingSectionAndRecord) {
       {"wedge",
        replaced(v42, std::string("CELL_TYPES 7\n\0\0\0\x0a\0\0\0\x0a", 21),
                 std::string("CELL_TYPES 7\n\0\0\0\x0a\0\0\0\x0d", 21)),
-       "CELL_TYPES record 1: cell 1 has VTK type 13 (wedge)"},
+       "CELLS record 1: a wedge needs 6 vertices, this one has 4"},
   };
   for (const auto& e : edits) {
     const std::string path = write(std::string("binedit_") + e.name + ".vtk", e.text);
