@@ -4,7 +4,7 @@
 # and `ctest -L fuzz` runs each for 10 s from its seeds (tools/fuzz.sh runs longer).
 # Otherwise, in a test build: fuzz_smoke (label unit), the same entries over the
 # seed corpus and 20000 deterministic mutations per target, with any compiler.
-set(PRAY_FUZZ_TARGETS off vtk tetgen mesh tf image spans messages)
+set(PRAY_FUZZ_TARGETS off vtk vtu tetgen mesh tf image spans messages)
 
 if(PRAY_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -18,6 +18,8 @@ if(PRAY_FUZZ)
               ${mesh_sources} ${PROJECT_SOURCE_DIR}/host/io/image.cpp
               ${PROJECT_SOURCE_DIR}/host/optics/transfer_function.cpp
               ${PROJECT_SOURCE_DIR}/host/util/log.cpp
+              ${PROJECT_SOURCE_DIR}/host/util/base64.cpp ${PROJECT_SOURCE_DIR}/host/util/inflate.cpp
+              ${PROJECT_SOURCE_DIR}/host/util/xml_document.cpp
               ${PROJECT_SOURCE_DIR}/host/cluster/span_codec.cpp
               ${PROJECT_SOURCE_DIR}/host/cluster/messages.cpp entries.cpp)
   target_include_directories(pray_fuzz_inputs PUBLIC ${PROJECT_SOURCE_DIR}/host
@@ -25,7 +27,8 @@ if(PRAY_FUZZ)
   target_compile_options(pray_fuzz_inputs PRIVATE ${PRAY_WARNINGS}
                          PUBLIC -fsanitize=fuzzer-no-link ${sanitizers} -fno-omit-frame-pointer)
   target_link_options(pray_fuzz_inputs PUBLIC ${sanitizers})
-  target_link_libraries(pray_fuzz_inputs PUBLIC Threads::Threads OpenEXR::OpenEXR PNG::PNG)
+  target_link_libraries(pray_fuzz_inputs PUBLIC Threads::Threads OpenEXR::OpenEXR PNG::PNG
+                        EXPAT::EXPAT ZLIB::ZLIB)
 
   set(work ${PROJECT_BINARY_DIR}/fuzz/work)
   foreach(t ${PRAY_FUZZ_TARGETS})

@@ -35,6 +35,7 @@ namespace {
 // The labels inputs are named by in messages.
 constexpr const char* kOffLabel = "fuzz.off";
 constexpr const char* kVtkLabel = "fuzz.vtk";
+constexpr const char* kVtuLabel = "fuzz.vtu";
 constexpr const char* kNodeLabel = "fuzz.node";
 constexpr const char* kEleLabel = "fuzz.ele";
 constexpr const char* kMeshLabel = "fuzz-mesh";
@@ -72,6 +73,9 @@ void check_mesh(const TetMesh& m) {
     PRAY_FUZZ_CHECK(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z));
     PRAY_FUZZ_CHECK(v.s >= 0.0f && v.s <= 1.0f);
   }
+  // Cell data: a normalised scalar per tet.
+  PRAY_FUZZ_CHECK(m.tet_scalar.empty() || m.tet_scalar.size() == m.tets.size());
+  for (const float s : m.tet_scalar) PRAY_FUZZ_CHECK(s >= 0.0f && s <= 1.0f);
   PRAY_FUZZ_CHECK(std::isfinite(m.radius));
 }
 
@@ -219,6 +223,27 @@ int vtk(const uint8_t* data, size_t size) {
   return 0;
 }
 
+int vtu(const uint8_t* data, size_t size) {
+  try {
+    const RawMesh raw = parse_vtu(kVtuLabel, as_text(data, size));
+    PRAY_FUZZ_CHECK(raw.scalar.empty() || raw.scalar.size() == raw.vertex_count());
+    PRAY_FUZZ_CHECK(raw.cell_scalar.empty() || raw.cell_scalar.size() == raw.tet_count());
+    build_all_ways(raw, kVtuLabel);
+    // A file that loads: a named field (point or cell), averaged onto the
+    // points, with every array's summary (pray info).
+    FieldRequest request;
+    request.name = "pressure";
+    request.cell_to_point = true;
+    request.list_arrays = true;
+    const RawMesh named = parse_vtu(kVtuLabel, as_text(data, size), request);
+    PRAY_FUZZ_CHECK(named.cell_scalar.empty());
+    PRAY_FUZZ_CHECK(named.scalar.empty() || named.scalar.size() == named.vertex_count());
+  } catch (const InputError& e) {
+    check_message(e, kVtuLabel);
+  }
+  return 0;
+}
+
 int tetgen(const uint8_t* data, size_t size) {
   const std::string_view text = as_text(data, size);
   const size_t split = std::min(text.find('\0'), text.size());
@@ -324,8 +349,8 @@ int messages(const uint8_t* data, size_t size) {
 
 const std::vector<Target>& targets() {
   static const std::vector<Target> all = {
-      {"off", off}, {"vtk", vtk},     {"tetgen", tetgen}, {"mesh", mesh},
-      {"tf", tf},   {"image", image}, {"spans", spans},   {"messages", messages}};
+      {"off", off}, {"vtk", vtk},     {"vtu", vtu},     {"tetgen", tetgen},    {"mesh", mesh},
+      {"tf", tf},   {"image", image}, {"spans", spans}, {"messages", messages}};
   return all;
 }
 

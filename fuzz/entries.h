@@ -19,6 +19,7 @@ using Entry = int (*)(const uint8_t* data, size_t size);
 
 int off(const uint8_t* data, size_t size);       // parse_off, then build_mesh
 int vtk(const uint8_t* data, size_t size);       // parse_vtk (ASCII and BINARY), then build_mesh
+int vtu(const uint8_t* data, size_t size);       // parse_vtu (every layout), then build_mesh
 int tetgen(const uint8_t* data, size_t size);    // "<.node bytes>\0<.ele bytes>", then build_mesh
 int mesh(const uint8_t* data, size_t size);      // build_mesh on a RawMesh decoded from the bytes
 int tf(const uint8_t* data, size_t size);        // a transfer function file

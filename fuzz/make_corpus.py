@@ -48,6 +48,13 @@ def vtk_seeds():
     for name in sorted(os.listdir(SAMPLES)):
         if name.endswith(".vtk"):
             shutil.copy(os.path.join(SAMPLES, name), os.path.join(CORPUS, "vtk", name))
+
+
+def vtu_seeds():
+    """The .vtu files VTK 9 wrote, one per layout (datasets/samples)."""
+    for name in sorted(os.listdir(SAMPLES)):
+        if name.endswith(".vtu") and not name.startswith("vtk9_pieces"):
+            shutil.copy(os.path.join(SAMPLES, name), os.path.join(CORPUS, "vtu", name))
     # A voxel and a hexahedron, 4.2 ASCII.
     pts = [(x, y, z) for z in (0, 1) for y in (0, 1) for x in (0, 1, 2)]
     text = "# vtk DataFile Version 4.2\nhexes\nASCII\nDATASET UNSTRUCTURED_GRID\n"
@@ -173,10 +180,11 @@ def messages_seeds():
 
 
 def main():
-    for t in ("off", "vtk", "tetgen", "mesh", "tf", "image", "spans", "messages"):
+    for t in ("off", "vtk", "vtu", "tetgen", "mesh", "tf", "image", "spans", "messages"):
         os.makedirs(os.path.join(CORPUS, t), exist_ok=True)
     off_seeds()
     vtk_seeds()
+    vtu_seeds()
     tetgen_seeds()
     mesh_seeds()
     tf_seeds()

@@ -7,15 +7,24 @@
 
 namespace pray {
 RawMesh load_mesh_file(const std::string& path, const std::string& field) {
+  FieldRequest request;
+  request.name = field;
+  return load_mesh_file(path, request);
+}
+
+RawMesh load_mesh_file(const std::string& path, const FieldRequest& field) {
   const std::string ext = text::lower_extension(path);
   if (ext == ".vtk") return load_vtk(path, field);
+  if (ext == ".vtu") return load_vtu(path, field);
+  if (ext == ".pvtu") return load_pvtu(path, field);
   if (ext != ".off" && ext != ".node" && ext != ".ele")
     throw InputError(path + ": unknown mesh format '" + ext +
-                     "' (pray reads .off, .vtk and TetGen .node/.ele; convert others with "
-                     "tools/convert.py)");
+                     "' (pray reads .off, .vtk, .vtu, .pvtu and TetGen .node/.ele; convert "
+                     "others with tools/convert.py)");
   // These formats carry at most one scalar, so there is nothing to select.
-  if (!field.empty())
-    log_warning(path + ": --field " + field + " ignored: only .vtk files have named fields");
+  if (!field.name.empty())
+    log_warning(path + ": --field " + field.name +
+                " ignored: only .vtk and .vtu files have named fields");
   if (ext == ".off") return load_off(path);
   return load_tetgen(path);
 }

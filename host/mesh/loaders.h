@@ -1,6 +1,7 @@
 // host/mesh/loaders.h — mesh files into RawMesh (SPEC.md, input formats).
 // Owns: parsing of .off, VTK legacy .vtk (UNSTRUCTURED_GRID, ASCII and BINARY,
-// layouts 4.2 and 5.1) and TetGen .node/.ele.  Parsing only: structural
+// layouts 4.2 and 5.1), VTK XML .vtu / .pvtu (every layout VTK writes) and
+// TetGen .node/.ele.  Parsing only: structural
 // checks (truncation, counts, syntax, index range, non-finite numbers) throw
 // InputError naming the file and line/record; geometric validation is
 // build_mesh()'s (mesh.h).
@@ -14,12 +15,17 @@
 
 namespace pray {
 
-// By extension: .off, .vtk, .node or .ele (the other of the pair is found
-// next to it).  `field` selects a VTK point-data array by name ("" = first).
+// By extension: .off, .vtk, .vtu, .pvtu, .node or .ele (the other of the
+// pair is found next to it).  `field` selects a VTK point- or cell-data array
+// by name ("" = the rules of field.h).
+RawMesh load_mesh_file(const std::string& path, const FieldRequest& field);
 RawMesh load_mesh_file(const std::string& path, const std::string& field = "");
 
 RawMesh load_off(const std::string& path);
 RawMesh load_vtk(const std::string& path, const std::string& field = "");
+RawMesh load_vtk(const std::string& path, const FieldRequest& field);
+RawMesh load_vtu(const std::string& path, const FieldRequest& field = {});
+RawMesh load_pvtu(const std::string& path, const FieldRequest& field = {});
 RawMesh load_tetgen(const std::string& path);  // path to .node or .ele
 
 // The same parsers over bytes already in memory (the loaders above read the
@@ -27,6 +33,8 @@ RawMesh load_tetgen(const std::string& path);  // path to .node or .ele
 // messages.  For fuzzing and tests.
 RawMesh parse_off(const std::string& path, std::string_view bytes);
 RawMesh parse_vtk(const std::string& path, std::string_view bytes, const std::string& field = "");
+RawMesh parse_vtk(const std::string& path, std::string_view bytes, const FieldRequest& field);
+RawMesh parse_vtu(const std::string& path, std::string_view bytes, const FieldRequest& field = {});
 RawMesh parse_tetgen(const std::string& node_path, std::string_view node_bytes,
                      const std::string& ele_path, std::string_view ele_bytes);
 
