@@ -72,8 +72,8 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
     __global const int* tile_base, __global const int* group_tile, int n_pixels, int height,
     __global const int* offsets, __global int* entry_face, __global PRAY_REAL* entry_depth,
     __global float* out_rgba, __global uint* out_steps, __global float* out_path,
-    __global uchar* out_status, __global int* out_entry, __global uint* piece_counts,
-    int capacity) {
+    __global uchar* out_status, __global int* out_entry, __global uint* piece_counts, int capacity,
+    __global const float* cell_s) {
   int p = get_global_id(0);
   int t, local_index, w, col, row, begin, end, steps = 0;
   int4 r;
@@ -95,7 +95,7 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
   pray_pixel_entries(offsets, capacity, p, &begin, &end);
   pray_sort_entries(entry_face, entry_depth, begin, end);
   if (end > begin)
-    status = PRAY_FN(pray_trace_ray)(tets, sv, entry_face + begin, end - begin,
+    status = PRAY_FN(pray_trace_ray)(tets, sv, cell_s, entry_face + begin, end - begin,
                                      (PRAY_REAL)col + (PRAY_REAL)0.5,
                                      (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics, traversal,
                                      cutoff, step_cap, &acc, &steps, &path);
@@ -139,8 +139,9 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
  * entry face and finishes them, as pray_trace_ray does.  Phase A restates pray_ray_step's rules,
  * and the interpolation and compositing it uses, in select form (no branch, so that the loop
  * vectorises); Stability.VectorLanesGiveWhatOneRayPerWorkItemGives holds the two to bitwise the
- * same images, steps, statuses and piece counts on the stability suite.  `traversal` is unused: the
- * arguments are pray_traverse's, so the host sets them once for either kernel. */
+ * same images, steps, statuses and piece counts on the stability suite.  `traversal` and `cell_s`
+ * are unused (the host runs pray_traverse for cell data): the arguments are pray_traverse's, so the
+ * host sets them once for either kernel. */
 #define PRAY_LANES 8
 
 /* A lane's ray to and from a PrayRay, for the scalar functions. */
@@ -188,7 +189,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
                     int height, __global const int* offsets, __global int* entry_face,
                     __global float* entry_depth, __global float* out_rgba, __global uint* out_steps,
                     __global float* out_path, __global uchar* out_status, __global int* out_entry,
-                    __global uint* piece_counts, int capacity) {
+                    __global uint* piece_counts, int capacity, __global const float* cell_s) {
   /* lane state: the ray (PrayRay), the accumulator (PrayAccum), the counters */
   int tet[PRAY_LANES], face[PRAY_LANES], id0[PRAY_LANES], id1[PRAY_LANES], id2[PRAY_LANES];
   float ux0[PRAY_LANES], ux1[PRAY_LANES], ux2[PRAY_LANES], uy0[PRAY_LANES], uy1[PRAY_LANES],

@@ -274,11 +274,14 @@ PRAY_INLINE int PRAY_FN(pray_ray_step_plane)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL c
  * until it leaves for the last time, reaches the opacity cut-off
  * (transmittance <= cutoff) or the step cap.  Returns PRAY_RAY_* bits;
  * *steps_out counts tetrahedra traversed, *path_out the world length inside
- * the mesh (the two per-pixel cost measures of the load balancer). */
+ * the mesh (the two per-pixel cost measures of the load balancer).
+ * cell_s, when not null, holds a normalised scalar per tet (cell data): the
+ * segment through a tet is then constant at its value instead of the
+ * vertices' interpolation (the walk itself is the same). */
 PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
     PRAY_GLOBAL const PrayTet* tets, PRAY_GLOBAL const PRAY_REAL* sv,
-    PRAY_GLOBAL const int* entries, int n_entries, PRAY_REAL px, PRAY_REAL py,
-    const PRAY_FN(PrayOptics) * optics, int traversal, PRAY_REAL cutoff, int step_cap,
+    PRAY_GLOBAL const float* cell_s, PRAY_GLOBAL const int* entries, int n_entries, PRAY_REAL px,
+    PRAY_REAL py, const PRAY_FN(PrayOptics) * optics, int traversal, PRAY_REAL cutoff, int step_cap,
     PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out) {
   unsigned status = 0;
   int steps = 0, e;
@@ -298,6 +301,7 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
     while (where == PRAY_STEP_INSIDE) {
       PRAY_REAL len, s0, s1;
       int degenerate = 0;
+      const int tet = ray.tet; /* the step's tet (the step moves the ray on) */
       if (steps >= step_cap) {
         status |= PRAY_RAY_LOST;
         goto done;
@@ -327,6 +331,7 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
         }
       }
       path += len;
+      if (cell_s) s0 = s1 = (PRAY_REAL)cell_s[tet];
       PRAY_FN(pray_integrate_segment)(acc, optics, len, s0, s1);
       if (acc->t <= cutoff) {
         status |= PRAY_RAY_TERMINATED;

@@ -36,6 +36,8 @@ class CpuBackend final : public Backend {
            FrameCounters& counters, std::vector<Real>& screen) {
     using Km = KernelMath<Real>;
     const PrayTet* tets = ctx.mesh->tets.data();
+    // Cell data: a scalar per tet, constant on it (null for point data).
+    const float* cell_s = ctx.mesh->tet_scalar.empty() ? nullptr : ctx.mesh->tet_scalar.data();
     const typename Km::Optics optics = frame_optics<Real>(ctx);
     const int traversal = ctx.traversal;
     const Real cutoff = Real(ctx.cutoff);
@@ -44,9 +46,9 @@ class CpuBackend final : public Backend {
                                   [&](const int32_t* entries, int count, Real px, Real py) {
                                     typename Km::Accum acc = Km::accum_init();
                                     RayResult<Real> r;
-                                    r.status = Km::trace(tets, screen.data(), entries, count, px,
-                                                         py, &optics, traversal, cutoff, cap, &acc,
-                                                         &r.steps, &r.path);
+                                    r.status = Km::trace(tets, screen.data(), cell_s, entries,
+                                                         count, px, py, &optics, traversal, cutoff,
+                                                         cap, &acc, &r.steps, &r.path);
                                     r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
                                     r.cheap_pieces = acc.cheap_pieces;
                                     r.exact_pieces = acc.exact_pieces;

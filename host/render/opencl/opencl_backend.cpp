@@ -188,6 +188,12 @@ class OpenClBackend final : public Backend {
         tets_ = cl::Buffer(devices_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                            std::max<size_t>(mesh.tets.size(), 1) * sizeof(PrayTet),
                            const_cast<PrayTet*>(data));
+        // Cell data: a scalar per tet (kernels/traverse.cl's cell_s).
+        tet_scalar_ = mesh.tet_scalar.empty()
+                          ? cl::Buffer()
+                          : cl::Buffer(devices_.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                                       mesh.tet_scalar.size() * sizeof(float),
+                                       const_cast<float*>(mesh.tet_scalar.data()));
         mesh_id_ = mesh.id;
       }
       return 0;
@@ -545,7 +551,7 @@ class OpenClBackend final : public Backend {
     s.out_status.ensure(cx, npix * sizeof(cl_uchar));
     s.out_entry.ensure(cx, npix * sizeof(cl_int));
     const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
-                       ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
+                       ctx.mesh->tet_scalar.empty() && ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
                        (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
                         ctx.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
     cl::Kernel& k = lanes ? s.traverse_lanes : s.traverse;
@@ -579,6 +585,10 @@ class OpenClBackend final : public Backend {
                               2 * shape.groups * sizeof(cl_uint));
     k.setArg(25, s.piece_counts.buffer);
     k.setArg(26, cl_int(slots));
+    if (ctx.mesh->tet_scalar.empty())
+      k.setArg(27, sizeof(cl_mem), nullptr);  // point data: a null cell_s
+    else
+      k.setArg(27, tet_scalar_);
     if (lanes)
       s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
                                    cl::NDRange(kLocal / kLanes));
@@ -634,6 +644,7 @@ class OpenClBackend final : public Backend {
   std::vector<DeviceState> states_;
   uint64_t mesh_id_ = 0;
   cl::Buffer tets_;
+  cl::Buffer tet_scalar_;  // cell data only
   GrowBuffer sv_, face_code_, face_box_, tf_, table_;
   std::vector<float> screen_f_;
   std::vector<double> screen_d_;

@@ -29,6 +29,7 @@ class ReferenceBackend final : public Backend {
               const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
               FrameCounters& counters) override {
     const PrayTet* tets = ctx.mesh->tets.data();
+    const std::vector<float>& cell_s = ctx.mesh->tet_scalar;  // cell data: constant per tet
     const ReferenceIntegrator integrator{ctx.tf.data(), ctx.tf_points};
     const int64_t cap = ctx.effective_step_cap();
     constexpr double kCutoff = 1e-12;
@@ -49,8 +50,10 @@ class ReferenceBackend final : public Backend {
               }
               double len, s0, s1;
               int degenerate = 0;
+              const int tet = ray.tet;
               where = km::pray_ray_step_d(&ray, tets, screen_.data(), px, py, &len, &s0, &s1,
                                           &degenerate);
+              if (!cell_s.empty()) s0 = s1 = cell_s[size_t(tet)];
               ++r.steps;
               if (degenerate) r.status |= PRAY_RAY_DEGENERATE;
               if (!std::isfinite(len) || !std::isfinite(s1)) {
