@@ -10,8 +10,10 @@ namespace pray {
 
 int run_render(RenderOptions options);
 // With a transfer function (tf not empty), also the culling it allows.
+// `list_fields`: one line per data array, as tools/convert.py --list-fields
+// prints them ("point|cell NAME components min max"), instead of the JSON.
 int run_info(const std::string& path, const std::string& field, bool repair,
-             const std::string& tf = "", double density = 1.0);
+             const std::string& tf = "", double density = 1.0, bool list_fields = false);
 int run_compare(const std::string& a, const std::string& b);
 
 }  // namespace pray

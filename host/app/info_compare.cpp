@@ -1,5 +1,7 @@
 // host/app/info_compare.cpp — `pray info PATH` and `pray compare A B`.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "app/commands.h"
@@ -13,11 +15,28 @@
 namespace pray {
 
 int run_info(const std::string& path, const std::string& field, bool repair, const std::string& tf,
-             double density) {
+             double density, bool list_fields) {
+  FieldRequest request;
+  request.name = field;
+  request.list_arrays = true;
+  RawMesh raw =
+      path.rfind("scene:", 0) == 0 ? make_scene(path.substr(6)) : load_mesh_file(path, request);
+  // Point arrays first, then cell arrays, each in file order (convert.py's order).
+  std::vector<ArrayInfo> arrays = std::move(raw.arrays);
+  std::stable_partition(arrays.begin(), arrays.end(),
+                        [](const ArrayInfo& a) { return a.association == Association::Point; });
+  if (list_fields) {
+    for (const ArrayInfo& a : arrays) {
+      char line[64];
+      std::snprintf(line, sizeof line, " %lld %.9g %.9g", static_cast<long long>(a.components),
+                    a.min, a.max);
+      std::cout << association_name(a.association) << " " << a.name << line << "\n";
+    }
+    std::cout << std::flush;
+    return 0;
+  }
   // Lenient: count degenerate and non-manifold cells instead of failing, so
   // that info can report them; structural errors still fail (exit 2).
-  RawMesh raw =
-      path.rfind("scene:", 0) == 0 ? make_scene(path.substr(6)) : load_mesh_file(path, field);
   const TetMesh mesh = build_mesh(std::move(raw), BuildOptions{repair, !repair});
   nlohmann::json j = mesh_json(mesh);
   if (!tf.empty()) {
@@ -32,6 +51,17 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
     j["culling"] = cull_json(cull, mesh);
     j["culling"]["tf"] = tf;
     j["culling"]["density"] = density;
+  }
+  j["arrays"] = nlohmann::json::array();
+  for (const ArrayInfo& a : arrays) {
+    const auto number = [](double v) {
+      return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+    };
+    j["arrays"].push_back({{"association", association_name(a.association)},
+                           {"name", a.name},
+                           {"components", a.components},
+                           {"numeric", a.numeric},
+                           {"range", {number(a.min), number(a.max)}}});
   }
   std::cout << j.dump(2) << std::endl;
   return 0;

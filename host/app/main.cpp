@@ -31,10 +31,15 @@ int main(int argc, char** argv) {
   double tolerance = 1e-3;
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
   auto* src = render->add_option_group("source");
-  src->add_option("--mesh", ro.mesh_path, "mesh file (.off, .vtk, .node/.ele)");
+  src->add_option("--mesh", ro.mesh_path, "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele)");
   src->add_option("--scene", ro.scene, "built-in scene: cube:N, shell:N, post:N, demo");
   src->require_option(1);
-  render->add_option("--field", ro.field, "scalar field (VTK point-data array name)");
+  render->add_option("--field", ro.field, "scalar field (VTK point- or cell-data array name)");
+  render->add_flag("--cell-to-point", ro.cell_to_point,
+                   "cell data averaged onto the points (ParaView's Cell Data to Point Data)");
+  std::string range;
+  render->add_option("--range", range,
+                     "LO,HI: the transfer function spans LO..HI (values outside clamp)");
   render->add_flag("--repair", ro.repair, "drop degenerate / non-manifold cells with a warning");
   render->add_option("--size", size, "square image side N");
   render->add_option("--width", ro.width, "image width");
@@ -85,16 +90,18 @@ int main(int argc, char** argv) {
                    "list every tile (rect, device, estimated and measured cost) in --stats");
 
   std::string info_path, info_field;
-  bool info_repair = false;
+  bool info_repair = false, info_list_fields = false;
   auto* info = app.add_subcommand("info", "mesh statistics as JSON");
   info->add_option("path", info_path, "mesh file, or scene:NAME[:RES]")->required();
-  info->add_option("--field", info_field, "scalar field");
+  info->add_option("--field", info_field, "scalar field (point- or cell-data array name)");
   info->add_flag("--repair", info_repair, "apply --repair first");
   std::string info_tf;
   double info_density = 1.0;
   info->add_option("--tf", info_tf,
                    "also report what this transfer function lets --cull drop (preset or file)");
   info->add_option("--density", info_density, "extinction scale of --tf");
+  info->add_flag("--list-fields", info_list_fields,
+                 "one line per data array: point|cell NAME components min max");
 
   std::string cmp_a, cmp_b;
   auto* compare = app.add_subcommand("compare", "RMSE, max error, PSNR between two images");
@@ -123,6 +130,7 @@ int main(int argc, char** argv) {
           throw InputError("--size: '" + size + "' is not an integer");
         }
       }
+      if (!range.empty()) parse_range(range, ro);
       ro.rotate = parse_angles(rotate);
       ro.background = parse_colour(background);
       ro.backend = kBackendChoices.parse(backend);
@@ -139,7 +147,8 @@ int main(int argc, char** argv) {
       ro.traversal = kTraversalChoices.parse(traversal);
       return run_render(ro);
     }
-    if (*info) return run_info(info_path, info_field, info_repair, info_tf, info_density);
+    if (*info)
+      return run_info(info_path, info_field, info_repair, info_tf, info_density, info_list_fields);
     if (*compare) return run_compare(cmp_a, cmp_b);
   } catch (const std::exception& e) {
     log_error(e.what());

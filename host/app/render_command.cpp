@@ -132,11 +132,17 @@ TetMesh load_mesh(const RenderOptions& o) {
     const auto bytes = std::filesystem::file_size(o.mesh_path, ec);
     if (!ec) check_memory(o.mesh_path, "loading it", estimate_load_memory(bytes), available);
   }
-  RawMesh raw = o.scene.empty() ? load_mesh_file(o.mesh_path, o.field) : make_scene(o.scene);
+  FieldRequest field;
+  field.name = o.field;
+  field.cell_to_point = o.cell_to_point;
+  RawMesh raw = o.scene.empty() ? load_mesh_file(o.mesh_path, field) : make_scene(o.scene);
   check_memory(raw.source, "building it",
                estimate_build_memory(int64_t(raw.vertex_count()), int64_t(raw.tet_count())),
                available_memory());
-  return build_mesh(std::move(raw), BuildOptions{o.repair, false});
+  BuildOptions build{o.repair, false};
+  build.has_range = o.has_range;
+  build.range_lo = o.range_lo, build.range_hi = o.range_hi;
+  return build_mesh(std::move(raw), build);
 }
 
 // The frame and the devices' working sets for this mesh and backend.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "util/error.h"
+#include "util/text_reader.h"
 
 namespace pray {
 namespace {
@@ -174,6 +175,18 @@ void parse_device_weights(const std::string& text, RenderOptions& o) {
   o.device_weights = DeviceWeighting::Given;
 }
 
+void parse_range(const std::string& text, RenderOptions& o) {
+  const auto comma = text.find(',');
+  double lo = 0, hi = 0;
+  if (comma == std::string::npos || !text::parse_real(text.substr(0, comma), lo) ||
+      !text::parse_real(text.substr(comma + 1), hi))
+    throw InputError("--range: '" + text + "' is not LO,HI");
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
+    throw InputError("--range: needs finite LO < HI, found '" + text + "'");
+  o.has_range = true;
+  o.range_lo = lo, o.range_hi = hi;
+}
+
 std::string tiles_label(int regular_tiles) {
   return regular_tiles > 0 ? "regular:" + std::to_string(regular_tiles) : "adaptive";
 }
@@ -210,6 +223,8 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
   return json{{"mesh", or_null(mesh_path)},
               {"scene", or_null(scene)},
               {"field", or_null(field)},
+              {"cell_to_point", cell_to_point},
+              {"range", has_range ? json{range_lo, range_hi} : json(nullptr)},
               {"repair", repair},
               {"width", width},
               {"height", height},

@@ -42,6 +42,11 @@ extern const ChoiceTable<int, 5> kIntegratorChoices;  // PRAY_INTEGRATOR_* (":K"
 
 struct RenderOptions {
   std::string mesh_path, scene, field;
+  bool cell_to_point = false;  // --cell-to-point: cell data averaged onto the points
+  // --range LO,HI: the transfer function's [0, 1] spans LO..HI (values
+  // outside take its end values) instead of the field's own range.
+  bool has_range = false;
+  double range_lo = 0, range_hi = 1;
   bool repair = false;
   int width = 512, height = 512;
   ViewAngles rotate;
@@ -88,6 +93,8 @@ IntegratorConfig parse_integrator(const std::string& text, double tolerance);
 int parse_tiles(const std::string& text);  // "adaptive" -> 0, "regular:N" -> N
 // "equal", "measured" or "W1,W2,..." (positive speeds) into the options.
 void parse_device_weights(const std::string& text, RenderOptions& options);
+// --range "LO,HI" (finite, LO < HI) into options.
+void parse_range(const std::string& text, RenderOptions& options);
 void validate(RenderOptions& options);
 
 // "auto", "linear:4", "preintegrated:256", ... as --integrator takes it.

@@ -18,6 +18,9 @@ nlohmann::json mesh_json(const TetMesh& mesh) {
   using nlohmann::json;
   return json{{"source", mesh.source},
               {"field", mesh.field.empty() ? json(nullptr) : json(mesh.field)},
+              {"field_association", mesh.field.empty()        ? json(nullptr)
+                                    : mesh.tet_scalar.empty() ? json("point")
+                                                              : json("cell")},
               {"vertices", mesh.vertices.size()},
               {"tets", mesh.tets.size()},
               {"external_faces", mesh.external_faces.size()},
