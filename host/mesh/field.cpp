@@ -1,7 +1,6 @@
 #include "mesh/field.h"
 
 #include "util/error.h"
-#include "util/log.h"
 #include "util/text_reader.h"
 
 namespace pray {
@@ -51,17 +50,17 @@ FieldChoice::Result FieldChoice::finish(const std::string& path) {
         (names.empty() ? " (the file has no 1-component arrays)" : " (available: " + names + ")")));
   }
   if (wanted_.empty() && taken_.found && taken_.association == Association::Cell)
-    log_warning(text::printable(path + ": no point data: rendering cell array '" + taken_.name +
-                                "', constant per cell (--field picks another, --cell-to-point "
-                                "averages it onto the points)"));
+    taken_.note = text::printable(path + ": no point data: rendering cell array '" + taken_.name +
+                                  "', constant per cell (--field picks another, --cell-to-point "
+                                  "averages it onto the points)");
   if (wanted_.empty() && !taken_.found) {
     std::string others;
     for (const auto& n : unusable_) others += (others.empty() ? "" : ", ") + n;
-    log_warning(text::printable(path + ": " +
-                                (others.empty()
-                                     ? std::string("no data arrays")
-                                     : "no 1-component data array (the file has " + others + ")") +
-                                ": the scalar is 0 everywhere"));
+    taken_.note = text::printable(
+        path + ": " +
+        (others.empty() ? std::string("no data arrays")
+                        : "no 1-component data array (the file has " + others + ")") +
+        ": the scalar is 0 everywhere");
   }
   return std::move(taken_);
 }

@@ -52,10 +52,12 @@ class FieldChoice {
     Association association = Association::Point;
     std::string name;
     std::vector<float> values;
+    // Without --field: what to say once the file has loaded (a warning),
+    // when the scalar is cell data chosen by default or there is none.
+    std::string note;
   };
   // Once every array was offered: throws InputError when --field named no
-  // usable array; without --field, says once (a warning) when the scalar is
-  // cell data chosen by default or when there is none at all.
+  // usable array.
   Result finish(const std::string& path);
 
  private:

@@ -240,6 +240,7 @@ std::vector<float> cell_to_point(const RawMesh& raw, const std::vector<int64_t>&
 
 void set_field(RawMesh& raw, FieldChoice::Result field, const std::vector<int64_t>& tet_cell,
                bool average_onto_points) {
+  if (!field.note.empty()) log_warning(field.note);
   if (!field.found) return;
   raw.field = field.name;
   if (field.association == Association::Point) {

@@ -232,7 +232,8 @@ void VtuArray::read_ascii(uint64_t values) {
 void VtuArray::read_binary(const VtuEncoding& enc, const xml::Element& e,
                            std::string_view inline_text, uint64_t values) {
   const size_t each = type_bytes(type_);
-  if (values > std::numeric_limits<uint64_t>::max() / 8) fail("too many values");
+  if (values > std::numeric_limits<uint64_t>::max() / 8)
+    fail("claims " + std::to_string(values) + " values, more than a file can hold");
   const uint64_t want = values * each;
   ByteSource src = inline_text.data() ? ByteSource(Base64Reader(inline_text)) : ByteSource("");
   if (!inline_text.data()) {

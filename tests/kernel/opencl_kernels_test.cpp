@@ -6,12 +6,15 @@
 #include <cstring>
 #include <random>
 
+#include "mesh/loaders.h"
 #include "mesh/scenes.h"
 #include "optics/preintegration.h"
 #include "render/opencl/cl_runtime.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
+#include "test_support.h"
 #include "util/kernel_math.h"
+#include "vtu_fixture.h"
 
 extern const char* pray_kernel_source(const char* name);
 
@@ -277,6 +280,31 @@ TEST(KernelFrame, OpenclMatchesCpuAndReference) {
         EXPECT_LT(rmse(g.buffers.image, r.buffers.image), 1e-3);
       }
     }
+  }
+}
+
+// Cell data (a scalar per tet, constant on it): the one-ray kernel with its
+// cell_s buffer against the cpu backend, and against the reference.
+TEST(KernelFrame, CellDataMatchesCpuAndReference) {
+  const std::string dir = test::temp_dir("kernel-cells");
+  FieldRequest cells;
+  cells.name = "id";
+  const TetMesh mesh = build_mesh(
+      load_mesh_file(test::write_file(dir + "/box.vtu",
+                                      test::vtu_text(test::box_grid(3, test::BoxCells::Mixed), {})),
+                     cells));
+  ASSERT_EQ(mesh.tet_scalar.size(), mesh.tets.size());
+  auto cl = opencl(0);
+  auto cpu = make_cpu_backend(2);
+  auto ref = make_reference_backend(2);
+  for (const ViewAngles a : {ViewAngles{20, 30, 0}, ViewAngles{0, 0, 0}}) {
+    const FrameResult g = frame(*cl, mesh, a, 64);
+    const FrameResult c = frame(*cpu, mesh, a, 64);
+    EXPECT_EQ(g.counters.lost_rays, 0);
+    EXPECT_EQ(g.buffers.steps, c.buffers.steps);
+    for (size_t i = 0; i < g.buffers.image.rgba.size(); ++i)
+      ASSERT_NEAR(g.buffers.image.rgba[i], c.buffers.image.rgba[i], 1e-5) << i;
+    EXPECT_LT(rmse(g.buffers.image, frame(*ref, mesh, a, 64).buffers.image), 1e-4);
   }
 }
 

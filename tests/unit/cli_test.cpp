@@ -152,6 +152,39 @@ TEST(Cli, MeshesWrittenByVtkRender) {
   }
 }
 
+// .vtu files: the point field by default, a cell field by name (and said
+// so when it is the only kind), --cell-to-point, --range; pray info lists
+// the arrays as tools/convert.py --list-fields does.
+TEST(Cli, VtuFilesRenderWithPointOrCellFields) {
+  const std::string dir = test::temp_dir("cli-vtu");
+  const std::string mixed =
+      std::string(std::getenv("PRAY_SOURCE_DIR")) + "/datasets/samples/vtk9_mixed.vtu";
+  const std::string common = " --backend cpu --size 40 --rotate 20,30,0 --quiet --stats " + dir +
+                             "/s.json --out " + dir + "/a.png";
+  for (const std::string extra : {"", " --field pressure", " --field pressure --cell-to-point",
+                                  " --field material --range 1,4"}) {
+    const auto r = run_pray("render --mesh " + mixed + extra + common);
+    ASSERT_EQ(r.exit_code, 0) << extra << ": " << r.err;
+    const auto j = nlohmann::json::parse(test::read_file(dir + "/s.json"));
+    EXPECT_EQ(j["frames"][0]["lost_rays"], 0) << extra;
+    const bool cells = extra.find("--field") != std::string::npos &&
+                       extra.find("--cell-to-point") == std::string::npos;
+    EXPECT_EQ(j["mesh"]["field_association"], cells ? "cell" : "point") << extra;
+    EXPECT_EQ(j["config"]["range"].is_null(), extra.find("--range") == std::string::npos);
+  }
+  const auto list = run_pray("info " + mixed + " --list-fields");
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_EQ(list.out, "point temperature 1 0 8\ncell material 1 0 5\ncell pressure 1 1 2\n");
+  const auto info = run_pray("info " + mixed);
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["arrays"].size(), 3u);
+  for (const char* bad : {" --range 2,1", " --range 1", " --range nan,2", " --field nope"}) {
+    const auto r = run_pray("render --mesh " + mixed + bad + common);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << bad << ": " << r.err;
+  }
+}
+
 TEST(Cli, CompareReportsTheDifference) {
   const std::string dir = test::temp_dir("cli-compare");
   ASSERT_EQ(

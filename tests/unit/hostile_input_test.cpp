@@ -25,6 +25,7 @@
 #include "mesh/loaders.h"
 #include "mesh/mesh.h"
 #include "test_support.h"
+#include "vtu_fixture.h"
 
 namespace pray {
 namespace {
@@ -610,6 +611,77 @@ TEST(HostileImage, AbsurdHeadersEmptyAndSpecialFiles) {
   expect_image_refused(put("inverted.exr", with_box(3, 3, 0, 0)), "");
   expect_image_refused(put("cut.exr", bytes.substr(0, bytes.size() / 2)), "");
   expect_image_refused(dir(), "Is a directory");
+}
+
+// --- .vtu (VTK XML) ------------------------------------------------------------------------
+
+// The one-tet .vtu of the fixture writer (tests/support/vtu_fixture.h).
+test::VtuGrid one_tet() {
+  test::VtuGrid g;
+  g.points = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  g.connectivity = {0, 1, 2, 3};
+  g.offsets = {4};
+  g.types = {10};
+  g.point_data = {{"s", "Float32", 1, {0, 1, 2, 3}}};
+  g.cell_data = {{"c", "Float64", 1, {5}}};
+  return g;
+}
+
+// The header of appended array `name` in a raw appended file: its offset.
+size_t appended_header(const std::string& text, const std::string& name) {
+  const size_t blob = text.find('_', text.find("<AppendedData")) + 1;
+  const size_t o = text.find("offset=\"", text.find("Name=\"" + name + "\"")) + 8;
+  return blob + std::stoul(text.substr(o, text.find('"', o) - o));
+}
+
+TEST(HostileVtu, GiantCountsAndCompressedBlocksThatClaimTooMuch) {
+  const test::VtuGrid g = one_tet();
+  test::VtuLayout zlib;
+  zlib.zlib = true;
+  const std::string raw = test::vtu_text(g, {}), z = test::vtu_text(g, zlib);
+  const auto set = [](std::string text, size_t at, uint64_t v) {
+    std::string bytes(8, '\0');
+    for (int i = 0; i < 8; ++i) bytes[size_t(i)] = char((v >> (8 * i)) & 0xff);
+    return text.replace(at, 8, bytes);
+  };
+  const auto replaced = [](std::string text, const std::string& from, const std::string& to) {
+    return text.replace(text.find(from), from.size(), to);
+  };
+  const size_t points = appended_header(z, "Points");
+  expect_meshes_refused({
+      {"giant_points.vtu",
+       replaced(raw, "NumberOfPoints=\"4\"", "NumberOfPoints=\"1000000000000\""),
+       "too many points for 32-bit ids: 1000000000000"},
+      {"points_2e9.vtu", replaced(raw, "NumberOfPoints=\"4\"", "NumberOfPoints=\"2000000000\""),
+       "its header says 48 bytes, the piece's counts need 24000000000"},
+      {"cells_2e61.vtu",
+       replaced(raw, "NumberOfCells=\"1\"", "NumberOfCells=\"2305843009213693952\""),
+       "claims 2305843009213693952 values, more than a file can hold"},
+      {"bytes_2e63.vtu", set(raw, appended_header(raw, "Points"), uint64_t(1) << 63),
+       "its header says 9223372036854775808 bytes"},
+      {"blocks_2e61.vtu", set(z, points, uint64_t(1) << 61),
+       "claims 2305843009213693952 compressed blocks"},
+      {"block_bytes_2e62.vtu", set(set(z, points + 8, uint64_t(1) << 62), points + 16, 0),
+       "its blocks hold 4611686018427387904 bytes"},
+      {"compressed_2e62.vtu", set(z, points + 24, uint64_t(1) << 62),
+       "claims 4611686018427387904 compressed bytes"},
+      {"zero_bytes.vtu", "", "XML: no element found"},
+      {"cut.vtu", raw.substr(0, raw.size() / 3), "XML: "},
+      {"billion_laughs.vtu",
+       "<?xml version=\"1.0\"?><!DOCTYPE l [<!ENTITY a \"aaaaaaaaaa\"><!ENTITY b "
+       "\"&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;\">]><VTKFile>&b;</VTKFile>",
+       "a document type declaration (DTD) is not allowed"},
+      {"nan_cell.vtu",
+       test::vtu_text(
+           [&] {
+             test::VtuGrid n = g;
+             n.cell_data[0].values = {std::nan("")};
+             n.point_data.clear();
+             return n;
+           }(),
+           {}),
+       "DataArray 'c': value 0: NaN scalar"},
+  });
 }
 
 // --- control bytes from a file never reach the terminal raw ----------------------------------
