@@ -53,3 +53,9 @@ target_link_libraries(stability_report PRIVATE pray_core)
 add_executable(projection_study tools/projection_study.cpp)
 target_compile_options(projection_study PRIVATE ${PRAY_WARNINGS})
 target_link_libraries(projection_study PRIVATE pray_core)
+
+# Not a test: the time to read (parse) mesh files, best of N (docs/benchmarks/NOTES.md,
+# .vtu against legacy .vtk).
+add_executable(read_time tools/read_time.cpp)
+target_compile_options(read_time PRIVATE ${PRAY_WARNINGS})
+target_link_libraries(read_time PRIVATE pray_core)

@@ -12,6 +12,7 @@
 
 #include "app/commands.h"
 #include "app/progress.h"
+#include "app/series_source.h"
 #include "app/stats.h"
 #include "cluster/executor.h"
 #include "cluster/span_codec.h"
@@ -19,6 +20,7 @@
 #include "mesh/loaders.h"
 #include "mesh/mesh_codec.h"
 #include "mesh/scenes.h"
+#include "mesh/series.h"
 #include "optics/transfer_function.h"
 #include "plan/frame_planner.h"
 #include "render/backend.h"
@@ -382,8 +384,26 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
            " Msteps/s, lost_rays " + std::to_string(lost));
 }
 
-// The master's frame loop (the only loop of a single-process run).
-int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
+// Frame f's mesh of a time series (frame 0's is loaded with the setup): a
+// new context when its geometry is new; what stats.json says of it.
+nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSource& series, int f) {
+  const auto t0 = Clock::now();
+  const bool built = f > 0 && series.load(size_t(f), setup.mesh);
+  if (built) {
+    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+    check_frame_memory(o, setup);
+  }
+  const SeriesFile& file = series.file(size_t(f));
+  return {{"file", file.path},
+          {"time", file.time},
+          {"mesh", f == 0 || built ? "built" : "scalars only"},
+          {"load_ms", f > 0 ? ms_since(t0) : setup.load_ms}};
+}
+
+// The master's frame loop (the only loop of a single-process run).  With a
+// time series, frame f's mesh is its file's, loaded before its camera.
+int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
+               SeriesSource* series = nullptr) {
   FrameContext& ctx = setup.ctx;
   FramePlanner planner(planner_options(o));
   std::vector<FrameStats> stats;
@@ -405,6 +425,8 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
 
   for (int f = 0; f < o.frames; ++f) {
     const auto t_frame = Clock::now();
+    nlohmann::json series_stats;
+    if (series) series_stats = next_series_mesh(o, setup, *series, f);
     const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
     ctx.camera = fit_camera(setup.mesh, angles, o.width, o.height);
 
@@ -425,6 +447,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
     FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);
     fs.extra["observe_ms"] = ms_since(t_observe);
     fs.times.total = ms_since(t_frame);
+    if (series) fs.extra["series"] = series_stats;
 
     write_frame(o, f, buffers.image, fs);
     stats.push_back(std::move(fs));
@@ -439,13 +462,23 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor) {
 int run_local(RenderOptions& o) {
   Setup setup;
   const auto t0 = Clock::now();
-  setup.mesh = load_mesh(o);
+  std::optional<SeriesSource> series;  // --mesh run.pvd or 'run_%04d.vtu': a frame per file
+  if (!o.mesh_path.empty() && is_mesh_series(o.mesh_path)) {
+    series.emplace(o);
+    if (o.frames != 1 && size_t(o.frames) != series->size())
+      throw InputError("--frames " + std::to_string(o.frames) + ": " + o.mesh_path + " has " +
+                       std::to_string(series->size()) + " files, one frame each");
+    o.frames = int(series->size());
+    series->load(0, setup.mesh);
+  } else {
+    setup.mesh = load_mesh(o);
+  }
   prepare(o, setup);
   check_frame_memory(o, setup);
   setup.load_ms = ms_since(t0);
   o.devices = setup.backend->device_count();
   LocalExecutor executor(*setup.backend);
-  return frame_loop(o, setup, executor);
+  return frame_loop(o, setup, executor, series ? &*series : nullptr);
 }
 
 #ifdef PRAY_WITH_MPI
@@ -556,7 +589,11 @@ int run_render(RenderOptions o) {
     check_render_memory(shape, o.scene.empty() ? o.mesh_path : o.scene, available_memory());
   }
 #ifdef PRAY_WITH_MPI
-  if (mpi::launched_under_mpi()) return run_cluster(o);
+  if (mpi::launched_under_mpi()) {
+    if (!o.mesh_path.empty() && is_mesh_series(o.mesh_path))
+      throw InputError(o.mesh_path + ": a time series renders in one process (not under MPI)");
+    return run_cluster(o);
+  }
 #endif
   return run_local(o);
 }

@@ -33,6 +33,7 @@ struct FieldRequest {
   std::string name;            // --field ("" = the rules above)
   bool cell_to_point = false;  // --cell-to-point: cell data averaged onto the points
   bool list_arrays = false;    // read every array's range (pray info), not only the scalar's
+  bool quiet = false;          // no warnings (a series' later files: said for the first)
 };
 
 // The scalar's array chosen among a file's arrays, offered in file order.

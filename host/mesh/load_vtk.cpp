@@ -276,7 +276,7 @@ class VtkReader {
                                        std::to_string(field.values.size()) +
                                        " tuples but CELLS has " +
                                        std::to_string(cell_types_.size()) + " cells"));
-    set_field(raw_, std::move(field), split.tet_cell(), request_.cell_to_point);
+    set_field(raw_, std::move(field), split.tet_cell(), request_);
     return std::move(raw_);
   }
 
@@ -667,7 +667,7 @@ class VtkReader {
                     int64_t(c), binary_ ? -1 : cell_lines_[c]);
       if (!problem.empty()) fail_cell(c, problem);
     }
-    split.warn(in_.path());
+    if (!request_.quiet) split.warn(in_.path());
   }
 
   TextReader in_;

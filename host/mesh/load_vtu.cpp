@@ -396,13 +396,13 @@ RawMesh assemble(const std::string& source, std::vector<VtuPiece>& pieces, const
     }
     p = VtuPiece{};  // its memory back as soon as it is used
   }
-  split.warn(source);
+  if (!request.quiet) split.warn(source);
   if (duplicates > 0)
     log_info(source + ": left out " + std::to_string(duplicates) +
              " ghost cells (vtkGhostType: copies of another piece's cells)");
   FieldChoice::Result field = decision.field;
   field.values = point_field ? std::move(point_values) : std::move(cell_values);
-  set_field(raw, std::move(field), split.tet_cell(), request.cell_to_point);
+  set_field(raw, std::move(field), split.tet_cell(), request);
   return raw;
 }
 

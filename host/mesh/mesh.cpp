@@ -158,7 +158,8 @@ uint64_t morton_code(const double* p, const Bounds& b) {
 // cells in no spatial order: measured on the Gmsh bracket (98 K tets),
 // 12% more steps per second.  `origin` follows the cells (messages keep
 // naming the file's records).
-void order_spatially(RawMesh& raw, std::vector<PrayTet>& tets, std::vector<size_t>& origin) {
+void order_spatially(RawMesh& raw, std::vector<PrayTet>& tets, std::vector<size_t>& origin,
+                     std::vector<int32_t>& renamed) {
   const size_t nv = raw.vertex_count();
   const Bounds b = bounds_of(raw.xyz);
   const auto sorted_by = [](const std::vector<uint64_t>& key) {
@@ -174,7 +175,7 @@ void order_spatially(RawMesh& raw, std::vector<PrayTet>& tets, std::vector<size_
     key[i] = morton_code(p, b);
   }
   const std::vector<uint32_t> vorder = sorted_by(key);
-  std::vector<int32_t> renamed(nv);
+  renamed.resize(nv);
   std::vector<float> xyz(raw.xyz.size()), scalar(raw.scalar.size());
   for (size_t n = 0; n < nv; ++n) {
     const size_t old = vorder[n];
@@ -204,6 +205,26 @@ void order_spatially(RawMesh& raw, std::vector<PrayTet>& tets, std::vector<size_
   origin.swap(o2);
 }
 
+// The scalar's range and its normalisation into the mesh: vertex values in
+// mesh order (or none), cell data as a value per mesh tet (or none).
+void normalise_scalars(TetMesh& mesh, const std::vector<float>& vertex_values,
+                       const std::vector<float>& tet_values, const BuildOptions& options) {
+  double smin = 0, smax = 0;
+  const std::vector<float>& values = tet_values.empty() ? vertex_values : tet_values;
+  if (!values.empty()) {
+    auto mm = std::minmax_element(values.begin(), values.end());
+    smin = *mm.first, smax = *mm.second;
+  }
+  mesh.scalar_min = smin, mesh.scalar_max = smax;
+  if (options.has_range) smin = options.range_lo, smax = options.range_hi;
+  const double srange = smax > smin ? smax - smin : 1.0;
+  mesh.tet_scalar.resize(tet_values.size());
+  for (size_t i = 0; i < tet_values.size(); ++i)
+    mesh.tet_scalar[i] = float((tet_values[i] - smin) / srange);
+  for (size_t i = 0; i < mesh.vertices.size(); ++i)
+    mesh.vertices[i].s = vertex_values.empty() ? 0.0f : float((vertex_values[i] - smin) / srange);
+}
+
 }  // namespace
 
 uint64_t next_mesh_id() {
@@ -211,7 +232,7 @@ uint64_t next_mesh_id() {
   return next++;
 }
 
-TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
+TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
   const size_t nv = raw.vertex_count();
   if (raw.xyz.size() % 3 != 0 || raw.tets.size() % 4 != 0)
     throw InputError(raw.source + ": internal: ragged vertex or cell arrays");
@@ -309,8 +330,9 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
     log_warning(raw.source + ": dropped " + std::to_string(rep.dropped_tets) +
                 " degenerate cells (--repair)");
   if (tets.empty()) throw InputError(raw.source + ": no valid tetrahedra left");
+  std::vector<int32_t> renamed;  // raw vertex -> mesh vertex, when renumbered
   if (!raw.spatially_ordered && tets.size() >= kSpatialOrderMinTets)
-    order_spatially(raw, tets, origin);
+    order_spatially(raw, tets, origin, renamed);
 
   // Adjacency by face hashing.  Faces shared by more than two cells are an
   // error (or, with --repair, the extra cells are dropped and we go again).
@@ -368,25 +390,16 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
   // Vertices: bounds, radius, normalised scalar (of the vertices, or of the
   // kept tets for cell data, whose tets follow `origin`).
   mesh.vertices.resize(nv);
-  double smin = 0, smax = 0;
-  const std::vector<float>& values = raw.cell_scalar.empty() ? raw.scalar : raw.cell_scalar;
-  if (!values.empty()) {
-    auto mm = std::minmax_element(values.begin(), values.end());
-    smin = *mm.first, smax = *mm.second;
-  }
-  mesh.scalar_min = smin, mesh.scalar_max = smax;
-  if (options.has_range) smin = options.range_lo, smax = options.range_hi;
-  const double srange = smax > smin ? smax - smin : 1.0;
-  if (!raw.cell_scalar.empty()) {
-    mesh.tet_scalar.resize(tets.size());
-    for (size_t i = 0; i < tets.size(); ++i)
-      mesh.tet_scalar[i] = float((raw.cell_scalar[origin[i]] - smin) / srange);
-  }
   for (size_t i = 0; i < nv; ++i) {
     Vertex& v = mesh.vertices[i];
     v.x = raw.xyz[3 * i], v.y = raw.xyz[3 * i + 1], v.z = raw.xyz[3 * i + 2];
-    v.s = raw.scalar.empty() ? 0.0f : float((raw.scalar[i] - smin) / srange);
   }
+  std::vector<float> tet_values;
+  if (!raw.cell_scalar.empty()) {
+    tet_values.resize(tets.size());
+    for (size_t i = 0; i < tets.size(); ++i) tet_values[i] = raw.cell_scalar[origin[i]];
+  }
+  normalise_scalars(mesh, raw.scalar, tet_values, options);
   const Bounds b = bounds_of(raw.xyz);
   mesh.bounds = b;
   const auto c = b.center();
@@ -397,6 +410,14 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options) {
   }
   mesh.radius = std::sqrt(r2);
   mesh.tets = std::move(tets);
+  if (map) {
+    map->vertex = std::move(renamed);
+    if (map->vertex.empty()) {  // the file's numbering kept
+      map->vertex.resize(nv);
+      for (size_t i = 0; i < nv; ++i) map->vertex[i] = int32_t(i);
+    }
+    map->tet = std::move(origin);
+  }
   return mesh;
 }
 
@@ -406,6 +427,34 @@ uint64_t estimate_build_memory(int64_t vertices, int64_t tets) {
   // face table's bucket offsets and fill cursors (16), the Vertex (16).
   return saturating_add(saturating_bytes(double(std::max<int64_t>(tets, 0)), 112),
                         saturating_bytes(double(std::max<int64_t>(vertices, 0)), 48));
+}
+
+void replace_scalars(TetMesh& mesh, const BuildMap& map, const RawMesh& raw,
+                     const BuildOptions& options) {
+  if (map.vertex.size() != raw.vertex_count() || map.vertex.size() != mesh.vertices.size() ||
+      map.tet.size() != mesh.tets.size())
+    throw InputError(raw.source + ": internal: the scalars are not of the mesh built before");
+  if ((!raw.scalar.empty() && raw.scalar.size() != raw.vertex_count()) ||
+      (!raw.cell_scalar.empty() && raw.cell_scalar.size() != raw.tet_count()))
+    throw InputError(raw.source + ": scalar values do not match the vertices or cells");
+  for (const float v : raw.scalar)
+    if (!std::isfinite(v)) throw InputError(raw.source + ": a scalar is not finite (NaN or Inf)");
+  for (const float v : raw.cell_scalar)
+    if (!std::isfinite(v)) throw InputError(raw.source + ": a scalar is not finite (NaN or Inf)");
+  std::vector<float> vertex_values, tet_values;
+  if (!raw.scalar.empty()) {
+    vertex_values.resize(raw.scalar.size());
+    for (size_t i = 0; i < raw.scalar.size(); ++i)
+      vertex_values[size_t(map.vertex[i])] = raw.scalar[i];
+  }
+  if (!raw.cell_scalar.empty()) {
+    tet_values.resize(mesh.tets.size());
+    for (size_t t = 0; t < mesh.tets.size(); ++t) tet_values[t] = raw.cell_scalar[map.tet[t]];
+  }
+  normalise_scalars(mesh, vertex_values, tet_values, options);
+  mesh.field = raw.field;
+  mesh.source = raw.source;
+  mesh.id = next_mesh_id();
 }
 
 }  // namespace pray

@@ -110,9 +110,25 @@ struct BuildOptions {
 // A fresh TetMesh::id, distinct from every other of this process.
 uint64_t next_mesh_id();
 
+// How build_mesh numbered a RawMesh's vertices and tets, so that the next
+// file of a time series with the same vertices and cells only brings its
+// scalars (replace_scalars).
+struct BuildMap {
+  std::vector<int32_t> vertex;  // raw vertex i is mesh vertex vertex[i]
+  std::vector<size_t> tet;      // mesh tet t is raw tet tet[t]
+};
+
 // Validates, reorients, computes adjacency and boundary faces, normalises the
 // scalar.  Throws InputError on anything that would render a wrong picture.
-TetMesh build_mesh(RawMesh raw, const BuildOptions& options = {});
+// `map`, when given, receives the numbering.
+TetMesh build_mesh(RawMesh raw, const BuildOptions& options = {}, BuildMap* map = nullptr);
+
+// The scalar of `raw` (the same vertices and cells as the RawMesh `mesh`
+// was built from with `map`) into mesh, normalised as build_mesh does; a
+// new mesh id (backends upload it again).  Throws InputError for
+// non-finite values or counts that do not match.
+void replace_scalars(TetMesh& mesh, const BuildMap& map, const RawMesh& raw,
+                     const BuildOptions& options);
 
 // Peak of build_mesh() for a loaded mesh: the raw arrays, the face table and
 // the render-ready arrays, alive together (checked before building;

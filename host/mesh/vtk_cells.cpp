@@ -239,13 +239,13 @@ std::vector<float> cell_to_point(const RawMesh& raw, const std::vector<int64_t>&
 }
 
 void set_field(RawMesh& raw, FieldChoice::Result field, const std::vector<int64_t>& tet_cell,
-               bool average_onto_points) {
-  if (!field.note.empty()) log_warning(field.note);
+               const FieldRequest& request) {
+  if (!field.note.empty() && !request.quiet) log_warning(field.note);
   if (!field.found) return;
   raw.field = field.name;
   if (field.association == Association::Point) {
     raw.scalar = std::move(field.values);
-  } else if (average_onto_points) {
+  } else if (request.cell_to_point) {
     raw.scalar = cell_to_point(raw, tet_cell, field.values);
   } else {
     raw.cell_scalar.resize(tet_cell.size());

@@ -76,9 +76,9 @@ std::vector<float> cell_to_point(const RawMesh& raw, const std::vector<int64_t>&
 
 // The chosen field into raw: point values as RawMesh::scalar; cell values
 // as RawMesh::cell_scalar (a value per tetrahedron, its cell's), or with
-// `average_onto_points` averaged onto the points (cell_to_point); first
-// the choice's note, if any, as a warning (the file has loaded by then).
+// FieldRequest::cell_to_point averaged onto the points; first the choice's
+// note, if any, as a warning (the file has loaded by then) unless quiet.
 void set_field(RawMesh& raw, FieldChoice::Result field, const std::vector<int64_t>& tet_cell,
-               bool average_onto_points);
+               const FieldRequest& request);
 
 }  // namespace pray
