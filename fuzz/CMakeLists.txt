@@ -14,12 +14,10 @@ if(PRAY_FUZZ)
   # Only the parsers the targets reach, not the renderer: the fuzz build stays
   # small and does not break when the rest of host/ is mid-change.
   file(GLOB mesh_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/mesh/*.cpp)
+  file(GLOB util_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/util/*.cpp)
   add_library(pray_fuzz_inputs STATIC
-              ${mesh_sources} ${PROJECT_SOURCE_DIR}/host/io/image.cpp
+              ${mesh_sources} ${util_sources} ${PROJECT_SOURCE_DIR}/host/io/image.cpp
               ${PROJECT_SOURCE_DIR}/host/optics/transfer_function.cpp
-              ${PROJECT_SOURCE_DIR}/host/util/log.cpp
-              ${PROJECT_SOURCE_DIR}/host/util/base64.cpp ${PROJECT_SOURCE_DIR}/host/util/inflate.cpp
-              ${PROJECT_SOURCE_DIR}/host/util/xml_document.cpp
               ${PROJECT_SOURCE_DIR}/host/cluster/span_codec.cpp
               ${PROJECT_SOURCE_DIR}/host/cluster/messages.cpp entries.cpp)
   target_include_directories(pray_fuzz_inputs PUBLIC ${PROJECT_SOURCE_DIR}/host

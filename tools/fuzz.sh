@@ -12,7 +12,7 @@ set -euo pipefail
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(off vtk tetgen mesh tf image spans messages)
+((${#targets[@]})) || targets=(off vtk vtu tetgen mesh tf image spans messages)
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: seconds must be a number, not '$seconds'" >&2; exit 2; }
 
 pray_install_packages libclang-rt-14-dev

@@ -25,6 +25,7 @@
 #include "mesh/vtk_cells.h"
 #include "mesh/vtu_array.h"
 #include "util/log.h"
+#include "util/memory.h"
 #include "util/text_reader.h"
 #include "util/xml_document.h"
 
@@ -174,6 +175,17 @@ class VtuFileReader {
         p.offsets[c + 1] = end;
       }
     }
+    // What decoding and splitting this piece will hold at once, now that its
+    // sizes are known (a compressed file is far smaller than what it holds):
+    // the connectivity decoded (8 B a value) and kept (4), the tetrahedra it
+    // becomes (up to 12 B a value, hexahedra), the cells' offsets and types,
+    // the points as read and kept.
+    // (Small pieces cannot matter: the check reads /proc and the cgroups.)
+    const uint64_t needed = saturating_add(saturating_bytes(double(p.offsets.back()), 24),
+                                           saturating_add(saturating_bytes(double(ncells), 17),
+                                                          saturating_bytes(double(npoints), 28)));
+    if (needed > (uint64_t(64) << 20))
+      check_memory(path_, "loading it", needed, available_memory());
     {
       const VtuArray ids(enc_, doc_, cells_array(*cells, "connectivity"),
                          uint64_t(p.offsets.back()));
