@@ -262,9 +262,14 @@ class VtuFileReader {
       decision_.field = choice.finish(path_);
       decision_.made = true;
     }
+    bool taken = false;  // names may repeat (or be missing): the first usable one is the scalar
     for (const Offer& o : arrays) {
-      const bool chosen = decision_.field.found && decision_.field.association == o.a &&
-                          decision_.field.name == name_of(*o.e);
+      VtuType numeric;
+      const std::string* type_name = o.e->attribute("type");
+      const bool chosen = !taken && decision_.field.found && decision_.field.association == o.a &&
+                          decision_.field.name == name_of(*o.e) && o.components == 1 && type_name &&
+                          parse_vtu_type(*type_name, numeric);
+      taken = taken || chosen;
       const bool ids = o.e == global_ids;
       if (!chosen && !ids && !request_.list_arrays) continue;
       VtuType type;

@@ -213,6 +213,19 @@ TEST(VtuLoader, AFileWithOnlyCellDataOrNoneSaysSo) {
             std::string::npos);
 }
 
+// Found by fuzz_vtu: names repeat or are missing; the scalar is the first
+// usable array of the chosen name, not every array of that name in turn (a
+// 3-component one overwrote the values, 24 for 8 points).
+TEST(VtuLoader, ArraysWithOneNameGiveTheFirstUsableOne) {
+  test::VtuGrid g = cube_grid();
+  g.point_data = {{"", "Float32", 1, {0, 1, 3, 2, 3, 4, 6, 5}},
+                  {"", "Float32", 3, std::vector<double>(24, 7.0)}};
+  std::string text = test::vtu_text(g, {});
+  for (size_t at; (at = text.find(" Name=\"\"")) != std::string::npos;) text.erase(at, 8);
+  const RawMesh raw = quiet_load(write("nameless.vtu", text));
+  EXPECT_EQ(raw.scalar, (std::vector<float>{0, 1, 3, 2, 3, 4, 6, 5}));
+}
+
 // Quadratic cells keep their corners, with one warning.
 TEST(VtuLoader, QuadraticCellsKeepTheirCorners) {
   test::VtuGrid g = cube_grid();
