@@ -389,10 +389,12 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
 nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSource& series, int f) {
   const auto t0 = Clock::now();
   const bool built = f > 0 && series.load(size_t(f), setup.mesh);
-  if (built) {
-    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
-    check_frame_memory(o, setup);
+  if (built) setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+  if (f > 0 && o.cull) {  // the walked tets follow the scalars (the culling tests them)
+    setup.walked = cull_invisible(setup.mesh, setup.ctx, setup.cull);
+    setup.ctx.mesh = &setup.walked;
   }
+  if (built) check_frame_memory(o, setup);
   const SeriesFile& file = series.file(size_t(f));
   return {{"file", file.path},
           {"time", file.time},

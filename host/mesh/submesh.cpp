@@ -31,6 +31,7 @@ TetMesh submesh(const TetMesh& mesh, const std::vector<uint8_t>& keep) {
       if (t.n[f] < 0) out.external_faces.push_back((int32_t(out.tets.size()) << 2) | f);
     }
     out.tets.push_back(t);
+    if (!mesh.tet_scalar.empty()) out.tet_scalar.push_back(mesh.tet_scalar[i]);  // cell data
   }
   return out;
 }

@@ -37,6 +37,7 @@ std::vector<uint8_t> visible_tets(const TetMesh& mesh, const std::vector<float>&
         lo = std::min(lo, v);
         hi = std::max(hi, v);
       }
+      if (!mesh.tet_scalar.empty()) lo = hi = mesh.tet_scalar[i];  // cell data: one value
       visible[i] = tf_visible(tf, points, double(lo) - widen, double(hi) + widen);
     }
   });

@@ -1,8 +1,9 @@
 // host/optics/visibility.h — which tetrahedra the transfer function can see.
 // Owns: the test that a tet can add colour or absorb: the packed transfer
 // function's extinction (density applied) is non-zero somewhere on the
-// closed interval of its four vertex scalars.  The function is piecewise
-// linear with non-negative extinction, so it is zero on an interval exactly
+// closed interval of its four vertex scalars (cell data: at the tet's own
+// value).  The function is piecewise linear with non-negative extinction,
+// so it is zero on an interval exactly
 // when every piece that meets the interval has zero extinction at both its
 // ends; the test keeps every tet that meets such a piece (conservative: a
 // tet that only touches the zero end of a rising piece is kept too).

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "mesh/loaders.h"
+#include "render/frame_context.h"
 #include "render/single_frame.h"
 #include "test_support.h"
 #include "vtu_fixture.h"
@@ -98,6 +99,33 @@ TEST(CellData, ConstantPerCellMatchesTheReference) {
     cells.cell_to_point = false;
     EXPECT_GT(rmse(c.buffers.image, smooth.buffers.image), 1e-3);
   }
+}
+
+// --cull with cell data: a tet is seen by its own value, and the walked
+// sub-mesh keeps the values of the tets it keeps.  A transfer function
+// clear below 0.5: the cells below it are left out, the picture stays.
+TEST(CellData, CullingTestsEachTetAtItsValue) {
+  FieldRequest cells;
+  cells.name = "id";
+  const TetMesh mesh = box(test::BoxCells::Mixed, cells);
+  const std::string tf = write("half.tf", "0 1 0 0 0\n0.5 1 0 0 0\n0.51 0 1 0 2\n1 0 0 1 2\n");
+  FrameSettings settings;
+  const FrameContext ctx = make_frame_context(mesh, load_transfer_function(tf), settings);
+  const TetMesh walked = visible_submesh(mesh, ctx);
+  ASSERT_EQ(walked.tet_scalar.size(), walked.tets.size());
+  EXPECT_LT(walked.tets.size(), mesh.tets.size());
+  EXPECT_GT(walked.tets.size(), mesh.tets.size() / 4);
+  for (const float v : walked.tet_scalar) EXPECT_GE(v, 0.5f);
+  auto cpu = make_cpu_backend(2);
+  FrameSpec spec;
+  spec.angles = {20, 30, 0};
+  spec.width = spec.height = 64;
+  spec.tf = tf;
+  const FrameResult whole = render_frame(*cpu, mesh, spec),
+                    culled = render_frame(*cpu, walked, spec);
+  EXPECT_EQ(culled.counters.lost_rays, 0);
+  EXPECT_LT(culled.counters.steps, whole.counters.steps);
+  EXPECT_LT(rmse(culled.buffers.image, whole.buffers.image), 1e-6);
 }
 
 // A cell field whose cells hold one value renders as the point field of
