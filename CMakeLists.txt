@@ -55,6 +55,10 @@ find_package(PNG REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(EXPAT REQUIRED)  # VTK XML files (.vtu, .pvtu, .pvd)
 find_package(ZLIB REQUIRED)   # their vtkZLibDataCompressor blocks
+# Highway (libhwy-dev): the cpu backend's SIMD lanes, dispatched at run time
+# (host/render/cpu/ray_lanes.h); without it the cpu backend walks one ray at
+# a time.
+find_package(hwy CONFIG QUIET)
 find_package(CLI11 QUIET CONFIG)
 if(NOT CLI11_FOUND)
   find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)

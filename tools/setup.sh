@@ -12,7 +12,7 @@ export PRAY_ROOT PRAY_BUILD_DIR
 PRAY_PACKAGES=(
   build-essential cmake pkg-config clang clang-format
   libgtest-dev libbenchmark-dev libglm-dev libopenexr-dev libpng-dev
-  nlohmann-json3-dev libcli11-dev libexpat1-dev zlib1g-dev
+  nlohmann-json3-dev libcli11-dev libexpat1-dev zlib1g-dev libhwy-dev
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-matplotlib

@@ -44,6 +44,10 @@ class BackendUnavailable : public std::runtime_error {
 };
 
 std::unique_ptr<Backend> make_cpu_backend(int threads);
+// lanes: walk rays in SIMD lanes where this CPU and the frame allow
+// (host/render/cpu/ray_lanes.h; the default, bitwise the same images); false:
+// one ray at a time always (the tests compare the two).
+std::unique_ptr<Backend> make_cpu_backend(int threads, bool lanes);
 std::unique_ptr<Backend> make_reference_backend(int threads);
 
 struct OpenClOptions {

@@ -28,6 +28,15 @@ struct RayResult {
   unsigned cheap_pieces = 0, exact_pieces = 0;
 };
 
+// One ray of a tile, for a backend that traces a batch at once: its sorted
+// entry faces (count > 0) and its pixel centre.
+template <class Real>
+struct RayTask {
+  const int32_t* entries = nullptr;
+  int count = 0;
+  Real px = 0, py = 0;
+};
+
 // The integrators' parameters of a frame, as the shared code reads them.
 template <class Real>
 typename KernelMath<Real>::Optics frame_optics(const FrameContext& ctx) {
@@ -42,11 +51,14 @@ typename KernelMath<Real>::Optics frame_optics(const FrameContext& ctx) {
   return o;
 }
 
-// trace(const int32_t* entries, int count, Real px, Real py) -> RayResult<Real>
-template <class Real, class Trace>
-void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& tiles,
-                             const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
-                             FrameCounters& counters, std::vector<Real>& screen, Trace&& trace) {
+// trace_batch(const RayTask<Real>* rays, int n, RayResult<Real>* results):
+// the rays of one tile that enter the mesh, in row order; the pixels that no
+// face enters keep a default RayResult.
+template <class Real, class TraceBatch>
+void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<Tile>& tiles,
+                                    const std::vector<std::vector<int>>& device_tiles,
+                                    FrameBuffers& out, FrameCounters& counters,
+                                    std::vector<Real>& screen, TraceBatch&& trace_batch) {
   const TetMesh& mesh = *ctx.mesh;
   const int width = ctx.camera.width, height = ctx.camera.height;
 
@@ -63,6 +75,8 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
   auto work = [&](size_t d) {
     EntryLists<Real> lists;
     std::vector<std::vector<int32_t>> candidates;
+    std::vector<RayTask<Real>> rays;
+    std::vector<RayResult<Real>> results;
     DeviceReport& rep = reports[d];
     rep.device = int(d);
     const auto start = Clock::now();
@@ -88,15 +102,27 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
         src = &lists;
       }
       const int sw = src->region.x1 - src->region.x0;
+      rays.clear();
       for (int row = tile.y0; row < tile.y1; ++row) {
         const Real py = Real(height - row) - Real(0.5);
         for (int col = tile.x0; col < tile.x1; ++col) {
           const size_t local =
               size_t(row - src->region.y0) * size_t(sw) + size_t(col - src->region.x0);
           const int32_t begin = src->offset[local], end = src->offset[local + 1];
-          RayResult<Real> r;
           if (end > begin)
-            r = trace(&src->face[size_t(begin)], int(end - begin), Real(col) + Real(0.5), py);
+            rays.push_back({&src->face[size_t(begin)], int(end - begin), Real(col) + Real(0.5), py});
+        }
+      }
+      results.assign(rays.size(), RayResult<Real>());
+      if (!rays.empty()) trace_batch(rays.data(), int(rays.size()), results.data());
+      size_t next = 0;
+      for (int row = tile.y0; row < tile.y1; ++row) {
+        for (int col = tile.x0; col < tile.x1; ++col) {
+          const size_t local =
+              size_t(row - src->region.y0) * size_t(sw) + size_t(col - src->region.x0);
+          const int32_t begin = src->offset[local], end = src->offset[local + 1];
+          RayResult<Real> r;
+          if (end > begin) r = results[next++];
           const size_t pix = size_t(row) * size_t(width) + size_t(col);
           float* px = &out.image.rgba[4 * pix];
           px[0] = float(r.r), px[1] = float(r.g), px[2] = float(r.b), px[3] = float(r.a);
@@ -123,6 +149,20 @@ void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& t
   counters.render_ms = ms_since(t0);
 
   counters.gather(partial, std::move(reports), geometry.projection_ms);
+}
+
+// trace(const int32_t* entries, int count, Real px, Real py) -> RayResult<Real>,
+// one ray at a time.
+template <class Real, class Trace>
+void render_tiles_on_threads(const FrameContext& ctx, const std::vector<Tile>& tiles,
+                             const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
+                             FrameCounters& counters, std::vector<Real>& screen, Trace&& trace) {
+  render_tile_batches_on_threads<Real>(
+      ctx, tiles, device_tiles, out, counters, screen,
+      [&](const RayTask<Real>* rays, int n, RayResult<Real>* results) {
+        for (int i = 0; i < n; ++i)
+          results[i] = trace(rays[i].entries, rays[i].count, rays[i].px, rays[i].py);
+      });
 }
 
 }  // namespace pray

@@ -1,10 +1,15 @@
 // host/render/cpu — the fast C++ path: the kernels' own maths
 // (kernels/shared, pray_trace_ray) on host threads, one thread per device,
-// float by default.  Mirrors the OpenCL backend pixel for pixel.
+// float by default.  Mirrors the OpenCL backend pixel for pixel.  Where the
+// CPU has a vector target with FMA and the frame is one the lanes cover
+// (float, watertight, constant or auto), each thread walks its tiles' rays in
+// SIMD lanes (ray_lanes.h), bitwise the same.
 #include <algorithm>
 #include <thread>
+#include <type_traits>
 
 #include "render/backend.h"
+#include "render/cpu/ray_lanes.h"
 #include "render/tile_worker.h"
 #include "util/kernel_math.h"
 
@@ -13,7 +18,7 @@ namespace {
 
 class CpuBackend final : public Backend {
  public:
-  explicit CpuBackend(int threads) : threads_(threads) {}
+  CpuBackend(int threads, bool lanes) : threads_(threads), lanes_(lanes && ray_lanes_width() > 0) {}
   std::string name() const override { return "cpu"; }
   int device_count() const override { return threads_; }
   std::string device_name(int device) const override {
@@ -42,6 +47,23 @@ class CpuBackend final : public Backend {
     const int traversal = ctx.traversal;
     const Real cutoff = Real(ctx.cutoff);
     const int cap = int(ctx.effective_step_cap());
+    if constexpr (std::is_same_v<Real, float>) {
+      if (lanes_ && ray_lanes_cover(optics.integrator, traversal)) {
+        LaneFrame frame;
+        frame.tets = tets;
+        frame.optics = &optics;
+        frame.cutoff = cutoff;
+        frame.step_cap = cap;
+        render_tile_batches_on_threads<float>(
+            ctx, tiles, device_tiles, out, counters, screen,
+            [&](const RayTask<float>* rays, int n, RayResult<float>* results) {
+              LaneFrame f = frame;
+              f.sv = screen.data();  // filled by the frame's geometry, before any tile
+              trace_ray_lanes(f, rays, n, results);
+            });
+        return;
+      }
+    }
     render_tiles_on_threads<Real>(ctx, tiles, device_tiles, out, counters, screen,
                                   [&](const int32_t* entries, int count, Real px, Real py) {
                                     typename Km::Accum acc = Km::accum_init();
@@ -57,15 +79,18 @@ class CpuBackend final : public Backend {
   }
 
   int threads_;
+  bool lanes_;
   std::vector<float> screen_f_;
   std::vector<double> screen_d_;
 };
 
 }  // namespace
 
-std::unique_ptr<Backend> make_cpu_backend(int threads) {
+std::unique_ptr<Backend> make_cpu_backend(int threads, bool lanes) {
   if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  return std::make_unique<CpuBackend>(threads);
+  return std::make_unique<CpuBackend>(threads, lanes);
 }
+
+std::unique_ptr<Backend> make_cpu_backend(int threads) { return make_cpu_backend(threads, true); }
 
 }  // namespace pray

@@ -1,0 +1,46 @@
+// host/render/cpu/ray_lanes.h — the cpu backend's vector path: several rays
+// walked in the SIMD lanes of one thread (the C++ counterpart of the OpenCL
+// kernel pray_traverse_lanes), chosen at run time for the widest instruction
+// set of this CPU that has a fused multiply-add (Highway's dynamic dispatch).
+// Owns: the lane loop over a list of rays.  The maths stay kernels/shared's:
+// the vector step restates pray_ray_step and the common segment in select
+// form, operation for operation, and every other step is run by the shared
+// scalar functions themselves, so images, steps and counters are bitwise
+// those of pray_trace_ray (tests/unit/ray_lanes_test.cpp).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "render/tile_worker.h"
+#include "util/kernel_math.h"
+
+namespace pray {
+
+// One ray of a batch: its sorted entry faces and its pixel centre.
+using LaneRay = RayTask<float>;
+
+// What the frame asks of the walk; the lanes cover float, the watertight
+// test and the constant or auto integrator (the rest: pray_trace_ray).
+struct LaneFrame {
+  const PrayTet* tets = nullptr;
+  const float* sv = nullptr;
+  const KernelMath<float>::Optics* optics = nullptr;
+  float cutoff = 0;
+  int step_cap = 0;
+};
+
+// Whether the lanes cover a frame with this integrator and traversal.
+bool ray_lanes_cover(int integrator, int traversal);
+
+// The instruction set the lanes run on this CPU ("AVX2", "AVX3", ...) and
+// their count, or "" and 0 where this CPU has no vector target with a fused
+// multiply-add (then trace_ray_lanes is never to be called).  PRAY_CPU_LANES=0
+// in the environment turns the path off (side-by-side timing).
+std::string ray_lanes_target();
+int ray_lanes_width();
+
+// Walks rays[0 .. n) and writes out[i] for each, as pray_trace_ray would.
+void trace_ray_lanes(const LaneFrame& frame, const LaneRay* rays, int n, RayResult<float>* out);
+
+}  // namespace pray
