@@ -22,7 +22,10 @@ class CpuBackend final : public Backend {
   std::string name() const override { return "cpu"; }
   int device_count() const override { return threads_; }
   std::string device_name(int device) const override {
-    return "host thread " + std::to_string(device);
+    // the vector path, where there is one (stats.json's backend_devices)
+    return "host thread " + std::to_string(device) +
+           (lanes_ ? " (" + ray_lanes_target() + " lanes x" + std::to_string(ray_lanes_width()) + ")"
+                   : "");
   }
 
   void render(const FrameContext& ctx, const std::vector<Tile>& tiles,

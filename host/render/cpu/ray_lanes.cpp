@@ -29,7 +29,7 @@ void trace_ray_lanes(const LaneFrame&, const LaneRay*, int, RayResult<float>*) {
 namespace pray {
 namespace lanes_detail {
 
-constexpr int kMaxLanes = 16;  // AVX3: 16 floats
+constexpr int kMaxLanes = 32;  // AVX3: 16 floats, two vectors side by side
 
 // The lane state, structure of arrays: PrayRay, PrayAccum, the ray's counters
 // and where it is in its entry list.
@@ -48,6 +48,9 @@ struct alignas(64) LaneState {
   // segment (committed walk); outcome 1 = exited the mesh, 2 = terminated
   int32_t redo[kMaxLanes], outcome[kMaxLanes];
   float seg_len[kMaxLanes], seg_from[kMaxLanes];
+  // the tet and entry face before the vector step (it commits them before
+  // it knows whether the segment is finite: phase B restores them for redo 1)
+  int32_t prev_tet[kMaxLanes], prev_face[kMaxLanes];
   // not read by the vector step
   int32_t ray[kMaxLanes], entry[kMaxLanes];
 };
@@ -149,6 +152,7 @@ inline bool lane_scalar(LaneState& st, int l, const LaneFrame& f, const LaneRay&
   } else if (st.redo[l]) {
     float len = st.seg_len[l], sa = st.seg_from[l], sb = st.s_in[l];
     if (st.redo[l] == 1) {
+      st.tet[l] = st.prev_tet[l], st.face[l] = st.prev_face[l];
       km::PrayRay_f r = ray_from_lane(st, l);
       if (st.steps[l] >= f.step_cap) {
         st.status[l] |= PRAY_RAY_LOST;
@@ -271,80 +275,137 @@ HWY_INLINE MF is_left(DF df, VF v) {  // !signbit(v)
 HWY_INLINE VF host_fmin(VF a, VF b) { return hn::IfThenElse(hn::Or(a < b, b != b), a, b); }
 HWY_INLINE VF host_fmax(VF a, VF b) { return hn::IfThenElse(hn::Or(a > b, b != b), a, b); }
 
-// One vector step of lanes [0, N) (the kernel's phase A).  Writes redo and
-// outcome of every lane and commits what is the common case.
+// One vector step of lanes [0, U N) (the kernel's phase A), U vectors of N
+// lanes side by side: each stage runs for every vector before the next stage,
+// so that the gathers of one vector wait while the other's arithmetic runs
+// (the walk is a chain of dependent loads: tet -> opposite vertex -> edge
+// signs -> exit -> next tet).  Writes redo and outcome of every lane and
+// commits what is the common case.  The next tet and entry face are committed
+// as soon as the exit is known (the next step's loads wait on nothing else);
+// a lane whose segment then proves non-finite gets them back from prev_tet
+// and prev_face in phase B.
+#define PRAY_U for (int u = 0; u < U; ++u)
+template <int U>
 HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
   const DF df;
   const DI di;
+  const size_t N = hn::Lanes(df);
   const VF zero = hn::Zero(df);
   const VI izero = hn::Zero(di), ione = hn::Set(di, 1);
   const int32_t* tet_words = reinterpret_cast<const int32_t*>(f.tets);
   const int tf_n = f.optics->tf_n;
-
-  const MI on = hn::Load(di, st.active) != izero;
-  const MF onf = hn::RebindMask(df, on);
-  const VI i0 = hn::Load(di, st.id0), i1 = hn::Load(di, st.id1), i2 = hn::Load(di, st.id2);
-  const VF l0 = hn::Load(df, st.lam0), l1 = hn::Load(df, st.lam1), l2 = hn::Load(df, st.lam2);
-  const VF zi = hn::Load(df, st.z_in), si = hn::Load(df, st.s_in);
-  const VF x0 = hn::Load(df, st.ux0), x1 = hn::Load(df, st.ux1), x2 = hn::Load(df, st.ux2);
-  const VF y0 = hn::Load(df, st.uy0), y1 = hn::Load(df, st.uy1), y2 = hn::Load(df, st.uy2);
-  const VF oz0 = hn::Load(df, st.z0), oz1 = hn::Load(df, st.z1), oz2 = hn::Load(df, st.z2);
-  const VF os0 = hn::Load(df, st.s0), os1 = hn::Load(df, st.s1), os2 = hn::Load(df, st.s2);
-  const VI tet = hn::IfThenElseZero(on, hn::Load(di, st.tet));
-  const VI face = hn::And(hn::Load(di, st.face), hn::Set(di, 3));
-  const VI trec = hn::ShiftLeft<3>(tet);  // 8 ints a tet: v[4], n[4]
-  const VI d = hn::GatherIndex(di, tet_words, trec + face);
-  const VI qi = hn::ShiftLeft<2>(d);
-  const VF dx = hn::GatherIndex(df, f.sv, qi) - hn::Load(df, st.px);
-  const VF dy = hn::GatherIndex(df, f.sv, qi + ione) - hn::Load(df, st.py);
-  const VF dz = hn::GatherIndex(df, f.sv, qi + hn::Set(di, 2));
-  const VF ds = hn::GatherIndex(df, f.sv, qi + hn::Set(di, 3));
-  const VF ua = edge_untied(df, d, dx, dy, i0, x0, y0);
-  const VF ub = edge_untied(df, d, dx, dy, i1, x1, y1);
-  const VF uc = edge_untied(df, d, dx, dy, i2, x2, y2);
-  const MF tie_a = ua == zero, tie_b = ub == zero, tie_c = uc == zero;
-  VF sa = ua, sb = ub, sc = uc;
-  if (!hn::AllFalse(df, hn::Or(tie_a, hn::Or(tie_b, tie_c)))) {  // views along the grid
-    sa = hn::IfThenElse(tie_a, edge_tie(df, d, dx, dy, dz, i0, x0, y0, oz0), ua);
-    sb = hn::IfThenElse(tie_b, edge_tie(df, d, dx, dy, dz, i1, x1, y1, oz1), ub);
-    sc = hn::IfThenElse(tie_c, edge_tie(df, d, dx, dy, dz, i2, x2, y2, oz2), uc);
-  }
-  const MF la = is_left(df, sa), lb = is_left(df, sb), lc = is_left(df, sc);
-  const MF r0 = hn::AndNot(lc, lb);                              // lb && !lc
-  const MF r1 = hn::AndNot(r0, hn::AndNot(la, lc));              // !r0 && lc && !la
-  const MF r2 = hn::AndNot(hn::Or(r0, r1), hn::AndNot(lb, la));  // !r0 && !r1 && la && !lb
-  const VF w0 = hn::IfThenElse(r0, l0, hn::IfThenElse(r1, sc, hn::Neg(sb)));
-  const VF w1 = hn::IfThenElse(r0, hn::Neg(sc), hn::IfThenElse(r1, l1, sa));
-  const VF w2 = hn::IfThenElse(r0, sb, hn::IfThenElse(r1, hn::Neg(sa), l2));
-  const VF nz0 = hn::IfThenElse(r0, dz, oz0), nz1 = hn::IfThenElse(r1, dz, oz1),
-           nz2 = hn::IfThenElse(r2, dz, oz2);
-  const VF ns0 = hn::IfThenElse(r0, ds, os0), ns1 = hn::IfThenElse(r1, ds, os1),
-           ns2 = hn::IfThenElse(r2, ds, os2);
-  const MI r0i = hn::RebindMask(di, r0), r1i = hn::RebindMask(di, r1);
-  const VI gone = hn::IfThenElse(r0i, i0, hn::IfThenElse(r1i, i1, i2));
-  // pray_interpolate
-  const VF sum = w0 + w1 + w2;
-  const VF inv = hn::Set(df, 1.0f) / sum;
-  const MF pos = sum > zero;
-  const VF zo = hn::IfThenElse(pos, (w0 * nz0 + w1 * nz1 + w2 * nz2) * inv, zi);
-  const VF so = hn::IfThenElse(pos, (w0 * ns0 + w1 * ns1 + w2 * ns2) * inv, si);
-  const VF len = host_fmax(zi - zo, zero);
-  // the exit face is opposite the replaced vertex
-  const VI v0 = hn::GatherIndex(di, tet_words, trec), v1 = hn::GatherIndex(di, tet_words, trec + ione);
-  const VI v2 = hn::GatherIndex(di, tet_words, trec + hn::Set(di, 2));
-  const VI k = hn::IfThenElse(
-      v0 == gone, izero,
-      hn::IfThenElse(v1 == gone, ione, hn::IfThenElse(v2 == gone, hn::Set(di, 2), hn::Set(di, 3))));
-  const VI nb = hn::GatherIndex(di, tet_words, trec + hn::Set(di, 4) + k);
-  // the segment [s_in, so] of length len
-  const VF sf = si, acc_t = hn::Load(df, st.at);
-  const VI piece = hn::Load(di, st.last_piece), cur_steps = hn::Load(di, st.steps);
-  const VI hint = hn::IfThenElse(piece < hn::Set(di, -1), hn::Set(di, -1),
-                                 hn::IfThenElse(piece > hn::Set(di, tf_n - 1), hn::Set(di, tf_n - 1),
-                                                piece));
   const float* tf_records = f.optics->tf + 5 * tf_n;  // pray_tf_record(tf, n, k) at 16 (k + 1)
-  VF lo, hi, origin, cslope, vr, vg, vb, va, dr, dg, db, dA;
-  {
+
+  MI on[U];
+  VI tet[U], face[U], trec[U], d[U];
+  // stage 1: the opposite vertex of the entry face
+  PRAY_U {
+    const size_t o = u * N;
+    on[u] = hn::Load(di, st.active + o) != izero;
+    tet[u] = hn::Load(di, st.tet + o);
+    face[u] = hn::Load(di, st.face + o);
+    hn::Store(tet[u], di, st.prev_tet + o);
+    hn::Store(face[u], di, st.prev_face + o);
+    trec[u] = hn::ShiftLeft<3>(hn::IfThenElseZero(on[u], tet[u]));  // 8 ints a tet: v[4], n[4]
+    d[u] = hn::GatherIndex(di, tet_words, trec[u] + hn::And(face[u], hn::Set(di, 3)));
+  }
+  // stage 2: its position and scalar; the tet's vertices (for the exit face)
+  VF dx[U], dy[U], dz[U], ds[U];
+  VI v0[U], v1[U], v2[U];
+  PRAY_U {
+    const size_t o = u * N;
+    const VI qi = hn::ShiftLeft<2>(d[u]);
+    dx[u] = hn::GatherIndex(df, f.sv, qi) - hn::Load(df, st.px + o);
+    dy[u] = hn::GatherIndex(df, f.sv, qi + ione) - hn::Load(df, st.py + o);
+    dz[u] = hn::GatherIndex(df, f.sv, qi + hn::Set(di, 2));
+    ds[u] = hn::GatherIndex(df, f.sv, qi + hn::Set(di, 3));
+    v0[u] = hn::GatherIndex(di, tet_words, trec[u]);
+    v1[u] = hn::GatherIndex(di, tet_words, trec[u] + ione);
+    v2[u] = hn::GatherIndex(di, tet_words, trec[u] + hn::Set(di, 2));
+  }
+  // stage 3: the edge signs, the exit face, the next tet
+  VF sa[U], sb[U], sc[U];
+  MF r0[U], r1[U], r2[U], exit_ok[U];
+  VI nb[U], cur_steps[U];
+  PRAY_U {
+    const size_t o = u * N;
+    const VI i0 = hn::Load(di, st.id0 + o), i1 = hn::Load(di, st.id1 + o),
+             i2 = hn::Load(di, st.id2 + o);
+    const VF x0 = hn::Load(df, st.ux0 + o), x1 = hn::Load(df, st.ux1 + o),
+             x2 = hn::Load(df, st.ux2 + o);
+    const VF y0 = hn::Load(df, st.uy0 + o), y1 = hn::Load(df, st.uy1 + o),
+             y2 = hn::Load(df, st.uy2 + o);
+    const VF ua = edge_untied(df, d[u], dx[u], dy[u], i0, x0, y0);
+    const VF ub = edge_untied(df, d[u], dx[u], dy[u], i1, x1, y1);
+    const VF uc = edge_untied(df, d[u], dx[u], dy[u], i2, x2, y2);
+    const MF tie_a = ua == zero, tie_b = ub == zero, tie_c = uc == zero;
+    sa[u] = ua, sb[u] = ub, sc[u] = uc;
+    if (!hn::AllFalse(df, hn::Or(tie_a, hn::Or(tie_b, tie_c)))) {  // views along the grid
+      const VF oz0 = hn::Load(df, st.z0 + o), oz1 = hn::Load(df, st.z1 + o),
+               oz2 = hn::Load(df, st.z2 + o);
+      sa[u] = hn::IfThenElse(tie_a, edge_tie(df, d[u], dx[u], dy[u], dz[u], i0, x0, y0, oz0), ua);
+      sb[u] = hn::IfThenElse(tie_b, edge_tie(df, d[u], dx[u], dy[u], dz[u], i1, x1, y1, oz1), ub);
+      sc[u] = hn::IfThenElse(tie_c, edge_tie(df, d[u], dx[u], dy[u], dz[u], i2, x2, y2, oz2), uc);
+    }
+    const MF la = is_left(df, sa[u]), lb = is_left(df, sb[u]), lc = is_left(df, sc[u]);
+    r0[u] = hn::AndNot(lc, lb);                                 // lb && !lc
+    r1[u] = hn::AndNot(r0[u], hn::AndNot(la, lc));              // !r0 && lc && !la
+    r2[u] = hn::AndNot(hn::Or(r0[u], r1[u]), hn::AndNot(lb, la));  // !r0 && !r1 && la && !lb
+    const MI r0i = hn::RebindMask(di, r0[u]), r1i = hn::RebindMask(di, r1[u]);
+    const VI gone = hn::IfThenElse(r0i, i0, hn::IfThenElse(r1i, i1, i2));
+    // the exit face is opposite the replaced vertex
+    const VI k = hn::IfThenElse(
+        v0[u] == gone, izero,
+        hn::IfThenElse(v1[u] == gone, ione,
+                       hn::IfThenElse(v2[u] == gone, hn::Set(di, 2), hn::Set(di, 3))));
+    nb[u] = hn::GatherIndex(di, tet_words, trec[u] + hn::Set(di, 4) + k);
+    cur_steps[u] = hn::Load(di, st.steps + o);
+    exit_ok[u] = hn::And(hn::And(hn::RebindMask(df, on[u]),
+                                 hn::RebindMask(df, cur_steps[u] < hn::Set(di, f.step_cap))),
+                         hn::Or(r0[u], hn::Or(r1[u], r2[u])));
+    const MI move = hn::AndNot(nb[u] < izero, hn::RebindMask(di, exit_ok[u]));
+    hn::Store(hn::IfThenElse(move, hn::ShiftRight<2>(nb[u]), tet[u]), di, st.tet + o);
+    hn::Store(hn::IfThenElse(move, hn::And(nb[u], hn::Set(di, 3)), face[u]), di, st.face + o);
+  }
+  // stage 4: the exit point, the segment, the commit
+  PRAY_U {
+    const size_t o = u * N;
+    const VI i0 = hn::Load(di, st.id0 + o), i1 = hn::Load(di, st.id1 + o),
+             i2 = hn::Load(di, st.id2 + o);
+    const VF x0 = hn::Load(df, st.ux0 + o), x1 = hn::Load(df, st.ux1 + o),
+             x2 = hn::Load(df, st.ux2 + o);
+    const VF y0 = hn::Load(df, st.uy0 + o), y1 = hn::Load(df, st.uy1 + o),
+             y2 = hn::Load(df, st.uy2 + o);
+    const VF l0 = hn::Load(df, st.lam0 + o), l1 = hn::Load(df, st.lam1 + o),
+             l2 = hn::Load(df, st.lam2 + o);
+    const VF zi = hn::Load(df, st.z_in + o), si = hn::Load(df, st.s_in + o);
+    const VF oz0 = hn::Load(df, st.z0 + o), oz1 = hn::Load(df, st.z1 + o),
+             oz2 = hn::Load(df, st.z2 + o);
+    const VF os0 = hn::Load(df, st.s0 + o), os1 = hn::Load(df, st.s1 + o),
+             os2 = hn::Load(df, st.s2 + o);
+    const MF R0 = r0[u], R1 = r1[u], R2 = r2[u];
+    // pray_ray_step's weights and the exit face's slots
+    const VF w0 = hn::IfThenElse(R0, l0, hn::IfThenElse(R1, sc[u], hn::Neg(sb[u])));
+    const VF w1 = hn::IfThenElse(R0, hn::Neg(sc[u]), hn::IfThenElse(R1, l1, sa[u]));
+    const VF w2 = hn::IfThenElse(R0, sb[u], hn::IfThenElse(R1, hn::Neg(sa[u]), l2));
+    const VF nz0 = hn::IfThenElse(R0, dz[u], oz0), nz1 = hn::IfThenElse(R1, dz[u], oz1),
+             nz2 = hn::IfThenElse(R2, dz[u], oz2);
+    const VF ns0 = hn::IfThenElse(R0, ds[u], os0), ns1 = hn::IfThenElse(R1, ds[u], os1),
+             ns2 = hn::IfThenElse(R2, ds[u], os2);
+    // pray_interpolate
+    const VF sum = w0 + w1 + w2;
+    const VF inv = hn::Set(df, 1.0f) / sum;
+    const MF pos = sum > zero;
+    const VF zo = hn::IfThenElse(pos, (w0 * nz0 + w1 * nz1 + w2 * nz2) * inv, zi);
+    const VF so = hn::IfThenElse(pos, (w0 * ns0 + w1 * ns1 + w2 * ns2) * inv, si);
+    const VF len = host_fmax(zi - zo, zero);
+    // the segment [s_in, so] of length len
+    const VF sf = si, acc_t = hn::Load(df, st.at + o);
+    const VI piece = hn::Load(di, st.last_piece + o);
+    const VI hint = hn::IfThenElse(
+        piece < hn::Set(di, -1), hn::Set(di, -1),
+        hn::IfThenElse(piece > hn::Set(di, tf_n - 1), hn::Set(di, tf_n - 1), piece));
+    VF lo, hi, origin, cslope, vr, vg, vb, va, dr, dg, db, dA;
     const int32_t h0 = hn::GetLane(hint);
     if (hn::AllTrue(di, hint == hn::Set(di, h0))) {  // one piece for all lanes: broadcasts
       const float* rec = tf_records + PRAY_TF_RECORD * (h0 + 1);
@@ -369,99 +430,101 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
       db = hn::GatherIndex(df, tf_records, ri + hn::Set(di, PRAY_TF_SLOPE + 2));
       dA = hn::GatherIndex(df, tf_records, ri + hn::Set(di, PRAY_TF_SLOPE + 3));
     }
-  }
-  const VF sm = hn::Set(df, 0.5f) * (sf + so);
-  const VF u = sm - origin;  // pray_tf_record_value
-  const VF mr = hn::MulAdd(u, dr, vr), mg = hn::MulAdd(u, dg, vg), mb = hn::MulAdd(u, db, vb),
-           ma = hn::MulAdd(u, dA, va);
-  const VF dsc = hn::Abs(so - sf);
-  const VF dc = cslope * dsc;
-  const VF da = hn::Abs(dA) * dsc;
-  const VF moment = len * (da + ma * ma * len) * hn::Set(df, 0.083333333333333333f);
-  const VF tau = ma * len;
-  const MF in_range = hn::And(tau <= hn::Set(df, 87.0f), tau >= hn::Set(df, -88.0f));
-  const VF keep = exp_neg_core(df, hn::IfThenElseZero(in_range, tau));
-  const VF wt = acc_t * (hn::Set(df, 1.0f) - keep);
-  const VF t_new = acc_t * keep;
-  const MF walk_ok = hn::And(
-      hn::And(hn::And(onf, hn::RebindMask(df, cur_steps < hn::Set(di, f.step_cap))),
-              hn::Or(r0, hn::Or(r1, r2))),
-      hn::And(hn::IsFinite(len), hn::IsFinite(so)));
-  const MF empty = hn::Not(len > zero);
-  MF piece_ok;
-  if (adaptive) {
-    const MF holds = hn::And(hn::And(lo <= sf, sf < hi), hn::And(lo <= so, so < hi));
-    const MF bound =
-        acc_t * dc * host_fmin(hn::Set(df, 0.5f), moment) <= hn::Set(df, f.optics->tolerance);
-    piece_ok = hn::Or(empty, hn::And(holds, bound));
-  } else {
-    piece_ok = hn::And(lo <= sm, sm < hi);
-  }
-  const MF seg_ok = hn::And(hn::And(in_range, hn::RebindMask(df, hint == piece)), piece_ok);
-  const MF ok = hn::And(walk_ok, seg_ok);
-  const MI walk_i = hn::RebindMask(di, walk_ok), ok_i = hn::RebindMask(di, ok);
-  // phase B: 1 redoes the whole step, 2 only integrates the segment
-  const VI redo = hn::IfThenElseZero(
-      on, hn::IfThenElse(walk_i, hn::IfThenElseZero(hn::Not(hn::RebindMask(di, seg_ok)),
-                                                    hn::Set(di, 2)),
-                         ione));
-  const MI term = hn::And(ok_i, hn::RebindMask(di, t_new <= hn::Set(df, f.cutoff)));
-  const VI outcome = hn::IfThenElseZero(
-      walk_i, hn::IfThenElse(term, hn::Set(di, 2), hn::IfThenElseZero(nb < izero, ione)));
-  hn::Store(redo, di, st.redo);
-  hn::Store(outcome, di, st.outcome);
-  hn::Store(len, df, st.seg_len);
-  hn::Store(sf, df, st.seg_from);
-  // commit: the walk where walk_ok, the accumulator where ok
-  const MF w_r0 = hn::And(walk_ok, r0), w_r1 = hn::And(walk_ok, r1), w_r2 = hn::And(walk_ok, r2);
-  hn::Store(hn::IfThenElse(hn::RebindMask(di, w_r0), d, i0), di, st.id0);
-  hn::Store(hn::IfThenElse(hn::RebindMask(di, w_r1), d, i1), di, st.id1);
-  hn::Store(hn::IfThenElse(hn::RebindMask(di, w_r2), d, i2), di, st.id2);
-  hn::Store(hn::IfThenElse(w_r0, dx, x0), df, st.ux0);
-  hn::Store(hn::IfThenElse(w_r1, dx, x1), df, st.ux1);
-  hn::Store(hn::IfThenElse(w_r2, dx, x2), df, st.ux2);
-  hn::Store(hn::IfThenElse(w_r0, dy, y0), df, st.uy0);
-  hn::Store(hn::IfThenElse(w_r1, dy, y1), df, st.uy1);
-  hn::Store(hn::IfThenElse(w_r2, dy, y2), df, st.uy2);
-  hn::Store(hn::IfThenElse(walk_ok, nz0, oz0), df, st.z0);
-  hn::Store(hn::IfThenElse(walk_ok, nz1, oz1), df, st.z1);
-  hn::Store(hn::IfThenElse(walk_ok, nz2, oz2), df, st.z2);
-  hn::Store(hn::IfThenElse(walk_ok, ns0, os0), df, st.s0);
-  hn::Store(hn::IfThenElse(walk_ok, ns1, os1), df, st.s1);
-  hn::Store(hn::IfThenElse(walk_ok, ns2, os2), df, st.s2);
-  hn::Store(hn::IfThenElse(walk_ok, w0, l0), df, st.lam0);
-  hn::Store(hn::IfThenElse(walk_ok, w1, l1), df, st.lam1);
-  hn::Store(hn::IfThenElse(walk_ok, w2, l2), df, st.lam2);
-  hn::Store(hn::IfThenElse(walk_ok, zo, zi), df, st.z_in);
-  hn::Store(hn::IfThenElse(walk_ok, so, si), df, st.s_in);
-  const MI move = hn::AndNot(nb < izero, walk_i);  // walk_ok && nb >= 0
-  hn::Store(hn::IfThenElse(move, hn::ShiftRight<2>(nb), hn::Load(di, st.tet)), di, st.tet);
-  hn::Store(hn::IfThenElse(move, hn::And(nb, hn::Set(di, 3)), hn::Load(di, st.face)), di, st.face);
-  hn::Store(hn::IfThenElse(walk_i, cur_steps + ione, cur_steps), di, st.steps);
-  const VF path = hn::Load(df, st.path);
-  hn::Store(hn::IfThenElse(walk_ok, path + len, path), df, st.path);
-  const VF ar = hn::Load(df, st.ar), ag = hn::Load(df, st.ag), ab = hn::Load(df, st.ab);
-  hn::Store(hn::IfThenElse(ok, ar + wt * mr, ar), df, st.ar);
-  hn::Store(hn::IfThenElse(ok, ag + wt * mg, ag), df, st.ag);
-  hn::Store(hn::IfThenElse(ok, ab + wt * mb, ab), df, st.ab);
-  hn::Store(hn::IfThenElse(ok, t_new, acc_t), df, st.at);
-  if (adaptive) {
-    const MF cached = hn::AndNot(empty, ok);  // ok && !empty
-    const MI cached_i = hn::RebindMask(di, cached);
-    hn::Store(hn::IfThenElse(cached, so, hn::Load(df, st.last_s)), df, st.last_s);
-    hn::Store(hn::IfThenElse(cached_i, ione, hn::Load(di, st.has_last)), di, st.has_last);
-    const hn::RebindToUnsigned<DI> du;
-    const auto cheap = hn::Load(du, st.cheap);
-    hn::Store(hn::IfThenElse(hn::RebindMask(du, cached_i), cheap + hn::Set(du, 1u), cheap), du,
-              st.cheap);
+    const VF sm = hn::Set(df, 0.5f) * (sf + so);
+    const VF uu = sm - origin;  // pray_tf_record_value
+    const VF mr = hn::MulAdd(uu, dr, vr), mg = hn::MulAdd(uu, dg, vg),
+             mb = hn::MulAdd(uu, db, vb), ma = hn::MulAdd(uu, dA, va);
+    const VF dsc = hn::Abs(so - sf);
+    const VF dc = cslope * dsc;
+    const VF da = hn::Abs(dA) * dsc;
+    const VF moment = len * (da + ma * ma * len) * hn::Set(df, 0.083333333333333333f);
+    const VF tau = ma * len;
+    const MF in_range = hn::And(tau <= hn::Set(df, 87.0f), tau >= hn::Set(df, -88.0f));
+    const VF keep = exp_neg_core(df, hn::IfThenElseZero(in_range, tau));
+    const VF wt = acc_t * (hn::Set(df, 1.0f) - keep);
+    const VF t_new = acc_t * keep;
+    const MF walk_ok = hn::And(exit_ok[u], hn::And(hn::IsFinite(len), hn::IsFinite(so)));
+    const MF empty = hn::Not(len > zero);
+    MF piece_ok;
+    if (adaptive) {
+      const MF holds = hn::And(hn::And(lo <= sf, sf < hi), hn::And(lo <= so, so < hi));
+      const MF bound =
+          acc_t * dc * host_fmin(hn::Set(df, 0.5f), moment) <= hn::Set(df, f.optics->tolerance);
+      piece_ok = hn::Or(empty, hn::And(holds, bound));
+    } else {
+      piece_ok = hn::And(lo <= sm, sm < hi);
+    }
+    const MF seg_ok = hn::And(hn::And(in_range, hn::RebindMask(df, hint == piece)), piece_ok);
+    const MF ok = hn::And(walk_ok, seg_ok);
+    const MI walk_i = hn::RebindMask(di, walk_ok), ok_i = hn::RebindMask(di, ok);
+    // phase B: 1 redoes the whole step, 2 only integrates the segment
+    const VI redo = hn::IfThenElseZero(
+        on[u], hn::IfThenElse(walk_i, hn::IfThenElseZero(hn::Not(hn::RebindMask(di, seg_ok)),
+                                                          hn::Set(di, 2)),
+                              ione));
+    const MI term = hn::And(ok_i, hn::RebindMask(di, t_new <= hn::Set(df, f.cutoff)));
+    const VI outcome = hn::IfThenElseZero(
+        walk_i, hn::IfThenElse(term, hn::Set(di, 2), hn::IfThenElseZero(nb[u] < izero, ione)));
+    hn::Store(redo, di, st.redo + o);
+    hn::Store(outcome, di, st.outcome + o);
+    hn::Store(len, df, st.seg_len + o);
+    hn::Store(sf, df, st.seg_from + o);
+    // commit: the walk where walk_ok, the accumulator where ok
+    const MF w_r0 = hn::And(walk_ok, R0), w_r1 = hn::And(walk_ok, R1), w_r2 = hn::And(walk_ok, R2);
+    hn::Store(hn::IfThenElse(hn::RebindMask(di, w_r0), d[u], i0), di, st.id0 + o);
+    hn::Store(hn::IfThenElse(hn::RebindMask(di, w_r1), d[u], i1), di, st.id1 + o);
+    hn::Store(hn::IfThenElse(hn::RebindMask(di, w_r2), d[u], i2), di, st.id2 + o);
+    hn::Store(hn::IfThenElse(w_r0, dx[u], x0), df, st.ux0 + o);
+    hn::Store(hn::IfThenElse(w_r1, dx[u], x1), df, st.ux1 + o);
+    hn::Store(hn::IfThenElse(w_r2, dx[u], x2), df, st.ux2 + o);
+    hn::Store(hn::IfThenElse(w_r0, dy[u], y0), df, st.uy0 + o);
+    hn::Store(hn::IfThenElse(w_r1, dy[u], y1), df, st.uy1 + o);
+    hn::Store(hn::IfThenElse(w_r2, dy[u], y2), df, st.uy2 + o);
+    hn::Store(hn::IfThenElse(walk_ok, nz0, oz0), df, st.z0 + o);
+    hn::Store(hn::IfThenElse(walk_ok, nz1, oz1), df, st.z1 + o);
+    hn::Store(hn::IfThenElse(walk_ok, nz2, oz2), df, st.z2 + o);
+    hn::Store(hn::IfThenElse(walk_ok, ns0, os0), df, st.s0 + o);
+    hn::Store(hn::IfThenElse(walk_ok, ns1, os1), df, st.s1 + o);
+    hn::Store(hn::IfThenElse(walk_ok, ns2, os2), df, st.s2 + o);
+    hn::Store(hn::IfThenElse(walk_ok, w0, l0), df, st.lam0 + o);
+    hn::Store(hn::IfThenElse(walk_ok, w1, l1), df, st.lam1 + o);
+    hn::Store(hn::IfThenElse(walk_ok, w2, l2), df, st.lam2 + o);
+    hn::Store(hn::IfThenElse(walk_ok, zo, zi), df, st.z_in + o);
+    hn::Store(hn::IfThenElse(walk_ok, so, si), df, st.s_in + o);
+    hn::Store(hn::IfThenElse(walk_i, cur_steps[u] + ione, cur_steps[u]), di, st.steps + o);
+    const VF path = hn::Load(df, st.path + o);
+    hn::Store(hn::IfThenElse(walk_ok, path + len, path), df, st.path + o);
+    const VF ar = hn::Load(df, st.ar + o), ag = hn::Load(df, st.ag + o),
+             ab = hn::Load(df, st.ab + o);
+    hn::Store(hn::IfThenElse(ok, ar + wt * mr, ar), df, st.ar + o);
+    hn::Store(hn::IfThenElse(ok, ag + wt * mg, ag), df, st.ag + o);
+    hn::Store(hn::IfThenElse(ok, ab + wt * mb, ab), df, st.ab + o);
+    hn::Store(hn::IfThenElse(ok, t_new, acc_t), df, st.at + o);
+    if (adaptive) {
+      const MF cached = hn::AndNot(empty, ok);  // ok && !empty
+      const MI cached_i = hn::RebindMask(di, cached);
+      hn::Store(hn::IfThenElse(cached, so, hn::Load(df, st.last_s + o)), df, st.last_s + o);
+      hn::Store(hn::IfThenElse(cached_i, ione, hn::Load(di, st.has_last + o)), di,
+                st.has_last + o);
+      const hn::RebindToUnsigned<DI> du;
+      const auto cheap = hn::Load(du, st.cheap + o);
+      hn::Store(hn::IfThenElse(hn::RebindMask(du, cached_i), cheap + hn::Set(du, 1u), cheap), du,
+                st.cheap + o);
+    }
   }
 }
+#undef PRAY_U
+
+#ifndef PRAY_LANE_GROUPS
+#define PRAY_LANE_GROUPS 2  // vectors walked side by side (vector_step's U)
+#endif
 
 HWY_NOINLINE void TraceLanes(const LaneFrame& f, const LaneRay* rays, int n,
                              RayResult<float>* out) {
   const DF df;
   const DI di;
-  const int lanes = int(hn::Lanes(df));
+  constexpr int U = PRAY_LANE_GROUPS;
+  const int per = int(hn::Lanes(df)), lanes = U * per;
   const bool adaptive = f.optics->integrator == PRAY_INTEGRATOR_AUTO;
   LaneState st;
   int next = 0, running = 0;
@@ -471,28 +534,30 @@ HWY_NOINLINE void TraceLanes(const LaneFrame& f, const LaneRay* rays, int n,
   }
   uint8_t bits[8];
   while (running > 0) {
-    vector_step(st, f, adaptive);
-    const VI attention = hn::Or(hn::Load(di, st.redo), hn::Load(di, st.outcome));
-    const MI todo = attention != hn::Zero(di);
-    if (hn::AllFalse(di, todo)) continue;
-    hn::StoreMaskBits(di, todo, bits);
-    uint32_t mask = uint32_t(bits[0]) | (lanes > 8 ? uint32_t(bits[1]) << 8 : 0u);
-    while (mask) {
-      const int l = __builtin_ctz(mask);
-      mask &= mask - 1;
-      if (lane_scalar(st, l, f, rays[st.ray[l]])) {
-        lane_finish(st, l, out);
-        lane_idle(st, l);
-        if (next < n)
-          lane_start(st, l, f, rays, next++);
-        else
-          --running;
+    vector_step<U>(st, f, adaptive);
+    for (int u = 0; u < U; ++u) {
+      const VI attention = hn::Or(hn::Load(di, st.redo + u * per), hn::Load(di, st.outcome + u * per));
+      const MI todo = attention != hn::Zero(di);
+      if (hn::AllFalse(di, todo)) continue;
+      hn::StoreMaskBits(di, todo, bits);
+      uint32_t mask = uint32_t(bits[0]) | (per > 8 ? uint32_t(bits[1]) << 8 : 0u);
+      while (mask) {
+        const int l = u * per + __builtin_ctz(mask);
+        mask &= mask - 1;
+        if (lane_scalar(st, l, f, rays[st.ray[l]])) {
+          lane_finish(st, l, out);
+          lane_idle(st, l);
+          if (next < n)
+            lane_start(st, l, f, rays, next++);
+          else
+            --running;
+        }
       }
     }
   }
 }
 
-HWY_NOINLINE int LaneCount() { return int(hn::Lanes(DF())); }
+HWY_NOINLINE int LaneCount() { return PRAY_LANE_GROUPS * int(hn::Lanes(DF())); }
 
 #else
 #define PRAY_LANES_HERE 0
@@ -506,16 +571,27 @@ HWY_NOINLINE int LaneCount() { return 0; }
 HWY_AFTER_NAMESPACE();
 
 #if HWY_ONCE
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
 
 namespace pray {
 HWY_EXPORT(TraceLanes);
 HWY_EXPORT(LaneCount);
 
 namespace {
+// PRAY_CPU_LANES: "0" switches the lanes off; "avx2" keeps them to AVX2 on
+// an AVX-512 machine (the other CPU kind's code, timed on this one).
 bool lanes_switched_off() {
   const char* v = std::getenv("PRAY_CPU_LANES");
+  if (v != nullptr && std::strcmp(v, "avx2") == 0) {
+    static const bool once = [] {
+      hwy::DisableTargets(HWY_AVX3 | HWY_AVX3_DL);
+      return true;
+    }();
+    (void)once;
+  }
   return v != nullptr && std::strcmp(v, "0") == 0;
 }
 }  // namespace
@@ -538,7 +614,43 @@ std::string ray_lanes_target() {
 }
 
 void trace_ray_lanes(const LaneFrame& frame, const LaneRay* rays, int n, RayResult<float>* out) {
-  HWY_DYNAMIC_DISPATCH(TraceLanes)(frame, rays, n, out);
+  lanes_switched_off();  // applies PRAY_CPU_LANES=avx2 before the first dispatch
+  static const bool blocks = [] {
+    const char* v = std::getenv("PRAY_LANE_BLOCKS");
+    return !(v && std::strcmp(v, "0") == 0);
+  }();
+  if (!blocks || n < 64) {
+    HWY_DYNAMIC_DISPATCH(TraceLanes)(frame, rays, n, out);
+    return;
+  }
+  // The rays in blocks of 8 x 4 pixels (a stable counting sort by block), so
+  // that the lanes walking at one time cover a compact patch of the screen
+  // and read the same tetrahedra, not a strip of one row.
+  int c0 = int(rays[0].px), c1 = c0, r0 = int(rays[0].py), r1 = r0;
+  for (int i = 1; i < n; ++i) {
+    const int c = int(rays[i].px), r = int(rays[i].py);
+    c0 = std::min(c0, c), c1 = std::max(c1, c), r0 = std::min(r0, r), r1 = std::max(r1, r);
+  }
+  const int nbx = ((c1 - c0) >> 3) + 1, nblocks = nbx * (((r1 - r0) >> 2) + 1);
+  thread_local std::vector<int> start, order;
+  thread_local std::vector<LaneRay> sorted;
+  thread_local std::vector<RayResult<float>> results;
+  start.assign(size_t(nblocks) + 1, 0);
+  auto block = [&](const LaneRay& ray) {
+    return ((int(ray.py) - r0) >> 2) * nbx + ((int(ray.px) - c0) >> 3);
+  };
+  for (int i = 0; i < n; ++i) ++start[size_t(block(rays[i])) + 1];
+  for (int b = 0; b < nblocks; ++b) start[size_t(b) + 1] += start[size_t(b)];
+  order.resize(size_t(n));
+  sorted.resize(size_t(n));
+  for (int i = 0; i < n; ++i) {
+    const int at = start[size_t(block(rays[i]))]++;
+    order[size_t(at)] = i;
+    sorted[size_t(at)] = rays[i];
+  }
+  results.resize(size_t(n));
+  HWY_DYNAMIC_DISPATCH(TraceLanes)(frame, sorted.data(), n, results.data());
+  for (int i = 0; i < n; ++i) out[order[size_t(i)]] = results[size_t(i)];
 }
 
 }  // namespace pray

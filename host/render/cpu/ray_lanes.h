@@ -36,7 +36,8 @@ bool ray_lanes_cover(int integrator, int traversal);
 // The instruction set the lanes run on this CPU ("AVX2", "AVX3", ...) and
 // their count, or "" and 0 where this CPU has no vector target with a fused
 // multiply-add (then trace_ray_lanes is never to be called).  PRAY_CPU_LANES=0
-// in the environment turns the path off (side-by-side timing).
+// in the environment turns the path off, PRAY_CPU_LANES=avx2 keeps it to AVX2
+// on an AVX-512 CPU (side-by-side timing).
 std::string ray_lanes_target();
 int ray_lanes_width();
 
