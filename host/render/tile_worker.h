@@ -110,7 +110,8 @@ void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<T
               size_t(row - src->region.y0) * size_t(sw) + size_t(col - src->region.x0);
           const int32_t begin = src->offset[local], end = src->offset[local + 1];
           if (end > begin)
-            rays.push_back({&src->face[size_t(begin)], int(end - begin), Real(col) + Real(0.5), py});
+            rays.push_back(
+                {&src->face[size_t(begin)], int(end - begin), Real(col) + Real(0.5), py});
         }
       }
       results.assign(rays.size(), RayResult<Real>());

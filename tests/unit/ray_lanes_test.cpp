@@ -4,8 +4,9 @@
 // and vertices, slivers, edge-on faces, re-entries, scales, the opaque band),
 // with the constant and auto integrators, and on every vector target of this
 // CPU that the dispatch can pick (AVX3 and AVX2 on an AVX-512 machine).
-#include <gtest/gtest.h>
+#include "render/cpu/ray_lanes.h"
 
+#include <gtest/gtest.h>
 #include <hwy/targets.h>
 
 #include <cstdlib>
@@ -14,7 +15,6 @@
 
 #include "mesh/mesh.h"
 #include "mesh/scenes.h"
-#include "render/cpu/ray_lanes.h"
 #include "render/single_frame.h"
 #include "stability_cases.h"
 

@@ -24,8 +24,9 @@ class CpuBackend final : public Backend {
   std::string device_name(int device) const override {
     // the vector path, where there is one (stats.json's backend_devices)
     return "host thread " + std::to_string(device) +
-           (lanes_ ? " (" + ray_lanes_target() + " lanes x" + std::to_string(ray_lanes_width()) + ")"
-                   : "");
+           (lanes_
+                ? " (" + ray_lanes_target() + " lanes x" + std::to_string(ray_lanes_width()) + ")"
+                : "");
   }
 
   void render(const FrameContext& ctx, const std::vector<Tile>& tiles,
@@ -94,6 +95,8 @@ std::unique_ptr<Backend> make_cpu_backend(int threads, bool lanes) {
   return std::make_unique<CpuBackend>(threads, lanes);
 }
 
-std::unique_ptr<Backend> make_cpu_backend(int threads) { return make_cpu_backend(threads, true); }
+std::unique_ptr<Backend> make_cpu_backend(int threads) {
+  return make_cpu_backend(threads, true);
+}
 
 }  // namespace pray

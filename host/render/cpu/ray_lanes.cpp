@@ -12,16 +12,23 @@
 // Built without Highway: no lanes, the cpu backend walks one ray at a time.
 #include "render/cpu/ray_lanes.h"
 namespace pray {
-bool ray_lanes_cover(int, int) { return false; }
-std::string ray_lanes_target() { return ""; }
-int ray_lanes_width() { return 0; }
+bool ray_lanes_cover(int, int) {
+  return false;
+}
+std::string ray_lanes_target() {
+  return "";
+}
+int ray_lanes_width() {
+  return 0;
+}
 void trace_ray_lanes(const LaneFrame&, const LaneRay*, int, RayResult<float>*) {}
 }  // namespace pray
 #else
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "render/cpu/ray_lanes.cpp"
-#include "hwy/foreach_target.h"  // IWYU pragma: keep
-#include "hwy/highway.h"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+#include <hwy/highway.h>
+
 #include "render/cpu/ray_lanes.h"
 
 #ifndef PRAY_RAY_LANES_ONCE
@@ -87,7 +94,8 @@ inline void lane_enter(LaneState& st, int l, const LaneFrame& f, const LaneRay& 
   km::PrayRay_f r;
   km::pray_ray_enter_f(&r, f.tets, f.sv, ray.entries[st.entry[l]], st.px[l], st.py[l]);
   lane_from_ray(st, l, r);
-  st.last_piece[l] = km::pray_tf_piece_from_f(f.optics->tf, f.optics->tf_n, r.s_in, st.last_piece[l]);
+  st.last_piece[l] =
+      km::pray_tf_piece_from_f(f.optics->tf, f.optics->tf_n, r.s_in, st.last_piece[l]);
 }
 
 // Lane l starts ray i of the list (the kernel's set-up for one pixel).
@@ -207,8 +215,7 @@ namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 using namespace lanes_detail;  // NOLINT(google-build-using-namespace)
 
-#if HWY_NATIVE_FMA && HWY_TARGET != HWY_SCALAR && HWY_TARGET != HWY_EMU128 && \
-    HWY_MAX_BYTES <= 64
+#if HWY_NATIVE_FMA && HWY_TARGET != HWY_SCALAR && HWY_TARGET != HWY_EMU128 && HWY_MAX_BYTES <= 64
 #define PRAY_LANES_HERE 1
 
 using DF = hn::ScalableTag<float>;
@@ -242,9 +249,9 @@ HWY_INLINE VF edge_tie(DF df, VI ia, VF ax, VF ay, VF az, VI ib, VF bx, VF by, V
   const MF lz_above = lz > hz, ly_pos = ly > zero;
   const VF edge_on = hn::IfThenElse(hn::Xor(lz_above, ly_pos), one, minus);
   const VF on_axis = hn::IfThenElse(lz_above, one, minus);
-  const VF side = hn::IfThenElse(
-      dy != zero, hn::Neg(dy),
-      hn::IfThenElse(dx != zero, dx, hn::IfThenElse(ly != zero, edge_on, on_axis)));
+  const VF side =
+      hn::IfThenElse(dy != zero, hn::Neg(dy),
+                     hn::IfThenElse(dx != zero, dx, hn::IfThenElse(ly != zero, edge_on, on_axis)));
   const VF v = hn::CopySign(zero, side);
   return hn::IfThenElse(flip, hn::Neg(v), v);
 }
@@ -272,8 +279,12 @@ HWY_INLINE MF is_left(DF df, VF v) {  // !signbit(v)
 }
 
 // pray_host_fmin / fmax with their NaN rule (a NaN b yields a).
-HWY_INLINE VF host_fmin(VF a, VF b) { return hn::IfThenElse(hn::Or(a < b, b != b), a, b); }
-HWY_INLINE VF host_fmax(VF a, VF b) { return hn::IfThenElse(hn::Or(a > b, b != b), a, b); }
+HWY_INLINE VF host_fmin(VF a, VF b) {
+  return hn::IfThenElse(hn::Or(a < b, b != b), a, b);
+}
+HWY_INLINE VF host_fmax(VF a, VF b) {
+  return hn::IfThenElse(hn::Or(a > b, b != b), a, b);
+}
 
 // One vector step of lanes [0, U N) (the kernel's phase A), U vectors of N
 // lanes side by side: each stage runs for every vector before the next stage,
@@ -348,8 +359,8 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
       sc[u] = hn::IfThenElse(tie_c, edge_tie(df, d[u], dx[u], dy[u], dz[u], i2, x2, y2, oz2), uc);
     }
     const MF la = is_left(df, sa[u]), lb = is_left(df, sb[u]), lc = is_left(df, sc[u]);
-    r0[u] = hn::AndNot(lc, lb);                                 // lb && !lc
-    r1[u] = hn::AndNot(r0[u], hn::AndNot(la, lc));              // !r0 && lc && !la
+    r0[u] = hn::AndNot(lc, lb);                                    // lb && !lc
+    r1[u] = hn::AndNot(r0[u], hn::AndNot(la, lc));                 // !r0 && lc && !la
     r2[u] = hn::AndNot(hn::Or(r0[u], r1[u]), hn::AndNot(lb, la));  // !r0 && !r1 && la && !lb
     const MI r0i = hn::RebindMask(di, r0[u]), r1i = hn::RebindMask(di, r1[u]);
     const VI gone = hn::IfThenElse(r0i, i0, hn::IfThenElse(r1i, i1, i2));
@@ -402,9 +413,9 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     // the segment [s_in, so] of length len
     const VF sf = si, acc_t = hn::Load(df, st.at + o);
     const VI piece = hn::Load(di, st.last_piece + o);
-    const VI hint = hn::IfThenElse(
-        piece < hn::Set(di, -1), hn::Set(di, -1),
-        hn::IfThenElse(piece > hn::Set(di, tf_n - 1), hn::Set(di, tf_n - 1), piece));
+    const VI hint =
+        hn::IfThenElse(piece < hn::Set(di, -1), hn::Set(di, -1),
+                       hn::IfThenElse(piece > hn::Set(di, tf_n - 1), hn::Set(di, tf_n - 1), piece));
     VF lo, hi, origin, cslope, vr, vg, vb, va, dr, dg, db, dA;
     const int32_t h0 = hn::GetLane(hint);
     if (hn::AllTrue(di, hint == hn::Set(di, h0))) {  // one piece for all lanes: broadcasts
@@ -432,8 +443,8 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     }
     const VF sm = hn::Set(df, 0.5f) * (sf + so);
     const VF uu = sm - origin;  // pray_tf_record_value
-    const VF mr = hn::MulAdd(uu, dr, vr), mg = hn::MulAdd(uu, dg, vg),
-             mb = hn::MulAdd(uu, db, vb), ma = hn::MulAdd(uu, dA, va);
+    const VF mr = hn::MulAdd(uu, dr, vr), mg = hn::MulAdd(uu, dg, vg), mb = hn::MulAdd(uu, db, vb),
+             ma = hn::MulAdd(uu, dA, va);
     const VF dsc = hn::Abs(so - sf);
     const VF dc = cslope * dsc;
     const VF da = hn::Abs(dA) * dsc;
@@ -459,9 +470,9 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     const MI walk_i = hn::RebindMask(di, walk_ok), ok_i = hn::RebindMask(di, ok);
     // phase B: 1 redoes the whole step, 2 only integrates the segment
     const VI redo = hn::IfThenElseZero(
-        on[u], hn::IfThenElse(walk_i, hn::IfThenElseZero(hn::Not(hn::RebindMask(di, seg_ok)),
-                                                          hn::Set(di, 2)),
-                              ione));
+        on[u],
+        hn::IfThenElse(
+            walk_i, hn::IfThenElseZero(hn::Not(hn::RebindMask(di, seg_ok)), hn::Set(di, 2)), ione));
     const MI term = hn::And(ok_i, hn::RebindMask(di, t_new <= hn::Set(df, f.cutoff)));
     const VI outcome = hn::IfThenElseZero(
         walk_i, hn::IfThenElse(term, hn::Set(di, 2), hn::IfThenElseZero(nb[u] < izero, ione)));
@@ -504,8 +515,7 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
       const MF cached = hn::AndNot(empty, ok);  // ok && !empty
       const MI cached_i = hn::RebindMask(di, cached);
       hn::Store(hn::IfThenElse(cached, so, hn::Load(df, st.last_s + o)), df, st.last_s + o);
-      hn::Store(hn::IfThenElse(cached_i, ione, hn::Load(di, st.has_last + o)), di,
-                st.has_last + o);
+      hn::Store(hn::IfThenElse(cached_i, ione, hn::Load(di, st.has_last + o)), di, st.has_last + o);
       const hn::RebindToUnsigned<DI> du;
       const auto cheap = hn::Load(du, st.cheap + o);
       hn::Store(hn::IfThenElse(hn::RebindMask(du, cached_i), cheap + hn::Set(du, 1u), cheap), du,
@@ -536,7 +546,8 @@ HWY_NOINLINE void TraceLanes(const LaneFrame& f, const LaneRay* rays, int n,
   while (running > 0) {
     vector_step<U>(st, f, adaptive);
     for (int u = 0; u < U; ++u) {
-      const VI attention = hn::Or(hn::Load(di, st.redo + u * per), hn::Load(di, st.outcome + u * per));
+      const VI attention =
+          hn::Or(hn::Load(di, st.redo + u * per), hn::Load(di, st.outcome + u * per));
       const MI todo = attention != hn::Zero(di);
       if (hn::AllFalse(di, todo)) continue;
       hn::StoreMaskBits(di, todo, bits);
@@ -557,12 +568,16 @@ HWY_NOINLINE void TraceLanes(const LaneFrame& f, const LaneRay* rays, int n,
   }
 }
 
-HWY_NOINLINE int LaneCount() { return PRAY_LANE_GROUPS * int(hn::Lanes(DF())); }
+HWY_NOINLINE int LaneCount() {
+  return PRAY_LANE_GROUPS * int(hn::Lanes(DF()));
+}
 
 #else
 #define PRAY_LANES_HERE 0
 HWY_NOINLINE void TraceLanes(const LaneFrame&, const LaneRay*, int, RayResult<float>*) {}
-HWY_NOINLINE int LaneCount() { return 0; }
+HWY_NOINLINE int LaneCount() {
+  return 0;
+}
 #endif
 #undef PRAY_LANES_HERE
 
@@ -634,7 +649,7 @@ void trace_ray_lanes(const LaneFrame& frame, const LaneRay* rays, int n, RayResu
   const int nbx = ((c1 - c0) >> 3) + 1, nblocks = nbx * (((r1 - r0) >> 2) + 1);
   thread_local std::vector<int> start, order;
   thread_local std::vector<LaneRay> sorted;
-  thread_local std::vector<RayResult<float>> results;
+  thread_local std::vector<RayResult<float> > results;
   start.assign(size_t(nblocks) + 1, 0);
   auto block = [&](const LaneRay& ray) {
     return ((int(ray.py) - r0) >> 2) * nbx + ((int(ray.px) - c0) >> 3);

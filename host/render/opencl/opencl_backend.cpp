@@ -110,9 +110,6 @@ class OpenClBackend final : public Backend {
   explicit OpenClBackend(const OpenClOptions& options)
       : precision_(options.precision), vector_lanes_(options.vector_lanes) {
     cl_runtime::ensure_kernel_cache_dir();
-    // PRAY_OPENCL_LANES=0: one ray per work-item always (side-by-side timing)
-    if (const char* v = std::getenv("PRAY_OPENCL_LANES"); v && std::string(v) == "0")
-      vector_lanes_ = false;
     devices_ = cl_runtime::discover(options.devices);
     if (devices_.devices.empty())
       throw BackendUnavailable(BackendUnavailable::Reason::NoPlatform,
