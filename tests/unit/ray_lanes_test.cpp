@@ -7,7 +7,9 @@
 #include "render/cpu/ray_lanes.h"
 
 #include <gtest/gtest.h>
+#ifdef PRAY_WITH_HWY
 #include <hwy/targets.h>
+#endif
 
 #include <cstdlib>
 #include <string>
@@ -40,6 +42,7 @@ void expect_same(const FrameResult& a, const FrameResult& b, const std::string& 
 // (Highway's test hook), then the dispatch's own choice again.
 template <class Body>
 void for_each_lane_target(Body&& body) {
+#ifdef PRAY_WITH_HWY
   const int64_t supported = hwy::SupportedTargets();
   int ran = 0;
   for (int64_t t : {int64_t(HWY_AVX3), int64_t(HWY_AVX2)}) {
@@ -52,6 +55,9 @@ void for_each_lane_target(Body&& body) {
   }
   hwy::SetSupportedTargetsForTest(0);
   if (ran == 0 && ray_lanes_width() > 0) body(ray_lanes_target());
+#else
+  if (ray_lanes_width() > 0) body(ray_lanes_target());
+#endif
 }
 
 TEST(RayLanes, CoverTheFastFramesOnly) {

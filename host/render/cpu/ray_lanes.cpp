@@ -12,8 +12,9 @@
 // Built without Highway: no lanes, the cpu backend walks one ray at a time.
 #include "render/cpu/ray_lanes.h"
 namespace pray {
-bool ray_lanes_cover(int, int) {
-  return false;
+bool ray_lanes_cover(int integrator, int traversal) {
+  return traversal == PRAY_TRAVERSAL_WATERTIGHT &&
+         (integrator == PRAY_INTEGRATOR_AUTO || integrator == PRAY_INTEGRATOR_CONSTANT);
 }
 std::string ray_lanes_target() {
   return "";
