@@ -2,8 +2,8 @@
 // (kernels/shared, pray_trace_ray) on host threads, one thread per device,
 // float by default.  Mirrors the OpenCL backend pixel for pixel.  Where the
 // CPU has a vector target with FMA and the frame is one the lanes cover
-// (float, watertight, constant or auto), each thread walks its tiles' rays in
-// SIMD lanes (ray_lanes.h), bitwise the same.
+// (float, watertight, constant or auto, point data), each thread walks its
+// tiles' rays in SIMD lanes (ray_lanes.h), bitwise the same.
 #include <algorithm>
 #include <thread>
 #include <type_traits>
@@ -52,7 +52,8 @@ class CpuBackend final : public Backend {
     const Real cutoff = Real(ctx.cutoff);
     const int cap = int(ctx.effective_step_cap());
     if constexpr (std::is_same_v<Real, float>) {
-      if (lanes_ && ray_lanes_cover(optics.integrator, traversal)) {
+      // The lanes read the vertices' scalars: cell data walks one ray at a time.
+      if (lanes_ && !cell_s && ray_lanes_cover(optics.integrator, traversal)) {
         LaneFrame frame;
         frame.tets = tets;
         frame.optics = &optics;
