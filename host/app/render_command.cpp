@@ -50,16 +50,18 @@ OpenClOptions opencl_options(const RenderOptions& o, bool lanes) {
   return cl;
 }
 
-// Whether the lanes kernel covers these frame options (else the opencl
-// backend walks one ray a work-item whatever its variant).
-bool lanes_apply(const RenderOptions& o) {
+// Whether the lanes kernel covers these frames (else the opencl backend
+// walks one ray a work-item whatever its variant): float, the watertight
+// walk, the constant or auto integrator, point data.
+bool lanes_apply(const RenderOptions& o, const TetMesh& mesh) {
   return o.precision == Precision::Float && o.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
          (o.integrator.kind == PRAY_INTEGRATOR_AUTO ||
-          o.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
+          o.integrator.kind == PRAY_INTEGRATOR_CONSTANT) &&
+         mesh.tet_scalar.empty();
 }
 
 // The paths --backend and --variant leave open, fastest first where known.
-std::vector<PathCandidate> path_candidates(const RenderOptions& o) {
+std::vector<PathCandidate> path_candidates(const RenderOptions& o, const TetMesh& mesh) {
   std::vector<PathCandidate> c;
   const bool any_backend = o.backend == BackendChoice::Auto;
   const bool any_variant = o.variant == KernelVariant::Auto;
@@ -68,10 +70,14 @@ std::vector<PathCandidate> path_candidates(const RenderOptions& o) {
   if ((any_backend && any_variant) || o.backend == BackendChoice::Cpu)
     c.push_back({"cpu", [&] { return make_cpu_backend(o.devices); }});
   if (any_backend || o.backend == BackendChoice::OpenCl) {
-    const bool lanes_here = lanes_apply(o);
-    // opencl's default variant is lanes: asked for explicitly, it is not raced
+    const bool lanes_here = lanes_apply(o, mesh);
+    // opencl's default variant is lanes: asked for explicitly, it is not
+    // raced.  The race leaves it out where PoCL compiles it as scalar code
+    // (opencl_lanes_vectorise): there it is the slowest path and its sample
+    // the race's dearest.
     const bool race_variants = any_backend && any_variant && lanes_here;
-    if (o.variant == KernelVariant::Lanes || (any_variant && lanes_here))
+    const bool race_lanes = !any_backend || !any_variant || opencl_lanes_vectorise();
+    if (o.variant == KernelVariant::Lanes || (any_variant && lanes_here && race_lanes))
       c.push_back({"opencl-lanes", [&] { return make_opencl_backend(opencl_options(o, true)); }});
     if (o.variant == KernelVariant::Ray || race_variants || (any_variant && !lanes_here))
       c.push_back({"opencl-ray", [&] { return make_opencl_backend(opencl_options(o, false)); }});
@@ -85,7 +91,7 @@ std::vector<PathCandidate> path_candidates(const RenderOptions& o) {
 // platform is bad input (exit 2); kernels that fail to build always fall
 // back to cpu with one warning.
 PathChoice select_backend(const RenderOptions& o, const FrameContext& first_frame) {
-  const std::vector<PathCandidate> candidates = path_candidates(o);
+  const std::vector<PathCandidate> candidates = path_candidates(o, *first_frame.mesh);
   const bool raced = candidates.size() > 1;
   try {
     PathChoice p = choose_path(first_frame, o.devices, candidates, !o.calibrate);

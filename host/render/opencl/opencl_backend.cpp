@@ -671,4 +671,26 @@ std::string opencl_platform_version() {
   return "no OpenCL";
 }
 
+bool opencl_lanes_vectorise() {
+  cl_runtime::ensure_kernel_cache_dir();
+  try {
+    std::vector<cl::Platform> platforms;
+    cl::Platform::get(&platforms);
+    for (const auto& p : platforms) {
+      std::vector<cl::Device> devices;
+      try {
+        p.getDevices(CL_DEVICE_TYPE_ALL, &devices);
+      } catch (const cl::Error&) {
+        continue;
+      }
+      if (devices.empty()) continue;
+      const cl::Device& d = devices[0];
+      if ((d.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) == 0) return false;
+      return d.getInfo<CL_DEVICE_NAME>().find("avx512") != std::string::npos;
+    }
+  } catch (const cl::Error&) {
+  }
+  return false;
+}
+
 }  // namespace pray
