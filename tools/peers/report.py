@@ -5,15 +5,17 @@ import os
 
 import numpy as np
 
-ORDER = ["pray-reference", "pray-opencl", "pray-cpu", "vtk-bunyk", "vtk-zsweep", "vtk-pt",
+ORDER = ["pray-reference", "pray-default", "pray-opencl", "pray-cpu", "vtk-bunyk", "vtk-zsweep", "vtk-pt",
          "pv-pt", "pv-bunyk", "pv-bunyk-1"]
 PARAVIEW = ("pv-pt", "pv-bunyk", "pv-bunyk-1")
 COMPLETE = 0.95  # least coverage (run_peers.coverage) of an image that shows the whole volume
-LABEL = {"pray-reference": "pray reference", "pray-opencl": "pray opencl (PoCL)",
+LABEL = {"pray-reference": "pray reference", "pray-default": "pray (default path)",
+         "pray-opencl": "pray opencl (PoCL)",
          "pray-cpu": "pray cpu", "vtk-bunyk": "VTK Bunyk ray cast", "vtk-zsweep": "VTK ZSweep",
          "vtk-pt": "VTK projected tetra", "pv-pt": "ParaView projected tetra (2 ranks)",
          "pv-bunyk": "ParaView Bunyk (2 ranks)", "pv-bunyk-1": "ParaView Bunyk (1 rank x 2 threads)"}
-COLOR = {"pray-reference": "black", "pray-opencl": "tab:red", "pray-cpu": "tab:orange",
+COLOR = {"pray-reference": "black", "pray-default": "tab:pink", "pray-opencl": "tab:red",
+         "pray-cpu": "tab:orange",
          "vtk-bunyk": "tab:blue", "vtk-zsweep": "tab:cyan", "vtk-pt": "tab:green",
          "pv-pt": "tab:purple", "pv-bunyk": "tab:brown", "pv-bunyk-1": "tab:olive"}
 MARK = ["o", "s", "^", "D", "v"]
@@ -45,6 +47,11 @@ def write(results_path, docs):
             if r["dataset"] == ds and r["size"] == size and r["renderer"] == name:
                 return r
         return None
+
+    def primary(ds, size):
+        """pray's row the peers are judged against: its default path (pray opencl in
+        results from before the default was raced)."""
+        return get(ds, size, "pray-default") or get(ds, size, "pray-opencl")
 
     # -- chart: time per frame vs error ----------------------------------------------------
     fig, ax = plt.subplots(figsize=(8, 5.5))
@@ -145,34 +152,38 @@ def write(results_path, docs):
     L.append("")
     L.append("![time vs error](peers_time_vs_error.png)")
     L.append("")
-    L.append("## Targets (issue #7), at %d^2" % big)
+    small = min(sizes)
+    L.append("## Targets (issue #21): pray's default path >= 8x VTK's Bunyk at %d^2 and >= 2x "
+             "the best ParaView mapper at %d^2" % (small, big))
     L.append("")
-    L.append("| dataset | tets | pray opencl s/frame | VTK Bunyk s/frame | Bunyk / pray (target >= 5) "
-             "| best ParaView mapper | ParaView / pray (target >= 2) | pray RMSE | Bunyk RMSE "
-             "| best-PV RMSE | pray lost rays | VTK PT / pray (no target) |")
-    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    L.append("| dataset | tets | pray path | pray s/frame %d^2 | VTK Bunyk s/frame | Bunyk / pray "
+             "(target >= 8) | pray s/frame %d^2 | best ParaView mapper | ParaView s/frame "
+             "| ParaView / pray (target >= 2) | pray RMSE | Bunyk RMSE | best-PV RMSE "
+             "| pray lost rays | VTK PT / pray (no target) |" % (small, big))
+    L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for ds in datasets:
-        p = get(ds, big, "pray-opencl")
-        b = get(ds, big, "vtk-bunyk")
+        ps, pb = primary(ds, small), primary(ds, big)
+        b = get(ds, small, "vtk-bunyk")
         pvs = [get(ds, big, n) for n in PARAVIEW]
         # the fastest ParaView run whose image shows the whole volume (an older results.json
         # without coverage counts every run)
         pvs = [r for r in pvs if r and r.get("time_s") and r.get("coverage", 1.0) >= COMPLETE]
         best = min(pvs, key=lambda r: r["time_s"]) if pvs else None
-        if not p or not p.get("time_s"):
+        if not pb or not pb.get("time_s") or not ps or not ps.get("time_s"):
             continue
-        rb = b["time_s"] / p["time_s"] if b and b.get("time_s") else None
-        rp = best["time_s"] / p["time_s"] if best else None
+        rb = b["time_s"] / ps["time_s"] if b and b.get("time_s") else None
+        rp = best["time_s"] / pb["time_s"] if best else None
 
         def mark(v, target):
             return "n/a" if v is None else ("%.1fx %s" % (v, "met" if v >= target else "**missed**"))
         pt = get(ds, big, "vtk-pt")
-        rpt = pt["time_s"] / p["time_s"] if pt and pt.get("time_s") else None
-        L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-            ds, p.get("tets"), fmt(p.get("time_s")), fmt(b.get("time_s") if b else None),
-            mark(rb, 5), LABEL[best["renderer"]] if best else "n/a", mark(rp, 2),
-            fmt(p.get("rmse"), "%.2g"), fmt(b.get("rmse") if b else None, "%.2g"),
-            fmt(best.get("rmse") if best else None, "%.2g"), p.get("lost_rays"),
+        rpt = pt["time_s"] / pb["time_s"] if pt and pt.get("time_s") else None
+        L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            ds, pb.get("tets"), pb.get("path") or pb["renderer"][5:], fmt(ps.get("time_s")),
+            fmt(b.get("time_s") if b else None), mark(rb, 8), fmt(pb.get("time_s")),
+            LABEL[best["renderer"]] if best else "n/a", fmt(best.get("time_s") if best else None),
+            mark(rp, 2), fmt(pb.get("rmse"), "%.2g"), fmt(b.get("rmse") if b else None, "%.2g"),
+            fmt(best.get("rmse") if best else None, "%.2g"), pb.get("lost_rays"),
             fmt(rpt, "%.2fx")))
     L.append("")
     L.append("\"Best ParaView mapper\" is the fastest ParaView run (projected tetra on 2 ranks, "
@@ -185,7 +196,7 @@ def write(results_path, docs):
         pv_all = [get(ds, big, n) for n in PARAVIEW]
         pv_all = [r for r in pv_all if r and r.get("time_s")]
         fastest = min(pv_all, key=lambda r: r["time_s"]) if pv_all else None
-        p = get(ds, big, "pray-opencl")
+        p = primary(ds, big)
         if fastest and fastest.get("coverage", 1.0) < COMPLETE and p and p.get("time_s"):
             L.append("")
             L.append("- %s: the fastest ParaView run, %s at %s s, has coverage %.2f (RMSE %s): "
@@ -197,8 +208,8 @@ def write(results_path, docs):
     L.append("## All measurements")
     L.append("")
     L.append("Time: median wall time of the render call over the repeats after one warm-up "
-             "frame (load excluded, reported apart). x pray = this renderer's time / pray "
-             "opencl's. RMSE and max: RGB composited over black, [0, 1], against pray's "
+             "frame (load excluded, reported apart). x pray = this renderer's time / pray's "
+             "default path's. RMSE and max: RGB composited over black, [0, 1], against pray's "
              "reference backend (8-bit rounding alone gives RMSE ~%s). Seams: dark-seam pixels "
              "(see Method). Msteps/s: pray's own counter; for peers, pray-reference's ray-tet "
              "steps for the same view divided by the peer's time (equivalent work rate)."
@@ -209,7 +220,7 @@ def write(results_path, docs):
     L.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for ds in datasets:
         for size in sizes:
-            p = get(ds, size, "pray-opencl")
+            p = primary(ds, size)
             for name in ORDER:
                 r = get(ds, size, name)
                 if not r:

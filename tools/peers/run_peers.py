@@ -10,6 +10,8 @@ For every dataset and image size: the same mesh file, transfer function (written
 out/peers/tf.txt and given to everyone), view (tools/peers/view.py: pray's camera restated as
 a VTK camera) and image size, rendered by
   pray-reference  `pray render --backend reference` (ground truth, double, converged)
+  pray-default    `pray render` with no --backend: the path pray's race chose on this
+                  machine (the primary row: the targets are pray's default against the peers)
   pray-opencl, pray-cpu
   vtk-bunyk       vtkUnstructuredGridVolumeRayCastMapper (Bunyk), its default integrator
   vtk-zsweep      vtkUnstructuredGridVolumeZSweepMapper (one thread by design; only at the
@@ -57,9 +59,10 @@ from exr import read_exr  # noqa: E402
 from view import load_tf, write_tf  # noqa: E402
 
 PY = "/usr/bin/python3"
-ALL = ["pray-opencl", "pray-cpu", "vtk-bunyk", "vtk-zsweep", "vtk-pt", "pv-pt", "pv-bunyk",
+ALL = ["pray-default", "pray-opencl", "pray-cpu", "vtk-bunyk", "vtk-zsweep", "vtk-pt", "pv-pt", "pv-bunyk",
        "pv-bunyk-1"]
-LABEL = {"pray-reference": "pray reference", "pray-opencl": "pray opencl (PoCL)",
+LABEL = {"pray-reference": "pray reference", "pray-default": "pray (default path)",
+         "pray-opencl": "pray opencl (PoCL)",
          "pray-cpu": "pray cpu", "vtk-bunyk": "VTK Bunyk ray cast",
          "vtk-zsweep": "VTK ZSweep", "vtk-pt": "VTK projected tetra (llvmpipe)",
          "pv-pt": "ParaView projected tetra, 2 ranks", "pv-bunyk": "ParaView Bunyk, 2 ranks",
@@ -203,11 +206,12 @@ class Runner:
 
     def pray(self, backend, mesh, tag, size, timed=True):
         a = self.a
-        dev = [] if backend == "opencl" else ["--devices", str(a.threads)]
+        # default: what a user gets (the raced path, its own thread count)
+        dev = [] if backend in ("opencl", "default") else ["--devices", str(a.threads)]
+        chosen = [] if backend == "default" else ["--backend", backend]
         img = os.path.join(self.out, "%s_%d_pray-%s.exr" % (tag, size, backend))
         st1 = os.path.join(self.out, "%s_%d_pray-%s_image.json" % (tag, size, backend))
-        cmd = self.pray_common(mesh, size) + ["--backend", backend] + dev + \
-            ["--out", img, "--stats", st1]
+        cmd = self.pray_common(mesh, size) + chosen + dev + ["--out", img, "--stats", st1]
         self.commands.setdefault("pray-" + backend, " ".join(shlex.quote(c) for c in cmd))
         rc, out, err, secs = run(cmd, a.timeout, self.env)
         res = {"renderer": "pray-" + backend, "image": img}
@@ -218,13 +222,14 @@ class Runner:
         f0 = s1["frames"][0]
         res.update({"lost_rays": f0.get("lost_rays"), "rays": f0.get("rays"),
                     "steps": f0.get("steps"), "load_s": s1["config"].get("load_ms", 0) / 1e3,
-                    "threads": a.threads, "devices": s1["config"].get("backend_devices")})
+                    "threads": a.threads, "devices": s1["config"].get("backend_devices"),
+                    "path": s1["config"].get("path", {}).get("chosen")})
         if not timed:
             res["frame_s"] = [f0["times_ms"]["total"] / 1e3 - f0.get("write_ms", 0) / 1e3]
             res["note"] = "one frame (image run), not repeated"
             return res
         st = os.path.join(self.out, "%s_%d_pray-%s_timing.json" % (tag, size, backend))
-        cmd = self.pray_common(mesh, size) + ["--backend", backend] + dev + \
+        cmd = self.pray_common(mesh, size) + chosen + dev + \
             ["--frames", str(1 + a.repeats), "--stride", "0", "--stats", st]
         rc, out, err, secs = run(cmd, a.timeout, self.env)
         if rc != 0:
