@@ -1,8 +1,11 @@
 #include "util/fault.h"
 
 #include <charconv>
+#include <chrono>
 #include <cstdlib>
+#include <stdexcept>
 #include <string_view>
+#include <thread>
 
 namespace pray {
 namespace {
@@ -26,7 +29,7 @@ std::optional<InjectedFault> parse_fault(const std::string& spec) {
   f.spec = spec;
   f.kind = spec.substr(0, at);
   if (f.kind != "throw" && f.kind != "exit" && f.kind != "hang" && f.kind != "cl" &&
-      f.kind != "slow")
+      f.kind != "slow" && f.kind != "resend")
     return std::nullopt;
   const std::string_view where = std::string_view(spec).substr(at + 1);
   const auto colon = where.find(':');
@@ -52,6 +55,16 @@ const std::optional<InjectedFault>& injected_fault() {
 bool fault_injected(const std::string& kind, int target, int frame) {
   const auto& f = injected_fault();
   return f && f->hits(kind, target, frame);
+}
+
+void inject_rank_fault(int rank, int frame) {
+  const auto& fault = injected_fault();
+  if (!fault) return;
+  if (fault_injected("throw", rank, frame))
+    throw std::runtime_error("injected fault (PRAY_FAULT=" + fault->spec + ")");
+  if (fault_injected("exit", rank, frame)) std::_Exit(3);
+  if (fault_injected("hang", rank, frame))
+    for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
 }
 
 }  // namespace pray

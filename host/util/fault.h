@@ -6,6 +6,8 @@
 //                                                          after its first batch
 //   slow@D       device D of the cpu and reference backends (every rank's)
 //                runs at half speed: it waits as long as each tile took
+//   resend@R[:F] rank R sends its result twice
+// Rank 0 is the master, or the only process of a run without MPI.
 // TARGET is a number or '*' (every rank or device); without :F every frame.
 // Anything else in PRAY_FAULT injects nothing.
 #pragma once
@@ -16,7 +18,7 @@
 namespace pray {
 
 struct InjectedFault {
-  std::string kind;  // "throw", "exit", "hang", "cl", "slow"
+  std::string kind;  // "throw", "exit", "hang", "cl", "slow", "resend"
   int target = -1;   // rank or device; -1: every one
   int frame = -1;    // -1: every frame
   std::string spec;  // as written, for messages
@@ -32,5 +34,8 @@ std::optional<InjectedFault> parse_fault(const std::string& spec);
 const std::optional<InjectedFault>& injected_fault();
 // True when PRAY_FAULT asks `kind` to fail at `target` in `frame`.
 bool fault_injected(const std::string& kind, int target, int frame);
+// The faults of a process at a frame: PRAY_FAULT=throw@R throws, exit@R
+// exits 3 at once, hang@R sleeps for ever (rank R; frame as above).
+void inject_rank_fault(int rank, int frame);
 
 }  // namespace pray

@@ -4,6 +4,9 @@
 // Owns: starting, joining and the exceptions of those threads.  A worker's
 // exception never ends the process from its thread (std::terminate): the
 // first one is rethrown on the calling thread after every worker joined.
+// A thread that cannot be started (no memory for its stack under an
+// address-space limit, a process limit) is no error either: its work runs on
+// the calling thread instead, so the result is the same, only later.
 #pragma once
 
 #include <cstddef>
@@ -14,7 +17,8 @@
 namespace pray {
 
 // Runs work(i) for every i in [0, n): i = 0 on the calling thread, the others
-// on threads of their own; returns when all are done.
+// on threads of their own (or on the calling thread when one cannot be
+// started); returns when all are done.
 template <class Work>
 void run_on_threads(size_t n, Work&& work) {
   std::vector<std::exception_ptr> errors(n);
@@ -25,10 +29,19 @@ void run_on_threads(size_t n, Work&& work) {
       errors[i] = std::current_exception();
     }
   };
+  std::vector<char> here(n, 0);  // work items whose thread could not be started
   std::vector<std::thread> pool;
   pool.reserve(n > 0 ? n - 1 : 0);
-  for (size_t i = 1; i < n; ++i) pool.emplace_back(guarded, i);
+  for (size_t i = 1; i < n; ++i) {
+    try {
+      pool.emplace_back(guarded, i);
+    } catch (...) {  // std::system_error (EAGAIN): no stack, no thread left
+      here[i] = 1;
+    }
+  }
   if (n > 0) guarded(0);
+  for (size_t i = 1; i < n; ++i)
+    if (here[i]) guarded(i);
   for (auto& t : pool) t.join();
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -36,7 +37,7 @@ struct FdCloser {
 
 }  // namespace
 
-std::string read_whole_file(const std::string& path) {
+std::string read_whole_file(const std::string& path, uint64_t max_bytes) {
   // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below).
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw InputError(path + ": cannot open: " + std::strerror(errno));
@@ -44,6 +45,9 @@ std::string read_whole_file(const std::string& path) {
   struct stat st {};
   if (::fstat(fd, &st) != 0) throw InputError(path + ": cannot stat: " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw InputError(path + ": not a regular file");
+  if (uint64_t(st.st_size) > max_bytes)
+    throw InputError(path + ": " + std::to_string(st.st_size) + " bytes, more than the " +
+                     std::to_string(max_bytes) + " such a file can need");
   std::string bytes(static_cast<size_t>(st.st_size), '\0');
   size_t done = 0;
   while (done < bytes.size()) {
@@ -100,17 +104,74 @@ bool equals_ignore_case(std::string_view a, std::string_view b) {
   return true;
 }
 
+size_t utf8_sequence(std::string_view text, size_t at, uint32_t& cp) {
+  const auto byte = [&](size_t i) { return static_cast<unsigned char>(text[i]); };
+  const unsigned char b0 = byte(at);
+  if (b0 < 0x80) {
+    cp = b0;
+    return 1;
+  }
+  size_t n = 0;
+  uint32_t lo = 0;  // smallest code point of that length (no overlong forms)
+  if (b0 >= 0xc2 && b0 <= 0xdf) {
+    n = 2, lo = 0x80, cp = b0 & 0x1fu;
+  } else if (b0 >= 0xe0 && b0 <= 0xef) {
+    n = 3, lo = 0x800, cp = b0 & 0x0fu;
+  } else if (b0 >= 0xf0 && b0 <= 0xf4) {
+    n = 4, lo = 0x10000, cp = b0 & 0x07u;
+  } else {
+    return 0;
+  }
+  if (text.size() - at < n) return 0;
+  for (size_t k = 1; k < n; ++k) {
+    const unsigned char b = byte(at + k);
+    if ((b & 0xc0) != 0x80) return 0;
+    cp = cp << 6 | (b & 0x3fu);
+  }
+  if (cp < lo || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return 0;
+  return n;
+}
+
+namespace {
+
+void append_hex(std::string& out, unsigned char u) {
+  char hex[5];
+  std::snprintf(hex, sizeof hex, "\\x%02x", u);
+  out += hex;
+}
+
+}  // namespace
+
 std::string printable(std::string_view text) {
   std::string out;
   out.reserve(text.size());
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u >= 0x20 && u != 0x7f) {
-      out.push_back(c);
+  for (size_t i = 0; i < text.size();) {
+    uint32_t cp = 0;
+    const size_t n = utf8_sequence(text, i, cp);
+    const bool control = cp < 0x20 || cp == 0x7f || (cp >= 0x80 && cp <= 0x9f);
+    if (n > 0 && !control) {
+      out.append(text.substr(i, n));
+      i += n;
     } else {
-      char hex[5];
-      std::snprintf(hex, sizeof hex, "\\x%02x", u);
-      out += hex;
+      for (size_t k = 0; k < std::max<size_t>(n, 1); ++k)
+        append_hex(out, static_cast<unsigned char>(text[i + k]));
+      i += std::max<size_t>(n, 1);
+    }
+  }
+  return out;
+}
+
+std::string valid_utf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (size_t i = 0; i < text.size();) {
+    uint32_t cp = 0;
+    const size_t n = utf8_sequence(text, i, cp);
+    if (n > 0) {
+      out.append(text.substr(i, n));
+      i += n;
+    } else {
+      append_hex(out, static_cast<unsigned char>(text[i++]));
     }
   }
   return out;

@@ -15,8 +15,10 @@
 
 namespace pray::text {
 
-// The file's bytes, read in one go.  Throws InputError "<path>: cannot open: ...".
-std::string read_whole_file(const std::string& path);
+// The file's bytes, read in one go.  Throws InputError "<path>: cannot open: ...",
+// or "<path>: <n> bytes, more than <max_bytes> ..." for a larger file (sized
+// before anything is allocated for it).
+std::string read_whole_file(const std::string& path, uint64_t max_bytes = UINT64_MAX);
 
 // Whole-token parsers: false unless all of `token` is one number.  Integers
 // are decimal with an optional sign; reals accept what std::from_chars does
@@ -35,8 +37,22 @@ std::string index_problem(int64_t id, int64_t first, int64_t count);
 bool equals_ignore_case(std::string_view a, std::string_view b);
 
 // `text` with control bytes (and DEL) written as \xNN: an error line that
-// quotes a hostile file stays one line and cannot drive the terminal.
+// quotes a hostile file stays one line and cannot drive the terminal.  The
+// C1 controls (U+0080..U+009F: CSI, OSC, ... which terminals obey in UTF-8
+// as C2 9B, C2 9D) and bytes that are not UTF-8 (a lone 0x9B is CSI to an
+// 8-bit terminal) are written as \xNN per byte too; other UTF-8 passes.
 std::string printable(std::string_view text);
+
+// `text` as valid UTF-8: sequences that are not UTF-8 are written as \xNN
+// per byte, the rest is kept (control characters too).  JSON strings must be
+// UTF-8: a VTK array name or a path with a byte 0xFF made the JSON writer
+// throw instead of writing stats.json or `pray info`.
+std::string valid_utf8(std::string_view text);
+
+// The length of the UTF-8 sequence at text[at] (1..4) and its code point,
+// or 0 when the bytes there are not one (overlong, a surrogate, past
+// U+10FFFF, cut off).
+size_t utf8_sequence(std::string_view text, size_t at, uint32_t& code_point);
 
 // The file name's extension in lower case, with its dot (".vtk"), or "".
 std::string lower_extension(const std::string& path);
