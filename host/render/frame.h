@@ -90,12 +90,15 @@ struct FrameCounters {
   int64_t degenerate_rays = 0;                 // rays that needed the fallback exit at least once
   int64_t terminated_rays = 0;                 // stopped by the opacity cut-off
   int64_t cheap_pieces = 0, exact_pieces = 0;  // --integrator auto: the mix
+  int64_t entries = 0;                         // entry-list entries projected on the host
+  int64_t split_regions = 0;  // regions split in two to keep their entries in budget
   double rotation_ms = 0;
   double projection_ms = 0;  // mean over devices
   double render_ms = 0;      // wall time of the parallel tile work
   std::vector<DeviceReport> devices;
 
-  // Adds another partial count (a device's) to this one.
+  // Adds another partial count (a device's or a rank's) to this one: every
+  // count of the struct, so that no caller sums them field by field.
   void add(const FrameCounters& o) {
     rays += o.rays;
     steps += o.steps;
@@ -104,6 +107,8 @@ struct FrameCounters {
     terminated_rays += o.terminated_rays;
     cheap_pieces += o.cheap_pieces;
     exact_pieces += o.exact_pieces;
+    entries += o.entries;
+    split_regions += o.split_regions;
   }
   // Per-device partial counts and reports into the frame's: sums, mean
   // projection time over devices on top of the shared part, the reports.

@@ -7,7 +7,9 @@
 #include <thread>
 
 #include "tiling/quadtree.h"
+#include "util/error.h"
 #include "util/kernel_math.h"
+#include "util/memory.h"
 #include "util/parallel.h"
 #include "util/timer.h"
 
@@ -103,10 +105,17 @@ void device_candidates(const VisibleFaces& faces, const std::vector<Tile>& tiles
   }
 }
 
+int64_t entry_budget(int devices, bool double_precision) {
+  const uint64_t available = available_memory().bytes / 2;
+  const uint64_t per_device =
+      available / uint64_t(std::max(1, devices)) / uint64_t(entry_bytes(double_precision));
+  return int64_t(std::clamp<uint64_t>(per_device, uint64_t(1) << 16, uint64_t(INT32_MAX)));
+}
+
 template <class Real>
 void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const VisibleFaces& faces,
                    const int32_t* candidates, size_t count, const Tile& region, int height,
-                   EntryLists<Real>& out) {
+                   EntryLists<Real>& out, int64_t max_entries) {
   using Km = KernelMath<Real>;
   const int w = region.x1 - region.x0;
   const size_t npix = size_t(region.pixels());
@@ -131,6 +140,8 @@ void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const V
         const Real px = Real(col) + Real(0.5);
         typename Km::Ray ray;
         if (!Km::enter(&ray, tets, sv, faces.code[i], px, py)) continue;
+        if (int64_t(out.scratch_pixel.size()) >= max_entries)
+          throw EntryBudgetExceeded(region, max_entries);
         out.scratch_pixel.push_back((row - region.y0) * w + (col - region.x0));
         out.scratch_code.push_back(faces.code[i]);
         out.scratch_depth.push_back(ray.z_in);
@@ -146,7 +157,7 @@ void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const V
   out.depth.resize(n);
   std::vector<int32_t>& cursor = out.scratch_pixel;  // reused in place below
   {
-    std::vector<int32_t> fill(out.offset.begin(), out.offset.end() - 1);
+    std::vector<int64_t> fill(out.offset.begin(), out.offset.end() - 1);
     for (size_t e = 0; e < n; ++e) {
       const size_t at = size_t(fill[size_t(cursor[e])]++);
       out.face[at] = out.scratch_code[e];
@@ -154,11 +165,11 @@ void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const V
     }
   }
   for (size_t p = 0; p < npix; ++p) {
-    const int32_t begin = out.offset[p], end = out.offset[p + 1];
-    for (int32_t a = begin + 1; a < end; ++a) {
+    const int64_t begin = out.offset[p], end = out.offset[p + 1];
+    for (int64_t a = begin + 1; a < end; ++a) {
       const Real d = out.depth[size_t(a)];
       const int32_t f = out.face[size_t(a)];
-      int32_t b = a - 1;
+      int64_t b = a - 1;
       while (b >= begin &&
              (out.depth[size_t(b)] < d || (out.depth[size_t(b)] == d && out.face[size_t(b)] > f))) {
         out.depth[size_t(b) + 1] = out.depth[size_t(b)];
@@ -185,8 +196,18 @@ void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
   if (g.project_all) {  // every visible face over the whole screen, once
     std::vector<int32_t> every(g.faces.size());
     for (size_t i = 0; i < every.size(); ++i) every[i] = int32_t(i);
-    project_faces(mesh, screen, g.faces, every.data(), every.size(), Tile{0, 0, width, height},
-                  height, g.whole);
+    const bool dp = ctx.precision == Precision::Double;
+    const int64_t budget = entry_budget(1, dp);
+    try {
+      project_faces(mesh, screen, g.faces, every.data(), every.size(), Tile{0, 0, width, height},
+                    height, g.whole, budget);
+    } catch (const EntryBudgetExceeded&) {
+      throw InputError("--projection all: the frame's entry lists need more than " +
+                       std::to_string(budget) + " entries (" +
+                       format_bytes(uint64_t(budget) * uint64_t(entry_bytes(dp))) +
+                       ", half the memory available); --projection quadtree renders it tile by "
+                       "tile");
+    }
   }
   g.projection_ms = ms_since(t0);
 }
@@ -233,8 +254,10 @@ template VisibleFaces find_visible_faces<float>(const TetMesh&, const std::vecto
 template VisibleFaces find_visible_faces<double>(const TetMesh&, const std::vector<double>&, int,
                                                  int);
 template void project_faces<float>(const TetMesh&, const std::vector<float>&, const VisibleFaces&,
-                                   const int32_t*, size_t, const Tile&, int, EntryLists<float>&);
+                                   const int32_t*, size_t, const Tile&, int, EntryLists<float>&,
+                                   int64_t);
 template void project_faces<double>(const TetMesh&, const std::vector<double>&, const VisibleFaces&,
-                                    const int32_t*, size_t, const Tile&, int, EntryLists<double>&);
+                                    const int32_t*, size_t, const Tile&, int, EntryLists<double>&,
+                                    int64_t);
 
 }  // namespace pray

@@ -11,6 +11,8 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "mesh/mesh.h"
@@ -44,10 +46,13 @@ void device_candidates(const VisibleFaces& faces, const std::vector<Tile>& tiles
                        const std::vector<int>& list, ProjectionScheme scheme,
                        const SubQuadtree* quadtree, std::vector<std::vector<int32_t>>& out);
 
+// Entry counts are 64-bit: a tile whose pixels re-enter the mesh many times
+// (stacked slabs, a folded surface seen edge-on) can hold more than 2^31
+// entries, and a 32-bit running total would wrap and write out of bounds.
 template <class Real>
 struct EntryLists {
   Tile region;                  // the pixels these lists cover
-  std::vector<int32_t> offset;  // per pixel of region (row-major), size pixels+1
+  std::vector<int64_t> offset;  // per pixel of region (row-major), size pixels+1
   std::vector<int32_t> face;    // face codes, per pixel near to far
   std::vector<Real> depth;      // depth of each entry
   // reused between tiles
@@ -78,11 +83,35 @@ void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
 void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<int32_t>& entry,
                   std::vector<float>& depth);
 
+// The most entries one projection may hold.  project_faces throws this once
+// a region's entries pass it, before the lists grow past what memory allows;
+// the caller splits the region (tile_worker.h) or refuses the frame.
+struct EntryBudgetExceeded : std::runtime_error {
+  EntryBudgetExceeded(const Tile& r, int64_t budget)
+      : std::runtime_error("entry lists over budget"), region(r), entries_budget(budget) {}
+  Tile region;
+  int64_t entries_budget;
+};
+constexpr int64_t kUnlimitedEntries = std::numeric_limits<int64_t>::max();
+
+// Bytes an entry list holds per entry while it is built: face code and
+// depth, and the push_back-grown scratch (pixel, code, depth) at up to twice
+// its size.
+constexpr int64_t entry_bytes(bool double_precision) {
+  return double_precision ? 12 + 2 * 16 : 8 + 2 * 12;
+}
+// Entries each of `devices` working sets may hold, from the memory this
+// process may still allocate (util/memory.h): half of it shared among the
+// devices, never less than 2^16 entries, at most 2^31 - 1 (the OpenCL
+// kernels index entries with 32-bit integers).
+int64_t entry_budget(int devices, bool double_precision);
+
 // Projects the candidate faces into `region`: only pixels inside the region
 // are written (so a face spanning several tiles is never projected twice).
+// Throws EntryBudgetExceeded when the region needs more than max_entries.
 template <class Real>
 void project_faces(const TetMesh& mesh, const std::vector<Real>& screen, const VisibleFaces& faces,
                    const int32_t* candidates, size_t count, const Tile& region, int height,
-                   EntryLists<Real>& out);
+                   EntryLists<Real>& out, int64_t max_entries = kUnlimitedEntries);
 
 }  // namespace pray

@@ -7,10 +7,13 @@
 // quadrature loop).
 #pragma once
 
+#include <array>
+#include <string>
 #include <thread>
 
 #include "render/frame.h"
 #include "render/projection.h"
+#include "util/error.h"
 #include "util/fault.h"
 #include "util/kernel_math.h"
 #include "util/parallel.h"
@@ -51,6 +54,23 @@ typename KernelMath<Real>::Optics frame_optics(const FrameContext& ctx) {
   return o;
 }
 
+// The two halves of a region whose entry lists passed the budget, split
+// across its longer side; a single pixel cannot be split, and is refused
+// (InputError: the mesh re-enters that ray more often than memory allows).
+inline std::array<Tile, 2> split_region(const Tile& r, int64_t budget) {
+  const int w = r.x1 - r.x0, h = r.y1 - r.y0;
+  if (w <= 1 && h <= 1)
+    throw InputError("pixel (" + std::to_string(r.x0) + ", " + std::to_string(r.y0) +
+                     "): its ray enters the mesh more than " + std::to_string(budget) +
+                     " times, more entries than memory allows");
+  if (w >= h) {
+    const int mid = r.x0 + w / 2;
+    return {Tile{r.x0, r.y0, mid, r.y1}, Tile{mid, r.y0, r.x1, r.y1}};
+  }
+  const int mid = r.y0 + h / 2;
+  return {Tile{r.x0, r.y0, r.x1, mid}, Tile{r.x0, mid, r.x1, r.y1}};
+}
+
 // trace_batch(const RayTask<Real>* rays, int n, RayResult<Real>* results):
 // the rays of one tile that enter the mesh, in row order; the pixels that no
 // face enters keep a default RayResult.
@@ -72,6 +92,8 @@ void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<T
   const size_t ndev = device_tiles.size();
   std::vector<DeviceReport> reports(ndev);
   std::vector<FrameCounters> partial(ndev);
+  const int64_t budget =
+      project_all ? kUnlimitedEntries : entry_budget(int(ndev), ctx.precision == Precision::Double);
   auto work = [&](size_t d) {
     EntryLists<Real> lists;
     std::vector<std::vector<int32_t>> candidates;
@@ -86,42 +108,28 @@ void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<T
       device_candidates(faces, tiles, device_tiles[d], ctx.projection, ctx.quadtree, candidates);
       projection_ms += ms_since(p0);
     }
-    const bool slow = fault_injected("slow", int(d), -1);  // test hook, util/fault.h
-    for (size_t k = 0; k < device_tiles[d].size(); ++k) {
-      const Tile& tile = tiles[size_t(device_tiles[d][k])];
-      if (tile.empty()) continue;
-      const auto tile_start = Clock::now();
-      ++rep.tiles;
-      if (!project_all && candidates[k].empty()) continue;  // no ray enters: left as cleared
-      const EntryLists<Real>* src = &whole;
-      if (!project_all) {
-        const auto p0 = Clock::now();
-        project_faces(mesh, screen, faces, candidates[k].data(), candidates[k].size(), tile, height,
-                      lists);
-        projection_ms += ms_since(p0);
-        src = &lists;
-      }
-      const int sw = src->region.x1 - src->region.x0;
+    // The pixels of `region` (a tile or part of one) from their entry lists.
+    auto trace_region = [&](const Tile& region, const EntryLists<Real>& src) {
+      const int sw = src.region.x1 - src.region.x0;
       rays.clear();
-      for (int row = tile.y0; row < tile.y1; ++row) {
+      for (int row = region.y0; row < region.y1; ++row) {
         const Real py = Real(height - row) - Real(0.5);
-        for (int col = tile.x0; col < tile.x1; ++col) {
+        for (int col = region.x0; col < region.x1; ++col) {
           const size_t local =
-              size_t(row - src->region.y0) * size_t(sw) + size_t(col - src->region.x0);
-          const int32_t begin = src->offset[local], end = src->offset[local + 1];
+              size_t(row - src.region.y0) * size_t(sw) + size_t(col - src.region.x0);
+          const int64_t begin = src.offset[local], end = src.offset[local + 1];
           if (end > begin)
-            rays.push_back(
-                {&src->face[size_t(begin)], int(end - begin), Real(col) + Real(0.5), py});
+            rays.push_back({&src.face[size_t(begin)], int(end - begin), Real(col) + Real(0.5), py});
         }
       }
       results.assign(rays.size(), RayResult<Real>());
       if (!rays.empty()) trace_batch(rays.data(), int(rays.size()), results.data());
       size_t next = 0;
-      for (int row = tile.y0; row < tile.y1; ++row) {
-        for (int col = tile.x0; col < tile.x1; ++col) {
+      for (int row = region.y0; row < region.y1; ++row) {
+        for (int col = region.x0; col < region.x1; ++col) {
           const size_t local =
-              size_t(row - src->region.y0) * size_t(sw) + size_t(col - src->region.x0);
-          const int32_t begin = src->offset[local], end = src->offset[local + 1];
+              size_t(row - src.region.y0) * size_t(sw) + size_t(col - src.region.x0);
+          const int64_t begin = src.offset[local], end = src.offset[local + 1];
           RayResult<Real> r;
           if (end > begin) r = results[next++];
           const size_t pix = size_t(row) * size_t(width) + size_t(col);
@@ -130,10 +138,44 @@ void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<T
           out.steps[pix] = uint32_t(r.steps);
           out.path[pix] = float(r.path);
           out.status[pix] = uint8_t(r.status);
-          out.entry[pix] = end > begin ? src->face[size_t(begin)] : -1;
+          out.entry[pix] = end > begin ? src.face[size_t(begin)] : -1;
           partial[d].add_status(uint8_t(r.status), uint32_t(r.steps));
           partial[d].cheap_pieces += r.cheap_pieces;
           partial[d].exact_pieces += r.exact_pieces;
+        }
+      }
+    };
+    const bool slow = fault_injected("slow", int(d), -1);  // test hook, util/fault.h
+    // A region whose entries pass the budget is rendered as two halves (the
+    // image is the same: a pixel's entry list does not depend on the region).
+    std::vector<Tile> regions;
+    for (size_t k = 0; k < device_tiles[d].size(); ++k) {
+      const Tile& tile = tiles[size_t(device_tiles[d][k])];
+      if (tile.empty()) continue;
+      const auto tile_start = Clock::now();
+      ++rep.tiles;
+      if (project_all) {
+        trace_region(tile, whole);
+      } else if (!candidates[k].empty()) {  // else no ray enters: left as cleared
+        regions.assign(1, tile);
+        while (!regions.empty()) {
+          const Tile region = regions.back();
+          regions.pop_back();
+          const auto p0 = Clock::now();
+          try {
+            project_faces(mesh, screen, faces, candidates[k].data(), candidates[k].size(), region,
+                          height, lists, budget);
+          } catch (const EntryBudgetExceeded&) {
+            projection_ms += ms_since(p0);
+            const auto halves = split_region(region, budget);
+            ++partial[d].split_regions;
+            regions.push_back(halves[1]);
+            regions.push_back(halves[0]);
+            continue;
+          }
+          projection_ms += ms_since(p0);
+          partial[d].entries += lists.entries();
+          trace_region(region, lists);
         }
       }
       if (slow)

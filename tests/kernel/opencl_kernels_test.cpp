@@ -184,7 +184,7 @@ TEST(KernelShared, RayStepMatchesTheHost) {
   std::vector<cl_int> codes;
   std::vector<float> pxy;
   for (int p = 0; p < 64 * 64; ++p)
-    for (int32_t e = lists.offset[size_t(p)]; e < lists.offset[size_t(p) + 1]; ++e) {
+    for (int64_t e = lists.offset[size_t(p)]; e < lists.offset[size_t(p) + 1]; ++e) {
       codes.push_back(lists.face[size_t(e)]);
       pxy.push_back(float(p % 64) + 0.5f);
       pxy.push_back(float(64 - p / 64) - 0.5f);

@@ -89,4 +89,37 @@ RunResult run_pray(const std::string& args, const std::string& env) {
   return r;
 }
 
+std::string slabs_off(int n) {
+  std::ostringstream out;
+  out << 8 * n << " " << 6 * n << "\n";
+  for (int k = 0; k < n; ++k)
+    for (int c = 0; c < 8; ++c) {  // corner c: x = bit 0, y = bit 1, z = bit 2
+      const double z = (k + ((c & 4) ? 0.5 : 0.0)) / n;
+      out << (c & 1) << " " << ((c >> 1) & 1) << " " << z << " " << double(k) / n << "\n";
+    }
+  // The 6 tetrahedra around the diagonal 0-7 (Kuhn's split).
+  const int kTets[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
+                           {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
+  for (int k = 0; k < n; ++k)
+    for (const auto& t : kTets)
+      out << 8 * k + t[0] << " " << 8 * k + t[1] << " " << 8 * k + t[2] << " " << 8 * k + t[3]
+          << "\n";
+  return out.str();
+}
+
+RawMesh cracked_cubes(bool crack) {
+  RawMesh r;
+  r.source = crack ? "crack" : "joined";
+  for (int layer = 0; layer < (crack ? 4 : 3); ++layer) {
+    const float z = float(crack ? (layer + 1) / 2 : layer);
+    for (int i = 0; i < 4; ++i)
+      r.add_vertex(float(i == 1 || i == 2), float(i >= 2), z, z + float(i) / 8);
+  }
+  for (int cube = 0; cube < 2; ++cube) {
+    const int b = crack ? 8 * cube : 4 * cube;
+    r.add_hexahedron({b, b + 1, b + 2, b + 3, b + 4, b + 5, b + 6, b + 7});
+  }
+  return r;
+}
+
 }  // namespace pray::test

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "mesh/mesh.h"
+
 namespace pray::test {
 
 // A fresh directory under the build tree (or /tmp), removed at exit.
@@ -20,5 +22,15 @@ struct RunResult {
 RunResult run_pray(const std::string& args, const std::string& env = "");
 
 std::string read_file(const std::string& path);
+
+// An .off mesh of n thin slabs stacked along z, apart from each other (each
+// a box split into 6 tetrahedra): seen along z every pixel's ray enters the
+// mesh n times, n entries per pixel.
+std::string slabs_off(int n);
+
+// Two unit cubes (hexahedra) stacked along z.  With `crack`, the 4 vertices
+// of the face between them are given twice, once per cube: the faces
+// coincide under different ids.
+RawMesh cracked_cubes(bool crack);
 
 }  // namespace pray::test

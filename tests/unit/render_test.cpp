@@ -5,12 +5,16 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <type_traits>
 #include <vector>
 
+#include "mesh/loaders.h"
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
+#include "render/projection.h"
 #include "render/reference/reference_integrator.h"
 #include "render/single_frame.h"
+#include "test_support.h"
 #include "util/kernel_math.h"
 
 namespace pray {
@@ -161,6 +165,75 @@ TEST(Backends, ImageDoesNotDependOnTilingOrDevices) {
   EXPECT_EQ(a.buffers.image.rgba, b.buffers.image.rgba);
   EXPECT_EQ(a.buffers.steps, b.buffers.steps);
   EXPECT_EQ(a.buffers.image.rgba, c.buffers.image.rgba);
+}
+
+// Entry lists are budgeted (issue 23): a tile whose entries pass the budget
+// is rendered in parts, and the image is the same.  40 slabs re-enter every
+// ray 40 times; PRAY_MEMORY_LIMIT makes the budget (half of it over the
+// devices, 32 bytes an entry) smaller than the one tile's 40 per pixel.
+TEST(Backends, ATileOverItsEntryBudgetIsSplitAndTheImageIsTheSame) {
+  const TetMesh mesh = build_mesh(parse_off("slabs.off", test::slabs_off(40)));
+  FrameSpec spec;
+  spec.width = spec.height = 128;
+  spec.tiles = 1;
+  auto cpu = make_cpu_backend(1);
+  const FrameResult whole = render_frame(*cpu, mesh, spec);
+  EXPECT_EQ(whole.counters.split_regions, 0);
+  EXPECT_GT(whole.counters.entries, 40 * 60 * 60);  // the budget's floor is 2^16
+  ASSERT_EQ(setenv("PRAY_MEMORY_LIMIT", "4M", 1), 0);
+  const FrameResult parts = render_frame(*cpu, mesh, spec);
+  unsetenv("PRAY_MEMORY_LIMIT");
+  EXPECT_GT(parts.counters.split_regions, 0);
+  EXPECT_EQ(parts.counters.entries, whole.counters.entries);
+  EXPECT_EQ(parts.counters.lost_rays, 0);
+  EXPECT_EQ(whole.buffers.image.rgba, parts.buffers.image.rgba);
+  EXPECT_EQ(whole.buffers.steps, parts.buffers.steps);
+}
+
+// Entry counts are 64-bit, so that a tile of more than 2^31 entries cannot
+// wrap the running total; project_faces refuses a region past its budget.
+TEST(Projection, EntryCountsAre64BitAndTheBudgetIsKept) {
+  static_assert(std::is_same_v<decltype(EntryLists<float>::offset)::value_type, int64_t>);
+  const TetMesh mesh = build_mesh(parse_off("slabs.off", test::slabs_off(8)));
+  FrameContext ctx;
+  ctx.mesh = &mesh;
+  ctx.camera = fit_camera(mesh, {0, 0, 0}, 32, 32);
+  std::vector<float> screen;
+  screen_vertices(mesh, ctx.camera, screen);
+  const VisibleFaces faces = find_visible_faces(mesh, screen, 32, 32);
+  std::vector<int32_t> every(faces.size());
+  for (size_t i = 0; i < every.size(); ++i) every[i] = int32_t(i);
+  EntryLists<float> lists;
+  project_faces(mesh, screen, faces, every.data(), every.size(), Tile{0, 0, 32, 32}, 32, lists);
+  const int64_t all = lists.entries();
+  EXPECT_GT(all, 8 * 15 * 15);
+  EXPECT_NO_THROW(project_faces(mesh, screen, faces, every.data(), every.size(), Tile{0, 0, 32, 32},
+                                32, lists, all));
+  EXPECT_THROW(project_faces(mesh, screen, faces, every.data(), every.size(), Tile{0, 0, 32, 32},
+                             32, lists, all - 1),
+               EntryBudgetExceeded);
+}
+
+// A crack (coincident faces under different vertex ids) renders as the mesh
+// without it: a ray leaves the first cube there and enters the second at
+// once, no ray lost, the colour within rounding.  Seen along the stack and
+// at an angle.
+TEST(Backends, ACrackOfCoincidentFacesRendersLikeTheJoinedMesh) {
+  const TetMesh crack = build_mesh(test::cracked_cubes(true));
+  const TetMesh joined = build_mesh(test::cracked_cubes(false));
+  ASSERT_EQ(crack.report.coincident_faces, 4);
+  auto cpu = make_cpu_backend(2);
+  for (const ViewAngles a : {ViewAngles{0, 0, 0}, ViewAngles{30, 20, 10}, ViewAngles{90, 0, 0}}) {
+    const FrameResult c = render(*cpu, crack, a, 48, 2.0);
+    const FrameResult j = render(*cpu, joined, a, 48, 2.0);
+    EXPECT_EQ(c.counters.lost_rays, 0);
+    EXPECT_EQ(c.counters.rays, j.counters.rays);
+    ASSERT_EQ(c.buffers.image.rgba.size(), j.buffers.image.rgba.size());
+    float worst = 0;
+    for (size_t i = 0; i < c.buffers.image.rgba.size(); ++i)
+      worst = std::max(worst, std::fabs(c.buffers.image.rgba[i] - j.buffers.image.rgba[i]));
+    EXPECT_LT(worst, 1e-5f) << a.rx << "," << a.ry << "," << a.rz;
+  }
 }
 
 }  // namespace

@@ -6,6 +6,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
+#include <system_error>
+
+#include "util/log.h"
+#include "util/private_dir.h"
 
 namespace pray::cl_runtime {
 
@@ -93,16 +97,23 @@ void ensure_kernel_cache_dir() {
     candidates.push_back(std::string(x) + "/pray/pocl");
   if (const char* h = std::getenv("HOME"))
     candidates.push_back(std::string(h) + "/.cache/pray/pocl");
-  candidates.push_back(fs::temp_directory_path().string() + "/pray-pocl-" +
-                       std::to_string(::getuid()));
-  for (const auto& dir : candidates) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (!ec && ::access(dir.c_str(), W_OK) == 0) {
-      ::setenv("POCL_CACHE_DIR", dir.c_str(), 0);
-      return;
-    }
-  }
+  std::error_code ec;
+  const fs::path temp = fs::temp_directory_path(ec);
+  const std::string temp_dir = ec ? "/tmp" : temp.string();
+  candidates.push_back(temp_dir + "/pray-pocl-" + std::to_string(::getuid()));
+  // PoCL runs the binaries it finds there: a folder another user created
+  // first (or a symlink planted in /tmp) is refused, and with no private
+  // folder PoCL builds into a fresh one (nothing cached) rather than into
+  // its own default, which is /tmp/POCL_CACHE without a HOME.
+  std::vector<std::string> refused;
+  const std::string dir = choose_private_dir(candidates, temp_dir, &refused);
+  for (const auto& why : refused)
+    if (why.rfind(temp_dir + "/", 0) == 0)  // /tmp is shared; the user's own folders are not news
+      log_warning("kernel cache " + why + "; not used");
+  if (!dir.empty())
+    ::setenv("POCL_CACHE_DIR", dir.c_str(), 0);
+  else
+    ::setenv("POCL_KERNEL_CACHE", "0", 0);  // no private folder at all: at least do not reuse
 }
 
 Devices discover(int wanted) {

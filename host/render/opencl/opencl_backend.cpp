@@ -424,7 +424,7 @@ class OpenClBackend final : public Backend {
       for (int row = t.y0; row < t.y1; ++row)
         for (int col = t.x0; col < t.x1; ++col, ++p) {
           const size_t at = size_t(row) * size_t(sw) + size_t(col);
-          for (int32_t e = whole.offset[at]; e < whole.offset[at + 1]; ++e) {
+          for (int64_t e = whole.offset[at]; e < whole.offset[at + 1]; ++e) {
             ef.push_back(whole.face[size_t(e)]);
             ed.push_back(whole.depth[size_t(e)]);
           }
