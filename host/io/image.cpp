@@ -12,6 +12,7 @@
 #include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <ImfTileDescription.h>
 #include <fcntl.h>
 #include <half.h>
 #include <png.h>
@@ -32,6 +33,9 @@
 #include <mutex>
 #include <stdexcept>
 #include <system_error>
+
+#include "util/atomic_file.h"
+#include "util/memory.h"
 
 namespace pray {
 namespace {
@@ -87,6 +91,16 @@ std::string one_line(const std::string& s) {
   return out;
 }
 
+// Refuses to allocate what this process may not (util/memory.h), before it does: "the image
+// (8192x8192) needs 1.0 GiB, 512.0 MiB available (PRAY_MEMORY_LIMIT)".
+void check_room(const std::string& what, double bytes) {
+  const AvailableMemory available = available_memory();
+  const uint64_t needed = saturating_bytes(bytes);
+  if (needed > available.bytes)
+    fail(what + " needs " + format_bytes(needed) + ", " + format_bytes(available.bytes) +
+         " available (" + available.source + ")");
+}
+
 float clamp01(float v) {
   return v > 0.0f ? std::min(v, 1.0f) : 0.0f;
 }  // NaN -> 0
@@ -129,7 +143,7 @@ void write_all(FILE* file, const void* data, size_t n) {
 // ---------------------------------------------------------------------------------------------
 // EXR
 
-// OpenEXR output onto TempFile's FILE* (so that opening errors are TempFile's errno text); it
+// OpenEXR output onto AtomicFile's FILE* (so that opening errors are its errno text); it
 // carries the final name, so OpenEXR's messages name the file the user asked for.
 class ExrFileStream : public Imf::OStream {
  public:
@@ -210,10 +224,103 @@ void write_exr(FILE* file, const std::string& name, const Image& image, bool hal
   out.writePixels(image.height);
 }
 
+// How many times its size a chunk of this compression can decode to, at most (a little more
+// than the scheme allows): deflate (ZIP, ZIPS, PXR24 after its 24-bit step) 1032:1, RLE 64:1
+// (128 bytes from 2), B44A 11:1 (a flat 4x4 block in 3 bytes), PIZ's Huffman runs a few hundred
+// to one; DWA's zlib over run-length coded blocks has no small bound.
+double exr_expansion(Imf::Compression c) {
+  switch (c) {
+    case Imf::NO_COMPRESSION:
+      return 1;
+    case Imf::RLE_COMPRESSION:
+      return 64;
+    case Imf::ZIPS_COMPRESSION:
+    case Imf::ZIP_COMPRESSION:
+      return 1100;
+    case Imf::PXR24_COMPRESSION:
+      return 1500;
+    case Imf::B44_COMPRESSION:
+    case Imf::B44A_COMPRESSION:
+      return 16;
+    case Imf::PIZ_COMPRESSION:
+      return 4096;
+    default:
+      return 65536;
+  }
+}
+
+// Lines per chunk of a scan-line file (OpenEXR's table).
+int exr_lines_per_chunk(Imf::Compression c) {
+  switch (c) {
+    case Imf::ZIP_COMPRESSION:
+    case Imf::PXR24_COMPRESSION:
+      return 16;
+    case Imf::PIZ_COMPRESSION:
+    case Imf::B44_COMPRESSION:
+    case Imf::B44A_COMPRESSION:
+    case Imf::DWAA_COMPRESSION:
+      return 32;
+    case Imf::DWAB_COMPRESSION:
+      return 256;
+    default:
+      return 1;
+  }
+}
+
+// The header's windows bounded by what the file can hold, before OpenEXR or we allocate for
+// them (as for PNG): the chunk offset table, 8 bytes per scan-line block or tile, is in the
+// file; the data window's samples fit its bytes at the compression's best ratio; the display
+// window (whose pixels without data are made up, transparent black) is no larger.  A 392-byte
+// file with a 1x1 data window and a 2^27-pixel display window took 2 GiB.
+void check_exr_header(const Imf::Header& header, size_t file_bytes) {
+  const Imath::Box2i data = header.dataWindow(), display = header.displayWindow();
+  const double dw = double(data.max.x) - data.min.x + 1, dh = double(data.max.y) - data.min.y + 1;
+  const double w = double(display.max.x) - display.min.x + 1;
+  const double h = double(display.max.y) - display.min.y + 1;
+  check_size((long long)std::clamp(dw, -1.0, 1e12), (long long)std::clamp(dh, -1.0, 1e12));
+  check_size((long long)std::clamp(w, -1.0, 1e12), (long long)std::clamp(h, -1.0, 1e12));
+  const std::string in = " in " + std::to_string(file_bytes) + " bytes)";
+  double chunks = std::ceil(dh / exr_lines_per_chunk(header.compression()));
+  if (header.hasTileDescription()) {
+    const Imf::TileDescription& t = header.tileDescription();
+    chunks = std::ceil(dw / std::max(1u, t.xSize)) * std::ceil(dh / std::max(1u, t.ySize));
+  }
+  if (8 * chunks > double(file_bytes))
+    fail("truncated or corrupt file (" + std::to_string((long long)chunks) + " chunks" + in);
+  double pixel_bytes = 0;  // file bytes per pixel, all channels at their sampling
+  for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {
+    const Imf::Channel& ch = it.channel();
+    const double sample = ch.type == Imf::HALF ? 2 : 4;
+    pixel_bytes += sample / std::max(1.0, double(ch.xSampling) * double(ch.ySampling));
+  }
+  pixel_bytes = std::max(pixel_bytes, 1.0);
+  const double most = exr_expansion(header.compression()) * double(file_bytes) / pixel_bytes;
+  if (dw * dh > most)
+    fail("truncated or corrupt file (data window of " + dims((long long)dw, (long long)dh) + in);
+  if (w * h > most)
+    fail("truncated or corrupt file (display window of " + dims((long long)w, (long long)h) + in);
+}
+
+// The first header of the file (magic, version, attributes), read on its own.
+Imf::Header read_exr_header(Bytes& bytes, const std::string& path) {
+  if (bytes.size() < 8) fail("truncated file (no header)");
+  const auto le32 = [&](size_t at) {
+    return int(uint32_t(bytes[at]) | uint32_t(bytes[at + 1]) << 8 | uint32_t(bytes[at + 2]) << 16 |
+               uint32_t(bytes[at + 3]) << 24);
+  };
+  int version = le32(4);
+  ExrMemoryStream stream(bytes, path.c_str());
+  stream.seekg(8);
+  Imf::Header header;
+  header.readFrom(stream, version);
+  return header;
+}
+
 // The image is the display window; data-window pixels outside it are cropped, display pixels
 // without data are transparent black.  A missing A channel reads as 1 where there is data.
 Image read_exr(Bytes& bytes, const std::string& path) {
   limit_exr_size();
+  check_exr_header(read_exr_header(bytes, path), bytes.size());
   ExrMemoryStream stream(bytes, path.c_str());
   Imf::InputFile file(stream);
   const Imf::Header& header = file.header();
@@ -236,6 +343,8 @@ Image read_exr(Bytes& bytes, const std::string& path) {
   check_size(dw, dh);
   check_size(w, h);
   if (!file.isComplete()) fail("truncated file (pixel data missing)");
+  check_room("the image (" + dims(w, h) + ")",
+             16.0 * double(dw * dh) + (data == display ? 0.0 : 16.0 * double(w * h)));
 
   Image pixels{int(dw), int(dh)};
   Imf::FrameBuffer frame;
@@ -316,7 +425,7 @@ void png_write_bytes(png_structp png, png_bytep in, size_t n) {
   }
 }
 
-void png_flush_nothing(png_structp) {}  // TempFile::commit flushes
+void png_flush_nothing(png_structp) {}  // AtomicFile::commit flushes
 
 void PngContext::create(bool for_writing) {
   writing = for_writing;
@@ -399,6 +508,8 @@ Image read_png(const Bytes& bytes) {
   if ((ctx.channels != 3 && ctx.channels != 4) || (ctx.bit_depth != 8 && ctx.bit_depth != 16)) {
     fail("unsupported PNG layout");  // cannot happen after the transforms above
   }
+  check_room("the image (" + dims(ctx.width, ctx.height) + ")",
+             double(ctx.rowbytes) * ctx.height + 16.0 * ctx.width * ctx.height);
   Bytes raster(ctx.rowbytes * ctx.height);
   std::vector<png_bytep> rows = row_pointers(raster.data(), ctx.rowbytes, ctx.height);
   if (!png_read_rows_guarded(&ctx, rows.data())) fail(ctx.message);
@@ -501,6 +612,7 @@ Image read_pnm(const Bytes& bytes) {
            std::to_string(samples * bytes_per) + " bytes of pixel data)");
     }
   }
+  check_room("the image (" + dims((long long)w, (long long)h) + ")", 16.0 * double(w) * double(h));
   Image image{int(w), int(h)};
   const size_t raster = scan.pos();
   for (size_t i = 0; i < samples; ++i) {
@@ -555,41 +667,6 @@ Format format_from_magic(const Bytes& b) {
   return Format::kUnknown;
 }
 
-// The temporary file a write goes to, `<path>.tmp-<pid>-<n>` beside the final name so that the
-// rename stays on one file system; removed unless commit() renamed it into place.
-class TempFile {
- public:
-  explicit TempFile(const std::string& final_path) : final_(final_path) {
-    static std::atomic<unsigned> counter{0};
-    temp_ = final_ + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(++counter);
-    file_ = std::fopen(temp_.c_str(), "wbx");  // x: never follow or reuse an existing name
-    if (!file_) fail(errno_text(errno));
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (file_) std::fclose(file_);
-    if (!committed_) std::remove(temp_.c_str());
-  }
-  FILE* get() const { return file_; }
-
-  void commit() {
-    errno = 0;
-    int err = 0;
-    if (std::fflush(file_) != 0 || std::ferror(file_)) err = errno ? errno : EIO;
-    if (std::fclose(file_) != 0 && err == 0) err = errno ? errno : EIO;
-    file_ = nullptr;
-    if (err == 0 && std::rename(temp_.c_str(), final_.c_str()) != 0) err = errno;
-    if (err != 0) fail(errno_text(err));
-    committed_ = true;
-  }
-
- private:
-  std::string final_, temp_;
-  FILE* file_ = nullptr;
-  bool committed_ = false;
-};
-
 Bytes read_all(const std::string& path) {
   // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below).
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
@@ -604,6 +681,7 @@ Bytes read_all(const std::string& path) {
   if (S_ISDIR(st.st_mode)) fail(errno_text(EISDIR));
   if (!S_ISREG(st.st_mode)) fail("not a regular file");
   if (uint64_t(st.st_size) > kMaxFileBytes) fail("file too large");
+  check_room("the file (" + std::to_string(st.st_size) + " bytes)", double(st.st_size));
   Bytes bytes(size_t(st.st_size));
   size_t done = 0;
   while (done < bytes.size()) {
@@ -627,6 +705,10 @@ std::string format_int(int value, int width, bool zero_pad) {
 
 }  // namespace
 
+void check_image_path(const std::string& path) {
+  format_from_extension(path);
+}
+
 void write_image(const std::string& path, const Image& image, const WriteOptions& options) {
   try {
     const Format format = format_from_extension(path);
@@ -635,7 +717,7 @@ void write_image(const std::string& path, const Image& image, const WriteOptions
       fail("invalid image (" + dims(image.width, image.height) + " with " +
            std::to_string(image.rgba.size()) + " floats)");
     }
-    TempFile temp(path);
+    AtomicFile temp(path);
     switch (format) {
       case Format::kExr:
         write_exr(temp.get(), path, image, options.half);

@@ -37,6 +37,10 @@ void composite_rgb8(const float* rgba, const std::array<float, 3>& background, u
 // final name.  Throws std::runtime_error with one line on failure.
 void write_image(const std::string& path, const Image& image, const WriteOptions& options = {});
 
+// Throws std::runtime_error "unknown extension ".jpg" (supported: .exr, .png, .ppm)" unless
+// write_image can write `path` (checked before the first frame, not after it).
+void check_image_path(const std::string& path);
+
 // Reads .exr (RGBA or RGB float/half), .png (8/16-bit, grey/RGB/RGBA) or .ppm
 // (P6, maxval <= 65535); 8/16-bit values are scaled to [0, 1].  Throws
 // std::runtime_error with one line naming the file and the problem.

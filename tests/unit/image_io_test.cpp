@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <random>
@@ -418,6 +419,41 @@ TEST_F(ImageIo, PngClaimingHugeSizeIsRefusedBeforeAllocating) {
   pray::test::write_file(path("a.png"), bytes);
   expect_error_naming(error_of([&] { pray::read_image(path("a.png")); }), path("a.png"),
                       "truncated or corrupt file (4096x4096 in");
+}
+
+// An EXR whose 1x1 data window sits in a display window of 2^27 pixels (8192 x 16384, the
+// pixel limit): the made-up transparent pixels would be 2 GiB from a file of a few hundred
+// bytes.  Refused from the file's size, as a PNG promising more than its bytes can hold.
+TEST_F(ImageIo, ExrWindowsAreBoundedByTheFileSize) {
+  Imf::Header header(Imath::Box2i({0, 0}, {8191, 16383}), Imath::Box2i({0, 0}, {0, 0}));
+  float rgba[4] = {0.25f, 0.5f, 0.75f, 1.0f};
+  Imf::FrameBuffer frame;
+  for (size_t c = 0; c < 4; ++c) {
+    const char* name = c == 0 ? "R" : c == 1 ? "G" : c == 2 ? "B" : "A";
+    header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+    frame.insert(name, Imf::Slice::Make(Imf::FLOAT, &rgba[c], header.dataWindow(), 16, 16));
+  }
+  {
+    Imf::OutputFile out(path("tiny.exr").c_str(), header);
+    out.setFrameBuffer(frame);
+    out.writePixels(1);
+  }
+  ASSERT_LT(fs::file_size(path("tiny.exr")), 1000u);
+  expect_error_naming(error_of([&] { pray::read_image(path("tiny.exr")); }), path("tiny.exr"),
+                      "truncated or corrupt file (display window of 8192x16384 in");
+  // A real image whose header then claims a data window of 4096 x 4096 in its few bytes.
+  pray::write_image(path("a.exr"), test_image(4, 4));
+  std::string bytes = pray::test::read_file(path("a.exr"));
+  for (const char* key : {"dataWindow", "displayWindow"}) {
+    const size_t at = bytes.find(std::string(key) + std::string("\0box2i\0", 7));
+    ASSERT_NE(at, std::string::npos);
+    const int32_t box[4] = {0, 0, 4095, 4095};
+    std::memcpy(&bytes[at + std::strlen(key) + 7 + 4], box, sizeof box);
+  }
+  pray::test::write_file(path("a.exr"), bytes);
+  const std::string message = error_of([&] { pray::read_image(path("a.exr")); });
+  expect_error_naming(message, path("a.exr"), "truncated or corrupt file (");
+  EXPECT_NE(message.find("chunks in"), std::string::npos) << message;
 }
 
 TEST_F(ImageIo, CorruptBytesThrowOrReadNeverCrash) {
