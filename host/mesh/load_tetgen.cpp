@@ -31,14 +31,30 @@ std::vector<int64_t> read_header(TextReader& in, const std::vector<int64_t>& def
   return counts;
 }
 
-// The next record of exactly `fields` tokens, into `tok` (sized fields + 1).
-void read_record(TextReader& in, std::vector<std::string_view>& tok, int64_t index,
-                 int64_t expected, const char* noun) {
-  size_t n = 0;
-  if (!in.next_record(tok.data(), tok.size(), n))
-    in.fail_truncated(uint64_t(expected), uint64_t(index), noun);
-  if (n != tok.size() - 1)
-    in.fail("expected " + std::to_string(tok.size() - 1) + " fields, found " + std::to_string(n));
+// The next record of exactly `fields` tokens; the first `keep` go into
+// `tok`, the others are checked to be numbers (`rest`) but not kept: a header
+// claiming a million attributes per node is not a million string_views per
+// record (16 bytes each for 2 bytes of file: the parse grew 8x).
+constexpr size_t kKeptFields = 5;
+void read_record(TextReader& in, std::string_view* tok, int64_t fields, int64_t index,
+                 int64_t expected, const char* noun, const char* rest) {
+  std::string_view line;
+  if (!in.next_data_line(line)) in.fail_truncated(uint64_t(expected), uint64_t(index), noun);
+  const size_t n = text::split_tokens(line, tok, kKeptFields);
+  if (int64_t(n) != fields)
+    in.fail("expected " + std::to_string(fields) + " fields, found " + std::to_string(n));
+  size_t i = 0, k = 0;
+  while (true) {  // the fields after the kept ones
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r' ||
+                               line[i] == '\f' || line[i] == '\v'))
+      ++i;
+    if (i == line.size()) break;
+    const size_t start = i;
+    while (i < line.size() && !(line[i] == ' ' || line[i] == '\t' || line[i] == '\r' ||
+                                line[i] == '\f' || line[i] == '\v'))
+      ++i;
+    if (k++ >= kKeptFields) in.real(line.substr(start, i - start), rest);
+  }
 }
 
 // Records after the last one are an error, not a warning: they mean the
@@ -65,12 +81,12 @@ NodeFile read_nodes(const std::string& path, std::string_view bytes, RawMesh& ra
   in.check_text_claim("header", uint64_t(npoints), uint64_t(fields), "nodes");
   if (npoints > INT32_MAX) in.fail("too many nodes for 32-bit ids: " + std::to_string(npoints));
 
-  std::vector<std::string_view> tok(size_t(fields) + 1);
+  std::string_view tok[kKeptFields];
   raw.xyz.reserve(3 * size_t(npoints));
   if (nattr > 0) raw.scalar.reserve(size_t(npoints));
   NodeFile nodes;
   for (int64_t i = 0; i < npoints; ++i) {
-    read_record(in, tok, i, npoints, "nodes");
+    read_record(in, tok, fields, i, npoints, "nodes", "attribute or marker");
     const int64_t id = in.integer(tok[0], "node id");
     if (i == 0) {
       if (id != 0 && id != 1) in.fail("first node id must be 0 or 1, found " + std::to_string(id));
@@ -80,9 +96,10 @@ NodeFile read_nodes(const std::string& path, std::string_view bytes, RawMesh& ra
               std::to_string(nodes.first_id + i));
     }
     for (size_t k = 1; k <= 3; ++k) raw.xyz.push_back(in.finite_float(tok[k], "coordinate"));
+    // Further attributes and the marker are not used, but must be numbers
+    // (read_record checked them).
     if (nattr > 0) raw.scalar.push_back(in.finite_float(tok[4], "attribute"));
-    // Further attributes and the marker are not used, but must be numbers.
-    for (size_t k = 5; k < size_t(fields); ++k) in.real(tok[k], "attribute or marker");
+    if (nattr == 0 && fields == 5) in.real(tok[4], "attribute or marker");
   }
   if (nattr > 0) raw.field = "attribute 1";
   expect_end(in, npoints, "nodes");
@@ -101,11 +118,11 @@ void read_elements(const std::string& path, std::string_view bytes, const NodeFi
   in.check_text_claim("header", uint64_t(ntets), uint64_t(fields), "tetrahedra");
 
   const auto nverts = static_cast<int64_t>(raw.vertex_count());
-  std::vector<std::string_view> tok(size_t(fields) + 1);
+  std::string_view tok[kKeptFields];
   raw.tets.reserve(4 * size_t(ntets));
   raw.tet_record.reserve(size_t(ntets));
   for (int64_t t = 0; t < ntets; ++t) {
-    read_record(in, tok, t, ntets, "tetrahedra");
+    read_record(in, tok, fields, t, ntets, "tetrahedra", "vertex index or attribute");
     in.integer(tok[0], "tetrahedron id");
     // A 10-node (quadratic) tetrahedron lists its corners first.
     for (size_t k = 1; k <= 4; ++k) {
@@ -114,7 +131,6 @@ void read_elements(const std::string& path, std::string_view bytes, const NodeFi
       if (!problem.empty()) in.fail(problem);
       raw.tets.push_back(int32_t(id - nodes.first_id));
     }
-    for (size_t k = 5; k < size_t(fields); ++k) in.real(tok[k], "vertex index or attribute");
     raw.tet_record.push_back(in.line());
   }
   expect_end(in, ntets, "tetrahedra");

@@ -17,6 +17,7 @@
 #include "mesh/loaders.h"
 #include "mesh/vtk_cells.h"
 #include "util/log.h"
+#include "util/memory.h"
 #include "util/text_reader.h"
 
 namespace pray {
@@ -400,6 +401,11 @@ class VtkReader {
     if (have_cells_) in_.fail("a second CELLS section");
     have_cells_ = true;
     const int64_t first = count_arg(1, "cell count"), second = count_arg(2, "cell size");
+    // offsets, record lines and types per cell, an id per value (either layout); a
+    // count the file cannot hold is refused below, with the claim check's message
+    if (uint64_t(first) <= in_.bytes_left() && uint64_t(second) <= in_.bytes_left())
+      check_parse_memory(in_.path(), "reading its cells",
+                         held_bytes() + 17 * uint64_t(first) + 4 * uint64_t(second));
     // The 5.1 layout announces itself with an OFFSETS line right after CELLS.
     const TextReader::Mark before = in_.mark();
     std::string_view line, word;
@@ -653,6 +659,8 @@ class VtkReader {
     size_t ntets = 0;
     for (const uint8_t type : cell_types_)
       ntets += CellSplitter::tets_of(find_vtk_cell_type(type)->shape);
+    check_parse_memory(in_.path(), "splitting its cells into tetrahedra",
+                       saturating_add(held_bytes(), saturating_bytes(double(ntets), 24)));
     raw_.tets.reserve(4 * ntets);
     if (!binary_) raw_.tet_record.reserve(ntets);
 
@@ -668,6 +676,12 @@ class VtkReader {
       if (!problem.empty()) fail_cell(c, problem);
     }
     if (!request_.quiet) split.warn(in_.path());
+  }
+
+  // What the parse holds so far, for the memory checks.
+  uint64_t held_bytes() const {
+    return 4 * (raw_.xyz.capacity() + raw_.scalar.capacity() + connectivity_.capacity()) +
+           8 * (offsets_.capacity() + cell_lines_.capacity()) + cell_types_.capacity();
   }
 
   TextReader in_;

@@ -1,6 +1,9 @@
 // host/mesh/loaders.cpp — picks the loader by file extension.
 #include "mesh/loaders.h"
 
+#include <filesystem>
+#include <system_error>
+
 #include "util/log.h"
 #include "util/memory.h"
 #include "util/text_reader.h"
@@ -13,6 +16,9 @@ RawMesh load_mesh_file(const std::string& path, const std::string& field) {
 }
 
 RawMesh load_mesh_file(const std::string& path, const FieldRequest& field) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (!ec) check_parse_memory(path, "loading it", estimate_load_memory(bytes));
   const std::string ext = text::lower_extension(path);
   if (ext == ".vtk") return load_vtk(path, field);
   if (ext == ".vtu") return load_vtu(path, field);
@@ -27,6 +33,10 @@ RawMesh load_mesh_file(const std::string& path, const FieldRequest& field) {
                 " ignored: only .vtk and .vtu files have named fields");
   if (ext == ".off") return load_off(path);
   return load_tetgen(path);
+}
+
+void check_parse_memory(const std::string& path, const std::string& what, uint64_t bytes) {
+  check_memory(path, what, bytes, available_memory());
 }
 
 uint64_t estimate_load_memory(uint64_t file_bytes) {

@@ -40,7 +40,15 @@ RawMesh parse_tetgen(const std::string& node_path, std::string_view node_bytes,
 
 // Peak while loading a mesh file of `file_bytes` and building it: the file
 // in memory plus a lower bound of what its records parse into (so that the
-// check refuses only files that cannot fit; util/memory.h).
+// check refuses only files that cannot fit; util/memory.h).  load_mesh_file
+// checks it before reading; the parsers check their larger steps
+// (check_parse_memory) once the counts are known.
 uint64_t estimate_load_memory(uint64_t file_bytes);
+
+// Refuses, with InputError "<path>: <what> needs N, M available (source)",
+// a step of a parse that would allocate more than this process may:
+// `bytes` is what the parse holds and is about to allocate (ASCII VTK
+// hexahedra grow about 9x their text: 18 bytes of file become 6 tetrahedra).
+void check_parse_memory(const std::string& path, const std::string& what, uint64_t bytes);
 
 }  // namespace pray

@@ -57,7 +57,9 @@ TransferFunction preset(const std::string& name) {
 TransferFunction read_file(const std::string& path) {
   std::string bytes;
   try {
-    bytes = text::read_whole_file(path);
+    // 256 control points of five numbers fit in a few KiB; 1 MiB leaves
+    // room for comments, and keeps a 10 GB file from being read at all.
+    bytes = text::read_whole_file(path, uint64_t(1) << 20);
   } catch (const InputError& e) {
     throw InputError(std::string(e.what()) +
                      " (transfer function presets: grey, rainbow, fire, bands)");
@@ -95,6 +97,10 @@ TransferFunction read_file(const std::string& path) {
 
 std::vector<std::string> transfer_function_presets() {
   return {"grey", "rainbow", "fire", "bands"};
+}
+
+bool is_transfer_function_preset(const std::string& name) {
+  return !preset(name).points.empty();
 }
 
 TransferFunction load_transfer_function(const std::string& preset_or_path) {

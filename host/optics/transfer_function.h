@@ -31,6 +31,9 @@ std::vector<float> pack_transfer_table(const std::vector<float>& points);
 // The number of control points of such a table.
 int transfer_table_points(const std::vector<float>& table);
 
+// True when `name` is one of the presets (load_transfer_function reads any
+// other name as a file).
+bool is_transfer_function_preset(const std::string& name);
 // A preset (grey, rainbow, fire, bands) or a file.  Throws InputError.
 TransferFunction load_transfer_function(const std::string& preset_or_path);
 std::vector<std::string> transfer_function_presets();

@@ -488,16 +488,19 @@ std::string render_tf(const std::string& tf) {
 }
 
 TEST(HostileTransferFunction, AbsurdFiles) {
-  std::string million;
+  std::string many, million;
   for (int i = 0; i < 1000000; ++i) {
     char line[48];
     std::snprintf(line, sizeof line, "%.7f 0.5 0.5 0.5 1\n", i / 1e6);
     million += line;
+    if (i < 300) many += line;
   }
   const Case cases[] = {
       {"zero_bytes.tf", "", "no control points"},
       {"comments.tf", "# s r g b a\n\n", "no control points"},
-      {"million.tf", million, "line 257: more than 256 control points"},
+      {"many.tf", many, "line 257: more than 256 control points"},
+      // sized before it is read (issue 23): a transfer function is a few KiB
+      {"million.tf", million, "million.tf: 24000000 bytes, more than the 1048576"},
       {"cut.tf", "0 0 0 0 0\n1 1 1", "line 2: expected 5 numbers `s r g b a`, found 3 fields"},
       {"six.tf", "0 0 0 0 0 0\n", "found 6 fields"},
       {"huge_a.tf", "0 0 0 0 1e300\n", "extinction 1e+300 is too large"},

@@ -3,7 +3,11 @@
 // InputError with one line naming the file, the line or record and the problem.
 #include "mesh/loaders.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <cstdlib>
@@ -800,6 +804,89 @@ TEST(TetGenSamples, FilesWrittenByMeshioLoad) {
   EXPECT_EQ(raw.tets, kCubeTets);
   EXPECT_EQ(raw.scalar, kCubeScalar);  // meshio wrote "temperature" as the first attribute
   EXPECT_EQ(build_mesh(raw).external_faces.size(), 12u);
+}
+
+// Peak resident memory (KiB) of `pray <args>`, run as a child of its own.
+long peak_rss_kb(const std::string& args) {
+  const char* bin = std::getenv("PRAY_BINARY");
+  if (!bin) return -1;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1), ::dup2(null, 2);
+    execl("/bin/sh", "sh", "-c", (std::string("exec ") + bin + " " + args).c_str(), nullptr);
+    _exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  if (wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return -1;
+  return usage.ru_maxrss;
+}
+
+// A .node header's attribute count sized a vector of one string_view per
+// field (16 bytes for 2 bytes of file): 4 nodes of 3 million attributes, a
+// 24 MB file, took 48 MB more.  The fields past the kept ones are checked,
+// not stored.
+TEST(TetGenLoader, AttributesAreCheckedNotKept) {
+  size_t file_bytes = 0;
+  {  // freed before the measurement: a child's peak starts from its parent's pages
+    const int nattr = 3000000;
+    std::string attrs;
+    attrs.reserve(size_t(2 * nattr));
+    for (int i = 0; i < nattr; ++i) attrs += "1 ";
+    std::string node = "4 3 " + std::to_string(nattr) + " 0\n";
+    const char* xyz[4] = {"0 0 0", "1 0 0", "0 1 0", "0 0 1"};
+    for (int v = 0; v < 4; ++v) node += std::to_string(v) + " " + xyz[v] + " " + attrs + "\n";
+    write("many.node", node);
+    file_bytes = node.size();
+  }
+  write("many.ele", "1 4 0\n0 0 1 2 3\n");
+  EXPECT_EQ(load_tetgen(scratch() + "/many.node").scalar, (std::vector<float>{1, 1, 1, 1}));
+  // an attribute that is not a number is still found
+  write("bad.node", "4 3 2 0\n0 0 0 0 1 1\n1 1 0 0 1 1\n2 0 1 0 1 x\n3 0 0 1 1 1\n");
+  write("bad.ele", "1 4 0\n0 0 1 2 3\n");
+  EXPECT_NE(error_of([] { load_tetgen(scratch() + "/bad.node"); }, scratch() + "/bad.node")
+                .find("line 4: attribute or marker is not a number: 'x'"),
+            std::string::npos);
+  const long base = peak_rss_kb("info scene:cube:2");
+  const long kb = peak_rss_kb("info " + scratch() + "/many.node");
+  if (base < 0 || kb < 0) GTEST_SKIP() << "no pray binary to measure";
+  const double file_mb = double(file_bytes) / (1 << 20);
+  EXPECT_LT(double(kb - base) / 1024, 1.5 * file_mb) << "peak " << kb << " KiB, base " << base;
+}
+
+// ASCII VTK hexahedra grow about 9x while parsed (18 bytes of "8 a b .. h"
+// become 6 tetrahedra and their records): the parse checks the memory for
+// its cells and their split once the counts are known, before allocating.
+TEST(VtkLoader, HexahedraAreSizedBeforeTheyAreSplit) {
+  const int n = 30;  // n^3 hexahedra
+  std::string text = "# vtk DataFile Version 4.2\nhexes\nASCII\nDATASET UNSTRUCTURED_GRID\n";
+  const int p = n + 1;
+  text += "POINTS " + std::to_string(p * p * p) + " float\n";
+  for (int k = 0; k < p; ++k)
+    for (int j = 0; j < p; ++j)
+      for (int i = 0; i < p; ++i)
+        text += std::to_string(i) + " " + std::to_string(j) + " " + std::to_string(k) + "\n";
+  const int cells = n * n * n;
+  text += "CELLS " + std::to_string(cells) + " " + std::to_string(9 * cells) + "\n";
+  const auto id = [&](int i, int j, int k) { return std::to_string((k * p + j) * p + i); };
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        text += "8 " + id(i, j, k) + " " + id(i + 1, j, k) + " " + id(i + 1, j + 1, k) + " " +
+                id(i, j + 1, k) + " " + id(i, j, k + 1) + " " + id(i + 1, j, k + 1) + " " +
+                id(i + 1, j + 1, k + 1) + " " + id(i, j + 1, k + 1) + "\n";
+  text += "CELL_TYPES " + std::to_string(cells) + "\n";
+  for (int c = 0; c < cells; ++c) text += "12\n";
+  const std::string path = write("hexes.vtk", text);
+  EXPECT_EQ(load_mesh_file(path).tet_count(), size_t(6 * cells));
+  // Twice the file: enough to read it (1.5x), not to split its cells.
+  ASSERT_EQ(setenv("PRAY_MEMORY_LIMIT", std::to_string(2 * text.size()).c_str(), 1), 0);
+  const std::string message = error_of([&] { load_mesh_file(path); }, path);
+  unsetenv("PRAY_MEMORY_LIMIT");
+  EXPECT_NE(message.find(path + ": splitting its cells into tetrahedra needs"), std::string::npos)
+      << message;
 }
 
 }  // namespace
