@@ -20,14 +20,18 @@ double tet_volume6(const float* a, const float* b, const float* c, const float* 
 }
 
 void RawMesh::add_hexahedron(const std::array<int32_t, 8>& v, int64_t record) {
-  // VTK_HEXAHEDRON faces as cycles of local indices.
+  // VTK_HEXAHEDRON faces as cycles of local indices: the first (the bottom)
+  // turns the other way round the cell from the other five.
   static constexpr int kFaces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
                                        {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
   int apex = 0;
   for (int i = 1; i < 8; ++i)
     if (v[i] < v[apex]) apex = i;
+  const size_t first_tet = tet_count();
+  int positive = 0, negative = 0;  // the split's orientations, seen from the faces' turning
   for (const auto& f : kFaces) {
     if (std::find(std::begin(f), std::end(f), apex) != std::end(f)) continue;
+    const bool bottom = &f == &kFaces[0];
     // Cut the far face along the diagonal through its smallest id.
     int m = 0;
     for (int i = 1; i < 4; ++i)
@@ -39,14 +43,24 @@ void RawMesh::add_hexahedron(const std::array<int32_t, 8>& v, int64_t record) {
       // (ids out of range are left for build_mesh to report).
       const auto max_id = static_cast<int64_t>(vertex_count());
       const auto known = [&](int32_t id) { return id >= 0 && id < max_id; };
-      if (known(t[0]) && known(t[1]) && known(t[2]) && known(t[3]) &&
-          tet_volume6(&xyz[3 * size_t(t[0])], &xyz[3 * size_t(t[1])], &xyz[3 * size_t(t[2])],
-                      &xyz[3 * size_t(t[3])]) < 0)
-        std::swap(t[2], t[3]);
+      if (known(t[0]) && known(t[1]) && known(t[2]) && known(t[3])) {
+        const float* p[4] = {&xyz[3 * size_t(t[0])], &xyz[3 * size_t(t[1])], &xyz[3 * size_t(t[2])],
+                             &xyz[3 * size_t(t[3])]};
+        const double vol6 = tet_volume6(p[0], p[1], p[2], p[3]);
+        double l = 0;  // longest edge, for what counts as flat
+        for (int a = 0; a < 4; ++a)
+          for (int b = a + 1; b < 4; ++b)
+            for (int c = 0; c < 3; ++c) l = std::max(l, std::fabs(double(p[a][c]) - p[b][c]));
+        if (std::fabs(vol6) > 1e-10 * l * l * l) ((vol6 > 0) != bottom ? positive : negative)++;
+        if (vol6 < 0) std::swap(t[2], t[3]);
+      }
       tets.insert(tets.end(), t.begin(), t.end());
       if (record >= 0) tet_record.push_back(record);
     }
   }
+  // A convex (or mildly warped) hexahedron splits into six tetrahedra of its
+  // own orientation; mixed orientations mean its faces cross.
+  if (positive > 0 && negative > 0) twisted_hexahedra.push_back(int64_t(first_tet));
 }
 
 namespace {
@@ -120,6 +134,38 @@ void for_each_face_run(const FaceTable& t, Fn&& fn) {
       i = j;
     }
   }
+}
+
+// canon[i]: the smallest id of a vertex at vertex i's position (i itself for
+// most); `coincident` counts the vertices that are not their own.
+std::vector<int32_t> coincident_vertices(const std::vector<float>& xyz, int64_t& coincident) {
+  const size_t nv = xyz.size() / 3;
+  std::vector<int32_t> order(nv), canon(nv);
+  for (size_t i = 0; i < nv; ++i) order[i] = int32_t(i), canon[i] = int32_t(i);
+  const auto at = [&](int32_t i) { return &xyz[3 * size_t(i)]; };
+  std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+    const float *p = at(a), *q = at(b);
+    if (p[0] != q[0]) return p[0] < q[0];
+    if (p[1] != q[1]) return p[1] < q[1];
+    if (p[2] != q[2]) return p[2] < q[2];
+    return a < b;
+  });
+  coincident = 0;
+  for (size_t k = 1; k < nv; ++k) {
+    const float *p = at(order[k - 1]), *q = at(order[k]);
+    if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) {
+      canon[size_t(order[k])] = canon[size_t(order[k - 1])];
+      ++coincident;
+    }
+  }
+  return canon;
+}
+
+// 6 x the signed volume of face f of t (its outward order) with apex q.
+double face_volume6(const std::vector<float>& xyz, const PrayTet& t, int f, int32_t q) {
+  const auto at = [&](int32_t i) { return &xyz[3 * size_t(i)]; };
+  return tet_volume6(at(t.v[pray_face_local_vertex(f, 0)]), at(t.v[pray_face_local_vertex(f, 1)]),
+                     at(t.v[pray_face_local_vertex(f, 2)]), at(q));
 }
 
 // Meshes with fewer cells keep the file's numbering: their cell records
@@ -268,6 +314,23 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
   mesh.field = raw.field;
   MeshReport& rep = mesh.report;
 
+  // Coincident vertices: a crack (two cells meeting at a face with vertices
+  // of their own) renders right, but is counted; --repair merges them.
+  const std::vector<int32_t> canon = coincident_vertices(raw.xyz, rep.coincident_vertices);
+  if (options.repair) rep.merged_vertices = rep.coincident_vertices;
+
+  // Twisted hexahedra (add_hexahedron): refused, or dropped with --repair.
+  std::vector<char> twisted(raw.tet_count(), 0);
+  rep.twisted_hexahedra = int64_t(raw.twisted_hexahedra.size());
+  for (const int64_t first : raw.twisted_hexahedra) {
+    if (!options.repair && !options.lenient)
+      throw InputError(where(raw, size_t(first)) +
+                       ": a twisted hexahedron (its faces cross: the tetrahedra it splits into "
+                       "overlap); --repair drops such cells");
+    for (int64_t k = first; k < first + 6 && k < int64_t(twisted.size()); ++k)
+      twisted[size_t(k)] = 1;
+  }
+
   // Cells: range, repeated vertices, orientation, zero volume.
   std::vector<PrayTet> tets;
   tets.reserve(raw.tet_count());
@@ -282,8 +345,12 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
       if (id < 0 || size_t(id) >= nv)
         throw InputError(where(raw, i) + ": vertex index " + std::to_string(id) +
                          " out of range [0, " + std::to_string(nv) + ")");
-      t.v[k] = id;
+      t.v[k] = options.repair ? canon[size_t(id)] : id;
       t.n[k] = -1;
+    }
+    if (options.repair && twisted[i]) {
+      ++rep.dropped_tets;
+      continue;
     }
     for (int a = 0; a < 4 && !bad; ++a)
       for (int b = a + 1; b < 4; ++b)
@@ -326,9 +393,12 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
     tets.push_back(t);
     origin.push_back(i);
   }
+  if (rep.merged_vertices > 0)
+    log_warning(raw.source + ": merged " + std::to_string(rep.merged_vertices) +
+                " coincident vertices (--repair)");
   if (rep.dropped_tets > 0)
     log_warning(raw.source + ": dropped " + std::to_string(rep.dropped_tets) +
-                " degenerate cells (--repair)");
+                " degenerate or twisted cells (--repair)");
   if (tets.empty()) throw InputError(raw.source + ": no valid tetrahedra left");
   std::vector<int32_t> renamed;  // raw vertex -> mesh vertex, when renumbered
   if (!raw.spatially_ordered && tets.size() >= kSpatialOrderMinTets)
@@ -359,12 +429,44 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
         }
       }
     });
-    if (pass == 0) rep.non_manifold_faces = non_manifold;
-    if (non_manifold == 0 || options.lenient) break;
-    if (!options.repair)
+    // Folded cells: two cells on the same side of their shared face overlap
+    // (the face passes topology checks, but a ray crossing it walks into a
+    // cell it is not in, and gets lost).  Each linked face once.
+    int64_t folded_faces = 0;
+    size_t first_fold = SIZE_MAX;
+    std::vector<char> folded;
+    for (size_t i = 0; i < tets.size(); ++i)
+      for (int f = 0; f < 4; ++f) {
+        const int32_t n = tets[i].n[f];
+        if (n < 0 || size_t(n >> 2) <= i) continue;
+        const PrayTet& other = tets[size_t(n >> 2)];
+        const double mine = face_volume6(raw.xyz, tets[i], f, tets[i].v[f]);
+        const double theirs = face_volume6(raw.xyz, tets[i], f, other.v[n & 3]);
+        if ((mine > 0) != (theirs > 0)) continue;
+        if (folded.empty()) folded.assign(tets.size(), 0);
+        folded[i] = folded[size_t(n >> 2)] = 1;
+        ++folded_faces;
+        if (first_fold == SIZE_MAX) first_fold = size_t(n >> 2);
+        if (options.repair) {
+          if (drop.empty()) drop.assign(tets.size(), 0);
+          drop[size_t(n >> 2)] = 1;
+        }
+      }
+    if (pass == 0) {
+      rep.non_manifold_faces = non_manifold;
+      for (const char c : folded) rep.folded_tets += c;
+    }
+    if ((non_manifold == 0 && folded_faces == 0) || options.lenient) break;
+    if (!options.repair && non_manifold > 0)
       throw InputError(
           where(raw, origin[first_bad]) + ": a face is shared by more than two cells (" +
           std::to_string(non_manifold) + " such faces); --repair drops the extra cells");
+    if (!options.repair)
+      throw InputError(where(raw, origin[first_fold]) +
+                       ": a folded cell: it lies on the same side of a face as the neighbour "
+                       "across it (" +
+                       std::to_string(folded_faces) +
+                       " such faces; rays through them get lost); --repair drops one cell of each");
     std::vector<PrayTet> kept;
     std::vector<size_t> kept_origin;
     for (size_t i = 0; i < tets.size(); ++i) {
@@ -378,7 +480,7 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
       kept_origin.push_back(origin[i]);
     }
     log_warning(raw.source + ": dropped cells at " + std::to_string(non_manifold) +
-                " non-manifold faces (--repair)");
+                " non-manifold and " + std::to_string(folded_faces) + " folded faces (--repair)");
     tets.swap(kept);
     origin.swap(kept_origin);
   }
@@ -386,6 +488,31 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
   for (size_t i = 0; i < tets.size(); ++i)
     for (int f = 0; f < 4; ++f)
       if (tets[i].n[f] < 0) mesh.external_faces.push_back(int32_t(i << 2) | f);
+
+  // Coincident boundary faces: the same three positions under other ids
+  // (positions, not ids: the vertices may have been renumbered since).
+  if (rep.coincident_vertices > 0) {
+    using Corner = std::array<float, 3>;
+    std::vector<std::array<Corner, 3>> keys;
+    keys.reserve(mesh.external_faces.size());
+    for (const int32_t code : mesh.external_faces) {
+      const PrayTet& t = tets[size_t(code >> 2)];
+      std::array<Corner, 3> k{};
+      for (int c = 0; c < 3; ++c) {
+        const float* p = &raw.xyz[3 * size_t(t.v[pray_face_local_vertex(code & 3, c)])];
+        k[size_t(c)] = {p[0], p[1], p[2]};
+      }
+      std::sort(k.begin(), k.end());
+      keys.push_back(k);
+    }
+    std::sort(keys.begin(), keys.end());
+    for (size_t i = 0; i < keys.size();) {
+      size_t j = i + 1;
+      while (j < keys.size() && keys[j] == keys[i]) ++j;
+      if (j - i > 1) rep.coincident_faces += int64_t(j - i);
+      i = j;
+    }
+  }
 
   // Vertices: bounds, radius, normalised scalar (of the vertices, or of the
   // kept tets for cell data, whose tets follow `origin`).
@@ -419,6 +546,12 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
     map->tet = std::move(origin);
   }
   return mesh;
+}
+
+void check_build_memory(const RawMesh& raw) {
+  check_memory(raw.source, "building it",
+               estimate_build_memory(int64_t(raw.vertex_count()), int64_t(raw.tet_count())),
+               available_memory());
 }
 
 uint64_t estimate_build_memory(int64_t vertices, int64_t tets) {

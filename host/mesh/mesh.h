@@ -34,6 +34,10 @@ struct RawMesh {
   // Vertices and cells already numbered in space-filling order (the built-in
   // scenes' structured grids): build_mesh keeps the numbering.
   bool spatially_ordered = false;
+  // The first tetrahedron of each hexahedron whose split overlapped itself
+  // (add_hexahedron: a twisted cell, its six tetrahedra not all of one
+  // orientation); build_mesh refuses them or, with --repair, drops them.
+  std::vector<int64_t> twisted_hexahedra;
 
   size_t vertex_count() const { return xyz.size() / 3; }
   size_t tet_count() const { return tets.size() / 4; }
@@ -63,10 +67,15 @@ struct Bounds {
 
 // What validation found and what it changed.
 struct MeshReport {
-  int64_t reoriented_tets = 0;     // negatively oriented in the input, flipped
-  int64_t degenerate_tets = 0;     // zero volume (or repeated vertex)
-  int64_t non_manifold_faces = 0;  // faces shared by more than two tets
-  int64_t dropped_tets = 0;        // removed by --repair
+  int64_t reoriented_tets = 0;      // negatively oriented in the input, flipped
+  int64_t degenerate_tets = 0;      // zero volume (or repeated vertex)
+  int64_t non_manifold_faces = 0;   // faces shared by more than two tets
+  int64_t folded_tets = 0;          // on the same side of a face shared with a neighbour
+  int64_t twisted_hexahedra = 0;    // hexahedra whose split tetrahedra overlap
+  int64_t coincident_vertices = 0;  // at the position of a vertex with a smaller id
+  int64_t coincident_faces = 0;     // boundary faces lying on another one (a crack)
+  int64_t merged_vertices = 0;      // coincident vertices merged by --repair
+  int64_t dropped_tets = 0;         // removed by --repair
 };
 
 struct TetMesh {
@@ -95,8 +104,9 @@ struct TetMesh {
 };
 
 struct BuildOptions {
-  // Drop degenerate tets and detach extra tets at non-manifold faces, with a
-  // warning, instead of failing.
+  // Merge coincident vertices (ParaView's Clean to Grid), drop degenerate,
+  // folded and twisted cells and detach extra tets at non-manifold faces,
+  // with a warning, instead of failing.
   bool repair = false;
   // Count problems instead of failing (pray info).
   bool lenient = false;
@@ -134,6 +144,8 @@ void replace_scalars(TetMesh& mesh, const BuildMap& map, const RawMesh& raw,
 // the render-ready arrays, alive together (checked before building;
 // util/memory.h).
 uint64_t estimate_build_memory(int64_t vertices, int64_t tets);
+// check_memory of building `raw` (InputError "<source>: building it needs ...").
+void check_build_memory(const RawMesh& raw);
 
 // 6 x signed volume of the tetrahedron (a, b, c, d), in double.
 double tet_volume6(const float* a, const float* b, const float* c, const float* d);

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "mesh/scenes.h"
+#include "test_support.h"
 
 namespace pray {
 namespace {
@@ -238,6 +239,80 @@ TEST(Mesh, SceneErrors) {
   EXPECT_THROW(make_scene("torus:3"), InputError);
   EXPECT_THROW(make_scene("cube:0"), InputError);
   EXPECT_THROW(make_scene("cube:x"), InputError);
+}
+
+// Folded cells pass the topology checks: tets 0 and 1 share face (0, 1, 2)
+// with both apexes above it, so they overlap (a ray crossing the face walks
+// into a cell it is not in).  pray info counts them, render refuses them,
+// --repair drops one of the two.
+TEST(Mesh, FoldedCellsAreCountedRefusedOrDropped) {
+  RawMesh r = single_tet();
+  r.add_vertex(0.2f, 0.2f, 0.5f, 4);
+  r.tets.insert(r.tets.end(), {0, 1, 2, 4});
+  r.tet_record = {7, 8};
+  try {
+    build_mesh(r);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("test: cell 1 (line 8): a folded cell"), std::string::npos)
+        << e.what();
+  }
+  const TetMesh lenient = build_mesh(r, BuildOptions{false, true});
+  EXPECT_EQ(lenient.report.folded_tets, 2);
+  EXPECT_EQ(lenient.report.non_manifold_faces, 0);
+  const TetMesh repaired = build_mesh(r, BuildOptions{true, false});
+  EXPECT_EQ(repaired.tets.size(), 1u);
+  EXPECT_EQ(repaired.report.dropped_tets, 1);
+  expect_consistent_adjacency(repaired);
+  // The same two tets on opposite sides of the face are a valid mesh.
+  RawMesh ok = single_tet();
+  ok.add_vertex(0.2f, 0.2f, -0.5f, 4);
+  ok.tets.insert(ok.tets.end(), {0, 1, 2, 4});
+  EXPECT_EQ(build_mesh(ok).report.folded_tets, 0);
+}
+
+// A twisted hexahedron (top face given in the wrong turn: 4 5 6 7 -> 4 7 6 5)
+// splits into tetrahedra of both orientations, which overlap.
+TEST(Mesh, TwistedHexahedraAreCountedRefusedOrDropped) {
+  RawMesh r;
+  r.source = "hex";
+  for (int i = 0; i < 8; ++i) {
+    const int x = (i == 1 || i == 2 || i == 5 || i == 6),
+              y = (i == 2 || i == 3 || i == 6 || i == 7);
+    r.add_vertex(float(x), float(y), float(i >= 4), 0);
+  }
+  RawMesh good = r;
+  good.add_hexahedron({0, 1, 2, 3, 4, 5, 6, 7}, 12);
+  EXPECT_TRUE(good.twisted_hexahedra.empty());
+  EXPECT_EQ(build_mesh(good).report.twisted_hexahedra, 0);
+  r.add_hexahedron({0, 1, 2, 3, 4, 7, 6, 5}, 12);
+  ASSERT_EQ(r.twisted_hexahedra.size(), 1u);
+  try {
+    build_mesh(r);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hex: cell 0 (line 12): a twisted hexahedron"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(build_mesh(r, BuildOptions{false, true}).report.twisted_hexahedra, 1);
+  EXPECT_THROW(build_mesh(r, BuildOptions{true, false}), InputError);  // nothing left
+  // Every scene's hexahedra are whole.
+  for (const char* spec : {"cube:4", "shell:8", "post:6", "demo"})
+    EXPECT_TRUE(make_scene(spec).twisted_hexahedra.empty()) << spec;
+}
+
+TEST(Mesh, CoincidentVerticesAndFacesAreCountedAndMergedByRepair) {
+  const TetMesh crack = build_mesh(test::cracked_cubes(true), BuildOptions{false, true});
+  EXPECT_EQ(crack.report.coincident_vertices, 4);
+  EXPECT_EQ(crack.report.coincident_faces, 4);  // 2 triangles on each side
+  EXPECT_EQ(crack.external_faces.size(), 24u);  // each cube closed, the crack twice
+  const TetMesh merged = build_mesh(test::cracked_cubes(true), BuildOptions{true, false});
+  EXPECT_EQ(merged.report.merged_vertices, 4);
+  EXPECT_EQ(merged.report.coincident_faces, 0);
+  EXPECT_EQ(merged.external_faces.size(), 20u);
+  expect_consistent_adjacency(merged);
+  EXPECT_EQ(build_mesh(test::cracked_cubes(false)).report.coincident_vertices, 0);
 }
 
 }  // namespace
