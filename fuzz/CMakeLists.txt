@@ -19,7 +19,8 @@ if(PRAY_FUZZ)
               ${mesh_sources} ${util_sources} ${PROJECT_SOURCE_DIR}/host/io/image.cpp
               ${PROJECT_SOURCE_DIR}/host/optics/transfer_function.cpp
               ${PROJECT_SOURCE_DIR}/host/cluster/span_codec.cpp
-              ${PROJECT_SOURCE_DIR}/host/cluster/messages.cpp entries.cpp)
+              ${PROJECT_SOURCE_DIR}/host/cluster/messages.cpp
+              ${PROJECT_SOURCE_DIR}/host/tiling/quadtree.cpp entries.cpp)
   target_include_directories(pray_fuzz_inputs PUBLIC ${PROJECT_SOURCE_DIR}/host
                              ${PROJECT_SOURCE_DIR}/kernels ${PROJECT_SOURCE_DIR})
   target_compile_options(pray_fuzz_inputs PRIVATE ${PRAY_WARNINGS}
@@ -40,7 +41,7 @@ if(PRAY_FUZZ)
     # New inputs go to the first corpus folder (in the build tree), never to the seeds.
     file(MAKE_DIRECTORY ${work}/${t})
     add_test(NAME fuzz_${t}
-             COMMAND fuzz_${t} -max_total_time=10 -rss_limit_mb=2048 -timeout=10
+             COMMAND fuzz_${t} -max_total_time=10 -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=10
                      -artifact_prefix=${work}/${t}- ${work}/${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
     set_tests_properties(fuzz_${t} PROPERTIES LABELS fuzz TIMEOUT 120)
   endforeach()

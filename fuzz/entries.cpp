@@ -19,6 +19,7 @@
 #include "mesh/mesh.h"
 #include "mesh/mesh_codec.h"
 #include "optics/transfer_function.h"
+#include "tiling/quadtree.h"
 
 // A broken promise: report it and abort, which the fuzzer records as a crash.
 #define PRAY_FUZZ_CHECK(cond)                                                             \
@@ -333,12 +334,36 @@ int spans(const uint8_t* data, size_t size) {
   return 0;
 }
 
+namespace {
+
+// What decode_plan promises of a plan's quadtree: a walk from the root ends
+// after visiting each node at most once, and the leaders' restriction of it
+// to their devices' tiles (restrict_quadtree, which appended forever on a
+// node that was its own child) is a tree of no more nodes.
+void walk_plan_tree(const RankPlan& plan) {
+  const auto& nodes = plan.quadtree.nodes;
+  if (nodes.empty()) return;
+  size_t visited = 0;
+  std::vector<int> stack{0};
+  while (!stack.empty()) {
+    const int at = stack.back();
+    stack.pop_back();
+    PRAY_FUZZ_CHECK(++visited <= nodes.size());
+    for (const int c : nodes[size_t(at)].child)
+      if (c >= 0) stack.push_back(c);
+  }
+  for (const auto& list : plan.device_tiles)
+    PRAY_FUZZ_CHECK(restrict_quadtree(plan.quadtree, list).nodes.size() <= nodes.size());
+}
+
+}  // namespace
+
 // byte 0 (mod 3): a plan, a result or a mesh; the rest: the message.
 int messages(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const int kind = data[0] % 3;
   try {
-    if (kind == 0) decode_plan(data + 1, size - 1);
+    if (kind == 0) walk_plan_tree(decode_plan(data + 1, size - 1));
     if (kind == 1) decode_result(data + 1, size - 1);
     if (kind == 2) pray::decode_mesh(data + 1, size - 1);  // mesh/mesh_codec.h
   } catch (const std::runtime_error& e) {

@@ -33,10 +33,11 @@ for t in "${targets[@]}"; do
   mkdir -p "$dir/corpus"
   rm -f "$dir"/crash-* "$dir"/leak-* "$dir"/timeout-* "$dir"/oom-*
   status=0
-  # -timeout: one input over 10 s is a hang; -rss_limit_mb also caps single
-  # allocations (malloc_limit_mb defaults to it): a header that makes a
-  # parser allocate gigabytes is a crash here.
-  "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+  # -timeout: one input over 10 s is a hang; -malloc_limit_mb: one allocation
+  # over 512 MiB is a crash (inputs are at most a few KiB: no honest parse
+  # of one needs that; a 2 GiB image from a 392-byte EXR passed the old cap,
+  # which was the RSS limit of 2 GiB).
+  "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=512 -timeout=10 \
     -print_final_stats=1 -artifact_prefix="$dir/" "$dir/corpus" "$PRAY_ROOT/fuzz/corpus/$t" \
     >"$dir/log" 2>&1 || status=$?
   execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/log" | tail -1)"

@@ -12,17 +12,19 @@
 
 #include "plan/frame_planner.h"
 #include "render/backend.h"
+#include "util/fault.h"
 
 namespace pray {
 
 // Master-side times of the phases of section 5.2 that happen here.
 struct ExchangeTimes {
-  double distribution = 0;               // encoding and sending the plans
-  double encode = 0;                     // slowest leader's encoding of its sub-image
-  double send = 0;                       // waiting for sub-images after rendering its own
-  double merge = 0;                      // decoding them into the final raster
-  std::optional<int64_t> message_bytes;  // encoded sub-images received
-  int64_t raw_bytes = 0;                 // the full rasters they stand for
+  double distribution = 0;                // encoding and sending the plans
+  double encode = 0;                      // slowest leader's encoding of its sub-image
+  double send = 0;                        // waiting for sub-images after rendering its own
+  double merge = 0;                       // decoding them into the final raster
+  std::optional<int64_t> message_bytes;   // encoded sub-images received
+  std::optional<int64_t> message_chunks;  // the MPI messages that carried them
+  int64_t raw_bytes = 0;                  // the full rasters they stand for
 };
 
 class FrameExecutor {
@@ -46,8 +48,9 @@ class LocalExecutor final : public FrameExecutor {
   int devices() const override { return backend_.device_count(); }
   std::string device_name(int d) const override { return backend_.device_name(d); }
   std::vector<double> device_weights() const override { return backend_.device_weights(); }
-  void render(const FrameContext& ctx, int, const FramePlan& plan, FrameBuffers& out,
+  void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
               FrameCounters& counters, ExchangeTimes&) override {
+    inject_rank_fault(0, frame);  // PRAY_FAULT=throw|exit|hang@0[:F] (util/fault.h)
     backend_.render(ctx, plan.tiles, plan.assignment, out, counters);
   }
 

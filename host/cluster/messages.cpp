@@ -21,6 +21,37 @@ void expect_magic(wire::Reader& r, uint32_t magic) {
   if (r.u32() != magic) r.fail("wrong message kind");
 }
 
+// Every count of FrameCounters, then its device reports: the whole struct,
+// so that what a rank counted reaches the master's FrameCounters::add.
+void put_counters(wire::Writer& w, const FrameCounters& c) {
+  for (const int64_t v : {c.rays, c.steps, c.lost_rays, c.degenerate_rays, c.terminated_rays,
+                          c.cheap_pieces, c.exact_pieces, c.entries, c.split_regions})
+    w.i64(v);
+  w.f64(c.rotation_ms), w.f64(c.projection_ms), w.f64(c.render_ms);
+  w.u32(uint32_t(c.devices.size()));
+  for (const auto& d : c.devices) {
+    w.i32(d.rank), w.i32(d.device), w.i32(d.tiles);
+    w.f64(d.estimated_cost), w.f64(d.projection_ms), w.f64(d.render_ms);
+    w.i64(d.steps);
+  }
+}
+FrameCounters get_counters(wire::Reader& r) {
+  FrameCounters c;
+  for (int64_t* v : {&c.rays, &c.steps, &c.lost_rays, &c.degenerate_rays, &c.terminated_rays,
+                     &c.cheap_pieces, &c.exact_pieces, &c.entries, &c.split_regions}) {
+    *v = r.i64();
+    if (*v < 0) r.fail("negative count");
+  }
+  c.rotation_ms = r.f64(), c.projection_ms = r.f64(), c.render_ms = r.f64();
+  c.devices.resize(r.count(44));
+  for (auto& d : c.devices) {
+    d.rank = r.i32(), d.device = r.i32(), d.tiles = r.i32();
+    d.estimated_cost = r.f64(), d.projection_ms = r.f64(), d.render_ms = r.f64();
+    d.steps = r.i64();
+  }
+  return c;
+}
+
 }  // namespace
 
 std::vector<uint8_t> encode_plan(const RankPlan& p) {
@@ -63,12 +94,22 @@ RankPlan decode_plan(const uint8_t* data, size_t size) {
       if (t < 0 || size_t(t) >= p.tiles.size()) r.fail("tile index out of range");
     }
   }
+  // A tree, numbered parents first: every child index is past its parent's
+  // and names one node once, so that a walk of it ends (a node that is its
+  // own child, or a cycle, made restrict_quadtree append forever; a node
+  // with two parents, a DAG, can double the walk at every level).
   p.quadtree.nodes.resize(r.count(36));
-  for (auto& n : p.quadtree.nodes) {
+  std::vector<char> has_parent(p.quadtree.nodes.size(), 0);
+  for (size_t i = 0; i < p.quadtree.nodes.size(); ++i) {
+    auto& n = p.quadtree.nodes[i];
     n.rect = get_tile(r);
     for (int& c : n.child) {
       c = r.i32();
       if (c < -1 || c >= int(p.quadtree.nodes.size())) r.fail("quadtree child out of range");
+      if (c == -1) continue;
+      if (size_t(c) <= i) r.fail("quadtree child not after its parent");
+      if (has_parent[size_t(c)]) r.fail("quadtree node with two parents");
+      has_parent[size_t(c)] = 1;
     }
     n.tile = r.i32();
     if (n.tile < -1 || n.tile >= int(p.tiles.size())) r.fail("quadtree tile out of range");
@@ -80,18 +121,10 @@ RankPlan decode_plan(const uint8_t* data, size_t size) {
 std::vector<uint8_t> encode_result(const RankResult& res) {
   std::vector<uint8_t> out;
   wire::Writer w(out);
-  const FrameCounters& c = res.counters;
   w.u32(kResultMagic);
   w.i32(res.frame), w.i32(res.rank);
-  w.i64(c.rays), w.i64(c.steps), w.i64(c.lost_rays), w.i64(c.degenerate_rays),
-      w.i64(c.terminated_rays);
-  w.f64(c.rotation_ms), w.f64(c.projection_ms), w.f64(c.render_ms), w.f64(res.encode_ms);
-  w.u32(uint32_t(c.devices.size()));
-  for (const auto& d : c.devices) {
-    w.i32(d.rank), w.i32(d.device), w.i32(d.tiles);
-    w.f64(d.estimated_cost), w.f64(d.projection_ms), w.f64(d.render_ms);
-    w.i64(d.steps);
-  }
+  put_counters(w, res.counters);
+  w.f64(res.encode_ms);
   w.u32(uint32_t(res.weights.size()));
   for (const double x : res.weights) w.f64(x);
   out.insert(out.end(), res.spans.begin(), res.spans.end());
@@ -102,23 +135,33 @@ RankResult decode_result(const uint8_t* data, size_t size) {
   wire::Reader r(data, size, "result");
   expect_magic(r, kResultMagic);
   RankResult res;
-  FrameCounters& c = res.counters;
   res.frame = r.i32(), res.rank = r.i32();
-  c.rays = r.i64(), c.steps = r.i64(), c.lost_rays = r.i64(), c.degenerate_rays = r.i64();
-  c.terminated_rays = r.i64();
-  c.rotation_ms = r.f64(), c.projection_ms = r.f64(), c.render_ms = r.f64();
+  res.counters = get_counters(r);
   res.encode_ms = r.f64();
-  c.devices.resize(r.count(44));
-  for (auto& d : c.devices) {
-    d.rank = r.i32(), d.device = r.i32(), d.tiles = r.i32();
-    d.estimated_cost = r.f64(), d.projection_ms = r.f64(), d.render_ms = r.f64();
-    d.steps = r.i64();
-  }
   res.weights.resize(r.count(8));
   for (auto& x : res.weights) x = r.f64();
   const uint8_t* rest = r.take(r.left());
   res.spans.assign(rest, data + size);
   return res;
+}
+
+void ResultLedger::accept(int source, const RankResult& res,
+                          const std::vector<int>& devices_per_rank) {
+  const std::string who = "rank " + std::to_string(source);
+  if (source <= 0 || size_t(source) >= taken_.size() || size_t(source) >= devices_per_rank.size())
+    throw std::runtime_error(who + ": a result from a rank that renders no sub-images");
+  if (res.rank != source)
+    throw std::runtime_error(who + " sent a result naming rank " + std::to_string(res.rank));
+  if (res.frame != frame_)
+    throw std::runtime_error(who + " sent frame " + std::to_string(res.frame) + " during frame " +
+                             std::to_string(frame_));
+  if (taken_[size_t(source)])
+    throw std::runtime_error(who + " sent a second result for frame " + std::to_string(frame_));
+  for (const auto& d : res.counters.devices)
+    if (d.device < 0 || d.device >= devices_per_rank[size_t(source)])
+      throw std::runtime_error(who + " reported device " + std::to_string(d.device) + " of " +
+                               std::to_string(devices_per_rank[size_t(source)]));
+  taken_[size_t(source)] = 1;
 }
 
 }  // namespace pray

@@ -40,4 +40,21 @@ RankPlan decode_plan(const uint8_t* data, size_t size);
 std::vector<uint8_t> encode_result(const RankResult& result);
 RankResult decode_result(const uint8_t* data, size_t size);
 
+// The master's record of which ranks' results a frame has taken.  A result
+// is taken from the rank MPI says sent it: it must name that rank (a result
+// naming another would index another rank's devices), be for this frame,
+// and come once (a second one, taken in place of a rank still rendering,
+// left that rank's tiles black and ended with exit 0).  Device reports must
+// name devices of the sender (`devices_per_rank`).
+class ResultLedger {
+ public:
+  ResultLedger(int ranks, int frame) : taken_(size_t(ranks > 0 ? ranks : 0), 0), frame_(frame) {}
+  // Throws std::runtime_error "rank R ..." when the result cannot be taken.
+  void accept(int source, const RankResult& result, const std::vector<int>& devices_per_rank);
+
+ private:
+  std::vector<char> taken_;
+  int frame_;
+};
+
 }  // namespace pray

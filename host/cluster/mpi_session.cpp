@@ -31,15 +31,15 @@ void check(int rc, const char* call) {
   }
 }
 
-// Waits for any message with one of `tags` from `source` (or any), polling
+// Waits for a message with `tag` (or any) from `source` (or any), polling
 // so that a dead or hung peer turns into an error after timeout_s.
-MPI_Status wait_message(int source, double timeout_s, const char* what) {
+MPI_Status wait_message(int source, double timeout_s, const char* what, int tag = MPI_ANY_TAG) {
   const auto start = Clock::now();
   int delay_us = 20;
   for (;;) {
     int flag = 0;
     MPI_Status st;
-    check(MPI_Iprobe(source, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
+    check(MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
     if (flag) return st;
     if (ms_since(start) > timeout_s * 1e3)
       throw std::runtime_error(std::string("no ") + what + " after " +
@@ -67,13 +67,65 @@ void complete_all(std::vector<MPI_Request>& requests, double timeout_s, const ch
   }
 }
 
-std::vector<uint8_t> receive_bytes(const MPI_Status& st) {
+// Messages of any size: MPI counts are int, so a message is its byte count
+// (8 bytes), then its bytes in chunks of at most chunk_bytes() under the same
+// tag (MPI keeps the order of one sender's messages of one tag).  A 16384^2
+// float sub-image is 4 GiB.  The receiver allocates as chunks arrive, never
+// from the count alone: a count that lies ends in a timeout, not in an
+// allocation of what it claims.
+
+// Starts sending `bytes` (header from `size_slot`, which must stay alive, as
+// must `bytes`, until the requests complete).
+void isend_bytes(const std::vector<uint8_t>& bytes, uint64_t& size_slot, int dest, int tag,
+                 std::vector<MPI_Request>& requests) {
+  size_slot = bytes.size();
+  MPI_Request req;
+  check(MPI_Isend(&size_slot, 1, MPI_UINT64_T, dest, tag, MPI_COMM_WORLD, &req), "MPI_Isend");
+  requests.push_back(req);
+  const uint64_t c = chunk_bytes();
+  for (uint64_t at = 0; at < bytes.size(); at += c) {
+    const int len = int(std::min<uint64_t>(c, bytes.size() - at));
+    check(MPI_Isend(bytes.data() + at, len, MPI_BYTE, dest, tag, MPI_COMM_WORLD, &req),
+          "MPI_Isend");
+    requests.push_back(req);
+  }
+}
+
+void send_bytes(const std::vector<uint8_t>& bytes, int dest, int tag) {
+  uint64_t size = bytes.size();
+  check(MPI_Send(&size, 1, MPI_UINT64_T, dest, tag, MPI_COMM_WORLD), "MPI_Send");
+  const uint64_t c = chunk_bytes();
+  for (uint64_t at = 0; at < bytes.size(); at += c) {
+    const int len = int(std::min<uint64_t>(c, bytes.size() - at));
+    check(MPI_Send(bytes.data() + at, len, MPI_BYTE, dest, tag, MPI_COMM_WORLD), "MPI_Send");
+  }
+}
+
+// The message whose header `st` probed; `chunks` counts its MPI messages.
+std::vector<uint8_t> receive_bytes(const MPI_Status& st, double timeout_s,
+                                   int64_t* chunks = nullptr) {
+  const int source = st.MPI_SOURCE, tag = st.MPI_TAG;
   int n = 0;
   check(MPI_Get_count(&st, MPI_BYTE, &n), "MPI_Get_count");
-  std::vector<uint8_t> bytes(size_t(std::max(n, 0)));
-  check(MPI_Recv(bytes.data(), n, MPI_BYTE, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD,
-                 MPI_STATUS_IGNORE),
+  if (n != int(sizeof(uint64_t)))
+    throw std::runtime_error("rank " + std::to_string(source) + " sent a message without its size");
+  uint64_t size = 0;
+  check(MPI_Recv(&size, 1, MPI_UINT64_T, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
         "MPI_Recv");
+  std::vector<uint8_t> bytes;
+  while (bytes.size() < size) {
+    const MPI_Status part = wait_message(source, timeout_s, "message chunk", tag);
+    check(MPI_Get_count(&part, MPI_BYTE, &n), "MPI_Get_count");
+    if (n < 0 || uint64_t(n) > size - bytes.size() || uint64_t(n) > chunk_bytes())
+      throw std::runtime_error("rank " + std::to_string(source) +
+                               " sent a chunk past its message's size");
+    const size_t at = bytes.size();
+    bytes.resize(at + size_t(n));
+    check(MPI_Recv(bytes.data() + at, n, MPI_BYTE, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+          "MPI_Recv");
+    if (chunks) ++*chunks;
+    if (n == 0) throw std::runtime_error("rank " + std::to_string(source) + " sent an empty chunk");
+  }
   return bytes;
 }
 
@@ -86,6 +138,19 @@ std::vector<uint8_t> error_bytes(int code, const std::string& text) {
 }
 
 }  // namespace
+
+uint64_t chunk_bytes() {
+  // PRAY_MPI_CHUNK_BYTES: a smaller chunk, for the tests (a test cannot send 2 GiB).
+  static const uint64_t chunk = [] {
+    constexpr uint64_t kMax = uint64_t(1) << 30;
+    const char* text = std::getenv("PRAY_MPI_CHUNK_BYTES");
+    if (!text) return kMax;
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(text, &end, 10);
+    return end != text && *end == '\0' && v > 0 ? std::min<uint64_t>(v, kMax) : kMax;
+  }();
+  return chunk;
+}
 
 bool launched_under_mpi() {
   for (const char* v :
@@ -159,9 +224,9 @@ void Session::broadcast(std::vector<uint8_t>& bytes) {
   uint64_t n = bytes.size();
   check(MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
   bytes.resize(size_t(n));
-  constexpr uint64_t kChunk = uint64_t(1) << 30;  // MPI counts are int
-  for (uint64_t at = 0; at < n; at += kChunk) {
-    const int len = int(std::min(kChunk, n - at));
+  const uint64_t chunk = chunk_bytes();  // MPI counts are int
+  for (uint64_t at = 0; at < n; at += chunk) {
+    const int len = int(std::min(chunk, n - at));
     check(MPI_Bcast(bytes.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD), "MPI_Bcast");
   }
 }
@@ -174,13 +239,7 @@ void Session::abort(int exit_code) {
 }
 
 void maybe_inject_fault(int rank, int frame) {
-  const auto& fault = injected_fault();
-  if (!fault) return;
-  if (fault_injected("throw", rank, frame))
-    throw std::runtime_error("injected fault (PRAY_FAULT=" + fault->spec + ")");
-  if (fault_injected("exit", rank, frame)) std::_Exit(3);
-  if (fault_injected("hang", rank, frame))
-    for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+  inject_rank_fault(rank, frame);
 }
 
 namespace {
@@ -212,6 +271,7 @@ class MasterExecutor final : public FrameExecutor {
     // Plans out (Figure 4.9: each leader gets its tiles and its sub-quadtree).
     auto t0 = Clock::now();
     std::vector<std::vector<uint8_t>> sent(static_cast<size_t>(size));
+    std::vector<uint64_t> sizes(static_cast<size_t>(size));  // the headers, alive until sent
     std::vector<MPI_Request> requests;
     for (int r = 1; r < size; ++r) {
       RankPlan rp;
@@ -235,11 +295,7 @@ class MasterExecutor final : public FrameExecutor {
           if (n.tile >= 0) n.tile = to_local[size_t(n.tile)];
       }
       sent[size_t(r)] = encode_plan(rp);
-      MPI_Request req;
-      check(MPI_Isend(sent[size_t(r)].data(), int(sent[size_t(r)].size()), MPI_BYTE, r, kTagPlan,
-                      MPI_COMM_WORLD, &req),
-            "MPI_Isend");
-      requests.push_back(req);
+      isend_bytes(sent[size_t(r)], sizes[size_t(r)], r, kTagPlan, requests);
     }
     complete_all(requests, options_.timeout_s, "the frame plans");
     times.distribution = ms_since(t0);
@@ -257,9 +313,11 @@ class MasterExecutor final : public FrameExecutor {
     double merge_ms = 0;
     int64_t bytes = 0;
     const size_t record = pixel_record_bytes(options_.codec);
+    ResultLedger ledger(size, frame);
+    int64_t chunks = 0;
     for (int pending = size - 1; pending > 0; --pending) {
       const MPI_Status st = wait_message(MPI_ANY_SOURCE, options_.timeout_s, "sub-image");
-      std::vector<uint8_t> msg = receive_bytes(st);
+      std::vector<uint8_t> msg = receive_bytes(st, options_.timeout_s, &chunks);
       if (st.MPI_TAG == kTagError) {
         const int code = msg.empty() ? 1 : msg[0];
         log_error("rank " + std::to_string(st.MPI_SOURCE) + ": " +
@@ -267,25 +325,25 @@ class MasterExecutor final : public FrameExecutor {
         session_.abort(code);
       }
       const auto m0 = Clock::now();
-      const RankResult res = decode_result(msg.data(), msg.size());
-      if (res.frame != frame)
-        throw std::runtime_error("rank " + std::to_string(res.rank) + " sent frame " +
-                                 std::to_string(res.frame));
+      RankResult res = decode_result(msg.data(), msg.size());
+      // The rank is the sender's, as MPI saw it; the result's own claim is
+      // checked against it, and each rank is taken once a frame.
+      const int rank = st.MPI_SOURCE;
+      ledger.accept(rank, res, per_rank_);
       decode_spans(res.spans.data(), res.spans.size(), options_.codec, out);
       merge_ms += ms_since(m0);
       bytes += int64_t(res.spans.size());
       times.encode = std::max(times.encode, res.encode_ms);
-      counters.rays += res.counters.rays;
-      counters.steps += res.counters.steps;
-      counters.lost_rays += res.counters.lost_rays;
-      counters.degenerate_rays += res.counters.degenerate_rays;
-      counters.terminated_rays += res.counters.terminated_rays;
-      for (auto d : res.counters.devices) {
-        d.device += offset_[size_t(res.rank)];
+      std::vector<DeviceReport> reports = std::move(res.counters.devices);
+      counters.add(res.counters);
+      for (auto d : reports) {
+        d.rank = rank;
+        d.device += offset_[size_t(rank)];
         counters.devices.push_back(d);
       }
-      update_weights(res.rank, res.weights);
+      update_weights(rank, res.weights);
     }
+    times.message_chunks = chunks;
     times.send = ms_since(t0) - merge_ms;
     times.merge = merge_ms;
     times.message_bytes = bytes;
@@ -299,9 +357,7 @@ class MasterExecutor final : public FrameExecutor {
     RankPlan done;
     done.done = true;
     const auto bytes = encode_plan(done);
-    for (int r = 1; r < session_.size(); ++r)
-      check(MPI_Send(bytes.data(), int(bytes.size()), MPI_BYTE, r, kTagPlan, MPI_COMM_WORLD),
-            "MPI_Send");
+    for (int r = 1; r < session_.size(); ++r) send_bytes(bytes, r, kTagPlan);
   }
 
  private:
@@ -335,7 +391,7 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
       // images): wait as long as for a sub-image.
       return wait_message(0, options.timeout_s, "plan from the master");
     }();
-    const std::vector<uint8_t> bytes = receive_bytes(st);
+    const std::vector<uint8_t> bytes = receive_bytes(st, options.timeout_s);
     RankPlan plan;
     try {
       plan = decode_plan(bytes.data(), bytes.size());
@@ -357,14 +413,16 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
       const auto t0 = Clock::now();
       encode_spans(buffers, plan.tiles, options.codec, res.spans);
       res.encode_ms = ms_since(t0);
-      const auto msg = encode_result(res);
-      check(MPI_Send(msg.data(), int(msg.size()), MPI_BYTE, 0, kTagResult, MPI_COMM_WORLD),
-            "MPI_Send");
+      const std::vector<uint8_t> msg = encode_result(res);
+      send_bytes(msg, 0, kTagResult);
+      if (fault_injected("resend", session.rank(), plan.frame)) send_bytes(msg, 0, kTagResult);
     } catch (const std::exception& e) {
       // Report to the master, which stops the job; do not leave on our own
       // (an MPI_Finalize here would hang the others).
-      const auto msg = error_bytes(exit_code_of(e), e.what());
-      MPI_Send(msg.data(), int(msg.size()), MPI_BYTE, 0, kTagError, MPI_COMM_WORLD);
+      try {
+        send_bytes(error_bytes(exit_code_of(e), e.what()), 0, kTagError);
+      } catch (const std::exception&) {  // the master stops the job on its timeout
+      }
       std::this_thread::sleep_for(std::chrono::seconds(30));
       log_error(std::string("the master did not stop the job after: ") + e.what());
       session.abort(exit_code_of(e));

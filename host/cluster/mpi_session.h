@@ -8,6 +8,7 @@
 // MPI_Abort).  Messages are those of messages.h / span_codec.h.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,12 @@ namespace pray::mpi {
 
 // True when this process was started by mpirun/srun (then pray uses MPI).
 bool launched_under_mpi();
+
+// The largest MPI message pray sends: 2^30 bytes (MPI counts are int), or
+// PRAY_MPI_CHUNK_BYTES when set (the tests force small chunks with it).
+// Larger messages (sub-images, plans, error reports, the mesh broadcast) go
+// in chunks.
+uint64_t chunk_bytes();
 
 class Session {
  public:

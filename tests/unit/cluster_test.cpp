@@ -156,5 +156,104 @@ TEST(Messages, PlanResultAndMeshRoundTrip) {
   EXPECT_THROW(decode_plan(pb.data(), pb.size()), std::runtime_error);
 }
 
+// A rank's plan is input: a quadtree node that is its own child (or an
+// ancestor's, or two parents' child) made restrict_quadtree append forever
+// and the faces-per-quadtree walk loop.  Children come after their parent,
+// each once.
+TEST(Messages, APlanQuadtreeMustBeATreeNumberedParentsFirst) {
+  RankPlan p;
+  p.tiles = {{0, 0, 8, 8}, {8, 0, 16, 8}};
+  p.device_tiles = {{0, 1}};
+  p.quadtree.nodes.resize(3);
+  p.quadtree.nodes[0].rect = {0, 0, 16, 8};
+  p.quadtree.nodes[0].child[0] = 1;
+  p.quadtree.nodes[0].child[1] = 2;
+  p.quadtree.nodes[1].tile = 0;
+  p.quadtree.nodes[2].tile = 1;
+  const auto good = encode_plan(p);
+  EXPECT_NO_THROW(decode_plan(good.data(), good.size()));
+  const auto refused = [&](int node, int slot, int child, const char* why) {
+    RankPlan bad = p;
+    bad.quadtree.nodes[size_t(node)].child[slot] = child;
+    const auto bytes = encode_plan(bad);
+    try {
+      decode_plan(bytes.data(), bytes.size());
+      ADD_FAILURE() << "accepted child " << child << " of node " << node;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  refused(0, 2, 0, "quadtree child not after its parent");  // its own child
+  refused(2, 0, 0, "quadtree child not after its parent");  // a cycle through the root
+  refused(1, 0, 2, "quadtree node with two parents");       // a DAG
+}
+
+// The master takes a result from the rank MPI names as its sender: a result
+// claiming another rank, a second one from a rank (which left another
+// rank's tiles black with exit 0), one for another frame or naming a device
+// the rank does not have is an error naming the sender.
+TEST(Messages, TheMasterTakesEachRanksResultOncePerFrame) {
+  const std::vector<int> devices = {2, 1, 3};
+  RankResult r;
+  r.frame = 4;
+  r.rank = 1;
+  r.counters.devices.push_back({1, 0, 1, 0, 0, 0, 0});
+  ResultLedger ledger(3, 4);
+  const auto error = [&](int source, const RankResult& res) -> std::string {
+    try {
+      ledger.accept(source, res, devices);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(error(1, r), "");
+  EXPECT_EQ(error(1, r), "rank 1 sent a second result for frame 4");
+  RankResult lying = r;  // rank 2 claims to be rank 1
+  EXPECT_EQ(error(2, lying), "rank 2 sent a result naming rank 1");
+  RankResult late = r;
+  late.rank = 2, late.frame = 3;
+  EXPECT_EQ(error(2, late), "rank 2 sent frame 3 during frame 4");
+  RankResult device = r;
+  device.rank = 2;
+  device.counters.devices[0].device = 3;
+  EXPECT_EQ(error(2, device), "rank 2 reported device 3 of 3");
+  EXPECT_NE(error(0, r), "");
+  EXPECT_NE(error(5, r), "");
+  device.counters.devices[0].device = 2;
+  EXPECT_EQ(error(2, device), "");
+}
+
+// Every count of FrameCounters crosses the wire: the master used to sum five
+// of them field by field and the integration's piece counts never left the
+// rank (stats.json's integration counts covered rank 0 only).
+TEST(Messages, AResultCarriesEveryCounter) {
+  RankResult r;
+  r.frame = 1;
+  r.rank = 1;
+  FrameCounters& c = r.counters;
+  c.rays = 1, c.steps = 2, c.lost_rays = 3, c.degenerate_rays = 4, c.terminated_rays = 5;
+  c.cheap_pieces = 6, c.exact_pieces = 7, c.entries = 8, c.split_regions = 9;
+  const auto bytes = encode_result(r);
+  const FrameCounters back = decode_result(bytes.data(), bytes.size()).counters;
+  FrameCounters sum;
+  sum.add(back);
+  sum.add(c);
+  for (const auto& [got, want] : std::vector<std::pair<int64_t, int64_t>>{{sum.rays, 2},
+                                                                          {sum.steps, 4},
+                                                                          {sum.lost_rays, 6},
+                                                                          {sum.degenerate_rays, 8},
+                                                                          {sum.terminated_rays, 10},
+                                                                          {sum.cheap_pieces, 12},
+                                                                          {sum.exact_pieces, 14},
+                                                                          {sum.entries, 16},
+                                                                          {sum.split_regions, 18}})
+    EXPECT_EQ(got, want);
+  // FrameCounters::add covers every count: a field added to the struct and
+  // not to add() (or to the wire) changes its size and fails here.
+  static_assert(sizeof(FrameCounters) == 9 * 8 + 3 * 8 + sizeof(std::vector<DeviceReport>),
+                "a new FrameCounters field: add it to add(), put_counters and this test");
+}
+
 }  // namespace
 }  // namespace pray
