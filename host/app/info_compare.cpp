@@ -37,6 +37,7 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
   }
   // Lenient: count degenerate and non-manifold cells instead of failing, so
   // that info can report them; structural errors still fail (exit 2).
+  check_build_memory(raw);
   const TetMesh mesh = build_mesh(std::move(raw), BuildOptions{repair, !repair});
   nlohmann::json j = mesh_json(mesh);
   if (!tf.empty()) {
@@ -63,7 +64,7 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
                            {"numeric", a.numeric},
                            {"range", {number(a.min), number(a.max)}}});
   }
-  std::cout << j.dump(2) << std::endl;
+  std::cout << json_text(j, 2) << std::endl;
   return 0;
 }
 

@@ -40,7 +40,9 @@ int main(int argc, char** argv) {
   std::string range;
   render->add_option("--range", range,
                      "LO,HI: the transfer function spans LO..HI (values outside clamp)");
-  render->add_flag("--repair", ro.repair, "drop degenerate / non-manifold cells with a warning");
+  render->add_flag("--repair", ro.repair,
+                   "drop degenerate, non-manifold and folded cells, merge coincident vertices, "
+                   "with a warning");
   render->add_option("--size", size, "square image side N");
   render->add_option("--width", ro.width, "image width");
   render->add_option("--height", ro.height, "image height");
@@ -81,7 +83,9 @@ int main(int argc, char** argv) {
                      "steps per ray before it counts as lost (0: tets + 16)");
   render->add_option("--seed", ro.seed, "seed of --assign random");
   render->add_option("--timeout", ro.timeout,
-                     "cluster: seconds to wait for a rank before stopping the job");
+                     "seconds to wait for a rank, or for a frame's render in one process (OpenCL, "
+                     "or any backend when given), before stopping the job");
+  render->add_flag("--strict", ro.strict, "a frame with lost rays ends the run with exit code 1");
   render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
   render->add_flag("--half", ro.half, "EXR output in 16-bit half channels");
   render->add_option("--stats", ro.stats, "statistics JSON");
@@ -145,6 +149,7 @@ int main(int argc, char** argv) {
       parse_device_weights(device_weights, ro);
       ro.integrator = parse_integrator(integrator, tolerance);
       ro.traversal = kTraversalChoices.parse(traversal);
+      ro.timeout_given = render->count("--timeout") > 0;
       return run_render(ro);
     }
     if (*info)

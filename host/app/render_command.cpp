@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/outputs.h"
 #include "app/progress.h"
 #include "app/series_source.h"
 #include "app/stats.h"
@@ -33,6 +34,7 @@
 #include "util/log.h"
 #include "util/memory.h"
 #include "util/timer.h"
+#include "util/watchdog.h"
 
 #ifdef PRAY_WITH_MPI
 #include "cluster/mpi_session.h"
@@ -119,6 +121,18 @@ void make_parent(const std::string& path) {
   if (!parent.empty()) std::filesystem::create_directories(parent);
 }
 
+// Lost rays (SPEC.md: entered the mesh, stopped for any other reason than
+// leaving it or the opacity cut-off) are never silent: a warning even under
+// --quiet, and with --strict the run ends before the frame is written.
+void check_lost_rays(const RenderOptions& o, int f, int64_t lost) {
+  if (lost == 0) return;
+  const std::string line = "frame " + std::to_string(f) + ": " + std::to_string(lost) +
+                           " lost ray(s): the picture may be wrong where they stopped (pray info "
+                           "counts folded and non-manifold cells)";
+  if (o.strict) throw std::runtime_error(line + " (--strict)");
+  log_warning(line);
+}
+
 // Everything a rank needs before its first frame.
 struct Setup {
   TetMesh mesh;    // as loaded
@@ -132,21 +146,13 @@ struct Setup {
 };
 
 // Loads and builds the mesh, refusing before each step what cannot fit in
-// memory (host/util/memory.h).
+// memory (host/util/memory.h; load_mesh_file checks the file and its parse).
 TetMesh load_mesh(const RenderOptions& o) {
-  const AvailableMemory available = available_memory();
-  if (!o.mesh_path.empty()) {
-    std::error_code ec;
-    const auto bytes = std::filesystem::file_size(o.mesh_path, ec);
-    if (!ec) check_memory(o.mesh_path, "loading it", estimate_load_memory(bytes), available);
-  }
   FieldRequest field;
   field.name = o.field;
   field.cell_to_point = o.cell_to_point;
   RawMesh raw = o.scene.empty() ? load_mesh_file(o.mesh_path, field) : make_scene(o.scene);
-  check_memory(raw.source, "building it",
-               estimate_build_memory(int64_t(raw.vertex_count()), int64_t(raw.tet_count())),
-               available_memory());
+  check_build_memory(raw);
   BuildOptions build{o.repair, false};
   build.has_range = o.has_range;
   build.range_lo = o.range_lo, build.range_hi = o.range_hi;
@@ -303,6 +309,10 @@ FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& came
   fs.extra["steps_per_second"] =
       fs.times.render > 0 ? double(counters.steps) / (fs.times.render / 1e3) : 0.0;
 
+  fs.extra["entries"] = counters.entries;
+  fs.extra["split_regions"] = counters.split_regions;
+  if (exchange.message_chunks) fs.extra["message_chunks"] = *exchange.message_chunks;
+
   fs.rays = counters.rays;
   fs.steps = counters.steps;
   fs.lost_rays = counters.lost_rays;
@@ -346,7 +356,7 @@ void write_frame(const RenderOptions& o, int f, const Image& image, FrameStats& 
   WriteOptions wo;
   wo.background = o.background;
   wo.half = o.half;
-  write_image(frame_path(o.out, f, o.frames > 1), image, wo);
+  write_image(frame_output(o, f), image, wo);
   fs.extra["write_ms"] = ms_since(t0);
 }
 
@@ -409,9 +419,10 @@ nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSour
 }
 
 // The master's frame loop (the only loop of a single-process run).  With a
-// time series, frame f's mesh is its file's, loaded before its camera.
+// time series, frame f's mesh is its file's, loaded before its camera.  A
+// watchdog, when given, ends the run when a frame's render does not return.
 int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
-               SeriesSource* series = nullptr) {
+               SeriesSource* series = nullptr, Watchdog* watchdog = nullptr) {
   FrameContext& ctx = setup.ctx;
   FramePlanner planner(planner_options(o));
   std::vector<FrameStats> stats;
@@ -428,7 +439,6 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     weights = o.given_weights;
   }
   ProgressBar progress(o.frames, !o.quiet);
-  if (!o.out.empty()) make_parent(o.out);
   if (!o.stats.empty()) make_parent(o.stats);
 
   for (int f = 0; f < o.frames; ++f) {
@@ -445,7 +455,10 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     buffers.resize(o.width, o.height);
     FrameCounters counters;
     ExchangeTimes exchange;
+    if (watchdog) watchdog->arm("frame " + std::to_string(f) + ": the render");
     executor.render(ctx, f, plan, buffers, counters, exchange);
+    if (watchdog) watchdog->disarm();
+    check_lost_rays(o, f, counters.lost_rays);
 
     const auto t_observe = Clock::now();
     const FrameObservation seen =
@@ -486,7 +499,12 @@ int run_local(RenderOptions& o) {
   setup.load_ms = ms_since(t0);
   o.devices = setup.backend->device_count();
   LocalExecutor executor(*setup.backend);
-  return frame_loop(o, setup, executor, series ? &*series : nullptr);
+  // One process has no receive timeouts: a device whose queue hangs would
+  // hang the run.  OpenCL is watched always, other backends when asked.
+  std::optional<Watchdog> watchdog;
+  if (o.timeout_given || setup.backend->name() == "opencl") watchdog.emplace(o.timeout);
+  return frame_loop(o, setup, executor, series ? &*series : nullptr,
+                    watchdog ? &*watchdog : nullptr);
 }
 
 #ifdef PRAY_WITH_MPI
@@ -587,6 +605,7 @@ int run_cluster(RenderOptions& o) {
 
 int run_render(RenderOptions o) {
   validate(o);
+  check_outputs(o);
   set_log_quiet(o.quiet);
   {  // the frame alone, before any loading
     RenderShape shape;

@@ -260,7 +260,8 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
               {"stats", or_null(stats)},
               {"stats_tiles", stats_tiles},
               {"seed", seed},
-              {"timeout", timeout}};
+              {"timeout", timeout},
+              {"strict", strict}};
 }
 
 }  // namespace pray

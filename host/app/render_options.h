@@ -79,7 +79,9 @@ struct RenderOptions {
   bool quiet = false;
   bool stats_tiles = false;  // include every tile (rect, device, costs) in stats.json
   uint64_t seed = 1;
-  double timeout = 600;  // cluster: longest wait for a rank's message (s)
+  double timeout = 600;        // longest wait for a rank's message, or for a frame's render (s)
+  bool timeout_given = false;  // --timeout on the command line: every backend is watched
+  bool strict = false;         // a frame with lost rays ends the run (exit 1)
 
   // The config object of stats.json; `backend_used` is the backend that
   // rendered (what --backend auto chose).

@@ -1,10 +1,9 @@
 #include "app/stats.h"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <fstream>
 #include <stdexcept>
+
+#include "util/atomic_file.h"
+#include "util/text_reader.h"
 
 namespace pray {
 namespace {
@@ -30,6 +29,11 @@ nlohmann::json mesh_json(const TetMesh& mesh) {
               {"reoriented_tets", mesh.report.reoriented_tets},
               {"degenerate_tets", mesh.report.degenerate_tets},
               {"non_manifold_faces", mesh.report.non_manifold_faces},
+              {"folded_tets", mesh.report.folded_tets},
+              {"twisted_hexahedra", mesh.report.twisted_hexahedra},
+              {"coincident_vertices", mesh.report.coincident_vertices},
+              {"coincident_faces", mesh.report.coincident_faces},
+              {"merged_vertices", mesh.report.merged_vertices},
               {"dropped_tets", mesh.report.dropped_tets}};
 }
 
@@ -111,20 +115,38 @@ nlohmann::json stats_json(const nlohmann::json& config, const TetMesh& mesh,
   return out;
 }
 
-void write_json(const std::string& path, const nlohmann::json& value) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error("cannot write " + path);
-    f << value.dump(2) << "\n";
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + path);
-    }
+namespace {
+
+nlohmann::json with_valid_utf8(const nlohmann::json& v) {
+  if (v.is_string()) return text::valid_utf8(v.get_ref<const std::string&>());
+  if (v.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& e : v) out.push_back(with_valid_utf8(e));
+    return out;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + path);
+  if (v.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto it = v.begin(); it != v.end(); ++it)
+      out[text::valid_utf8(it.key())] = with_valid_utf8(it.value());
+    return out;
+  }
+  return v;
+}
+
+}  // namespace
+
+std::string json_text(const nlohmann::json& value, int indent) {
+  return with_valid_utf8(value).dump(indent);
+}
+
+void write_json(const std::string& path, const nlohmann::json& value) {
+  try {
+    const std::string text = json_text(value, 2) + "\n";
+    AtomicFile file(path);
+    file.write(text.data(), text.size());
+    file.commit();
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot write " + path + ": " + e.what());
   }
 }
 

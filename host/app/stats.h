@@ -53,7 +53,15 @@ nlohmann::json frame_json(const FrameStats& frame);
 nlohmann::json stats_json(const nlohmann::json& config, const TetMesh& mesh,
                           const std::vector<FrameStats>& frames);
 
-// Writes JSON (indented) through a temporary file renamed into place.
+// value.dump(indent) with every string and key made valid UTF-8 first
+// (text::valid_utf8: a byte that is not UTF-8 becomes the text \xNN).  The
+// JSON library throws on invalid UTF-8, and names and paths from files need
+// not be UTF-8.
+std::string json_text(const nlohmann::json& value, int indent);
+
+// Writes JSON (indented) through util/atomic_file.h: exclusive create,
+// checked writes, fsync and close, then the rename; throws one line
+// "cannot write <path>: <reason>".
 void write_json(const std::string& path, const nlohmann::json& value);
 
 }  // namespace pray
