@@ -354,6 +354,15 @@ class MasterExecutor final : public FrameExecutor {
   }
 
   void finish() override {
+    // A message no frame took (a rank's extra result, sent after the last
+    // frame's) is an error, not a job that hangs in MPI_Finalize while its
+    // sender waits for a receive that never comes.
+    int flag = 0;
+    MPI_Status st;
+    check(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
+    if (flag)
+      throw std::runtime_error("rank " + std::to_string(st.MPI_SOURCE) +
+                               " sent a message after the last frame");
     RankPlan done;
     done.done = true;
     const auto bytes = encode_plan(done);

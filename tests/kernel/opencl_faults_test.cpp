@@ -2,6 +2,9 @@
 // a frame has its tiles rendered again elsewhere; with none left the run
 // fails and writes nothing; kernels that fail to build fall back to cpu.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "io/image.h"
 #include "test_support.h"
@@ -31,7 +34,8 @@ TEST(OpenclFaults, AllDevicesFailedMeansNoImage) {
                "PRAY_FAULT=cl@*");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("every OpenCL device failed"), std::string::npos) << r.err;
-  EXPECT_TRUE(test::read_file(dir + "/f.exr").empty());
+  EXPECT_FALSE(std::filesystem::exists(dir + "/f.exr"));  // not even an empty file
+  EXPECT_TRUE(std::filesystem::is_empty(dir));            // nor a temporary one
 }
 
 TEST(OpenclFaults, NoPlatform) {
@@ -47,13 +51,46 @@ TEST(OpenclFaults, NoPlatform) {
   EXPECT_NE(by_default.err.find("using the cpu backend"), std::string::npos) << by_default.err;
 }
 
+// It passed with no OpenCL platform at all ("no OpenCL platform ...; using
+// the cpu backend" matched too): the platform is required, and the warning
+// must be the build's.
 TEST(OpenclFaults, AKernelThatFailsToBuildFallsBackToCpuWithOneWarning) {
   const std::string dir = test::temp_dir("clbuild");
+  const auto platform = run_pray(
+      "render --scene cube:4 --size 8 --backend opencl --quiet --stats " + dir + "/s.json");
+  ASSERT_EQ(platform.exit_code, 0) << "no OpenCL platform to fail on: " << platform.err;
   const auto r = run_pray("render --scene cube:4 --size 32 --quiet --out " + dir + "/a.exr",
                           "PRAY_OPENCL_BUILD_OPTIONS=-Dfloat=no_such_type");
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  // one line of pray's (PoCL's compiler may print its own count of errors)
+  size_t ours = 0;
+  for (size_t at = 0; (at = r.err.find("pray: ", at)) != std::string::npos; ++at) ++ours;
+  EXPECT_EQ(ours, 1u) << r.err;
+  EXPECT_NE(r.err.find("OpenCL kernels failed to build"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("using the cpu backend"), std::string::npos) << r.err;
   EXPECT_EQ(read_image(dir + "/a.exr").width, 32);
+}
+
+// PoCL runs the kernel binaries it finds in its cache folder.  Without
+// POCL_CACHE_DIR pray used <tmp>/pray-pocl-<uid> when it existed, whoever
+// made it: here a symlink to a folder of "another user", which PoCL filled.
+// It is refused (one warning), and the kernels are built in a fresh private
+// folder instead.
+TEST(OpenclFaults, AKernelCacheFolderSomeoneElseMadeIsNotUsed) {
+  const std::string dir = test::temp_dir("clcache");
+  const std::string attacker = dir + "/attacker";
+  std::filesystem::create_directories(attacker);
+  const std::string planted = dir + "/pray-pocl-" + std::to_string(::getuid());
+  std::filesystem::create_directory_symlink(attacker, planted);
+  const auto r =
+      run_pray("render --scene cube:4 --size 16 --backend opencl --quiet",
+               // no HOME to make a cache in: the shared temp folder is the candidate
+               "env -u POCL_CACHE_DIR -u XDG_CACHE_HOME HOME=/dev/null/no-home TMPDIR=" + dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("kernel cache " + planted + ": a symbolic link; not used"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(std::filesystem::is_empty(attacker));
 }
 
 }  // namespace

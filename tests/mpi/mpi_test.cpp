@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "io/image.h"
 #include "test_support.h"
@@ -159,6 +161,67 @@ TEST(Mpi, AHungRankTimesOut) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_LT(r.seconds, 30);
   EXPECT_NE(r.err.find("no sub-image after 3 s"), std::string::npos) << r.err;
+}
+
+// A second result from one rank used to be taken for another rank's: with
+// three ranks, rank 2's tiles stayed black and the job ended with exit 0
+// (or, the copy arriving late, hung in MPI_Finalize).  The master takes each
+// rank's result once per frame, from its MPI sender: the copy is an error
+// naming rank 1, in frame 0 or as frame 0's in frame 1.
+TEST(Mpi, ARankThatSendsTwoResultsEndsTheJobNamingIt) {
+  const std::string dir = test::temp_dir("mpi-resend");
+  const ShellRun r = sh("PRAY_FAULT=resend@1:0 timeout 120 " + mpirun(3) + pray_bin() +
+                        " render --scene cube:8 --size 48 --backend cpu --quiet --timeout 20 "
+                        "--frames 2 --out " +
+                        dir + "/a_%d.exr");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_LT(r.seconds, 30);
+  const bool in_frame = r.err.find("rank 1 sent a second result for frame 0") != std::string::npos;
+  const bool next = r.err.find("rank 1 sent frame 0 during frame 1") != std::string::npos;
+  EXPECT_TRUE(in_frame || next) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/a_1.exr"));
+}
+
+// Messages go in chunks of at most 2^30 bytes (MPI counts are int: a 16384^2
+// float sub-image is 4 GiB).  With 1000-byte chunks forced, plans, results
+// and the broadcast mesh cross in many messages, and the image is the same.
+TEST(Mpi, MessagesInSmallChunksGiveTheSameImage) {
+  const std::string dir = test::temp_dir("mpi-chunks");
+  const std::string mesh = test::write_file(dir + "/m.off", test::slabs_off(3));
+  const std::string common = " render --size 64 --backend cpu --quiet --frames 2 --out ";
+  ASSERT_EQ(sh(pray_bin() + common + dir + "/a_%d.exr --mesh " + mesh).exit_code, 0);
+  // MPMD: rank 1 cannot read the mesh, so it is broadcast (in chunks too)
+  const ShellRun r = sh("PRAY_MPI_CHUNK_BYTES=1000 " + mpirun(1) + pray_bin() + common + dir +
+                        "/b_%d.exr --stats " + dir + "/s.json --mesh " + mesh + " : -np 1 " +
+                        pray_bin() + common + dir + "/b_%d.exr --mesh " + dir + "/not-there.off");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"_0.exr", "_1.exr"})
+    expect_same_images(dir + "/a" + f, dir + "/b" + f, std::string("chunked ") + f);
+  const auto j = nlohmann::json::parse(test::read_file(dir + "/s.json"));
+  const int64_t bytes = j["frames"][0]["message_bytes"].get<int64_t>();
+  EXPECT_GT(bytes, 3000);
+  EXPECT_GE(j["frames"][0]["message_chunks"].get<int64_t>(), bytes / 1000);
+}
+
+// Under MPI the integration's counts covered rank 0 only (the master summed
+// five counters field by field; the piece counts never left the ranks).
+// Every count of np 1 and np 2 is the same.
+TEST(Mpi, CountersOfEveryRankAreSummed) {
+  const std::string dir = test::temp_dir("mpi-counters");
+  const std::string common =
+      " render --scene shell:12 --size 64 --backend cpu --integrator auto --quiet --stats ";
+  ASSERT_EQ(sh(pray_bin() + common + dir + "/one.json").exit_code, 0);
+  const ShellRun r = sh(mpirun(2) + pray_bin() + common + dir + "/two.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto one = nlohmann::json::parse(test::read_file(dir + "/one.json"))["frames"][0];
+  const auto two = nlohmann::json::parse(test::read_file(dir + "/two.json"))["frames"][0];
+  for (const char* key :
+       {"rays", "steps", "lost_rays", "degenerate_rays", "terminated_rays", "entries"})
+    EXPECT_EQ(one[key], two[key]) << key;
+  EXPECT_GT(one["integration"]["exact_pieces"].get<int64_t>() +
+                one["integration"]["midpoint_pieces"].get<int64_t>(),
+            0);
+  EXPECT_EQ(one["integration"], two["integration"]);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "io/image.h"
@@ -31,12 +32,15 @@ TEST(Cli, EveryBadInputOfTheSpecExitsTwoWithOneLine) {
   const std::string dir = test::temp_dir("cli-bad");
   const BadCase cases[] = {
       {"truncated", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n", "trunc"},
-      {"empty", "", ""},
-      {"wrong_counts", "5 3\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n", ""},
+      {"empty", "", "empty file"},
+      {"wrong_counts", "5 3\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n",
+       "line 8: truncated: expected 3 tetrahedra, found 2"},
       {"index_range", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 9\n",
        "range"},
-      {"nan", "5 2\n0 0 0 0\n1 nan 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n", ""},
-      {"inf", "5 2\n0 0 0 0\n1 0 0 inf\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n", ""},
+      {"nan", "5 2\n0 0 0 0\n1 nan 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n",
+       "line 3: NaN coordinate"},
+      {"inf", "5 2\n0 0 0 0\n1 0 0 inf\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 3 4\n",
+       "line 3: infinite scalar"},
       {"zero_volume", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 0 4\n0 1 2 3\n0 1 2 4\n",
        "zero volume"},
       {"repeated_vertex", "5 2\n0 0 0 0\n1 0 0 1\n0 1 0 2\n0 0 1 3\n1 1 1 4\n0 1 2 3\n1 2 2 4\n",
@@ -53,9 +57,11 @@ TEST(Cli, EveryBadInputOfTheSpecExitsTwoWithOneLine) {
     EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
     EXPECT_EQ(line_count(r.err), 1) << c.name << ": " << r.err;
     EXPECT_NE(r.err.find(path), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(std::string(c.phrase).empty()) << c.name << ": every case names its problem";
     EXPECT_NE(r.err.find(c.phrase), std::string::npos) << c.name << ": " << r.err;
-    // nothing written half-way
-    EXPECT_TRUE(test::read_file(dir + "/" + c.name + ".png").empty()) << c.name;
+    // nothing written half-way: not even an empty file (read_file gives ""
+    // for a missing file and an empty leftover alike)
+    EXPECT_FALSE(std::filesystem::exists(dir + "/" + c.name + ".png")) << c.name;
   }
 }
 
@@ -127,7 +133,7 @@ TEST(Cli, AJobThatCannotFitInMemoryIsRefusedBeforeAnyWork) {
   EXPECT_EQ(line_count(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("--size"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("available"), std::string::npos) << r.err;
-  EXPECT_TRUE(test::read_file(dir + "/a.exr").empty());
+  EXPECT_FALSE(std::filesystem::exists(dir + "/a.exr"));
   // the mesh part: a frame that fits, a mesh that does not
   const auto m =
       run_pray("render --scene cube:128 --size 64 --backend cpu --quiet", "PRAY_MEMORY_LIMIT=32M");

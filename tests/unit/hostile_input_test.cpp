@@ -46,14 +46,15 @@ std::string put(const std::string& name, const std::string& bytes) {
 
 // test::run_pray under a wall-clock bound (coreutils timeout: exit 124, or
 // 137 after the kill), so that a hang fails the test instead of the suite.
-test::RunResult run_bounded(const std::string& args) {
+test::RunResult run_bounded(const std::string& args, const std::string& env = "") {
   const char* bin = std::getenv("PRAY_BINARY");
   const std::string exe =
       bin ? bin
           : (fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "pray").string();
   const std::string out = test::temp_dir("run");
-  const std::string command = "timeout -k 5 " + std::to_string(kRunLimitSeconds) + " " + exe + " " +
-                              args + " >" + out + "/out 2>" + out + "/err";
+  const std::string command = (env.empty() ? "" : "env " + env + " ") + "timeout -k 5 " +
+                              std::to_string(kRunLimitSeconds) + " " + exe + " " + args + " >" +
+                              out + "/out 2>" + out + "/err";
   const int status = std::system(command.c_str());
   test::RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -92,12 +93,14 @@ void report_row(const std::string& path, const test::RunResult& r) {
 // A bad input: exit 2 (`codes` lists others allowed), one line of printable
 // text naming `path` and containing `phrase`.
 void expect_refused(const std::string& args, const std::string& path, const std::string& phrase,
-                    std::vector<int> codes = {2}) {
-  const test::RunResult r = run_bounded(args);
+                    std::vector<int> codes = {2}, const std::string& env = "") {
+  const test::RunResult r = run_bounded(args, env);
   report_row(path, r);
   SCOPED_TRACE(args);
   EXPECT_LT(r.exit_code, 124) << "crash or hang: " << r.err;
   EXPECT_NE(std::find(codes.begin(), codes.end(), r.exit_code), codes.end()) << r.err;
+  // an empty phrase matches any line, and a test that cannot fail
+  EXPECT_FALSE(phrase.empty()) << "every case names the problem it expects";
   EXPECT_EQ(lines(r.err), 1) << r.err;
   EXPECT_FALSE(has_control_bytes(r.err)) << r.err;
   EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
@@ -610,10 +613,35 @@ TEST(HostileImage, AbsurdHeadersEmptyAndSpecialFiles) {
     std::memcpy(&b[box], v, sizeof v);  // little-endian, as EXR stores it
     return b;
   };
-  expect_image_refused(put("wide.exr", with_box(0, 0, 1 << 30, 3)), "");
-  expect_image_refused(put("inverted.exr", with_box(3, 3, 0, 0)), "");
-  expect_image_refused(put("cut.exr", bytes.substr(0, bytes.size() / 2)), "");
+  expect_image_refused(put("wide.exr", with_box(0, 0, 1 << 30, 3)),
+                       "image size 1073741825x4 exceeds the limit");
+  expect_image_refused(put("inverted.exr", with_box(3, 3, 0, 0)), "invalid image size -1x-1");
+  expect_image_refused(put("cut.exr", bytes.substr(0, bytes.size() / 2)),
+                       "truncated file (unexpected end of data)");
   expect_image_refused(dir(), "Is a directory");
+  // A display window of 2^27 pixels round a 4x4 image: 2 GiB of made-up
+  // transparent pixels from a few hundred bytes (issue 23).
+  std::string display = bytes;
+  const std::string dkey("displayWindow\0box2i\0", 20);
+  const size_t dat = display.find(dkey);
+  ASSERT_NE(dat, std::string::npos);
+  const int32_t big[4] = {0, 0, 8191, 16383};
+  std::memcpy(&display[dat + dkey.size() + 4], big, sizeof big);
+  expect_image_refused(put("display.exr", display), "display window of 8192x16384 in");
+}
+
+// Every input is sized before it is read or decoded (issue 23): an image
+// pray compare cannot hold, a transfer function file far larger than 256
+// control points need.
+TEST(HostileFiles, InputsAreSizedBeforeTheyAreRead) {
+  const std::string exr = dir() + "/big.exr";
+  ASSERT_EQ(
+      run_bounded("render --scene cube:2 --backend cpu --size 512 --quiet --out " + exr).exit_code,
+      0);
+  expect_refused("compare " + exr + " " + exr, exr, "the image (512x512) needs 4.0 MiB", {2},
+                 "PRAY_MEMORY_LIMIT=2M");
+  const std::string tf = put("comments.tf", std::string(2 << 20, '#') + "\n0 1 1 1 1\n");
+  expect_refused(render_tf(tf), tf, "bytes, more than the 1048576");
 }
 
 // --- .vtu (VTK XML) ------------------------------------------------------------------------
