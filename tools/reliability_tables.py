@@ -9,6 +9,7 @@ replaces the text between the markers <!-- hostile tables --> and
   tools/reliability_tables.py [build-dir]      (default: build)
 """
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -41,7 +42,10 @@ def main():
     with open(report, encoding="utf-8", errors="replace") as f:
         for line in f:
             suite, rest = line.split(" | ", 1)
-            rows.setdefault(suite.lstrip("| "), []).append("| " + rest.rstrip("\n"))
+            # the tests' scratch folder itself (a directory given as a file)
+            rest = re.sub(r"/[^\s`|]*pray-test-hostile-[A-Za-z0-9]{6}", "DIR", rest.rstrip("\n"))
+            rest = rest.replace("`DIR`", "`(a directory)`", 1)
+            rows.setdefault(suite.lstrip("| "), []).append("| " + rest)
     os.unlink(report)
     out = []
     for suite, title in TITLES:
