@@ -20,7 +20,8 @@ if(PRAY_FUZZ)
               ${PROJECT_SOURCE_DIR}/host/optics/transfer_function.cpp
               ${PROJECT_SOURCE_DIR}/host/cluster/span_codec.cpp
               ${PROJECT_SOURCE_DIR}/host/cluster/messages.cpp
-              ${PROJECT_SOURCE_DIR}/host/tiling/quadtree.cpp entries.cpp)
+              ${PROJECT_SOURCE_DIR}/host/tiling/quadtree.cpp
+              ${PROJECT_SOURCE_DIR}/host/tiling/cost_map.cpp entries.cpp)
   target_include_directories(pray_fuzz_inputs PUBLIC ${PROJECT_SOURCE_DIR}/host
                              ${PROJECT_SOURCE_DIR}/kernels ${PROJECT_SOURCE_DIR})
   target_compile_options(pray_fuzz_inputs PRIVATE ${PRAY_WARNINGS}

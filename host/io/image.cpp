@@ -301,6 +301,71 @@ void check_exr_header(const Imf::Header& header, size_t file_bytes) {
     fail("truncated or corrupt file (display window of " + dims((long long)w, (long long)h) + in);
 }
 
+// Bytes OpenEXR 3.1 reads for an attribute of a fixed-size type, whatever its size field says
+// (Header::readFrom does not seek to the next attribute by the size); 0 for the others.
+size_t exr_fixed_size(const std::string& type) {
+  static const std::pair<const char*, size_t> kFixed[] = {
+      {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+      {"compression", 1}, {"double", 8},   {"envmap", 1},
+      {"float", 4},       {"int", 4},      {"keycode", 28},
+      {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+      {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+      {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+      {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+      {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+  for (const auto& [name, bytes] : kFixed)
+    if (type == name) return bytes;
+  return 0;
+}
+
+// Walks the headers as OpenEXR 3.1 reads them, before it does: OpenEXR allocates what an
+// attribute claims before reading it (an unknown type's size, a preview's width x height x 4),
+// and fuzz_image found 1.8 GB asked for by a file of a few hundred bytes.  Every claim must fit
+// in the bytes left.
+void check_exr_attributes(const Bytes& bytes, int version) {
+  size_t at = 8;
+  const auto need = [&](uint64_t n, const std::string& what) {
+    if (n > bytes.size() - at)
+      fail("truncated or corrupt file (" + what + " of " + std::to_string(n) + " bytes in " +
+           std::to_string(bytes.size()) + ")");
+  };
+  const auto le32 = [&] {
+    need(4, "header");
+    const uint32_t v = uint32_t(bytes[at]) | uint32_t(bytes[at + 1]) << 8 |
+                       uint32_t(bytes[at + 2]) << 16 | uint32_t(bytes[at + 3]) << 24;
+    at += 4;
+    return v;
+  };
+  const auto cstring = [&] {  // OpenEXR's names: at most 255 bytes and a terminator
+    const size_t start = at;
+    while (at < bytes.size() && bytes[at] != 0 && at - start < 256) ++at;
+    if (at >= bytes.size() || bytes[at] != 0) fail("truncated or corrupt file (header)");
+    return std::string(reinterpret_cast<const char*>(&bytes[start]), at++ - start);
+  };
+  const bool multipart = (version & 0x1000) != 0;
+  for (;;) {
+    for (std::string name; !(name = cstring()).empty();) {
+      const std::string type = cstring();
+      const uint32_t size = le32();
+      const std::string what = "attribute \"" + name + "\"";
+      if (type == "chlist") {  // channel records up to an empty name; the size is not used
+        while (!cstring().empty()) need(16, what), at += 16;
+      } else if (type == "preview") {
+        const uint64_t w = le32(), h = le32();
+        need(4 * w * h, what);
+        at += size_t(4 * w * h);
+      } else if (const size_t fixed = exr_fixed_size(type)) {
+        need(fixed, what);
+        at += fixed;
+      } else {  // string, vectors, unknown types: the size is allocated, then read
+        need(size, what);
+        at += size;
+      }
+    }
+    if (!multipart || at >= bytes.size() || bytes[at] == 0) return;
+  }
+}
+
 // The first header of the file (magic, version, attributes), read on its own.
 Imf::Header read_exr_header(Bytes& bytes, const std::string& path) {
   if (bytes.size() < 8) fail("truncated file (no header)");
@@ -309,6 +374,7 @@ Imf::Header read_exr_header(Bytes& bytes, const std::string& path) {
                uint32_t(bytes[at + 3]) << 24);
   };
   int version = le32(4);
+  check_exr_attributes(bytes, version);
   ExrMemoryStream stream(bytes, path.c_str());
   stream.seekg(8);
   Imf::Header header;

@@ -5,6 +5,16 @@
 
 #include "mesh/mesh.h"
 
+// PRAY_TEST_SANITIZED: built with ASan or TSan, whose shadow memory makes
+// address-space limits and peak-memory figures meaningless.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define PRAY_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define PRAY_TEST_SANITIZED 1
+#endif
+#endif
+
 namespace pray::test {
 
 // A fresh directory under the build tree (or /tmp), removed at exit.

@@ -617,7 +617,7 @@ TEST(HostileImage, AbsurdHeadersEmptyAndSpecialFiles) {
                        "image size 1073741825x4 exceeds the limit");
   expect_image_refused(put("inverted.exr", with_box(3, 3, 0, 0)), "invalid image size -1x-1");
   expect_image_refused(put("cut.exr", bytes.substr(0, bytes.size() / 2)),
-                       "truncated file (unexpected end of data)");
+                       "truncated or corrupt file (header)");
   expect_image_refused(dir(), "Is a directory");
   // A display window of 2^27 pixels round a 4x4 image: 2 GiB of made-up
   // transparent pixels from a few hundred bytes (issue 23).

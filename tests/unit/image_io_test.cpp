@@ -454,6 +454,15 @@ TEST_F(ImageIo, ExrWindowsAreBoundedByTheFileSize) {
   const std::string message = error_of([&] { pray::read_image(path("a.exr")); });
   expect_error_naming(message, path("a.exr"), "truncated or corrupt file (");
   EXPECT_NE(message.find("chunks in"), std::string::npos) << message;
+  // An attribute of a type OpenEXR does not know, claiming 1.8 GB (found by fuzz_image under
+  // -malloc_limit_mb=512: OpenEXR allocates what such an attribute claims, then reads it).
+  std::string attr = pray::test::read_file(path("tiny.exr"));
+  const int32_t huge = 0x6f400000;
+  attr.insert(8,
+              std::string("x\0mine\0", 7) + std::string(reinterpret_cast<const char*>(&huge), 4));
+  pray::test::write_file(path("attr.exr"), attr);
+  expect_error_naming(error_of([&] { pray::read_image(path("attr.exr")); }), path("attr.exr"),
+                      "truncated or corrupt file (attribute \"x\" of 1866465280 bytes");
 }
 
 TEST_F(ImageIo, CorruptBytesThrowOrReadNeverCrash) {

@@ -849,6 +849,9 @@ TEST(TetGenLoader, AttributesAreCheckedNotKept) {
   EXPECT_NE(error_of([] { load_tetgen(scratch() + "/bad.node"); }, scratch() + "/bad.node")
                 .find("line 4: attribute or marker is not a number: 'x'"),
             std::string::npos);
+#ifdef PRAY_TEST_SANITIZED
+  GTEST_SKIP() << "peak memory under a sanitizer is mostly its shadow memory";
+#endif
   const long base = peak_rss_kb("info scene:cube:2");
   const long kb = peak_rss_kb("info " + scratch() + "/many.node");
   if (base < 0 || kb < 0) GTEST_SKIP() << "no pray binary to measure";

@@ -20,14 +20,6 @@
 #include "util/private_dir.h"
 #include "util/text_reader.h"
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define PRAY_TEST_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define PRAY_TEST_SANITIZED 1
-#endif
-#endif
-
 namespace pray {
 namespace {
 
