@@ -19,6 +19,7 @@ DOC = os.path.join(ROOT, "docs", "reliability.md")
 TITLES = [
     ("HostileOff", "`.off` (`pray render --mesh`)"),
     ("HostileVtk", "VTK legacy, ASCII and BINARY (`pray render --mesh`; `_bin` = BINARY)"),
+    ("HostileVtu", "VTK XML `.vtu` (`pray render --mesh`)"),
     ("HostileTetGen", "TetGen `.node` + `.ele` (`pray render --mesh X.node`)"),
     ("HostileTransferFunction", "Transfer functions (`pray render --scene cube:2 --tf`)"),
     ("HostileFiles", "Devices, FIFOs, directories and inputs too large for memory"),
@@ -53,6 +54,9 @@ def main():
         out += ["### %s (%d cases)" % (title, len(got)), "",
                 "| input | exit | the one stderr line (after `pray: error: `) |", "|---|---|---|"]
         out += [r.replace("pray: error: ", "", 1) for r in got] + [""]
+    missing = sorted(set(rows) - {suite for suite, _ in TITLES})
+    if missing:
+        sys.exit("reliability_tables: no table for " + ", ".join(missing) + " (add it to TITLES)")
     total = sum(len(v) for v in rows.values())
     text = open(DOC, encoding="utf-8").read()
     start, end = "<!-- hostile tables -->", "<!-- end hostile tables -->"
