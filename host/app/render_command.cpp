@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "app/commands.h"
+#include "app/frame_writer.h"
 #include "app/outputs.h"
 #include "app/progress.h"
 #include "app/series_source.h"
@@ -312,6 +313,20 @@ FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& came
   fs.extra["entries"] = counters.entries;
   fs.extra["split_regions"] = counters.split_regions;
   if (exchange.message_chunks) fs.extra["message_chunks"] = *exchange.message_chunks;
+  if (exchange.merged_while_rendering)
+    fs.extra["merged_while_rendering"] = *exchange.merged_while_rendering;
+  if (!exchange.ranks.empty()) {
+    nlohmann::json ranks = nlohmann::json::array();
+    for (size_t r = 0; r < exchange.ranks.size(); ++r) {
+      const RankPhases& p = exchange.ranks[r];
+      ranks.push_back({{"rank", r},
+                       {"wait_ms", p.wait_ms},
+                       {"render_ms", p.render_ms},
+                       {"encode_ms", p.encode_ms},
+                       {"send_ms", p.send_ms}});
+    }
+    fs.extra["ranks"] = std::move(ranks);
+  }
 
   fs.rays = counters.rays;
   fs.steps = counters.steps;
@@ -350,14 +365,11 @@ FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& came
 
 // Writes frame f's image; its time is reported apart (write_ms), so that
 // times_ms.total compares across outputs.
-void write_frame(const RenderOptions& o, int f, const Image& image, FrameStats& fs) {
-  if (o.out.empty()) return;
-  const auto t0 = Clock::now();
+void write_frame(const RenderOptions& o, int f, const Image& image) {
   WriteOptions wo;
   wo.background = o.background;
   wo.half = o.half;
   write_image(frame_output(o, f), image, wo);
-  fs.extra["write_ms"] = ms_since(t0);
 }
 
 void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& executor,
@@ -440,6 +452,10 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   }
   ProgressBar progress(o.frames, !o.quiet);
   if (!o.stats.empty()) make_parent(o.stats);
+  // Frame f is written while frame f+1 is planned, sent and rendered; one
+  // frame renders while a single frame's image waits (a run of one frame
+  // writes it at once).
+  FrameWriter writer(o.frames > 1 ? 1 : 0);
 
   for (int f = 0; f < o.frames; ++f) {
     const auto t_frame = Clock::now();
@@ -470,10 +486,16 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     fs.times.total = ms_since(t_frame);
     if (series) fs.extra["series"] = series_stats;
 
-    write_frame(o, f, buffers.image, fs);
+    if (!o.out.empty() && o.frames == 1)
+      writer.submit(f, [&] { write_frame(o, f, buffers.image); });
+    else if (!o.out.empty())  // a copy: the buffers take the next frame
+      writer.submit(f, [&o, f, image = buffers.image] { write_frame(o, f, image); });
     stats.push_back(std::move(fs));
     progress.update(f + 1, std::to_string(int(stats.back().times.total)) + " ms/frame");
   }
+  writer.finish();
+  if (!o.out.empty())
+    for (auto& s : stats) s.extra["write_ms"] = writer.write_ms()[size_t(s.index)];
   progress.finish();
   write_stats(o, setup, executor, stats);
   log_summary(o, setup, executor, stats);

@@ -16,15 +16,25 @@
 
 namespace pray {
 
+// One rank's frame by phase (Table 5.12's split), as it measured it: a
+// leader's wait for its plan, render, encoding and sending (of its previous
+// result); the master's wait for sub-images after its own tiles, render, and
+// sending of the plans.
+struct RankPhases {
+  double wait_ms = 0, render_ms = 0, encode_ms = 0, send_ms = 0;
+};
+
 // Master-side times of the phases of section 5.2 that happen here.
 struct ExchangeTimes {
-  double distribution = 0;                // encoding and sending the plans
-  double encode = 0;                      // slowest leader's encoding of its sub-image
-  double send = 0;                        // waiting for sub-images after rendering its own
-  double merge = 0;                       // decoding them into the final raster
-  std::optional<int64_t> message_bytes;   // encoded sub-images received
-  std::optional<int64_t> message_chunks;  // the MPI messages that carried them
-  int64_t raw_bytes = 0;                  // the full rasters they stand for
+  double distribution = 0;                    // encoding and sending the plans
+  double encode = 0;                          // slowest leader's encoding of its sub-image
+  double send = 0;                            // waiting for sub-images after rendering its own
+  double merge = 0;                           // decoding them into the final raster
+  std::optional<int64_t> message_bytes;       // encoded sub-images received
+  std::optional<int64_t> message_chunks;      // the MPI messages that carried them
+  int64_t raw_bytes = 0;                      // the full rasters they stand for
+  std::optional<int> merged_while_rendering;  // sub-images merged before the own tiles were done
+  std::vector<RankPhases> ranks;              // by rank; empty for a single process
 };
 
 class FrameExecutor {
@@ -33,7 +43,6 @@ class FrameExecutor {
   virtual int devices() const = 0;  // all devices of all ranks
   virtual int ranks() const { return 1; }
   virtual std::string device_name(int device) const = 0;
-  virtual std::vector<double> device_weights() const = 0;
   // Renders plan on all devices into out (zeroed, full size).  counters
   // sums every rank; counters.devices lists every device with its rank.
   virtual void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
@@ -47,10 +56,10 @@ class LocalExecutor final : public FrameExecutor {
   explicit LocalExecutor(Backend& backend) : backend_(backend) {}
   int devices() const override { return backend_.device_count(); }
   std::string device_name(int d) const override { return backend_.device_name(d); }
-  std::vector<double> device_weights() const override { return backend_.device_weights(); }
   void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
               FrameCounters& counters, ExchangeTimes&) override {
     inject_rank_fault(0, frame);  // PRAY_FAULT=throw|exit|hang@0[:F] (util/fault.h)
+    inject_rank_delay(0, frame);  // PRAY_FAULT=late@0
     backend_.render(ctx, plan.tiles, plan.assignment, out, counters);
   }
 

@@ -124,9 +124,8 @@ std::vector<uint8_t> encode_result(const RankResult& res) {
   w.u32(kResultMagic);
   w.i32(res.frame), w.i32(res.rank);
   put_counters(w, res.counters);
-  w.f64(res.encode_ms);
-  w.u32(uint32_t(res.weights.size()));
-  for (const double x : res.weights) w.f64(x);
+  w.f64(res.times.wait_ms), w.f64(res.times.render_ms), w.f64(res.times.encode_ms);
+  w.f64(res.times.send_ms);
   out.insert(out.end(), res.spans.begin(), res.spans.end());
   return out;
 }
@@ -137,9 +136,8 @@ RankResult decode_result(const uint8_t* data, size_t size) {
   RankResult res;
   res.frame = r.i32(), res.rank = r.i32();
   res.counters = get_counters(r);
-  res.encode_ms = r.f64();
-  res.weights.resize(r.count(8));
-  for (auto& x : res.weights) x = r.f64();
+  res.times.wait_ms = r.f64(), res.times.render_ms = r.f64(), res.times.encode_ms = r.f64();
+  res.times.send_ms = r.f64();
   const uint8_t* rest = r.take(r.left());
   res.spans.assign(rest, data + size);
   return res;

@@ -25,12 +25,21 @@ struct RankPlan {
   SubQuadtree quadtree;                        // leaves' tile = index into tiles (may be empty)
 };
 
+// A leader's frame, by phase (Table 5.12's split): waiting for its plan
+// (from sending the previous result to this plan's arrival), rendering,
+// encoding the sub-image, and sending the previous frame's result.
+struct RankTimes {
+  double wait_ms = 0;
+  double render_ms = 0;
+  double encode_ms = 0;
+  double send_ms = 0;  // of the previous frame's result (this one is still being sent)
+};
+
 struct RankResult {
   int frame = 0;
   int rank = 0;
-  FrameCounters counters;       // devices[] carry their rank
-  std::vector<double> weights;  // measured relative throughput per local device
-  double encode_ms = 0;
+  FrameCounters counters;  // devices[] carry their rank
+  RankTimes times;
   std::vector<uint8_t> spans;  // span_codec.h
 };
 

@@ -4,8 +4,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <exception>
 #include <stdexcept>
 #include <thread>
 
@@ -255,7 +257,6 @@ class MasterExecutor final : public FrameExecutor {
         names_(std::move(names)) {
     offset_.assign(per_rank_.size() + 1, 0);
     for (size_t r = 0; r < per_rank_.size(); ++r) offset_[r + 1] = offset_[r] + per_rank_[r];
-    weights_.assign(size_t(offset_.back()), 1.0);
   }
 
   int devices() const override { return offset_.back(); }
@@ -263,7 +264,6 @@ class MasterExecutor final : public FrameExecutor {
   std::string device_name(int d) const override {
     return d < int(names_.size()) ? names_[size_t(d)] : "device " + std::to_string(d);
   }
-  std::vector<double> device_weights() const override { return weights_; }
 
   void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
               FrameCounters& counters, ExchangeTimes& times) override {
@@ -300,21 +300,44 @@ class MasterExecutor final : public FrameExecutor {
     complete_all(requests, options_.timeout_s, "the frame plans");
     times.distribution = ms_since(t0);
 
-    // The master renders its own devices' tiles straight into the frame.
+    // The master renders its own devices' tiles straight into the frame, on
+    // a thread of its own, while this thread (the only one that calls MPI:
+    // MPI_THREAD_FUNNELED) receives the leaders' sub-images and merges them
+    // into the other tiles' pixels as they arrive: the two write disjoint
+    // pixels, and a leader's result waits for no master tile.
     maybe_inject_fault(0, frame);
     std::vector<std::vector<int>> own(plan.assignment.begin(),
                                       plan.assignment.begin() + offset_[1]);
-    local_.render(ctx, plan.tiles, own, out, counters);
-    for (auto& d : counters.devices) d.rank = 0;
-    update_weights(0, local_.device_weights());
+    const auto t_render = Clock::now();
+    std::atomic<bool> rendered{false};
+    double render_ms = 0;
+    std::exception_ptr render_error;
+    std::thread own_tiles([&] {
+      try {
+        inject_rank_delay(0, frame);  // PRAY_FAULT=late@0 (util/fault.h)
+        local_.render(ctx, plan.tiles, own, out, counters);
+      } catch (...) {
+        render_error = std::current_exception();
+      }
+      render_ms = ms_since(t_render);
+      rendered.store(true, std::memory_order_release);
+    });
+    struct Joiner {  // on every way out, a receive that throws included
+      std::thread& t;
+      ~Joiner() {
+        if (t.joinable()) t.join();
+      }
+    } joiner{own_tiles};
 
     // Sub-images in, merged as they arrive.
-    t0 = Clock::now();
-    double merge_ms = 0;
+    double merge_ms = 0, merge_after_ms = 0;  // all merging; merging after the own tiles
     int64_t bytes = 0;
     const size_t record = pixel_record_bytes(options_.codec);
     ResultLedger ledger(size, frame);
     int64_t chunks = 0;
+    int merged_while_rendering = 0;
+    FrameCounters leaders;  // the leaders' counts, added once the own tiles are done
+    times.ranks.assign(size_t(size), RankPhases{});
     for (int pending = size - 1; pending > 0; --pending) {
       const MPI_Status st = wait_message(MPI_ANY_SOURCE, options_.timeout_s, "sub-image");
       std::vector<uint8_t> msg = receive_bytes(st, options_.timeout_s, &chunks);
@@ -325,27 +348,45 @@ class MasterExecutor final : public FrameExecutor {
         session_.abort(code);
       }
       const auto m0 = Clock::now();
+      const bool during = !rendered.load(std::memory_order_acquire);
       RankResult res = decode_result(msg.data(), msg.size());
       // The rank is the sender's, as MPI saw it; the result's own claim is
       // checked against it, and each rank is taken once a frame.
       const int rank = st.MPI_SOURCE;
       ledger.accept(rank, res, per_rank_);
       decode_spans(res.spans.data(), res.spans.size(), options_.codec, out);
-      merge_ms += ms_since(m0);
+      const double m = ms_since(m0);
+      merge_ms += m;
+      if (during)
+        ++merged_while_rendering;
+      else
+        merge_after_ms += m;
       bytes += int64_t(res.spans.size());
-      times.encode = std::max(times.encode, res.encode_ms);
+      times.encode = std::max(times.encode, res.times.encode_ms);
+      times.ranks[size_t(rank)] = {res.times.wait_ms, res.times.render_ms, res.times.encode_ms,
+                                   res.times.send_ms};
       std::vector<DeviceReport> reports = std::move(res.counters.devices);
-      counters.add(res.counters);
+      leaders.add(res.counters);
       for (auto d : reports) {
         d.rank = rank;
         d.device += offset_[size_t(rank)];
-        counters.devices.push_back(d);
+        leaders.devices.push_back(d);
       }
-      update_weights(rank, res.weights);
     }
+    const double all_in_ms = ms_since(t_render);
+    own_tiles.join();
+    if (render_error) std::rethrow_exception(render_error);
+    for (auto& d : counters.devices) d.rank = 0;
+    counters.add(leaders);
+    counters.devices.insert(counters.devices.end(), leaders.devices.begin(), leaders.devices.end());
+
     times.message_chunks = chunks;
-    times.send = ms_since(t0) - merge_ms;
+    // Waiting for sub-images after the own tiles: from their end to the last
+    // result, less the merging done meanwhile.
+    times.send = std::max(0.0, all_in_ms - render_ms - merge_after_ms);
     times.merge = merge_ms;
+    times.merged_while_rendering = merged_while_rendering;
+    times.ranks[0] = {times.send, render_ms, 0.0, times.distribution};
     times.message_bytes = bytes;
     times.raw_bytes =
         int64_t(size - 1) * int64_t(out.image.width) * out.image.height * int64_t(record);
@@ -370,17 +411,11 @@ class MasterExecutor final : public FrameExecutor {
   }
 
  private:
-  void update_weights(int rank, const std::vector<double>& w) {
-    for (size_t d = 0; d < w.size() && int(d) < per_rank_[size_t(rank)]; ++d)
-      weights_[size_t(offset_[size_t(rank)]) + d] = w[d];
-  }
-
   Session& session_;
   Backend& local_;
   ClusterOptions options_;
   std::vector<int> per_rank_, offset_;
   std::vector<std::string> names_;
-  std::vector<double> weights_;
 };
 
 }  // namespace
@@ -394,6 +429,8 @@ std::unique_ptr<FrameExecutor> make_master_executor(Session& session, Backend& l
 
 void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOptions& options) {
   FrameBuffers buffers;
+  auto idle_since = Clock::now();  // the previous result sent (or the loop's start)
+  double last_send_ms = 0;
   for (;;) {
     const MPI_Status st = [&] {
       // The master may take long between frames (its own rendering, writing
@@ -401,6 +438,7 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
       return wait_message(0, options.timeout_s, "plan from the master");
     }();
     const std::vector<uint8_t> bytes = receive_bytes(st, options.timeout_s);
+    const double wait_ms = ms_since(idle_since);
     RankPlan plan;
     try {
       plan = decode_plan(bytes.data(), bytes.size());
@@ -416,14 +454,21 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
       RankResult res;
       res.frame = plan.frame;
       res.rank = session.rank();
+      const auto t_render = Clock::now();
+      inject_rank_delay(session.rank(), plan.frame);  // PRAY_FAULT=late@R (util/fault.h)
       local.render(ctx, plan.tiles, plan.device_tiles, buffers, res.counters);
       for (auto& d : res.counters.devices) d.rank = session.rank();
-      res.weights = local.device_weights();
+      res.times.render_ms = ms_since(t_render);
       const auto t0 = Clock::now();
       encode_spans(buffers, plan.tiles, options.codec, res.spans);
-      res.encode_ms = ms_since(t0);
+      res.times.encode_ms = ms_since(t0);
+      res.times.wait_ms = wait_ms;
+      res.times.send_ms = last_send_ms;
       const std::vector<uint8_t> msg = encode_result(res);
+      const auto t_send = Clock::now();
       send_bytes(msg, 0, kTagResult);
+      last_send_ms = ms_since(t_send);
+      idle_since = Clock::now();
       if (fault_injected("resend", session.rank(), plan.frame)) send_bytes(msg, 0, kTagResult);
     } catch (const std::exception& e) {
       // Report to the master, which stops the job; do not leave on our own

@@ -20,10 +20,6 @@ class Backend {
   virtual std::string name() const = 0;
   virtual int device_count() const = 0;
   virtual std::string device_name(int device) const = 0;
-  // Relative throughput of each device, for weighted scheduling (1 = equal).
-  virtual std::vector<double> device_weights() const {
-    return std::vector<double>(size_t(device_count()), 1.0);
-  }
   virtual void render(const FrameContext& ctx, const std::vector<Tile>& tiles,
                       const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
                       FrameCounters& counters) = 0;

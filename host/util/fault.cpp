@@ -29,7 +29,7 @@ std::optional<InjectedFault> parse_fault(const std::string& spec) {
   f.spec = spec;
   f.kind = spec.substr(0, at);
   if (f.kind != "throw" && f.kind != "exit" && f.kind != "hang" && f.kind != "cl" &&
-      f.kind != "slow" && f.kind != "resend")
+      f.kind != "slow" && f.kind != "resend" && f.kind != "late")
     return std::nullopt;
   const std::string_view where = std::string_view(spec).substr(at + 1);
   const auto colon = where.find(':');
@@ -65,6 +65,10 @@ void inject_rank_fault(int rank, int frame) {
   if (fault_injected("exit", rank, frame)) std::_Exit(3);
   if (fault_injected("hang", rank, frame))
     for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+}
+
+void inject_rank_delay(int rank, int frame) {
+  if (fault_injected("late", rank, frame)) std::this_thread::sleep_for(kInjectedDelay);
 }
 
 }  // namespace pray

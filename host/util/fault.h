@@ -7,18 +7,20 @@
 //   slow@D       device D of the cpu and reference backends (every rank's)
 //                runs at half speed: it waits as long as each tile took
 //   resend@R[:F] rank R sends its result twice
+//   late@R[:F]   rank R starts rendering its tiles kInjectedDelay late
 // Rank 0 is the master, or the only process of a run without MPI.
 // TARGET is a number or '*' (every rank or device); without :F every frame.
 // Anything else in PRAY_FAULT injects nothing.
 #pragma once
 
+#include <chrono>
 #include <optional>
 #include <string>
 
 namespace pray {
 
 struct InjectedFault {
-  std::string kind;  // "throw", "exit", "hang", "cl", "slow", "resend"
+  std::string kind;  // "throw", "exit", "hang", "cl", "slow", "resend", "late"
   int target = -1;   // rank or device; -1: every one
   int frame = -1;    // -1: every frame
   std::string spec;  // as written, for messages
@@ -37,5 +39,9 @@ bool fault_injected(const std::string& kind, int target, int frame);
 // The faults of a process at a frame: PRAY_FAULT=throw@R throws, exit@R
 // exits 3 at once, hang@R sleeps for ever (rank R; frame as above).
 void inject_rank_fault(int rank, int frame);
+// PRAY_FAULT=late@R: rank R sleeps kInjectedDelay before rendering (a rank
+// slowed on purpose, for the tests of the master's overlap).
+constexpr std::chrono::milliseconds kInjectedDelay{400};
+void inject_rank_delay(int rank, int frame);
 
 }  // namespace pray

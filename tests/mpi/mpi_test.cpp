@@ -224,5 +224,50 @@ TEST(Mpi, CountersOfEveryRankAreSummed) {
   EXPECT_EQ(one["integration"], two["integration"]);
 }
 
+// The master merges the leaders' sub-images while its own tiles render, and
+// every rank reports its wait, render, encode and send times (Table 5.12's
+// split).  A master slowed on purpose (late@0) merges both leaders' results
+// before its own tiles are done; before the overlap it merged none.  A slowed
+// leader (late@2) makes the others wait for it, and the images stay the same.
+TEST(Mpi, TheMasterMergesWhileItRendersAndRanksReportTheirWaits) {
+  const std::string dir = test::temp_dir("mpi-overlap");
+  const std::string common =
+      " render --scene shell:12 --size 96 --backend cpu --devices 1 --frames 3 --quiet";
+  ASSERT_EQ(sh(pray_bin() + common + " --out " + dir + "/ref_%d.exr").exit_code, 0);
+  struct Case {
+    const char* fault;
+    const char* name;
+  };
+  for (const Case c : {Case{"late@0", "master"}, Case{"late@2", "leader"}}) {
+    const std::string out = dir + "/" + c.name + "_%d.exr", stats = dir + "/" + c.name + ".json";
+    const ShellRun r = sh(std::string("PRAY_FAULT=") + c.fault + " " + mpirun(3) + pray_bin() +
+                          common + " --out " + out + " --stats " + stats);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (int f = 0; f < 3; ++f)
+      expect_same_images(dir + "/ref_" + std::to_string(f) + ".exr",
+                         dir + "/" + c.name + "_" + std::to_string(f) + ".exr", c.name);
+    const auto frames = nlohmann::json::parse(test::read_file(stats))["frames"];
+    ASSERT_EQ(frames.size(), 3u);
+    for (const auto& fr : frames) {
+      ASSERT_EQ(fr["ranks"].size(), 3u) << c.name;
+      for (const auto& rank : fr["ranks"])
+        for (const char* k : {"wait_ms", "render_ms", "encode_ms", "send_ms"})
+          EXPECT_GE(rank[k].get<double>(), 0.0) << c.name << " " << k;
+      // Every rank slept 400 ms in its render (kInjectedDelay) or waited for one that did.
+      const double slept = fr["ranks"][std::string(c.name) == "master" ? 0 : 2]["render_ms"];
+      EXPECT_GE(slept, 380.0) << c.name;
+      if (std::string(c.name) == "master") {
+        EXPECT_EQ(fr["merged_while_rendering"].get<int>(), 2);
+      } else {
+        EXPECT_GE(fr["ranks"][0]["wait_ms"].get<double>(), 250.0);  // for rank 2's result
+        EXPECT_LT(fr["ranks"][1]["render_ms"].get<double>(), 250.0);
+      }
+    }
+    if (std::string(c.name) == "leader") {  // rank 1 waited for frame 1's plan while rank 2 slept
+      EXPECT_GE(frames[1]["ranks"][1]["wait_ms"].get<double>(), 250.0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pray

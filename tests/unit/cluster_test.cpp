@@ -124,7 +124,7 @@ TEST(Messages, PlanResultAndMeshRoundTrip) {
   r.counters.rays = 11;
   r.counters.lost_rays = 1;
   r.counters.devices.push_back({2, 1, 5, 6.5, 1.5, 9.25, 123});
-  r.weights = {1.25};
+  r.times = {1.5, 2.25, 3.0, 4.75};
   r.spans = {1, 2, 3};
   const auto rb = encode_result(r);
   const RankResult s = decode_result(rb.data(), rb.size());
@@ -132,7 +132,10 @@ TEST(Messages, PlanResultAndMeshRoundTrip) {
   EXPECT_EQ(s.counters.rays, 11);
   EXPECT_EQ(s.counters.devices[0].steps, 123);
   EXPECT_EQ(s.counters.devices[0].render_ms, 9.25);
-  EXPECT_EQ(s.weights, r.weights);
+  EXPECT_EQ(s.times.wait_ms, 1.5);
+  EXPECT_EQ(s.times.render_ms, 2.25);
+  EXPECT_EQ(s.times.encode_ms, 3.0);
+  EXPECT_EQ(s.times.send_ms, 4.75);
   EXPECT_EQ(s.spans, r.spans);
 
   const TetMesh mesh = build_mesh(make_scene("shell:8"));

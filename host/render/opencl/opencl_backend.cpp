@@ -158,7 +158,6 @@ class OpenClBackend final : public Backend {
   std::string name() const override { return "opencl"; }
   int device_count() const override { return int(devices_.devices.size()); }
   std::string device_name(int device) const override { return devices_.names[size_t(device)]; }
-  std::vector<double> device_weights() const override { return weights_; }
 
   void render(const FrameContext& ctx, const std::vector<Tile>& tiles,
               const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
@@ -279,24 +278,8 @@ class OpenClBackend final : public Backend {
     }
     counters.render_ms = ms_since(t0);
 
-    update_weights(reports);
     counters.gather(partial, std::move(reports), geometry.projection_ms);
     ++frames_;
-  }
-
-  // Relative throughput (steps per ms) of each device in the last frame.
-  void update_weights(const std::vector<DeviceReport>& reports) {
-    std::vector<double> rate;
-    double sum = 0;
-    for (const auto& r : reports) {
-      const double v = r.render_ms > 0 && r.steps > 0 ? double(r.steps) / r.render_ms : 0;
-      rate.push_back(v);
-      sum += v;
-    }
-    if (!(sum > 0)) return;
-    const double mean = sum / double(rate.size());
-    weights_.assign(rate.size(), 1.0);
-    for (size_t i = 0; i < rate.size(); ++i) weights_[i] = rate[i] > 0 ? rate[i] / mean : 1.0;
   }
 
   template <class Real>
@@ -648,7 +631,6 @@ class OpenClBackend final : public Backend {
   GrowBuffer sv_, face_code_, face_box_, tf_, table_;
   std::vector<float> screen_f_;
   std::vector<double> screen_d_;
-  std::vector<double> weights_;
   int frames_ = 0;  // frames rendered (PRAY_FAULT's frame number)
 };
 

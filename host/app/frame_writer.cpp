@@ -1,0 +1,79 @@
+#include "app/frame_writer.h"
+
+#include "util/timer.h"
+
+namespace pray {
+
+FrameWriter::FrameWriter(int depth) : depth_(size_t(depth > 0 ? depth : 0)) {
+  if (depth_ > 0) thread_ = std::thread([this] { run(); });
+}
+
+FrameWriter::~FrameWriter() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closing_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void FrameWriter::rethrow_error() {
+  if (error_) {
+    std::exception_ptr e = error_;
+    error_ = nullptr;  // reported once
+    std::rethrow_exception(e);
+  }
+}
+
+void FrameWriter::submit(int frame, std::function<void()> write) {
+  if (frame >= int(write_ms_.size())) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    write_ms_.resize(size_t(frame) + 1, 0.0);
+  }
+  if (depth_ == 0) {
+    const auto t0 = Clock::now();
+    write();
+    write_ms_[size_t(frame)] = ms_since(t0);
+    return;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return queue_.size() < depth_ || error_ || failed_; });
+  if (failed_ && !error_) return;  // reported already: the run is ending
+  rethrow_error();
+  queue_.push_back({frame, std::move(write)});
+  changed_.notify_all();
+}
+
+void FrameWriter::finish() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return (queue_.empty() && !busy_) || error_; });
+  rethrow_error();
+}
+
+void FrameWriter::run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [&] { return !queue_.empty() || closing_; });
+    if (queue_.empty()) return;  // closing, nothing left
+    Job job = std::move(queue_.front());
+    queue_.pop_front();
+    if (failed_) continue;  // nothing written past a frame that failed
+    busy_ = true;
+    lock.unlock();
+    std::exception_ptr failed;
+    const auto t0 = Clock::now();
+    try {
+      job.write();
+    } catch (...) {
+      failed = std::current_exception();
+    }
+    const double ms = ms_since(t0);
+    lock.lock();
+    busy_ = false;
+    write_ms_[size_t(job.frame)] = ms;
+    if (failed && !failed_) error_ = failed, failed_ = true;
+    changed_.notify_all();
+  }
+}
+
+}  // namespace pray

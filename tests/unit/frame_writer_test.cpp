@@ -1,0 +1,84 @@
+// app/frame_writer.h: frames written in order on their own thread, the queue
+// bounded, the first error reported once and nothing written after it.
+#include "app/frame_writer.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+namespace pray {
+namespace {
+
+TEST(FrameWriter, WritesEveryFrameInOrderAndTimesThem) {
+  for (const int depth : {0, 1, 3}) {
+    std::vector<int> written;
+    std::mutex m;
+    FrameWriter writer(depth);
+    for (int f = 0; f < 6; ++f)
+      writer.submit(f, [&, f] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        std::lock_guard<std::mutex> lock(m);
+        written.push_back(f);
+      });
+    writer.finish();
+    EXPECT_EQ(written, (std::vector<int>{0, 1, 2, 3, 4, 5})) << depth;
+    ASSERT_EQ(writer.write_ms().size(), 6u);
+    for (const double ms : writer.write_ms()) EXPECT_GE(ms, 1.0) << depth;
+  }
+}
+
+// The caller goes on while a frame is written: submit returns before the
+// write is done (with room in the queue), and blocks when the queue is full.
+TEST(FrameWriter, SubmitDoesNotWaitForTheWriteButTheQueueIsBounded) {
+  std::atomic<bool> release{false};
+  std::atomic<int> started{0};
+  FrameWriter writer(1);
+  auto slow = [&] {
+    ++started;
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  };
+  writer.submit(0, slow);  // taken by the thread
+  while (started == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  writer.submit(1, slow);  // waits in the queue (depth 1): returns at once
+  std::atomic<bool> third_in{false};
+  std::thread caller([&] {
+    writer.submit(2, slow);
+    third_in = true;
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_FALSE(third_in) << "the queue held more frames than its depth";
+  release = true;
+  caller.join();
+  writer.finish();
+  EXPECT_EQ(started, 3);
+}
+
+TEST(FrameWriter, TheFirstErrorIsReportedOnceAndNothingIsWrittenAfterIt) {
+  std::vector<int> written;
+  FrameWriter writer(1);
+  writer.submit(0, [&] { written.push_back(0); });
+  writer.submit(1, [] { throw std::runtime_error("cannot write frame 1"); });
+  bool thrown = false;
+  try {
+    for (int f = 2; f < 50; ++f) {
+      writer.submit(f, [&, f] { written.push_back(f); });
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    writer.finish();
+  } catch (const std::runtime_error& e) {
+    thrown = true;
+    EXPECT_STREQ(e.what(), "cannot write frame 1");
+  }
+  EXPECT_TRUE(thrown);
+  writer.finish();  // reported once: no second throw
+  ASSERT_FALSE(written.empty());
+  EXPECT_EQ(written, std::vector<int>{0});
+}
+
+}  // namespace
+}  // namespace pray
