@@ -47,7 +47,7 @@ def run(pray, args, np_):
         stats = os.path.join(d, "s.json")
         cmd = [pray, "render", "--quiet", "--stats", stats, "--out", os.path.join(d, "f_%03d.png")] + args
         if np_:
-            cmd = ["mpirun", "--oversubscribe", "-np", str(np_)] + cmd
+            cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(np_)] + cmd
         subprocess.run(cmd, check=True, env=env_root())
         with open(stats) as f:
             return json.load(f)["frames"][1:]

@@ -7,6 +7,9 @@ datasets (datasets/generate.py) with pray's own statistics (--stats).  One comma
     /usr/bin/python3 tools/reproduce/run.py --medium        # ~15 min: 5 small datasets, 1024-4096^2
     /usr/bin/python3 tools/reproduce/run.py --tables-only   # re-tabulate out/reproduce/runs/
 
+--repeats N runs every experiment N times, the experiments interleaved (repeat k of all before
+repeat k+1 of any), and tabulates the median over repeats of each frame's numbers.
+
 Every run is `pray render --mesh M --size N --frames F --stride S --stats runs/X.json --quiet`
 plus the options of its experiment (--p, --tiles, --assign, --virtual-devices P, or
 `mpirun -np R` for real ranks where pray is built with MPI).  The driver tabulates whatever the
@@ -27,11 +30,18 @@ Experiments (dissertation analogue -> what is run):
   T5.4   tile cost std-dev vs regular 32  tile_cost_stddev_vs_regular32
   T5.5   decomposition + distribution %   (decomposition + distribution) / total
   T5.6-9 rotation, face projection time   times_ms.rotation, .projection per size
-  T5.10  rendering share                  times_ms.render / total
+  T5.10  rendering share                  times_ms.render / total: the master's render phase
+                                          (its devices' projection and traversal of their
+                                          tiles) over the frame; the dissertation's "rendering"
   T5.11  cache miss rate                  n/a (needs hardware counters)
-  T5.12  message exchange                 message_bytes / raw_bytes, send / total
+  T5.12  message exchange                 message_bytes / raw_bytes, send / total, and each
+                                          rank's split (frames[].ranks: wait, render, encode,
+                                          send) of the real-rank runs
   T5.13-14 load imbalance and gain vs plain  load_imbalance (adaptive + makespan) vs
-                                          --tiles regular:32 --assign random
+                                          --tiles regular:32 --assign random --projection all
+                                          (the traditional caster: every visible face projected
+                                          per device), and Makespan against random on the same
+                                          adaptive tiles (--assign random)
   T5.15  image merging overhead           times_ms.merge / total
   F5.12-21 overhead and speed-up vs devices  --virtual-devices P (P = 2..64) and real ranks
 """
@@ -70,12 +80,15 @@ def experiments(a):
     for ds in a.datasets.split(","):
         for n in sizes:
             runs.append(("base", ds, n, [], []))
-        runs.append(("plain", ds, big, ["--tiles", "regular:32", "--assign", "random"], []))
-        # Tables 5.13-5.14 on P devices: the plain scheme judged like PRay's virtual runs
+        plain = ["--tiles", "regular:32", "--assign", "random", "--projection", "all"]
+        runs.append(("plain", ds, big, plain, []))
+        # Tables 5.13-5.14 on P devices: the plain scheme judged like PRay's virtual runs, and
+        # random assignment of PRay's own adaptive tiles
         for P in a.virtual.split(","):
             if P == "64":
-                runs.append(("plain64", ds, big, ["--tiles", "regular:32", "--assign", "random",
-                                                  "--virtual-devices", "64"], []))
+                runs.append(("plain64", ds, big, plain + ["--virtual-devices", "64"], []))
+                runs.append(("random64", ds, big, ["--assign", "random",
+                                                   "--virtual-devices", "64"], []))
         for p in a.p_values.split(","):
             runs.append(("p%s" % p, ds, big, ["--p", p], []))
         for s in (10, 40):
@@ -95,23 +108,26 @@ def run_all(a, out):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                POCL_CACHE_DIR=os.path.join(ROOT, "build", "pocl-cache"))
     index = {}
-    for name, ds, n, extra, launcher in experiments(a):
+    for k, (name, ds, n, extra, launcher) in [(k, e) for k in range(a.repeats)
+                                              for e in experiments(a)]:
         mesh = ds if ds.startswith("scene:") else os.path.join(ROOT, "out", "datasets",
                                                                 ds + ".vtk")
         tag = "%s_%d_%s" % (ds.replace(":", "-"), n, name)
-        stats = os.path.join(out, "runs", tag + ".json")
+        stats = os.path.join(out, "runs", tag + ("_r%d" % k if k else "") + ".json")
         src = ["--scene", ds[6:]] if ds.startswith("scene:") else ["--mesh", mesh]
         stride = [] if "--stride" in extra else ["--stride", str(a.stride)]
         cmd = launcher + [pray, "render"] + src + ["--size", str(n), "--frames",
                                                     str(a.frames)] + stride + \
             ["--backend", a.backend, "--tf", a.tf, "--stats", stats, "--quiet"] + extra
-        index[tag] = {"experiment": name, "dataset": ds, "size": n,
-                      "command": " ".join(shlex.quote(c) for c in cmd).replace(ROOT + "/", "")}
+        e = index.setdefault(tag, {"experiment": name, "dataset": ds, "size": n, "runs": []})
+        e["runs"].append(os.path.basename(stats))
+        if k == 0:
+            e["command"] = " ".join(shlex.quote(c) for c in cmd).replace(ROOT + "/", "")
         if os.path.exists(stats) and not a.force:
             continue
         t0 = time.time()
         r = subprocess.run(cmd, capture_output=True, text=True, env=env)
-        index[tag]["seconds"] = time.time() - t0
+        index[tag]["seconds"] = index[tag].get("seconds", 0) + time.time() - t0
         if r.returncode != 0:
             msg = (r.stderr or r.stdout).strip().splitlines()
             index[tag]["error"] = msg[-1] if msg else "exit %d" % r.returncode
@@ -123,11 +139,39 @@ def run_all(a, out):
     return index
 
 
+def median(values):
+    v = sorted(x for x in values if isinstance(x, (int, float)) and not isinstance(x, bool))
+    if not v:
+        return None
+    m = len(v) // 2
+    return v[m] if len(v) % 2 else 0.5 * (v[m - 1] + v[m])
+
+
+def combine(a, b_list):
+    """The median over repeats of every number in a (a stats dict, list or number), element by
+    element with the same place in each of b_list (a included)."""
+    if isinstance(a, dict):
+        return {k: combine(v, [b.get(k) if isinstance(b, dict) else None for b in b_list])
+                for k, v in a.items()}
+    if isinstance(a, list):
+        return [combine(v, [b[i] if isinstance(b, list) and i < len(b) else None for b in b_list])
+                for i, v in enumerate(a)]
+    if isinstance(a, (int, float)) and not isinstance(a, bool):
+        m = median(b_list)
+        return a if m is None else (type(a)(m) if isinstance(a, int) and m == int(m) else m)
+    return a
+
+
 def load(out):
     index = json.load(open(os.path.join(out, "index.json")))
     for tag, e in index.items():
-        path = os.path.join(out, "runs", tag + ".json")
-        e["stats"] = json.load(open(path)) if os.path.exists(path) else None
+        runs = []
+        for name in e.get("runs", [tag + ".json"]):
+            path = os.path.join(out, "runs", name)
+            if os.path.exists(path):
+                runs.append(json.load(open(path)))
+        e["stats"] = combine(runs[0], runs) if runs else None
+        e["repeats"] = len(runs)
     return index
 
 
@@ -268,15 +312,20 @@ def tables(index, a, out, docs):
     L += ["", "## Table 5.4 — tile cost std-dev vs regular 32x32; Tables 5.12-5.14", "",
           "Load imbalance on 64 devices (--virtual-devices 64: the frame's tiles scheduled on 64 "
           "devices and judged with their measured costs), PRay (adaptive + Makespan) against the "
-          "plain scheme (regular 32x32 + random); gain = plain / PRay.", "",
+          "traditional scheme (regular 32x32 + random, every visible face projected per device: "
+          "--projection all) and against random assignment of PRay's own adaptive tiles; gain = "
+          "traditional / PRay.", "",
           "| dataset | tile_cost_stddev_vs_regular32 | message/raw bytes | load imbalance "
-          "(adaptive+makespan, 64) | load imbalance (regular:32 + random, 64) | gain | lost rays |",
-          "|---|---|---|---|---|---|---|"]
+          "(adaptive+makespan, 64) | (adaptive+random, 64) | (regular:32 + random, 64) | gain "
+          "| lost rays |",
+          "|---|---|---|---|---|---|---|---|"]
     for ds in datasets:
         e, pv, pl = pick(ds, "base", big), pick(ds, "virtual64"), pick(ds, "plain64")
+        pr = pick(ds, "random64")
         st = e["stats"] if e else None
         li = frame_field(pv["stats"], "virtual_load_imbalance") if pv else None
         lp = frame_field(pl["stats"], "virtual_load_imbalance") if pl else None
+        lr = frame_field(pr["stats"], "virtual_load_imbalance") if pr else None
         ratio = None
         ranked = [pick(ds, "ranks" + R) for R in (a.ranks.split(",") if a.ranks else [])]
         ranked = [r["stats"] for r in ranked if r and r.get("stats")]
@@ -286,10 +335,31 @@ def tables(index, a, out, docs):
             rb = [f.get("raw_bytes") for f in msg["frames"]]
             if all(isinstance(x, (int, float)) for x in mb + rb) and sum(rb):
                 ratio = sum(mb) / sum(rb)
-        L.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+        L.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
             ds, fmt(frame_field(st, "tile_cost_stddev_vs_regular32") if st else None),
-            fmt(ratio), fmt(li), fmt(lp), fmt(lp / li if li and lp else None, "%.2f"),
+            fmt(ratio), fmt(li), fmt(lr), fmt(lp), fmt(lp / li if li and lp else None, "%.2f"),
             st.get("summary", {}).get("lost_rays", "n/a") if st else "n/a"))
+
+    L += ["", "## Table 5.12 — each rank's frame, by phase (real ranks)", "",
+          "From frames[].ranks of the runs under mpirun (ms per frame, mean over frames 1..): "
+          "a leader's wait for its plan, render, encoding and sending (of its previous result); "
+          "the master's wait for sub-images after its own tiles, render and plan delivery.  "
+          "merged = sub-images the master merged while its own tiles rendered, a frame.", "",
+          "| dataset | ranks | rank | wait | render | encode | send | merged |",
+          "|---|---|---|---|---|---|---|---|"]
+    for ds in datasets:
+        for R in (a.ranks.split(",") if a.ranks else []):
+            e = pick(ds, "ranks" + R)
+            frames = (e["stats"]["frames"][1:] if e else [])
+            frames = [f for f in frames if f.get("ranks")]
+            if not frames:
+                continue
+            merged = mean([f.get("merged_while_rendering") for f in frames])
+            for r in range(len(frames[0]["ranks"])):
+                cells = [fmt(mean([f["ranks"][r].get(k) for f in frames if r < len(f["ranks"])]),
+                             "%.1f") for k in ("wait_ms", "render_ms", "encode_ms", "send_ms")]
+                L.append("| %s | %s | %d | %s | %s |" % (ds, R, r, " | ".join(cells),
+                                                        fmt(merged, "%.2f") if r == 0 else ""))
 
     L += ["", "## Figures 5.12-5.21 — simulated devices (--virtual-devices P) and real ranks",
           "", "| dataset | run | virtual_load_imbalance | load_imbalance | ms per frame |",
@@ -353,7 +423,7 @@ def main():
     ap.add_argument("--sizes", default="1024,2048,4096")
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--stride", type=float, default=2)
-    ap.add_argument("--backend", default="opencl")
+    ap.add_argument("--backend", default="auto")
     ap.add_argument("--tf", default="rainbow")
     ap.add_argument("--p-values", default="1.5,2.0,2.5,2.9,3.5,4.0")
     ap.add_argument("--virtual", default="2,4,8,16,32,64")
@@ -363,6 +433,8 @@ def main():
     ap.add_argument("--force", action="store_true", help="re-run runs whose stats exist")
     ap.add_argument("--experiment-size", type=int, default=0,
                     help="image size of the p, stride, plain, virtual and ranks runs (0: largest)")
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="runs of each experiment, interleaved; the tables take their median")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--medium", action="store_true")
     ap.add_argument("--tables-only", action="store_true")
@@ -371,6 +443,7 @@ def main():
         a.datasets = "delta-small,post-small,torso-small,bracket-small,wavelet-small"
         a.sizes, a.experiment_size, a.frames = "1024,2048,4096", 2048, 6
         a.p_values, a.virtual = "2.0,2.9,3.5", "8,16,64,256"
+        a.repeats = max(a.repeats, 3)
     if a.quick:
         a.datasets, a.sizes, a.frames = "cube-26,bracket-small", "512,1024", 6
         a.p_values, a.virtual, a.ranks = "2.0,2.9", "4,16", "2"
