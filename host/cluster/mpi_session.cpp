@@ -329,6 +329,18 @@ class MasterExecutor final : public FrameExecutor {
       }
     } joiner{own_tiles};
 
+    // Which rank renders each pixel: a sub-image may write its sender's only.
+    owner_.assign(size_t(out.image.width) * size_t(out.image.height), -1);
+    for (int r = 0; r < size; ++r)
+      for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d)
+        for (const int t : plan.assignment[size_t(d)]) {
+          const Tile& tile = plan.tiles[size_t(t)];
+          for (int y = tile.y0; y < tile.y1; ++y)
+            std::fill_n(
+                owner_.begin() + ptrdiff_t(size_t(y) * size_t(out.image.width) + size_t(tile.x0)),
+                tile.x1 - tile.x0, r);
+        }
+
     // Sub-images in, merged as they arrive.
     double merge_ms = 0, merge_after_ms = 0;  // all merging; merging after the own tiles
     int64_t bytes = 0;
@@ -354,7 +366,7 @@ class MasterExecutor final : public FrameExecutor {
       // checked against it, and each rank is taken once a frame.
       const int rank = st.MPI_SOURCE;
       ledger.accept(rank, res, per_rank_);
-      decode_spans(res.spans.data(), res.spans.size(), options_.codec, out);
+      decode_spans(res.spans.data(), res.spans.size(), options_.codec, out, &owner_, rank);
       const double m = ms_since(m0);
       merge_ms += m;
       if (during)
@@ -416,6 +428,7 @@ class MasterExecutor final : public FrameExecutor {
   ClusterOptions options_;
   std::vector<int> per_rank_, offset_;
   std::vector<std::string> names_;
+  std::vector<int32_t> owner_;  // the rank of each pixel's tile, this frame
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <Imath/half.h>
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -113,7 +114,7 @@ size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
 }
 
 size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& options,
-                    FrameBuffers& frame) {
+                    FrameBuffers& frame, const std::vector<int32_t>* owner, int32_t sender) {
   wire::Reader r(data, size, "sub-image");
   const size_t record = pixel_record_bytes(options);
   const uint32_t spans = r.count(8);
@@ -124,6 +125,10 @@ size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& op
     if (count == 0 || uint64_t(offset) + count > pixels)
       r.fail("span " + std::to_string(s) + " outside the image");
     if (r.left() / record < count) r.fail("span " + std::to_string(s) + " pixels past the end");
+    if (owner && owner->size() != pixels) r.fail("owner map of another size");
+    if (owner && !std::all_of(owner->begin() + offset, owner->begin() + offset + count,
+                              [&](int32_t o) { return o == sender; }))
+      r.fail("span " + std::to_string(s) + " outside the sender's tiles");
     for (uint32_t k = 0; k < count; ++k) get_pixel(r, options, frame, size_t(offset) + k);
     written += count;
   }

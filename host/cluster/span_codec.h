@@ -39,8 +39,11 @@ size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
 
 // Decodes spans from [data, data + size) into frame (same size as encoded).
 // Throws std::runtime_error on anything malformed (never reads out of bounds).
-// Returns the number of pixels written.
+// With `owner` (a value per pixel), every pixel written must be `sender`'s:
+// a sub-image writes only its rank's tiles (the master's own render writes
+// the others meanwhile).  Returns the number of pixels written.
 size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& options,
-                    FrameBuffers& frame);
+                    FrameBuffers& frame, const std::vector<int32_t>* owner = nullptr,
+                    int32_t sender = 0);
 
 }  // namespace pray

@@ -95,6 +95,28 @@ TEST(SpanCodec, MalformedInputIsRefused) {
   EXPECT_THROW(decode_spans(huge.data(), huge.size(), {}, dst), std::runtime_error);
 }
 
+// A sub-image writes its sender's tiles only: the master renders its own
+// tiles into the same frame while it merges, so a span into another rank's
+// pixels is refused, not written.
+TEST(SpanCodec, ASpanOutsideTheSendersTilesIsRefused) {
+  std::mt19937 rng(9);
+  const FrameBuffers src = random_frame(20, 20, 1.0, rng);
+  const auto tiles = regular_tiles(20, 20, 2);  // 4 tiles of 10x10
+  std::vector<uint8_t> bytes;
+  encode_spans(src, {tiles[1]}, {}, bytes);
+  std::vector<int32_t> owner(400, 0);
+  for (int y = tiles[1].y0; y < tiles[1].y1; ++y)
+    for (int x = tiles[1].x0; x < tiles[1].x1; ++x) owner[size_t(y * 20 + x)] = 3;
+  FrameBuffers dst;
+  dst.resize(20, 20);
+  EXPECT_EQ(decode_spans(bytes.data(), bytes.size(), {}, dst, &owner, 3), 100u);
+  owner[size_t(tiles[1].y0 * 20 + tiles[1].x1 - 1)] = 0;  // one pixel the master's
+  FrameBuffers again;
+  again.resize(20, 20);
+  EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, again, &owner, 3), std::runtime_error);
+  EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, again, &owner, 2), std::runtime_error);
+}
+
 TEST(Messages, PlanResultAndMeshRoundTrip) {
   RankPlan p;
   p.frame = 7;

@@ -25,6 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
+#ifndef PRAY_TEST_SANITIZED
 // Bytes of address space this process has mapped (VmSize).
 uint64_t mapped_bytes() {
   std::ifstream status("/proc/self/status");
@@ -32,6 +33,7 @@ uint64_t mapped_bytes() {
     if (line.rfind("VmSize:", 0) == 0) return std::stoull(line.substr(7)) * 1024;
   return 0;
 }
+#endif
 
 // Under an address-space limit a thread's stack (8 MiB) cannot be mapped:
 // std::thread throws, and run_on_threads used to let the vector of started
