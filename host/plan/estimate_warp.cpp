@@ -1,10 +1,23 @@
 #include "plan/estimate_warp.h"
 
+#include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "util/parallel.h"
 
 namespace pray {
+namespace {
+
+// The bands' rasters, kept between frames (a frame's warp would otherwise
+// map and fault in its rasters again).  One planner warps at a time per
+// thread that calls it.
+std::vector<std::vector<float>>& band_rasters() {
+  thread_local std::vector<std::vector<float>> rasters;
+  return rasters;
+}
+
+}  // namespace
 
 void warp_costs(const std::vector<double>& cost, const float* depth, const float* path,
                 const Camera& from, const Camera& to, int sub_points, std::vector<double>& out) {
@@ -16,27 +29,32 @@ void warp_costs(const std::vector<double>& cost, const float* depth, const float
   const glm::dvec3 ex = to.to_screen(from.from_screen(1, 0, 0)) - o;
   const glm::dvec3 ey = to.to_screen(from.from_screen(0, 1, 0)) - o;
   const glm::dvec3 ez = to.to_screen(from.from_screen(0, 0, 1)) - o;
-  // Bands of source rows on threads, each splatting into its own raster;
-  // the rasters are summed in a fixed order (the result does not depend on
-  // the thread count's timing, only on the count).
-  const size_t bands = from.height >= 256 ? 4 : 1;
-  std::vector<std::vector<double>> part(bands);
+  // Bands of source rows on threads (as many as the machine has, at most
+  // 4), each splatting into a float raster of its own (half the bytes of
+  // doubles: the rasters stay in cache longer); the rasters are summed in
+  // band order into `out` (the result depends on the band count only).
+  const size_t threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
+  const size_t bands = from.height >= 256 ? threads : 1;
+  std::vector<std::vector<float>>& part = band_rasters();
+  part.resize(bands);
   run_on_threads(bands, [&](size_t b) {
-    std::vector<double>& dst = b == 0 ? out : part[b];
-    dst.assign(pixels, 0.0);
+    std::vector<float>& dst = part[b];
+    dst.assign(pixels, 0.0f);
     const int row0 = int(size_t(from.height) * b / bands);
     const int row1 = int(size_t(from.height) * (b + 1) / bands);
-    for (int row = row0; row < row1; ++row)
+    const float inv_k = 1.0f / float(k_points);
+    for (int row = row0; row < row1; ++row) {
+      const float y = float(from.pixel_y(row));
       for (int col = 0; col < from.width; ++col) {
         const size_t i = size_t(row) * size_t(from.width) + size_t(col);
         if (!(cost[i] > 0)) continue;
         const float length = path ? path[i] : 0.0f;
         const float entry = depth && std::isfinite(depth[i]) ? depth[i] : length / 2;
-        const float share = float(cost[i]) / float(k_points);
+        const float share = float(cost[i]) * inv_k;
         // the first point, entry - length / (2 k_points) deep, then steps of
         // length / k_points towards -z (rays travel towards -z)
-        const float x = float(from.pixel_x(col)), y = float(from.pixel_y(row));
-        const float z0 = entry - 0.5f * length / float(k_points), dz = -length / float(k_points);
+        const float x = float(from.pixel_x(col));
+        const float z0 = entry - 0.5f * length * inv_k, dz = -length * inv_k;
         float qx = float(o.x) + x * float(ex.x) + y * float(ey.x) + z0 * float(ez.x);
         float qy = float(o.y) + x * float(ex.y) + y * float(ey.y) + z0 * float(ez.y);
         const float sx = dz * float(ez.x), sy = dz * float(ez.y);
@@ -46,17 +64,27 @@ void warp_costs(const std::vector<double>& cost, const float* depth, const float
           if (!(fc > -1.0f && fr > -1.0f && fc < float(w) && fr < float(h))) continue;
           const int c0 = int(std::floor(fc)), r0 = int(std::floor(fr));
           const float tx = fc - float(c0), ty = fr - float(r0);
-          const float weights[4] = {(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty};
-          for (int n = 0; n < 4; ++n) {
-            const int c = c0 + (n & 1), r = r0 + (n >> 1);
-            if (c < 0 || r < 0 || c >= w || r >= h) continue;
-            dst[size_t(r) * size_t(w) + size_t(c)] += double(share * weights[n]);
+          const float top = share * (1 - ty), bottom = share * ty;
+          float* at = dst.data() + (ptrdiff_t(r0) * w + c0);
+          const bool left = c0 >= 0, right = c0 + 1 < w;
+          if (r0 >= 0) {
+            if (left) at[0] += top * (1 - tx);
+            if (right) at[1] += top * tx;
+          }
+          if (r0 + 1 < h) {
+            if (left) at[w] += bottom * (1 - tx);
+            if (right) at[w + 1] += bottom * tx;
           }
         }
       }
+    }
   });
-  for (size_t b = 1; b < bands; ++b)
-    for (size_t i = 0; i < pixels; ++i) out[i] += part[b][i];
+  out.resize(pixels);
+  for (size_t i = 0; i < pixels; ++i) {
+    double sum = 0;
+    for (size_t b = 0; b < bands; ++b) sum += double(part[b][i]);
+    out[i] = sum;
+  }
 }
 
 }  // namespace pray
