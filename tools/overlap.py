@@ -32,14 +32,20 @@ from scaling import env_root, model_frame, render  # noqa: E402
 
 
 def cpu_model():
+    """'model name (family F model M)' from /proc/cpuinfo: a VM's model name can be as bare as
+    'AMD EPYC', and the family tells Zen 2 (23) from Zen 3 (25)."""
+    info = {}
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
+                key, _, value = line.partition(":")
+                info.setdefault(key.strip(), value.strip())
     except OSError:
         pass
-    return platform.processor() or "unknown CPU"
+    name = info.get("model name") or platform.processor() or "unknown CPU"
+    if "cpu family" in info and "model" in info:
+        name += " (family %s model %s)" % (info["cpu family"], info["model"])
+    return name
 
 
 def run(pray, args, np_):

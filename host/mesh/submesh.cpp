@@ -1,11 +1,52 @@
 #include "mesh/submesh.h"
 
+#include <algorithm>
 #include <stdexcept>
+#include <thread>
+
+#include "util/parallel.h"
 
 namespace pray {
+namespace {
+
+// The new index of every kept tet without an array of the mesh's size (a
+// 5 M-tet mesh's 20 MB of fresh pages cost more than the work): a bit a tet
+// and the kept count before each 64-bit word; index(i) = before[i / 64] +
+// the kept bits of its word below bit i % 64.
+class KeptRank {
+ public:
+  KeptRank(const std::vector<uint8_t>& keep, size_t threads)
+      : bits_((keep.size() + 63) / 64, 0), before_(bits_.size() + 1, 0) {
+    const size_t words = bits_.size();
+    const size_t per = (words + threads - 1) / std::max<size_t>(threads, 1);
+    run_on_threads(threads, [&](size_t c) {
+      for (size_t w = c * per; w < std::min(words, (c + 1) * per); ++w) {
+        uint64_t word = 0;
+        for (size_t b = 0, i = w * 64; b < 64 && i < keep.size(); ++b, ++i)
+          if (keep[i]) word |= uint64_t(1) << b;
+        bits_[w] = word;
+      }
+    });
+    for (size_t w = 0; w < words; ++w)
+      before_[w + 1] = before_[w] + uint32_t(__builtin_popcountll(bits_[w]));
+  }
+  size_t kept() const { return before_.back(); }
+  bool kept(size_t i) const { return (bits_[i >> 6] >> (i & 63)) & 1; }
+  int32_t index(size_t i) const {
+    const uint64_t below = bits_[i >> 6] & ((uint64_t(1) << (i & 63)) - 1);
+    return int32_t(before_[i >> 6] + uint32_t(__builtin_popcountll(below)));
+  }
+
+ private:
+  std::vector<uint64_t> bits_;
+  std::vector<uint32_t> before_;
+};
+
+}  // namespace
 
 TetMesh submesh(const TetMesh& mesh, const std::vector<uint8_t>& keep) {
   if (keep.size() != mesh.tets.size()) throw std::logic_error("submesh: one flag per tet");
+  if (keep.size() > size_t(INT32_MAX >> 2)) throw std::length_error("submesh: too many tets");
   TetMesh out;
   out.id = next_mesh_id();
   out.source = mesh.source;
@@ -16,23 +57,41 @@ TetMesh submesh(const TetMesh& mesh, const std::vector<uint8_t>& keep) {
   out.scalar_min = mesh.scalar_min;
   out.scalar_max = mesh.scalar_max;
   out.report = mesh.report;
-  std::vector<int32_t> index(mesh.tets.size(), -1);  // new index of each kept tet
-  int32_t kept = 0;
-  for (size_t i = 0; i < keep.size(); ++i)
-    if (keep[i]) index[i] = kept++;
-  out.tets.reserve(size_t(kept));
-  for (size_t i = 0; i < mesh.tets.size(); ++i) {
-    if (!keep[i]) continue;
-    PrayTet t = mesh.tets[i];
-    for (int f = 0; f < 4; ++f) {
-      const int32_t n = t.n[f];
-      // across face f: (neighbour << 2) | its local face, or -1
-      t.n[f] = n >= 0 && index[size_t(n >> 2)] >= 0 ? (index[size_t(n >> 2)] << 2) | (n & 3) : -1;
-      if (t.n[f] < 0) out.external_faces.push_back((int32_t(out.tets.size()) << 2) | f);
+  // Chunks of tets on threads: each copies its kept tets into their places
+  // (their rank among the kept) and collects its boundary faces, joined in
+  // chunk order.  The result is the same for any chunk count: the kept tets
+  // in their input order.
+  const size_t n = mesh.tets.size();
+  const size_t chunks =
+      n < 200000 ? 1 : std::max<size_t>(1, std::min(8u, std::thread::hardware_concurrency()));
+  const KeptRank rank(keep, chunks);
+  out.tets.resize(rank.kept());
+  const bool cells = !mesh.tet_scalar.empty();  // cell data
+  if (cells) out.tet_scalar.resize(rank.kept());
+  std::vector<std::vector<int32_t>> faces(chunks);
+  const size_t per = (n + chunks - 1) / chunks;
+  run_on_threads(chunks, [&](size_t c) {
+    for (size_t i = c * per; i < std::min(n, (c + 1) * per); ++i) {
+      if (!keep[i]) continue;
+      const int32_t at = rank.index(i);
+      PrayTet t = mesh.tets[i];
+      for (int f = 0; f < 4; ++f) {
+        const int32_t nb = t.n[f];
+        // across face f: (neighbour << 2) | its local face, or -1
+        t.n[f] = nb >= 0 && rank.kept(size_t(nb >> 2))
+                     ? (rank.index(size_t(nb >> 2)) << 2) | (nb & 3)
+                     : -1;
+        if (t.n[f] < 0) faces[c].push_back((at << 2) | f);
+      }
+      out.tets[size_t(at)] = t;
+      if (cells) out.tet_scalar[size_t(at)] = mesh.tet_scalar[i];
     }
-    out.tets.push_back(t);
-    if (!mesh.tet_scalar.empty()) out.tet_scalar.push_back(mesh.tet_scalar[i]);  // cell data
-  }
+  });
+  size_t total = 0;
+  for (const auto& f : faces) total += f.size();
+  out.external_faces.reserve(total);
+  for (const auto& f : faces)
+    out.external_faces.insert(out.external_faces.end(), f.begin(), f.end());
   return out;
 }
 

@@ -95,6 +95,45 @@ struct CullCase {
   const char* what;
 };
 
+// Large meshes are cut on threads (chunks of tets, kept tets numbered by
+// their rank among the kept): the result is the serial definition, tet for
+// tet and face for face, whatever is kept.
+TEST(Submesh, ChunkedOnThreadsItIsTheSerialDefinition) {
+  const TetMesh mesh = build_mesh(make_scene("cube:36"));  // 279,936 tets: cut in chunks
+  ASSERT_GT(mesh.tets.size(), 200000u);
+  std::mt19937 rng(5);
+  for (const double p : {0.0, 0.03, 0.5, 1.0}) {
+    std::vector<uint8_t> keep(mesh.tets.size());
+    std::bernoulli_distribution coin(p);
+    for (auto& k : keep) k = coin(rng) ? 1 : 0;
+    std::vector<int32_t> index(keep.size(), -1);
+    int32_t kept = 0;
+    for (size_t i = 0; i < keep.size(); ++i)
+      if (keep[i]) index[i] = kept++;
+    std::vector<PrayTet> tets;
+    std::vector<int32_t> faces;
+    for (size_t i = 0; i < keep.size(); ++i) {
+      if (!keep[i]) continue;
+      PrayTet t = mesh.tets[i];
+      for (int f = 0; f < 4; ++f) {
+        const int32_t nb = t.n[f];
+        t.n[f] =
+            nb >= 0 && index[size_t(nb >> 2)] >= 0 ? (index[size_t(nb >> 2)] << 2) | (nb & 3) : -1;
+        if (t.n[f] < 0) faces.push_back((int32_t(tets.size()) << 2) | f);
+      }
+      tets.push_back(t);
+    }
+    const TetMesh sub = submesh(mesh, keep);
+    ASSERT_EQ(sub.tets.size(), tets.size()) << p;
+    for (size_t i = 0; i < tets.size(); ++i)
+      for (int k = 0; k < 4; ++k) {
+        ASSERT_EQ(sub.tets[i].v[k], tets[i].v[k]) << p << " tet " << i;
+        ASSERT_EQ(sub.tets[i].n[k], tets[i].n[k]) << p << " tet " << i;
+      }
+    EXPECT_EQ(sub.external_faces, faces) << p;
+  }
+}
+
 TEST(Culling, WalkingTheVisibleSubmeshGivesTheSamePicture) {
   const std::string dir = test::temp_dir("culling");
   const std::vector<CullCase> cases = {
