@@ -17,6 +17,13 @@
 /* clang-format on */
 
 #define PRAY_GROUP 64 /* pixels per work-group: kLocal of the host (opencl_backend.cpp) */
+/* piece_counts per work-group: cheap pieces, exact pieces, the largest pixel
+ * error bound (the bits of a float >= 0, whose order is the uints' order) */
+#define PRAY_GROUP_COUNTS 3
+
+inline void pray_group_error_max(__global uint* piece_counts, float err) {
+  atomic_max(&piece_counts[PRAY_GROUP_COUNTS * get_group_id(0) + 2], as_uint(fmax(err, 0.0f)));
+}
 
 /* The integrators' parameters, as the kernels' arguments give them. */
 inline PRAY_FN(PrayOptics)
@@ -103,10 +110,12 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
    * its atomics never bounce a cache line between cores (one pair for the
    * whole batch cost two contended atomics per pixel); the host sums them. */
   if (integrator == PRAY_INTEGRATOR_AUTO && end > begin) {
-    __global uint* counts = piece_counts + 2 * get_group_id(0);
+    __global uint* counts = piece_counts + PRAY_GROUP_COUNTS * get_group_id(0);
     atomic_add(&counts[0], acc.cheap_pieces);
     atomic_add(&counts[1], acc.exact_pieces);
   }
+  if ((integrator == PRAY_INTEGRATOR_AUTO || integrator == PRAY_INTEGRATOR_EXACT) && end > begin)
+    pray_group_error_max(piece_counts, (float)acc.err);
   out_rgba[4 * p + 0] = (float)acc.r;
   out_rgba[4 * p + 1] = (float)acc.g;
   out_rgba[4 * p + 2] = (float)acc.b;
@@ -199,6 +208,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
   float ar[PRAY_LANES], ag[PRAY_LANES], ab[PRAY_LANES], at[PRAY_LANES], last_s[PRAY_LANES];
   int last_piece[PRAY_LANES], has_last[PRAY_LANES];
   uint cheap[PRAY_LANES], exact[PRAY_LANES];
+  float aerr[PRAY_LANES];
   float px[PRAY_LANES], py[PRAY_LANES], path[PRAY_LANES];
   int steps[PRAY_LANES], status[PRAY_LANES], entry[PRAY_LANES], stop[PRAY_LANES];
   int active[PRAY_LANES], redo[PRAY_LANES], outcome[PRAY_LANES];
@@ -212,6 +222,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       pray_kernel_optics(tf, tf_n, integrator, substeps, tolerance, table, table_n);
   int l, any;
   uint group_cheap = 0, group_exact = 0;
+  float group_err = 0.0f;
 
   /* set-up: each lane's pixel, its sorted entries, its first entry */
   for (l = 0; l < PRAY_LANES; ++l) {
@@ -227,6 +238,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     last_piece[l] = -1;
     has_last[l] = 0;
     cheap[l] = exact[l] = 0;
+    aerr[l] = 0.0f;
     entry[l] = stop[l] = 0;
     tet[l] = face[l] = id0[l] = id1[l] = id2[l] = 0;
     ux0[l] = ux1[l] = ux2[l] = uy0[l] = uy1[l] = uy2[l] = 0;
@@ -290,7 +302,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       const int k = T->v[0] == gone ? 0 : (T->v[1] == gone ? 1 : (T->v[2] == gone ? 2 : 3));
       const int nb = T->n[k];
       /* the segment [s_in, so] of length len */
-      const float sf = si, acc_t = at[l];
+      const float sf = si, acc_t = at[l], acc_err = aerr[l];
       const int piece = last_piece[l], cached = has_last[l], cur_steps = steps[l];
       const float cached_s = last_s[l];
       const int hint = piece < -1 ? -1 : (piece >= tf_n ? tf_n - 1 : piece);
@@ -307,6 +319,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       const float lo = rec[PRAY_TF_LO], hi = rec[PRAY_TF_HI];
       const float wt = acc_t * (1.0f - keep);
       const float t_new = acc_t * keep;
+      const float spent = acc_err + acc_t * dc * fmin(0.5f, moment); /* pray_record_piece */
       /* all conditions evaluated (no short cut: every load unconditional):
        * the walk's common case, then the segment's */
       const int walk_ok =
@@ -317,7 +330,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
        * tolerance; constant: the hinted piece holds the mid-scalar */
       const int empty = !(len > 0.0f); /* pray_integrate_pieces does nothing */
       const int piece_ok = adaptive ? empty | ((lo <= sf) & (sf < hi) & (lo <= so) & (so < hi) &
-                                               (acc_t * dc * fmin(0.5f, moment) <= tolerance))
+                                               (spent <= tolerance * (1.0f - t_new)))
                                     : (lo <= sm) & (sm < hi);
       const int seg_ok = in_range & (hint == piece) & piece_ok;
       const int ok = walk_ok & seg_ok;
@@ -356,6 +369,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       ag[l] = ok ? ag[l] + wt * m.g : ag[l];
       ab[l] = ok ? ab[l] + wt * m.b : ab[l];
       at[l] = ok ? t_new : acc_t;
+      aerr[l] = ok && adaptive && !empty ? spent : acc_err;
       last_s[l] = ok && adaptive && !empty ? so : cached_s;
       has_last[l] = ok && adaptive && !empty ? 1 : cached;
       cheap[l] += ok && adaptive && !empty ? 1u : 0u;
@@ -365,6 +379,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       int done = 0, exited = outcome[l] == 1;
       if (!active[l]) continue;
       if (outcome[l] == 2) {
+        aerr[l] += at[l]; /* pray_trace_ray's cut-off */
         status[l] |= PRAY_RAY_TERMINATED;
         done = 1;
       } else if (redo[l]) {
@@ -398,11 +413,14 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
           acc.r = ar[l], acc.g = ag[l], acc.b = ab[l], acc.t = at[l];
           acc.last_s = last_s[l], acc.last_piece = last_piece[l], acc.has_last = has_last[l];
           acc.cheap_pieces = cheap[l], acc.exact_pieces = exact[l];
+          acc.err = aerr[l];
           PRAY_FN(pray_integrate_segment)(&acc, &optics, len, sa, sb);
           ar[l] = acc.r, ag[l] = acc.g, ab[l] = acc.b, at[l] = acc.t;
           last_s[l] = acc.last_s, last_piece[l] = acc.last_piece, has_last[l] = acc.has_last;
           cheap[l] = acc.cheap_pieces, exact[l] = acc.exact_pieces;
+          aerr[l] = acc.err;
           if (acc.t <= cutoff) {
+            aerr[l] += at[l]; /* pray_trace_ray's cut-off */
             status[l] |= PRAY_RAY_TERMINATED;
             done = 1;
           }
@@ -436,11 +454,13 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     }
     group_cheap += cheap[l];
     group_exact += exact[l];
+    group_err = fmax(group_err, aerr[l]);
   }
   if (adaptive && (group_cheap | group_exact)) {
-    __global uint* counts = piece_counts + 2 * get_group_id(0);
+    __global uint* counts = piece_counts + PRAY_GROUP_COUNTS * get_group_id(0);
     atomic_add(&counts[0], group_cheap);
     atomic_add(&counts[1], group_exact);
   }
+  if (adaptive && group_err > 0.0f) pray_group_error_max(piece_counts, group_err);
 }
 #endif

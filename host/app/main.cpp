@@ -76,9 +76,12 @@ int main(int argc, char** argv) {
       "--integrator", integrator,
       choice_help("emission-absorption rule (docs/accuracy.md)", kIntegratorChoices));
   render->add_option("--traversal", traversal, choice_help("exit test", kTraversalChoices));
-  render->add_option("--tolerance", tolerance, "per-segment error target of --integrator auto");
+  render->add_option("--tolerance", tolerance,
+                     "bound on every pixel's RGBA error (auto); alone, it also picks precision "
+                     "and cut-off");
   render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
-  render->add_option("--cutoff", ro.cutoff, "early ray termination at this transmittance");
+  render->add_option("--cutoff", ro.cutoff,
+                     "early ray termination at this transmittance (default: --tolerance / 10)");
   render->add_option("--step-cap", ro.step_cap,
                      "steps per ray before it counts as lost (0: tets + 16)");
   render->add_option("--seed", ro.seed, "seed of --assign random");
@@ -148,6 +151,12 @@ int main(int argc, char** argv) {
       ro.warp_estimate = kEstimateChoices.parse(estimate);
       parse_device_weights(device_weights, ro);
       ro.integrator = parse_integrator(integrator, tolerance);
+      AccuracyGiven given;
+      given.tolerance = render->count("--tolerance") > 0;
+      given.integrator = render->count("--integrator") > 0;
+      given.precision = render->count("--precision") > 0;
+      given.cutoff = render->count("--cutoff") > 0;
+      apply_tolerance(ro, given);
       ro.traversal = kTraversalChoices.parse(traversal);
       ro.timeout_given = render->count("--timeout") > 0;
       return run_render(ro);

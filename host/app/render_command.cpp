@@ -321,6 +321,13 @@ FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& came
   if (o.integrator.kind == PRAY_INTEGRATOR_AUTO)
     fs.extra["integration"] = {{"midpoint_pieces", counters.cheap_pieces},
                                {"exact_pieces", counters.exact_pieces}};
+  // The largest pixel error bound reached (docs/accuracy.md, "The per-pixel
+  // tolerance"): auto and exact on cpu and opencl; the others have none.
+  const bool bounded =
+      o.backend != BackendChoice::Reference &&
+      (o.integrator.kind == PRAY_INTEGRATOR_AUTO || o.integrator.kind == PRAY_INTEGRATOR_EXACT);
+  fs.extra["pixel_error_bound"] =
+      bounded ? nlohmann::json(counters.error_bound) : nlohmann::json(nullptr);
 
   const auto loads = device_loads(plan.assignment, plan.costs);
   std::vector<double> device_ms;
@@ -395,6 +402,7 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
            std::to_string(o.height) + " with " + path_summary(setup.path) + " (" +
            std::to_string(executor.devices()) + " devices, " + std::to_string(executor.ranks()) +
            " rank(s)), integrator " + integrator_label(o.integrator) +
+           (o.accuracy_choice.empty() ? "" : " (" + o.accuracy_choice + ")") +
            cull_summary(setup.cull, setup.mesh) + ": " + std::to_string(steps) + " steps, " +
            std::to_string(render_ms > 0 ? double(steps) / render_ms / 1e3 : 0.0) +
            " Msteps/s, lost_rays " + std::to_string(lost));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <vector>
 
@@ -215,6 +216,36 @@ void validate(RenderOptions& o) {
   if (o.step_cap < 0) throw InputError("--step-cap: must be >= 0");
   if (!(o.timeout > 0)) throw InputError("--timeout: must be > 0 seconds");
   if (!(o.cutoff >= 0 && o.cutoff < 1)) throw InputError("--cutoff: must lie in [0, 1)");
+}
+
+void apply_tolerance(RenderOptions& o, const AccuracyGiven& given) {
+  const double e = o.integrator.tolerance;
+  if (!(e > 0) || !std::isfinite(e)) throw InputError("--tolerance: must be > 0");
+  if (!given.cutoff) o.cutoff = std::min(e / 10, 0.5);
+  const bool one_knob = !given.integrator && !given.precision;
+  if (given.tolerance && one_knob)
+    o.precision = e < kFloatTolerance ? Precision::Double : Precision::Float;
+  if (o.integrator.kind != PRAY_INTEGRATOR_AUTO) return;
+  char text[48];
+  auto g = [&](double v) {
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return std::string(text);
+  };
+  if (o.cutoff >= e)
+    throw InputError("--cutoff " + g(o.cutoff) + ": early termination may leave that much of " +
+                     "a pixel's light unseen, the whole of --tolerance " + g(e) +
+                     "; give a cut-off below it");
+  if (o.backend == BackendChoice::Reference) {  // its own integrator, converged, in double
+    o.accuracy_choice = "the reference: double, no cut-off, far within " + g(e);
+    return;
+  }
+  const bool dbl = o.precision == Precision::Double;
+  std::string why;
+  if (given.tolerance && one_knob)
+    why = dbl ? ", float's rounding is not under it" : ", float's rounding is under it";
+  o.accuracy_choice = "every pixel within " + g(e) + ": " + (dbl ? "double" : "float") + why +
+                      "; cut-off " + g(o.cutoff) + (given.cutoff ? " (given)" : " (E/10)") +
+                      ", the pieces " + g(e - o.cutoff);
 }
 
 nlohmann::json RenderOptions::config_json(const std::string& backend_used) const {

@@ -72,7 +72,10 @@ struct RenderOptions {
   IntegratorConfig integrator;
   int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   int virtual_devices = 0;
-  double cutoff = 1e-4;
+  double cutoff = 1e-4;  // a tenth of --tolerance unless --cutoff (apply_tolerance)
+  // What apply_tolerance chose for --tolerance and why, for the summary line
+  // ("" when the options were not given on a command line).
+  std::string accuracy_choice;
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: tets + 16)
   std::string out, stats;
   bool half = false;  // EXR: 16-bit half channels (and half sub-image payloads)
@@ -98,6 +101,21 @@ void parse_device_weights(const std::string& text, RenderOptions& options);
 // --range "LO,HI" (finite, LO < HI) into options.
 void parse_range(const std::string& text, RenderOptions& options);
 void validate(RenderOptions& options);
+
+// Which of the accuracy options the command line gave.
+struct AccuracyGiven {
+  bool tolerance = false, integrator = false, precision = false, cutoff = false;
+};
+// --tolerance E, a bound on every pixel's RGBA error (docs/accuracy.md, "The
+// per-pixel tolerance"), as the one knob: the cut-off, unless given, is E / 10
+// (its share of the budget); with no --integrator and no --precision, float
+// unless E is under float's rounding (kFloatTolerance), then double.  With
+// auto, a --cutoff that is not below E is refused: the light it leaves behind
+// would spend the whole budget.  Records the choice in accuracy_choice.
+void apply_tolerance(RenderOptions& options, const AccuracyGiven& given);
+// The smallest --tolerance float meets: a pixel's rounding in float stays
+// well under it (docs/accuracy.md); below it the one knob takes double.
+constexpr double kFloatTolerance = 1e-5;
 
 // "auto", "linear:4", "preintegrated:256", ... as --integrator takes it.
 std::string integrator_label(const IntegratorConfig& c);

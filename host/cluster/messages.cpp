@@ -27,6 +27,7 @@ void put_counters(wire::Writer& w, const FrameCounters& c) {
   for (const int64_t v : {c.rays, c.steps, c.lost_rays, c.degenerate_rays, c.terminated_rays,
                           c.cheap_pieces, c.exact_pieces, c.entries, c.split_regions})
     w.i64(v);
+  w.f64(c.error_bound);
   w.f64(c.rotation_ms), w.f64(c.projection_ms), w.f64(c.render_ms);
   w.u32(uint32_t(c.devices.size()));
   for (const auto& d : c.devices) {
@@ -42,6 +43,8 @@ FrameCounters get_counters(wire::Reader& r) {
     *v = r.i64();
     if (*v < 0) r.fail("negative count");
   }
+  c.error_bound = r.f64();
+  if (!(c.error_bound >= 0)) r.fail("negative error bound");
   c.rotation_ms = r.f64(), c.projection_ms = r.f64(), c.render_ms = r.f64();
   c.devices.resize(r.count(44));
   for (auto& d : c.devices) {

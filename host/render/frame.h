@@ -23,7 +23,7 @@ enum class ProjectionScheme { All, Tiles, Quadtree };
 struct IntegratorConfig {
   int kind = PRAY_INTEGRATOR_AUTO;  // PRAY_INTEGRATOR_* (types.h); docs/accuracy.md
   int substeps = 4;                 // linear: sub-steps per segment
-  double tolerance = 1e-3;          // auto: per-piece error target
+  double tolerance = 1e-3;          // auto: bound on every pixel's RGBA error (docs/accuracy.md)
   int table_size = 256;             // preintegrated: n x n table
 };
 
@@ -43,6 +43,13 @@ struct FrameContext {
   const SubQuadtree* quadtree = nullptr;
   double cutoff = 1e-4;  // early ray termination: stop when transmittance <= cutoff
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: number of tets + 16)
+
+  // auto: the integration's share of the pixel's error budget, the tolerance
+  // less what the opacity cut-off may leave behind (at most the cut-off's
+  // transmittance in each channel): docs/accuracy.md, "The per-pixel tolerance".
+  double integration_budget() const {
+    return integrator.tolerance > cutoff ? integrator.tolerance - cutoff : 0.0;
+  }
 
   int64_t effective_step_cap() const {
     const int64_t tets = mesh ? int64_t(mesh->tets.size()) : 0;
@@ -90,7 +97,8 @@ struct FrameCounters {
   int64_t degenerate_rays = 0;                 // rays that needed the fallback exit at least once
   int64_t terminated_rays = 0;                 // stopped by the opacity cut-off
   int64_t cheap_pieces = 0, exact_pieces = 0;  // --integrator auto: the mix
-  int64_t entries = 0;                         // entry-list entries projected on the host
+  double error_bound = 0;     // auto, exact: the largest pixel error bound (max, not a sum)
+  int64_t entries = 0;        // entry-list entries projected on the host
   int64_t split_regions = 0;  // regions split in two to keep their entries in budget
   double rotation_ms = 0;
   double projection_ms = 0;  // mean over devices
@@ -107,6 +115,7 @@ struct FrameCounters {
     terminated_rays += o.terminated_rays;
     cheap_pieces += o.cheap_pieces;
     exact_pieces += o.exact_pieces;
+    error_bound = error_bound > o.error_bound ? error_bound : o.error_bound;
     entries += o.entries;
     split_regions += o.split_regions;
   }

@@ -7,6 +7,7 @@
 // quadrature loop).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <string>
 #include <thread>
@@ -29,6 +30,7 @@ struct RayResult {
   int steps = 0;
   unsigned status = 0;
   unsigned cheap_pieces = 0, exact_pieces = 0;
+  Real error_bound = 0;  // the pixel's error bound (PrayAccum::err)
 };
 
 // One ray of a tile, for a backend that traces a batch at once: its sorted
@@ -48,7 +50,7 @@ typename KernelMath<Real>::Optics frame_optics(const FrameContext& ctx) {
   o.tf_n = ctx.tf_points;
   o.integrator = ctx.integrator.kind;
   o.substeps = ctx.integrator.substeps;
-  o.tolerance = Real(ctx.integrator.tolerance);
+  o.tolerance = Real(ctx.integration_budget());
   o.table = ctx.preintegration.data();
   o.table_n = ctx.integrator.table_size;
   return o;
@@ -142,6 +144,7 @@ void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<T
           partial[d].add_status(uint8_t(r.status), uint32_t(r.steps));
           partial[d].cheap_pieces += r.cheap_pieces;
           partial[d].exact_pieces += r.exact_pieces;
+          partial[d].error_bound = std::max(partial[d].error_bound, double(r.error_bound));
         }
       }
     };

@@ -20,7 +20,10 @@
  *                  closed-form: T = exp(-(a0 + a1) l / 2) and
  *                  C = c0 - c1 T + (c1 - c0) F(a0 l, (a1 - a0) l / 2) (special.h)
  *   auto           per piece between control points, the midpoint rule when
- *                  its error bound times the transmittance meets the tolerance
+ *                  its error bound times the transmittance fits the pixel's
+ *                  budget (pray_within_budget: the bounds of all the pixel's
+ *                  pieces, each times the transmittance in front of it,
+ *                  sum to at most the tolerance)
  *                  (there the optical depth is exact and only the colour's
  *                  correlation with absorption is missed, see pray_record_piece),
  *                  else the exact colour with the mean transmittance by the
@@ -43,6 +46,11 @@ typedef struct PRAY_FN(PrayAccum) {
   int last_piece; /* pray_tf_piece of last_s (a hint when has_last is 0) */
   int has_last;
   unsigned cheap_pieces, exact_pieces; /* auto: how each piece was integrated */
+  /* auto and exact: the pixel's error bound so far, the sum of its pieces'
+   * bounds each times the transmittance in front of it (docs/accuracy.md,
+   * "The per-pixel tolerance"), and at the opacity cut-off the transmittance
+   * left (pray_trace_ray) */
+  PRAY_REAL err;
 } PRAY_FN(PrayAccum);
 
 /* What the integrators read: the transfer function, the integrator and its
@@ -50,9 +58,13 @@ typedef struct PRAY_FN(PrayAccum) {
 typedef struct PRAY_FN(PrayOptics) {
   PRAY_GLOBAL const float* tf; /* tf.h layout, density applied */
   int tf_n;
-  int integrator;                 /* PRAY_INTEGRATOR_* */
-  int substeps;                   /* linear:k */
-  PRAY_REAL tolerance;            /* auto: error allowed per piece (in colour units) */
+  int integrator; /* PRAY_INTEGRATOR_* */
+  int substeps;   /* linear:k */
+  /* auto: the integration's share of the pixel's error budget, E minus the
+   * cut-off's share (host: FrameContext::integration_budget): a piece may
+   * take a cheap rule while the bound spent stays within tolerance times the
+   * opacity so far (pray_within_budget) */
+  PRAY_REAL tolerance;
   PRAY_GLOBAL const float* table; /* preintegrated: n x n x (r, g, b, mean a) */
   int table_n;
 } PRAY_FN(PrayOptics);
@@ -68,6 +80,7 @@ PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
   acc.has_last = 0;
   acc.cheap_pieces = 0;
   acc.exact_pieces = 0;
+  acc.err = 0;
   return acc;
 }
 
@@ -189,6 +202,18 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_colour_span)(const PRAY_FN(PrayRgba) * d) {
   return PRAY_FMAX(PRAY_FABS(d->r), PRAY_FMAX(PRAY_FABS(d->g), PRAY_FABS(d->b)));
 }
 
+/* The per-pixel budget (docs/accuracy.md, "The per-pixel tolerance"): a
+ * piece that leaves the transmittance at t_new may spend up to
+ * tolerance (1 - t_new) in all, with spent the pixel's bound after it (its
+ * bound so far plus the piece's own times the transmittance in front of it).
+ * Then the invariant err <= tolerance (1 - T) holds along the whole ray:
+ * unspent budget of faint or exact pieces carries on, and the sum of all
+ * the pieces' weighted bounds is at most tolerance (1 - T_end) <= tolerance. */
+PRAY_HOT int PRAY_FN(pray_within_budget)(const PRAY_FN(PrayOptics) * o, PRAY_REAL spent,
+                                         PRAY_REAL t_new) {
+  return spent <= o->tolerance * ((PRAY_REAL)1 - t_new);
+}
+
 /* The midpoint rule's small-depth moment l (|da| + a^2 l) / 12 of a piece of
  * length l, extinction change |da| and extinction a (see pray_record_piece);
  * times 1/12, not divided by 12: this sits on every segment's critical path. */
@@ -275,9 +300,11 @@ PRAY_OUTLINE void PRAY_FN(pray_piece_thick)(PRAY_FN(PrayAccum) * PRAY_RESTRICT a
                                             const PRAY_FN(PrayRgba) * m,
                                             const PRAY_FN(PrayRgba) * d, PRAY_REAL l, PRAY_REAL t1,
                                             PRAY_REAL error, PRAY_REAL A, PRAY_REAL B) {
-  if (error * (PRAY_REAL)(1.0 / 1935360.0) <= o->tolerance) {
+  const PRAY_REAL spent = acc->err + error * (PRAY_REAL)(1.0 / 1935360.0);
+  if (PRAY_FN(pray_within_budget)(o, spent, acc->t * t1)) {
     const PRAY_REAL F = PRAY_FN(pray_mean_transmittance_halves)(A, B, t1);
     PRAY_FN(pray_piece_from_mid)(acc, m, d, F - (PRAY_REAL)0.5 * ((PRAY_REAL)1 + t1), t1);
+    acc->err = spent;
   } else {
     PRAY_FN(PrayRgba) c0, c1;
     c0.r = PRAY_FMA(d->r, (PRAY_REAL)-0.5, m->r);
@@ -301,7 +328,7 @@ PRAY_OUTLINE void PRAY_FN(pray_piece_thick)(PRAY_FN(PrayAccum) * PRAY_RESTRICT a
  *   t6 = alpha^6 + 15 alpha^4 beta + 45 alpha^2 beta^2 + 15 beta^3
  * for the corrected trapezoid rule (no exp) and by |dc| t6 / (64 * 30240)
  * for the rule on halves (one exp); the first whose bound times the
- * transmittance meets the tolerance is taken.  Else (an optically thick
+ * transmittance fits the pixel's budget (pray_within_budget) is taken.  Else (an optically thick
  * piece) the closed form with erfcx or Dawson's function.  m and d by
  * address: a 4-float struct by value travels in two registers, stored in
  * halves and reloaded whole, which stalls store forwarding. */
@@ -317,9 +344,11 @@ PRAY_HOT void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
       a2 * a2 * (a2 + (PRAY_REAL)15 * beta) + b2 * ((PRAY_REAL)45 * a2 + (PRAY_REAL)15 * beta);
   const PRAY_REAL error = acc->t * PRAY_FN(pray_colour_span)(d) * t6;
   const PRAY_REAL B = d->a * l * (PRAY_REAL)0.5, A = tau - B; /* a0 l = tau - B */
-  if (error * (PRAY_REAL)(1.0 / 30240.0) <= o->tolerance) {
+  const PRAY_REAL spent = acc->err + error * (PRAY_REAL)(1.0 / 30240.0);
+  if (PRAY_FN(pray_within_budget)(o, spent, acc->t * t1)) {
     PRAY_FN(pray_piece_from_mid)
     (acc, m, d, PRAY_FN(pray_mean_transmittance_correction)(A, B, t1), t1);
+    acc->err = spent;
   } else {
     PRAY_FN(pray_piece_thick)(acc, o, m, d, l, t1, error, A, B);
   }
@@ -328,7 +357,7 @@ PRAY_HOT void PRAY_FN(pray_piece_quadrature)(PRAY_FN(PrayAccum) * PRAY_RESTRICT 
 /* exact and auto: the part [sa, sb] of one transfer-function piece (record
  * rec), of length l along the ray.  There extinction and colour are linear in
  * the distance.  auto takes the midpoint rule when its error bound times the
- * transmittance meets the tolerance.  The optical depth is exact (a is
+ * transmittance fits the pixel's budget (pray_within_budget).  The optical depth is exact (a is
  * linear); writing c = c_mid + dc (x - 1/2), the error is dc int (x - 1/2) a T,
  * at most dc / 2 and, for small optical depth, about
  * dc l (|da| + a_mid^2 l) / 12 (pray_midpoint_moment), with dc and da the
@@ -348,8 +377,10 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
     const PRAY_REAL da = PRAY_FABS((PRAY_REAL)rec[PRAY_TF_SLOPE + 3]) * ds;
     const PRAY_REAL moment = PRAY_FN(pray_midpoint_moment)(l, da, m.a);
     const PRAY_REAL keep = PRAY_FN(pray_exp_neg)(m.a * l);
-    if (acc->t * dc * PRAY_FMIN((PRAY_REAL)0.5, moment) <= o->tolerance) {
+    const PRAY_REAL spent = acc->err + acc->t * dc * PRAY_FMIN((PRAY_REAL)0.5, moment);
+    if (PRAY_FN(pray_within_budget)(o, spent, acc->t * keep)) {
       PRAY_FN(pray_composite_keep)(acc, m, keep);
+      acc->err = spent;
       acc->cheap_pieces++;
     } else {
       const PRAY_FN(PrayRgba) d = PRAY_FN(pray_tf_record_change)(rec, sb - sa);

@@ -334,6 +334,7 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
       if (cell_s) s0 = s1 = (PRAY_REAL)cell_s[tet];
       PRAY_FN(pray_integrate_segment)(acc, optics, len, s0, s1);
       if (acc->t <= cutoff) {
+        acc->err += acc->t; /* the light left behind: at most t in each channel */
         status |= PRAY_RAY_TERMINATED;
         goto done;
       }

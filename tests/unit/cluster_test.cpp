@@ -234,6 +234,7 @@ TEST(Messages, AResultCarriesEveryCounter) {
   FrameCounters& c = r.counters;
   c.rays = 1, c.steps = 2, c.lost_rays = 3, c.degenerate_rays = 4, c.terminated_rays = 5;
   c.cheap_pieces = 6, c.exact_pieces = 7, c.entries = 8, c.split_regions = 9;
+  c.error_bound = 2.5e-4;
   const auto bytes = encode_result(r);
   const FrameCounters back = decode_result(bytes.data(), bytes.size()).counters;
   FrameCounters sum;
@@ -249,9 +250,10 @@ TEST(Messages, AResultCarriesEveryCounter) {
                                                                           {sum.entries, 16},
                                                                           {sum.split_regions, 18}})
     EXPECT_EQ(got, want);
+  EXPECT_EQ(sum.error_bound, 2.5e-4);  // the largest pixel bound: a max, not a sum
   // FrameCounters::add covers every count: a field added to the struct and
   // not to add() (or to the wire) changes its size and fails here.
-  static_assert(sizeof(FrameCounters) == 9 * 8 + 3 * 8 + sizeof(std::vector<DeviceReport>),
+  static_assert(sizeof(FrameCounters) == 9 * 8 + 4 * 8 + sizeof(std::vector<DeviceReport>),
                 "a new FrameCounters field: add it to add(), put_counters and this test");
 }
 

@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
+#include <type_traits>
 
 #include "optics/preintegration.h"
 #include "optics/transfer_function.h"
@@ -331,9 +333,11 @@ TEST(Integrator, AutoModelsNoMoreThanTheSceneNeeds) {
 
 // Where one midpoint step misses the tolerance, auto takes the corrected
 // trapezoid rule (no exp more), then that rule on both halves (one more),
-// each where its bound meets the tolerance, and the closed form beyond.
+// each where its bound fits the budget, and the closed form beyond.
 // Colour ramp 0 -> 1 over the piece (dc = 1) and transmittance 1 in front,
-// so the colour is F - t1 and each rung's error is its error of F.
+// so the colour is F - t1 and each rung's error is its error of F; the
+// budget of a lone piece is the tolerance times its opacity 1 - t1
+// (pray_within_budget).
 TEST(Integrator, AutoTakesTheCheapRungsBeforeTheClosedForm) {
   km::PrayOptics_d o{};
   o.tf_n = 2;
@@ -345,8 +349,9 @@ TEST(Integrator, AutoTakesTheCheapRungsBeforeTheClosedForm) {
     km::pray_integrate_segment_d(&acc, &o, len, 0.0, 1.0);
     return acc;
   };
-  // constant extinction 2: at l = 0.1 (alpha 0.2, beta 0) the midpoint bound
-  // l^2 / 3 = 3.3e-3 misses, the corrected rule's 0.2^6 / 30240 = 2.1e-9 meets
+  // constant extinction 2: at l = 0.1 (alpha 0.2, beta 0, opacity 0.18) the
+  // midpoint bound l^2 / 3 = 3.3e-3 misses the budget 1.8e-4, the corrected
+  // rule's 0.2^6 / 30240 = 2.1e-9 meets it
   const std::vector<float> flat = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 1, 1, 2});
   const auto corrected = run(flat, PRAY_INTEGRATOR_AUTO, 0.1);
   const auto exact = run(flat, PRAY_INTEGRATOR_EXACT, 0.1);
@@ -355,11 +360,15 @@ TEST(Integrator, AutoTakesTheCheapRungsBeforeTheClosedForm) {
   EXPECT_EQ(corrected.exact_pieces, 0u);
   EXPECT_LT(std::fabs(corrected.r - exact.r), 2.2e-9);
   EXPECT_NEAR(corrected.t, exact.t, 1e-15);  // optical depth exact anyway
-  // extinction 0 -> 20, l = 0.1 (alpha = beta = 2, t6 = 1384): the corrected
-  // bound 1384 / 30240 = 0.046 misses, the halves' 1384 / 1935360 = 7.2e-4 meets
+  // extinction 0 -> 20, l = 0.1 (alpha = beta = 2, t6 = 1384, opacity 0.63):
+  // at tolerance 1.2e-3 (budget 7.6e-4) the corrected bound
+  // 1384 / 30240 = 0.046 misses, the halves' 1384 / 1935360 = 7.2e-4 meets
   const std::vector<float> steep = pack_transfer_table({0, 0, 0, 0, 0, 1, 1, 1, 1, 20});
+  o.tolerance = 1.2e-3;
   const auto halves = run(steep, PRAY_INTEGRATOR_AUTO, 0.1);
-  const double t1 = std::exp(-1.0);  // A = 0, B = 1
+  o.tolerance = 1e-3;
+  EXPECT_EQ(run(steep, PRAY_INTEGRATOR_AUTO, 0.1).exact_pieces, 1u);  // budget 6.3e-4: closed
+  const double t1 = std::exp(-1.0);                                   // A = 0, B = 1
   EXPECT_EQ(halves.cheap_pieces, 1u);
   EXPECT_EQ(halves.exact_pieces, 0u);
   EXPECT_NEAR(halves.r, km::pray_mean_transmittance_halves_d(0, 1, t1) - t1, 1e-15);
@@ -471,6 +480,89 @@ TEST(Integrator, QuadraturePieceWithinItsBound) {
     ASSERT_LE(err, bound + 1e-13) << c0.a << " " << c1.a << " " << l;
     ASSERT_NEAR(acc.t, e.a, 1e-15 + 1e-12 * e.a);
   }
+}
+
+// --tolerance E bounds the pixel, not the piece (docs/accuracy.md, "The
+// per-pixel tolerance"): a ray is a chain of segments (random lengths, the
+// scalar a continuous random walk, as a walk through a mesh sees it),
+// integrated by auto and stopped at the cut-off E / 10 as pray_trace_ray
+// stops it, with the integration's share E - E / 10 (FrameContext::
+// integration_budget).  Against the reference over the whole chain, every
+// chain's RGBA error stays within E, and within its own bound (PrayAccum::
+// err, rounding aside); some chain comes near E (the bound is not vacuous).
+template <class Real>
+struct ChainRun {
+  double worst_over_e = 0;      // max over chains of error / E
+  double worst_over_bound = 0;  // max of error / (err + rounding)
+  int cheap = 0, exact = 0;
+};
+
+template <class Real>
+ChainRun<Real> run_chains(const char* tf_name, double density, double e, unsigned seed) {
+  using Km = KernelMath<Real>;
+  const auto loaded = load_transfer_function(tf_name);
+  const auto tf = loaded.packed(density);
+  const int n = loaded.size();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  typename Km::Optics o{};
+  o.tf = tf.data();
+  o.tf_n = n;
+  o.integrator = PRAY_INTEGRATOR_AUTO;
+  const double cutoff = e / 10;
+  o.tolerance = Real(e - cutoff);
+  const double rounding = std::is_same<Real, float>::value ? 2e-6 : 1e-12;
+  ChainRun<Real> run;
+  for (int chain = 0; chain < 400; ++chain) {
+    const int segments = 1 + int(u(rng) * 300);
+    const double mean_len = std::pow(10.0, -3 + 2 * u(rng));
+    double s = u(rng);
+    const double step = std::pow(10.0, -3 + 2 * u(rng));
+    std::array<double, 3> rgb{0, 0, 0};
+    double t = 1;
+    typename Km::Accum acc = Km::accum_init();
+    bool stopped = false;
+    for (int i = 0; i < segments; ++i) {
+      const double len = mean_len * 2 * u(rng);
+      double s1 = s + step * (2 * u(rng) - 1);
+      s1 = std::min(1.0, std::max(0.0, s1));
+      const Real rs0 = Real(s), rs1 = Real(s1), rlen = Real(len);
+      ReferenceIntegrator{tf.data(), n}.segment(double(rlen), double(rs0), double(rs1), rgb, t);
+      if (!stopped) {
+        Km::integrate(&acc, &o, rlen, rs0, rs1);
+        if (acc.t <= Real(cutoff)) {  // pray_trace_ray's cut-off
+          acc.err += acc.t;
+          stopped = true;
+        }
+      }
+      s = s1;
+    }
+    const double err =
+        std::max({std::fabs(double(acc.r) - rgb[0]), std::fabs(double(acc.g) - rgb[1]),
+                  std::fabs(double(acc.b) - rgb[2]), std::fabs(double(acc.t) - t)});
+    EXPECT_LE(err, e) << tf_name << " density " << density << " E " << e << " chain " << chain;
+    EXPECT_LE(double(acc.err), e * (1 + 1e-6)) << tf_name << " chain " << chain;
+    run.worst_over_e = std::max(run.worst_over_e, err / e);
+    run.worst_over_bound = std::max(run.worst_over_bound, err / (double(acc.err) + rounding));
+    run.cheap += int(acc.cheap_pieces), run.exact += int(acc.exact_pieces);
+  }
+  return run;
+}
+
+TEST(Integrator, AutoHoldsEveryPixelToItsTolerance) {
+  double worst = 0;
+  for (const double e : {1e-2, 1e-3, 1e-4}) {
+    for (const char* tf : {"bands", "rainbow", "fire"}) {
+      for (const double density : {0.3, 3.0, 30.0}) {
+        const auto d = run_chains<double>(tf, density, e, 17);
+        const auto f = run_chains<float>(tf, density, e, 17);
+        EXPECT_LE(d.worst_over_bound, 1.0) << tf << " " << density << " " << e;
+        EXPECT_GT(d.cheap, d.exact) << tf << " " << density << " " << e;  // not all closed forms
+        worst = std::max({worst, d.worst_over_e, f.worst_over_e});
+      }
+    }
+  }
+  EXPECT_GT(worst, 0.1);  // somewhere the error reaches a tenth of E
 }
 
 }  // namespace

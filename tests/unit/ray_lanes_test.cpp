@@ -36,6 +36,7 @@ void expect_same(const FrameResult& a, const FrameResult& b, const std::string& 
   EXPECT_EQ(a.counters.terminated_rays, b.counters.terminated_rays) << what;
   EXPECT_EQ(a.counters.cheap_pieces, b.counters.cheap_pieces) << what;
   EXPECT_EQ(a.counters.exact_pieces, b.counters.exact_pieces) << what;
+  EXPECT_EQ(a.counters.error_bound, b.counters.error_bound) << what;
 }
 
 // Every vector target with an FMA that this CPU runs, each forced in turn

@@ -79,6 +79,7 @@ class CpuBackend final : public Backend {
                                     r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
                                     r.cheap_pieces = acc.cheap_pieces;
                                     r.exact_pieces = acc.exact_pieces;
+                                    r.error_bound = acc.err;
                                     return r;
                                   });
   }

@@ -50,6 +50,7 @@ struct alignas(64) LaneState {
   float ar[kMaxLanes], ag[kMaxLanes], ab[kMaxLanes], at[kMaxLanes], last_s[kMaxLanes];
   int32_t last_piece[kMaxLanes], has_last[kMaxLanes];
   uint32_t cheap[kMaxLanes], exact[kMaxLanes];
+  float err[kMaxLanes];  // PrayAccum::err
   float px[kMaxLanes], py[kMaxLanes], path[kMaxLanes];
   int32_t steps[kMaxLanes], status[kMaxLanes], active[kMaxLanes];
   // phase A's verdict: redo 1 = the whole step in scalar code, 2 = only the
@@ -112,6 +113,7 @@ inline void lane_start(LaneState& st, int l, const LaneFrame& f, const LaneRay* 
   st.last_piece[l] = -1;
   st.has_last[l] = 0;
   st.cheap[l] = st.exact[l] = 0;
+  st.err[l] = 0;
   st.redo[l] = st.outcome[l] = 0;
   st.seg_len[l] = st.seg_from[l] = 0;
   st.px[l] = rays[i].px;
@@ -133,6 +135,7 @@ inline void lane_idle(LaneState& st, int l) {
   st.last_s[l] = 0;
   st.last_piece[l] = -1;
   st.has_last[l] = 0;
+  st.err[l] = 0;
   st.px[l] = st.py[l] = st.path[l] = 0;
   st.steps[l] = st.status[l] = 0;
   st.redo[l] = st.outcome[l] = 0;
@@ -148,6 +151,7 @@ inline void lane_finish(const LaneState& st, int l, RayResult<float>* out) {
   r.status = unsigned(st.status[l]);
   r.cheap_pieces = st.cheap[l];
   r.exact_pieces = st.exact[l];
+  r.error_bound = st.err[l];
 }
 
 // Phase B for lane l (the kernel's, one lane): the step or segment that the
@@ -156,6 +160,7 @@ inline void lane_finish(const LaneState& st, int l, RayResult<float>* out) {
 inline bool lane_scalar(LaneState& st, int l, const LaneFrame& f, const LaneRay& ray) {
   bool done = false, exited = st.outcome[l] == 1;
   if (st.outcome[l] == 2) {
+    st.err[l] += st.at[l];  // pray_trace_ray's cut-off
     st.status[l] |= PRAY_RAY_TERMINATED;
     done = true;
   } else if (st.redo[l]) {
@@ -187,11 +192,14 @@ inline bool lane_scalar(LaneState& st, int l, const LaneFrame& f, const LaneRay&
       acc.r = st.ar[l], acc.g = st.ag[l], acc.b = st.ab[l], acc.t = st.at[l];
       acc.last_s = st.last_s[l], acc.last_piece = st.last_piece[l], acc.has_last = st.has_last[l];
       acc.cheap_pieces = st.cheap[l], acc.exact_pieces = st.exact[l];
+      acc.err = st.err[l];
       km::pray_integrate_segment_f(&acc, f.optics, len, sa, sb);
       st.ar[l] = acc.r, st.ag[l] = acc.g, st.ab[l] = acc.b, st.at[l] = acc.t;
       st.last_s[l] = acc.last_s, st.last_piece[l] = acc.last_piece, st.has_last[l] = acc.has_last;
       st.cheap[l] = acc.cheap_pieces, st.exact[l] = acc.exact_pieces;
+      st.err[l] = acc.err;
       if (acc.t <= f.cutoff) {
+        st.err[l] += acc.t;  // pray_trace_ray's cut-off
         st.status[l] |= PRAY_RAY_TERMINATED;
         done = true;
       }
@@ -458,10 +466,11 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     const MF walk_ok = hn::And(exit_ok[u], hn::And(hn::IsFinite(len), hn::IsFinite(so)));
     const MF empty = hn::Not(len > zero);
     MF piece_ok;
-    if (adaptive) {
+    VF spent = zero;
+    if (adaptive) {  // pray_record_piece's budget (pray_within_budget)
       const MF holds = hn::And(hn::And(lo <= sf, sf < hi), hn::And(lo <= so, so < hi));
-      const MF bound =
-          acc_t * dc * host_fmin(hn::Set(df, 0.5f), moment) <= hn::Set(df, f.optics->tolerance);
+      spent = hn::Load(df, st.err + o) + acc_t * dc * host_fmin(hn::Set(df, 0.5f), moment);
+      const MF bound = spent <= hn::Set(df, f.optics->tolerance) * (hn::Set(df, 1.0f) - t_new);
       piece_ok = hn::Or(empty, hn::And(holds, bound));
     } else {
       piece_ok = hn::And(lo <= sm, sm < hi);
@@ -516,6 +525,7 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
       const MF cached = hn::AndNot(empty, ok);  // ok && !empty
       const MI cached_i = hn::RebindMask(di, cached);
       hn::Store(hn::IfThenElse(cached, so, hn::Load(df, st.last_s + o)), df, st.last_s + o);
+      hn::Store(hn::IfThenElse(cached, spent, hn::Load(df, st.err + o)), df, st.err + o);
       hn::Store(hn::IfThenElse(cached_i, ione, hn::Load(di, st.has_last + o)), di, st.has_last + o);
       const hn::RebindToUnsigned<DI> du;
       const auto cheap = hn::Load(du, st.cheap + o);

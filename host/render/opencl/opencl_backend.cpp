@@ -15,6 +15,7 @@
 // its slice of those lists.
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 
 #include "render/backend.h"
@@ -43,6 +44,8 @@ constexpr size_t kLocal = 64;
 // Rays per work-item of pray_traverse_lanes (PRAY_LANES): a work-group of
 // kLocal / kLanes work-items covers the kLocal pixels of one group_tile entry.
 constexpr size_t kLanes = 8;
+// Counters per work-group of the traversal kernels (PRAY_GROUP_COUNTS).
+constexpr size_t kGroupCounts = 3;
 
 size_t round_up(size_t n, size_t to) {
   return (n + to - 1) / to * to;
@@ -561,7 +564,7 @@ class OpenClBackend final : public Backend {
     k.setArg(3, cl_int(ctx.tf_points));
     k.setArg(4, cl_int(ctx.integrator.kind));
     k.setArg(5, cl_int(ctx.integrator.substeps));
-    k.setArg(6, Real(ctx.integrator.tolerance));
+    k.setArg(6, Real(ctx.integration_budget()));
     k.setArg(7, table_.buffer);
     k.setArg(8, cl_int(ctx.integrator.table_size));
     k.setArg(9, cl_int(ctx.traversal));
@@ -580,9 +583,11 @@ class OpenClBackend final : public Backend {
     k.setArg(22, s.out_path.buffer);
     k.setArg(23, s.out_status.buffer);
     k.setArg(24, s.out_entry.buffer);
-    s.piece_counts.ensure(cx, 2 * shape.groups * sizeof(cl_uint));  // a pair per work-group
+    // per work-group: cheap and exact pieces, the largest pixel error bound's
+    // float bits (kernels/traverse.cl, PRAY_GROUP_COUNTS)
+    s.piece_counts.ensure(cx, kGroupCounts * shape.groups * sizeof(cl_uint));
     s.queue.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0,
-                              2 * shape.groups * sizeof(cl_uint));
+                              kGroupCounts * shape.groups * sizeof(cl_uint));
     k.setArg(25, s.piece_counts.buffer);
     k.setArg(26, cl_int(slots));
     if (ctx.mesh->tet_scalar.empty())
@@ -611,12 +616,17 @@ class OpenClBackend final : public Backend {
     const float* path = mapped.map<float>(s.out_path.buffer, npix);
     const cl_uchar* status = mapped.map<cl_uchar>(s.out_status.buffer, npix);
     const cl_int* entry = mapped.map<cl_int>(s.out_entry.buffer, npix);
-    const cl_uint* group_counts = mapped.map<cl_uint>(s.piece_counts.buffer, 2 * shape.groups);
+    const cl_uint* group_counts =
+        mapped.map<cl_uint>(s.piece_counts.buffer, kGroupCounts * shape.groups);
     s.queue.finish();
     FrameCounters seen;
     for (size_t g = 0; g < shape.groups; ++g) {
-      seen.cheap_pieces += group_counts[2 * g];
-      seen.exact_pieces += group_counts[2 * g + 1];
+      const cl_uint* c = group_counts + kGroupCounts * g;
+      seen.cheap_pieces += c[0];
+      seen.exact_pieces += c[1];
+      float err = 0;
+      std::memcpy(&err, &c[2], sizeof err);
+      seen.error_bound = std::max(seen.error_bound, double(err));
     }
     for (size_t b = 0; b < batch.size(); ++b) {
       const Tile& t = tiles[size_t(list[size_t(batch[b])])];
