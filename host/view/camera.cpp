@@ -64,9 +64,15 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
     for (size_t i = begin; i < end; ++i) {
       const Vertex& v = mesh.vertices[i];
       const glm::dvec3 p = camera.to_screen({v.x, v.y, v.z});
-      out[4 * i + 0] = Real(p.x);
-      out[4 * i + 1] = Real(p.y);
-      out[4 * i + 2] = Real(p.z);
+      // Rounded to float in both precisions (docs/algorithms.md, "Coverage
+      // in float and double"): double then walks the very coordinates float
+      // walks, so a pixel centre that lies exactly in a face does so in both
+      // and the tie rule decides it alike; where the double position is a
+      // hair off a centre that float rounds onto it, the two would decide a
+      // silhouette pixel differently.
+      out[4 * i + 0] = Real(float(p.x));
+      out[4 * i + 1] = Real(float(p.y));
+      out[4 * i + 2] = Real(float(p.z));
       out[4 * i + 3] = Real(v.s);
     }
   };

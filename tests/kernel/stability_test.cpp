@@ -61,6 +61,7 @@ TEST_P(Stability, VectorLanesGiveWhatOneRayPerWorkItemGives) {
     EXPECT_EQ(a.counters.terminated_rays, b.counters.terminated_rays) << integrator;
     EXPECT_EQ(a.counters.cheap_pieces, b.counters.cheap_pieces) << integrator;
     EXPECT_EQ(a.counters.exact_pieces, b.counters.exact_pieces) << integrator;
+    EXPECT_EQ(a.counters.error_bound, b.counters.error_bound) << integrator;
   }
 }
 
@@ -123,6 +124,42 @@ TEST_P(Stability, CullingKeepsThePicture) {
 INSTANTIATE_TEST_SUITE_P(Cases, Stability, ::testing::Range<size_t>(0, stability::cases().size()),
                          [](const ::testing::TestParamInfo<size_t>& param) {
                            std::string n = stability::cases()[param.param].name;
+                           for (char& ch : n)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return n;
+                         });
+
+// Silhouettes in the stability suite: CAD-like parts with round dimensions
+// at axis-aligned views, pixel centres exactly in their side faces; the
+// opencl backend (lanes and one ray per work-item, one and two devices,
+// several regular tilings) covers exactly the reference's pixels, every
+// pixel within the tolerance (docs/algorithms.md, "Coverage in float and
+// double").
+class StabilitySilhouette : public ::testing::TestWithParam<size_t> {};
+
+TEST_P(StabilitySilhouette, OpenClCoversTheReferencePixels) {
+  const Case c = stability::silhouette_cases()[GetParam()];
+  SCOPED_TRACE(c.name);
+  const TetMesh mesh = c.mesh();
+  auto ref = make_reference_backend(2);
+  const FrameResult r = stability::silhouette_reference(*ref, c, mesh);
+  ASSERT_GT(r.counters.rays, 100);
+  OpenClOptions o;
+  o.devices = 2;
+  auto lanes = make_opencl_backend(o);
+  o.devices = 1;
+  o.vector_lanes = false;
+  auto single = make_opencl_backend(o);
+  for (const int tiles : {1, 4, 7}) {
+    stability::expect_same_coverage(*lanes, c, mesh, r, tiles);
+    stability::expect_same_coverage(*single, c, mesh, r, tiles);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Parts, StabilitySilhouette,
+                         ::testing::Range<size_t>(0, stability::silhouette_cases().size()),
+                         [](const ::testing::TestParamInfo<size_t>& param) {
+                           std::string n = stability::silhouette_cases()[param.param].name;
                            for (char& ch : n)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return n;

@@ -45,6 +45,78 @@ TetMesh sliver_block(double thickness) {
 
 }  // namespace
 
+TetMesh cad_part(Part part, double cell, double x0) {
+  // the outline in cells, from (x0, 0, 0) mm: a plate 20 x 12 x 2, a bracket 20 x 12 x 2 with a
+  // 12 x 8 notch out of one corner (an L seen from above), a box 8 x 6 x 4
+  const int nx = part == Part::Box ? 8 : 20, ny = part == Part::Box ? 6 : 12,
+            nz = part == Part::Box ? 4 : 2;
+  auto solid = [&](int i, int j) {
+    if (part == Part::Bracket) return !(i >= 8 && j >= 4);
+    if (part == Part::Plate) {  // two bores of radius 2.5 cells and a notch
+      for (const double cx : {5.0, 15.0}) {
+        const double dx = i + 0.5 - cx, dy = j + 0.5 - 6.0;
+        if (dx * dx + dy * dy < 2.5 * 2.5) return false;
+      }
+      return !(i >= 9 && i < 11 && j < 3);
+    }
+    return true;
+  };
+  RawMesh m;
+  m.source = "cad part";
+  auto id = [&](int i, int j, int k) { return int32_t(i + (nx + 1) * (j + (ny + 1) * k)); };
+  for (int k = 0; k <= nz; ++k)
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) {
+        const double x = x0 + i * cell, y = j * cell, z = k * cell;
+        m.add_vertex(float(x), float(y), float(z),
+                     float(0.5 + 0.4 * std::sin(0.3 * i + 0.2 * j) * std::cos(0.5 * k)));
+      }
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        if (solid(i, j))
+          m.add_hexahedron({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k),
+                            id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1),
+                            id(i, j + 1, k + 1)});
+  // the unused vertices of the removed cells stay: build_mesh keeps them unreferenced
+  return build_mesh(m);
+}
+
+std::vector<Case> silhouette_cases() {
+  std::vector<Case> c;
+  // Decimal dimensions (0.3 mm is no float) from a decimal origin: a face's
+  // screen position is then a hair off a pixel centre in double where float
+  // rounds it onto the centre (plate 0.3 mm at 78 pixels: 60 silhouette
+  // pixels differed before the screen positions were shared); binary ones
+  // (2.5 mm) land exactly on centres in both.
+  const struct {
+    const char* name;
+    Part part;
+    double cell, x0;
+  } parts[] = {
+      {"box 10 mm", Part::Box, 10, 0},           {"box 1.2 mm", Part::Box, 1.2, 3.3},
+      {"bracket 5 mm", Part::Bracket, 5, 0},     {"bracket 0.3 mm", Part::Bracket, 0.3, 10.1},
+      {"plate 2.5 mm", Part::Plate, 2.5, 0},     {"plate 0.3 mm", Part::Plate, 0.3, 10.1},
+      {"plate 2.54 mm", Part::Plate, 2.54, 12.7}};
+  const struct {
+    const char* name;
+    ViewAngles angles;
+  } views[] = {{"0,0,0", {0, 0, 0}}, {"90,0,0", {90, 0, 0}}, {"0,90,0", {0, 90, 0}}};
+  for (const auto& p : parts)
+    for (const auto& v : views)
+      for (const int size : {78, 99}) {
+        const Part part = p.part;
+        const double cell = p.cell, x0 = p.x0;
+        Case k{std::string(p.name) + " at " + v.name + " " + std::to_string(size),
+               "pixel centres in axis-aligned side faces (silhouettes)",
+               [part, cell, x0] { return cad_part(part, cell, x0); }, v.angles};
+        k.density = 0.2 / cell;  // optical depth of the part ~ a few, whatever its size
+        k.size = size;
+        c.push_back(k);
+      }
+  return c;
+}
+
 std::vector<Case> cases() {
   std::vector<Case> c;
   c.push_back({"cube 0 deg",

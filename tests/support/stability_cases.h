@@ -24,6 +24,17 @@ struct Case {
 
 std::vector<Case> cases();
 
+// CAD-like parts with round dimensions and axis-aligned faces (millimetres):
+// a box, an L-bracket, a plate with (staircase) bores and a notch, `cell`
+// the grid spacing and x0 the left face: the faces lie on round decimal
+// coordinates.  At
+// axis-aligned views pixel centres lie exactly in their side faces.
+enum class Part { Box, Bracket, Plate };
+TetMesh cad_part(Part part, double cell, double x0);
+
+// The silhouette cases: each part at the three axis-aligned views.
+std::vector<Case> silhouette_cases();
+
 // Renders the case with a backend and method; fills spec from the case.
 FrameResult render_case(Backend& backend, const Case& c, const TetMesh& mesh, int integrator,
                         int traversal, Precision precision);
