@@ -227,6 +227,51 @@ TEST(Cli, BadOptionsExitTwo) {
   EXPECT_EQ(run_pray("render --help").exit_code, 0);
 }
 
+// --tolerance E as the one knob (docs/accuracy.md, "The per-pixel
+// tolerance"): alone it picks float, or double below float's rounding, and a
+// cut-off of E / 10, and the summary line says so; stats.json reports the
+// largest pixel bound reached, within E; a cut-off that would spend the whole
+// budget is refused with one line.
+TEST(Cli, ToleranceAloneChoosesPrecisionAndCutOff) {
+  const std::string dir = test::temp_dir("cli-tolerance");
+  const auto coarse = run_pray(
+      "render --scene shell:8 --tf bands --backend cpu --size 32 "
+      "--tolerance 1e-2 --stats " +
+      dir + "/a.json");
+  ASSERT_EQ(coarse.exit_code, 0) << coarse.err;
+  EXPECT_NE(coarse.err.find("every pixel within 0.01: float"), std::string::npos) << coarse.err;
+  EXPECT_NE(coarse.err.find("cut-off 0.001 (E/10)"), std::string::npos) << coarse.err;
+  const auto a = nlohmann::json::parse(test::read_file(dir + "/a.json"));
+  EXPECT_EQ(a["config"]["precision"], "float");
+  EXPECT_DOUBLE_EQ(a["config"]["cutoff"].get<double>(), 1e-3);
+  const double bound = a["frames"][0]["pixel_error_bound"].get<double>();
+  EXPECT_GT(bound, 0);
+  EXPECT_LE(bound, 1e-2);
+  const auto fine = run_pray(
+      "render --scene shell:8 --backend cpu --size 32 --tolerance 1e-6 "
+      "--stats " +
+      dir + "/b.json");
+  ASSERT_EQ(fine.exit_code, 0) << fine.err;
+  EXPECT_NE(fine.err.find("double, float's rounding is not under it"), std::string::npos)
+      << fine.err;
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/b.json"))["config"]["precision"],
+            "double");
+  // precision given: kept; integrator without a bound: null
+  const auto given = run_pray(
+      "render --scene shell:8 --backend cpu --size 32 --tolerance 1e-6 "
+      "--precision float --integrator constant --quiet --stats " +
+      dir + "/c.json");
+  ASSERT_EQ(given.exit_code, 0) << given.err;
+  const auto c = nlohmann::json::parse(test::read_file(dir + "/c.json"));
+  EXPECT_EQ(c["config"]["precision"], "float");
+  EXPECT_TRUE(c["frames"][0]["pixel_error_bound"].is_null());
+  const auto refused =
+      run_pray("render --scene shell:8 --size 32 --tolerance 1e-3 --cutoff 2e-3 --quiet");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_EQ(line_count(refused.err), 1) << refused.err;
+  EXPECT_NE(refused.err.find("--cutoff"), std::string::npos) << refused.err;
+}
+
 // Device speeds in the LPT (section 4.1.2): given ones share the work by
 // speed; measured ones are each device's throughput in the frame before
 // (the measured cost of its tiles a millisecond), so a frame's shares
