@@ -330,7 +330,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
        * tolerance; constant: the hinted piece holds the mid-scalar */
       const int empty = !(len > 0.0f); /* pray_integrate_pieces does nothing */
       const int piece_ok = adaptive ? empty | ((lo <= sf) & (sf < hi) & (lo <= so) & (so < hi) &
-                                               (spent <= tolerance * (1.0f - t_new)))
+                                               (spent <= tolerance * (1.0f - 0.5f * t_new)))
                                     : (lo <= sm) & (sm < hi);
       const int seg_ok = in_range & (hint == piece) & piece_ok;
       const int ok = walk_ok & seg_ok;

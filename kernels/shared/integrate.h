@@ -62,8 +62,8 @@ typedef struct PRAY_FN(PrayOptics) {
   int substeps;   /* linear:k */
   /* auto: the integration's share of the pixel's error budget, E minus the
    * cut-off's share (host: FrameContext::integration_budget): a piece may
-   * take a cheap rule while the bound spent stays within tolerance times the
-   * opacity so far (pray_within_budget) */
+   * take a cheap rule while the bound spent stays within the budget so far,
+   * half of it plus half times the opacity (pray_within_budget) */
   PRAY_REAL tolerance;
   PRAY_GLOBAL const float* table; /* preintegrated: n x n x (r, g, b, mean a) */
   int table_n;
@@ -203,15 +203,16 @@ PRAY_HOT PRAY_REAL PRAY_FN(pray_colour_span)(const PRAY_FN(PrayRgba) * d) {
 }
 
 /* The per-pixel budget (docs/accuracy.md, "The per-pixel tolerance"): a
- * piece that leaves the transmittance at t_new may spend up to
- * tolerance (1 - t_new) in all, with spent the pixel's bound after it (its
- * bound so far plus the piece's own times the transmittance in front of it).
- * Then the invariant err <= tolerance (1 - T) holds along the whole ray:
- * unspent budget of faint or exact pieces carries on, and the sum of all
- * the pieces' weighted bounds is at most tolerance (1 - T_end) <= tolerance. */
+ * piece that leaves the transmittance at t_new may bring the pixel's bound
+ * (spent: its bound so far plus the piece's own times the transmittance in
+ * front of it) up to tolerance (1 - t_new / 2): half the budget at once,
+ * the other half as the ray's opacity grows.  Then err <= tolerance
+ * (1 - T / 2) <= tolerance all along the ray, whatever follows: unspent
+ * budget of faint or exact pieces carries on; a thin ray, whose opacity
+ * never grows, still has half of it. */
 PRAY_HOT int PRAY_FN(pray_within_budget)(const PRAY_FN(PrayOptics) * o, PRAY_REAL spent,
                                          PRAY_REAL t_new) {
-  return spent <= o->tolerance * ((PRAY_REAL)1 - t_new);
+  return spent <= o->tolerance * ((PRAY_REAL)1 - (PRAY_REAL)0.5 * t_new);
 }
 
 /* The midpoint rule's small-depth moment l (|da| + a^2 l) / 12 of a piece of

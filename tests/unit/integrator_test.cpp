@@ -336,7 +336,7 @@ TEST(Integrator, AutoModelsNoMoreThanTheSceneNeeds) {
 // each where its bound fits the budget, and the closed form beyond.
 // Colour ramp 0 -> 1 over the piece (dc = 1) and transmittance 1 in front,
 // so the colour is F - t1 and each rung's error is its error of F; the
-// budget of a lone piece is the tolerance times its opacity 1 - t1
+// budget of a lone piece is the tolerance times 1 - t1 / 2
 // (pray_within_budget).
 TEST(Integrator, AutoTakesTheCheapRungsBeforeTheClosedForm) {
   km::PrayOptics_d o{};
@@ -349,8 +349,8 @@ TEST(Integrator, AutoTakesTheCheapRungsBeforeTheClosedForm) {
     km::pray_integrate_segment_d(&acc, &o, len, 0.0, 1.0);
     return acc;
   };
-  // constant extinction 2: at l = 0.1 (alpha 0.2, beta 0, opacity 0.18) the
-  // midpoint bound l^2 / 3 = 3.3e-3 misses the budget 1.8e-4, the corrected
+  // constant extinction 2: at l = 0.1 (alpha 0.2, beta 0, t1 0.82) the
+  // midpoint bound l^2 / 3 = 3.3e-3 misses the budget 5.9e-4, the corrected
   // rule's 0.2^6 / 30240 = 2.1e-9 meets it
   const std::vector<float> flat = pack_transfer_table({0, 0, 0, 0, 2, 1, 1, 1, 1, 2});
   const auto corrected = run(flat, PRAY_INTEGRATOR_AUTO, 0.1);
@@ -360,15 +360,15 @@ TEST(Integrator, AutoTakesTheCheapRungsBeforeTheClosedForm) {
   EXPECT_EQ(corrected.exact_pieces, 0u);
   EXPECT_LT(std::fabs(corrected.r - exact.r), 2.2e-9);
   EXPECT_NEAR(corrected.t, exact.t, 1e-15);  // optical depth exact anyway
-  // extinction 0 -> 20, l = 0.1 (alpha = beta = 2, t6 = 1384, opacity 0.63):
-  // at tolerance 1.2e-3 (budget 7.6e-4) the corrected bound
-  // 1384 / 30240 = 0.046 misses, the halves' 1384 / 1935360 = 7.2e-4 meets
+  // extinction 0 -> 20, l = 0.1 (alpha = beta = 2, t6 = 1384, t1 0.37): the
+  // corrected bound 1384 / 30240 = 0.046 misses the budget 8.2e-4, the
+  // halves' 1384 / 1935360 = 7.2e-4 meets it
   const std::vector<float> steep = pack_transfer_table({0, 0, 0, 0, 0, 1, 1, 1, 1, 20});
-  o.tolerance = 1.2e-3;
   const auto halves = run(steep, PRAY_INTEGRATOR_AUTO, 0.1);
+  o.tolerance = 8e-4;
+  EXPECT_EQ(run(steep, PRAY_INTEGRATOR_AUTO, 0.1).exact_pieces, 1u);  // budget 6.5e-4: closed
   o.tolerance = 1e-3;
-  EXPECT_EQ(run(steep, PRAY_INTEGRATOR_AUTO, 0.1).exact_pieces, 1u);  // budget 6.3e-4: closed
-  const double t1 = std::exp(-1.0);                                   // A = 0, B = 1
+  const double t1 = std::exp(-1.0);  // A = 0, B = 1
   EXPECT_EQ(halves.cheap_pieces, 1u);
   EXPECT_EQ(halves.exact_pieces, 0u);
   EXPECT_NEAR(halves.r, km::pray_mean_transmittance_halves_d(0, 1, t1) - t1, 1e-15);

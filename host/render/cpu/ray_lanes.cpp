@@ -470,7 +470,8 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     if (adaptive) {  // pray_record_piece's budget (pray_within_budget)
       const MF holds = hn::And(hn::And(lo <= sf, sf < hi), hn::And(lo <= so, so < hi));
       spent = hn::Load(df, st.err + o) + acc_t * dc * host_fmin(hn::Set(df, 0.5f), moment);
-      const MF bound = spent <= hn::Set(df, f.optics->tolerance) * (hn::Set(df, 1.0f) - t_new);
+      const MF bound = spent <= hn::Set(df, f.optics->tolerance) *
+                                    (hn::Set(df, 1.0f) - hn::Set(df, 0.5f) * t_new);
       piece_ok = hn::Or(empty, hn::And(holds, bound));
     } else {
       piece_ok = hn::And(lo <= sm, sm < hi);
