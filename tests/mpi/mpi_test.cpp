@@ -2,7 +2,9 @@
 // ranks without tiles, broadcast meshes, failing and hanging ranks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -222,6 +224,76 @@ TEST(Mpi, CountersOfEveryRankAreSummed) {
                 one["integration"]["midpoint_pieces"].get<int64_t>(),
             0);
   EXPECT_EQ(one["integration"], two["integration"]);
+}
+
+// A plate with two staircase bores in decimal dimensions (0.3 mm cells from
+// x = 10.1 mm) as .off text: its side faces lie a hair off pixel centres in
+// double where float rounds them onto the centres (docs/algorithms.md,
+// "Coverage in float and double").  Each cell a Kuhn split into 6 tets.
+std::string decimal_plate_off() {
+  const int nx = 20, ny = 12, nz = 2;
+  auto solid = [](int i, int j) {
+    for (const double cx : {5.0, 15.0}) {
+      const double dx = i + 0.5 - cx, dy = j + 0.5 - 6.0;
+      if (dx * dx + dy * dy < 6.25) return false;
+    }
+    return true;
+  };
+  auto id = [&](int i, int j, int k) { return i + (nx + 1) * (j + (ny + 1) * k); };
+  std::string verts, tets;
+  int ntets = 0;
+  for (int k = 0; k <= nz; ++k)
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i)
+        verts += std::to_string(10.1 + 0.3 * i) + " " + std::to_string(0.3 * j) + " " +
+                 std::to_string(0.3 * k) + " " + std::to_string(0.05 * (i + j + k)) + "\n";
+  const int paths[6][3] = {{1, 2, 4}, {1, 4, 2}, {2, 1, 4}, {2, 4, 1}, {4, 1, 2}, {4, 2, 1}};
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        if (!solid(i, j)) continue;
+        for (const auto& path : paths) {
+          int corner = 0;
+          tets += std::to_string(id(i, j, k));
+          for (const int step : path) {
+            corner |= step;
+            tets += " " + std::to_string(
+                              id(i + (corner & 1), j + (corner >> 1 & 1), k + (corner >> 2 & 1)));
+          }
+          tets += "\n";
+          ++ntets;
+        }
+      }
+  return std::to_string((nx + 1) * (ny + 1) * (nz + 1)) + " " + std::to_string(ntets) + "\n" +
+         verts + tets;
+}
+
+// Silhouettes under np: the default (float) on 2 ranks with 2 devices each
+// and regular tiles covers the reference's rays exactly, every pixel within
+// the default tolerance, at the three axis-aligned views.
+TEST(Mpi, SilhouettesCoverTheReferencePixelsOnAnyRanks) {
+  const std::string dir = test::temp_dir("mpi-silhouette");
+  const std::string mesh = test::write_file(dir + "/plate.off", decimal_plate_off());
+  for (const char* rot : {"0,0,0", "90,0,0", "0,90,0"}) {
+    const std::string common = " render --mesh " + mesh + " --rotate " + rot +
+                               " --size 78 --density 0.7 --quiet --cull off";
+    ASSERT_EQ(sh(pray_bin() + common + " --backend reference --out " + dir + "/r.exr --stats " +
+                 dir + "/r.json")
+                  .exit_code,
+              0);
+    ASSERT_EQ(sh(mpirun(2) + pray_bin() + common + " --devices 2 --tiles regular:5 --out " + dir +
+                 "/m.exr --stats " + dir + "/m.json")
+                  .exit_code,
+              0);
+    const auto r = nlohmann::json::parse(test::read_file(dir + "/r.json"));
+    const auto m = nlohmann::json::parse(test::read_file(dir + "/m.json"));
+    EXPECT_EQ(m["frames"][0]["rays"], r["frames"][0]["rays"]) << rot;
+    const Image a = read_image(dir + "/m.exr"), b = read_image(dir + "/r.exr");
+    double worst = 0;
+    for (size_t i = 0; i < a.rgba.size(); ++i)
+      worst = std::max(worst, double(std::fabs(a.rgba[i] - b.rgba[i])));
+    EXPECT_LE(worst, 1e-3) << rot;
+  }
 }
 
 }  // namespace
