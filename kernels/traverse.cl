@@ -137,8 +137,8 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
  *
  * The vector step (phase A) is pray_ray_step and, for these integrators,
  * the segment's integration when it is the common case: a consistent exit, a finite segment, one
- * transfer-function piece whose midpoint bound meets the tolerance or an empty segment (auto), or
- * the hinted piece (constant), e^-x in range.  It computes what they compute, in the same order,
+ * transfer-function piece whose midpoint bound fits the pixel's budget or an empty segment (auto),
+ * or the hinted piece (constant), e^-x in range.  It computes what they compute, in the same order,
  * so a lane it commits is bitwise where the scalar code would be.  A step whose walk is the common
  * case but whose segment is not (a crossing of a control point, a slower rung, e^-x out
  * of range) is committed and phase B integrates its segment with pray_integrate_segment; any other
@@ -326,8 +326,8 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
           on & (cur_steps < step_cap) & (r0 | r1 | r2) & isfinite(len) & isfinite(so);
       /* auto (pray_integrate_pieces): nothing for an empty segment, else the
        * hinted piece holds both ends (pray_piece_cached finds that piece for
-       * s_in, from the cache or the hint) and the midpoint bound meets the
-       * tolerance; constant: the hinted piece holds the mid-scalar */
+       * s_in, from the cache or the hint) and the midpoint bound fits the
+       * pixel's budget (pray_within_budget); constant: the hinted piece holds the mid-scalar */
       const int empty = !(len > 0.0f); /* pray_integrate_pieces does nothing */
       const int piece_ok = adaptive ? empty | ((lo <= sf) & (sf < hi) & (lo <= so) & (so < hi) &
                                                (spent <= tolerance * (1.0f - 0.5f * t_new)))
