@@ -8,7 +8,8 @@
  * entry list by its length, the walk by step_cap (a lost ray, never a hang).
  * pray_traverse_lanes (below) does the same for 8 pixels per work-item, the
  * common step as vector code; the host picks it on CPU devices for float, the
- * watertight walk and the constant or auto integrator. */
+ * watertight walk, the constant or auto integrator and a parallel camera
+ * (perspective walks one ray a work-item). */
 /* The prelude first, then the types, then the maths. */
 /* clang-format off */
 #include "shared/cl_prelude.h"
@@ -73,7 +74,8 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
     __global const int* offsets, __global int* entry_face, __global PRAY_REAL* entry_depth,
     __global float* out_rgba, __global uint* out_steps, __global float* out_path,
     __global uchar* out_status, __global int* out_entry, __global uint* piece_counts, int capacity,
-    __global const float* cell_s) {
+    __global const float* cell_s, int perspective, PRAY_REAL lens_origin_x, PRAY_REAL lens_origin_y,
+    PRAY_REAL lens_inv_focal, PRAY_REAL lens_depth_scale) {
   int p = get_global_id(0);
   int t, local_index, w, col, row, begin, end, steps = 0;
   int4 r;
@@ -82,6 +84,12 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
   PRAY_FN(PrayAccum) acc = PRAY_FN(pray_accum_init)();
   const PRAY_FN(PrayOptics) optics =
       pray_kernel_optics(tf, tf_n, integrator, substeps, tolerance, table, table_n);
+  PRAY_FN(PrayLens) lens;
+  lens.perspective = perspective;
+  lens.origin_x = lens_origin_x;
+  lens.origin_y = lens_origin_y;
+  lens.inv_focal = lens_inv_focal;
+  lens.depth_scale = lens_depth_scale;
   if (p >= n_pixels) return;
   /* the tile holding batch pixel p: every tile starts on a work-group and is
    * padded to whole work-groups (the host's group_tile) */
@@ -97,8 +105,8 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
   if (end > begin)
     status = PRAY_FN(pray_trace_ray)(tets, sv, cell_s, entry_face + begin, end - begin,
                                      (PRAY_REAL)col + (PRAY_REAL)0.5,
-                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics, traversal,
-                                     cutoff, step_cap, &acc, &steps, &path);
+                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics, &lens,
+                                     traversal, cutoff, step_cap, &acc, &steps, &path);
   /* One pair of counters per work-group: a work-group runs on one core, so
    * its atomics never bounce a cache line between cores (one pair for the
    * whole batch cost two contended atomics per pixel); the host sums them. */

@@ -47,8 +47,20 @@ int main(int argc, char** argv) {
   render->add_option("--width", ro.width, "image width");
   render->add_option("--height", ro.height, "image height");
   render->add_option("--rotate", rotate, "RX,RY,RZ in degrees, P.Rx.Ry.Rz (eq. 3.4)");
+  CameraOptionText camera;
+  render->add_option("--camera", camera.file,
+                     "ParaView camera file (.pvcc, \"Save Camera\"); replaces the fitted view");
+  render->add_option("--camera-position", camera.position, "X,Y,Z of the eye (vtkCamera)");
+  render->add_option("--camera-focal-point", camera.focal_point,
+                     "X,Y,Z the view looks at (default: the bounds' centre)");
+  render->add_option("--camera-view-up", camera.view_up, "X,Y,Z up direction (default 0,1,0)");
+  render->add_option("--camera-view-angle", camera.view_angle,
+                     "perspective: vertical full angle in degrees (default 30)");
+  render->add_option("--camera-parallel-scale", camera.parallel_scale,
+                     "parallel projection: half the view's height in world units");
   render->add_option("--frames", ro.frames, "frames of the animation path");
-  render->add_option("--stride", ro.stride, "degrees added to RY per frame");
+  render->add_option("--stride", ro.stride,
+                     "degrees added to RY per frame (with a camera: orbit about view up)");
   render->add_option("--tf", ro.tf,
                      "transfer function preset (grey, rainbow, fire, bands) or file");
   render->add_option("--density", ro.density, "extinction scale");
@@ -136,6 +148,7 @@ int main(int argc, char** argv) {
       }
       if (!range.empty()) parse_range(range, ro);
       ro.rotate = parse_angles(rotate);
+      parse_camera_options(camera, ro);
       ro.background = parse_colour(background);
       ro.backend = kBackendChoices.parse(backend);
       ro.variant = kVariantChoices.parse(variant);

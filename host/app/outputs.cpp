@@ -62,6 +62,7 @@ void check_outputs(const RenderOptions& o) {
       input("--mesh", fs::path(o.mesh_path).replace_extension(ext == ".node" ? ".ele" : ".node"));
   }
   if (!is_transfer_function_preset(o.tf)) input("--tf", o.tf);
+  if (!o.camera_file.empty()) input("--camera", o.camera_file);
 
   if (!o.out.empty()) {
     const bool numbered = o.frames > 1;

@@ -142,8 +142,26 @@ struct Setup {
   std::unique_ptr<Backend> backend;
   PathChoice path;  // how the backend was chosen (its rates when raced); backend moved out
   FrameContext ctx;
+  ViewCamera view;  // with a camera (--camera*): frame 0's, resolved for the mesh
   double load_ms = 0;
 };
+
+// Frame f's camera: the fit at --rotate plus f strides about y (eq. 3.4), or
+// the explicit camera orbited f strides about its view up (the eye checked in
+// front of the mesh for perspective).  `view`, when given, gets the latter's
+// vtkCamera.
+Camera frame_camera(const RenderOptions& o, const Setup& s, int f, ViewCamera* view = nullptr) {
+  if (!o.camera.any()) {
+    const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
+    return fit_camera(s.mesh, angles, o.width, o.height);
+  }
+  const ViewCamera v = orbit(s.view, f * o.stride);
+  Camera c = view_camera(v, o.width, o.height);
+  c.angles = {0, f * o.stride, 0};  // stats.json: the orbit so far
+  require_in_front(s.ctx.mesh ? *s.ctx.mesh : s.mesh, c);
+  if (view) *view = v;
+  return c;
+}
 
 // Loads and builds the mesh, refusing before each step what cannot fit in
 // memory (host/util/memory.h; load_mesh_file checks the file and its parse).
@@ -207,7 +225,13 @@ void prepare(const RenderOptions& o, Setup& s) {
     s.walked = cull_invisible(s.mesh, s.ctx, s.cull);
     s.ctx.mesh = &s.walked;
   }
-  s.ctx.camera = fit_camera(s.mesh, o.rotate, o.width, o.height);
+  if (o.camera.any()) {
+    s.view = resolve_camera(o.camera, s.mesh, o.width, o.height);
+    // every frame's eye before any work (a time series' later meshes are
+    // checked as they come)
+    for (int f = 0; f < o.frames; ++f) frame_camera(o, s, f);
+  }
+  s.ctx.camera = frame_camera(o, s, 0);
   s.path = select_backend(o, s.ctx);
   s.backend = std::move(s.path.backend);
 }
@@ -267,7 +291,9 @@ std::vector<double> measured_weights(const FramePlan& plan, const FrameObservati
 // The depths only when the planner will warp (it balances several devices).
 MeasuredFrame measured(const FrameBuffers& b, const FrameContext& ctx, bool warp,
                        std::vector<float>& depth) {
-  if (!warp) return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
+  // The warp is affine: a perspective frame's estimate stays where it was.
+  if (!warp || ctx.camera.perspective)
+    return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
   entry_depths(*ctx.mesh, ctx.camera, b.entry, depth);
   return {b.image.width,   b.image.height, b.steps.data(), b.path.data(),
           b.status.data(), &ctx.camera,    depth.data()};
@@ -445,8 +471,8 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     const auto t_frame = Clock::now();
     nlohmann::json series_stats;
     if (series) series_stats = next_series_mesh(o, setup, *series, f);
-    const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
-    ctx.camera = fit_camera(setup.mesh, angles, o.width, o.height);
+    ViewCamera view;
+    ctx.camera = frame_camera(o, setup, f, &view);
 
     const FramePlan& plan =
         planner.plan(o.width, o.height, executor.devices(), weights, &ctx.camera);
@@ -462,10 +488,11 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
 
     const auto t_observe = Clock::now();
     const FrameObservation seen =
-        planner.observe(measured(buffers, ctx, warp, entry_depth), ctx.camera.scale);
+        planner.observe(measured(buffers, ctx, warp, entry_depth), ctx.camera.pixels_per_unit());
     if (o.device_weights == DeviceWeighting::Measured)
       weights = measured_weights(plan, seen, counters);
     FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);
+    if (o.camera.any()) fs.extra["camera"] = camera_json(view);
     fs.extra["observe_ms"] = ms_since(t_observe);
     fs.times.total = ms_since(t_frame);
     if (series) fs.extra["series"] = series_stats;

@@ -7,6 +7,7 @@
 
 #include "util/error.h"
 #include "util/text_reader.h"
+#include "view/camera_file.h"
 
 namespace pray {
 namespace {
@@ -187,6 +188,60 @@ void parse_range(const std::string& text, RenderOptions& o) {
   o.range_lo = lo, o.range_hi = hi;
 }
 
+void parse_camera_options(const CameraOptionText& t, RenderOptions& o) {
+  CameraRequest c;
+  if (!t.file.empty()) {
+    o.camera_file = t.file;
+    c = read_camera_file(t.file);
+  }
+  auto vector = [](const char* option, const std::string& text) {
+    const auto v = parse_numbers(option, text, 3);
+    return glm::dvec3(v[0], v[1], v[2]);
+  };
+  auto number = [](const char* option, const std::string& text) {
+    double v = 0;
+    if (!text::parse_real(text, v) || !std::isfinite(v))
+      throw InputError(std::string(option) + ": '" + text + "' is not a number");
+    return v;
+  };
+  if (!t.position.empty())
+    c.values.position = vector("--camera-position", t.position), c.has_position = true;
+  if (!t.focal_point.empty())
+    c.values.focal_point = vector("--camera-focal-point", t.focal_point), c.has_focal_point = true;
+  if (!t.view_up.empty()) {
+    c.values.view_up = vector("--camera-view-up", t.view_up), c.has_view_up = true;
+    if (c.values.view_up == glm::dvec3(0.0))
+      throw InputError("--camera-view-up: the view up vector is zero");
+  }
+  if (!t.view_angle.empty() && !t.parallel_scale.empty())
+    throw InputError(
+        "--camera-view-angle and --camera-parallel-scale: give one (perspective or parallel)");
+  if (!t.view_angle.empty()) {
+    c.values.view_angle = number("--camera-view-angle", t.view_angle);
+    if (!(c.values.view_angle > 0 && c.values.view_angle < 180))
+      throw InputError("--camera-view-angle: must lie in (0, 180) degrees");
+    c.has_view_angle = c.has_parallel = true;
+    c.values.parallel = false;
+  }
+  if (!t.parallel_scale.empty()) {
+    c.values.parallel_scale = number("--camera-parallel-scale", t.parallel_scale);
+    if (!(c.values.parallel_scale > 0)) throw InputError("--camera-parallel-scale: must be > 0");
+    c.has_parallel_scale = c.has_parallel = true;
+    c.values.parallel = true;
+  }
+  o.camera = c;
+}
+
+nlohmann::json camera_json(const ViewCamera& c) {
+  auto v = [](const glm::dvec3& p) { return nlohmann::json{p.x, p.y, p.z}; };
+  return {{"projection", c.parallel ? "parallel" : "perspective"},
+          {"position", v(c.position)},
+          {"focal_point", v(c.focal_point)},
+          {"view_up", v(c.view_up)},
+          {"view_angle", c.view_angle},
+          {"parallel_scale", c.parallel_scale}};
+}
+
 std::string tiles_label(int regular_tiles) {
   return regular_tiles > 0 ? "regular:" + std::to_string(regular_tiles) : "adaptive";
 }
@@ -215,7 +270,29 @@ void validate(RenderOptions& o) {
   if (o.step_cap < 0) throw InputError("--step-cap: must be >= 0");
   if (!(o.timeout > 0)) throw InputError("--timeout: must be > 0 seconds");
   if (!(o.cutoff >= 0 && o.cutoff < 1)) throw InputError("--cutoff: must lie in [0, 1)");
+  if (o.camera.any() && (o.rotate.rx != 0 || o.rotate.ry != 0 || o.rotate.rz != 0))
+    throw InputError(
+        "--rotate: turns the fitted view; with a camera (--camera, --camera-*) give its position "
+        "(--stride orbits it)");
 }
+
+namespace {
+// The camera as asked for: the file and each field given (null: VTK's default
+// or ResetCamera's fit; each frame's resolved camera is in frames[].camera).
+nlohmann::json camera_config_json(const std::string& file, const CameraRequest& c) {
+  using nlohmann::json;
+  if (!c.any()) return nullptr;
+  auto v = [](bool has, const glm::dvec3& p) { return has ? json{p.x, p.y, p.z} : json(nullptr); };
+  return {{"file", file.empty() ? json(nullptr) : json(file)},
+          {"position", v(c.has_position, c.values.position)},
+          {"focal_point", v(c.has_focal_point, c.values.focal_point)},
+          {"view_up", v(c.has_view_up, c.values.view_up)},
+          {"view_angle", c.has_view_angle ? json(c.values.view_angle) : json(nullptr)},
+          {"parallel_scale", c.has_parallel_scale ? json(c.values.parallel_scale) : json(nullptr)},
+          {"projection", c.has_parallel ? json(c.values.parallel ? "parallel" : "perspective")
+                                        : json(c.has_parallel_scale ? "parallel" : "perspective")}};
+}
+}  // namespace
 
 nlohmann::json RenderOptions::config_json(const std::string& backend_used) const {
   using nlohmann::json;
@@ -229,6 +306,7 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
               {"width", width},
               {"height", height},
               {"rotate", {rotate.rx, rotate.ry, rotate.rz}},
+              {"camera", camera_config_json(camera_file, camera)},
               {"frames", frames},
               {"stride", stride},
               {"tf", tf},

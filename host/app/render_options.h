@@ -50,6 +50,10 @@ struct RenderOptions {
   bool repair = false;
   int width = 512, height = 512;
   ViewAngles rotate;
+  // --camera FILE.pvcc and --camera-*: an explicit vtkCamera instead of the
+  // fitted view (the options override the file's fields).
+  std::string camera_file;
+  CameraRequest camera;
   int frames = 1;
   double stride = 2.0;
   std::string tf = "rainbow";
@@ -97,7 +101,17 @@ int parse_tiles(const std::string& text);  // "adaptive" -> 0, "regular:N" -> N
 void parse_device_weights(const std::string& text, RenderOptions& options);
 // --range "LO,HI" (finite, LO < HI) into options.
 void parse_range(const std::string& text, RenderOptions& options);
+// The camera options as given (empty: not given) into options.camera: the
+// file's camera (view/camera_file.h), then each option over it.  A view
+// angle makes the view perspective, a parallel scale parallel; giving both
+// is an error.
+struct CameraOptionText {
+  std::string file, position, focal_point, view_up, view_angle, parallel_scale;
+};
+void parse_camera_options(const CameraOptionText& text, RenderOptions& options);
 void validate(RenderOptions& options);
+// stats.json's record of a vtkCamera.
+nlohmann::json camera_json(const ViewCamera& camera);
 
 // "auto", "linear:4", "preintegrated:256", ... as --integrator takes it.
 std::string integrator_label(const IntegratorConfig& c);

@@ -60,7 +60,15 @@ std::vector<uint8_t> encode_plan(const RankPlan& p) {
   w.u32(kPlanMagic);
   w.i32(p.frame);
   w.u8(p.done ? 1 : 0);
-  w.f64(p.angles.rx), w.f64(p.angles.ry), w.f64(p.angles.rz);
+  const Camera& cam = p.camera;
+  w.f64(cam.angles.rx), w.f64(cam.angles.ry), w.f64(cam.angles.rz);
+  for (int col = 0; col < 3; ++col)
+    for (int row = 0; row < 3; ++row) w.f64(cam.rotation[col][row]);
+  w.f64(cam.center.x), w.f64(cam.center.y), w.f64(cam.center.z);
+  w.f64(cam.scale), w.f64(cam.origin_x), w.f64(cam.origin_y);
+  w.i32(cam.width), w.i32(cam.height);
+  w.u8(cam.perspective ? 1 : 0);
+  w.f64(cam.depth_scale);
   w.u32(uint32_t(p.tiles.size()));
   for (const auto& t : p.tiles) put_tile(w, t);
   w.u32(uint32_t(p.device_tiles.size()));
@@ -83,7 +91,15 @@ RankPlan decode_plan(const uint8_t* data, size_t size) {
   RankPlan p;
   p.frame = r.i32();
   p.done = r.u8() != 0;
-  p.angles.rx = r.f64(), p.angles.ry = r.f64(), p.angles.rz = r.f64();
+  Camera& cam = p.camera;
+  cam.angles.rx = r.f64(), cam.angles.ry = r.f64(), cam.angles.rz = r.f64();
+  for (int col = 0; col < 3; ++col)
+    for (int row = 0; row < 3; ++row) cam.rotation[col][row] = r.f64();
+  cam.center.x = r.f64(), cam.center.y = r.f64(), cam.center.z = r.f64();
+  cam.scale = r.f64(), cam.origin_x = r.f64(), cam.origin_y = r.f64();
+  cam.width = r.i32(), cam.height = r.i32();
+  cam.perspective = r.u8() != 0;
+  cam.depth_scale = r.f64();
   p.tiles.resize(r.count(16));
   for (auto& t : p.tiles) t = get_tile(r);
   p.device_tiles.resize(r.count(4));

@@ -18,8 +18,8 @@ namespace pray {
 
 struct RankPlan {
   int frame = 0;
-  bool done = false;  // no more frames: the leader leaves its loop
-  ViewAngles angles;
+  bool done = false;                           // no more frames: the leader leaves its loop
+  Camera camera;                               // the frame's screen map (view/camera.h)
   std::vector<Tile> tiles;                     // this rank's tiles
   std::vector<std::vector<int>> device_tiles;  // per local device, indices into tiles
   SubQuadtree quadtree;                        // leaves' tile = index into tiles (may be empty)

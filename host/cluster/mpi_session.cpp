@@ -276,7 +276,7 @@ class MasterExecutor final : public FrameExecutor {
     for (int r = 1; r < size; ++r) {
       RankPlan rp;
       rp.frame = frame;
-      rp.angles = ctx.camera.angles;
+      rp.camera = ctx.camera;
       std::vector<int> global;  // global tile index of each local tile
       for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d) {
         std::vector<int> local;
@@ -409,8 +409,10 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
         if (t.x0 < 0 || t.y0 < 0 || t.x1 > options.width || t.y1 > options.height || t.x0 > t.x1 ||
             t.y0 > t.y1)
           throw std::runtime_error("bad plan: a tile outside the frame");
+      if (plan.camera.width != options.width || plan.camera.height != options.height)
+        throw std::runtime_error("bad plan: a camera for another image size");
       maybe_inject_fault(session.rank(), plan.frame);
-      ctx.camera = fit_camera(*ctx.mesh, plan.angles, options.width, options.height);
+      ctx.camera = plan.camera;
       ctx.quadtree = plan.quadtree.nodes.empty() ? nullptr : &plan.quadtree;
       buffers.resize(options.width, options.height);
       RankResult res;

@@ -7,7 +7,8 @@ namespace pray {
 
 FrameResult render_frame(Backend& backend, const TetMesh& mesh, const FrameSpec& spec) {
   FrameContext ctx = make_frame_context(mesh, load_transfer_function(spec.tf), spec);
-  ctx.camera = fit_camera(mesh, spec.angles, spec.width, spec.height);
+  ctx.camera = spec.has_camera ? view_camera(spec.camera, spec.width, spec.height)
+                               : fit_camera(mesh, spec.angles, spec.width, spec.height);
   const auto tiles = regular_tiles(spec.width, spec.height, spec.tiles);
   std::vector<double> costs;
   for (const auto& t : tiles) costs.push_back(double(t.pixels()));

@@ -12,6 +12,10 @@ namespace pray {
 
 struct FrameSpec : FrameSettings {
   ViewAngles angles;
+  // An explicit camera (host/view/camera.h) instead of the fit at `angles`;
+  // its width and height are replaced by the spec's.
+  bool has_camera = false;
+  ViewCamera camera;
   int width = 256, height = 256;
   int tiles = 8;  // regular n x n
   std::string tf = "rainbow";

@@ -44,6 +44,9 @@ struct KernelMath<float> {
   static constexpr auto integrate = &km::pray_integrate_segment_f;
   static constexpr auto tf_eval = &km::pray_tf_eval_f;
   using Optics = km::PrayOptics_f;
+  using Lens = km::PrayLens_f;
+  static constexpr auto lens_ray_scale = &km::pray_lens_ray_scale_f;
+  static constexpr auto lens_segment = &km::pray_lens_segment_f;
 };
 
 template <>
@@ -59,6 +62,9 @@ struct KernelMath<double> {
   static constexpr auto integrate = &km::pray_integrate_segment_d;
   static constexpr auto tf_eval = &km::pray_tf_eval_d;
   using Optics = km::PrayOptics_d;
+  using Lens = km::PrayLens_d;
+  static constexpr auto lens_ray_scale = &km::pray_lens_ray_scale_d;
+  static constexpr auto lens_segment = &km::pray_lens_segment_d;
 };
 
 }  // namespace pray

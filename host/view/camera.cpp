@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
 #include <thread>
 
+#include "util/error.h"
 #include "util/parallel.h"
 
 namespace pray {
@@ -54,6 +57,13 @@ double round_down_bits(double x, int bits) {
   return std::ldexp(std::floor(m * q) / q, e);
 }
 
+// Unit vector, or InputError naming `what` when v is (nearly) zero.
+glm::dvec3 unit(const glm::dvec3& v, const char* what) {
+  const double n = glm::length(v);
+  if (!(n > 0) || !std::isfinite(n)) throw InputError(std::string("camera: ") + what);
+  return v / n;
+}
+
 template <class Real>
 void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out) {
   const size_t n = mesh.vertices.size();
@@ -67,7 +77,8 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
       out[4 * i + 0] = Real(p.x);
       out[4 * i + 1] = Real(p.y);
       out[4 * i + 2] = Real(p.z);
-      out[4 * i + 3] = Real(v.s);
+      // perspective: s w, which is affine in screen space (lens.h)
+      out[4 * i + 3] = camera.perspective ? Real(v.s * p.z) : Real(v.s);
     }
   };
   if (n < 200000 || workers == 1) {
@@ -99,6 +110,107 @@ Camera fit_camera(const TetMesh& mesh, const ViewAngles& angles, int width, int 
   c.origin_x = std::floor(width / 2.0) + 0.5;
   c.origin_y = std::floor(height / 2.0) + 0.5;
   return c;
+}
+
+ViewCamera resolve_camera(const CameraRequest& request, const TetMesh& mesh, int width,
+                          int height) {
+  const ViewCamera& given = request.values;
+  ViewCamera c;  // vtkCamera's defaults
+  if (request.has_view_up) c.view_up = given.view_up;
+  if (request.has_view_angle) c.view_angle = given.view_angle;
+  c.parallel = request.has_parallel ? given.parallel : request.has_parallel_scale;
+  // ResetCamera: the bounds' centre, half their diagonal (1 when empty).
+  const auto mid = mesh.bounds.center();
+  const glm::dvec3 centre{mid[0], mid[1], mid[2]};
+  const glm::dvec3 extent{mesh.bounds.hi[0] - mesh.bounds.lo[0],
+                          mesh.bounds.hi[1] - mesh.bounds.lo[1],
+                          mesh.bounds.hi[2] - mesh.bounds.lo[2]};
+  double radius = glm::length(extent) / 2;
+  if (!(radius > 0)) radius = 0.5;
+  c.focal_point = request.has_focal_point ? given.focal_point : centre;
+  // A portrait image fits the radius across its width (vtkRenderer::ResetCamera).
+  const double aspect = height > 0 ? double(width) / height : 1.0;
+  const double half_angle = aspect >= 1 ? c.view_angle * kDegree / 2
+                                        : std::atan(std::tan(c.view_angle * kDegree / 2) * aspect);
+  c.parallel_scale =
+      request.has_parallel_scale ? given.parallel_scale : radius / std::min(aspect, 1.0);
+  if (request.has_position) {
+    c.position = given.position;
+  } else {
+    // the view direction is kept (vtkCamera's default looks down -z)
+    const double distance = radius / std::sin(half_angle);
+    c.position = c.focal_point + distance * glm::dvec3(0, 0, 1);
+  }
+  const glm::dvec3 back = c.position - c.focal_point;
+  if (!(glm::length(back) > 0))
+    throw InputError("camera: the position and the focal point are the same point");
+  unit(c.view_up, "the view up vector is zero");
+  if (glm::length(glm::cross(unit(back, "no view direction"), unit(c.view_up, "no view up"))) <
+      1e-9)
+    throw InputError("camera: the view up vector is parallel to the view direction");
+  return c;
+}
+
+ViewCamera orbit(const ViewCamera& camera, double degrees) {
+  if (degrees == 0) return camera;
+  // Rodrigues' rotation of the position about the axis view_up through the
+  // focal point, right-handed (vtkCamera::Azimuth).
+  double s, c;
+  sincos_degrees(degrees, s, c);
+  const glm::dvec3 k = unit(camera.view_up, "the view up vector is zero");
+  const glm::dvec3 v = camera.position - camera.focal_point;
+  const glm::dvec3 turned = v * c + glm::cross(k, v) * s + k * glm::dot(k, v) * (1 - c);
+  ViewCamera out = camera;
+  out.position = camera.focal_point + turned;
+  return out;
+}
+
+Camera view_camera(const ViewCamera& v, int width, int height) {
+  Camera c;
+  c.width = width;
+  c.height = height;
+  // vtkCamera's view transform: backward = position - focal point, right =
+  // view up x backward, up = backward x right (view up orthogonalised).
+  const glm::dvec3 back = unit(v.position - v.focal_point, "no view direction");
+  const glm::dvec3 right = unit(glm::cross(v.view_up, back), "view up parallel to the view");
+  const glm::dvec3 up = glm::cross(back, right);
+  c.rotation = glm::dmat3(right, up, back);  // columns
+  c.origin_x = width / 2.0;
+  c.origin_y = height / 2.0;
+  if (v.parallel) {
+    if (!(v.parallel_scale > 0) || !std::isfinite(v.parallel_scale))
+      throw InputError("camera: the parallel scale must be > 0");
+    c.center = v.focal_point;
+    c.scale = height / (2 * v.parallel_scale);
+    return c;
+  }
+  if (!(v.view_angle > 0 && v.view_angle < 180))
+    throw InputError("camera: the view angle must lie in (0, 180) degrees");
+  c.perspective = true;
+  c.center = v.position;
+  c.scale = height / (2 * std::tan(v.view_angle * kDegree / 2));
+  c.depth_scale = glm::length(v.position - v.focal_point);
+  return c;
+}
+
+void require_in_front(const TetMesh& mesh, const Camera& camera) {
+  if (!camera.perspective) return;
+  const glm::dvec3 back = camera.rotation[2];
+  // the nearest vertex must lie a little in front of the eye: a vertex on the
+  // eye plane has no screen position, one behind it a wrong one
+  double nearest = std::numeric_limits<double>::infinity(), far = 0;
+  for (const Vertex& v : mesh.vertices) {
+    const double d = -glm::dot(glm::dvec3(v.x, v.y, v.z) - camera.center, back);
+    nearest = std::min(nearest, d);
+    far = std::max(far, std::fabs(d));
+  }
+  if (mesh.vertices.empty() || nearest > 1e-6 * far) return;
+  std::ostringstream msg;
+  msg << "camera: the eye at (" << camera.center.x << ", " << camera.center.y << ", "
+      << camera.center.z << ") is not in front of the whole mesh (a vertex lies "
+      << (nearest < 0 ? "behind" : "on") << " the eye plane); the eye inside or beside the volume "
+      << "is not rendered: move the camera back";
+  throw InputError(msg.str());
 }
 
 void screen_vertices(const TetMesh& mesh, const Camera& camera, std::vector<float>& out) {

@@ -10,5 +10,6 @@
 #include "tf.h"
 #include "special.h"
 #include "integrate.h"
+#include "lens.h"
 #include "traverse.h"
 /* clang-format on */

@@ -274,18 +274,22 @@ PRAY_INLINE int PRAY_FN(pray_ray_step_plane)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL c
  * until it leaves for the last time, reaches the opacity cut-off
  * (transmittance <= cutoff) or the step cap.  Returns PRAY_RAY_* bits;
  * *steps_out counts tetrahedra traversed, *path_out the world length inside
- * the mesh (the two per-pixel cost measures of the load balancer).
+ * the mesh (the two per-pixel cost measures of the load balancer).  A
+ * perspective lens turns each screen-space segment into its eye-space
+ * length and scalars before it is integrated (lens.h).
  * cell_s, when not null, holds a normalised scalar per tet (cell data): the
  * segment through a tet is then constant at its value instead of the
  * vertices' interpolation (the walk itself is the same). */
 PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
     PRAY_GLOBAL const PrayTet* tets, PRAY_GLOBAL const PRAY_REAL* sv,
     PRAY_GLOBAL const float* cell_s, PRAY_GLOBAL const int* entries, int n_entries, PRAY_REAL px,
-    PRAY_REAL py, const PRAY_FN(PrayOptics) * optics, int traversal, PRAY_REAL cutoff, int step_cap,
-    PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out) {
+    PRAY_REAL py, const PRAY_FN(PrayOptics) * optics, const PRAY_FN(PrayLens) * lens, int traversal,
+    PRAY_REAL cutoff, int step_cap, PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out) {
   unsigned status = 0;
   int steps = 0, e;
   PRAY_REAL path = 0;
+  const PRAY_REAL ray_scale =
+      lens->perspective ? PRAY_FN(pray_lens_ray_scale)(lens, px, py) : (PRAY_REAL)1;
   for (e = 0; e < n_entries; ++e) {
     PRAY_FN(PrayRay) ray;
     int where = PRAY_STEP_INSIDE;
@@ -301,7 +305,8 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
     while (where == PRAY_STEP_INSIDE) {
       PRAY_REAL len, s0, s1;
       int degenerate = 0;
-      const int tet = ray.tet; /* the step's tet (the step moves the ray on) */
+      const int tet = ray.tet;       /* the step's tet (the step moves the ray on) */
+      const PRAY_REAL w0 = ray.z_in; /* and its entry depth */
       if (steps >= step_cap) {
         status |= PRAY_RAY_LOST;
         goto done;
@@ -316,6 +321,7 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
         goto done;
       }
       if (degenerate) status |= PRAY_RAY_DEGENERATE;
+      if (lens->perspective) PRAY_FN(pray_lens_segment)(ray_scale, w0, ray.z_in, &len, &s0, &s1);
       if (!PRAY_ISFINITE(len) || !PRAY_ISFINITE(s1)) {
         status |= PRAY_RAY_LOST;
         goto done;

@@ -37,6 +37,7 @@ TEST_P(StabilitySweep, DefaultMethodLosesNoRayAtAnyView) {
     for (const int size : kSizes) {
       Case c = base;
       c.angles = view;
+      if (c.has_camera) c.camera = orbit(base.camera, view.ry);  // perspective: orbit the eye
       c.size = size;
       SCOPED_TRACE(c.name + " at " + std::to_string(view.rx) + "," + std::to_string(view.ry) + "," +
                    std::to_string(view.rz) + ", " + std::to_string(size) + "^2");

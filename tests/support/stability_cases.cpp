@@ -43,6 +43,19 @@ TetMesh sliver_block(double thickness) {
   return build_mesh(m);
 }
 
+// A perspective case: the eye at `eye` looking at `focal` with view up `up`.
+Case perspective(const std::string& name, const std::string& what, std::function<TetMesh()> mesh,
+                 glm::dvec3 eye, glm::dvec3 focal, glm::dvec3 up, double angle, int size) {
+  Case c{name, what, std::move(mesh), {0, 0, 0}};
+  c.has_camera = true;
+  c.camera.position = eye;
+  c.camera.focal_point = focal;
+  c.camera.view_up = up;
+  c.camera.view_angle = angle;
+  c.size = size;
+  return c;
+}
+
 }  // namespace
 
 std::vector<Case> cases() {
@@ -113,6 +126,23 @@ std::vector<Case> cases() {
                {10, 30, 0},
                "bands",
                6});
+  // Perspective (issue 24): the screen-space walk of kernels/shared/lens.h.
+  c.push_back(perspective(
+      "perspective axis",
+      "the view axis on a pixel centre: a ray through a column of vertices, in two grid planes",
+      [] { return scene("cube:16"); }, {0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 40, 97));
+  c.push_back(perspective(
+      "perspective oblique", "a perspective view from a corner", [] { return scene("cube:16"); },
+      {2.5, 1.9, 3.3}, {0, 0, 0}, {0, 1, 0}, 35, 96));
+  c.push_back(perspective(
+      "perspective wide", "a 110 degree view close to the front face: steep rays at the edges",
+      [] { return scene("cube:8"); }, {0.2, 0.1, 1.6}, {0, 0, 0}, {0, 1, 0}, 110, 96));
+  c.push_back(perspective(
+      "perspective shell hole", "through the hole and the cavity in perspective: re-entries",
+      [] { return scene("shell:16"); }, {0, 0, 3.5}, {0, 0, 0}, {0, 1, 0}, 40, 96));
+  c.push_back(perspective(
+      "perspective post", "the non-convex box seen along its hole", [] { return scene("post:12"); },
+      {0.1, 3.2, 0.15}, {0, 0, 0}, {0, 0, 1}, 45, 96));
   return c;
 }
 
@@ -120,6 +150,8 @@ FrameResult render_case(Backend& backend, const Case& c, const TetMesh& mesh, in
                         int traversal, Precision precision) {
   FrameSpec spec;
   spec.angles = c.angles;
+  spec.has_camera = c.has_camera;
+  spec.camera = c.camera;
   spec.width = spec.height = c.size;
   spec.tiles = 4;
   spec.tf = c.tf;

@@ -20,6 +20,9 @@ struct Case {
   std::string tf = "rainbow";
   double density = 1;
   int size = 96;
+  // An explicit camera (perspective views, issue 24) instead of the fit at `angles`.
+  bool has_camera = false;
+  ViewCamera camera{};
 };
 
 std::vector<Case> cases();

@@ -98,7 +98,13 @@ TEST(SpanCodec, MalformedInputIsRefused) {
 TEST(Messages, PlanResultAndMeshRoundTrip) {
   RankPlan p;
   p.frame = 7;
-  p.angles = {1, 2, 3};
+  p.camera.angles = {1, 2, 3};
+  // every field of the camera travels (a perspective one: the leaders render it as it is)
+  p.camera.rotation = glm::dmat3(0, 0, 1, 1, 0, 0, 0, 1, 0);
+  p.camera.center = {4, 5, 6};
+  p.camera.scale = 7, p.camera.origin_x = 8, p.camera.origin_y = 9;
+  p.camera.width = 16, p.camera.height = 8;
+  p.camera.perspective = true, p.camera.depth_scale = 10;
   p.tiles = {{0, 0, 8, 8}, {8, 0, 16, 8}};
   p.device_tiles = {{1}, {0}, {}};
   p.quadtree.nodes.resize(3);
@@ -110,7 +116,16 @@ TEST(Messages, PlanResultAndMeshRoundTrip) {
   const auto bytes = encode_plan(p);
   const RankPlan q = decode_plan(bytes.data(), bytes.size());
   EXPECT_EQ(q.frame, 7);
-  EXPECT_EQ(q.angles.rz, 3);
+  EXPECT_EQ(q.camera.angles.rz, 3);
+  EXPECT_EQ(q.camera.rotation, p.camera.rotation);
+  EXPECT_EQ(q.camera.center, p.camera.center);
+  EXPECT_EQ(q.camera.scale, 7);
+  EXPECT_EQ(q.camera.origin_x, 8);
+  EXPECT_EQ(q.camera.origin_y, 9);
+  EXPECT_EQ(q.camera.width, 16);
+  EXPECT_EQ(q.camera.height, 8);
+  EXPECT_TRUE(q.camera.perspective);
+  EXPECT_EQ(q.camera.depth_scale, 10);
   EXPECT_EQ(q.device_tiles, p.device_tiles);
   EXPECT_EQ(q.tiles[1].x1, 16);
   EXPECT_EQ(q.quadtree.nodes[0].child[1], 2);

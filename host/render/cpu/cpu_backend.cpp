@@ -51,9 +51,12 @@ class CpuBackend final : public Backend {
     const int traversal = ctx.traversal;
     const Real cutoff = Real(ctx.cutoff);
     const int cap = int(ctx.effective_step_cap());
+    const typename Km::Lens lens = frame_lens<Real>(ctx.camera);
     if constexpr (std::is_same_v<Real, float>) {
-      // The lanes read the vertices' scalars: cell data walks one ray at a time.
-      if (lanes_ && !cell_s && ray_lanes_cover(optics.integrator, traversal)) {
+      // The lanes read the vertices' scalars and walk parallel rays: cell data
+      // and perspective walk one ray at a time.
+      if (lanes_ && !cell_s && !ctx.camera.perspective &&
+          ray_lanes_cover(optics.integrator, traversal)) {
         LaneFrame frame;
         frame.tets = tets;
         frame.optics = &optics;
@@ -74,8 +77,8 @@ class CpuBackend final : public Backend {
                                     typename Km::Accum acc = Km::accum_init();
                                     RayResult<Real> r;
                                     r.status = Km::trace(tets, screen.data(), cell_s, entries,
-                                                         count, px, py, &optics, traversal, cutoff,
-                                                         cap, &acc, &r.steps, &r.path);
+                                                         count, px, py, &optics, &lens, traversal,
+                                                         cutoff, cap, &acc, &r.steps, &r.path);
                                     r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
                                     r.cheap_pieces = acc.cheap_pieces;
                                     r.exact_pieces = acc.exact_pieces;

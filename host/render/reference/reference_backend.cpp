@@ -33,12 +33,14 @@ class ReferenceBackend final : public Backend {
     const ReferenceIntegrator integrator{ctx.tf.data(), ctx.tf_points};
     const int64_t cap = ctx.effective_step_cap();
     constexpr double kCutoff = 1e-12;
+    const km::PrayLens_d lens = frame_lens<double>(ctx.camera);
     render_tiles_on_threads<double>(
         ctx, tiles, device_tiles, out, counters, screen_,
         [&](const int32_t* entries, int count, double px, double py) {
           RayResult<double> r;
           std::array<double, 3> rgb{0, 0, 0};
           double t = 1;
+          const double ray_scale = lens.perspective ? km::pray_lens_ray_scale_d(&lens, px, py) : 1;
           for (int e = 0; e < count && !(r.status & (PRAY_RAY_LOST | PRAY_RAY_TERMINATED)); ++e) {
             km::PrayRay_d ray;
             km::pray_ray_enter_d(&ray, tets, screen_.data(), entries[e], px, py);
@@ -51,8 +53,11 @@ class ReferenceBackend final : public Backend {
               double len, s0, s1;
               int degenerate = 0;
               const int tet = ray.tet;
+              const double w0 = ray.z_in;
               where = km::pray_ray_step_d(&ray, tets, screen_.data(), px, py, &len, &s0, &s1,
                                           &degenerate);
+              if (lens.perspective)  // eye-space length and scalars (lens.h)
+                km::pray_lens_segment_d(ray_scale, w0, ray.z_in, &len, &s0, &s1);
               if (!cell_s.empty()) s0 = s1 = cell_s[size_t(tet)];
               ++r.steps;
               if (degenerate) r.status |= PRAY_RAY_DEGENERATE;
