@@ -75,6 +75,23 @@ TEST(Mpi, ImagesDoNotDependOnRanksOrDevices) {
   }
 }
 
+// An explicit camera (issue 24), perspective and parallel, orbiting over 3
+// frames: the leaders render the master's camera, bitwise the one-process
+// image; with the camera left out of the plan they would fit their own.
+TEST(Mpi, ExplicitCamerasDoNotDependOnRanks) {
+  const std::string dir = test::temp_dir("mpi-camera");
+  for (const char* view : {"--camera-position 1.5,1.2,3.4 --camera-view-angle 35",
+                           "--camera-position 1.5,1.2,3.4 --camera-parallel-scale 1.2"}) {
+    const std::string common = " render --scene shell:12 --size 64 --backend cpu --frames 3 " +
+                               std::string(view) + " --stride 20 --quiet";
+    ASSERT_EQ(sh(pray_bin() + common + " --out " + dir + "/one_%04d.exr").exit_code, 0);
+    const ShellRun r = sh(mpirun(3) + pray_bin() + common + " --out " + dir + "/three_%04d.exr");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* f : {"_0000.exr", "_0002.exr"})
+      expect_same_images(dir + "/one" + f, dir + "/three" + f, std::string(view) + f);
+  }
+}
+
 TEST(Mpi, EightBitOutputAndOpenclAreIdenticalToo) {
   const std::string dir = test::temp_dir("mpi-png");
   const std::string common =
