@@ -142,14 +142,15 @@ struct Setup {
   std::unique_ptr<Backend> backend;
   PathChoice path;  // how the backend was chosen (its rates when raced); backend moved out
   FrameContext ctx;
-  ViewCamera view;  // with a camera (--camera*): frame 0's, resolved for the mesh
+  const TetMesh* base = nullptr;  // what frames walk (walked or mesh) before a near plane
+  TetMesh clipped;                // the frame's part beyond the near plane (render/frame_context.h)
+  ViewCamera view;                // with a camera (--camera*): frame 0's, resolved for the mesh
   double load_ms = 0;
 };
 
 // Frame f's camera: the fit at --rotate plus f strides about y (eq. 3.4), or
-// the explicit camera orbited f strides about its view up (the eye checked in
-// front of the mesh for perspective).  `view`, when given, gets the latter's
-// vtkCamera.
+// the explicit camera orbited f strides about its view up.  `view`, when
+// given, gets the latter's vtkCamera.
 Camera frame_camera(const RenderOptions& o, const Setup& s, int f, ViewCamera* view = nullptr) {
   if (!o.camera.any()) {
     const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
@@ -158,7 +159,6 @@ Camera frame_camera(const RenderOptions& o, const Setup& s, int f, ViewCamera* v
   const ViewCamera v = orbit(s.view, f * o.stride);
   Camera c = view_camera(v, o.width, o.height);
   c.angles = {0, f * o.stride, 0};  // stats.json: the orbit so far
-  require_in_front(s.ctx.mesh ? *s.ctx.mesh : s.mesh, c);
   if (view) *view = v;
   return c;
 }
@@ -225,13 +225,13 @@ void prepare(const RenderOptions& o, Setup& s) {
     s.walked = cull_invisible(s.mesh, s.ctx, s.cull);
     s.ctx.mesh = &s.walked;
   }
+  s.base = s.ctx.mesh;
   if (o.camera.any()) {
     s.view = resolve_camera(o.camera, s.mesh, o.width, o.height);
-    // every frame's eye before any work (a time series' later meshes are
-    // checked as they come)
-    for (int f = 0; f < o.frames; ++f) frame_camera(o, s, f);
+    for (int f = 0; f < o.frames; ++f) frame_camera(o, s, f);  // every frame's, before any work
   }
   s.ctx.camera = frame_camera(o, s, 0);
+  s.ctx.mesh = frame_mesh(*s.base, s.ctx.camera, s.clipped);
   s.path = select_backend(o, s.ctx);
   s.backend = std::move(s.path.backend);
 }
@@ -431,10 +431,14 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
 nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSource& series, int f) {
   const auto t0 = Clock::now();
   const bool built = f > 0 && series.load(size_t(f), setup.mesh);
-  if (built) setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+  if (built) {
+    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+    setup.base = setup.ctx.mesh;
+  }
   if (f > 0 && o.cull) {  // the walked tets follow the scalars (the culling tests them)
     setup.walked = cull_invisible(setup.mesh, setup.ctx, setup.cull);
     setup.ctx.mesh = &setup.walked;
+    setup.base = setup.ctx.mesh;
   }
   if (built) check_frame_memory(o, setup);
   const SeriesFile& file = series.file(size_t(f));
@@ -473,6 +477,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     if (series) series_stats = next_series_mesh(o, setup, *series, f);
     ViewCamera view;
     ctx.camera = frame_camera(o, setup, f, &view);
+    ctx.mesh = frame_mesh(*setup.base, ctx.camera, setup.clipped);
 
     const FramePlan& plan =
         planner.plan(o.width, o.height, executor.devices(), weights, &ctx.camera);
@@ -607,6 +612,7 @@ int run_cluster(RenderOptions& o) {
   co.height = o.height;
   try {
     if (!master) {
+      setup.ctx.mesh = setup.base;  // serve() clips per frame as the master does
       mpi::serve(session, *setup.backend, setup.ctx, co);
       return 0;
     }

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "cluster/messages.h"
+#include "render/frame_context.h"
 #include "util/error.h"
 #include "util/fault.h"
 #include "util/log.h"
@@ -394,6 +395,8 @@ std::unique_ptr<FrameExecutor> make_master_executor(Session& session, Backend& l
 
 void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOptions& options) {
   FrameBuffers buffers;
+  const TetMesh* const base = ctx.mesh;  // a frame may walk its part beyond a near plane
+  TetMesh clipped;
   for (;;) {
     const MPI_Status st = [&] {
       // The master may take long between frames (its own rendering, writing
@@ -413,6 +416,7 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
         throw std::runtime_error("bad plan: a camera for another image size");
       maybe_inject_fault(session.rank(), plan.frame);
       ctx.camera = plan.camera;
+      ctx.mesh = frame_mesh(*base, ctx.camera, clipped);  // as the master's (render_command.cpp)
       ctx.quadtree = plan.quadtree.nodes.empty() ? nullptr : &plan.quadtree;
       buffers.resize(options.width, options.height);
       RankResult res;

@@ -1,5 +1,6 @@
 #include "render/frame_context.h"
 
+#include "mesh/clip.h"
 #include "mesh/submesh.h"
 #include "optics/preintegration.h"
 #include "optics/visibility.h"
@@ -28,6 +29,14 @@ TetMesh visible_submesh(const TetMesh& mesh, const FrameContext& ctx) {
   const int table =
       ctx.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED ? ctx.integrator.table_size : 0;
   return submesh(mesh, visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table)));
+}
+
+const TetMesh* frame_mesh(const TetMesh& mesh, const Camera& camera, TetMesh& clipped) {
+  std::array<double, 3> normal{};
+  double offset = 0;
+  if (!near_plane(mesh, camera, normal, offset)) return &mesh;
+  clipped = clip_mesh(mesh, normal, offset);
+  return &clipped;
 }
 
 }  // namespace pray

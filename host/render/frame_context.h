@@ -30,4 +30,11 @@ FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
 // Built once per transfer function, not per frame.
 TetMesh visible_submesh(const TetMesh& mesh, const FrameContext& ctx);
 
+// The mesh a frame with `camera` walks: `mesh` itself, or, when a
+// perspective eye is inside or near it (view/camera.h near_plane), its part
+// beyond the near plane (mesh/clip.h), built into `clipped`: rays then enter
+// through the cut faces at the near plane (the eye inside the volume, a
+// hole of it included) and the perspective map sees only vertices in front.
+const TetMesh* frame_mesh(const TetMesh& mesh, const Camera& camera, TetMesh& clipped);
+
 }  // namespace pray

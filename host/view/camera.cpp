@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <thread>
 
 #include "util/error.h"
@@ -193,24 +192,34 @@ Camera view_camera(const ViewCamera& v, int width, int height) {
   return c;
 }
 
-void require_in_front(const TetMesh& mesh, const Camera& camera) {
-  if (!camera.perspective) return;
-  const glm::dvec3 back = camera.rotation[2];
-  // the nearest vertex must lie a little in front of the eye: a vertex on the
-  // eye plane has no screen position, one behind it a wrong one
+bool near_plane(const TetMesh& mesh, const Camera& camera, std::array<double, 3>& normal,
+                double& offset) {
+  if (!camera.perspective || mesh.vertices.empty()) return false;
+  const glm::dvec3 forward = -camera.rotation[2];
+  std::vector<double> depth(mesh.vertices.size());
   double nearest = std::numeric_limits<double>::infinity(), far = 0;
-  for (const Vertex& v : mesh.vertices) {
-    const double d = -glm::dot(glm::dvec3(v.x, v.y, v.z) - camera.center, back);
-    nearest = std::min(nearest, d);
-    far = std::max(far, std::fabs(d));
+  for (size_t i = 0; i < depth.size(); ++i) {
+    const Vertex& v = mesh.vertices[i];
+    depth[i] = glm::dot(glm::dvec3(v.x, v.y, v.z) - camera.center, forward);
+    nearest = std::min(nearest, depth[i]);
+    far = std::max(far, depth[i]);
   }
-  if (mesh.vertices.empty() || nearest > 1e-6 * far) return;
-  std::ostringstream msg;
-  msg << "camera: the eye at (" << camera.center.x << ", " << camera.center.y << ", "
-      << camera.center.z << ") is not in front of the whole mesh (a vertex lies "
-      << (nearest < 0 ? "behind" : "on") << " the eye plane); the eye inside or beside the volume "
-      << "is not rendered: move the camera back";
-  throw InputError(msg.str());
+  const double lo = 1e-3 * far;
+  if (!(far > 0) || nearest > lo) return false;  // all in front: no plane
+  // the widest gap between the vertex depths in [lo, 2 lo]: the cut in its middle
+  std::vector<double> within{lo, 2 * lo};
+  for (const double d : depth)
+    if (d > lo && d < 2 * lo) within.push_back(d);
+  std::sort(within.begin(), within.end());
+  double best = 1.5 * lo, gap = -1;
+  for (size_t i = 0; i + 1 < within.size(); ++i)
+    if (within[i + 1] - within[i] > gap) {
+      gap = within[i + 1] - within[i];
+      best = 0.5 * (within[i] + within[i + 1]);
+    }
+  normal = {forward.x, forward.y, forward.z};
+  offset = glm::dot(forward, camera.center) + best;
+  return true;
 }
 
 void screen_vertices(const TetMesh& mesh, const Camera& camera, std::vector<float>& out) {

@@ -7,6 +7,7 @@
 // tiles, faces or backends.
 #pragma once
 
+#include <array>
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -117,11 +118,18 @@ ViewCamera orbit(const ViewCamera& camera, double degrees);
 // clipping range).
 Camera view_camera(const ViewCamera& camera, int width, int height);
 
-// Throws InputError when a perspective camera's eye is not in front of every
-// vertex of the mesh (on or behind the eye plane, where the perspective map
-// of kernels/shared/lens.h has no meaning): the eye inside or beside the
-// volume is not rendered.
-void require_in_front(const TetMesh& mesh, const Camera& camera);
+// The near plane of a perspective camera whose eye is inside or near the
+// mesh: true, with the plane dot(normal, p) = offset (normal the view
+// direction), when a vertex lies less than the near distance in front of the
+// eye (or behind it), where the perspective map of kernels/shared/lens.h
+// has no meaning or loses precision; the frame then walks the mesh's part
+// beyond the plane (mesh/clip.h).  The near distance is 1e-3 of the farthest
+// vertex's (vtkRenderer's NearClippingPlaneTolerance for 24-bit depth),
+// nudged within [1, 2] times that to the middle of the widest gap between
+// vertex depths there, so that the cut passes no vertex closely.  False
+// for parallel views and eyes well in front of the mesh.
+bool near_plane(const TetMesh& mesh, const Camera& camera, std::array<double, 3>& normal,
+                double& offset);
 
 // Screen-space vertices for the kernels: 4 reals per vertex (x, y, z, s);
 // perspective: (x, y, w, s w), the scalar times the depth (lens.h).

@@ -75,13 +75,16 @@ TEST(Mpi, ImagesDoNotDependOnRanksOrDevices) {
   }
 }
 
-// An explicit camera (issue 24), perspective and parallel, orbiting over 3
-// frames: the leaders render the master's camera, bitwise the one-process
-// image; with the camera left out of the plan they would fit their own.
+// An explicit camera (issue 24), perspective, parallel and the eye inside
+// the volume, orbiting over 3 frames: the leaders render the master's camera
+// (and clip by its near plane), bitwise the one-process image; with the
+// camera left out of the plan they would fit their own.
 TEST(Mpi, ExplicitCamerasDoNotDependOnRanks) {
   const std::string dir = test::temp_dir("mpi-camera");
   for (const char* view : {"--camera-position 1.5,1.2,3.4 --camera-view-angle 35",
-                           "--camera-position 1.5,1.2,3.4 --camera-parallel-scale 1.2"}) {
+                           "--camera-position 1.5,1.2,3.4 --camera-parallel-scale 1.2",
+                           "--camera-position 0.05,0.02,0.1 --camera-focal-point 0.6,0.3,-0.4 "
+                           "--camera-view-angle 70"}) {
     const std::string common = " render --scene shell:12 --size 64 --backend cpu --frames 3 " +
                                std::string(view) + " --stride 20 --quiet";
     ASSERT_EQ(sh(pray_bin() + common + " --out " + dir + "/one_%04d.exr").exit_code, 0);

@@ -143,6 +143,14 @@ std::vector<Case> cases() {
   c.push_back(perspective(
       "perspective post", "the non-convex box seen along its hole", [] { return scene("post:12"); },
       {0.1, 3.2, 0.15}, {0, 0, 0}, {0, 0, 1}, 45, 96));
+  c.push_back(perspective(
+      "eye on a vertex", "the eye inside the volume, on a vertex of the grid: the near plane cut",
+      [] { return scene("cube:16"); }, {0, 0, 0}, {0.3, -0.2, -1}, {0, 1, 0}, 80, 96));
+  c.push_back(perspective(
+      "eye in the cavity",
+      "the eye inside the shell's cavity, looking through the hole: the cut "
+      "and re-entries",
+      [] { return scene("shell:16"); }, {0.05, 0.02, 0.1}, {0, 0, -1}, {0, 1, 0}, 75, 96));
   return c;
 }
 

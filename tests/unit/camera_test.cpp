@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "mesh/clip.h"
 #include "mesh/scenes.h"
 #include "render/backend.h"
 #include "render/single_frame.h"
@@ -115,16 +116,85 @@ TEST(Camera, OrbitTurnsThePositionAboutViewUpThroughTheFocalPoint) {
   EXPECT_TRUE(near(back.position, v.position, 1e-12));
 }
 
-TEST(Camera, EyeNotInFrontOfTheMeshIsRefused) {
-  const TetMesh mesh = build_mesh(make_scene("cube:2"));
+TEST(Camera, NearPlaneOnlyForAPerspectiveEyeInsideOrNearTheMesh) {
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
   ViewCamera v;
-  v.position = {0, 0, 0.5};  // inside the cube
-  EXPECT_THROW(require_in_front(mesh, view_camera(v, 16, 16)), InputError);
+  v.position = {0.1, 0.2, 0.5};  // inside the cube, looking down -z
+  v.focal_point = {0.1, 0.2, 0};
+  std::array<double, 3> normal{};
+  double offset = 0;
+  ASSERT_TRUE(near_plane(mesh, view_camera(v, 16, 16), normal, offset));
+  EXPECT_EQ(normal[2], -1);
+  const double near = offset - (-0.5);  // in front of the eye along -z
+  const double far = 1.5;               // the back face z = -1
+  EXPECT_GE(near, 1e-3 * far);
+  EXPECT_LE(near, 2e-3 * far);
+  for (const Vertex& p : mesh.vertices)  // the cut passes no vertex closely
+    EXPECT_GT(std::fabs(-p.z - offset), 1e-4 * far);
   v.position = {0, 0, 3};
-  EXPECT_NO_THROW(require_in_front(mesh, view_camera(v, 16, 16)));
-  v.position = {0, 0, 0.5};
+  v.focal_point = {0, 0, 0};
+  EXPECT_FALSE(near_plane(mesh, view_camera(v, 16, 16), normal, offset));
+  v.position = {0.1, 0.2, 0.5};
   v.parallel = true;  // a parallel view sees the whole mesh wherever its position is
-  EXPECT_NO_THROW(require_in_front(mesh, view_camera(v, 16, 16)));
+  EXPECT_FALSE(near_plane(mesh, view_camera(v, 16, 16), normal, offset));
+}
+
+// The part of a box beyond a plane: its volume, every vertex on the kept
+// side, the affine field kept exactly at the new vertices, neighbours sharing
+// their faces (every interior face matched, boundary = box part + cut).
+TEST(Clip, TheCutPartHasTheRightVolumeAndField) {
+  RawMesh raw = make_scene("cube:6");
+  for (size_t i = 0; i < raw.vertex_count(); ++i)
+    raw.scalar[i] = float(0.25 + 0.1 * raw.xyz[3 * i] + 0.05 * raw.xyz[3 * i + 1]);
+  BuildOptions build;
+  build.has_range = true;
+  const TetMesh mesh = build_mesh(raw, build);
+  const std::array<double, 3> n{0.6, 0.0, 0.8};  // unit normal
+  const double offset = 0.37;
+  const TetMesh part = clip_mesh(mesh, n, offset);
+  double volume = 0;
+  for (const PrayTet& t : part.tets) {
+    const float* p[4];
+    for (int k = 0; k < 4; ++k) p[k] = &part.vertices[size_t(t.v[k])].x;
+    volume += tet_volume6(p[0], p[1], p[2], p[3]) / 6;
+  }
+  // the cube [-1, 1]^3 beyond the plane 0.6 x + 0.8 z = 0.37, by Monte Carlo on a grid
+  int inside = 0, all = 0;
+  for (int i = 0; i < 200; ++i)
+    for (int k = 0; k < 200; ++k, ++all)
+      inside += 0.6 * (-1 + (i + 0.5) / 100) + 0.8 * (-1 + (k + 0.5) / 100) > offset;
+  EXPECT_NEAR(volume, 8.0 * inside / all, 2e-3);
+  for (const Vertex& v : part.vertices) {
+    EXPECT_GE(n[0] * v.x + n[2] * v.z, offset - 1e-6);
+    EXPECT_NEAR(v.s, 0.25 + 0.1 * v.x + 0.05 * v.y, 1e-6);
+  }
+  EXPECT_EQ(part.report.non_manifold_faces, 0);
+  EXPECT_EQ(part.report.folded_tets, 0);
+  EXPECT_LT(part.tets.size(), mesh.tets.size());
+  // the cut faces are boundary faces: their area is the plane's section of the cube
+  double cut_area = 0;
+  for (const int32_t code : part.external_faces) {
+    const PrayTet& t = part.tets[size_t(code >> 2)];
+    glm::dvec3 q[3];
+    for (int k = 0; k < 3; ++k) {
+      const Vertex& v = part.vertices[size_t(t.v[pray_face_local_vertex(code & 3, k)])];
+      q[k] = {v.x, v.y, v.z};
+    }
+    bool on_plane = true;
+    for (const auto& x : q)
+      on_plane = on_plane && std::fabs(n[0] * x.x + n[2] * x.z - offset) < 1e-5;
+    if (on_plane) cut_area += glm::length(glm::cross(q[1] - q[0], q[2] - q[0])) / 2;
+  }
+  // the section: y in [-1, 1] (2) times the segment of the line 0.6 x + 0.8 z = 0.37 in the square
+  double seg_in = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double s = -3 + 6 * (i + 0.5) / 20000;  // along (0.8, -0.6) from (0.222, 0.296)
+    const double x = 0.6 * offset + 0.8 * s, z = 0.8 * offset - 0.6 * s;
+    seg_in += (std::fabs(x) <= 1 && std::fabs(z) <= 1) ? 6.0 / 20000 : 0;
+  }
+  EXPECT_NEAR(cut_area, 2 * seg_in, 2e-3);
+  // nothing beyond: an empty part
+  EXPECT_TRUE(clip_mesh(mesh, n, 5).tets.empty());
 }
 
 // What ParaView's "Save Camera" writes (ParaView 5.x), values changed.
@@ -326,52 +396,109 @@ TEST(Camera, PerspectiveOpacityFollowsTheEyeSpaceChord) {
   const std::string constant_tf = test::write_file(dir + "/c.tf", "0 1 1 1 0.8\n1 1 1 1 0.8\n");
   const std::string linear_tf = test::write_file(dir + "/l.tf", "0 1 1 1 0\n1 1 1 1 0.8\n");
 
-  ViewCamera v;
-  v.position = {1.7, 1.1, 2.6};
-  v.focal_point = {0, 0, 0};
-  v.view_angle = 50;
-  const int size = 48;
-  const Camera cam = view_camera(v, size, size);
   auto ref = make_reference_backend(2);
   auto cpu = make_cpu_backend(2);
-  for (const bool linear : {false, true}) {
-    FrameSpec spec = camera_spec(v, size, 3);
-    spec.tf = linear ? linear_tf : constant_tf;
-    spec.integrator.kind = PRAY_INTEGRATOR_EXACT;
-    spec.cutoff = 0;
-    const FrameResult f = render_frame(*cpu, mesh, spec);
-    spec.precision = Precision::Double;
-    const FrameResult r = render_frame(*ref, mesh, spec);
-    int hits = 0;
-    for (int row = 0; row < size; ++row)
-      for (int col = 0; col < size; ++col) {
-        // the ray from the eye through the pixel centre, in world space
-        const glm::dvec3 target = cam.from_screen(cam.pixel_x(col), cam.pixel_y(row), 1.0);
-        const glm::dvec3 dir_w = glm::normalize(target - v.position);
-        double t0 = -1e30, t1 = 1e30;
-        for (int a = 0; a < 3; ++a) {
-          const double ta = (lo[a] - v.position[a]) / dir_w[a];
-          const double tb = (hi[a] - v.position[a]) / dir_w[a];
-          t0 = std::max(t0, std::min(ta, tb));
-          t1 = std::min(t1, std::max(ta, tb));
+  // an eye outside, and one inside the box (rays from the near plane)
+  for (const glm::dvec3 eye : {glm::dvec3(1.7, 1.1, 2.6), glm::dvec3(0.3, -0.1, 0.4)}) {
+    ViewCamera v;
+    v.position = eye;
+    v.focal_point = {0, 0, -0.5};
+    v.view_angle = 50;
+    const int size = 48;
+    const Camera cam = view_camera(v, size, size);
+    std::array<double, 3> normal{};
+    double offset = 0;
+    const bool clipped = near_plane(mesh, cam, normal, offset);
+    EXPECT_EQ(clipped, eye.z < 1) << "the eye inside needs a near plane";
+    for (const bool linear : {false, true}) {
+      SCOPED_TRACE(std::string(clipped ? "inside" : "outside") + (linear ? ", linear" : ""));
+      FrameSpec spec = camera_spec(v, size, 3);
+      spec.tf = linear ? linear_tf : constant_tf;
+      spec.integrator.kind = PRAY_INTEGRATOR_EXACT;
+      spec.cutoff = 0;
+      const FrameResult f = render_frame(*cpu, mesh, spec);
+      spec.precision = Precision::Double;
+      const FrameResult r = render_frame(*ref, mesh, spec);
+      EXPECT_EQ(f.counters.lost_rays, 0);
+      EXPECT_EQ(r.counters.lost_rays, 0);
+      int hits = 0;
+      for (int row = 0; row < size; ++row)
+        for (int col = 0; col < size; ++col) {
+          // the ray from the eye through the pixel centre, in world space
+          const glm::dvec3 target = cam.from_screen(cam.pixel_x(col), cam.pixel_y(row), 1.0);
+          const glm::dvec3 dir_w = glm::normalize(target - v.position);
+          double t0 = -1e30, t1 = 1e30;
+          for (int a = 0; a < 3; ++a) {
+            const double ta = (lo[a] - v.position[a]) / dir_w[a];
+            const double tb = (hi[a] - v.position[a]) / dir_w[a];
+            t0 = std::max(t0, std::min(ta, tb));
+            t1 = std::min(t1, std::max(ta, tb));
+          }
+          if (clipped) {  // the ray starts on the near plane
+            const glm::dvec3 nn{normal[0], normal[1], normal[2]};
+            t0 = std::max(t0, (offset - glm::dot(nn, v.position)) / glm::dot(nn, dir_w));
+          }
+          const size_t i = size_t(row) * size + size_t(col);
+          if (!(t1 > t0 + 1e-3)) continue;  // misses or grazes the box
+          ++hits;
+          const double chord = t1 - t0;
+          double tau = k * chord;
+          if (linear) {
+            const glm::dvec3 p0 = v.position + t0 * dir_w, p1 = v.position + t1 * dir_w;
+            tau = k * chord * (scalar(p0.x, p0.y, p0.z) + scalar(p1.x, p1.y, p1.z)) / 2;
+          }
+          const double expected = 1 - std::exp(-tau);
+          ASSERT_NEAR(r.buffers.image.rgba[4 * i + 3], expected, 1e-6)  // a float image
+              << "pixel " << col << "," << row;
+          ASSERT_NEAR(f.buffers.image.rgba[4 * i + 3], expected, 2e-5)
+              << "pixel " << col << "," << row;
+          ASSERT_NEAR(r.buffers.path[i], chord, 1e-6 * chord);  // eye-space length, a float
         }
-        const size_t i = size_t(row) * size + size_t(col);
-        const double alpha_ref = r.buffers.image.rgba[4 * i + 3];
-        if (!(t1 > t0 + 1e-3)) continue;  // misses or grazes the box
-        ++hits;
-        const double chord = t1 - t0;
-        double tau = k * chord;
-        if (linear) {
-          const glm::dvec3 p0 = v.position + t0 * dir_w, p1 = v.position + t1 * dir_w;
-          tau = k * chord * (scalar(p0.x, p0.y, p0.z) + scalar(p1.x, p1.y, p1.z)) / 2;
-        }
-        const double expected = 1 - std::exp(-tau);
-        ASSERT_NEAR(alpha_ref, expected, 1e-6) << "pixel " << col << "," << row;  // float image
-        ASSERT_NEAR(f.buffers.image.rgba[4 * i + 3], expected, 2e-5)
-            << "pixel " << col << "," << row;
-        ASSERT_NEAR(r.buffers.path[i], chord, 1e-6 * chord);  // eye-space length, a float
+      EXPECT_GT(hits, size * size / 4);
+    }
+  }
+}
+
+// The eye inside a hole of a non-convex mesh (the shell's cavity and the
+// hole through it) and inside the shell's solid part, orbiting: no lost
+// ray, the image independent of tiles and devices, within tolerance of the
+// reference.
+TEST(Camera, EyeInsideTheVolumeAndInsideItsHole) {
+  const TetMesh mesh = build_mesh(make_scene("shell:12"));
+  auto one = make_cpu_backend(1);
+  auto three = make_cpu_backend(3);
+  auto ref = make_reference_backend(2);
+  for (const glm::dvec3 eye : {glm::dvec3(0.05, 0.02, 0.1), glm::dvec3(0.1, 0.72, 0.2)}) {
+    for (const double turn : {0.0, 100.0}) {
+      ViewCamera v;
+      v.position = eye;
+      v.focal_point = {0.6, 0.3, -0.4};
+      v.view_angle = 70;
+      v = orbit(v, turn);
+      std::array<double, 3> normal{};
+      double offset = 0;
+      SCOPED_TRACE("eye " + std::to_string(eye.x) + "," + std::to_string(eye.y) + "," +
+                   std::to_string(eye.z) + " turned " + std::to_string(turn));
+      if (turn == 0) {
+        ASSERT_TRUE(near_plane(mesh, view_camera(v, 64, 64), normal, offset));
       }
-    EXPECT_GT(hits, size * size / 4);
+      FrameSpec spec = camera_spec(v, 64, 1);
+      spec.integrator.kind = PRAY_INTEGRATOR_EXACT;
+      const FrameResult a = render_frame(*one, mesh, spec);
+      spec.tiles = 6;
+      const FrameResult b = render_frame(*three, mesh, spec);
+      EXPECT_EQ(a.buffers.image.rgba, b.buffers.image.rgba);
+      EXPECT_EQ(a.counters.lost_rays, 0);
+      EXPECT_GT(a.counters.rays, 64 * 64 / 2);
+      spec.precision = Precision::Double;
+      const FrameResult r = render_frame(*ref, mesh, spec);
+      EXPECT_EQ(r.counters.lost_rays, 0);
+      double max_abs = 0;
+      for (size_t i = 0; i < a.buffers.image.rgba.size(); ++i)
+        max_abs = std::max(
+            max_abs, std::fabs(double(a.buffers.image.rgba[i]) - double(r.buffers.image.rgba[i])));
+      EXPECT_LT(max_abs, 2e-3);
+    }
   }
 }
 
@@ -407,6 +534,17 @@ TEST(CameraCli, OptionsFileAndStats) {
   EXPECT_NEAR(o["frames"][1]["camera"]["position"][2].get<double>(), -1.75, 1e-12);
   EXPECT_EQ(o["frames"][0]["lost_rays"], 0);
   EXPECT_EQ(o["frames"][1]["lost_rays"], 0);
+  // the eye inside the volume, orbiting inside it: no lost ray
+  const auto inside = test::run_pray(base +
+                                     "--camera-position 0.1,0.2,0.5 --camera-focal-point 0,0,0 "
+                                     "--frames 3 --stride 120 --stats " +
+                                     dir + "/inside.json");
+  ASSERT_EQ(inside.exit_code, 0) << inside.err;
+  const auto in = nlohmann::json::parse(test::read_file(dir + "/inside.json"));
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_EQ(in["frames"][f]["lost_rays"], 0);
+    EXPECT_GT(in["frames"][f]["rays"], 100);
+  }
   // bad input: exit 2, one line, nothing written
   struct Bad {
     std::string args, phrase;
@@ -420,8 +558,7 @@ TEST(CameraCli, OptionsFileAndStats) {
       {"--camera-view-angle 190", "--camera-view-angle"},
       {"--camera-parallel-scale -1", "--camera-parallel-scale"},
       {"--camera-view-up 0,0,0", "zero"},
-      {"--camera-position 0,0,0.5", "not in front"},
-      {"--camera-position 0,0,5 --frames 3 --stride 90 --camera-focal-point 0,0,4", "not in front"},
+      {"--camera-position 0,0,0 --camera-focal-point 0,0,0", "same point"},
       {"--camera-position 0,0,5 --rotate 0,30,0", "--rotate"},
   };
   for (const Bad& x : bad) {
