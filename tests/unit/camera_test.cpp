@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -521,6 +522,25 @@ TEST(CameraCli, OptionsFileAndStats) {
   EXPECT_EQ(j["frames"][0]["camera"]["projection"], "perspective");
   EXPECT_EQ(j["frames"][0]["camera"]["view_angle"], 35);
   EXPECT_EQ(j["frames"][0]["camera"]["position"][2], 4.25);
+  // files ParaView 5.11 wrote (pvbatch, vtkSMCameraConfigurationWriter:
+  // tools/peers/camera_compare.py)
+  const std::string samples = std::string(std::getenv("PRAY_SOURCE_DIR")) + "/datasets/samples/";
+  for (const bool parallel : {false, true}) {
+    const std::string tag = parallel ? "parallel" : "perspective";
+    const auto f = test::run_pray(base + "--camera " + samples + "paraview511_" + tag +
+                                  ".pvcc --out " + dir + "/pv_" + tag + ".exr");
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    const auto g = test::run_pray(
+        base + "--camera-position 2.6,1.7,3.3 --camera-focal-point 0,0,0 --camera-view-up 0,1,0 " +
+        (parallel ? "--camera-parallel-scale 1.4" : "--camera-view-angle 30") + " --out " + dir +
+        "/opt_" + tag + ".exr");
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    EXPECT_EQ(test::read_file(dir + "/pv_" + tag + ".exr"),
+              test::read_file(dir + "/opt_" + tag + ".exr"))
+        << tag;
+  }
+  EXPECT_NE(test::read_file(dir + "/pv_parallel.exr"),
+            test::read_file(dir + "/pv_perspective.exr"));
   // an option over the file's field
   const auto c = test::run_pray(base + "--camera " + pvcc_path +
                                 " --camera-parallel-scale 2 --frames 2 --stride 90 --stats " + dir +

@@ -5,6 +5,7 @@ where the image went.  Run by run_peers.py under Xvfb (DISPLAY set), one process
 
     vtk_render.py --mesh M.vtk --mapper bunyk|bunyk-partial|zsweep|pt --width W --height H
                   --rotate RX,RY,RZ --tf TF --density K --threads T --repeats N --out IMG.npy
+                  [--camera JSON]   (an explicit vtkCamera: tools/peers/camera_compare.py)
 
 Timing: wall time of vtkRenderWindow::Render() per frame, a warm-up frame first (it builds the
 mapper's data structures), then --repeats frames of the same view; the image is the last frame,
@@ -34,6 +35,8 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--camera", help="JSON vtkCamera instead of pray's fitted view (--rotate): "
+                    "position, focal_point, view_up, view_angle, parallel_scale, parallel")
     a = ap.parse_args()
 
     import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (registers the OpenGL factories)
@@ -114,12 +117,23 @@ def main():
     win.AddRenderer(ren)
     win.SetSize(W, H)
     camera = ren.GetActiveCamera()
-    camera.ParallelProjectionOn()
-    camera.SetFocalPoint(*cam["focal"])
-    camera.SetPosition(*cam["position"])
-    camera.SetViewUp(*cam["view_up"])
-    camera.SetParallelScale(cam["parallel_scale"])
-    camera.SetClippingRange(*cam["clip"])
+    if a.camera:  # pray's --camera-* options, with vtkCamera's meaning
+        c = json.loads(a.camera)
+        camera.SetParallelProjection(1 if c["parallel"] else 0)
+        camera.SetPosition(*c["position"])
+        camera.SetFocalPoint(*c["focal_point"])
+        camera.SetViewUp(*c["view_up"])
+        camera.SetViewAngle(c["view_angle"])
+        camera.SetParallelScale(c["parallel_scale"])
+        ren.ResetCameraClippingRange()
+        result["camera"] = c
+    else:
+        camera.ParallelProjectionOn()
+        camera.SetFocalPoint(*cam["focal"])
+        camera.SetPosition(*cam["position"])
+        camera.SetViewUp(*cam["view_up"])
+        camera.SetParallelScale(cam["parallel_scale"])
+        camera.SetClippingRange(*cam["clip"])
 
     times = []
     for k in range(1 + a.repeats):
