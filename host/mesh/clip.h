@@ -15,7 +15,8 @@
 
 namespace pray {
 
-// The part of `mesh` where dot(normal, p) > offset.  Scalars stay as
+// The part of `mesh` where dot(normal, p) > offset (a vertex on the plane
+// counts as cut away: callers keep the plane off the vertices).  Scalars stay as
 // normalised (no renormalisation over the part); cell data stays per cell.
 // The part may be empty (no tets, no boundary faces).  Slivers the cut makes
 // are kept (the traversal is robust to them), never refused.

@@ -204,8 +204,13 @@ bool near_plane(const TetMesh& mesh, const Camera& camera, std::array<double, 3>
     nearest = std::min(nearest, depth[i]);
     far = std::max(far, depth[i]);
   }
+  normal = {forward.x, forward.y, forward.z};
+  if (!(far > 0)) {  // the whole mesh behind the eye: the plane through it cuts all away
+    offset = glm::dot(forward, camera.center);
+    return true;
+  }
   const double lo = 1e-3 * far;
-  if (!(far > 0) || nearest > lo) return false;  // all in front: no plane
+  if (nearest > lo) return false;  // all in front: no plane
   // the widest gap between the vertex depths in [lo, 2 lo]: the cut in its middle
   std::vector<double> within{lo, 2 * lo};
   for (const double d : depth)
@@ -217,7 +222,6 @@ bool near_plane(const TetMesh& mesh, const Camera& camera, std::array<double, 3>
       gap = within[i + 1] - within[i];
       best = 0.5 * (within[i] + within[i + 1]);
     }
-  normal = {forward.x, forward.y, forward.z};
   offset = glm::dot(forward, camera.center) + best;
   return true;
 }

@@ -126,8 +126,9 @@ Camera view_camera(const ViewCamera& camera, int width, int height);
 // beyond the plane (mesh/clip.h).  The near distance is 1e-3 of the farthest
 // vertex's (vtkRenderer's NearClippingPlaneTolerance for 24-bit depth),
 // nudged within [1, 2] times that to the middle of the widest gap between
-// vertex depths there, so that the cut passes no vertex closely.  False
-// for parallel views and eyes well in front of the mesh.
+// vertex depths there, so that the cut passes no vertex closely (a mesh
+// wholly behind the eye: the eye plane, which cuts it all away).  False for
+// parallel views and eyes well in front of the mesh.
 bool near_plane(const TetMesh& mesh, const Camera& camera, std::array<double, 3>& normal,
                 double& offset);
 

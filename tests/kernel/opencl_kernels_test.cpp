@@ -322,45 +322,51 @@ TEST(KernelFrame, ImageDoesNotDependOnDevicesOrTiles) {
   EXPECT_EQ(a.buffers.entry, c.buffers.entry);
 }
 
-// Perspective (issue 24): the one-ray kernel with the lens walks what the
-// cpu backend walks (float and double), and the image does not depend on the
-// devices or the tiles.
-TEST(KernelFrame, PerspectiveMatchesCpuAndIsTileIndependent) {
+// An explicit camera (issue 24), parallel and perspective: the kernels walk
+// what the cpu backend walks (float and double; perspective with the lens on
+// the one-ray kernel, parallel with the lanes where they run), and the image
+// does not depend on the devices or the tiles.
+TEST(KernelFrame, ExplicitCamerasMatchCpuAndAreTileIndependent) {
   const TetMesh mesh = build_mesh(make_scene("shell:16"));
-  FrameSpec spec;
-  spec.has_camera = true;
-  spec.camera.position = {1.9, 1.2, 3.4};
-  spec.camera.focal_point = {0, 0.1, 0};
-  spec.camera.view_angle = 38;
-  spec.width = spec.height = 90;
   auto one = opencl(1);
   auto two = opencl(2);
   auto cpu = make_cpu_backend(2);
-  spec.tiles = 1;
-  const FrameResult a = render_frame(*one, mesh, spec);
-  spec.tiles = 13;
-  const FrameResult b = render_frame(*two, mesh, spec);
-  const FrameResult c = render_frame(*cpu, mesh, spec);
-  EXPECT_EQ(a.counters.lost_rays, 0);
-  EXPECT_GT(a.counters.rays, 2000);
-  EXPECT_EQ(a.buffers.image.rgba, b.buffers.image.rgba);
-  EXPECT_EQ(a.buffers.steps, b.buffers.steps);
-  EXPECT_EQ(a.buffers.entry, c.buffers.entry);
-  for (size_t i = 0; i < a.buffers.steps.size(); ++i) {
-    if (!((a.buffers.status[i] ^ c.buffers.status[i]) & PRAY_RAY_TERMINATED)) {
-      ASSERT_EQ(a.buffers.steps[i], c.buffers.steps[i]) << "pixel " << i;
-    }
-    for (int k = 0; k < 4; ++k)
-      ASSERT_NEAR(a.buffers.image.rgba[4 * i + size_t(k)], c.buffers.image.rgba[4 * i + size_t(k)],
-                  1e-5);
-  }
-  spec.precision = Precision::Double;
   auto cl_double = opencl(0, Precision::Double);
-  const FrameResult g = render_frame(*cl_double, mesh, spec);
-  const FrameResult d = render_frame(*cpu, mesh, spec);
-  EXPECT_EQ(g.buffers.steps, d.buffers.steps);
-  for (size_t i = 0; i < g.buffers.image.rgba.size(); ++i)
-    ASSERT_NEAR(g.buffers.image.rgba[i], d.buffers.image.rgba[i], 1e-6) << i;
+  for (const bool parallel : {false, true}) {
+    SCOPED_TRACE(parallel ? "parallel" : "perspective");
+    FrameSpec spec;
+    spec.has_camera = true;
+    spec.camera.position = {1.9, 1.2, 3.4};
+    spec.camera.focal_point = {0, 0.1, 0};
+    spec.camera.view_angle = 38;
+    spec.camera.parallel_scale = 1.3;
+    spec.camera.parallel = parallel;
+    spec.width = spec.height = 90;
+    spec.tiles = 1;
+    const FrameResult a = render_frame(*one, mesh, spec);
+    spec.tiles = 13;
+    const FrameResult b = render_frame(*two, mesh, spec);
+    const FrameResult c = render_frame(*cpu, mesh, spec);
+    EXPECT_EQ(a.counters.lost_rays, 0);
+    EXPECT_GT(a.counters.rays, 2000);
+    EXPECT_EQ(a.buffers.image.rgba, b.buffers.image.rgba);
+    EXPECT_EQ(a.buffers.steps, b.buffers.steps);
+    EXPECT_EQ(a.buffers.entry, c.buffers.entry);
+    for (size_t i = 0; i < a.buffers.steps.size(); ++i) {
+      if (!((a.buffers.status[i] ^ c.buffers.status[i]) & PRAY_RAY_TERMINATED)) {
+        ASSERT_EQ(a.buffers.steps[i], c.buffers.steps[i]) << "pixel " << i;
+      }
+      for (int k = 0; k < 4; ++k)
+        ASSERT_NEAR(a.buffers.image.rgba[4 * i + size_t(k)],
+                    c.buffers.image.rgba[4 * i + size_t(k)], 1e-5);
+    }
+    spec.precision = Precision::Double;
+    const FrameResult g = render_frame(*cl_double, mesh, spec);
+    const FrameResult d = render_frame(*cpu, mesh, spec);
+    EXPECT_EQ(g.buffers.steps, d.buffers.steps);
+    for (size_t i = 0; i < g.buffers.image.rgba.size(); ++i)
+      ASSERT_NEAR(g.buffers.image.rgba[i], d.buffers.image.rgba[i], 1e-6) << i;
+  }
 }
 
 TEST(KernelFrame, DoublePrecisionMatchesCpuDouble) {

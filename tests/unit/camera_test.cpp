@@ -135,7 +135,12 @@ TEST(Camera, NearPlaneOnlyForAPerspectiveEyeInsideOrNearTheMesh) {
   v.position = {0, 0, 3};
   v.focal_point = {0, 0, 0};
   EXPECT_FALSE(near_plane(mesh, view_camera(v, 16, 16), normal, offset));
+  v.position = {0, 0, -3};  // the whole mesh behind the eye: a plane that cuts it all away
+  v.focal_point = {0, 0, -4};
+  ASSERT_TRUE(near_plane(mesh, view_camera(v, 16, 16), normal, offset));
+  EXPECT_TRUE(clip_mesh(mesh, normal, offset).tets.empty());
   v.position = {0.1, 0.2, 0.5};
+  v.focal_point = {0.1, 0.2, 0};
   v.parallel = true;  // a parallel view sees the whole mesh wherever its position is
   EXPECT_FALSE(near_plane(mesh, view_camera(v, 16, 16), normal, offset));
 }

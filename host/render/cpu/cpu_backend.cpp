@@ -53,15 +53,14 @@ class CpuBackend final : public Backend {
     const int cap = int(ctx.effective_step_cap());
     const typename Km::Lens lens = frame_lens<Real>(ctx.camera);
     if constexpr (std::is_same_v<Real, float>) {
-      // The lanes read the vertices' scalars and walk parallel rays: cell data
-      // and perspective walk one ray at a time.
-      if (lanes_ && !cell_s && !ctx.camera.perspective &&
-          ray_lanes_cover(optics.integrator, traversal)) {
+      // The lanes read the vertices' scalars: cell data walks one ray at a time.
+      if (lanes_ && !cell_s && ray_lanes_cover(optics.integrator, traversal)) {
         LaneFrame frame;
         frame.tets = tets;
         frame.optics = &optics;
         frame.cutoff = cutoff;
         frame.step_cap = cap;
+        frame.lens = lens;
         render_tile_batches_on_threads<float>(
             ctx, tiles, device_tiles, out, counters, screen,
             [&](const RayTask<float>* rays, int n, RayResult<float>* results) {

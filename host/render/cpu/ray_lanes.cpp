@@ -56,6 +56,7 @@ struct alignas(64) LaneState {
   // segment (committed walk); outcome 1 = exited the mesh, 2 = terminated
   int32_t redo[kMaxLanes], outcome[kMaxLanes];
   float seg_len[kMaxLanes], seg_from[kMaxLanes];
+  float ray_scale[kMaxLanes];  // perspective: pray_lens_ray_scale of the lane's pixel
   // the tet and entry face before the vector step (it commits them before
   // it knows whether the segment is finite: phase B restores them for redo 1)
   int32_t prev_tet[kMaxLanes], prev_face[kMaxLanes];
@@ -95,8 +96,9 @@ inline void lane_enter(LaneState& st, int l, const LaneFrame& f, const LaneRay& 
   km::PrayRay_f r;
   km::pray_ray_enter_f(&r, f.tets, f.sv, ray.entries[st.entry[l]], st.px[l], st.py[l]);
   lane_from_ray(st, l, r);
-  st.last_piece[l] =
-      km::pray_tf_piece_from_f(f.optics->tf, f.optics->tf_n, r.s_in, st.last_piece[l]);
+  // perspective: the entry point carries s w (lens.h); the hint is of s
+  const float s_in = f.lens.perspective ? r.s_in / r.z_in : r.s_in;
+  st.last_piece[l] = km::pray_tf_piece_from_f(f.optics->tf, f.optics->tf_n, s_in, st.last_piece[l]);
 }
 
 // Lane l starts ray i of the list (the kernel's set-up for one pixel).
@@ -116,6 +118,8 @@ inline void lane_start(LaneState& st, int l, const LaneFrame& f, const LaneRay* 
   st.seg_len[l] = st.seg_from[l] = 0;
   st.px[l] = rays[i].px;
   st.py[l] = rays[i].py;
+  st.ray_scale[l] =
+      f.lens.perspective ? km::pray_lens_ray_scale_f(&f.lens, st.px[l], st.py[l]) : 1.0f;
   st.active[l] = 1;
   lane_enter(st, l, f, rays[i]);
 }
@@ -134,6 +138,7 @@ inline void lane_idle(LaneState& st, int l) {
   st.last_piece[l] = -1;
   st.has_last[l] = 0;
   st.px[l] = st.py[l] = st.path[l] = 0;
+  st.ray_scale[l] = 1;
   st.steps[l] = st.status[l] = 0;
   st.redo[l] = st.outcome[l] = 0;
   st.seg_len[l] = st.seg_from[l] = 0;
@@ -159,7 +164,10 @@ inline bool lane_scalar(LaneState& st, int l, const LaneFrame& f, const LaneRay&
     st.status[l] |= PRAY_RAY_TERMINATED;
     done = true;
   } else if (st.redo[l]) {
-    float len = st.seg_len[l], sa = st.seg_from[l], sb = st.s_in[l];
+    // a committed walk: the segment as the vector step left it (perspective:
+    // its end scalar from the committed s w and depth, lens.h)
+    float len = st.seg_len[l], sa = st.seg_from[l],
+          sb = f.lens.perspective ? st.s_in[l] / st.z_in[l] : st.s_in[l];
     if (st.redo[l] == 1) {
       st.tet[l] = st.prev_tet[l], st.face[l] = st.prev_face[l];
       km::PrayRay_f r = ray_from_lane(st, l);
@@ -168,10 +176,13 @@ inline bool lane_scalar(LaneState& st, int l, const LaneFrame& f, const LaneRay&
         done = true;
       } else {
         int degenerate = 0;
+        const float w0 = r.z_in;
         const int where =
             km::pray_ray_step_f(&r, f.tets, f.sv, st.px[l], st.py[l], &len, &sa, &sb, &degenerate);
         st.steps[l] += 1;
         if (degenerate) st.status[l] |= PRAY_RAY_DEGENERATE;
+        if (f.lens.perspective)
+          km::pray_lens_segment_f(st.ray_scale[l], w0, r.z_in, &len, &sa, &sb);
         if (!std::isfinite(len) || !std::isfinite(sb)) {
           st.status[l] |= PRAY_RAY_LOST;
           done = true;
@@ -410,9 +421,16 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     const MF pos = sum > zero;
     const VF zo = hn::IfThenElse(pos, (w0 * nz0 + w1 * nz1 + w2 * nz2) * inv, zi);
     const VF so = hn::IfThenElse(pos, (w0 * ns0 + w1 * ns1 + w2 * ns2) * inv, si);
-    const VF len = host_fmax(zi - zo, zero);
-    // the segment [s_in, so] of length len
-    const VF sf = si, acc_t = hn::Load(df, st.at + o);
+    const VF screen_len = host_fmax(zi - zo, zero);
+    // the segment [sf, sg] of length len: the screen's, or (perspective) the
+    // eye space's, as pray_lens_segment computes it
+    VF len = screen_len, sf = si, sg = so;
+    if (f.lens.perspective) {
+      len = hn::Load(df, st.ray_scale + o) * (screen_len / (zi * zo));
+      sf = si / zi;
+      sg = so / zo;
+    }
+    const VF acc_t = hn::Load(df, st.at + o);
     const VI piece = hn::Load(di, st.last_piece + o);
     const VI hint =
         hn::IfThenElse(piece < hn::Set(di, -1), hn::Set(di, -1),
@@ -442,11 +460,11 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
       db = hn::GatherIndex(df, tf_records, ri + hn::Set(di, PRAY_TF_SLOPE + 2));
       dA = hn::GatherIndex(df, tf_records, ri + hn::Set(di, PRAY_TF_SLOPE + 3));
     }
-    const VF sm = hn::Set(df, 0.5f) * (sf + so);
+    const VF sm = hn::Set(df, 0.5f) * (sf + sg);
     const VF uu = sm - origin;  // pray_tf_record_value
     const VF mr = hn::MulAdd(uu, dr, vr), mg = hn::MulAdd(uu, dg, vg), mb = hn::MulAdd(uu, db, vb),
              ma = hn::MulAdd(uu, dA, va);
-    const VF dsc = hn::Abs(so - sf);
+    const VF dsc = hn::Abs(sg - sf);
     const VF dc = cslope * dsc;
     const VF da = hn::Abs(dA) * dsc;
     const VF moment = len * (da + ma * ma * len) * hn::Set(df, 0.083333333333333333f);
@@ -455,11 +473,11 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     const VF keep = exp_neg_core(df, hn::IfThenElseZero(in_range, tau));
     const VF wt = acc_t * (hn::Set(df, 1.0f) - keep);
     const VF t_new = acc_t * keep;
-    const MF walk_ok = hn::And(exit_ok[u], hn::And(hn::IsFinite(len), hn::IsFinite(so)));
+    const MF walk_ok = hn::And(exit_ok[u], hn::And(hn::IsFinite(len), hn::IsFinite(sg)));
     const MF empty = hn::Not(len > zero);
     MF piece_ok;
     if (adaptive) {
-      const MF holds = hn::And(hn::And(lo <= sf, sf < hi), hn::And(lo <= so, so < hi));
+      const MF holds = hn::And(hn::And(lo <= sf, sf < hi), hn::And(lo <= sg, sg < hi));
       const MF bound =
           acc_t * dc * host_fmin(hn::Set(df, 0.5f), moment) <= hn::Set(df, f.optics->tolerance);
       piece_ok = hn::Or(empty, hn::And(holds, bound));
@@ -515,7 +533,7 @@ HWY_INLINE void vector_step(LaneState& st, const LaneFrame& f, bool adaptive) {
     if (adaptive) {
       const MF cached = hn::AndNot(empty, ok);  // ok && !empty
       const MI cached_i = hn::RebindMask(di, cached);
-      hn::Store(hn::IfThenElse(cached, so, hn::Load(df, st.last_s + o)), df, st.last_s + o);
+      hn::Store(hn::IfThenElse(cached, sg, hn::Load(df, st.last_s + o)), df, st.last_s + o);
       hn::Store(hn::IfThenElse(cached_i, ione, hn::Load(di, st.has_last + o)), di, st.has_last + o);
       const hn::RebindToUnsigned<DI> du;
       const auto cheap = hn::Load(du, st.cheap + o);

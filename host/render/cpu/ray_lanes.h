@@ -28,6 +28,10 @@ struct LaneFrame {
   const KernelMath<float>::Optics* optics = nullptr;
   float cutoff = 0;
   int step_cap = 0;
+  // The camera's lens (kernels/shared/lens.h): a perspective frame's
+  // segments are turned into eye-space length and scalars as pray_trace_ray
+  // turns them.
+  KernelMath<float>::Lens lens{};
 };
 
 // Whether the lanes cover a frame with this integrator and traversal.
