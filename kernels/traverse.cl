@@ -8,8 +8,7 @@
  * entry list by its length, the walk by step_cap (a lost ray, never a hang).
  * pray_traverse_lanes (below) does the same for 8 pixels per work-item, the
  * common step as vector code; the host picks it on CPU devices for float, the
- * watertight walk, the constant or auto integrator and a parallel camera
- * (perspective walks one ray a work-item). */
+ * watertight walk and the constant or auto integrator. */
 /* The prelude first, then the types, then the maths. */
 /* clang-format off */
 #include "shared/cl_prelude.h"
@@ -180,12 +179,13 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
  * scalar's piece becomes the hint, so that the first step finds it in phase A
  * (a hint never changes a result: a lookup returns the piece that holds the
  * scalar, pray_tf_piece_from). */
-#define PRAY_LANE_ENTER(L)                                                              \
-  do {                                                                                  \
-    PRAY_FN(PrayRay) entered;                                                           \
-    PRAY_FN(pray_ray_enter)(&entered, tets, sv, entry_face[entry[L]], px[L], py[L]);    \
-    PRAY_LANE_FROM_RAY(L, entered);                                                     \
-    last_piece[L] = PRAY_FN(pray_tf_piece_from)(tf, tf_n, entered.s_in, last_piece[L]); \
+#define PRAY_LANE_ENTER(L)                                                                  \
+  do {                                                                                      \
+    PRAY_FN(PrayRay) entered;                                                               \
+    PRAY_FN(pray_ray_enter)(&entered, tets, sv, entry_face[entry[L]], px[L], py[L]);        \
+    PRAY_LANE_FROM_RAY(L, entered);                                                         \
+    last_piece[L] = PRAY_FN(pray_tf_piece_from)(                                            \
+        tf, tf_n, perspective ? entered.s_in / entered.z_in : entered.s_in, last_piece[L]); \
   } while (0)
 
 __kernel __attribute__((reqd_work_group_size(PRAY_GROUP / PRAY_LANES, 1, 1))) void
@@ -197,7 +197,9 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
                     int height, __global const int* offsets, __global int* entry_face,
                     __global float* entry_depth, __global float* out_rgba, __global uint* out_steps,
                     __global float* out_path, __global uchar* out_status, __global int* out_entry,
-                    __global uint* piece_counts, int capacity, __global const float* cell_s) {
+                    __global uint* piece_counts, int capacity, __global const float* cell_s,
+                    int perspective, float lens_origin_x, float lens_origin_y, float lens_inv_focal,
+                    float lens_depth_scale) {
   /* lane state: the ray (PrayRay), the accumulator (PrayAccum), the counters */
   int tet[PRAY_LANES], face[PRAY_LANES], id0[PRAY_LANES], id1[PRAY_LANES], id2[PRAY_LANES];
   float ux0[PRAY_LANES], ux1[PRAY_LANES], ux2[PRAY_LANES], uy0[PRAY_LANES], uy1[PRAY_LANES],
@@ -211,6 +213,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
   int steps[PRAY_LANES], status[PRAY_LANES], entry[PRAY_LANES], stop[PRAY_LANES];
   int active[PRAY_LANES], redo[PRAY_LANES], outcome[PRAY_LANES];
   float seg_len[PRAY_LANES], seg_from[PRAY_LANES]; /* redo 2's segment: to s_in, committed */
+  float ray_scale[PRAY_LANES]; /* perspective: pray_lens_ray_scale of the lane's pixel */
   const int base = get_global_id(0) * PRAY_LANES;
   const int t = group_tile[get_group_id(0)];
   const int4 r = tile_rect[t];
@@ -220,6 +223,12 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       pray_kernel_optics(tf, tf_n, integrator, substeps, tolerance, table, table_n);
   int l, any;
   uint group_cheap = 0, group_exact = 0;
+  PRAY_FN(PrayLens) lens;
+  lens.perspective = perspective;
+  lens.origin_x = lens_origin_x;
+  lens.origin_y = lens_origin_y;
+  lens.inv_focal = lens_inv_focal;
+  lens.depth_scale = lens_depth_scale;
 
   /* set-up: each lane's pixel, its sorted entries, its first entry */
   for (l = 0; l < PRAY_LANES; ++l) {
@@ -242,9 +251,11 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     z_in[l] = s_in[l] = px[l] = py[l] = 0;
     redo[l] = outcome[l] = 0;
     seg_len[l] = seg_from[l] = 0;
+    ray_scale[l] = 1.0f;
     if (p >= n_pixels || local_index >= tile_pixels) continue; /* padding */
     px[l] = (float)(r.x + local_index % w) + 0.5f;
     py[l] = (float)(height - (r.y + local_index / w)) - 0.5f;
+    if (perspective) ray_scale[l] = PRAY_FN(pray_lens_ray_scale)(&lens, px[l], py[l]);
     pray_pixel_entries(offsets, capacity, p, &begin, &end);
     pray_sort_entries(entry_face, entry_depth, begin, end);
     entry[l] = begin;
@@ -294,18 +305,21 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       const float inv = 1.0f / sum;
       const float zo = sum > 0.0f ? (w0 * nz0 + w1 * nz1 + w2 * nz2) * inv : zi;
       const float so = sum > 0.0f ? (w0 * ns0 + w1 * ns1 + w2 * ns2) * inv : si;
-      const float len = fmax(zi - zo, 0.0f);
+      const float screen_len = fmax(zi - zo, 0.0f);
+      /* the segment [sf, sg] of length len: the screen's, or (perspective)
+       * the eye space's, as pray_lens_segment computes it */
+      const float len = perspective ? ray_scale[l] * (screen_len / (zi * zo)) : screen_len;
+      const float sf = perspective ? si / zi : si, sg = perspective ? so / zo : so;
       const int k = T->v[0] == gone ? 0 : (T->v[1] == gone ? 1 : (T->v[2] == gone ? 2 : 3));
       const int nb = T->n[k];
-      /* the segment [s_in, so] of length len */
-      const float sf = si, acc_t = at[l];
+      const float acc_t = at[l];
       const int piece = last_piece[l], cached = has_last[l], cur_steps = steps[l];
       const float cached_s = last_s[l];
       const int hint = piece < -1 ? -1 : (piece >= tf_n ? tf_n - 1 : piece);
       __global const float* rec = PRAY_FN(pray_tf_record)(tf, tf_n, hint);
-      const float sm = 0.5f * (sf + so);
+      const float sm = 0.5f * (sf + sg);
       const PRAY_FN(PrayRgba) m = PRAY_FN(pray_tf_record_value)(rec, sm);
-      const float dsc = fabs(so - sf);
+      const float dsc = fabs(sg - sf);
       const float dc = rec[PRAY_TF_COLOUR_SLOPE] * dsc;
       const float da = fabs(rec[PRAY_TF_SLOPE + 3]) * dsc;
       const float moment = PRAY_FN(pray_midpoint_moment)(len, da, m.a);
@@ -318,13 +332,13 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       /* all conditions evaluated (no short cut: every load unconditional):
        * the walk's common case, then the segment's */
       const int walk_ok =
-          on & (cur_steps < step_cap) & (r0 | r1 | r2) & isfinite(len) & isfinite(so);
+          on & (cur_steps < step_cap) & (r0 | r1 | r2) & isfinite(len) & isfinite(sg);
       /* auto (pray_integrate_pieces): nothing for an empty segment, else the
        * hinted piece holds both ends (pray_piece_cached finds that piece for
        * s_in, from the cache or the hint) and the midpoint bound meets the
        * tolerance; constant: the hinted piece holds the mid-scalar */
       const int empty = !(len > 0.0f); /* pray_integrate_pieces does nothing */
-      const int piece_ok = adaptive ? empty | ((lo <= sf) & (sf < hi) & (lo <= so) & (so < hi) &
+      const int piece_ok = adaptive ? empty | ((lo <= sf) & (sf < hi) & (lo <= sg) & (sg < hi) &
                                                (acc_t * dc * fmin(0.5f, moment) <= tolerance))
                                     : (lo <= sm) & (sm < hi);
       const int seg_ok = in_range & (hint == piece) & piece_ok;
@@ -364,7 +378,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       ag[l] = ok ? ag[l] + wt * m.g : ag[l];
       ab[l] = ok ? ab[l] + wt * m.b : ab[l];
       at[l] = ok ? t_new : acc_t;
-      last_s[l] = ok && adaptive && !empty ? so : cached_s;
+      last_s[l] = ok && adaptive && !empty ? sg : cached_s;
       has_last[l] = ok && adaptive && !empty ? 1 : cached;
       cheap[l] += ok && adaptive && !empty ? 1u : 0u;
     }
@@ -378,11 +392,13 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       } else if (redo[l]) {
         /* one iteration of pray_trace_ray's loop: redo 1 walks the step here,
          * redo 2 had it committed by phase A; both integrate the segment */
-        float len = seg_len[l], sa = seg_from[l], sb = s_in[l];
+        float len = seg_len[l], sa = seg_from[l],
+              sb = perspective ? s_in[l] / z_in[l] : s_in[l]; /* lens.h: s from s w */
         if (redo[l] == 1) {
           PRAY_FN(PrayRay) ray;
           int degenerate = 0, where;
           PRAY_RAY_FROM_LANE(ray, l);
+          const float w0 = ray.z_in;
           if (steps[l] >= step_cap) {
             status[l] |= PRAY_RAY_LOST;
             done = 1;
@@ -391,6 +407,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
                 PRAY_FN(pray_ray_step)(&ray, tets, sv, px[l], py[l], &len, &sa, &sb, &degenerate);
             steps[l] += 1;
             if (degenerate) status[l] |= PRAY_RAY_DEGENERATE;
+            if (perspective) PRAY_FN(pray_lens_segment)(ray_scale[l], w0, ray.z_in, &len, &sa, &sb);
             if (!isfinite(len) || !isfinite(sb)) {
               status[l] |= PRAY_RAY_LOST;
               done = 1;

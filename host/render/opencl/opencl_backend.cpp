@@ -550,7 +550,7 @@ class OpenClBackend final : public Backend {
     s.out_path.ensure(cx, npix * sizeof(float));
     s.out_status.ensure(cx, npix * sizeof(cl_uchar));
     s.out_entry.ensure(cx, npix * sizeof(cl_int));
-    const bool lanes = vector_lanes_ && precision_ == Precision::Float && !ctx.camera.perspective &&
+    const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
                        ctx.mesh->tet_scalar.empty() && ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
                        (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
                         ctx.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
@@ -589,14 +589,12 @@ class OpenClBackend final : public Backend {
       k.setArg(27, sizeof(cl_mem), nullptr);  // point data: a null cell_s
     else
       k.setArg(27, tet_scalar_);
-    if (!lanes) {  // the lens (kernels/shared/lens.h); the lanes walk parallel rays only
-      const auto lens = frame_lens<Real>(ctx.camera);
-      k.setArg(28, cl_int(lens.perspective));
-      k.setArg(29, lens.origin_x);
-      k.setArg(30, lens.origin_y);
-      k.setArg(31, lens.inv_focal);
-      k.setArg(32, lens.depth_scale);
-    }
+    const auto lens = frame_lens<Real>(ctx.camera);  // kernels/shared/lens.h
+    k.setArg(28, cl_int(lens.perspective));
+    k.setArg(29, lens.origin_x);
+    k.setArg(30, lens.origin_y);
+    k.setArg(31, lens.inv_focal);
+    k.setArg(32, lens.depth_scale);
     if (lanes)
       s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
                                    cl::NDRange(kLocal / kLanes));
