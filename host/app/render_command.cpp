@@ -143,8 +143,26 @@ struct Setup {
   std::unique_ptr<Backend> backend;
   PathChoice path;  // how the backend was chosen (its rates when raced); backend moved out
   FrameContext ctx;
+  const TetMesh* base = nullptr;  // what frames walk (walked or mesh) before a near plane
+  TetMesh clipped;                // the frame's part beyond the near plane (render/frame_context.h)
+  ViewCamera view;                // with a camera (--camera*): frame 0's, resolved for the mesh
   double load_ms = 0;
 };
+
+// Frame f's camera: the fit at --rotate plus f strides about y (eq. 3.4), or
+// the explicit camera orbited f strides about its view up.  `view`, when
+// given, gets the latter's vtkCamera.
+Camera frame_camera(const RenderOptions& o, const Setup& s, int f, ViewCamera* view = nullptr) {
+  if (!o.camera.any()) {
+    const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
+    return fit_camera(s.mesh, angles, o.width, o.height);
+  }
+  const ViewCamera v = orbit(s.view, f * o.stride);
+  Camera c = view_camera(v, o.width, o.height);
+  c.angles = {0, f * o.stride, 0};  // stats.json: the orbit so far
+  if (view) *view = v;
+  return c;
+}
 
 // Loads and builds the mesh, refusing before each step what cannot fit in
 // memory (host/util/memory.h; load_mesh_file checks the file and its parse).
@@ -208,7 +226,13 @@ void prepare(const RenderOptions& o, Setup& s) {
     s.walked = cull_invisible(s.mesh, s.ctx, s.cull);
     s.ctx.mesh = &s.walked;
   }
-  s.ctx.camera = fit_camera(s.mesh, o.rotate, o.width, o.height);
+  s.base = s.ctx.mesh;
+  if (o.camera.any()) {
+    s.view = resolve_camera(o.camera, s.mesh, o.width, o.height);
+    for (int f = 0; f < o.frames; ++f) frame_camera(o, s, f);  // every frame's, before any work
+  }
+  s.ctx.camera = frame_camera(o, s, 0);
+  s.ctx.mesh = frame_mesh(*s.base, s.ctx.camera, s.clipped);
   s.path = select_backend(o, s.ctx);
   s.backend = std::move(s.path.backend);
 }
@@ -268,7 +292,9 @@ std::vector<double> measured_weights(const FramePlan& plan, const FrameObservati
 // The depths only when the planner will warp (it balances several devices).
 MeasuredFrame measured(const FrameBuffers& b, const FrameContext& ctx, bool warp,
                        std::vector<float>& depth) {
-  if (!warp) return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
+  // The warp is affine: a perspective frame's estimate stays where it was.
+  if (!warp || ctx.camera.perspective)
+    return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
   entry_depths(*ctx.mesh, ctx.camera, b.entry, depth);
   return {b.image.width,   b.image.height, b.steps.data(), b.path.data(),
           b.status.data(), &ctx.camera,    depth.data()};
@@ -425,10 +451,14 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
 nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSource& series, int f) {
   const auto t0 = Clock::now();
   const bool built = f > 0 && series.load(size_t(f), setup.mesh);
-  if (built) setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+  if (built) {
+    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+    setup.base = setup.ctx.mesh;
+  }
   if (f > 0 && o.cull) {  // the walked tets follow the scalars (the culling tests them)
     setup.walked = cull_invisible(setup.mesh, setup.ctx, setup.cull);
     setup.ctx.mesh = &setup.walked;
+    setup.base = setup.ctx.mesh;
   }
   if (built) check_frame_memory(o, setup);
   const SeriesFile& file = series.file(size_t(f));
@@ -469,8 +499,9 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     const auto t_frame = Clock::now();
     nlohmann::json series_stats;
     if (series) series_stats = next_series_mesh(o, setup, *series, f);
-    const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
-    ctx.camera = fit_camera(setup.mesh, angles, o.width, o.height);
+    ViewCamera view;
+    ctx.camera = frame_camera(o, setup, f, &view);
+    ctx.mesh = frame_mesh(*setup.base, ctx.camera, setup.clipped);
 
     const FramePlan& plan =
         planner.plan(o.width, o.height, executor.devices(), weights, &ctx.camera);
@@ -486,10 +517,11 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
 
     const auto t_observe = Clock::now();
     const FrameObservation seen =
-        planner.observe(measured(buffers, ctx, warp, entry_depth), ctx.camera.scale);
+        planner.observe(measured(buffers, ctx, warp, entry_depth), ctx.camera.pixels_per_unit());
     if (o.device_weights == DeviceWeighting::Measured)
       weights = measured_weights(plan, seen, counters);
     FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);
+    if (o.camera.any()) fs.extra["camera"] = camera_json(view);
     fs.extra["observe_ms"] = ms_since(t_observe);
     fs.times.total = ms_since(t_frame);
     if (series) fs.extra["series"] = series_stats;
@@ -610,6 +642,7 @@ int run_cluster(RenderOptions& o) {
   co.height = o.height;
   try {
     if (!master) {
+      setup.ctx.mesh = setup.base;  // serve() clips per frame as the master does
       mpi::serve(session, *setup.backend, setup.ctx, co);
       return 0;
     }

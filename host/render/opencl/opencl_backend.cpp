@@ -577,6 +577,12 @@ class OpenClBackend final : public Backend {
       k.setArg(27, sizeof(cl_mem), nullptr);  // point data: a null cell_s
     else
       k.setArg(27, tet_scalar_);
+    const auto lens = frame_lens<Real>(ctx.camera);  // kernels/shared/lens.h
+    k.setArg(28, cl_int(lens.perspective));
+    k.setArg(29, lens.origin_x);
+    k.setArg(30, lens.origin_y);
+    k.setArg(31, lens.inv_focal);
+    k.setArg(32, lens.depth_scale);
     if (lanes)
       s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
                                    cl::NDRange(kLocal / kLanes));
