@@ -46,7 +46,8 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
     settings.density = density;
     const FrameContext ctx = make_frame_context(mesh, load_transfer_function(tf), settings);
     const auto t0 = Clock::now();
-    const TetMesh walked = visible_submesh(mesh, ctx);
+    const std::optional<TetMesh> visible = visible_submesh(mesh, ctx);
+    const TetMesh& walked = visible ? *visible : mesh;
     CullReport cull{true, int64_t(walked.tets.size()), int64_t(walked.external_faces.size()),
                     ms_since(t0)};
     j["culling"] = cull_json(cull, mesh);

@@ -206,15 +206,22 @@ FrameSettings frame_settings(const RenderOptions& o) {
   return f;
 }
 
-// The walked sub-mesh (render/frame_context.h), timed.
-TetMesh cull_invisible(const TetMesh& mesh, const FrameContext& ctx, CullReport& report) {
+// The walked sub-mesh (render/frame_context.h), timed, into `walked`; the
+// mesh the frames walk: `walked`, or `mesh` itself when every tet is visible.
+const TetMesh* cull_invisible(const TetMesh& mesh, const FrameContext& ctx, TetMesh& walked,
+                              CullReport& report) {
   const auto t0 = Clock::now();
-  TetMesh walked = visible_submesh(mesh, ctx);
+  std::optional<TetMesh> visible = visible_submesh(mesh, ctx);
+  if (visible)
+    walked = std::move(*visible);
+  else
+    walked = TetMesh{};
+  const TetMesh& w = visible ? walked : mesh;
   report.enabled = true;
-  report.visible_tets = int64_t(walked.tets.size());
-  report.boundary_faces = int64_t(walked.external_faces.size());
+  report.visible_tets = int64_t(w.tets.size());
+  report.boundary_faces = int64_t(w.external_faces.size());
   report.build_ms = ms_since(t0);
-  return walked;
+  return &w;
 }
 
 // Transfer function, frame context and backend for a loaded mesh (the
@@ -223,8 +230,7 @@ void prepare(const RenderOptions& o, Setup& s) {
   s.tf = load_transfer_function(o.tf);
   s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o));
   if (o.cull) {
-    s.walked = cull_invisible(s.mesh, s.ctx, s.cull);
-    s.ctx.mesh = &s.walked;
+    s.ctx.mesh = cull_invisible(s.mesh, s.ctx, s.walked, s.cull);
   }
   s.base = s.ctx.mesh;
   if (o.camera.any()) {
@@ -456,8 +462,7 @@ nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSour
     setup.base = setup.ctx.mesh;
   }
   if (f > 0 && o.cull) {  // the walked tets follow the scalars (the culling tests them)
-    setup.walked = cull_invisible(setup.mesh, setup.ctx, setup.cull);
-    setup.ctx.mesh = &setup.walked;
+    setup.ctx.mesh = cull_invisible(setup.mesh, setup.ctx, setup.walked, setup.cull);
     setup.base = setup.ctx.mesh;
   }
   if (built) check_frame_memory(o, setup);

@@ -1,5 +1,7 @@
 #include "render/frame_context.h"
 
+#include <algorithm>
+
 #include "mesh/clip.h"
 #include "mesh/submesh.h"
 #include "optics/preintegration.h"
@@ -25,10 +27,13 @@ FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
   return ctx;
 }
 
-TetMesh visible_submesh(const TetMesh& mesh, const FrameContext& ctx) {
+std::optional<TetMesh> visible_submesh(const TetMesh& mesh, const FrameContext& ctx) {
   const int table =
       ctx.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED ? ctx.integrator.table_size : 0;
-  return submesh(mesh, visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table)));
+  const std::vector<uint8_t> keep =
+      visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table));
+  if (std::all_of(keep.begin(), keep.end(), [](uint8_t k) { return k != 0; })) return std::nullopt;
+  return submesh(mesh, keep);
 }
 
 const TetMesh* frame_mesh(const TetMesh& mesh, const Camera& camera, TetMesh& clipped) {

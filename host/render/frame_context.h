@@ -6,6 +6,8 @@
 // when that integrator is asked for.  Camera and quadtree are set per frame.
 #pragma once
 
+#include <optional>
+
 #include "optics/transfer_function.h"
 #include "render/frame.h"
 
@@ -27,8 +29,9 @@ FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
 // The sub-mesh of the tets the context's transfer function can see
 // (optics/visibility.h, mesh/submesh.h), for the renderers to walk instead
 // of `mesh` (--cull on): the same picture up to rounding, fewer steps.
-// Built once per transfer function, not per frame.
-TetMesh visible_submesh(const TetMesh& mesh, const FrameContext& ctx);
+// Built once per transfer function, not per frame.  Nothing when every tet
+// is visible: the renderers then walk `mesh` itself (no copy of it).
+std::optional<TetMesh> visible_submesh(const TetMesh& mesh, const FrameContext& ctx);
 
 // The mesh a frame with `camera` walks: `mesh` itself, or, when a
 // perspective eye is inside or near it (view/camera.h near_plane), its part

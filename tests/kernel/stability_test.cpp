@@ -108,8 +108,9 @@ TEST_P(Stability, CullingKeepsThePicture) {
     c.tf = tf;
     FrameSpec spec;
     spec.density = c.density;
-    const TetMesh walked =
+    const std::optional<TetMesh> visible =
         visible_submesh(mesh, make_frame_context(mesh, load_transfer_function(tf), spec));
+    const TetMesh& walked = visible ? *visible : mesh;  // nothing: every tet visible
     const FrameResult whole = stability::render_case(*cl, c, mesh, PRAY_INTEGRATOR_AUTO,
                                                      PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
     const FrameResult culled = stability::render_case(*cl, c, walked, PRAY_INTEGRATOR_AUTO,

@@ -134,6 +134,26 @@ TEST(Submesh, ChunkedOnThreadsItIsTheSerialDefinition) {
   }
 }
 
+// A transfer function that hides nothing makes no sub-mesh: the renderers
+// walk the mesh itself (a copy of a 5 M-tet mesh took most of a frame).
+TEST(Culling, NothingHiddenMeansNoCopy) {
+  const TetMesh mesh = build_mesh(make_scene("cube:6"));
+  const std::string dir = test::temp_dir("cull-none");
+  FrameSettings settings;
+  const FrameContext all = make_frame_context(
+      mesh, load_transfer_function(test::write_file(dir + "/all.tf", "0 1 0 0 1\n1 0 0 1 1\n")),
+      settings);
+  EXPECT_FALSE(visible_submesh(mesh, all).has_value());
+  const FrameContext half = make_frame_context(
+      mesh,
+      load_transfer_function(
+          test::write_file(dir + "/half.tf", "0 1 0 0 0\n0.5 1 0 0 0\n0.51 0 0 1 1\n1 0 0 1 1\n")),
+      settings);
+  const std::optional<TetMesh> visible = visible_submesh(mesh, half);
+  ASSERT_TRUE(visible.has_value());
+  EXPECT_LT(visible->tets.size(), mesh.tets.size());
+}
+
 TEST(Culling, WalkingTheVisibleSubmeshGivesTheSamePicture) {
   const std::string dir = test::temp_dir("culling");
   const std::vector<CullCase> cases = {
@@ -160,7 +180,8 @@ TEST(Culling, WalkingTheVisibleSubmeshGivesTheSamePicture) {
     spec.tiles = 4;
     spec.density = 0.5;
     FrameContext ctx = make_frame_context(mesh, load_transfer_function(spec.tf), spec);
-    const TetMesh walked = visible_submesh(mesh, ctx);
+    const std::optional<TetMesh> visible = visible_submesh(mesh, ctx);
+    const TetMesh& walked = visible ? *visible : mesh;
     EXPECT_LE(walked.tets.size(), mesh.tets.size());
     for (Backend* b : {cpu.get(), ref.get()}) {
       FrameSpec s = spec;

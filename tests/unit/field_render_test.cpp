@@ -111,7 +111,9 @@ TEST(CellData, CullingTestsEachTetAtItsValue) {
   const std::string tf = write("half.tf", "0 1 0 0 0\n0.5 1 0 0 0\n0.51 0 1 0 2\n1 0 0 1 2\n");
   FrameSettings settings;
   const FrameContext ctx = make_frame_context(mesh, load_transfer_function(tf), settings);
-  const TetMesh walked = visible_submesh(mesh, ctx);
+  const std::optional<TetMesh> visible = visible_submesh(mesh, ctx);
+  ASSERT_TRUE(visible) << "half the cells are transparent";
+  const TetMesh& walked = *visible;
   ASSERT_EQ(walked.tet_scalar.size(), walked.tets.size());
   EXPECT_LT(walked.tets.size(), mesh.tets.size());
   EXPECT_GT(walked.tets.size(), mesh.tets.size() / 4);
