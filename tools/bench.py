@@ -34,6 +34,23 @@ def cpu_name():
     return platform.processor()
 
 
+def cpu_family():
+    """'family F model M' from /proc/cpuinfo ('' when unknown): a VM's model name can be as bare
+    as 'AMD EPYC', and the family tells Zen 2 (23) from Zen 3 (25)."""
+    info = {}
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                if key.strip() in ("cpu family", "model"):
+                    info.setdefault(key.strip(), value.strip())
+    except OSError:
+        pass
+    if "cpu family" in info and "model" in info:
+        return "family %s model %s" % (info["cpu family"], info["model"])
+    return ""
+
+
 def cpu_isa():
     """The widest vector ISA the kernel reports: avx512f, avx2, sse4_2 or ''."""
     try:

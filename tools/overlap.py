@@ -19,7 +19,6 @@
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -28,24 +27,13 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+from bench import cpu_family, cpu_name  # noqa: E402
 from scaling import env_root, model_frame, render  # noqa: E402
 
 
 def cpu_model():
-    """'model name (family F model M)' from /proc/cpuinfo: a VM's model name can be as bare as
-    'AMD EPYC', and the family tells Zen 2 (23) from Zen 3 (25)."""
-    info = {}
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                key, _, value = line.partition(":")
-                info.setdefault(key.strip(), value.strip())
-    except OSError:
-        pass
-    name = info.get("model name") or platform.processor() or "unknown CPU"
-    if "cpu family" in info and "model" in info:
-        name += " (family %s model %s)" % (info["cpu family"], info["model"])
-    return name
+    family = cpu_family()
+    return cpu_name() + (" (%s)" % family if family else "")
 
 
 def run(pray, args, np_):
