@@ -25,6 +25,18 @@ inline void pray_group_error_max(__global uint* piece_counts, float err) {
   atomic_max(&piece_counts[PRAY_GROUP_COUNTS * get_group_id(0) + 2], as_uint(fmax(err, 0.0f)));
 }
 
+/* The camera's lens (kernels/shared/lens.h), as the kernels' arguments give it. */
+inline PRAY_FN(PrayLens) pray_kernel_lens(int perspective, PRAY_REAL origin_x, PRAY_REAL origin_y,
+                                          PRAY_REAL inv_focal, PRAY_REAL depth_scale) {
+  PRAY_FN(PrayLens) lens;
+  lens.perspective = perspective;
+  lens.origin_x = origin_x;
+  lens.origin_y = origin_y;
+  lens.inv_focal = inv_focal;
+  lens.depth_scale = depth_scale;
+  return lens;
+}
+
 /* The integrators' parameters, as the kernels' arguments give them. */
 inline PRAY_FN(PrayOptics)
     pray_kernel_optics(__global const float* tf, int tf_n, int integrator, int substeps,
@@ -90,12 +102,8 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
   PRAY_FN(PrayAccum) acc = PRAY_FN(pray_accum_init)();
   const PRAY_FN(PrayOptics) optics =
       pray_kernel_optics(tf, tf_n, integrator, substeps, tolerance, table, table_n);
-  PRAY_FN(PrayLens) lens;
-  lens.perspective = perspective;
-  lens.origin_x = lens_origin_x;
-  lens.origin_y = lens_origin_y;
-  lens.inv_focal = lens_inv_focal;
-  lens.depth_scale = lens_depth_scale;
+  const PRAY_FN(PrayLens) lens =
+      pray_kernel_lens(perspective, lens_origin_x, lens_origin_y, lens_inv_focal, lens_depth_scale);
   if (p >= n_pixels) return;
   /* the tile holding batch pixel p: every tile starts on a work-group and is
    * padded to whole work-groups (the host's group_tile) */
@@ -234,12 +242,8 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
   int l, any;
   uint group_cheap = 0, group_exact = 0;
   float group_err = 0.0f;
-  PRAY_FN(PrayLens) lens;
-  lens.perspective = perspective;
-  lens.origin_x = lens_origin_x;
-  lens.origin_y = lens_origin_y;
-  lens.inv_focal = lens_inv_focal;
-  lens.depth_scale = lens_depth_scale;
+  const PRAY_FN(PrayLens) lens =
+      pray_kernel_lens(perspective, lens_origin_x, lens_origin_y, lens_inv_focal, lens_depth_scale);
 
   /* set-up: each lane's pixel, its sorted entries, its first entry */
   for (l = 0; l < PRAY_LANES; ++l) {

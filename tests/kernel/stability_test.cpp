@@ -160,10 +160,7 @@ TEST_P(StabilitySilhouette, OpenClCoversTheReferencePixels) {
 INSTANTIATE_TEST_SUITE_P(Parts, StabilitySilhouette,
                          ::testing::Range<size_t>(0, stability::silhouette_cases().size()),
                          [](const ::testing::TestParamInfo<size_t>& param) {
-                           std::string n = stability::silhouette_cases()[param.param].name;
-                           for (char& ch : n)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return n;
+                           return stability::silhouette_case_name(param.param);
                          });
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "stability_cases.h"
 
+#include <cctype>
 #include <cmath>
 
 #include "mesh/scenes.h"
@@ -224,6 +225,13 @@ std::vector<Case> cases() {
       "and re-entries",
       [] { return scene("shell:16"); }, {0.05, 0.02, 0.1}, {0, 0, -1}, {0, 1, 0}, 75, 96));
   return c;
+}
+
+std::string silhouette_case_name(size_t i) {
+  std::string n = silhouette_cases()[i].name;
+  for (char& ch : n)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return n;
 }
 
 FrameResult render_case(Backend& backend, const Case& c, const TetMesh& mesh, int integrator,

@@ -37,6 +37,8 @@ TetMesh cad_part(Part part, double cell, double x0);
 
 // The silhouette cases: each part at the three axis-aligned views.
 std::vector<Case> silhouette_cases();
+// Case i's name as a GoogleTest parameter name (letters and digits, '_' for the rest).
+std::string silhouette_case_name(size_t i);
 
 // Renders the case with a backend and method; fills spec from the case.
 FrameResult render_case(Backend& backend, const Case& c, const TetMesh& mesh, int integrator,
