@@ -36,6 +36,7 @@
 #include "util/memory.h"
 #include "util/timer.h"
 #include "util/watchdog.h"
+#include "util/wire.h"
 
 #ifdef PRAY_WITH_MPI
 #include "cluster/mpi_session.h"
@@ -147,6 +148,7 @@ struct Setup {
   TetMesh clipped;                // the frame's part beyond the near plane (render/frame_context.h)
   ViewCamera view;                // with a camera (--camera*): frame 0's, resolved for the mesh
   double load_ms = 0;
+  bool share_series_meshes = false;  // cluster: ranks that cannot read a time series get its meshes
 };
 
 // Frame f's camera: the fit at --rotate plus f strides about y (eq. 3.4), or
@@ -452,20 +454,30 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
            " Msteps/s, lost_rays " + std::to_string(lost));
 }
 
-// Frame f's mesh of a time series (frame 0's is loaded with the setup): a
-// new context when its geometry is new; what stats.json says of it.
-nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSource& series, int f) {
-  const auto t0 = Clock::now();
-  const bool built = f > 0 && series.load(size_t(f), setup.mesh);
+// After setup.mesh changed (a time series' next file): a new context when
+// its geometry is new (`built`), the walked tets again either way (the
+// culling tests the scalars); setup.ctx.mesh and setup.base what frames walk.
+void remake_context(const RenderOptions& o, Setup& setup, bool built) {
   if (built) {
     setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
     setup.base = setup.ctx.mesh;
   }
-  if (f > 0 && o.cull) {  // the walked tets follow the scalars (the culling tests them)
+  if (o.cull) {
     setup.ctx.mesh = cull_invisible(setup.mesh, setup.ctx, setup.walked, setup.cull);
     setup.base = setup.ctx.mesh;
   }
   if (built) check_frame_memory(o, setup);
+}
+
+// Frame f's mesh of a time series (frame 0's is loaded with the setup): a
+// new context when its geometry is new; what stats.json says of it.
+nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSource& series, int f) {
+  const auto t0 = Clock::now();
+  bool built = false;
+  if (f > 0) {
+    built = series.load(size_t(f), setup.mesh);
+    remake_context(o, setup, built);
+  }
   const SeriesFile& file = series.file(size_t(f));
   return {{"file", file.path},
           {"time", file.time},
@@ -504,6 +516,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     const auto t_frame = Clock::now();
     nlohmann::json series_stats;
     if (series) series_stats = next_series_mesh(o, setup, *series, f);
+    if (series && f > 0 && setup.share_series_meshes) executor.share_mesh(encode_mesh(setup.mesh));
     ViewCamera view;
     ctx.camera = frame_camera(o, setup, f, &view);
     ctx.mesh = frame_mesh(*setup.base, ctx.camera, setup.clipped);
@@ -547,16 +560,22 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   return 0;
 }
 
+// The files of --mesh run.pvd or 'run_%04d.vtu', a frame each (o.frames
+// becomes their number), and the series' range.
+void open_series(RenderOptions& o, std::optional<SeriesSource>& series) {
+  series.emplace(o);
+  if (o.frames != 1 && size_t(o.frames) != series->size())
+    throw InputError("--frames " + std::to_string(o.frames) + ": " + o.mesh_path + " has " +
+                     std::to_string(series->size()) + " files, one frame each");
+  o.frames = int(series->size());
+}
+
 int run_local(RenderOptions& o) {
   Setup setup;
   const auto t0 = Clock::now();
   std::optional<SeriesSource> series;  // --mesh run.pvd or 'run_%04d.vtu': a frame per file
   if (!o.mesh_path.empty() && is_mesh_series(o.mesh_path)) {
-    series.emplace(o);
-    if (o.frames != 1 && size_t(o.frames) != series->size())
-      throw InputError("--frames " + std::to_string(o.frames) + ": " + o.mesh_path + " has " +
-                       std::to_string(series->size()) + " files, one frame each");
-    o.frames = int(series->size());
+    open_series(o, series);
     series->load(0, setup.mesh);
   } else {
     setup.mesh = load_mesh(o);
@@ -588,6 +607,39 @@ SpanCodecOptions codec_for(const RenderOptions& o) {
   return c;
 }
 
+// Whether every file of a time series can be read here (a listing that
+// fails counts as unreadable: the master then says why).
+bool series_readable(const std::string& path) {
+  try {
+    for (const SeriesFile& f : list_mesh_series(path))
+      if (::access(f.path.c_str(), R_OK) != 0) return false;
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// What the master tells the other ranks of a series it opened: the frame
+// count and the range every frame's mesh is built with.
+std::vector<uint8_t> series_shape(const SeriesSource& series) {
+  std::vector<uint8_t> bytes;
+  wire::Writer w(bytes);
+  const BuildOptions& b = series.build_options();
+  w.u64(series.size());
+  w.u8(b.has_range ? 1 : 0);
+  w.f64(b.range_lo);
+  w.f64(b.range_hi);
+  return bytes;
+}
+
+void take_series_shape(const std::vector<uint8_t>& bytes, RenderOptions& o) {
+  wire::Reader r(bytes.data(), bytes.size(), "series shape");
+  o.frames = int(r.u64());
+  o.has_range = r.u8() != 0;
+  o.range_lo = r.f64();
+  o.range_hi = r.f64();
+}
+
 // Cluster mode: every rank loads the mesh itself when the file is readable
 // everywhere, else rank 0 loads it and broadcasts it (docs/cluster.md).
 // Start-up errors are agreed on collectively, so that rank 0 prints one line
@@ -613,11 +665,46 @@ int run_cluster(RenderOptions& o) {
     return false;
   };
   const auto t0 = Clock::now();
-  const bool readable = o.mesh_path.empty() || ::access(o.mesh_path.c_str(), R_OK) == 0;
+  const bool is_series = !o.mesh_path.empty() && is_mesh_series(o.mesh_path);
+  const bool readable = is_series ? series_readable(o.mesh_path)
+                                  : o.mesh_path.empty() || ::access(o.mesh_path.c_str(), R_OK) == 0;
   const bool everywhere = session.all_true(readable);
+  const bool series_everywhere = session.all_true(is_series);
+  const bool series_nowhere = session.all_true(!is_series);
+  if (!step([&] {
+        if (!series_everywhere && !series_nowhere)
+          throw InputError(o.mesh_path + ": a time series on some ranks, one mesh on others");
+      }))
+    return code;
+  std::optional<SeriesSource> series;
+  if (is_series) {
+    // The master lists the files and fixes the range (reading each once);
+    // ranks that read the files themselves take its count and range, the
+    // others are sent each frame's mesh (setup.share_series_meshes).
+    std::vector<uint8_t> shape;
+    if (!step([&] {
+          if (!master) return;
+          open_series(o, series);
+          shape = series_shape(*series);
+        }))
+      return code;
+    session.broadcast(shape);
+    if (!step([&] {
+          if (master) return;
+          take_series_shape(shape, o);
+          if (everywhere) series.emplace(o);
+        }))
+      return code;
+    setup.share_series_meshes = !everywhere;
+  }
   std::vector<uint8_t> bytes;
   if (!step([&] {
-        if (everywhere || master) setup.mesh = load_mesh(o);
+        if (everywhere || master) {
+          if (series)
+            series->load(0, setup.mesh);
+          else
+            setup.mesh = load_mesh(o);
+        }
         if (!everywhere && master) bytes = encode_mesh(setup.mesh);
       }))
     return code;
@@ -647,8 +734,19 @@ int run_cluster(RenderOptions& o) {
   co.height = o.height;
   try {
     if (!master) {
-      setup.ctx.mesh = setup.base;  // serve() clips per frame as the master does
-      mpi::serve(session, *setup.backend, setup.ctx, co);
+      // Frame f's context before its camera (serve() clips per frame as the
+      // master does): a time series' file, read here or sent.
+      const auto frames = [&](int f, const std::vector<uint8_t>* mesh) -> const FrameContext& {
+        if (mesh) {
+          setup.mesh = decode_mesh(mesh->data(), mesh->size());
+          remake_context(o, setup, /*built=*/true);
+        } else if (series) {
+          next_series_mesh(o, setup, *series, f);
+        }
+        setup.ctx.mesh = setup.base;
+        return setup.ctx;
+      };
+      mpi::serve(session, *setup.backend, frames, co);
       return 0;
     }
     std::vector<std::string> device_names;
@@ -658,7 +756,7 @@ int run_cluster(RenderOptions& o) {
     }
     auto executor = mpi::make_master_executor(session, *setup.backend, co, per_rank, device_names);
     o.devices = setup.backend->device_count();
-    const int rc = frame_loop(o, setup, *executor);
+    const int rc = frame_loop(o, setup, *executor, series ? &*series : nullptr);
     executor->finish();
     return rc;
   } catch (const std::exception& e) {
@@ -684,11 +782,7 @@ int run_render(RenderOptions o) {
     check_render_memory(shape, o.scene.empty() ? o.mesh_path : o.scene, available_memory());
   }
 #ifdef PRAY_WITH_MPI
-  if (mpi::launched_under_mpi()) {
-    if (!o.mesh_path.empty() && is_mesh_series(o.mesh_path))
-      throw InputError(o.mesh_path + ": a time series renders in one process (not under MPI)");
-    return run_cluster(o);
-  }
+  if (mpi::launched_under_mpi()) return run_cluster(o);
 #endif
   return run_local(o);
 }

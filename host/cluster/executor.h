@@ -5,6 +5,7 @@
 // frame loop (app) sees the same interface either way.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -47,6 +48,10 @@ class FrameExecutor {
   // sums every rank; counters.devices lists every device with its rank.
   virtual void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
                       FrameCounters& counters, ExchangeTimes& times) = 0;
+  // Bytes every other rank takes before the next frame's plan: a time
+  // series' next mesh (mesh_codec.h) for ranks that cannot read its files.
+  // A single process has no one to send them to.
+  virtual void share_mesh(std::vector<uint8_t> /*bytes*/) {}
   // After the last frame (tells leaders to leave their loop).
   virtual void finish() {}
 };

@@ -24,6 +24,7 @@ namespace {
 constexpr int kTagPlan = 1;
 constexpr int kTagResult = 2;
 constexpr int kTagError = 3;
+constexpr int kTagMesh = 4;  // a time series' next mesh, before its frame's plan
 
 void check(int rc, const char* call) {
   if (rc != MPI_SUCCESS) {
@@ -269,8 +270,13 @@ class MasterExecutor final : public FrameExecutor {
   void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
               FrameCounters& counters, ExchangeTimes& times) override {
     const int size = session_.size();
-    // Plans out (Figure 4.9: each leader gets its tiles and its sub-quadtree).
     auto t0 = Clock::now();
+    if (!mesh_.empty()) {  // the frame's mesh first (a time series' next file)
+      for (int r = 1; r < size; ++r) send_bytes(mesh_, r, kTagMesh);
+      mesh_.clear();
+      mesh_.shrink_to_fit();
+    }
+    // Plans out (Figure 4.9: each leader gets its tiles and its sub-quadtree).
     std::vector<std::vector<uint8_t>> sent(static_cast<size_t>(size));
     std::vector<uint64_t> sizes(static_cast<size_t>(size));  // the headers, alive until sent
     std::vector<MPI_Request> requests;
@@ -407,6 +413,8 @@ class MasterExecutor final : public FrameExecutor {
               [](const DeviceReport& a, const DeviceReport& b) { return a.device < b.device; });
   }
 
+  void share_mesh(std::vector<uint8_t> bytes) override { mesh_ = std::move(bytes); }
+
   void finish() override {
     // A message no frame took (a rank's extra result, sent after the last
     // frame's) is an error, not a job that hangs in MPI_Finalize while its
@@ -430,6 +438,7 @@ class MasterExecutor final : public FrameExecutor {
   std::vector<int> per_rank_, offset_;
   std::vector<std::string> names_;
   std::vector<int32_t> owner_;  // the rank of each pixel's tile, this frame
+  std::vector<uint8_t> mesh_;   // share_mesh's bytes, sent with the next frame
 };
 
 }  // namespace
@@ -441,22 +450,31 @@ std::unique_ptr<FrameExecutor> make_master_executor(Session& session, Backend& l
   return std::make_unique<MasterExecutor>(session, local, options, devices_per_rank, device_names);
 }
 
-void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOptions& options) {
+void serve(Session& session, Backend& local, const LeaderFrames& frames,
+           const ClusterOptions& options) {
   FrameBuffers buffers;
   auto idle_since = Clock::now();  // the previous result sent (or the loop's start)
   double last_send_ms = 0;
-  const TetMesh* const base = ctx.mesh;  // a frame may walk its part beyond a near plane
-  TetMesh clipped;
+  FrameContext ctx;
+  TetMesh clipped;            // a frame may walk its part beyond a near plane
+  std::vector<uint8_t> mesh;  // a time series' next mesh, sent before its plan
+  bool have_mesh = false;
   for (;;) {
     const MPI_Status st = [&] {
       // The master may take long between frames (its own rendering, writing
       // images): wait as long as for a sub-image.
       return wait_message(0, options.timeout_s, "plan from the master");
     }();
-    const std::vector<uint8_t> bytes = receive_bytes(st, options.timeout_s);
+    std::vector<uint8_t> bytes = receive_bytes(st, options.timeout_s);
+    if (st.MPI_TAG == kTagMesh) {
+      mesh = std::move(bytes);
+      have_mesh = true;
+      continue;
+    }
     const double wait_ms = ms_since(idle_since);
     RankPlan plan;
     try {
+      if (st.MPI_TAG != kTagPlan) throw std::runtime_error("bad message: neither plan nor mesh");
       plan = decode_plan(bytes.data(), bytes.size());
       if (plan.done) return;
       for (const Tile& t : plan.tiles)
@@ -466,8 +484,14 @@ void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOpti
       if (plan.camera.width != options.width || plan.camera.height != options.height)
         throw std::runtime_error("bad plan: a camera for another image size");
       maybe_inject_fault(session.rank(), plan.frame);
+      ctx = frames(plan.frame, have_mesh ? &mesh : nullptr);
+      if (have_mesh) {
+        have_mesh = false;
+        std::vector<uint8_t>().swap(mesh);
+      }
       ctx.camera = plan.camera;
-      ctx.mesh = frame_mesh(*base, ctx.camera, clipped);  // as the master's (render_command.cpp)
+      ctx.mesh =
+          frame_mesh(*ctx.mesh, ctx.camera, clipped);  // as the master's (render_command.cpp)
       ctx.quadtree = plan.quadtree.nodes.empty() ? nullptr : &plan.quadtree;
       buffers.resize(options.width, options.height);
       RankResult res;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,9 +69,18 @@ std::unique_ptr<FrameExecutor> make_master_executor(Session& session, Backend& l
                                                     const std::vector<int>& devices_per_rank,
                                                     const std::vector<std::string>& device_names);
 
+// What a leader renders frame `frame` with: its context, complete except
+// for camera and quadtree (its mesh what the frame walks before a near
+// plane).  The same every frame, or a time series' file's: `mesh` is then
+// the frame's mesh as mesh_codec.h bytes when the master sent it (ranks
+// that cannot read the files), else null (the rank reads the file itself).
+using LeaderFrames =
+    std::function<const FrameContext&(int frame, const std::vector<uint8_t>* mesh)>;
+
 // A leader's loop (rank > 0): receive plans until told to stop, render,
-// encode, send.  `ctx` is complete except for camera and quadtree.
-void serve(Session& session, Backend& local, FrameContext ctx, const ClusterOptions& options);
+// encode, send.
+void serve(Session& session, Backend& local, const LeaderFrames& frames,
+           const ClusterOptions& options);
 
 // Test hook (docs/reliability.md, util/fault.h): PRAY_FAULT=throw@R[:F] |
 // exit@R[:F] | hang@R[:F] makes rank R throw, die or hang at frame F (without

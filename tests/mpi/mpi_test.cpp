@@ -1,5 +1,6 @@
 // Cluster mode under mpirun: the image does not depend on ranks or devices;
-// ranks without tiles, broadcast meshes, failing and hanging ranks.
+// ranks without tiles, broadcast meshes, time series, failing and hanging
+// ranks.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 
 #include "io/image.h"
 #include "test_support.h"
+#include "vtu_fixture.h"
 
 namespace pray {
 namespace {
@@ -289,6 +291,46 @@ TEST(Mpi, TheMasterMergesWhileItRendersAndRanksReportTheirWaits) {
       EXPECT_GE(frames[1]["ranks"][1]["wait_ms"].get<double>(), 250.0);
     }
   }
+}
+
+// A time series under mpirun renders every frame as one process does,
+// bitwise: with the files read on every rank, and with ranks that cannot
+// read them sent each frame's mesh by the master (a new geometry and a
+// scalars-only step both).  Ranks given a series and a single mesh stop.
+TEST(Mpi, TimeSeriesFramesAreThoseOfOneProcess) {
+  const std::string dir = test::temp_dir("mpi-series");
+  for (int t = 0; t < 3; ++t) {  // two files of one mesh, then another mesh
+    test::VtuGrid g = test::box_grid(t == 2 ? 3 : 2, test::BoxCells::Mixed);
+    for (double& v : g.point_data[0].values) v *= 1 + t;
+    test::write_file(dir + "/run_000" + std::to_string(t) + ".vtu",
+                     test::vtu_text(g, test::VtuLayout{}));
+  }
+  const std::string series = " --mesh '" + dir + "/run_%04d.vtu'";
+  const std::string common =
+      " render --size 40 --backend cpu --devices 1 --rotate 20,30,0 --stride 10 --tiles "
+      "regular:4 --quiet";
+  ASSERT_EQ(sh(pray_bin() + common + series + " --out " + dir + "/a_%02d.exr").exit_code, 0);
+  const ShellRun all = sh(mpirun(3) + pray_bin() + common + series + " --out " + dir +
+                          "/b_%02d.exr --stats " + dir + "/b.json");
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  const auto j = nlohmann::json::parse(test::read_file(dir + "/b.json"));
+  ASSERT_EQ(j["frames"].size(), 3u);
+  EXPECT_EQ(j["frames"][1]["series"]["mesh"], "scalars only");
+  EXPECT_EQ(j["frames"][2]["series"]["mesh"], "built");
+  const ShellRun sent = sh(mpirun(1) + pray_bin() + common + series + " --out " + dir +
+                           "/c_%02d.exr : -np 2 " + pray_bin() + common + " --mesh '" + dir +
+                           "/elsewhere_%04d.vtu' --out " + dir + "/c_%02d.exr");
+  ASSERT_EQ(sent.exit_code, 0) << sent.err;
+  for (int f = 0; f < 3; ++f) {
+    const std::string a = dir + "/a_0" + std::to_string(f) + ".exr";
+    expect_same_images(a, dir + "/b_0" + std::to_string(f) + ".exr", "files read everywhere");
+    expect_same_images(a, dir + "/c_0" + std::to_string(f) + ".exr", "meshes sent");
+  }
+  const ShellRun mixed = sh(mpirun(1) + pray_bin() + common + series + " : -np 1 " + pray_bin() +
+                            common + " --mesh " + dir + "/run_0000.vtu");
+  EXPECT_EQ(mixed.exit_code, 2) << mixed.err;
+  EXPECT_NE(mixed.err.find("a time series on some ranks, one mesh on others"), std::string::npos)
+      << mixed.err;
 }
 
 // A plate with two staircase bores in decimal dimensions (0.3 mm cells from
