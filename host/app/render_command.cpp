@@ -300,9 +300,7 @@ std::vector<double> measured_weights(const FramePlan& plan, const FrameObservati
 // The depths only when the planner will warp (it balances several devices).
 MeasuredFrame measured(const FrameBuffers& b, const FrameContext& ctx, bool warp,
                        std::vector<float>& depth) {
-  // The warp is affine: a perspective frame's estimate stays where it was.
-  if (!warp || ctx.camera.perspective)
-    return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
+  if (!warp) return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
   entry_depths(*ctx.mesh, ctx.camera, b.entry, depth);
   return {b.image.width,   b.image.height, b.steps.data(), b.path.data(),
           b.status.data(), &ctx.camera,    depth.data()};

@@ -7,6 +7,7 @@
 #include "plan/frame_planner.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
+#include "view/camera.h"
 
 namespace pray {
 namespace {
@@ -61,8 +62,11 @@ struct PlannedFrame {
 
 // `frames` frames of an orbit of `stride` degrees, planned for `devices`
 // devices (and `virtual_devices`), rendered by the cpu backend, observed.
+// The fitted parallel view, or a perspective vtkCamera as ParaView resets
+// it (view angle 30) orbiting its focal point.
 std::vector<PlannedFrame> orbit(const std::string& scene, int size, double stride, int frames,
-                                int devices, int virtual_devices, int warp_points) {
+                                int devices, int virtual_devices, int warp_points,
+                                bool perspective = false) {
   const TetMesh mesh = build_mesh(make_scene(scene));
   auto cpu = make_cpu_backend(devices);
   PlannerOptions po;
@@ -74,7 +78,13 @@ std::vector<PlannedFrame> orbit(const std::string& scene, int size, double strid
   std::vector<PlannedFrame> out;
   std::vector<float> depth;
   for (int f = 0; f < frames; ++f) {
-    ctx.camera = fit_camera(mesh, {20, 30 + f * stride, 0}, size, size);
+    if (perspective) {
+      ctx.camera = view_camera(
+          pray::orbit(resolve_camera(CameraRequest{}, mesh, size, size), 30 + f * stride), size,
+          size);
+    } else {
+      ctx.camera = fit_camera(mesh, {20, 30 + f * stride, 0}, size, size);
+    }
     const FramePlan& plan = planner.plan(size, size, devices, {}, &ctx.camera);
     ctx.quadtree = &plan.quadtree;
     FrameResult r;
@@ -109,17 +119,18 @@ TEST(Planner, AsFewTilesAsBalanceNeeds) {
 
 // The estimate follows the camera: the last frame's costs warped to the new
 // view (plan/estimate_warp.h) predict the next frame's per-pixel costs
-// better than the costs where they were.
+// better than the costs where they were, in parallel and perspective views.
 TEST(Planner, TheWarpedEstimateFollowsTheMotion) {
-  for (const char* scene : {"cube:32", "post:32"}) {
-    SCOPED_TRACE(scene);
-    for (const double stride : {2.0, 6.0}) {
-      const auto warped = orbit(scene, 192, stride, 2, 2, 0, 4);
-      const auto kept = orbit(scene, 192, stride, 2, 2, 0, 0);
-      EXPECT_LT(warped[1].estimate_error, 0.9 * kept[1].estimate_error) << stride;
-      EXPECT_LT(warped[1].estimate_error, stride < 3 ? 0.05 : 0.10) << stride;
+  for (const bool perspective : {false, true})
+    for (const char* scene : {"cube:32", "post:32"}) {
+      SCOPED_TRACE(std::string(scene) + (perspective ? " perspective" : " parallel"));
+      for (const double stride : {2.0, 6.0}) {
+        const auto warped = orbit(scene, 192, stride, 2, 2, 0, 4, perspective);
+        const auto kept = orbit(scene, 192, stride, 2, 2, 0, 0, perspective);
+        EXPECT_LT(warped[1].estimate_error, 0.9 * kept[1].estimate_error) << stride;
+        EXPECT_LT(warped[1].estimate_error, stride < 3 ? 0.05 : 0.10) << stride;
+      }
     }
-  }
 }
 
 }  // namespace
