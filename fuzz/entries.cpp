@@ -299,20 +299,23 @@ bool same_pixels(const FrameBuffers& a, const FrameBuffers& b, const SpanCodecOp
   for (size_t i = 0; i < a.status.size(); ++i) {
     if (a.status[i] != b.status[i] || a.steps[i] != b.steps[i]) return false;
     // (found by fuzz_spans: a pixel with only a path cost used to be dropped)
-    if (o.path_cost && !same(a.path[i], b.path[i])) return false;
+    if ((o.path_cost || o.warp) && !same(a.path[i], b.path[i])) return false;
+    if (o.warp && a.entry[i] != b.entry[i]) return false;
   }
   return true;
 }
 
 }  // namespace
 
-// byte 0: format (mod 3) and path cost (bit 2); bytes 1-4: width and height
+// byte 0: format (mod 3), path cost (bit 2) and the warp's fields (bit 3);
+// bytes 1-4: width and height
 // - 1 (mod 64, little-endian pairs); then the encoded spans.
 int spans(const uint8_t* data, size_t size) {
   if (size < 5) return 0;
   SpanCodecOptions options;
   options.format = PixelFormat(data[0] % 3);
   options.path_cost = (data[0] & 4) != 0;
+  options.warp = (data[0] & 8) != 0;
   options.background = {0.25f, 0.5f, 1.0f};
   const int width = 1 + (data[1] | data[2] << 8) % 64, height = 1 + (data[3] | data[4] << 8) % 64;
   FrameBuffers decoded;

@@ -26,7 +26,9 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-RECORD_BYTES = 16 + 4 + 1  # float RGBA + cost + status (span_codec.h, Float32)
+# float RGBA + steps + path + status + entry face (span_codec.h, Float32 with
+# the warped estimate, the default; 21 with --estimate last)
+RECORD_BYTES = 16 + 4 + 4 + 1 + 4
 PHASES = ["decomposition", "distribution", "rotation", "projection", "render", "encode", "send", "merge"]
 
 

@@ -602,6 +602,7 @@ SpanCodecOptions codec_for(const RenderOptions& o) {
     c.format = PixelFormat::Half;
   c.background = o.background;
   c.path_cost = o.cost == CostMeasure::Path;
+  c.warp = o.warp_estimate;  // the warp needs every pixel's path and entry depth (frame_loop)
   return c;
 }
 

@@ -25,10 +25,11 @@ size_t colour_bytes(PixelFormat f) {
   return 16;
 }
 
-bool empty_pixel(const FrameBuffers& frame, size_t pix) {
+// A pixel as the master's frame starts (so not sent).
+bool empty_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o) {
   const float* c = &frame.image.rgba[4 * pix];
   return c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0 && frame.steps[pix] == 0 &&
-         frame.path[pix] == 0 && frame.status[pix] == 0;
+         frame.path[pix] == 0 && frame.status[pix] == 0 && (!o.warp || frame.entry[pix] == -1);
 }
 
 void put_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o, wire::Writer& w) {
@@ -47,11 +48,10 @@ void put_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o,
       break;
     }
   }
-  if (o.path_cost)
-    w.f32(frame.path[pix]);
-  else
-    w.u32(frame.steps[pix]);
+  if (o.path_cost || o.warp) w.f32(frame.path[pix]);
+  if (!o.path_cost || o.warp) w.u32(frame.steps[pix]);
   w.u8(frame.status[pix]);
+  if (o.warp) w.i32(frame.entry[pix]);
 }
 
 void get_pixel(wire::Reader& r, const SpanCodecOptions& o, FrameBuffers& frame, size_t pix) {
@@ -73,17 +73,16 @@ void get_pixel(wire::Reader& r, const SpanCodecOptions& o, FrameBuffers& frame, 
       c[3] = 1.0f;
       break;
   }
-  if (o.path_cost)
-    frame.path[pix] = r.f32();
-  else
-    frame.steps[pix] = r.u32();
+  if (o.path_cost || o.warp) frame.path[pix] = r.f32();
+  if (!o.path_cost || o.warp) frame.steps[pix] = r.u32();
   frame.status[pix] = r.u8();
+  if (o.warp) frame.entry[pix] = r.i32();  // checked against the mesh where it is used
 }
 
 }  // namespace
 
 size_t pixel_record_bytes(const SpanCodecOptions& o) {
-  return colour_bytes(o.format) + 4 + 1;
+  return colour_bytes(o.format) + 4 + 1 + (o.warp ? 8 : 0);
 }
 
 size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
@@ -98,10 +97,10 @@ size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
       const size_t row = size_t(y) * width;
       int x = t.x0;
       while (x < t.x1) {
-        while (x < t.x1 && empty_pixel(frame, row + size_t(x))) ++x;
+        while (x < t.x1 && empty_pixel(frame, row + size_t(x), options)) ++x;
         if (x == t.x1) break;
         const int start = x;
-        while (x < t.x1 && !empty_pixel(frame, row + size_t(x))) ++x;
+        while (x < t.x1 && !empty_pixel(frame, row + size_t(x), options)) ++x;
         w.u32(uint32_t(row + size_t(start)));  // offset into the raster
         w.u32(uint32_t(x - start));            // pixels that follow
         for (int k = start; k < x; ++k) put_pixel(frame, row + size_t(k), options, w);

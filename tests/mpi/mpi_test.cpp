@@ -333,6 +333,28 @@ TEST(Mpi, TimeSeriesFramesAreThoseOfOneProcess) {
       << mixed.err;
 }
 
+// The warped estimate under MPI is the one process's: the leaders' pixels
+// bring the face their rays entered by (the depth the master warps them
+// from), so 2 ranks x 1 device plan and estimate as 1 process x 2 devices.
+TEST(Mpi, TheWarpedEstimateIsThatOfOneProcess) {
+  const std::string dir = test::temp_dir("mpi-warp");
+  const std::string common =
+      " render --scene post:10 --size 64 --backend cpu --frames 3 --stride 4 --quiet";
+  ASSERT_EQ(sh(pray_bin() + common + " --devices 2 --stats " + dir + "/one.json").exit_code, 0);
+  const ShellRun r =
+      sh(mpirun(2) + pray_bin() + common + " --devices 1 --stats " + dir + "/two.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto one = nlohmann::json::parse(test::read_file(dir + "/one.json"));
+  const auto two = nlohmann::json::parse(test::read_file(dir + "/two.json"));
+  for (size_t f = 1; f < 3; ++f) {
+    ASSERT_TRUE(one["frames"][f]["estimate_error"].is_number());
+    EXPECT_DOUBLE_EQ(two["frames"][f]["estimate_error"].get<double>(),
+                     one["frames"][f]["estimate_error"].get<double>())
+        << "frame " << f;
+    EXPECT_EQ(two["frames"][f]["tiles"], one["frames"][f]["tiles"]) << "frame " << f;
+  }
+}
+
 // A plate with two staircase bores in decimal dimensions (0.3 mm cells from
 // x = 10.1 mm) as .off text: its side faces lie a hair off pixel centres in
 // double where float rounds them onto the centres (docs/algorithms.md,

@@ -22,7 +22,8 @@ FrameBuffers random_frame(int w, int h, double density, std::mt19937& rng) {
     for (int c = 0; c < 4; ++c) f.image.rgba[4 * i + size_t(c)] = u(rng);
     f.steps[i] = uint32_t(rng() % 500);
     f.path[i] = u(rng) * 3;
-    f.status[i] = uint8_t(rng() % 16);
+    f.status[i] = uint8_t(1 + rng() % 15);
+    f.entry[i] = int32_t(rng() % 100000);
   }
   return f;
 }
@@ -32,38 +33,44 @@ TEST(SpanCodec, RoundTripIsLosslessOnSparseAndDenseRasters) {
   for (const double density : {0.0, 0.01, 0.3, 0.9, 1.0}) {
     for (const auto format : {PixelFormat::Float32, PixelFormat::Half, PixelFormat::Rgb8}) {
       for (const bool path : {false, true}) {
-        const int w = 37, h = 29;
-        const FrameBuffers src = random_frame(w, h, density, rng);
-        const auto tiles = regular_tiles(w, h, 5);
-        SpanCodecOptions o;
-        o.format = format;
-        o.path_cost = path;
-        o.background = {0.1f, 0.5f, 0.9f};
-        std::vector<uint8_t> bytes;
-        const size_t spans = encode_spans(src, tiles, o, bytes);
-        // message size <= raw size + 8 bytes per span (+ the count)
-        EXPECT_LE(bytes.size(), size_t(w) * h * pixel_record_bytes(o) + 8 * spans + 4);
-        FrameBuffers dst;
-        dst.resize(w, h);
-        decode_spans(bytes.data(), bytes.size(), o, dst);
-        for (size_t i = 0; i < src.steps.size(); ++i) {
-          if (path)
-            ASSERT_EQ(dst.path[i], src.path[i]);
-          else
-            ASSERT_EQ(dst.steps[i], src.steps[i]);
-          ASSERT_EQ(dst.status[i], src.status[i]);
-          const float* a = &src.image.rgba[4 * i];
-          const float* b = &dst.image.rgba[4 * i];
-          if (format == PixelFormat::Float32) {
-            for (int c = 0; c < 4; ++c) ASSERT_EQ(a[c], b[c]);
-          } else if (format == PixelFormat::Rgb8) {
-            // lossless with respect to the 8-bit file: the same bytes
-            uint8_t want[3], got[3];
-            composite_rgb8(a, o.background, want);
-            composite_rgb8(b, o.background, got);
-            for (int c = 0; c < 3; ++c) ASSERT_EQ(want[c], got[c]);
-          } else {
-            for (int c = 0; c < 4; ++c) ASSERT_NEAR(a[c], b[c], 1e-3);
+        for (const bool warp : {false, true}) {  // then both costs and the entry face travel
+          const int w = 37, h = 29;
+          const FrameBuffers src = random_frame(w, h, density, rng);
+          const auto tiles = regular_tiles(w, h, 5);
+          SpanCodecOptions o;
+          o.format = format;
+          o.path_cost = path;
+          o.warp = warp;
+          o.background = {0.1f, 0.5f, 0.9f};
+          std::vector<uint8_t> bytes;
+          const size_t spans = encode_spans(src, tiles, o, bytes);
+          // message size <= raw size + 8 bytes per span (+ the count)
+          EXPECT_LE(bytes.size(), size_t(w) * h * pixel_record_bytes(o) + 8 * spans + 4);
+          FrameBuffers dst;
+          dst.resize(w, h);
+          decode_spans(bytes.data(), bytes.size(), o, dst);
+          for (size_t i = 0; i < src.steps.size(); ++i) {
+            if (path || warp) {
+              ASSERT_EQ(dst.path[i], src.path[i]);
+            }
+            if (!path || warp) {
+              ASSERT_EQ(dst.steps[i], src.steps[i]);
+            }
+            ASSERT_EQ(dst.status[i], src.status[i]);
+            ASSERT_EQ(dst.entry[i], warp ? src.entry[i] : -1);
+            const float* a = &src.image.rgba[4 * i];
+            const float* b = &dst.image.rgba[4 * i];
+            if (format == PixelFormat::Float32) {
+              for (int c = 0; c < 4; ++c) ASSERT_EQ(a[c], b[c]);
+            } else if (format == PixelFormat::Rgb8) {
+              // lossless with respect to the 8-bit file: the same bytes
+              uint8_t want[3], got[3];
+              composite_rgb8(a, o.background, want);
+              composite_rgb8(b, o.background, got);
+              for (int c = 0; c < 3; ++c) ASSERT_EQ(want[c], got[c]);
+            } else {
+              for (int c = 0; c < 4; ++c) ASSERT_NEAR(a[c], b[c], 1e-3);
+            }
           }
         }
       }
