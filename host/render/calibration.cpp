@@ -116,7 +116,9 @@ std::string calibration_key(const FrameContext& ctx, int devices) {
     << " | POCL_MAX_PTHREAD_COUNT=" << env_or("POCL_MAX_PTHREAD_COUNT", "-") << " | ranks here "
     << env_or("OMPI_COMM_WORLD_LOCAL_SIZE", "1") << " | pray " << build_id() << " | "
     << (ctx.precision == Precision::Double ? "double" : "float") << " integrator "
-    << ctx.integrator.kind << " traversal " << ctx.traversal << " devices " << devices;
+    << ctx.integrator.kind << " traversal " << ctx.traversal << " devices " << devices << " | "
+    << (ctx.camera.perspective ? "perspective" : "parallel")
+    << (ctx.mesh && !ctx.mesh->tet_scalar.empty() ? " cell data" : "");
   return k.str();
 }
 

@@ -3,7 +3,8 @@
 // Owns: the race of candidate paths (a backend with its variant and thread
 // layout) on a sample of the first frame's tiles, and its cache, one entry
 // per machine (CPU model, cores, OpenCL platform, pray build) and per frame
-// options that select kernels (precision, integrator, traversal, devices),
+// options that select kernels or change their ranking (precision,
+// integrator, traversal, devices, parallel or perspective, cell data),
 // in a JSON file of the kernel cache directory.  The candidates render the
 // same pixels (the kernels and the cpu backend share kernels/shared), so the
 // race changes speed, never the image.

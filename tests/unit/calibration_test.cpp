@@ -119,6 +119,14 @@ TEST_F(Calibration, TheKeyHoldsWhatSelectsTheKernels) {
   ctx.integrator.kind = PRAY_INTEGRATOR_LINEAR;
   EXPECT_NE(base, calibration_key(ctx, 0));
   ctx = context(mesh, 64);
+  ctx.camera.perspective = true;  // a divide a step: the ranking may change
+  EXPECT_NE(base, calibration_key(ctx, 0));
+  ctx = context(mesh, 64);
+  TetMesh cells = mesh;  // cell data leaves the lanes kernels out
+  cells.tet_scalar.assign(cells.tets.size(), 0.5f);
+  ctx.mesh = &cells;
+  EXPECT_NE(base, calibration_key(ctx, 0));
+  ctx = context(mesh, 64);
   EXPECT_EQ(base, calibration_key(ctx, 0));
   // a cache entry for another key is not taken
   Race race;
