@@ -2,7 +2,7 @@
 """Accuracy against speed: every integrator x precision x traversal method.
 
     /usr/bin/python3 tools/accuracy_study.py [--pray build/pray] [--out docs/benchmarks/accuracy]
-        [--rounds 2] [--quick]
+        [--rounds 2] [--quick] [--scenes 'cube:32 perspective,...' --merge]
 
 (Debian's python, whose matplotlib tools/setup.sh installs: $PRAY_PYTHON there.)
 
@@ -70,11 +70,21 @@ def pareto(points):
     return front
 
 
+# A perspective view: ParaView's reset camera (view angle 30) for the mesh,
+# looking down -z at it (the view axis through vertices and edges of the
+# cube's dyadic grid).
+PERSPECTIVE = ["--camera-view-angle", "30"]
+
+
 def scene_list():
-    """(name, source flag, source, transfer function, density, view) of every scene."""
+    """(name, source flag, source, transfer function, density, view) of every
+    scene; the view is --rotate's angles or, for a perspective scene, the
+    camera options."""
     scenes = [("cube:32", "--scene", "cube:32", "rainbow", 1.0, "0,30,0"),
               ("shell:32", "--scene", "shell:32", "bands", 1.0, "20,40,0"),
-              ("post:32", "--scene", "post:32", "fire", 2.0, "60,30,0")]
+              ("post:32", "--scene", "post:32", "fire", 2.0, "60,30,0"),
+              ("cube:32 perspective", "--scene", "cube:32", "rainbow", 1.0, PERSPECTIVE),
+              ("post:32 perspective", "--scene", "post:32", "fire", 2.0, PERSPECTIVE)]
     part = os.path.join(ROOT, "out", "datasets", "bracket-small.vtk")
     if os.path.exists(part):
         scenes.append(("bracket (TetGen/Gmsh part)", "--mesh", part, "rainbow", 4.0, "20,30,0"))
@@ -83,8 +93,28 @@ def scene_list():
 
 def scene_options(scene, size):
     """The render options of a scene (scene_list's tuple) at one size."""
-    _, flag, src, tf, density, rot = scene
-    return [flag, src, "--size", str(size), "--tf", tf, "--density", str(density), "--rotate", rot]
+    _, flag, src, tf, density, view = scene
+    camera = list(view) if isinstance(view, list) else ["--rotate", view]
+    return [flag, src, "--size", str(size), "--tf", tf, "--density", str(density)] + camera
+
+
+def chart_name(name, size):
+    """pareto_<scene>_<size>.png: the scene's first word without ':', and
+    '_persp' for a perspective view."""
+    return (f"pareto_{name.split()[0].replace(':', '')}{'_persp' if 'perspective' in name else ''}"
+            f"_{size}.png")
+
+
+def select_scenes(scenes, wanted):
+    """The scenes named in --scenes (comma-separated names), all when empty."""
+    if not wanted:
+        return scenes
+    names = [w.strip() for w in wanted.split(",") if w.strip()]
+    unknown = [n for n in names if n not in {s[0] for s in scenes}]
+    if unknown:
+        sys.exit(f"accuracy_study.py: --scenes: no scene {unknown[0]!r} (scenes: "
+                 + ", ".join(s[0] for s in scenes) + ")")
+    return [s for s in scenes if s[0] in names]
 
 
 def default_and_fastest(pts):
@@ -118,7 +148,7 @@ def worker_label(workers):
     return "one PoCL worker" if workers == 1 else f"{workers} PoCL workers"
 
 
-def write_targets(args, scenes, results):
+def write_targets(args, scenes, results, kept_rows=()):
     """auto / the fastest other method of each cell, timed side by side (the
     module's docstring) with each --target-workers setting: auto and the
     study's few fastest other methods (fastest_candidates) interleaved, the
@@ -162,6 +192,9 @@ def write_targets(args, scenes, results):
                       f"{ratio[1]:.2f} (p20) {ratio[2]:.2f} (median); candidates "
                       + ", ".join(f"{k} {stat[k][1]:.0f} ms" for k in methods), flush=True)
             rows.append(row)
+    order = [s[0] for s in scene_list()]
+    rows = sorted(list(kept_rows) + rows, key=lambda r: (order.index(r["scene"]) if r["scene"] in order
+                                                          else len(order), r["size"]))
     with open(os.path.join(args.out, "targets.json"), "w") as f:
         json.dump(rows, f, indent=1)
     md = ["# Targets: auto's time against the fastest method, side by side", "",
@@ -211,13 +244,26 @@ def main():
     ap.add_argument("--target-frames", type=int, default=5, help="frames per process (the first dropped)")
     ap.add_argument("--target-workers", default="0 1",
                     help="PoCL worker settings timed (POCL_MAX_PTHREAD_COUNT; 0: PoCL's default)")
+    ap.add_argument("--scenes", default="", help="comma-separated scene names to run (default: all)")
+    ap.add_argument("--merge", action="store_true",
+                    help="keep the other scenes' rows of --out's results.json and targets.json "
+                         "(with --scenes: rerun some cells, report all)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    scenes = scene_list()
+    all_scenes = scene_list()
+    scenes = select_scenes(all_scenes, args.scenes)
+    kept, kept_targets = [], []
+    if args.merge:
+        names = {s[0] for s in scenes}
+        for file, rows in (("results.json", kept), ("targets.json", kept_targets)):
+            path = os.path.join(args.out, file)
+            if os.path.exists(path):
+                with open(path) as f:
+                    rows += [r for r in json.load(f) if r["scene"] not in names]
     if args.targets_only:
         with open(os.path.join(args.out, "results.json")) as f:
             results = json.load(f)
-        write_targets(args, scenes, results)
+        write_targets(args, scenes, results, kept_targets)
         return
     import matplotlib
     matplotlib.use("Agg")
@@ -265,8 +311,12 @@ def main():
                         r["msteps_per_s"] = statistics.median(f["steps"] / f["times_ms"]["render"] / 1e3
                                                               for f in fr)
                         r["frames_timed"] = len(fr)
+    results = kept + results
     with open(os.path.join(args.out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
+    scenes_run = scenes
+    scenes = [s for s in all_scenes if any(r["scene"] == s[0] for r in results)]
+    sizes = sorted({r["size"] for r in results})
 
     md = ["# Accuracy against speed", "",
           f"{args.backend} backend, {os.cpu_count()} cores, traversals {args.traversals}; time = median render time of frames 1-3 at a fixed view "
@@ -301,7 +351,7 @@ def main():
                 ax.legend(fontsize=7)
             fig.suptitle(f"{name}, {size}^2 (o watertight, x plane; blue float, orange double)")
             fig.tight_layout()
-            png = f"pareto_{name.split()[0].replace(':', '')}_{size}.png"
+            png = chart_name(name, size)
             fig.savefig(os.path.join(args.out, png), dpi=110)
             plt.close(fig)
             md += [f"## {name}, {size}^2", "", f"![]({png})", "",
@@ -361,7 +411,7 @@ def main():
     print("\n".join(md[:20]))
     print("\n".join(l for l in md if l.startswith("| ") and "x |" in l))
     if not args.quick:
-        write_targets(args, scenes, results)
+        write_targets(args, scenes_run, results, kept_targets)
 
 
 if __name__ == "__main__":
