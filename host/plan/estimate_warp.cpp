@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <thread>
 
+#include "shared/types.h"
 #include "util/parallel.h"
 
 namespace pray {
@@ -17,37 +19,82 @@ std::vector<std::vector<float>>& band_rasters() {
   return rasters;
 }
 
+// The stopped rays' per-pixel weight, mean cost and gap fill, kept between
+// frames as the rasters are.
+struct WarpScratch {
+  std::vector<float> weight, value, fill;
+};
+WarpScratch& warp_scratch() {
+  thread_local WarpScratch scratch;
+  return scratch;
+}
+
 }  // namespace
 
 void warp_costs(const std::vector<double>& cost, const float* depth, const float* path,
-                const Camera& from, const Camera& to, int sub_points, std::vector<double>& out) {
+                const uint8_t* status, const Camera& from, const Camera& to, int sub_points,
+                std::vector<double>& out) {
   const int w = to.width, h = to.height;
   const size_t pixels = size_t(w) * size_t(h);
+  const size_t sources = size_t(from.width) * size_t(from.height);
   const int k_points = std::max(1, sub_points);
+  const auto terminated = [status](size_t i) {
+    return status && (status[i] & PRAY_RAY_TERMINATED) != 0;
+  };
+  bool any_terminated = false;
+  for (size_t i = 0; i < sources && !any_terminated; ++i) any_terminated = terminated(i);
   // parallel to parallel, screen (x, y, z) of `from` -> screen of `to` is
   // affine: q = o + x ex + y ey + z ez
   const glm::dvec3 o = to.to_screen(from.from_screen(0, 0, 0));
   const glm::dvec3 ex = to.to_screen(from.from_screen(1, 0, 0)) - o;
   const glm::dvec3 ey = to.to_screen(from.from_screen(0, 1, 0)) - o;
   const glm::dvec3 ez = to.to_screen(from.from_screen(0, 0, 1)) - o;
+  // A perspective camera on either side makes the map projective: each
+  // point is carried through the world (view/camera.h), along the ray from
+  // `from`'s eye (or its view direction) through the pixel centre.
+  const bool projective = from.perspective || to.perspective;
+  // The screen point of `to` (x, y; z > 0 in front of a perspective eye)
+  // of the point `along` world units past the entry of pixel (x, y)'s ray,
+  // whose entry depth is `entry` (NaN: unknown; the walked path of length
+  // `length` is then centred on the depth of the camera's centre, or for a
+  // perspective camera on the focal depth, screen depth 1).
+  const auto carry = [&](float x, float y, float entry, float length, double along) {
+    const bool known = std::isfinite(entry);
+    if (!projective) {
+      const double z = (known ? double(entry) : 0.5 * double(length)) - along;
+      return o + double(x) * ex + double(y) * ey + z * ez;
+    }
+    const double z = known ? double(entry) : from.perspective ? 1.0 : 0.0;
+    const glm::dvec3 on = from.from_screen(x, y, z);
+    const glm::dvec3 ahead =
+        from.perspective ? on - from.center : from.from_screen(x, y, z - 1.0) - on;
+    const glm::dvec3 u = ahead / glm::length(ahead);
+    const glm::dvec3 start = known ? on : on - u * (0.5 * double(length));
+    glm::dvec3 q = to.to_screen(start + u * along);
+    if (to.perspective && !(q.z > 0)) q.x = q.y = std::numeric_limits<double>::quiet_NaN();
+    return q;
+  };
   // Bands of source rows on threads (as many as the machine has, at most
-  // 4), each splatting into a float raster of its own (half the bytes of
-  // doubles: the rasters stay in cache longer); the rasters are summed in
-  // band order into `out` (the result depends on the band count only).
+  // 4), each splatting into float rasters of its own (half the bytes of
+  // doubles: the rasters stay in cache longer): the mass of rays that ran
+  // to their end, and, when some ray stopped at the opacity cut-off, the
+  // cost of those rays and the density of all rays.  The rasters are summed
+  // in band order (the result depends on the band count only).
   const size_t threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   const size_t bands = from.height >= 256 ? threads : 1;
+  const size_t layers = any_terminated ? 3 : 1;
   std::vector<std::vector<float>>& part = band_rasters();
   part.resize(bands);
   // Splats `share` bilinearly onto the four pixel centres nearest screen
-  // point (qx, qy) of `to`.
-  const auto splat = [w, h](std::vector<float>& dst, float qx, float qy, float share) {
+  // point (qx, qy) of `to` (NaN: nowhere).
+  const auto splat = [w, h](float* dst, float qx, float qy, float share) {
     // pixel (c, r) has its centre at (c + 1/2, h - r - 1/2)
     const float fc = qx - 0.5f, fr = float(h) - qy - 0.5f;
     if (!(fc > -1.0f && fr > -1.0f && fc < float(w) && fr < float(h))) return;
     const int c0 = int(std::floor(fc)), r0 = int(std::floor(fr));
     const float tx = fc - float(c0), ty = fr - float(r0);
     const float top = share * (1 - ty), bottom = share * ty;
-    float* at = dst.data() + (ptrdiff_t(r0) * w + c0);
+    float* at = dst + (ptrdiff_t(r0) * w + c0);
     const bool left = c0 >= 0, right = c0 + 1 < w;
     if (r0 >= 0) {
       if (left) at[0] += top * (1 - tx);
@@ -58,13 +105,12 @@ void warp_costs(const std::vector<double>& cost, const float* depth, const float
       if (right) at[w + 1] += bottom * tx;
     }
   };
-  // A perspective camera on either side makes the map projective: each
-  // point is carried through the world (view/camera.h), along the ray from
-  // `from`'s eye (or its view direction) through the pixel centre.
-  const bool projective = from.perspective || to.perspective;
   run_on_threads(bands, [&](size_t b) {
-    std::vector<float>& dst = part[b];
-    dst.assign(pixels, 0.0f);
+    std::vector<float>& raster = part[b];
+    raster.assign(layers * pixels, 0.0f);
+    float* const mass = raster.data();
+    float* const stopped = any_terminated ? mass + pixels : nullptr;
+    float* const density = any_terminated ? mass + 2 * pixels : nullptr;
     const int row0 = int(size_t(from.height) * b / bands);
     const int row1 = int(size_t(from.height) * (b + 1) / bands);
     const float inv_k = 1.0f / float(k_points);
@@ -74,43 +120,113 @@ void warp_costs(const std::vector<double>& cost, const float* depth, const float
         const size_t i = size_t(row) * size_t(from.width) + size_t(col);
         if (!(cost[i] > 0)) continue;
         const float length = path ? path[i] : 0.0f;
-        const bool known = depth && std::isfinite(depth[i]);
-        const float share = float(cost[i]) * inv_k;
+        const float entry = depth ? depth[i] : std::numeric_limits<float>::quiet_NaN();
         const float x = float(from.pixel_x(col));
+        if (any_terminated) {  // every ray counts once at its walked path's middle
+          const glm::dvec3 q = carry(x, y, entry, length, 0.5 * double(length));
+          splat(density, float(q.x), float(q.y), 1.0f);
+          if (terminated(i)) {
+            // A ray stopped by the opacity cut-off costs what its first
+            // few units of opacity cost, whatever the ray count there: its
+            // cost moves as a value (per ray, averaged over the rays that
+            // land on a pixel), not as mass.  A face turning towards the
+            // eye covers more pixels, each ray costing as much as before.
+            splat(stopped, float(q.x), float(q.y), float(cost[i]));
+            continue;
+          }
+        }
+        const float share = float(cost[i]) * inv_k;
         if (projective) {
-          // The entry point, or (depth unknown) the ray centred on the
-          // focal depth (perspective: screen depth 1) or the centre's.
-          const double z = known ? double(depth[i]) : from.perspective ? 1.0 : 0.0;
-          const glm::dvec3 on = from.from_screen(x, y, z);
-          const glm::dvec3 ahead =
-              from.perspective ? on - from.center : from.from_screen(x, y, z - 1.0) - on;
-          const glm::dvec3 u = ahead / glm::length(ahead);
-          const glm::dvec3 entry = known ? on : on - u * (0.5 * double(length));
           for (int k = 0; k < k_points; ++k) {
             const glm::dvec3 q =
-                to.to_screen(entry + u * ((k + 0.5) * double(length) / double(k_points)));
-            if (to.perspective && !(q.z > 0)) continue;  // behind the new eye
-            splat(dst, float(q.x), float(q.y), share);
+                carry(x, y, entry, length, (k + 0.5) * double(length) / double(k_points));
+            splat(mass, float(q.x), float(q.y), share);
           }
           continue;
         }
-        const float entry = known ? depth[i] : length / 2;
         // the first point, entry - length / (2 k_points) deep, then steps of
         // length / k_points towards -z (rays travel towards -z)
-        const float z0 = entry - 0.5f * length * inv_k, dz = -length * inv_k;
+        const float e = std::isfinite(entry) ? entry : length / 2;
+        const float z0 = e - 0.5f * length * inv_k, dz = -length * inv_k;
         float qx = float(o.x) + x * float(ex.x) + y * float(ey.x) + z0 * float(ez.x);
         float qy = float(o.y) + x * float(ex.y) + y * float(ey.y) + z0 * float(ez.y);
         const float sx = dz * float(ez.x), sy = dz * float(ez.y);
-        for (int k = 0; k < k_points; ++k, qx += sx, qy += sy) splat(dst, qx, qy, share);
+        for (int k = 0; k < k_points; ++k, qx += sx, qy += sy) splat(mass, qx, qy, share);
       }
     }
   });
+  const auto sum = [&](size_t layer, size_t i) {
+    float s = 0;
+    for (size_t b = 0; b < bands; ++b) s += part[b][layer * pixels + i];
+    return s;
+  };
   out.resize(pixels);
-  for (size_t i = 0; i < pixels; ++i) {
-    double sum = 0;
-    for (size_t b = 0; b < bands; ++b) sum += double(part[b][i]);
-    out[i] = sum;
+  if (!any_terminated) {
+    for (size_t i = 0; i < pixels; ++i) out[i] = double(sum(0, i));
+    return;
   }
+  // A pixel is covered where the rays landing on it weigh kCovered or more
+  // (a ray's bilinear weights sum to 1; a face turning towards the eye
+  // spreads its rays apart, a silhouette's fringe gets fractions).  The
+  // stopped rays' cost there is their mean; elsewhere their mass.  An
+  // uncovered pixel with covered pixels on both sides within kGap along its
+  // row takes the value interpolated between the nearest two; then along
+  // columns, between pixels covered or so filled (rays spread apart up to
+  // kGap times, in both directions).
+  constexpr float kCovered = 0.25f;
+  constexpr int kGap = 4;
+  WarpScratch& x = warp_scratch();
+  x.weight.resize(pixels);
+  x.value.resize(pixels);
+  x.fill.resize(pixels);
+  const auto covered = [&](size_t i) { return x.weight[i] >= kCovered; };
+  // Rows in bands: the sums, then each row's gaps.
+  run_on_threads(bands, [&](size_t b) {
+    const int r0 = int(size_t(h) * b / bands), r1 = int(size_t(h) * (b + 1) / bands);
+    for (int r = r0; r < r1; ++r) {
+      const size_t row = size_t(r) * size_t(w);
+      int last = -1;  // the row's last covered column
+      for (int c = 0; c < w; ++c) {
+        const size_t i = row + size_t(c);
+        const float weight = sum(2, i), t = sum(1, i);
+        x.weight[i] = weight;
+        x.value[i] = weight >= kCovered ? t / weight : t;
+        x.fill[i] = std::numeric_limits<float>::quiet_NaN();
+        out[i] = double(sum(0, i));
+        if (!(weight >= kCovered)) continue;
+        if (last >= 0 && c - last > 1 && c - last - 1 <= kGap) {
+          const float a = x.value[row + size_t(last)], d = x.value[i] - a;
+          for (int g = last + 1; g < c; ++g)
+            x.fill[row + size_t(g)] = a + d * float(g - last) / float(c - last);
+        }
+        last = c;
+      }
+    }
+  });
+  // Columns in bands of columns, walked row by row (in the rasters' order):
+  // each column's gaps between pixels covered or filled along their rows.
+  run_on_threads(bands, [&](size_t b) {
+    const int c0 = int(size_t(w) * b / bands), c1 = int(size_t(w) * (b + 1) / bands);
+    std::vector<int> last(size_t(c1 - c0), -1);       // each column's last known row
+    std::vector<float> known(size_t(c1 - c0), 0.0f);  // and its value
+    for (int r = 0; r < h; ++r)
+      for (int c = c0; c < c1; ++c) {
+        const size_t i = size_t(r) * size_t(w) + size_t(c);
+        const bool filled = !std::isnan(x.fill[i]);
+        if (!covered(i) && !filled) continue;
+        const float v = covered(i) ? x.value[i] : x.fill[i];
+        int& l = last[size_t(c - c0)];
+        if (l >= 0 && r - l > 1 && r - l - 1 <= kGap) {
+          const float a = known[size_t(c - c0)], d = v - a;
+          for (int g = l + 1; g < r; ++g)
+            x.fill[size_t(g) * size_t(w) + size_t(c)] = a + d * float(g - l) / float(r - l);
+        }
+        l = r;
+        known[size_t(c - c0)] = v;
+      }
+  });
+  for (size_t i = 0; i < pixels; ++i)
+    out[i] += double(covered(i) || std::isnan(x.fill[i]) ? x.value[i] : x.fill[i]);
 }
 
 }  // namespace pray

@@ -10,6 +10,7 @@
 // a single depth would miss, is modelled to first order.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "view/camera.h"
@@ -18,10 +19,16 @@ namespace pray {
 
 // cost[i], depth[i] (entry depth of pixel i's ray; NaN where unknown: then
 // the ray is taken to be centred on the depth of the camera's centre, as a
-// chord of a sphere about it is) and path[i] (its world length inside the
-// mesh) of a from.width x from.height frame; `out` gets to.width x
-// to.height costs.
+// chord of a sphere about it is), path[i] (its world length inside the
+// mesh) and status[i] (PRAY_RAY_* bits, or null) of a from.width x
+// from.height frame; `out` gets to.width x to.height costs.  A ray that the
+// opacity cut-off stopped (PRAY_RAY_TERMINATED) costs what reaching the
+// cut-off costs, not what the tets behind hold: its cost is carried from
+// the middle of its walked path as a value, the mean of the stopped rays
+// that land on a pixel, so that a face turning towards the eye, spread over
+// more pixels, keeps its cost per ray (docs/algorithms.md).
 void warp_costs(const std::vector<double>& cost, const float* depth, const float* path,
-                const Camera& from, const Camera& to, int sub_points, std::vector<double>& out);
+                const uint8_t* status, const Camera& from, const Camera& to, int sub_points,
+                std::vector<double>& out);
 
 }  // namespace pray

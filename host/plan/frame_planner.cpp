@@ -67,7 +67,7 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
   const bool balancing = std::max(devices, options_.virtual_devices) > 1;
   if (have_estimate && balancing && camera && have_camera_ && options_.warp_points > 0 &&
       camera->width == width && camera->height == height) {
-    warp_costs(estimate_.values(), depth_.data(), path_.data(), camera_, *camera,
+    warp_costs(estimate_.values(), depth_.data(), path_.data(), status_.data(), camera_, *camera,
                options_.warp_points, scratch_);
     warped_.refill(width, height, [&](size_t i) { return scratch_[i]; });
     used_ = &warped_;
@@ -156,6 +156,10 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
   if (have_camera_) {
     camera_ = *frame.camera;
     path_.assign(frame.path, frame.path + size_t(w) * size_t(h));
+    if (frame.status)
+      status_.assign(frame.status, frame.status + size_t(w) * size_t(h));
+    else
+      status_.assign(size_t(w) * size_t(h), 0);
     if (frame.entry_depth)
       depth_.assign(frame.entry_depth, frame.entry_depth + size_t(w) * size_t(h));
     else

@@ -103,6 +103,7 @@ class FramePlanner {
   const CostMap* used_ = nullptr;  // the estimate this frame was planned with
   // what the warp needs of the previous frame
   std::vector<float> depth_, path_;
+  std::vector<uint8_t> status_;  // the last frame's ray status (the warp's stopped rays)
   Camera camera_;
   bool have_camera_ = false;
   std::vector<double> scratch_;

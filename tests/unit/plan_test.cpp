@@ -4,6 +4,7 @@
 
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
+#include "plan/estimate_warp.h"
 #include "plan/frame_planner.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
@@ -115,6 +116,43 @@ TEST(Planner, AsFewTilesAsBalanceNeeds) {
       EXPECT_LE(many[k].virtual_imbalance, std::string(scene) == "shell:32" ? 0.04 : 0.03);
     }
   }
+}
+
+// A ray the opacity cut-off stopped costs what reaching the cut-off costs:
+// zoomed in 3x (each old pixel's ray now stands for 9 pixels, 3 apart
+// along rows and columns), stopped rays keep their cost per pixel, the gaps
+// between them bridged, while rays that ran to their end spread their cost
+// as mass (the total kept).
+TEST(Planner, StoppedRaysMoveAsValuesAndTheOthersAsMass) {
+  const int n = 60;
+  Camera from;
+  from.width = from.height = n;
+  from.origin_x = from.origin_y = n / 2.0;
+  Camera to = from;
+  to.scale = 3;
+  std::vector<double> cost(size_t(n) * n, 0.0);
+  std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 0.0f);
+  std::vector<uint8_t> stopped(cost.size(), 0), ran(cost.size(), PRAY_RAY_ENTERED);
+  for (int r = 20; r < 40; ++r)  // the centre third, which fills the zoomed view
+    for (int c = 20; c < 40; ++c) {
+      const size_t i = size_t(r) * n + size_t(c);
+      cost[i] = 10;
+      stopped[i] = PRAY_RAY_ENTERED | PRAY_RAY_TERMINATED;
+    }
+  std::vector<double> as_value, as_mass;
+  warp_costs(cost, depth.data(), path.data(), stopped.data(), from, to, 4, as_value);
+  warp_costs(cost, depth.data(), path.data(), ran.data(), from, to, 4, as_mass);
+  double mass = 0;
+  for (int r = 3; r < n - 3; ++r)  // away from the view's edge
+    for (int c = 3; c < n - 3; ++c) {
+      const size_t i = size_t(r) * n + size_t(c);
+      EXPECT_NEAR(as_value[i], 10.0, 1e-4) << r << " " << c;
+      mass += as_mass[i];
+    }
+  double total = 0;
+  for (const double v : as_mass) total += v;
+  EXPECT_NEAR(total, 400 * 10.0, 1e-2);  // mass kept: 20 x 20 rays of 10
+  EXPECT_NEAR(mass / double((n - 6) * (n - 6)), 10.0 / 9, 0.05);
 }
 
 // The estimate follows the camera: the last frame's costs warped to the new
