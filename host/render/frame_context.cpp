@@ -1,7 +1,5 @@
 #include "render/frame_context.h"
 
-#include <algorithm>
-
 #include "mesh/clip.h"
 #include "mesh/submesh.h"
 #include "optics/preintegration.h"
@@ -30,9 +28,8 @@ FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
 std::optional<TetMesh> visible_submesh(const TetMesh& mesh, const FrameContext& ctx) {
   const int table =
       ctx.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED ? ctx.integrator.table_size : 0;
-  const std::vector<uint8_t> keep =
-      visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table));
-  if (std::all_of(keep.begin(), keep.end(), [](uint8_t k) { return k != 0; })) return std::nullopt;
+  const TetBits keep = visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table));
+  if (kept_tets(keep) == mesh.tets.size()) return std::nullopt;
   return submesh(mesh, keep);
 }
 

@@ -6,8 +6,12 @@
 // culled region that touches a hole, axis-aligned views.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "mesh/scenes.h"
 #include "mesh/submesh.h"
@@ -24,6 +28,23 @@ std::vector<float> table(const std::vector<std::pair<float, float>>& points) {
   std::vector<float> p;
   for (const auto& [s, a] : points) p.insert(p.end(), {s, 1, 1, 1, a});
   return pack_transfer_table(p);
+}
+
+// s, a pairs as the control points of a table, all that tf_visible and
+// VisibleRanges read; s may repeat (two control points that round to one
+// float s).
+std::vector<float> points_of(const std::vector<std::pair<float, float>>& points) {
+  std::vector<float> p;
+  for (const auto& [s, a] : points) p.insert(p.end(), {s, 1, 1, 1, a});
+  return p;
+}
+
+// A byte a tet as submesh's mask.
+TetBits bits_of(const std::vector<uint8_t>& keep) {
+  TetBits bits((keep.size() + 63) / 64, 0);
+  for (size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) bits[i / 64] |= uint64_t(1) << (i % 64);
+  return bits;
 }
 
 TEST(Visibility, TheIntervalTestIsExactAndConservative) {
@@ -51,9 +72,142 @@ TEST(Visibility, TheIntervalTestIsExactAndConservative) {
   EXPECT_FALSE(tf_visible(rainbow.packed(0.0), rainbow.size(), 0.0, 1.0));
 }
 
+// The merged ranges answer as tf_visible does, interval for interval:
+// random tables, all zero, all non-zero or mixed, with repeated s and with
+// pieces that share their ends; intervals whose ends are the breakpoints,
+// a float step or the margin off them, anywhere, infinite, of zero width.
+// meets_every is sound: when it holds, so does tf_visible for every
+// interval it speaks for.
+TEST(Visibility, TheMergedRangesAreTheIntervalTest) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::mt19937 rng(27);
+  std::uniform_real_distribution<double> anywhere(-0.3, 1.3);
+  int64_t seen = 0, hidden = 0, everywhere = 0;
+  for (int round = 0; round < 3000; ++round) {
+    const int n = int(rng() % 7);
+    std::vector<std::pair<float, float>> points;
+    float s = float(int(rng() % 5) - 1) * 0.1f;
+    for (int k = 0; k < n; ++k) {
+      s += float(rng() % 3) * 0.1f;  // steps of 0, 0.1 or 0.2: repeats
+      const float a = round % 3 == 0   ? 0.0f
+                      : round % 3 == 1 ? float(1 + rng() % 3)
+                      : rng() % 2      ? 0.0f
+                                       : 2.5f;
+      points.push_back({s, a});
+    }
+    const std::vector<float> tf = points_of(points);
+    const VisibleRanges ranges(tf, n);
+    std::vector<double> ends = {-inf, inf, -1, 2};
+    for (const auto& p : points)
+      for (const double e : {double(p.first), double(std::nextafter(p.first, -2.0f)),
+                             double(std::nextafter(p.first, 2.0f)), p.first - 1e-6, p.first + 1e-6})
+        ends.push_back(e);
+    for (int k = 0; k < 4; ++k) ends.push_back(anywhere(rng));
+    for (const double lo : ends)
+      for (const double hi : ends) {
+        if (lo > hi) continue;
+        const bool want = tf_visible(tf, n, lo, hi);
+        ASSERT_EQ(ranges.meets(lo, hi), want)
+            << "round " << round << " [" << lo << ", " << hi << "]";
+        ++(want ? seen : hidden);
+      }
+    if (round % 20 != 0) continue;
+    for (const double low : ends)
+      for (const double high : ends) {
+        if (!ranges.meets_every(low, high)) continue;
+        ++everywhere;
+        for (const double lo : ends)
+          for (const double hi : ends) {
+            if (lo > hi || hi < low || lo > high) continue;
+            ASSERT_TRUE(tf_visible(tf, n, lo, hi)) << "round " << round << " every [" << low << ", "
+                                                   << high << "]: [" << lo << ", " << hi << "]";
+          }
+      }
+  }
+  EXPECT_GT(seen, 100000);
+  EXPECT_GT(hidden, 100000);
+  EXPECT_GT(everywhere, 1000);
+  // NaN ends meet nothing, as in tf_visible; a table whose s decreases is refused.
+  const auto all = points_of({{0.0f, 1}, {1.0f, 1}});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(VisibleRanges(all, 2).meets(nan, nan));
+  EXPECT_FALSE(tf_visible(all, 2, nan, nan));
+  EXPECT_THROW(VisibleRanges(points_of({{0.5f, 1}, {0.4f, 1}}), 2), std::invalid_argument);
+  // the ranges as merged: a threshold is one, a band between two zeros one, two bands two
+  EXPECT_EQ(VisibleRanges(points_of({{0.0f, 0}, {0.6f, 0}, {0.7f, 4}}), 3).size(), 1u);
+  EXPECT_EQ(VisibleRanges(points_of({{0.4f, 0}, {0.5f, 3}, {0.6f, 0}}), 3).size(), 1u);
+  EXPECT_EQ(VisibleRanges(points_of({{0.1f, 1}, {0.2f, 0}, {0.3f, 0}, {0.4f, 1}}), 4).size(), 2u);
+  EXPECT_EQ(VisibleRanges(points_of({{0.0f, 0}, {1.0f, 0}}), 2).size(), 0u);
+}
+
+// Each tet's bit is tf_visible of its widened interval, tet by tet: point
+// data, values past [0, 1] (as --range makes them) and cell data; one
+// thread and chunks of words on threads, the last word partly past the
+// tets; tables that hide nothing (the pass over the vertices answers), some
+// tets or every tet.
+TEST(Visibility, TheTetBitsAreTheIntervalTestOfEachTet) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> value(-0.1f, 1.1f);
+  std::vector<std::vector<std::pair<float, float>>> tables = {
+      {{0, 0}, {0.2f, 0.6f}, {1, 4}},            // zero at 0 only: hides nothing in [0, 1]
+      {{0, 1}, {1, 1}},                          // visible everywhere
+      {{0, 0}, {0.6f, 0}, {0.601f, 2}, {1, 4}},  // threshold 0.6
+      {{0.45f, 0}, {0.5f, 3}, {0.55f, 0}},       // a band
+      {{0, 0}, {1, 0}},                          // nothing visible
+      {{0, 2}, {0.3f, 0}, {0.7f, 0}, {1, 1}},    // both ends
+  };
+  for (int k = 0; k < 4; ++k) {  // random ones
+    std::vector<std::pair<float, float>> t;
+    float s = 0;
+    for (int p = 0; p < 5; ++p)
+      t.push_back({s += float(1 + rng() % 4) * 0.05f, rng() % 2 ? 0.0f : 1.0f});
+    tables.push_back(t);
+  }
+  int every_tet = 0, some_hidden = 0;  // cases of each kind
+  for (const char* scene : {"cube:5", "cube:37"}) {
+    SCOPED_TRACE(scene);
+    TetMesh mesh = build_mesh(make_scene(scene));
+    const size_t n = mesh.tets.size();
+    ASSERT_NE(n % 64, 0u);
+    for (const std::string data : {"points", "past [0, 1]", "cells"}) {
+      SCOPED_TRACE(data);
+      if (data == "past [0, 1]")
+        for (Vertex& v : mesh.vertices) v.s = v.s * 1.4f - 0.2f;
+      if (data == "cells") {
+        mesh.tet_scalar.resize(n);
+        for (float& v : mesh.tet_scalar) v = value(rng);
+      }
+      for (const auto& points : tables)
+        for (const double margin : {visibility_margin(0), visibility_margin(16)}) {
+          const std::vector<float> tf = table(points);
+          const int np = int(points.size());
+          const TetBits bits = visible_tets(mesh, tf, np, margin);
+          ASSERT_EQ(bits.size(), (n + 63) / 64);
+          EXPECT_EQ(bits.back() >> (n % 64), 0u) << "bits past the last tet";
+          size_t count = 0;
+          for (size_t i = 0; i < n; ++i) {
+            float lo = mesh.vertices[size_t(mesh.tets[i].v[0])].s, hi = lo;
+            for (int k = 1; k < 4; ++k) {
+              lo = std::min(lo, mesh.vertices[size_t(mesh.tets[i].v[k])].s);
+              hi = std::max(hi, mesh.vertices[size_t(mesh.tets[i].v[k])].s);
+            }
+            if (!mesh.tet_scalar.empty()) lo = hi = mesh.tet_scalar[i];
+            const bool want = tf_visible(tf, np, double(lo) - margin, double(hi) + margin);
+            ASSERT_EQ((bits[i / 64] >> (i % 64)) & 1, uint64_t(want)) << "tet " << i;
+            count += want;
+          }
+          EXPECT_EQ(kept_tets(bits), count);
+          ++(count == n ? every_tet : some_hidden);
+        }
+    }
+  }
+  EXPECT_GT(every_tet, 4);
+  EXPECT_GT(some_hidden, 4);
+}
+
 TEST(Submesh, KeepingEveryTetGivesTheMeshAndADroppedRegionIsAHole) {
   const TetMesh mesh = build_mesh(make_scene("shell:8"));
-  const TetMesh same = submesh(mesh, std::vector<uint8_t>(mesh.tets.size(), 1));
+  const TetMesh same = submesh(mesh, bits_of(std::vector<uint8_t>(mesh.tets.size(), 1)));
   EXPECT_NE(same.id, mesh.id);
   ASSERT_EQ(same.tets.size(), mesh.tets.size());
   for (size_t i = 0; i < mesh.tets.size(); ++i)
@@ -66,7 +220,7 @@ TEST(Submesh, KeepingEveryTetGivesTheMeshAndADroppedRegionIsAHole) {
   std::mt19937 rng(5);
   std::vector<uint8_t> keep(mesh.tets.size());
   for (auto& k : keep) k = uint8_t(rng() % 3 != 0);
-  const TetMesh part = submesh(mesh, keep);
+  const TetMesh part = submesh(mesh, bits_of(keep));
   size_t kept = 0, faces = 0;
   for (const uint8_t k : keep) kept += k;
   ASSERT_EQ(part.tets.size(), kept);
@@ -86,6 +240,16 @@ TEST(Submesh, KeepingEveryTetGivesTheMeshAndADroppedRegionIsAHole) {
   EXPECT_EQ(part.external_faces.size(), faces);
   for (const int32_t code : part.external_faces)
     EXPECT_LT(part.tets[size_t(code >> 2)].n[code & 3], 0);
+
+  // the mask: a bit a tet, none past the last
+  const TetMesh odd = build_mesh(make_scene("cube:5"));  // 750 tets: 12 words, 46 bits in the last
+  TetBits all = bits_of(std::vector<uint8_t>(odd.tets.size(), 1));
+  EXPECT_EQ(kept_tets(all), odd.tets.size());
+  EXPECT_EQ(submesh(odd, all).tets.size(), odd.tets.size());
+  all.back() |= uint64_t(1) << 63;
+  EXPECT_THROW(submesh(odd, all), std::logic_error);
+  all.pop_back();
+  EXPECT_THROW(submesh(odd, all), std::logic_error);
 }
 
 struct CullCase {
@@ -95,12 +259,13 @@ struct CullCase {
   const char* what;
 };
 
-// Large meshes are cut on threads (chunks of tets, kept tets numbered by
-// their rank among the kept): the result is the serial definition, tet for
-// tet and face for face, whatever is kept.
+// Large meshes are cut on threads (chunks of mask words, kept tets numbered
+// by their rank among the kept): the result is the serial definition, tet
+// for tet and face for face, whatever is kept.
 TEST(Submesh, ChunkedOnThreadsItIsTheSerialDefinition) {
-  const TetMesh mesh = build_mesh(make_scene("cube:36"));  // 279,936 tets: cut in chunks
+  const TetMesh mesh = build_mesh(make_scene("cube:37"));  // 303,918 tets: cut in chunks
   ASSERT_GT(mesh.tets.size(), 200000u);
+  ASSERT_NE(mesh.tets.size() % 64, 0u);  // the last word partly past the tets
   std::mt19937 rng(5);
   for (const double p : {0.0, 0.03, 0.5, 1.0}) {
     std::vector<uint8_t> keep(mesh.tets.size());
@@ -123,7 +288,7 @@ TEST(Submesh, ChunkedOnThreadsItIsTheSerialDefinition) {
       }
       tets.push_back(t);
     }
-    const TetMesh sub = submesh(mesh, keep);
+    const TetMesh sub = submesh(mesh, bits_of(keep));
     ASSERT_EQ(sub.tets.size(), tets.size()) << p;
     for (size_t i = 0; i < tets.size(); ++i)
       for (int k = 0; k < 4; ++k) {
