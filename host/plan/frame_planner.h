@@ -35,6 +35,13 @@ struct PlannerOptions {
   // virtual devices): the fewest tiles that balance.  The measured imbalance
   // adds the estimate's error.
   double balance_target = 0.01;
+  // ... and not before the tree has this many leaves a balanced device (the
+  // estimate's errors, spatially correlated, average out over a device's
+  // tiles: few large tiles balance the estimate, not the frame), nor after
+  // it has the most (each tile costs a work-group's padding, a span, a
+  // schedule entry; at most 16 a device, as docs/algorithms.md explains).
+  int fewest_tiles_per_device = 14;
+  int most_tiles_per_device = 16;
   // The estimate follows the camera (plan/estimate_warp.h), with this many
   // points along each ray; 0: the last frame's costs where they were.
   int warp_points = 4;
