@@ -1,6 +1,7 @@
 #include "plan/frame_planner.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -25,13 +26,11 @@ constexpr int kFirstTilesPerDevice = 4;
 
 // Enough tiles: Makespan (LPT) on the leaves' estimated costs leaves at most
 // `target` imbalance (eq. 4.10) over `devices` devices, with at least
-// `fewest` leaves a device; or `most` leaves a device, balanced or not.  One
-// device is always balanced; a leaf costing more than a device may carry
-// is never.
-BalanceTest balance_test(int devices, double target, int fewest, int most) {
-  return [devices, target, fewest, most](const std::vector<double>& costs) {
+// `fewest` leaves a device.  One device is always balanced; a leaf costing
+// more than a device may carry is never.
+BalanceTest balance_test(int devices, double target, int fewest) {
+  return [devices, target, fewest](const std::vector<double>& costs) {
     if (devices <= 1) return true;
-    if (costs.size() >= size_t(most) * size_t(devices)) return true;
     if (costs.size() < size_t(std::max(1, fewest)) * size_t(devices)) return false;
     double total = 0, largest = 0;
     for (const double c : costs) total += c, largest = std::max(largest, c);
@@ -83,10 +82,13 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
                              decomposition_->tree.node(0).rect.y1 == height;
     const int balanced_devices = std::max(devices, options_.virtual_devices);
     if (have_estimate && same_screen) {
-      decomposition_ = std::make_unique<Decomposition>(
-          adapt(decomposition_->tree, model, options_.p, initial_leaves_,
-                balance_test(balanced_devices, options_.balance_target,
-                             options_.fewest_tiles_per_device, options_.most_tiles_per_device)));
+      decomposition_ = std::make_unique<Decomposition>(adapt(
+          decomposition_->tree, model, options_.p, initial_leaves_,
+          balance_test(balanced_devices, options_.balance_target, options_.fewest_tiles_per_device),
+          balanced_devices > 1
+              ? int(std::min<int64_t>(INT_MAX,
+                                      int64_t(options_.most_tiles_per_device) * balanced_devices))
+              : INT_MAX));
       p.critical_w = decomposition_->critical_w;
     } else {  // first frame: full tree, all costs 1, a few tiles per device
       decomposition_ = std::make_unique<Decomposition>(first_decomposition(

@@ -193,7 +193,7 @@ std::vector<double> leaf_costs(const Quadtree& tree) {
 }  // namespace
 
 Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, int leaves0,
-                    const BalanceTest& balanced) {
+                    const BalanceTest& balanced, int max_leaves) {
   Quadtree tree = previous;
   tree.update_costs(model);
   const double w0 = tree.node(0).cost / double(std::max(1, leaves0));  // eq. (4.1)
@@ -204,8 +204,10 @@ Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, 
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry> heap;
   DepthCounts depths;
+  int64_t leaves = 0;
   for (int i : tree.leaves()) {
     depths.add(tree.node(i).depth, 1);
+    ++leaves;
     if (tree.splittable(i)) heap.push({tree.node(i).cost, i});
   }
   auto displacement = [&](double w) {
@@ -225,29 +227,32 @@ Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, 
     const double wstar = w0 - double(jstar);
     if (!(wstar > 0)) break;
     const double before = displacement(wstar + 1);  // dD_{j*-1}: same tree as now
-    std::vector<int> stack;
+    // Split, recursively, everything above wstar, dearest first: a round
+    // cut short by max_leaves has split its dearest leaves.
+    bool full = false;
     while (!heap.empty() && heap.top().first > wstar) {
-      stack.push_back(heap.top().second);
+      if (leaves + 3 > max_leaves) {
+        full = true;
+        break;
+      }
+      const int n = heap.top().second;
       heap.pop();
-    }
-    while (!stack.empty()) {  // split, recursively, everything above wstar
-      const int n = stack.back();
-      stack.pop_back();
       const int depth = tree.node(n).depth;
       tree.split_leaf(n, model);
+      leaves += 3;
       depths.add(depth, -1);
       depths.add(depth + 1, 4);
       for (int k = 0; k < 4; ++k) {
         const int c = tree.node(n).child[k];
-        if (!tree.splittable(c)) continue;
-        if (tree.node(c).cost > wstar)
-          stack.push_back(c);
-        else
-          heap.push({tree.node(c).cost, c});
+        if (tree.splittable(c)) heap.push({tree.node(c).cost, c});
       }
     }
     j = jstar;
     w = wstar;
+    if (full) {
+      found = true;
+      break;
+    }
     // eq. (4.9), or with a balance test: the first tree that balances
     if (balanced ? accepted() : displacement(wstar) >= p * before) {
       found = true;

@@ -19,6 +19,7 @@
 // O(n log n) instead of W0 rounds.
 #pragma once
 
+#include <climits>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -110,8 +111,10 @@ using BalanceTest = std::function<bool(const std::vector<double>& leaf_costs)>;
 // round whose tree the test accepts instead of where eq. (4.9) fires ("as
 // few areas as possible": lowering W further only adds tiles; eq. 4.9 alone
 // splits on to the minimum tile or stops before the devices balance).
+// The tree never has more than max_leaves leaves: a round that would pass
+// it splits its dearest leaves up to it and ends the adjustment.
 Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, int leaves0,
-                    const BalanceTest& balanced = {});
+                    const BalanceTest& balanced = {}, int max_leaves = INT_MAX);
 // First frame: a full tree with at least `tiles_per_device` leaves per
 // device (and depth >= min_depth), all costs 1.
 Decomposition first_decomposition(int width, int height, int devices, int min_depth = 4,

@@ -111,6 +111,7 @@ TEST(Planner, AsFewTilesAsBalanceNeeds) {
     const auto many = orbit(scene, 256, 2, 4, 1, 64, 4);
     for (size_t k = 1; k < many.size(); ++k) {
       EXPECT_LE(many[k].tiles, 16u * 64u);
+      EXPECT_GE(many[k].tiles, 14u * 64u);
       // measured costs (steps: deterministic); the shell's hole is what the
       // warp's one span a ray models least well (docs/algorithms.md)
       EXPECT_LE(many[k].virtual_imbalance, std::string(scene) == "shell:32" ? 0.04 : 0.03);

@@ -174,6 +174,30 @@ TEST(Quadtree, BalanceStopEqualsTheLiteralLoop) {
   }
 }
 
+// max_leaves caps the tree: a round that would pass it splits leaves up to
+// the cap (within 3 of it) and ends there; under the cap, the tree is the
+// uncapped one.
+TEST(Quadtree, TheLeafCapStopsWithTheDearestSplit) {
+  std::mt19937 rng(31);
+  for (int trial = 0; trial < 20; ++trial) {
+    const CostMap map = random_map(128, 128, rng);
+    const CostModel model{&map, 1.0};
+    Quadtree start = Quadtree::full(128, 128, 1, 2);
+    const int leaves0 = int(start.leaves().size());
+    const BalanceTest never = [](const std::vector<double>&) { return false; };
+    const Decomposition free = adapt(start, model, 2.9, leaves0, never);
+    const int cap = 16 + int(rng() % 200);
+    const Decomposition capped = adapt(start, model, 2.9, leaves0, never, cap);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    EXPECT_LE(int(capped.tiles.size()), cap);
+    EXPECT_GT(int(capped.tiles.size()), std::min(cap, int(free.tiles.size())) - 3);
+    expect_partition(capped.tiles, 128, 128);
+    if (int(free.tiles.size()) <= cap) {
+      EXPECT_EQ(capped.tiles.size(), free.tiles.size());
+    }
+  }
+}
+
 TEST(Quadtree, AdaptationIsStableFromFrameToFrame) {
   std::mt19937 rng(5);
   const CostMap map = random_map(256, 256, rng);
