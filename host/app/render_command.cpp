@@ -166,18 +166,27 @@ Camera frame_camera(const RenderOptions& o, const Setup& s, int f, ViewCamera* v
   return c;
 }
 
-// Loads and builds the mesh, refusing before each step what cannot fit in
-// memory (host/util/memory.h; load_mesh_file checks the file and its parse).
-TetMesh load_mesh(const RenderOptions& o) {
+FieldRequest field_request(const RenderOptions& o) {
   FieldRequest field;
   field.name = o.field;
   field.cell_to_point = o.cell_to_point;
-  RawMesh raw = o.scene.empty() ? load_mesh_file(o.mesh_path, field) : make_scene(o.scene);
+  return field;
+}
+
+// The mesh of a loaded file or scene, refusing first what cannot fit in memory.
+TetMesh build_loaded(const RenderOptions& o, RawMesh raw) {
   check_build_memory(raw);
   BuildOptions build{o.repair, false};
   build.has_range = o.has_range;
   build.range_lo = o.range_lo, build.range_hi = o.range_hi;
   return build_mesh(std::move(raw), build);
+}
+
+// Loads and builds the mesh, refusing before each step what cannot fit in
+// memory (host/util/memory.h; load_mesh_file checks the file and its parse).
+TetMesh load_mesh(const RenderOptions& o) {
+  return build_loaded(
+      o, o.scene.empty() ? load_mesh_file(o.mesh_path, field_request(o)) : make_scene(o.scene));
 }
 
 // The frame and the devices' working sets for this mesh and backend.
@@ -493,7 +502,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
   std::vector<float> entry_depth;
-  const bool warp = o.warp_estimate && std::max(executor.devices(), o.virtual_devices) > 1;
+  const bool warp = planner_options(o).warps(executor.devices());
   // Relative device speeds for the LPT: none (equal), the given ones, or
   // from each frame's measured throughput of all devices of all ranks.
   std::vector<double> weights;
@@ -592,7 +601,7 @@ int run_local(RenderOptions& o) {
 }
 
 #ifdef PRAY_WITH_MPI
-SpanCodecOptions codec_for(const RenderOptions& o) {
+SpanCodecOptions codec_for(const RenderOptions& o, bool warp) {
   SpanCodecOptions c;
   const std::string ext = std::filesystem::path(o.out).extension().string();
   // the payload holds what the file will: 8 bits composited, half, or float
@@ -602,7 +611,7 @@ SpanCodecOptions codec_for(const RenderOptions& o) {
     c.format = PixelFormat::Half;
   c.background = o.background;
   c.path_cost = o.cost == CostMeasure::Path;
-  c.warp = o.warp_estimate;  // the warp needs every pixel's path and entry depth (frame_loop)
+  c.warp = warp;  // the warp needs every pixel's path and entry depth (frame_loop)
   return c;
 }
 
@@ -696,8 +705,25 @@ int run_cluster(RenderOptions& o) {
       return code;
     setup.share_series_meshes = !everywhere;
   }
+  // A .pvtu readable everywhere: each rank reads its share of the piece
+  // files, every rank assembles the mesh from all the shares.
+  const bool shared_pieces = everywhere && !series && session.size() > 1 &&
+                             std::filesystem::path(o.mesh_path).extension() == ".pvtu";
+  if (shared_pieces) {
+    std::vector<uint8_t> share;
+    if (!step([&] {
+          share = read_pvtu_share(o.mesh_path, field_request(o), session.rank(), session.size());
+        }))
+      return code;
+    std::vector<std::vector<uint8_t>> shares = session.allgather_bytes(share);
+    std::vector<uint8_t>().swap(share);
+    if (!step([&] {
+          setup.mesh = build_loaded(o, assemble_pvtu_shares(o.mesh_path, shares, field_request(o)));
+        }))
+      return code;
+  }
   std::vector<uint8_t> bytes;
-  if (!step([&] {
+  if (!shared_pieces && !step([&] {
         if (everywhere || master) {
           if (series)
             series->load(0, setup.mesh);
@@ -727,7 +753,9 @@ int run_cluster(RenderOptions& o) {
     names += "rank " + std::to_string(session.rank()) + ": " + setup.backend->device_name(d) + "\n";
   const auto gathered = session.gather_to_master(names);
   mpi::ClusterOptions co;
-  co.codec = codec_for(o);
+  int all_devices = 0;
+  for (const int d : per_rank) all_devices += d;
+  co.codec = codec_for(o, planner_options(o).warps(all_devices));
   co.timeout_s = o.timeout;
   co.width = o.width;
   co.height = o.height;

@@ -224,15 +224,25 @@ std::vector<std::string> Session::gather_to_master(const std::string& mine) {
   return out;
 }
 
-void Session::broadcast(std::vector<uint8_t>& bytes) {
+void Session::broadcast(std::vector<uint8_t>& bytes, int root) {
   uint64_t n = bytes.size();
-  check(MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  check(MPI_Bcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD), "MPI_Bcast");
   bytes.resize(size_t(n));
   const uint64_t chunk = chunk_bytes();  // MPI counts are int
   for (uint64_t at = 0; at < n; at += chunk) {
     const int len = int(std::min(chunk, n - at));
-    check(MPI_Bcast(bytes.data() + at, len, MPI_BYTE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+    check(MPI_Bcast(bytes.data() + at, len, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
   }
+}
+
+std::vector<std::vector<uint8_t>> Session::allgather_bytes(const std::vector<uint8_t>& mine) {
+  // One broadcast from each rank in turn: any sizes, in chunks.
+  std::vector<std::vector<uint8_t>> all(static_cast<size_t>(size_));
+  for (int r = 0; r < size_; ++r) {
+    if (r == rank_) all[size_t(r)] = mine;
+    broadcast(all[size_t(r)], r);
+  }
+  return all;
 }
 
 void Session::abort(int exit_code) {

@@ -47,8 +47,10 @@ class Session {
   bool all_true(bool mine);  // logical AND over ranks
   std::vector<int> allgather(int mine);
   std::vector<std::string> gather_to_master(const std::string& mine);
-  // Broadcasts bytes from rank 0 (any size; sent in chunks).
-  void broadcast(std::vector<uint8_t>& bytes);
+  // Broadcasts bytes from rank `root` (any size; sent in chunks).
+  void broadcast(std::vector<uint8_t>& bytes, int root = 0);
+  // Every rank's bytes on every rank, by rank (any sizes).
+  std::vector<std::vector<uint8_t>> allgather_bytes(const std::vector<uint8_t>& mine);
   // Ends every rank now: the last thing a rank does after reporting.
   [[noreturn]] void abort(int exit_code);
 

@@ -27,6 +27,7 @@
 #include "util/log.h"
 #include "util/memory.h"
 #include "util/text_reader.h"
+#include "util/wire.h"
 #include "util/xml_document.h"
 
 namespace pray {
@@ -480,6 +481,152 @@ RawMesh parse_vtu(const std::string& path, std::string_view bytes, const FieldRe
 
 RawMesh load_vtu(const std::string& path, const FieldRequest& request) {
   return parse_vtu(path, text::read_whole_file(path), request);
+}
+
+namespace {
+
+// A share's bytes (read_pvtu_share): the .pvtu's piece-file count, the
+// reader's decision, then each piece with the index of its file.
+template <typename T>
+void put_values(wire::Writer& w, const std::vector<T>& v) {
+  w.u64(v.size());
+  const size_t at = w.size();
+  w.bytes().resize(at + v.size() * sizeof(T));
+  if (!v.empty()) std::memcpy(w.bytes().data() + at, v.data(), v.size() * sizeof(T));
+}
+
+template <typename T>
+std::vector<T> get_values(wire::Reader& r) {
+  const uint64_t n = r.u64();
+  if (n > r.left() / sizeof(T)) r.fail("count past the end");
+  std::vector<T> v(static_cast<size_t>(n));
+  if (n) std::memcpy(v.data(), r.take(size_t(n) * sizeof(T)), size_t(n) * sizeof(T));
+  return v;
+}
+
+void put_array_info(wire::Writer& w, const ArrayInfo& a) {
+  w.u8(uint8_t(a.association));
+  w.str(a.name);
+  w.i64(a.components);
+  w.u8(a.numeric ? 1 : 0);
+  w.f64(a.min);
+  w.f64(a.max);
+}
+
+ArrayInfo get_array_info(wire::Reader& r) {
+  ArrayInfo a;
+  a.association = r.u8() ? Association::Cell : Association::Point;
+  a.name = r.str();
+  a.components = r.i64();
+  a.numeric = r.u8() != 0;
+  a.min = r.f64();
+  a.max = r.f64();
+  return a;
+}
+
+}  // namespace
+
+std::vector<uint8_t> read_pvtu_share(const std::string& path, const FieldRequest& request, int rank,
+                                     int ranks) {
+  const std::vector<std::string> sources = pvtu_sources(path, text::read_whole_file(path));
+  Decision decision;
+  std::vector<VtuPiece> pieces;
+  std::vector<uint32_t> file_of;
+  for (size_t k = size_t(std::max(rank, 0)); k < sources.size(); k += size_t(std::max(ranks, 1))) {
+    const std::string bytes = text::read_whole_file(sources[k]);
+    VtuFileReader(sources[k], bytes, request, decision).read(pieces);
+    file_of.resize(pieces.size(), uint32_t(k));
+  }
+  std::vector<uint8_t> out;
+  wire::Writer w(out);
+  w.u32(uint32_t(sources.size()));
+  w.u8(decision.made ? 1 : 0);
+  w.u8(decision.field.found ? 1 : 0);
+  w.u8(uint8_t(decision.field.association));
+  w.str(decision.field.name);
+  w.str(decision.field.note);
+  w.u32(uint32_t(pieces.size()));
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    const VtuPiece& p = pieces[i];
+    w.u32(file_of[i]);
+    w.str(p.path);
+    put_values(w, p.xyz);
+    put_values(w, p.offsets);
+    put_values(w, p.connectivity);
+    put_values(w, p.types);
+    put_values(w, p.duplicate);
+    put_values(w, p.global_ids);
+    put_values(w, p.values);
+    w.u32(uint32_t(p.arrays.size()));
+    for (const ArrayInfo& a : p.arrays) put_array_info(w, a);
+  }
+  return out;
+}
+
+RawMesh assemble_pvtu_shares(const std::string& path,
+                             const std::vector<std::vector<uint8_t>>& shares,
+                             const FieldRequest& request) {
+  struct Held {
+    uint32_t file;
+    size_t order;
+    VtuPiece piece;
+  };
+  std::vector<Held> held;
+  Decision decision;
+  std::vector<Decision> decisions;
+  uint32_t first_file = UINT32_MAX;
+  uint32_t files = 0;
+  for (size_t s = 0; s < shares.size(); ++s) {
+    wire::Reader r(shares[s].data(), shares[s].size(), "pvtu share");
+    const uint32_t n_files = r.u32();
+    if (s > 0 && n_files != files) r.fail("another piece count");
+    files = n_files;
+    Decision d;
+    d.made = r.u8() != 0;
+    d.field.found = r.u8() != 0;
+    d.field.association = r.u8() ? Association::Cell : Association::Point;
+    d.field.name = r.str();
+    d.field.note = r.str();
+    const uint32_t n = r.count(4);
+    for (uint32_t i = 0; i < n; ++i) {
+      Held h;
+      h.file = r.u32();
+      if (h.file >= files) r.fail("a piece file out of range");
+      h.order = held.size();
+      h.piece.path = r.str();
+      h.piece.xyz = get_values<float>(r);
+      h.piece.offsets = get_values<int64_t>(r);
+      h.piece.connectivity = get_values<int32_t>(r);
+      h.piece.types = get_values<uint8_t>(r);
+      h.piece.duplicate = get_values<uint8_t>(r);
+      h.piece.global_ids = get_values<int64_t>(r);
+      h.piece.values = get_values<float>(r);
+      const uint32_t arrays = r.count(8);
+      for (uint32_t a = 0; a < arrays; ++a) h.piece.arrays.push_back(get_array_info(r));
+      // the decision of the share that read the first piece file
+      if (h.file < first_file) first_file = h.file, decision = d;
+      held.push_back(std::move(h));
+    }
+    if (r.left() != 0) r.fail("trailing bytes");
+    if (d.made) decisions.push_back(d);
+  }
+  if (held.empty()) throw InputError(path + ": no Piece element");
+  // Each share decided from its own first piece: they must agree.
+  for (const Decision& d : decisions)
+    if (d.field.found != decision.field.found || d.field.name != decision.field.name ||
+        d.field.association != decision.field.association)
+      throw InputError(path + ": its pieces disagree on the scalar ('" + decision.field.name +
+                       "' and '" + d.field.name + "')");
+  std::stable_sort(held.begin(), held.end(), [](const Held& a, const Held& b) {
+    return a.file != b.file ? a.file < b.file : a.order < b.order;
+  });
+  std::vector<VtuPiece> pieces;
+  pieces.reserve(held.size());
+  for (Held& h : held) pieces.push_back(std::move(h.piece));
+  std::vector<ArrayInfo> arrays = merged_summaries(pieces);
+  RawMesh raw = assemble(path, pieces, decision, request);
+  raw.arrays = std::move(arrays);
+  return raw;
 }
 
 RawMesh load_pvtu(const std::string& path, const FieldRequest& request) {

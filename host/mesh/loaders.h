@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "mesh/mesh.h"
 
@@ -27,6 +28,18 @@ RawMesh load_vtk(const std::string& path, const FieldRequest& field);
 RawMesh load_vtu(const std::string& path, const FieldRequest& field = {});
 RawMesh load_pvtu(const std::string& path, const FieldRequest& field = {});
 RawMesh load_tetgen(const std::string& path);  // path to .node or .ele
+
+// A .pvtu read by several processes (cluster mode, docs/cluster.md): each
+// reads the piece files whose index modulo `ranks` is `rank` into bytes
+// (read_pvtu_share), the shares go to every process, and each assembles
+// from all of them, in any order, the mesh load_pvtu reads
+// (assemble_pvtu_shares: the same points, cells and scalar, bit for bit).
+// Throws InputError on bad input, std::runtime_error on malformed shares.
+std::vector<uint8_t> read_pvtu_share(const std::string& path, const FieldRequest& field, int rank,
+                                     int ranks);
+RawMesh assemble_pvtu_shares(const std::string& path,
+                             const std::vector<std::vector<uint8_t>>& shares,
+                             const FieldRequest& field = {});
 
 // The same parsers over bytes already in memory (the loaders above read the
 // whole file first, then call these); the paths only name the input in

@@ -65,9 +65,7 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
       !estimate_.empty() && estimate_.width() == width && estimate_.height() == height;
   auto t0 = Clock::now();
   used_ = have_estimate ? &estimate_ : nullptr;
-  // One device needs no balance: then the warp would only cost time.
-  const bool balancing = std::max(devices, options_.virtual_devices) > 1;
-  if (have_estimate && balancing && camera && have_camera_ && options_.warp_points > 0 &&
+  if (have_estimate && options_.warps(devices) && camera && have_camera_ &&
       camera->width == width && camera->height == height) {
     warp_costs(estimate_.values(), depth_.data(), path_.data(), status_.data(), camera_, *camera,
                options_.warp_points, scratch_);

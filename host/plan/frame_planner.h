@@ -9,6 +9,7 @@
 // load imbalance that P virtual devices would have.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -45,7 +46,18 @@ struct PlannerOptions {
   // The estimate follows the camera (plan/estimate_warp.h), with this many
   // points along each ray; 0: the last frame's costs where they were.
   int warp_points = 4;
+  // ... when this many devices or more are balanced: with fewer the last
+  // frame's costs balance them as well (2 devices at 1024^2: 0.01-0.15%
+  // either way) and the warp would cost a tenth of a 2-core frame
+  // (docs/benchmarks/NOTES.md).
+  int warp_from_devices = 4;
   int virtual_devices = 0;  // > 0: also report the imbalance of P devices
+
+  // Whether frames with `devices` devices are planned with the warp (the
+  // frame loop then measures the entry depths it needs).
+  bool warps(int devices) const {
+    return warp_points > 0 && std::max(devices, virtual_devices) >= std::max(2, warp_from_devices);
+  }
 };
 
 struct FramePlan {

@@ -335,14 +335,15 @@ TEST(Mpi, TimeSeriesFramesAreThoseOfOneProcess) {
 
 // The warped estimate under MPI is the one process's: the leaders' pixels
 // bring the face their rays entered by (the depth the master warps them
-// from), so 2 ranks x 1 device plan and estimate as 1 process x 2 devices.
+// from), so 2 ranks x 2 devices plan and estimate as 1 process x 4 devices
+// (the warp balances 4 devices or more).
 TEST(Mpi, TheWarpedEstimateIsThatOfOneProcess) {
   const std::string dir = test::temp_dir("mpi-warp");
   const std::string common =
       " render --scene post:10 --size 64 --backend cpu --frames 3 --stride 4 --quiet";
-  ASSERT_EQ(sh(pray_bin() + common + " --devices 2 --stats " + dir + "/one.json").exit_code, 0);
+  ASSERT_EQ(sh(pray_bin() + common + " --devices 4 --stats " + dir + "/one.json").exit_code, 0);
   const ShellRun r =
-      sh(mpirun(2) + pray_bin() + common + " --devices 1 --stats " + dir + "/two.json");
+      sh(mpirun(2) + pray_bin() + common + " --devices 2 --stats " + dir + "/two.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto one = nlohmann::json::parse(test::read_file(dir + "/one.json"));
   const auto two = nlohmann::json::parse(test::read_file(dir + "/two.json"));
@@ -353,6 +354,52 @@ TEST(Mpi, TheWarpedEstimateIsThatOfOneProcess) {
         << "frame " << f;
     EXPECT_EQ(two["frames"][f]["tiles"], one["frames"][f]["tiles"]) << "frame " << f;
   }
+}
+
+// A .pvtu readable everywhere: each rank reads its share of the piece files
+// and assembles the mesh from all the shares: the image is the one process
+// reads, with fewer ranks than pieces, as many, and more (a rank with none).
+TEST(Mpi, PvtuPiecesReadByTheirRanksGiveTheOneProcessImage) {
+  const std::string dir = test::temp_dir("mpi-pvtu");
+  std::string pieces;
+  for (int k = 0; k < 3; ++k) {  // three 2 x 2 x 2 slabs along x, sharing their faces
+    test::VtuGrid g = test::box_grid(2, test::BoxCells::Mixed);
+    for (size_t p = 0; p < g.points.size(); p += 3) g.points[p] += 2.0 * k;
+    for (size_t p = 0; p < g.points.size(); p += 3)
+      g.point_data[0].values[p / 3] = g.points[p] + 2 * g.points[p + 1] + 3 * g.points[p + 2];
+    const std::string name = "slab_" + std::to_string(k) + ".vtu";
+    test::write_file(dir + "/" + name, test::vtu_text(g, test::VtuLayout{}));
+    pieces += "<Piece Source=\"" + name + "\"/>\n";
+  }
+  const std::string pvtu = test::write_file(
+      dir + "/slabs.pvtu",
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"0.1\">\n"
+      "<PUnstructuredGrid GhostLevel=\"0\">\n<PPointData><PDataArray type=\"Float64\" "
+      "Name=\"f\"/></PPointData>\n<PPoints><PDataArray type=\"Float32\" "
+      "NumberOfComponents=\"3\"/></PPoints>\n" +
+          pieces + "</PUnstructuredGrid>\n</VTKFile>\n");
+  const std::string common =
+      " render --mesh " + pvtu + " --size 48 --backend cpu --devices 1 --rotate 20,30,0 --quiet";
+  ASSERT_EQ(
+      sh(pray_bin() + common + " --out " + dir + "/one.exr --stats " + dir + "/one.json").exit_code,
+      0);
+  for (const int np : {2, 3, 4}) {
+    const std::string out = dir + "/np" + std::to_string(np) + ".exr";
+    const ShellRun r =
+        sh(mpirun(np) + pray_bin() + common + " --out " + out + " --stats " + dir + "/np.json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    expect_same_images(dir + "/one.exr", out, "np " + std::to_string(np));
+    const auto a = nlohmann::json::parse(test::read_file(dir + "/one.json"));
+    const auto b = nlohmann::json::parse(test::read_file(dir + "/np.json"));
+    EXPECT_EQ(b["mesh"]["tets"], a["mesh"]["tets"]);
+    EXPECT_EQ(b["mesh"]["vertices"], a["mesh"]["vertices"]);
+  }
+  // A piece one rank reads is bad: the job stops naming that rank.
+  test::write_file(dir + "/slab_1.vtu", "<VTKFile type=\"UnstructuredGrid\">");
+  const ShellRun bad = sh(mpirun(3) + pray_bin() + common);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("rank 1:"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("slab_1.vtu"), std::string::npos) << bad.err;
 }
 
 // A plate with two staircase bores in decimal dimensions (0.3 mm cells from

@@ -164,8 +164,8 @@ TEST(Planner, TheWarpedEstimateFollowsTheMotion) {
     for (const char* scene : {"cube:32", "post:32"}) {
       SCOPED_TRACE(std::string(scene) + (perspective ? " perspective" : " parallel"));
       for (const double stride : {2.0, 6.0}) {
-        const auto warped = orbit(scene, 192, stride, 2, 2, 0, 4, perspective);
-        const auto kept = orbit(scene, 192, stride, 2, 2, 0, 0, perspective);
+        const auto warped = orbit(scene, 192, stride, 2, 4, 0, 4, perspective);
+        const auto kept = orbit(scene, 192, stride, 2, 4, 0, 0, perspective);
         EXPECT_LT(warped[1].estimate_error, 0.9 * kept[1].estimate_error) << stride;
         EXPECT_LT(warped[1].estimate_error, stride < 3 ? 0.05 : 0.10) << stride;
       }

@@ -4,6 +4,7 @@
 // the arrays' summaries, and hostile input as one InputError line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -144,6 +145,37 @@ TEST(VtuSamples, MixedCellsSplitConformingly) {
   EXPECT_EQ(pieces.vertex_count(), 16u);  // shared points merged
   EXPECT_EQ(pieces.tet_count(), vtu.tet_count());
   EXPECT_EQ(build_mesh(pieces).external_faces.size(), 28u);
+}
+
+// A .pvtu in shares (cluster mode): the piece files split among 1-4
+// readers, the shares assembled in any order, give load_pvtu's mesh bit for
+// bit, arrays and the chosen field included; a damaged share is refused.
+TEST(VtuSamples, PvtuSharesAssembleIntoTheWholeFile) {
+  for (const FieldRequest& request : {FieldRequest{}, field("pressure"), field("pressure", true)}) {
+    SCOPED_TRACE(request.name + (request.cell_to_point ? " to points" : ""));
+    const std::string path = sample("vtk9_pieces.pvtu");
+    testing::internal::CaptureStderr();
+    const RawMesh whole = load_pvtu(path, request);
+    for (int ranks = 1; ranks <= 4; ++ranks) {
+      std::vector<std::vector<uint8_t>> shares;
+      for (int r = 0; r < ranks; ++r) shares.push_back(read_pvtu_share(path, request, r, ranks));
+      std::reverse(shares.begin(), shares.end());
+      const RawMesh raw = assemble_pvtu_shares(path, shares, request);
+      EXPECT_EQ(raw.xyz, whole.xyz) << ranks;
+      EXPECT_EQ(raw.tets, whole.tets) << ranks;
+      EXPECT_EQ(raw.scalar, whole.scalar) << ranks;
+      EXPECT_EQ(raw.cell_scalar, whole.cell_scalar) << ranks;
+      ASSERT_EQ(raw.arrays.size(), whole.arrays.size()) << ranks;
+      for (size_t a = 0; a < raw.arrays.size(); ++a) {
+        EXPECT_EQ(raw.arrays[a].name, whole.arrays[a].name);
+        EXPECT_EQ(raw.arrays[a].min, whole.arrays[a].min);
+      }
+    }
+    std::vector<uint8_t> share = read_pvtu_share(path, request, 0, 1);
+    share.resize(share.size() / 2);
+    EXPECT_THROW(assemble_pvtu_shares(path, {share}, request), std::runtime_error);
+    testing::internal::GetCapturedStderr();
+  }
 }
 
 TEST(VtuSamples, CellDataIsConstantPerCellOrAveragedOntoPoints) {
