@@ -326,6 +326,11 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
         status |= PRAY_RAY_LOST;
         goto done;
       }
+      /* The plane test may take an exit behind the entry: a step back is no
+       * step (a negative length would add negative optical depth, and in
+       * perspective, divided by two depths near the vanishing point, grow
+       * without bound: colour inf and NaN). */
+      if (traversal == PRAY_TRAVERSAL_PLANE && len < (PRAY_REAL)0) len = (PRAY_REAL)0;
       if (traversal == PRAY_TRAVERSAL_PLANE && where == PRAY_STEP_INSIDE) {
         if (len > (PRAY_REAL)0) {
           saved_tet = -1, saved_power = 1, saved_age = 0;

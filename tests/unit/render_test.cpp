@@ -11,11 +11,14 @@
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
+#include "render/frame_context.h"
 #include "render/projection.h"
 #include "render/reference/reference_integrator.h"
 #include "render/single_frame.h"
 #include "test_support.h"
+#include "tiling/regular.h"
 #include "util/kernel_math.h"
+#include "view/camera.h"
 
 namespace pray {
 namespace {
@@ -77,6 +80,38 @@ TEST(Traversal, ShellRaysLeaveAndReenter) {
   const FrameResult down = render(*cpu, mesh, {0, 0, 0}, 65, 0.0);
   EXPECT_EQ(down.buffers.status[centre] & PRAY_RAY_ENTERED, 0u);
   EXPECT_EQ(down.counters.lost_rays, 0);
+}
+
+// The plane test (--traversal plane) may take an exit behind the entry; in
+// perspective such a step's length, divided by two depths near the
+// vanishing point, was huge and negative, and the constant integrator's
+// colour became inf and NaN (found by tools/accuracy_study.py).  A step
+// back is no step: every pixel finite, opacity within [0, 1].
+TEST(Traversal, ThePlaneTestNeverStepsBackInPerspective) {
+  const TetMesh mesh = build_mesh(make_scene("cube:32"));
+  FrameSettings settings;
+  settings.traversal = PRAY_TRAVERSAL_PLANE;
+  settings.integrator.kind = PRAY_INTEGRATOR_CONSTANT;
+  FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), settings);
+  CameraRequest request;
+  request.has_view_angle = true;
+  request.values.view_angle = 30;
+  const int size = 512;
+  ctx.camera = view_camera(resolve_camera(request, mesh, size, size), size, size);
+  auto cpu = make_cpu_backend(2);
+  FrameBuffers b;
+  b.resize(size, size);
+  FrameCounters c;
+  const std::vector<Tile> tiles = regular_tiles(size, size, 2);
+  std::vector<std::vector<int>> devices(2);
+  for (size_t t = 0; t < tiles.size(); ++t) devices[t % 2].push_back(int(t));
+  cpu->render(ctx, tiles, devices, b, c);
+  EXPECT_GT(c.lost_rays, 0);  // the plane test's known failures: lost, not wrong
+  for (size_t i = 0; i < b.path.size(); ++i) {
+    ASSERT_GE(b.path[i], 0.0f) << i;
+    for (int k = 0; k < 4; ++k) ASSERT_TRUE(std::isfinite(b.image.rgba[4 * i + size_t(k)])) << i;
+    ASSERT_LE(b.image.rgba[4 * i + 3], 1.0f + 1e-5f) << i;
+  }
 }
 
 TEST(Golden, ZeroDensityGivesAnEmptyImage) {
