@@ -302,7 +302,9 @@ def main():
                         fr = s["frames"][1:]
                         results.append({"scene": name, "size": size, "integrator": integ,
                                         "precision": prec, "traversal": trav,
-                                        "rmse": max(c["rmse"], 1e-9), "max_abs": c["max_abs"],
+                                        # null: the image holds NaN (a defect, charted off the top)
+                                        "rmse": max(c["rmse"] if c["rmse"] is not None else 1e3, 1e-9),
+                                        "max_abs": c["max_abs"] if c["max_abs"] is not None else 1e3,
                                         "lost_rays": fr[0]["lost_rays"], "rays": fr[0]["rays"]})
                 for r in results:
                     if r["scene"] == name and r["size"] == size:
