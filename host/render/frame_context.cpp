@@ -29,7 +29,12 @@ std::optional<TetMesh> visible_submesh(const TetMesh& mesh, const FrameContext& 
   const int table =
       ctx.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED ? ctx.integrator.table_size : 0;
   const TetBits keep = visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table));
-  if (kept_tets(keep) == mesh.tets.size()) return std::nullopt;
+  // A sub-mesh that hides few tets saves few steps and adds boundary faces
+  // and re-entries at its holes (hiding 1.3% of the wavelet's tets cost 5-12%
+  // a frame, docs/benchmarks/NOTES.md): under kFewHidden of them hidden the
+  // renderers walk the mesh itself, the picture the same.
+  constexpr double kFewHidden = 0.05;
+  if (double(kept_tets(keep)) >= (1 - kFewHidden) * double(mesh.tets.size())) return std::nullopt;
   return submesh(mesh, keep);
 }
 

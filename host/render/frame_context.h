@@ -30,7 +30,8 @@ FrameContext make_frame_context(const TetMesh& mesh, const TransferFunction& tf,
 // (optics/visibility.h, mesh/submesh.h), for the renderers to walk instead
 // of `mesh` (--cull on): the same picture up to rounding, fewer steps.
 // Built once per transfer function, not per frame.  Nothing when every tet
-// is visible: the renderers then walk `mesh` itself (no copy of it).
+// is visible, or all but a few (under 5%): the renderers then walk `mesh`
+// itself (no copy of it).
 std::optional<TetMesh> visible_submesh(const TetMesh& mesh, const FrameContext& ctx);
 
 // The mesh a frame with `camera` walks: `mesh` itself, or, when a

@@ -299,8 +299,9 @@ TEST(Submesh, ChunkedOnThreadsItIsTheSerialDefinition) {
   }
 }
 
-// A transfer function that hides nothing makes no sub-mesh: the renderers
-// walk the mesh itself (a copy of a 5 M-tet mesh took most of a frame).
+// A transfer function that hides nothing, or almost nothing, makes no
+// sub-mesh: the renderers walk the mesh itself (a copy of a 5 M-tet mesh
+// took most of a frame; a few holes cost more than they save).
 TEST(Culling, NothingHiddenMeansNoCopy) {
   const TetMesh mesh = build_mesh(make_scene("cube:6"));
   const std::string dir = test::temp_dir("cull-none");
@@ -317,6 +318,23 @@ TEST(Culling, NothingHiddenMeansNoCopy) {
   const std::optional<TetMesh> visible = visible_submesh(mesh, half);
   ASSERT_TRUE(visible.has_value());
   EXPECT_LT(visible->tets.size(), mesh.tets.size());
+  // Ten tets' vertices at 0, all others at 1, clear below 0.5: a few tets
+  // hidden (under 5%), not worth a sub-mesh's holes.
+  TetMesh few = build_mesh(make_scene("cube:12"));
+  for (auto& v : few.vertices) v.s = 1;
+  for (size_t t = 0; t < 10; ++t)
+    for (const int32_t v : few.tets[t].v) few.vertices[size_t(v)].s = 0;
+  const FrameContext clear_below =
+      make_frame_context(few,
+                         load_transfer_function(test::write_file(dir + "/below.tf",
+                                                                 "0 1 0 0 0\n0.5 1 0 0 0\n"
+                                                                 "0.51 0 0 1 1\n1 0 0 1 1\n")),
+                         settings);
+  const TetBits keep =
+      visible_tets(few, clear_below.tf, clear_below.tf_points, visibility_margin(0));
+  EXPECT_LE(kept_tets(keep), few.tets.size() - 10) << "some are hidden";
+  EXPECT_GT(kept_tets(keep), few.tets.size() * 95 / 100) << "few are hidden";
+  EXPECT_FALSE(visible_submesh(few, clear_below).has_value());
 }
 
 TEST(Culling, WalkingTheVisibleSubmeshGivesTheSamePicture) {
