@@ -26,6 +26,7 @@ import sys
 import tempfile
 
 from ab import low_stats, render_times  # tools/ab.py: side-by-side timing
+from accuracy_study import compare, run  # one render or comparison, its JSON
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -37,19 +38,6 @@ SCENES = [("cube:32 rainbow", ["--scene", "cube:32", "--tf", "rainbow", "--rotat
           ("post:32 fire", ["--scene", "post:32", "--tf", "fire", "--density", "2", "--rotate", "60,30,0"])]
 INTEGRATORS = ["constant", "linear:4", "linear:8", "preintegrated:256", "exact"]
 TOLERANCES = [1e-2, 1e-3, 1e-4]
-
-
-def render(pray, args):
-    with tempfile.TemporaryDirectory() as d:
-        stats = os.path.join(d, "s.json")
-        subprocess.run([pray, "render", "--quiet", "--stats", stats] + args, check=True)
-        with open(stats) as f:
-            return json.load(f)
-
-
-def max_error(pray, a, b):
-    out = subprocess.run([pray, "compare", a, b], check=True, capture_output=True, text=True).stdout
-    return json.loads(out)["max_abs"]
 
 
 def methods():
@@ -93,14 +81,14 @@ def main():
             backend = ["--backend", args.backend] + (["--variant", args.variant] if args.backend == "opencl"
                                                        else [])
             ref = os.path.join(d, "ref.exr")
-            render(args.pray, base + ["--backend", "reference", "--out", ref])
+            run(args.pray, base + ["--backend", "reference", "--out", ref])
             points = []
             for label, m in methods():
                 img = os.path.join(d, "m.exr")
-                s = render(args.pray, base + backend + ["--out", img] + m)
+                s = run(args.pray, base + backend + ["--out", img] + m)
                 frame = s["frames"][0]
                 points.append({"scene": name, "method": label, "options": m,
-                               "max_abs": max_error(args.pray, img, ref),
+                               "max_abs": compare(args.pray, img, ref)["max_abs"],
                                "bound": frame.get("pixel_error_bound"),
                                "precision": s["config"]["precision"], "cutoff": s["config"]["cutoff"],
                                "lost_rays": frame["lost_rays"], "times": []})

@@ -487,23 +487,6 @@ namespace {
 
 // A share's bytes (read_pvtu_share): the .pvtu's piece-file count, the
 // reader's decision, then each piece with the index of its file.
-template <typename T>
-void put_values(wire::Writer& w, const std::vector<T>& v) {
-  w.u64(v.size());
-  const size_t at = w.size();
-  w.bytes().resize(at + v.size() * sizeof(T));
-  if (!v.empty()) std::memcpy(w.bytes().data() + at, v.data(), v.size() * sizeof(T));
-}
-
-template <typename T>
-std::vector<T> get_values(wire::Reader& r) {
-  const uint64_t n = r.u64();
-  if (n > r.left() / sizeof(T)) r.fail("count past the end");
-  std::vector<T> v(static_cast<size_t>(n));
-  if (n) std::memcpy(v.data(), r.take(size_t(n) * sizeof(T)), size_t(n) * sizeof(T));
-  return v;
-}
-
 void put_array_info(wire::Writer& w, const ArrayInfo& a) {
   w.u8(uint8_t(a.association));
   w.str(a.name);
@@ -550,13 +533,13 @@ std::vector<uint8_t> read_pvtu_share(const std::string& path, const FieldRequest
     const VtuPiece& p = pieces[i];
     w.u32(file_of[i]);
     w.str(p.path);
-    put_values(w, p.xyz);
-    put_values(w, p.offsets);
-    put_values(w, p.connectivity);
-    put_values(w, p.types);
-    put_values(w, p.duplicate);
-    put_values(w, p.global_ids);
-    put_values(w, p.values);
+    w.array(p.xyz);
+    w.array(p.offsets);
+    w.array(p.connectivity);
+    w.array(p.types);
+    w.array(p.duplicate);
+    w.array(p.global_ids);
+    w.array(p.values);
     w.u32(uint32_t(p.arrays.size()));
     for (const ArrayInfo& a : p.arrays) put_array_info(w, a);
   }
@@ -594,13 +577,13 @@ RawMesh assemble_pvtu_shares(const std::string& path,
       if (h.file >= files) r.fail("a piece file out of range");
       h.order = held.size();
       h.piece.path = r.str();
-      h.piece.xyz = get_values<float>(r);
-      h.piece.offsets = get_values<int64_t>(r);
-      h.piece.connectivity = get_values<int32_t>(r);
-      h.piece.types = get_values<uint8_t>(r);
-      h.piece.duplicate = get_values<uint8_t>(r);
-      h.piece.global_ids = get_values<int64_t>(r);
-      h.piece.values = get_values<float>(r);
+      h.piece.xyz = r.array<float>();
+      h.piece.offsets = r.array<int64_t>();
+      h.piece.connectivity = r.array<int32_t>();
+      h.piece.types = r.array<uint8_t>();
+      h.piece.duplicate = r.array<uint8_t>();
+      h.piece.global_ids = r.array<int64_t>();
+      h.piece.values = r.array<float>();
       const uint32_t arrays = r.count(8);
       for (uint32_t a = 0; a < arrays; ++a) h.piece.arrays.push_back(get_array_info(r));
       // the decision of the share that read the first piece file

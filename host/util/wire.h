@@ -8,6 +8,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace pray::wire {
@@ -41,6 +42,16 @@ class Writer {
   void str(const std::string& s) {
     u32(uint32_t(s.size()));
     out_.insert(out_.end(), s.begin(), s.end());
+  }
+  // An array of numbers: its count, then the values as the host holds
+  // them, which is little-endian (checked: the layout stays the host's own).
+  template <typename T>
+  void array(const std::vector<T>& v) {
+    static_assert(std::is_arithmetic_v<T> && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__);
+    u64(v.size());
+    const size_t at = out_.size();
+    out_.resize(at + v.size() * sizeof(T));
+    if (!v.empty()) std::memcpy(out_.data() + at, v.data(), v.size() * sizeof(T));
   }
   size_t size() const { return out_.size(); }
   std::vector<uint8_t>& bytes() { return out_; }
@@ -83,6 +94,17 @@ class Reader {
     const uint32_t n = u32();
     const uint8_t* p = take(n);
     return std::string(reinterpret_cast<const char*>(p), n);
+  }
+  // What Writer::array wrote; a count the rest cannot hold is refused
+  // before anything is allocated.
+  template <typename T>
+  std::vector<T> array() {
+    static_assert(std::is_arithmetic_v<T> && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__);
+    const uint64_t n = u64();
+    if (n > left() / sizeof(T)) fail("count past the end");
+    std::vector<T> v(static_cast<size_t>(n));
+    if (n) std::memcpy(v.data(), take(size_t(n) * sizeof(T)), size_t(n) * sizeof(T));
+    return v;
   }
   // A count of records of at least `record_bytes` each: refused when the rest
   // of the message could not hold them (no allocation from a bad count).
