@@ -93,12 +93,13 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
     __global float* out_rgba, __global uint* out_steps, __global float* out_path,
     __global uchar* out_status, __global int* out_entry, __global uint* piece_counts, int capacity,
     __global const float* cell_s, int perspective, PRAY_REAL lens_origin_x, PRAY_REAL lens_origin_y,
-    PRAY_REAL lens_inv_focal, PRAY_REAL lens_depth_scale) {
+    PRAY_REAL lens_inv_focal, PRAY_REAL lens_depth_scale, __global int* out_last_entry,
+    __global float* out_path_before_last) {
   int p = get_global_id(0);
-  int t, local_index, w, col, row, begin, end, steps = 0;
+  int t, local_index, w, col, row, begin, end, steps = 0, last_entry = 0;
   int4 r;
   unsigned status = 0;
-  PRAY_REAL path = 0;
+  PRAY_REAL path = 0, path_before_last = 0;
   PRAY_FN(PrayAccum) acc = PRAY_FN(pray_accum_init)();
   const PRAY_FN(PrayOptics) optics =
       pray_kernel_optics(tf, tf_n, integrator, substeps, tolerance, table, table_n);
@@ -117,10 +118,10 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
   pray_pixel_entries(offsets, capacity, p, &begin, &end);
   pray_sort_entries(entry_face, entry_depth, begin, end);
   if (end > begin)
-    status = PRAY_FN(pray_trace_ray)(tets, sv, cell_s, entry_face + begin, end - begin,
-                                     (PRAY_REAL)col + (PRAY_REAL)0.5,
-                                     (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics, &lens,
-                                     traversal, cutoff, step_cap, &acc, &steps, &path);
+    status = PRAY_FN(pray_trace_ray)(
+        tets, sv, cell_s, entry_face + begin, end - begin, (PRAY_REAL)col + (PRAY_REAL)0.5,
+        (PRAY_REAL)(height - row) - (PRAY_REAL)0.5, &optics, &lens, traversal, cutoff, step_cap,
+        &acc, &steps, &path, &last_entry, &path_before_last);
   /* One pair of counters per work-group: a work-group runs on one core, so
    * its atomics never bounce a cache line between cores (one pair for the
    * whole batch cost two contended atomics per pixel); the host sums them. */
@@ -139,6 +140,8 @@ __kernel __attribute__((reqd_work_group_size(PRAY_GROUP, 1, 1))) void pray_trave
   out_path[p] = (float)path;
   out_status[p] = (uchar)status;
   out_entry[p] = end > begin ? entry_face[begin] : -1;
+  out_last_entry[p] = end > begin ? entry_face[begin + last_entry] : -1;
+  out_path_before_last[p] = (float)path_before_last;
 }
 
 #ifndef PRAY_USE_DOUBLE
@@ -216,7 +219,8 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
                     __global float* out_path, __global uchar* out_status, __global int* out_entry,
                     __global uint* piece_counts, int capacity, __global const float* cell_s,
                     int perspective, float lens_origin_x, float lens_origin_y, float lens_inv_focal,
-                    float lens_depth_scale) {
+                    float lens_depth_scale, __global int* out_last_entry,
+                    __global float* out_path_before_last) {
   /* lane state: the ray (PrayRay), the accumulator (PrayAccum), the counters */
   int tet[PRAY_LANES], face[PRAY_LANES], id0[PRAY_LANES], id1[PRAY_LANES], id2[PRAY_LANES];
   float ux0[PRAY_LANES], ux1[PRAY_LANES], ux2[PRAY_LANES], uy0[PRAY_LANES], uy1[PRAY_LANES],
@@ -228,6 +232,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
   uint cheap[PRAY_LANES], exact[PRAY_LANES];
   float aerr[PRAY_LANES];
   float px[PRAY_LANES], py[PRAY_LANES], path[PRAY_LANES];
+  float path_before[PRAY_LANES]; /* the path walked before the current entry */
   int steps[PRAY_LANES], status[PRAY_LANES], entry[PRAY_LANES], stop[PRAY_LANES];
   int active[PRAY_LANES], redo[PRAY_LANES], outcome[PRAY_LANES];
   float seg_len[PRAY_LANES], seg_from[PRAY_LANES]; /* redo 2's segment: to s_in, committed */
@@ -252,7 +257,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
     active[l] = 0;
     steps[l] = 0;
     status[l] = 0;
-    path[l] = 0;
+    path[l] = path_before[l] = 0;
     ar[l] = ag[l] = ab[l] = 0;
     at[l] = 1;
     last_s[l] = 0;
@@ -457,6 +462,7 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       }
       if (!done && exited) { /* the next entry face, near to far */
         if (++entry[l] < stop[l]) {
+          path_before[l] = path[l];
           PRAY_LANE_ENTER(l);
         } else {
           done = 1;
@@ -480,7 +486,10 @@ pray_traverse_lanes(__global const PrayTet* tets, __global const float* sv,
       int begin, end;
       pray_pixel_entries(offsets, capacity, p, &begin, &end);
       out_entry[p] = end > begin ? entry_face[begin] : -1;
+      /* past the list once the ray left for good */
+      out_last_entry[p] = end > begin ? entry_face[min(entry[l], end - 1)] : -1;
     }
+    out_path_before_last[p] = path_before[l];
     group_cheap += cheap[l];
     group_exact += exact[l];
     group_err = fmax(group_err, aerr[l]);

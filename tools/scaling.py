@@ -26,9 +26,10 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-# float RGBA + steps + path + status + entry face (span_codec.h, Float32 with
-# the warped estimate, the default; 21 with --estimate last)
-RECORD_BYTES = 16 + 4 + 4 + 1 + 4
+# float RGBA + steps + path + status + first and last entry faces + the path
+# before the last (span_codec.h, Float32 with the warped estimate, the
+# default; 21 with --estimate last)
+RECORD_BYTES = 16 + 4 + 4 + 1 + 4 + 4 + 4
 PHASES = ["decomposition", "distribution", "rotation", "projection", "render", "encode", "send", "merge"]
 
 

@@ -308,11 +308,12 @@ std::vector<double> measured_weights(const FramePlan& plan, const FrameObservati
 // warped estimate, its camera and the depths where its rays entered.
 // The depths only when the planner will warp (it balances several devices).
 MeasuredFrame measured(const FrameBuffers& b, const FrameContext& ctx, bool warp,
-                       std::vector<float>& depth) {
+                       std::vector<float>& depth, std::vector<float>& last_depth) {
   if (!warp) return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
-  entry_depths(*ctx.mesh, ctx.camera, b.entry, depth);
-  return {b.image.width,   b.image.height, b.steps.data(), b.path.data(),
-          b.status.data(), &ctx.camera,    depth.data()};
+  entry_depths(*ctx.mesh, ctx.camera, b.entry, depth, &b.last_entry, &last_depth);
+  return {b.image.width, b.image.height,    b.steps.data(),
+          b.path.data(), b.status.data(),   &ctx.camera,
+          depth.data(),  last_depth.data(), b.path_before_last.data()};
 }
 
 // stats.json's record of frame f: what the plan chose, what the frame
@@ -501,7 +502,8 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   FramePlanner planner(planner_options(o));
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
-  std::vector<float> entry_depth;
+  std::vector<float> entry_depth, last_depth;
+  std::vector<uint8_t> newly_seen;
   const bool warp = planner_options(o).warps(executor.devices());
   // Relative device speeds for the LPT: none (equal), the given ones, or
   // from each frame's measured throughput of all devices of all ranks.
@@ -528,8 +530,11 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     ctx.camera = frame_camera(o, setup, f, &view);
     ctx.mesh = frame_mesh(*setup.base, ctx.camera, setup.clipped);
 
-    const FramePlan& plan =
-        planner.plan(o.width, o.height, executor.devices(), weights, &ctx.camera);
+    // The pixels the motion brings into view, for the warp (estimate_warp.h).
+    const Camera* warp_from = planner.warp_source(executor.devices());
+    if (warp_from) newly_seen_pixels(*ctx.mesh, *warp_from, ctx.camera, newly_seen);
+    const FramePlan& plan = planner.plan(o.width, o.height, executor.devices(), weights,
+                                         &ctx.camera, warp_from ? newly_seen.data() : nullptr);
     ctx.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
 
     buffers.resize(o.width, o.height);
@@ -541,8 +546,8 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     check_lost_rays(o, f, counters.lost_rays);
 
     const auto t_observe = Clock::now();
-    const FrameObservation seen =
-        planner.observe(measured(buffers, ctx, warp, entry_depth), ctx.camera.pixels_per_unit());
+    const FrameObservation seen = planner.observe(
+        measured(buffers, ctx, warp, entry_depth, last_depth), ctx.camera.pixels_per_unit());
     if (o.device_weights == DeviceWeighting::Measured)
       weights = measured_weights(plan, seen, counters);
     FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);

@@ -51,7 +51,11 @@ void put_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o,
   if (o.path_cost || o.warp) w.f32(frame.path[pix]);
   if (!o.path_cost || o.warp) w.u32(frame.steps[pix]);
   w.u8(frame.status[pix]);
-  if (o.warp) w.i32(frame.entry[pix]);
+  if (o.warp) {
+    w.i32(frame.entry[pix]);
+    w.i32(frame.last_entry[pix]);
+    w.f32(frame.path_before_last[pix]);
+  }
 }
 
 void get_pixel(wire::Reader& r, const SpanCodecOptions& o, FrameBuffers& frame, size_t pix) {
@@ -76,13 +80,17 @@ void get_pixel(wire::Reader& r, const SpanCodecOptions& o, FrameBuffers& frame, 
   if (o.path_cost || o.warp) frame.path[pix] = r.f32();
   if (!o.path_cost || o.warp) frame.steps[pix] = r.u32();
   frame.status[pix] = r.u8();
-  if (o.warp) frame.entry[pix] = r.i32();  // checked against the mesh where it is used
+  if (o.warp) {  // faces checked against the mesh where they are used
+    frame.entry[pix] = r.i32();
+    frame.last_entry[pix] = r.i32();
+    frame.path_before_last[pix] = r.f32();
+  }
 }
 
 }  // namespace
 
 size_t pixel_record_bytes(const SpanCodecOptions& o) {
-  return colour_bytes(o.format) + 4 + 1 + (o.warp ? 8 : 0);
+  return colour_bytes(o.format) + 4 + 1 + (o.warp ? 16 : 0);
 }
 
 size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,

@@ -4,9 +4,10 @@
 // decoding into the master's frame.  A pixel record carries the colour in
 // the output's precision (float32, half, or the 8-bit composited value an
 // 8-bit file will hold), the per-pixel cost of the next frame's estimate,
-// the ray status and, when the master warps its estimate, both costs and
-// the face the ray entered by (the path length and depth it warps from:
-// every rank walks the same mesh).  Pure bytes: no MPI here (the decoder is fuzzed).
+// the ray status and, when the master warps its estimate, both costs, the
+// faces the ray first and last entered by and the path walked before the
+// last (the spans and depths it warps from: every rank walks the same mesh).  Pure bytes: no MPI
+// here (the decoder is fuzzed).
 #pragma once
 
 #include <array>
@@ -28,8 +29,8 @@ struct SpanCodecOptions {
   PixelFormat format = PixelFormat::Float32;
   std::array<float, 3> background{0, 0, 0};  // for Rgb8
   bool path_cost = false;                    // cost: path length (float) instead of steps
-  bool warp = false;  // what the master's warped estimate needs: steps, path and entry face
-                      // code, all three
+  bool warp = false;  // what the master's warped estimate needs: steps, path, first and
+                      // last entry face codes and the path before the last
 };
 
 // Bytes of one pixel record in this format.

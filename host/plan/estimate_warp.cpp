@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <thread>
 
@@ -22,24 +23,79 @@ std::vector<std::vector<float>>& band_rasters() {
 // The stopped rays' per-pixel weight, mean cost and gap fill, kept between
 // frames as the rasters are.
 struct WarpScratch {
-  std::vector<float> weight, value, fill;
+  std::vector<float> weight, value, fill, seen;
 };
 WarpScratch& warp_scratch() {
   thread_local WarpScratch scratch;
   return scratch;
 }
 
+// Pixels whose rays enter by a face the last frame saw edge-on or from
+// behind (`newly_seen`), where no stopped ray landed: a ray there that the
+// cut-off will stop costs what its neighbours' stopped rays cost (its cost
+// is the ray's, not the matter's; matter behind a new face is carried by
+// the rays that crossed it, as mass).  `fill` gets, for each such pixel,
+// the stopped rays' mean cost `value` of the nearest pixel along its row
+// that they cover (`covered`) and that is not newly seen (the mean of the
+// two sides at equal distance), within kReach; failing that, along its
+// column; NaN elsewhere.
+void newly_seen_values(const uint8_t* newly_seen, int w, int h, size_t bands,
+                       const std::function<bool(size_t)>& covered, const std::vector<float>& value,
+                       std::vector<float>& fill) {
+  constexpr int kReach = 64;
+  fill.assign(size_t(w) * size_t(h), std::numeric_limits<float>::quiet_NaN());
+  const auto source = [&](size_t i) { return !newly_seen[i] && covered(i); };
+  const auto wanted = [&](size_t i) { return newly_seen[i] && !covered(i); };
+  // The value nearest index k of a line of n pixels, at(0..n-1), within
+  // kReach (NaN where none): the nearer side, both when they are as near.
+  const auto nearest = [&](int n, int k, const auto& at) {
+    int before = -1, after = -1;
+    for (int d = 1; d <= kReach && before < 0 && after < 0; ++d) {
+      if (k - d >= 0 && source(at(k - d))) before = k - d;
+      if (k + d < n && source(at(k + d))) after = k + d;
+    }
+    if (before >= 0 && after >= 0) return 0.5f * (value[at(before)] + value[at(after)]);
+    if (before >= 0) return value[at(before)];
+    if (after >= 0) return value[at(after)];
+    return std::numeric_limits<float>::quiet_NaN();
+  };
+  run_on_threads(bands, [&](size_t b) {
+    const int r0 = int(size_t(h) * b / bands), r1 = int(size_t(h) * (b + 1) / bands);
+    for (int r = r0; r < r1; ++r) {
+      const auto at = [&](int k) { return size_t(r) * size_t(w) + size_t(k); };
+      for (int c = 0; c < w; ++c)
+        if (wanted(at(c))) fill[at(c)] = nearest(w, c, at);
+    }
+  });
+  run_on_threads(bands, [&](size_t b) {
+    const int c0 = int(size_t(w) * b / bands), c1 = int(size_t(w) * (b + 1) / bands);
+    for (int c = c0; c < c1; ++c) {
+      const auto at = [&](int k) { return size_t(k) * size_t(w) + size_t(c); };
+      for (int r = 0; r < h; ++r)
+        if (wanted(at(r)) && std::isnan(fill[at(r)])) fill[at(r)] = nearest(h, r, at);
+    }
+  });
+}
+
 }  // namespace
 
-void warp_costs(const std::vector<double>& cost, const float* depth, const float* path,
-                const uint8_t* status, const Camera& from, const Camera& to, int sub_points,
-                std::vector<double>& out) {
+void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Camera& from,
+                const Camera& to, int sub_points, std::vector<double>& out,
+                const uint8_t* newly_seen) {
+  const float* const depth = rays.entry_depth;
+  const float* const path = rays.path;
+  const uint8_t* const status = rays.status;
   const int w = to.width, h = to.height;
   const size_t pixels = size_t(w) * size_t(h);
   const size_t sources = size_t(from.width) * size_t(from.height);
   const int k_points = std::max(1, sub_points);
   const auto terminated = [status](size_t i) {
     return status && (status[i] & PRAY_RAY_TERMINATED) != 0;
+  };
+  // pixel i's ray has a last span apart from its first (RayPaths)
+  const auto two_spans = [&rays, path = rays.path](size_t i) {
+    return rays.last_depth && rays.path_before_last && path && std::isfinite(rays.last_depth[i]) &&
+           rays.path_before_last[i] > 0 && rays.path_before_last[i] < path[i];
   };
   bool any_terminated = false;
   for (size_t i = 0; i < sources && !any_terminated; ++i) any_terminated = terminated(i);
@@ -135,23 +191,41 @@ void warp_costs(const std::vector<double>& cost, const float* depth, const float
             continue;
           }
         }
-        const float share = float(cost[i]) * inv_k;
-        if (projective) {
-          for (int k = 0; k < k_points; ++k) {
-            const glm::dvec3 q =
-                carry(x, y, entry, length, (k + 0.5) * double(length) / double(k_points));
-            splat(mass, float(q.x), float(q.y), share);
+        // Two spans (RayPaths): the first `before` long from the entry, the
+        // last from the last entry; the points shared by their lengths, at
+        // least one each.
+        const float before = two_spans(i) ? rays.path_before_last[i] : 0.0f;
+        const int k_first = before > 0
+                                ? std::clamp(int(std::lround(float(k_points) * before / length)), 1,
+                                             std::max(1, k_points - 1))
+                                : k_points;
+        // `k` points along the span of length `span` from depth `from_depth`,
+        // `share` of the ray's cost each
+        const auto spread = [&](float from_depth, float span, int k, float share) {
+          if (projective) {
+            for (int j = 0; j < k; ++j) {
+              const glm::dvec3 q = carry(x, y, from_depth, span, (j + 0.5) * double(span) / k);
+              splat(mass, float(q.x), float(q.y), share);
+            }
+            return;
           }
-          continue;
+          // the first point, from_depth - span / (2 k) deep, then steps of
+          // span / k towards -z (rays travel towards -z)
+          const float e = std::isfinite(from_depth) ? from_depth : span / 2;
+          const float z0 = e - 0.5f * span / float(k), dz = -span / float(k);
+          float qx = float(o.x) + x * float(ex.x) + y * float(ey.x) + z0 * float(ez.x);
+          float qy = float(o.y) + x * float(ex.y) + y * float(ey.y) + z0 * float(ez.y);
+          const float sx = dz * float(ez.x), sy = dz * float(ez.y);
+          for (int j = 0; j < k; ++j, qx += sx, qy += sy) splat(mass, qx, qy, share);
+        };
+        if (before > 0 && k_first < k_points) {
+          const float c = float(cost[i]);
+          spread(entry, before, k_first, c * before / length / float(k_first));
+          spread(rays.last_depth[i], length - before, k_points - k_first,
+                 c * (length - before) / length / float(k_points - k_first));
+        } else {
+          spread(entry, length, k_points, float(cost[i]) * inv_k);
         }
-        // the first point, entry - length / (2 k_points) deep, then steps of
-        // length / k_points towards -z (rays travel towards -z)
-        const float e = std::isfinite(entry) ? entry : length / 2;
-        const float z0 = e - 0.5f * length * inv_k, dz = -length * inv_k;
-        float qx = float(o.x) + x * float(ex.x) + y * float(ey.x) + z0 * float(ez.x);
-        float qy = float(o.y) + x * float(ex.y) + y * float(ey.y) + z0 * float(ez.y);
-        const float sx = dz * float(ez.x), sy = dz * float(ez.y);
-        for (int k = 0; k < k_points; ++k, qx += sx, qy += sy) splat(mass, qx, qy, share);
       }
     }
   });
@@ -225,8 +299,14 @@ void warp_costs(const std::vector<double>& cost, const float* depth, const float
         known[size_t(c - c0)] = v;
       }
   });
-  for (size_t i = 0; i < pixels; ++i)
-    out[i] += double(covered(i) || std::isnan(x.fill[i]) ? x.value[i] : x.fill[i]);
+  if (newly_seen) newly_seen_values(newly_seen, w, h, bands, covered, x.value, x.seen);
+  for (size_t i = 0; i < pixels; ++i) {
+    const float gap = x.fill[i], seen = newly_seen ? x.seen[i] : gap;
+    out[i] += double(covered(i)          ? x.value[i]
+                     : !std::isnan(seen) ? std::max(seen, std::isnan(gap) ? 0.0f : gap)
+                     : !std::isnan(gap)  ? gap
+                                         : x.value[i]);
+  }
 }
 
 }  // namespace pray

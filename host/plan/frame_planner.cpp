@@ -59,16 +59,24 @@ double coefficient_of_variation(const std::vector<double>& v) {
   return std::sqrt(ss / double(v.size())) / mean;
 }
 
+const Camera* FramePlanner::warp_source(int devices) const {
+  return !estimate_.empty() && options_.warps(devices) && have_camera_ ? &camera_ : nullptr;
+}
+
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
-                                    const std::vector<double>& weights, const Camera* camera) {
+                                    const std::vector<double>& weights, const Camera* camera,
+                                    const uint8_t* newly_seen) {
   const bool have_estimate =
       !estimate_.empty() && estimate_.width() == width && estimate_.height() == height;
   auto t0 = Clock::now();
   used_ = have_estimate ? &estimate_ : nullptr;
   if (have_estimate && options_.warps(devices) && camera && have_camera_ &&
       camera->width == width && camera->height == height) {
-    warp_costs(estimate_.values(), depth_.data(), path_.data(), status_.data(), camera_, *camera,
-               options_.warp_points, scratch_);
+    const RayPaths rays{
+        depth_.data(), path_.data(), last_depth_.empty() ? nullptr : last_depth_.data(),
+        path_before_last_.empty() ? nullptr : path_before_last_.data(), status_.data()};
+    warp_costs(estimate_.values(), rays, camera_, *camera, options_.warp_points, scratch_,
+               newly_seen);
     warped_.refill(width, height, [&](size_t i) { return scratch_[i]; });
     used_ = &warped_;
   }
@@ -168,6 +176,14 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
       depth_.assign(frame.entry_depth, frame.entry_depth + size_t(w) * size_t(h));
     else
       depth_.assign(size_t(w) * size_t(h), std::numeric_limits<float>::quiet_NaN());
+    if (frame.last_depth && frame.path_before_last) {
+      last_depth_.assign(frame.last_depth, frame.last_depth + size_t(w) * size_t(h));
+      path_before_last_.assign(frame.path_before_last,
+                               frame.path_before_last + size_t(w) * size_t(h));
+    } else {
+      last_depth_.clear();
+      path_before_last_.clear();
+    }
   }
   ++frames_;
   return o;

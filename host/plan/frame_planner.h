@@ -83,6 +83,10 @@ struct MeasuredFrame {
   // each pixel's ray entered (NaN where unknown); null: not warped.
   const Camera* camera = nullptr;
   const float* entry_depth = nullptr;
+  // and, for rays that came back into the mesh, the depth of their last
+  // entry (NaN: one span) and the path walked before it (RayPaths)
+  const float* last_depth = nullptr;
+  const float* path_before_last = nullptr;
 };
 
 struct FrameObservation {
@@ -102,9 +106,15 @@ class FramePlanner {
 
   // Tiles and their assignment to `devices` devices with relative speeds
   // `weights` (empty: equal).  With `camera` (the frame's), the estimate is
-  // the last frame's costs warped to it.
+  // the last frame's costs warped to it; with `newly_seen` too (the pixels
+  // whose rays enter by faces the last frame did not see,
+  // render/projection.h's newly_seen_pixels from warp_source()), those take
+  // their neighbours' cost (estimate_warp.h).
   const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,
-                        const Camera* camera = nullptr);
+                        const Camera* camera = nullptr, const uint8_t* newly_seen = nullptr);
+  // The camera plan() would warp from for `devices` devices (the last
+  // frame's), or null when it will not warp.
+  const Camera* warp_source(int devices) const;
 
   // After rendering: the frame's per-pixel costs become the next estimate.
   // `pixels_per_unit` converts path lengths to pixel units (--cost path).
@@ -121,7 +131,7 @@ class FramePlanner {
   CostMap warped_;                 // estimate_ warped to this frame's camera
   const CostMap* used_ = nullptr;  // the estimate this frame was planned with
   // what the warp needs of the previous frame
-  std::vector<float> depth_, path_;
+  std::vector<float> depth_, path_, last_depth_, path_before_last_;
   std::vector<uint8_t> status_;  // the last frame's ray status (the warp's stopped rays)
   Camera camera_;
   bool have_camera_ = false;

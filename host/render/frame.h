@@ -68,6 +68,12 @@ struct FrameBuffers {
   std::vector<float> path;      // per-pixel cost: world length of the ray inside the mesh
   std::vector<uint8_t> status;  // PRAY_RAY_* bits
   std::vector<int32_t> entry;   // first entry face of the ray (face code), -1 if none
+  // The ray's last entry (its last span, when it left the mesh and came back:
+  // rays through holes): its face code (-1 if none) and the world length
+  // walked before it (0 for a ray of one span).  The warped estimate places
+  // a ray's cost along its spans (plan/estimate_warp.h).
+  std::vector<int32_t> last_entry;
+  std::vector<float> path_before_last;
 
   void resize(int width, int height) {  // every pixel cleared, storage reused
     image.width = width;
@@ -77,6 +83,8 @@ struct FrameBuffers {
     path.assign(size_t(width) * size_t(height), 0.0f);
     status.assign(size_t(width) * size_t(height), 0);
     entry.assign(size_t(width) * size_t(height), -1);
+    last_entry.assign(size_t(width) * size_t(height), -1);
+    path_before_last.assign(size_t(width) * size_t(height), 0.0f);
   }
 };
 

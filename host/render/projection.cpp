@@ -213,36 +213,94 @@ void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
 }
 
 void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<int32_t>& entry,
-                  std::vector<float>& depth) {
+                  std::vector<float>& depth, const std::vector<int32_t>* last_entry,
+                  std::vector<float>* last_depth) {
   const int width = camera.width, height = camera.height;
-  depth.assign(entry.size(), std::numeric_limits<float>::quiet_NaN());
+  constexpr float kNone = std::numeric_limits<float>::quiet_NaN();
+  depth.assign(entry.size(), kNone);
+  const bool last = last_entry && last_depth && last_entry->size() == entry.size();
+  if (last) last_depth->assign(entry.size(), kNone);
   std::vector<double> sv;
   screen_vertices(mesh, camera, sv);
+  // The depth of face `code`'s plane at the pixel centre (col, row).
+  const auto face_depth = [&](int32_t code, int col, int row) {
+    const PrayTet& t = mesh.tets[size_t(code >> 2)];
+    const double* q[3];
+    for (int k = 0; k < 3; ++k) q[k] = &sv[4 * size_t(t.v[pray_face_local_vertex(code & 3, k)])];
+    // Barycentric weights of the pixel centre in the face's screen triangle.
+    const double px = camera.pixel_x(col), py = camera.pixel_y(row);
+    const double ax = q[1][0] - q[0][0], ay = q[1][1] - q[0][1];
+    const double bx = q[2][0] - q[0][0], by = q[2][1] - q[0][1];
+    const double det = ax * by - bx * ay;
+    if (!(std::fabs(det) > 0)) return float((q[0][2] + q[1][2] + q[2][2]) / 3);  // edge-on
+    const double b1 = ((px - q[0][0]) * by - bx * (py - q[0][1])) / det;
+    const double b2 = (ax * (py - q[0][1]) - (px - q[0][0]) * ay) / det;
+    return float(q[0][2] + b1 * (q[1][2] - q[0][2]) + b2 * (q[2][2] - q[0][2]));
+  };
+  const auto known = [&mesh](int32_t code) {
+    return code >= 0 && size_t(code >> 2) < mesh.tets.size();
+  };
   const size_t workers = height >= 256 ? 4 : 1;
   run_on_threads(workers, [&](size_t w) {
     for (int row = int(w); row < height; row += int(workers))
       for (int col = 0; col < width; ++col) {
         const size_t i = size_t(row) * size_t(width) + size_t(col);
         const int32_t code = entry[i];
-        if (code < 0 || size_t(code >> 2) >= mesh.tets.size()) continue;
-        const PrayTet& t = mesh.tets[size_t(code >> 2)];
-        const double* q[3];
-        for (int k = 0; k < 3; ++k)
-          q[k] = &sv[4 * size_t(t.v[pray_face_local_vertex(code & 3, k)])];
-        // Barycentric weights of the pixel centre in the face's screen triangle.
-        const double px = camera.pixel_x(col), py = camera.pixel_y(row);
-        const double ax = q[1][0] - q[0][0], ay = q[1][1] - q[0][1];
-        const double bx = q[2][0] - q[0][0], by = q[2][1] - q[0][1];
-        const double det = ax * by - bx * ay;
-        if (!(std::fabs(det) > 0)) {  // seen edge-on
-          depth[i] = float((q[0][2] + q[1][2] + q[2][2]) / 3);
-          continue;
-        }
-        const double b1 = ((px - q[0][0]) * by - bx * (py - q[0][1])) / det;
-        const double b2 = (ax * (py - q[0][1]) - (px - q[0][0]) * ay) / det;
-        depth[i] = float(q[0][2] + b1 * (q[1][2] - q[0][2]) + b2 * (q[2][2] - q[0][2]));
+        if (!known(code)) continue;
+        depth[i] = face_depth(code, col, row);
+        if (last && (*last_entry)[i] != code && known((*last_entry)[i]))
+          (*last_depth)[i] = face_depth((*last_entry)[i], col, row);
       }
   });
+}
+
+void newly_seen_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
+                       std::vector<uint8_t>& seen) {
+  const int width = camera.width, height = camera.height;
+  seen.assign(size_t(width) * size_t(height), 0);
+  std::vector<float> before, now;
+  screen_vertices(mesh, last, before);
+  screen_vertices(mesh, camera, now);
+  // Twice the signed screen area of a boundary face (outward order: > 0
+  // faces the viewer), and its slack as find_visible_faces takes it.
+  const auto facing = [&mesh](const std::vector<float>& sv, int32_t code, double* x, double* y) {
+    const PrayTet& t = mesh.tets[size_t(pray_face_tet(code))];
+    for (int k = 0; k < 3; ++k) {
+      const float* q = &sv[4 * size_t(t.v[pray_face_local_vertex(pray_face_local(code), k)])];
+      x[k] = q[0], y[k] = q[1];
+    }
+    const double ux = x[1] - x[0], uy = y[1] - y[0], vx = x[2] - x[0], vy = y[2] - y[0];
+    const double area2 = ux * vy - uy * vx;
+    const double slack = 1e-9 * (std::fabs(ux * vy) + std::fabs(uy * vx));
+    return std::isfinite(area2) ? (area2 > slack ? 1 : (area2 < -slack ? -1 : 0)) : -1;
+  };
+  struct Face {
+    double x[3], y[3];
+    int c0, r0, c1, r1;
+  };
+  std::vector<Face> faces;
+  for (const int32_t code : mesh.external_faces) {
+    Face f;
+    double bx[3], by[3];
+    if (facing(now, code, f.x, f.y) <= 0 || facing(before, code, bx, by) > 0) continue;
+    f.c0 = std::max(0, int(std::ceil(std::min({f.x[0], f.x[1], f.x[2]}) - 0.5)));
+    f.c1 = std::min(width - 1, int(std::floor(std::max({f.x[0], f.x[1], f.x[2]}) - 0.5)));
+    f.r0 = std::max(0, int(std::ceil(height - 0.5 - std::max({f.y[0], f.y[1], f.y[2]}))));
+    f.r1 = std::min(height - 1, int(std::floor(height - 0.5 - std::min({f.y[0], f.y[1], f.y[2]}))));
+    if (f.c0 <= f.c1 && f.r0 <= f.r1) faces.push_back(f);
+  }
+  for (const Face& f : faces)  // the centre strictly inside: edge functions of one sign
+    for (int row = f.r0; row <= f.r1; ++row) {
+      const double py = camera.pixel_y(row);
+      uint8_t* line = &seen[size_t(row) * size_t(width)];
+      for (int col = f.c0; col <= f.c1; ++col) {
+        const double px = camera.pixel_x(col);
+        const double e0 = (f.x[1] - f.x[0]) * (py - f.y[0]) - (f.y[1] - f.y[0]) * (px - f.x[0]);
+        const double e1 = (f.x[2] - f.x[1]) * (py - f.y[1]) - (f.y[2] - f.y[1]) * (px - f.x[1]);
+        const double e2 = (f.x[0] - f.x[2]) * (py - f.y[2]) - (f.y[0] - f.y[2]) * (px - f.x[2]);
+        if ((e0 > 0 && e1 > 0 && e2 > 0) || (e0 < 0 && e1 < 0 && e2 < 0)) line[col] = 1;
+      }
+    }
 }
 
 template void prepare_frame_geometry<float>(const FrameContext&, std::vector<float>&,

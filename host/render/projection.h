@@ -80,8 +80,20 @@ void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
 // its entry face (FrameBuffers::entry, a face code or -1) at the pixel
 // centre, or NaN where no ray entered.  From the mesh and camera alone, so
 // the master can compute it for any frame it holds the entry faces of.
+// With `last_entry` (FrameBuffers::last_entry), `last_depth` gets the same
+// for each ray's last entry where it is not its first (NaN elsewhere).
 void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<int32_t>& entry,
-                  std::vector<float>& depth);
+                  std::vector<float>& depth, const std::vector<int32_t>* last_entry = nullptr,
+                  std::vector<float>* last_depth = nullptr);
+
+// The pixels whose rays enter the mesh under `camera` through a boundary
+// face that was edge-on or turned away under `last` (1; else 0), row-major:
+// what the motion from `last` brings into view, which no ray of the last
+// frame crossed.  Cheap beside a frame (a facing test a boundary face under
+// each camera, the few new faces rasterised), so the planner can estimate
+// those pixels before the frame is rendered (plan/estimate_warp.h).
+void newly_seen_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
+                       std::vector<uint8_t>& seen);
 
 // The most entries one projection may hold.  project_faces throws this once
 // a region's entries pass it, before the lists grow past what memory allows;

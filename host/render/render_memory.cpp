@@ -8,8 +8,9 @@
 namespace pray {
 namespace {
 
-// FrameBuffers (render/frame.h): RGBA floats, steps, path, status, entry face.
-constexpr double kFrameBuffersPerPixel = 16 + 4 + 4 + 1 + 4;
+// FrameBuffers (render/frame.h): RGBA floats, steps, path, status, entry face,
+// last entry face and the path before it.
+constexpr double kFrameBuffersPerPixel = 16 + 4 + 4 + 1 + 4 + 4 + 4;
 // Two CostMaps alive at once (the previous frame's and this one's), each the
 // cost and its summed-area table in doubles (tiling/cost_map.h).
 constexpr double kCostMapsPerPixel = 2 * (8 + 8);
@@ -22,10 +23,11 @@ constexpr double kEntriesPerPixel = 2;
 constexpr double kGrowth = 2;
 // The OpenCL backend's buffers grow to 1.5x what is asked (GrowBuffer).
 constexpr double kClGrowth = 1.5;
-// Per batch pixel: device counts, cursor, offsets, RGBA, steps, path, status, entry ...
-constexpr double kClDevicePerPixel = 4 + 4 + 4 + 16 + 4 + 4 + 1 + 4;
+// Per batch pixel: device counts, cursor, offsets, RGBA, steps, path, status,
+// entry, last entry, path before it ...
+constexpr double kClDevicePerPixel = 4 + 4 + 4 + 16 + 4 + 4 + 1 + 4 + 4 + 4;
 // ... and the host staging copies of the outputs.
-constexpr double kClHostPerPixel = 16 + 4 + 4 + 1 + 4;
+constexpr double kClHostPerPixel = 16 + 4 + 4 + 1 + 4 + 4 + 4;
 
 }  // namespace
 

@@ -30,7 +30,9 @@ struct RayResult {
   int steps = 0;
   unsigned status = 0;
   unsigned cheap_pieces = 0, exact_pieces = 0;
-  Real error_bound = 0;  // the pixel's error bound (PrayAccum::err)
+  Real error_bound = 0;       // the pixel's error bound (PrayAccum::err)
+  int last_entry = 0;         // index of the ray's last entry in its list
+  Real path_before_last = 0;  // world length walked before that entry
 };
 
 // One ray of a tile, for a backend that traces a batch at once: its sorted
@@ -153,6 +155,8 @@ void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<T
           out.path[pix] = float(r.path);
           out.status[pix] = uint8_t(r.status);
           out.entry[pix] = end > begin ? src.face[size_t(begin)] : -1;
+          out.last_entry[pix] = end > begin ? src.face[size_t(begin + r.last_entry)] : -1;
+          out.path_before_last[pix] = float(r.path_before_last);
           partial[d].add_status(uint8_t(r.status), uint32_t(r.steps));
           partial[d].cheap_pieces += r.cheap_pieces;
           partial[d].exact_pieces += r.exact_pieces;

@@ -274,7 +274,11 @@ PRAY_INLINE int PRAY_FN(pray_ray_step_plane)(PRAY_FN(PrayRay) * r, PRAY_GLOBAL c
  * until it leaves for the last time, reaches the opacity cut-off
  * (transmittance <= cutoff) or the step cap.  Returns PRAY_RAY_* bits;
  * *steps_out counts tetrahedra traversed, *path_out the world length inside
- * the mesh (the two per-pixel cost measures of the load balancer).  A
+ * the mesh (the two per-pixel cost measures of the load balancer);
+ * *last_entry_out is the index in `entries` of the last entry the ray took
+ * and *path_before_out the length it walked before that entry (0 for a ray
+ * of one span: the warped cost estimate places a ray's cost on its first
+ * and last spans, host/plan/estimate_warp.h).  A
  * perspective lens turns each screen-space segment into its eye-space
  * length and scalars before it is integrated (lens.h).
  * cell_s, when not null, holds a normalised scalar per tet (cell data): the
@@ -284,10 +288,11 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
     PRAY_GLOBAL const PrayTet* tets, PRAY_GLOBAL const PRAY_REAL* sv,
     PRAY_GLOBAL const float* cell_s, PRAY_GLOBAL const int* entries, int n_entries, PRAY_REAL px,
     PRAY_REAL py, const PRAY_FN(PrayOptics) * optics, const PRAY_FN(PrayLens) * lens, int traversal,
-    PRAY_REAL cutoff, int step_cap, PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out) {
+    PRAY_REAL cutoff, int step_cap, PRAY_FN(PrayAccum) * acc, int* steps_out, PRAY_REAL* path_out,
+    int* last_entry_out, PRAY_REAL* path_before_out) {
   unsigned status = 0;
   int steps = 0, e;
-  PRAY_REAL path = 0;
+  PRAY_REAL path = 0, path_before = 0;
   const PRAY_REAL ray_scale =
       lens->perspective ? PRAY_FN(pray_lens_ray_scale)(lens, px, py) : (PRAY_REAL)1;
   for (e = 0; e < n_entries; ++e) {
@@ -300,6 +305,7 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
      * twice the loop's length: the ray is lost there, not at the step cap
      * (the same image: a step without progress adds nothing). */
     int saved_tet = -1, saved_face = 0, saved_power = 1, saved_age = 0;
+    path_before = path;
     PRAY_FN(pray_ray_enter)(&ray, tets, sv, entries[e], px, py);
     status |= PRAY_RAY_ENTERED;
     while (where == PRAY_STEP_INSIDE) {
@@ -354,5 +360,7 @@ PRAY_INLINE unsigned PRAY_FN(pray_trace_ray)(
 done:
   *steps_out = steps;
   *path_out = path;
+  *last_entry_out = e < n_entries ? e : n_entries - 1;
+  *path_before_out = path_before;
   return status;
 }

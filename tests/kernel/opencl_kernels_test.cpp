@@ -270,6 +270,11 @@ TEST(KernelFrame, OpenclMatchesCpuAndReference) {
         // Same walk; only the opacity cut-off may fire a step apart (exp ulps).
         if (!((g.buffers.status[i] ^ c.buffers.status[i]) & PRAY_RAY_TERMINATED)) {
           ASSERT_EQ(g.buffers.steps[i], c.buffers.steps[i]) << "pixel " << i;
+          // the same spans: the last entry and the path walked before it
+          ASSERT_EQ(g.buffers.last_entry[i], c.buffers.last_entry[i]) << "pixel " << i;
+          ASSERT_NEAR(g.buffers.path_before_last[i], c.buffers.path_before_last[i],
+                      1e-4f * (1 + c.buffers.path[i]))
+              << "pixel " << i;
         }
         for (int k = 0; k < 4; ++k)
           ASSERT_NEAR(g.buffers.image.rgba[4 * i + size_t(k)],
@@ -420,6 +425,61 @@ TEST(KernelFrame, RaysEnteringManyTimesMatchCpu) {
     EXPECT_EQ(g.buffers.steps, c.buffers.steps);
     for (size_t i = 0; i < g.buffers.image.rgba.size(); ++i)
       ASSERT_NEAR(g.buffers.image.rgba[i], c.buffers.image.rgba[i], 1e-5);
+  }
+}
+
+// The spans the warped estimate reads (FrameBuffers::last_entry,
+// path_before_last): every walk, OpenCL's two kernels, the cpu backend's
+// lanes and single rays and the reference, reports the same last entry face
+// and the length walked before it.  Seen along the slabs' normal a ray
+// crosses all seven: 6 x 0.2 walked before its last entry, 7 x 0.2 in all.
+TEST(KernelFrame, EveryWalkReportsTheRaysLastSpan) {
+  const TetMesh mesh = stacked_slabs(7);
+  OpenClOptions one_ray;
+  one_ray.devices = 2;
+  one_ray.vector_lanes = false;
+  auto lanes = opencl(2);
+  auto ray = make_opencl_backend(one_ray);
+  auto cpu = make_cpu_backend(2);
+  auto cpu_rays = make_cpu_backend(2, false);
+  auto ref = make_reference_backend(2);
+  for (const ViewAngles a : {ViewAngles{0, 0, 0}, ViewAngles{20, 10, 0}}) {
+    SCOPED_TRACE(std::to_string(a.rx) + "," + std::to_string(a.ry));
+    const FrameResult r = frame(*ref, mesh, a, 64);
+    int crossed_all = 0, two_spans = 0;
+    for (size_t i = 0; i < r.buffers.path.size(); ++i) {
+      if (r.buffers.last_entry[i] == r.buffers.entry[i]) {
+        EXPECT_EQ(r.buffers.path_before_last[i], 0.0f) << "pixel " << i;
+        continue;
+      }
+      ++two_spans;
+      EXPECT_GT(r.buffers.path_before_last[i], 0.0f) << "pixel " << i;
+      EXPECT_LT(r.buffers.path_before_last[i], r.buffers.path[i]) << "pixel " << i;
+      if (a.rx == 0 && std::fabs(r.buffers.path[i] - 1.4f) < 1e-4f) {
+        ++crossed_all;
+        EXPECT_NEAR(r.buffers.path_before_last[i], 1.2f, 1e-4f) << "pixel " << i;
+      }
+    }
+    EXPECT_GT(two_spans, 1000);
+    if (a.rx == 0) {
+      EXPECT_GT(crossed_all, 1000);
+    }
+    const std::pair<const char*, Backend*> walks[] = {{"opencl lanes", lanes.get()},
+                                                      {"opencl one ray", ray.get()},
+                                                      {"cpu lanes", cpu.get()},
+                                                      {"cpu one ray", cpu_rays.get()}};
+    for (const auto& [name, b] : walks) {
+      const FrameResult g = frame(*b, mesh, a, 64);
+      ASSERT_EQ(g.counters.terminated_rays, 0) << name;
+      int faces_differ = 0, lengths_differ = 0;
+      for (size_t i = 0; i < g.buffers.path.size(); ++i) {
+        faces_differ += g.buffers.last_entry[i] != r.buffers.last_entry[i];
+        lengths_differ +=
+            !(std::fabs(g.buffers.path_before_last[i] - r.buffers.path_before_last[i]) <= 1e-5f);
+      }
+      EXPECT_EQ(faces_differ, 0) << name;
+      EXPECT_EQ(lengths_differ, 0) << name;
+    }
   }
 }
 

@@ -24,6 +24,8 @@ FrameBuffers random_frame(int w, int h, double density, std::mt19937& rng) {
     f.path[i] = u(rng) * 3;
     f.status[i] = uint8_t(1 + rng() % 15);
     f.entry[i] = int32_t(rng() % 100000);
+    f.last_entry[i] = rng() % 2 ? f.entry[i] : int32_t(rng() % 100000);
+    f.path_before_last[i] = f.last_entry[i] == f.entry[i] ? 0.0f : f.path[i] * u(rng);
   }
   return f;
 }
@@ -33,7 +35,7 @@ TEST(SpanCodec, RoundTripIsLosslessOnSparseAndDenseRasters) {
   for (const double density : {0.0, 0.01, 0.3, 0.9, 1.0}) {
     for (const auto format : {PixelFormat::Float32, PixelFormat::Half, PixelFormat::Rgb8}) {
       for (const bool path : {false, true}) {
-        for (const bool warp : {false, true}) {  // then both costs and the entry face travel
+        for (const bool warp : {false, true}) {  // then both costs and the spans travel
           const int w = 37, h = 29;
           const FrameBuffers src = random_frame(w, h, density, rng);
           const auto tiles = regular_tiles(w, h, 5);
@@ -58,6 +60,8 @@ TEST(SpanCodec, RoundTripIsLosslessOnSparseAndDenseRasters) {
             }
             ASSERT_EQ(dst.status[i], src.status[i]);
             ASSERT_EQ(dst.entry[i], warp ? src.entry[i] : -1);
+            ASSERT_EQ(dst.last_entry[i], warp ? src.last_entry[i] : -1);
+            ASSERT_EQ(dst.path_before_last[i], warp ? src.path_before_last[i] : 0.0f);
             const float* a = &src.image.rgba[4 * i];
             const float* b = &dst.image.rgba[4 * i];
             if (format == PixelFormat::Float32) {

@@ -114,8 +114,8 @@ TEST(Memory, RenderEstimateFollowsWhatTheRendererAllocates) {
   s.vertices = 100000;
   s.tets = 500000;
   const MemoryEstimate one = estimate_render_memory(s);
-  // 29 bytes of frame buffers, 32 of cost maps and 8 for encoding per pixel.
-  EXPECT_EQ(one.frame, uint64_t(1024 * 1024) * 69);
+  // 37 bytes of frame buffers, 32 of cost maps and 8 for encoding per pixel.
+  EXPECT_EQ(one.frame, uint64_t(1024 * 1024) * 77);
   // Mesh: 16 per vertex + 32 per tet + boundary faces, screen vertices.
   EXPECT_GT(one.mesh, uint64_t(100000 * 16 + 500000 * 32 + 100000 * 16));
   EXPECT_LT(one.mesh, one.frame);
@@ -158,7 +158,7 @@ TEST(Memory, RefusalNamesTheSizeOrTheMeshAndBothFigures) {
   } catch (const InputError& e) {
     const std::string m = e.what();
     EXPECT_EQ(m.rfind("--size 65536: the frame (frame buffers ", 0), 0u) << m;
-    EXPECT_NE(m.find(" needs 2"), std::string::npos) << m;  // 276 GiB + device sets
+    EXPECT_NE(m.find(" needs 309"), std::string::npos) << m;  // 308 GiB + device sets
     EXPECT_NE(m.find(", 11.2 GiB available (MemAvailable)"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos);
   }

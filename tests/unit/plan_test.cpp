@@ -67,7 +67,7 @@ struct PlannedFrame {
 // it (view angle 30) orbiting its focal point.
 std::vector<PlannedFrame> orbit(const std::string& scene, int size, double stride, int frames,
                                 int devices, int virtual_devices, int warp_points,
-                                bool perspective = false) {
+                                bool perspective = false, bool spans = true) {
   const TetMesh mesh = build_mesh(make_scene(scene));
   auto cpu = make_cpu_backend(devices);
   PlannerOptions po;
@@ -77,7 +77,7 @@ std::vector<PlannedFrame> orbit(const std::string& scene, int size, double strid
   FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
   ctx.projection = ProjectionScheme::Quadtree;
   std::vector<PlannedFrame> out;
-  std::vector<float> depth;
+  std::vector<float> depth, last_depth;
   for (int f = 0; f < frames; ++f) {
     if (perspective) {
       ctx.camera = view_camera(
@@ -91,11 +91,12 @@ std::vector<PlannedFrame> orbit(const std::string& scene, int size, double strid
     FrameResult r;
     r.buffers.resize(size, size);
     cpu->render(ctx, plan.tiles, plan.assignment, r.buffers, r.counters);
-    entry_depths(mesh, ctx.camera, r.buffers.entry, depth);
-    const FrameObservation seen =
-        planner.observe({size, size, r.buffers.steps.data(), r.buffers.path.data(),
-                         r.buffers.status.data(), &ctx.camera, depth.data()},
-                        ctx.camera.scale);
+    entry_depths(mesh, ctx.camera, r.buffers.entry, depth, &r.buffers.last_entry, &last_depth);
+    const FrameObservation seen = planner.observe(
+        {size, size, r.buffers.steps.data(), r.buffers.path.data(), r.buffers.status.data(),
+         &ctx.camera, depth.data(), spans ? last_depth.data() : nullptr,
+         spans ? r.buffers.path_before_last.data() : nullptr},
+        ctx.camera.scale);
     out.push_back({plan.tiles.size(), seen.estimate_error.value_or(-1),
                    seen.virtual_load_imbalance.value_or(-1)});
   }
@@ -112,9 +113,9 @@ TEST(Planner, AsFewTilesAsBalanceNeeds) {
     for (size_t k = 1; k < many.size(); ++k) {
       EXPECT_LE(many[k].tiles, 16u * 64u);
       EXPECT_GE(many[k].tiles, 14u * 64u);
-      // measured costs (steps: deterministic); the shell's hole is what the
-      // warp's one span a ray models least well (docs/algorithms.md)
-      EXPECT_LE(many[k].virtual_imbalance, std::string(scene) == "shell:32" ? 0.04 : 0.03);
+      // measured costs (steps: deterministic); the shell's rays through its
+      // hole warped with both spans (RayPaths)
+      EXPECT_LE(many[k].virtual_imbalance, 0.03);
     }
   }
 }
@@ -141,8 +142,9 @@ TEST(Planner, StoppedRaysMoveAsValuesAndTheOthersAsMass) {
       stopped[i] = PRAY_RAY_ENTERED | PRAY_RAY_TERMINATED;
     }
   std::vector<double> as_value, as_mass;
-  warp_costs(cost, depth.data(), path.data(), stopped.data(), from, to, 4, as_value);
-  warp_costs(cost, depth.data(), path.data(), ran.data(), from, to, 4, as_mass);
+  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, from, to, 4,
+             as_value);
+  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, ran.data()}, from, to, 4, as_mass);
   double mass = 0;
   for (int r = 3; r < n - 3; ++r)  // away from the view's edge
     for (int c = 3; c < n - 3; ++c) {
@@ -170,6 +172,162 @@ TEST(Planner, TheWarpedEstimateFollowsTheMotion) {
         EXPECT_LT(warped[1].estimate_error, stride < 3 ? 0.05 : 0.10) << stride;
       }
     }
+}
+
+// The shell's rays through its hole are two spans: warped with both, its
+// estimate errs less than warped as one span from the entry, and 64 devices
+// balance within 3% (one span: up to 3.4% on this orbit).
+TEST(Planner, RaysThroughAHoleAreWarpedWithBothSpans) {
+  const auto both = orbit("shell:32", 256, 2, 5, 1, 64, 4);
+  const auto one = orbit("shell:32", 256, 2, 5, 1, 64, 4, false, false);
+  for (size_t k = 1; k < both.size(); ++k) {
+    EXPECT_LT(both[k].estimate_error, 0.85 * one[k].estimate_error) << k;
+    EXPECT_LE(both[k].virtual_imbalance, 0.03) << k;
+  }
+}
+
+// A ray that leaves the mesh and comes back (RayPaths): its cost moves with
+// both spans.  One ray through cube:4 (2 units wide), 0.3 units of path in
+// two spans a unit apart, turned 12 degrees: the warped mass's centre is the spans' centres carried
+// to the new view, weighted by their lengths (the warp's map is affine, its points even along each
+// span, the bilinear splat keeps a centre), in parallel and perspective; without the spans it lands
+// where one span from the entry would, pixels off.
+TEST(Planner, TwoSpanRaysMoveWithBothSpans) {
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
+  const int n = 96;
+  for (const bool perspective : {false, true}) {
+    SCOPED_TRACE(perspective ? "perspective" : "parallel");
+    Camera from, to;
+    if (perspective) {
+      const ViewCamera start = resolve_camera(CameraRequest{}, mesh, n, n);
+      from = view_camera(start, n, n);
+      to = view_camera(pray::orbit(start, 12), n, n);
+    } else {
+      from = fit_camera(mesh, {0, 0, 0}, n, n);
+      to = fit_camera(mesh, {0, 12, 0}, n, n);
+    }
+    const int col = 40, row = 50;
+    const size_t i = size_t(row) * n + col;
+    const double x = from.pixel_x(col), y = from.pixel_y(row);
+    // the ray's points: the entry a unit in front of the centre, spans of
+    // 0.1 and 0.2 units, the last entry 1.1 units further on
+    const glm::dvec3 ahead = perspective
+                                 ? glm::normalize(from.from_screen(x, y, 1.0) - from.center)
+                                 : from.from_screen(x, y, -1.0) - from.from_screen(x, y, 0.0);
+    const glm::dvec3 centre = from.from_screen(x, y, perspective ? 1.0 : 0.0);
+    const glm::dvec3 entry = centre - 1.0 * ahead, last = entry + 1.1 * ahead;
+    std::vector<double> cost(size_t(n) * n, 0.0);
+    cost[i] = 300;
+    std::vector<float> depth(cost.size(), NAN), path(cost.size(), 0.0f),
+        last_depth(cost.size(), NAN), before(cost.size(), 0.0f);
+    std::vector<uint8_t> status(cost.size(), 0);
+    depth[i] = float(from.to_screen(entry).z);
+    last_depth[i] = float(from.to_screen(last).z);
+    path[i] = 0.3f;
+    before[i] = 0.1f;
+    status[i] = PRAY_RAY_ENTERED;
+    const auto centroid = [&](const std::vector<double>& m) {
+      double sx = 0, sy = 0, sm = 0;
+      for (int r = 0; r < n; ++r)
+        for (int c = 0; c < n; ++c) {
+          const double v = m[size_t(r) * n + c];
+          sx += v * to.pixel_x(c), sy += v * to.pixel_y(r), sm += v;
+        }
+      return glm::dvec3(sx / sm, sy / sm, sm);
+    };
+    std::vector<double> spans, one_span;
+    warp_costs(cost, {depth.data(), path.data(), last_depth.data(), before.data(), status.data()},
+               from, to, 12, spans);
+    warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, status.data()}, from, to, 12,
+               one_span);
+    // Parallel: the centre of each span carried, weighted 1 : 2.  In
+    // perspective the carried points are no longer even on the new screen:
+    // the exact centre is their mean, each point carried.
+    glm::dvec3 expected(0.0);
+    const auto add_span = [&](const glm::dvec3& start, double length, int k, double weight) {
+      for (int j = 0; j < k; ++j)
+        expected += weight / k * to.to_screen(start + (j + 0.5) * length / k * ahead);
+    };
+    add_span(entry, 0.1, 4, 1.0 / 3.0);  // 12 points shared 1 : 2 by length
+    add_span(last, 0.2, 8, 2.0 / 3.0);
+    const glm::dvec3 got = centroid(spans), without = centroid(one_span);
+    EXPECT_NEAR(got.z, 300.0, 1e-3);  // nothing left the screen
+    EXPECT_NEAR(got.x, expected.x, 0.02);
+    EXPECT_NEAR(got.y, expected.y, 0.02);
+    EXPECT_GT(std::fabs(without.x - expected.x), 1.0);
+  }
+}
+
+// A face edge-on or turned away in the last frame and seen now: its pixels
+// are exactly the strip the turn brings into view, and none while the same
+// faces stay in view.
+TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
+  const int n = 96;
+  const Camera front = fit_camera(mesh, {0, 0, 0}, n, n);
+  const Camera turned = fit_camera(mesh, {0, 10, 0}, n, n);
+  const Camera more = fit_camera(mesh, {0, 12, 0}, n, n);
+  std::vector<uint8_t> seen, covered, none;
+  newly_seen_pixels(mesh, front, turned, seen);
+  // the turned view's footprint: the pixels its rays enter
+  FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
+  ctx.camera = turned;
+  auto cpu = make_cpu_backend(1);
+  FrameResult r;
+  r.buffers.resize(n, n);
+  cpu->render(ctx, {Tile{0, 0, n, n}}, {{0}}, r.buffers, r.counters);
+  int strip = 0, outside = 0;
+  for (size_t i = 0; i < seen.size(); ++i) {
+    strip += seen[i];
+    outside += seen[i] && !(r.buffers.status[i] & PRAY_RAY_ENTERED);
+  }
+  // the side face: the cube's depth (a fit's 2 units) times sin 10 deg, in
+  // pixels, along its height
+  const double width = 2 * turned.scale * std::sin(10 * M_PI / 180);
+  EXPECT_GT(strip, 0.7 * width * 2 * turned.scale);
+  EXPECT_LT(strip, 1.3 * width * 2 * turned.scale);
+  EXPECT_EQ(outside, 0);
+  newly_seen_pixels(mesh, turned, more, none);
+  EXPECT_EQ(std::count(none.begin(), none.end(), 1), 0);
+}
+
+// A ray the cut-off will stop, entering by a face the last frame did not
+// see, costs what its neighbours' stopped rays cost: the newly seen
+// columns take the nearest stopped rays' value; rays that ran to their end
+// are left to the mass (the matter behind a new face was crossed by others).
+TEST(Planner, NewlySeenPixelsTakeTheirNeighboursStoppedCost) {
+  const int n = 60;
+  Camera cam;
+  cam.width = cam.height = n;
+  cam.origin_x = cam.origin_y = n / 2.0;
+  std::vector<double> cost(size_t(n) * n, 0.0);
+  std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 0.0f);
+  std::vector<uint8_t> stopped(cost.size(), 0), ran(cost.size(), 0), seen(cost.size(), 0);
+  for (int r = 10; r < 50; ++r)
+    for (int c = 10; c < 50; ++c) {
+      const size_t i = size_t(r) * n + size_t(c);
+      cost[i] = c < 30 ? 6 : 10;  // the nearest stopped ray decides
+      stopped[i] = PRAY_RAY_ENTERED | PRAY_RAY_TERMINATED;
+      ran[i] = PRAY_RAY_ENTERED;
+    }
+  for (int r = 10; r < 50; ++r)
+    for (int c = 50; c < 58; ++c) seen[size_t(r) * n + size_t(c)] = 1;  // the new face
+  std::vector<double> filled, plain, mass;
+  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, cam, cam, 4,
+             filled, seen.data());
+  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, cam, cam, 4,
+             plain);
+  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, ran.data()}, cam, cam, 4, mass,
+             seen.data());
+  for (int r = 12; r < 48; ++r)
+    for (int c = 51; c < 58; ++c) {
+      const size_t i = size_t(r) * n + size_t(c);
+      EXPECT_NEAR(filled[i], 10.0, 1e-4) << r << " " << c;
+      EXPECT_LT(plain[i], 1.0) << r << " " << c;
+      EXPECT_LT(mass[i], 1.0) << r << " " << c;
+    }
+  for (int r = 12; r < 48; ++r)  // elsewhere as before
+    for (int c = 12; c < 48; ++c) EXPECT_EQ(filled[size_t(r) * n + c], plain[size_t(r) * n + c]);
 }
 
 }  // namespace

@@ -30,6 +30,8 @@ void expect_same(const FrameResult& a, const FrameResult& b, const std::string& 
   EXPECT_EQ(a.buffers.path, b.buffers.path) << what;
   EXPECT_EQ(a.buffers.status, b.buffers.status) << what;
   EXPECT_EQ(a.buffers.entry, b.buffers.entry) << what;
+  EXPECT_EQ(a.buffers.last_entry, b.buffers.last_entry) << what;
+  EXPECT_EQ(a.buffers.path_before_last, b.buffers.path_before_last) << what;
   EXPECT_EQ(a.counters.steps, b.counters.steps) << what;
   EXPECT_EQ(a.counters.lost_rays, b.counters.lost_rays) << what;
   EXPECT_EQ(a.counters.degenerate_rays, b.counters.degenerate_rays) << what;

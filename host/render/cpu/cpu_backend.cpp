@@ -77,7 +77,8 @@ class CpuBackend final : public Backend {
                                     RayResult<Real> r;
                                     r.status = Km::trace(tets, screen.data(), cell_s, entries,
                                                          count, px, py, &optics, &lens, traversal,
-                                                         cutoff, cap, &acc, &r.steps, &r.path);
+                                                         cutoff, cap, &acc, &r.steps, &r.path,
+                                                         &r.last_entry, &r.path_before_last);
                                     r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
                                     r.cheap_pieces = acc.cheap_pieces;
                                     r.exact_pieces = acc.exact_pieces;

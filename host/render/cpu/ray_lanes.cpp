@@ -52,6 +52,7 @@ struct alignas(64) LaneState {
   uint32_t cheap[kMaxLanes], exact[kMaxLanes];
   float err[kMaxLanes];  // PrayAccum::err
   float px[kMaxLanes], py[kMaxLanes], path[kMaxLanes];
+  float path_before[kMaxLanes];  // the path walked before the current entry
   int32_t steps[kMaxLanes], status[kMaxLanes], active[kMaxLanes];
   // phase A's verdict: redo 1 = the whole step in scalar code, 2 = only the
   // segment (committed walk); outcome 1 = exited the mesh, 2 = terminated
@@ -108,7 +109,7 @@ inline void lane_start(LaneState& st, int l, const LaneFrame& f, const LaneRay* 
   st.entry[l] = 0;
   st.steps[l] = 0;
   st.status[l] = PRAY_RAY_ENTERED;
-  st.path[l] = 0;
+  st.path[l] = st.path_before[l] = 0;
   st.ar[l] = st.ag[l] = st.ab[l] = 0;
   st.at[l] = 1;
   st.last_s[l] = 0;
@@ -140,7 +141,7 @@ inline void lane_idle(LaneState& st, int l) {
   st.last_piece[l] = -1;
   st.has_last[l] = 0;
   st.err[l] = 0;
-  st.px[l] = st.py[l] = st.path[l] = 0;
+  st.px[l] = st.py[l] = st.path[l] = st.path_before[l] = 0;
   st.ray_scale[l] = 1;
   st.steps[l] = st.status[l] = 0;
   st.redo[l] = st.outcome[l] = 0;
@@ -148,10 +149,12 @@ inline void lane_idle(LaneState& st, int l) {
   st.ray[l] = -1;
 }
 
-inline void lane_finish(const LaneState& st, int l, RayResult<float>* out) {
+inline void lane_finish(const LaneState& st, int l, const LaneRay& ray, RayResult<float>* out) {
   RayResult<float>& r = out[st.ray[l]];
   r.r = st.ar[l], r.g = st.ag[l], r.b = st.ab[l], r.a = 1.0f - st.at[l];
   r.path = st.path[l];
+  r.last_entry = std::min(st.entry[l], ray.count - 1);  // past the list once it left for good
+  r.path_before_last = st.path_before[l];
   r.steps = st.steps[l];
   r.status = unsigned(st.status[l]);
   r.cheap_pieces = st.cheap[l];
@@ -217,9 +220,10 @@ inline bool lane_scalar(LaneState& st, int l, const LaneFrame& f, const LaneRay&
     }
   }
   if (!done && exited) {  // the next entry face, near to far
-    if (++st.entry[l] < ray.count)
+    if (++st.entry[l] < ray.count) {
+      st.path_before[l] = st.path[l];
       lane_enter(st, l, f, ray);
-    else
+    } else
       done = true;
   }
   return done;
@@ -586,7 +590,7 @@ HWY_NOINLINE void TraceLanes(const LaneFrame& f, const LaneRay* rays, int n,
         const int l = u * per + __builtin_ctz(mask);
         mask &= mask - 1;
         if (lane_scalar(st, l, f, rays[st.ray[l]])) {
-          lane_finish(st, l, out);
+          lane_finish(st, l, rays[st.ray[l]], out);
           lane_idle(st, l);
           if (next < n)
             lane_start(st, l, f, rays, next++);

@@ -101,7 +101,7 @@ struct DeviceState {
   cl::Kernel traverse_lanes;  // float programs only (kernels/traverse.cl)
   GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor,
       chunk_sum, total, overflow, entry_face, entry_depth, out_rgba, out_steps, out_path,
-      out_status, out_entry, piece_counts;
+      out_status, out_entry, out_last_entry, out_path_before_last, piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, group_tiles, cand_f, cand_t;
@@ -536,6 +536,8 @@ class OpenClBackend final : public Backend {
     s.out_path.ensure(cx, npix * sizeof(float));
     s.out_status.ensure(cx, npix * sizeof(cl_uchar));
     s.out_entry.ensure(cx, npix * sizeof(cl_int));
+    s.out_last_entry.ensure(cx, npix * sizeof(cl_int));
+    s.out_path_before_last.ensure(cx, npix * sizeof(float));
     const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
                        ctx.mesh->tet_scalar.empty() && ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
                        (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
@@ -583,6 +585,8 @@ class OpenClBackend final : public Backend {
     k.setArg(30, lens.origin_y);
     k.setArg(31, lens.inv_focal);
     k.setArg(32, lens.depth_scale);
+    k.setArg(33, s.out_last_entry.buffer);
+    k.setArg(34, s.out_path_before_last.buffer);
     if (lanes)
       s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
                                    cl::NDRange(kLocal / kLanes));
@@ -605,6 +609,8 @@ class OpenClBackend final : public Backend {
     const float* path = mapped.map<float>(s.out_path.buffer, npix);
     const cl_uchar* status = mapped.map<cl_uchar>(s.out_status.buffer, npix);
     const cl_int* entry = mapped.map<cl_int>(s.out_entry.buffer, npix);
+    const cl_int* last_entry = mapped.map<cl_int>(s.out_last_entry.buffer, npix);
+    const float* path_before_last = mapped.map<float>(s.out_path_before_last.buffer, npix);
     const cl_uint* group_counts =
         mapped.map<cl_uint>(s.piece_counts.buffer, kGroupCounts * shape.groups);
     s.queue.finish();
@@ -628,6 +634,8 @@ class OpenClBackend final : public Backend {
         std::copy_n(path + p, w, &out.path[pix]);
         std::copy_n(status + p, w, &out.status[pix]);
         std::copy_n(entry + p, w, &out.entry[pix]);
+        std::copy_n(last_entry + p, w, &out.last_entry[pix]);
+        std::copy_n(path_before_last + p, w, &out.path_before_last[pix]);
         for (size_t c = 0; c < w; ++c) seen.add_status(status[p + c], steps[p + c]);
         p += w;
       }

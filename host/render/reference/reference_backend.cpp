@@ -45,6 +45,8 @@ class ReferenceBackend final : public Backend {
             km::PrayRay_d ray;
             km::pray_ray_enter_d(&ray, tets, screen_.data(), entries[e], px, py);
             r.status |= PRAY_RAY_ENTERED;
+            r.last_entry = e;
+            r.path_before_last = r.path;
             for (int where = PRAY_STEP_INSIDE; where == PRAY_STEP_INSIDE;) {
               if (r.steps >= cap) {
                 r.status |= PRAY_RAY_LOST;
