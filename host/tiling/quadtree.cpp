@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <queue>
 
 namespace pray {
@@ -97,6 +98,40 @@ void Quadtree::rearrange(double w, const CostModel& model) {
     }
   }
   compact();
+}
+
+int Quadtree::join_cheapest(int64_t max_leaves) {
+  int64_t leaves = 0;
+  std::vector<int> parent(nodes_.size(), -1);
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    if (nodes_[i].leaf()) ++leaves;
+    for (const int c : nodes_[i].child)
+      if (c >= 0) parent[size_t(c)] = int(i);
+  }
+  if (leaves <= max_leaves) return 0;
+  const auto joinable = [&](int i) {
+    const QuadNode& n = nodes_[size_t(i)];
+    if (n.leaf()) return false;
+    for (const int c : n.child)
+      if (!nodes_[size_t(c)].leaf()) return false;
+    return true;
+  };
+  using Entry = std::pair<double, int>;  // cost, node: the cheapest on top
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+  for (size_t i = 0; i < nodes_.size(); ++i)
+    if (joinable(int(i))) heap.push({nodes_[i].cost, int(i)});
+  int joins = 0;
+  while (leaves > max_leaves && !heap.empty()) {
+    const int i = heap.top().second;
+    heap.pop();
+    for (int& c : nodes_[size_t(i)].child) c = -1;
+    leaves -= 3;
+    ++joins;
+    const int up = parent[size_t(i)];
+    if (up >= 0 && joinable(up)) heap.push({nodes_[size_t(up)].cost, up});
+  }
+  compact();
+  return joins;
 }
 
 int Quadtree::split_above(double w, const CostModel& model) {
@@ -198,6 +233,9 @@ Decomposition adapt(const Quadtree& previous, const CostModel& model, double p, 
   tree.update_costs(model);
   const double w0 = tree.node(0).cost / double(std::max(1, leaves0));  // eq. (4.1)
   tree.rearrange(w0, model);
+  // Rule 1 joins only nodes cheaper than W0: the last tree's deeper nodes
+  // may keep it over the cap, which the cheapest joins bring it back to.
+  tree.join_cheapest(max_leaves);
   const auto accepted = [&] { return balanced && balanced(leaf_costs(tree)); };
 
   // Splittable leaves by cost (max first) and the leaf depth histogram.

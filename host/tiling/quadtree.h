@@ -72,6 +72,10 @@ class Quadtree {
   void rearrange(double w, const CostModel& model);
   // Splits every leaf costing more than w, recursively.  Returns the count.
   int split_above(double w, const CostModel& model);
+  // Joins nodes whose four children are leaves, the cheapest first, until
+  // the tree has at most max_leaves leaves (or is the root alone).  Returns
+  // the joins.
+  int join_cheapest(int64_t max_leaves);
 
   // Splits leaf i into its four quadrants, costed from the model.
   void split_leaf(int i, const CostModel& model);

@@ -109,6 +109,10 @@ TEST(Planner, AsFewTilesAsBalanceNeeds) {
   for (const char* scene : {"cube:32", "post:32", "shell:32"}) {
     SCOPED_TRACE(scene);
     for (const auto& f : orbit(scene, 256, 2, 4, 1, 0, 4)) EXPECT_LE(f.tiles, 16u);
+    // a few devices: the last tree's nodes that Rule 1 keeps are joined back
+    // to the cap (Quadtree::join_cheapest)
+    for (const size_t p : {2u})
+      for (const auto& f : orbit(scene, 256, 2, 4, 1, int(p), 4)) EXPECT_LE(f.tiles, 16u * p) << p;
     const auto many = orbit(scene, 256, 2, 4, 1, 64, 4);
     for (size_t k = 1; k < many.size(); ++k) {
       EXPECT_LE(many[k].tiles, 16u * 64u);

@@ -99,6 +99,43 @@ TEST(Quadtree, Rule1HoldsAfterEveryRearrangement) {
   }
 }
 
+// The cap after Rule 1: joins of four leaves into their parent, the
+// cheapest parent first, until the tree has at most the cap's leaves; the
+// tiles still partition the screen and no parent dearer than one left
+// joinable was joined before it.
+TEST(Quadtree, JoinCheapestBringsTheTreeToTheCap) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 30; ++trial) {
+    const int w = 64 + int(rng() % 64), h = 64 + int(rng() % 64);
+    const CostMap map = random_map(w, h, rng);
+    const CostModel model{&map, 1.0};
+    Quadtree t = Quadtree::full(w, h, 3, 2);  // 64 leaves
+    t.update_costs(model);
+    const int64_t cap = 4 + int64_t(rng() % 50);
+    const int joins = t.join_cheapest(cap);
+    const auto leaves = t.leaves();
+    EXPECT_LE(int64_t(leaves.size()), cap);
+    EXPECT_GT(int64_t(leaves.size()) + 3, cap);  // one join fewer would pass it
+    EXPECT_EQ(int64_t(leaves.size()), 64 - 3 * joins);
+    std::vector<Tile> tiles;
+    double joined_max = 0;
+    for (int i : leaves) {
+      tiles.push_back(t.node(i).rect);
+      if (t.node(i).depth == 2) joined_max = std::max(joined_max, t.node(i).cost);
+    }
+    expect_partition(tiles, w, h);
+    // every depth-2 parent still split costs at least what any joined one cost
+    for (size_t i = 0; i < t.node_count(); ++i) {
+      if (!t.node(int(i)).leaf() && t.node(int(i)).depth == 2) {
+        EXPECT_GE(t.node(int(i)).cost, joined_max * (1 - 1e-12));
+      }
+    }
+  }
+  Quadtree small = Quadtree::full(64, 64, 1, 4);
+  EXPECT_EQ(small.join_cheapest(16), 0);  // already under the cap
+  EXPECT_EQ(small.leaves().size(), 4u);
+}
+
 TEST(Quadtree, ChildrenAreCounterClockwiseFromLowerLeft) {
   const Quadtree t = Quadtree::full(64, 64, 1, 4);
   const auto& r = t.node(0);
