@@ -503,7 +503,6 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
   std::vector<float> entry_depth, last_depth;
-  std::vector<uint8_t> newly_seen;
   const bool warp = planner_options(o).warps(executor.devices());
   // Relative device speeds for the LPT: none (equal), the given ones, or
   // from each frame's measured throughput of all devices of all ranks.
@@ -531,10 +530,12 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     ctx.mesh = frame_mesh(*setup.base, ctx.camera, setup.clipped);
 
     // The pixels the motion brings into view, for the warp (estimate_warp.h).
-    const Camera* warp_from = planner.warp_source(executor.devices());
-    if (warp_from) newly_seen_pixels(*ctx.mesh, *warp_from, ctx.camera, newly_seen);
-    const FramePlan& plan = planner.plan(o.width, o.height, executor.devices(), weights,
-                                         &ctx.camera, warp_from ? newly_seen.data() : nullptr);
+    const auto newly_seen = [mesh = ctx.mesh](const Camera& last, const Camera& now,
+                                              std::vector<uint8_t>& out) {
+      newly_seen_pixels(*mesh, last, now, out);
+    };
+    const FramePlan& plan =
+        planner.plan(o.width, o.height, executor.devices(), weights, &ctx.camera, newly_seen);
     ctx.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
 
     buffers.resize(o.width, o.height);

@@ -59,13 +59,9 @@ double coefficient_of_variation(const std::vector<double>& v) {
   return std::sqrt(ss / double(v.size())) / mean;
 }
 
-const Camera* FramePlanner::warp_source(int devices) const {
-  return !estimate_.empty() && options_.warps(devices) && have_camera_ ? &camera_ : nullptr;
-}
-
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
                                     const std::vector<double>& weights, const Camera* camera,
-                                    const uint8_t* newly_seen) {
+                                    const NewlySeen& newly_seen) {
   const bool have_estimate =
       !estimate_.empty() && estimate_.width() == width && estimate_.height() == height;
   auto t0 = Clock::now();
@@ -75,8 +71,11 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
     const RayPaths rays{
         depth_.data(), path_.data(), last_depth_.empty() ? nullptr : last_depth_.data(),
         path_before_last_.empty() ? nullptr : path_before_last_.data(), status_.data()};
+    if (newly_seen) newly_seen(camera_, *camera, newly_seen_);
     warp_costs(estimate_.values(), rays, camera_, *camera, options_.warp_points, scratch_,
-               newly_seen);
+               newly_seen && newly_seen_.size() == size_t(width) * size_t(height)
+                   ? newly_seen_.data()
+                   : nullptr);
     warped_.refill(width, height, [&](size_t i) { return scratch_[i]; });
     used_ = &warped_;
   }

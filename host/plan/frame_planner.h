@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -106,15 +107,15 @@ class FramePlanner {
 
   // Tiles and their assignment to `devices` devices with relative speeds
   // `weights` (empty: equal).  With `camera` (the frame's), the estimate is
-  // the last frame's costs warped to it; with `newly_seen` too (the pixels
-  // whose rays enter by faces the last frame did not see,
-  // render/projection.h's newly_seen_pixels from warp_source()), those take
-  // their neighbours' cost (estimate_warp.h).
+  // the last frame's costs warped to it; with `newly_seen` too, called when
+  // it warps (the pixels whose rays enter by faces the last frame's camera
+  // did not see: render/projection.h's newly_seen_pixels, which needs the
+  // mesh), those take their neighbours' cost (estimate_warp.h).  Its time
+  // counts as the decomposition's.
+  using NewlySeen =
+      std::function<void(const Camera& last, const Camera& now, std::vector<uint8_t>& out)>;
   const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,
-                        const Camera* camera = nullptr, const uint8_t* newly_seen = nullptr);
-  // The camera plan() would warp from for `devices` devices (the last
-  // frame's), or null when it will not warp.
-  const Camera* warp_source(int devices) const;
+                        const Camera* camera = nullptr, const NewlySeen& newly_seen = {});
 
   // After rendering: the frame's per-pixel costs become the next estimate.
   // `pixels_per_unit` converts path lengths to pixel units (--cost path).
@@ -132,7 +133,8 @@ class FramePlanner {
   const CostMap* used_ = nullptr;  // the estimate this frame was planned with
   // what the warp needs of the previous frame
   std::vector<float> depth_, path_, last_depth_, path_before_last_;
-  std::vector<uint8_t> status_;  // the last frame's ray status (the warp's stopped rays)
+  std::vector<uint8_t> newly_seen_;  // plan()'s, kept between frames
+  std::vector<uint8_t> status_;      // the last frame's ray status (the warp's stopped rays)
   Camera camera_;
   bool have_camera_ = false;
   std::vector<double> scratch_;
