@@ -3,9 +3,10 @@
 //
 //   projection_study SCENE SIZE P[,P...] [RX RY RZ]   (SCENE: cube:N ... or a mesh file)
 //
-// The frame's tiles are the adaptive quadtree of section 4.1.1, built from
-// the per-pixel steps of a rendered frame, and assigned to P devices by
-// Makespan.  Then, on one core and one device after the other:
+// The frame's tiles are pray's plan for P devices (plan/frame_planner.h:
+// the adaptive quadtree of section 4.1.1 with its balance stop and tile cap,
+// from the per-pixel steps of a rendered frame of the same view), assigned
+// to P devices by Makespan.  Then, on one core and one device after the other:
 //   traditional  every visible face over the whole screen (what each
 //                rendering thread does in the dissertation's traditional
 //                scheme, so its time is the per-device time for any P);
@@ -25,6 +26,7 @@
 
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
+#include "plan/frame_planner.h"
 #include "render/backend.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
@@ -97,9 +99,6 @@ int main(int argc, char** argv) {
     spec.width = spec.height = size;
     spec.tiles = 32;
     const FrameResult frame = render_frame(*cpu, mesh, spec);
-    CostMap estimate(size, size,
-                     std::vector<double>(frame.buffers.steps.begin(), frame.buffers.steps.end()));
-    const CostModel model{&estimate, 1.0};
 
     const Camera camera = fit_camera(mesh, angles, size, size);
     std::vector<double> screen;
@@ -123,9 +122,15 @@ int main(int argc, char** argv) {
     }
 
     for (const int devices : device_counts) {
-      const Decomposition first = first_decomposition(size, size, devices);
-      const Decomposition d = adapt(first.tree, model, 2.9, int(first.tiles.size()));
-      const auto assignment = assign_makespan(d.costs, devices);
+      // The second frame of a still view: planned from the first's steps.
+      FramePlanner planner{PlannerOptions{}};
+      planner.plan(size, size, devices, {});
+      planner.observe({size, size, frame.buffers.steps.data(), frame.buffers.path.data(),
+                       frame.buffers.status.data()},
+                      camera.pixels_per_unit());
+      const FramePlan& plan = planner.plan(size, size, devices, {});
+      const Decomposition& d = *plan.decomposition;
+      const auto& assignment = plan.assignment;
       std::printf(
           "{\"source\": \"%s\", \"size\": %d, \"devices\": %d, \"tets\": %zu, "
           "\"visible_faces\": %zu, \"tile_count\": %zu, \"visible_faces_ms\": %.3f, ",
