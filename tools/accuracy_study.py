@@ -7,8 +7,9 @@
 (Debian's python, whose matplotlib tools/setup.sh installs: $PRAY_PYTHON there.)
 
 For each scene (a transfer function each) and image size, renders with the
-reference backend (the ground truth) and with --backend (default opencl,
-the CLI's default; cpu for the C++ path) in every method, and records RMSE and max error against the reference, the time per
+reference backend (the ground truth) and with --backend (default auto, the
+CLI's default: the path pray races and caches for each method on this
+machine, named in every row; opencl or cpu to time one backend) in every method, and records RMSE and max error against the reference, the time per
 frame and steps/second: the median over --rounds rounds (every method once per
 round, so that a load burst of the shared machine hits one round of many
 methods, not all frames of one) of frames 1..3 of a fixed view.  Writes a
@@ -58,6 +59,18 @@ def run(pray, args):
 def compare(pray, a, b):
     out = subprocess.run([pray, "compare", a, b], check=True, capture_output=True, text=True).stdout
     return json.loads(out)
+
+
+def chosen_path(stats):
+    """The path a render ran: the raced or cached choice of --backend auto
+    (cpu, opencl-lanes, opencl-ray), else the backend asked for."""
+    path = stats["config"].get("path") or {}
+    return path.get("chosen") or stats["config"]["backend"]
+
+
+def cpu_model():
+    with open("/proc/cpuinfo") as f:
+        return next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "unknown CPU")
 
 
 def pareto(points):
@@ -134,6 +147,36 @@ def fastest_candidates(pts, auto, margin=1.3, most=3):
     return [p for p in others if p["ms"] <= margin * floor][:most] or others[:1]
 
 
+AS_ACCURATE_BEGIN, AS_ACCURATE_END = "<!-- as-accurate -->", "<!-- /as-accurate -->"
+
+
+def as_accurate_section(results, names, sizes):
+    """The issue's measure: auto against the fastest method that meets the
+    same per-pixel error (max error at most auto's, no lost ray), by the
+    study's medians -- those methods are 1.4x and more slower, beyond the
+    medians' 10-30% noise.  Markdown lines between markers (--as-accurate
+    rewrites them in place)."""
+    md = [AS_ACCURATE_BEGIN, "## Against the fastest method as accurate", "",
+          "auto (float, watertight) against the fastest other method whose max pixel error is at most "
+          "auto's and which loses no ray; the study's medians.", "",
+          "| scene | size | auto ms | auto max error | fastest as accurate | its ms | its max error | auto / it |",
+          "|---|---|---|---|---|---|---|---|"]
+    for name in names:
+        for size in sizes:
+            pts = [r for r in results if r["scene"] == name and r["size"] == size]
+            if not pts:
+                continue
+            auto, _ = default_and_fastest(pts)
+            ok = [p for p in pts if p is not auto and p["max_abs"] <= auto["max_abs"] and p["lost_rays"] == 0]
+            if not ok:
+                md.append(f"| {name} | {size} | {auto['ms']:.0f} | {auto['max_abs']:.1e} | none | | | |")
+                continue
+            f = min(ok, key=lambda p: p["ms"])
+            md.append(f"| {name} | {size} | {auto['ms']:.0f} | {auto['max_abs']:.1e} | {method_name(f)} | "
+                      f"{f['ms']:.0f} | {f['max_abs']:.1e} | {auto['ms'] / f['ms']:.2f} |")
+    return md + ["", AS_ACCURATE_END, ""]
+
+
 def method_name(p):
     return " ".join([p["integrator"], p["precision"], p["traversal"]])
 
@@ -169,7 +212,8 @@ def write_targets(args, scenes, results, kept_rows=()):
             methods.update((method_name(p), p) for p in candidates)
             row = {"scene": name, "size": size, "candidates": [method_name(p) for p in candidates],
                    "study_fastest": method_name(fast), "study_ratio": auto["ms"] / fast["ms"],
-                   "auto_rmse": auto["rmse"], "auto_max": auto["max_abs"], "timed": {}}
+                   "auto_rmse": auto["rmse"], "auto_max": auto["max_abs"], "auto_path": auto.get("path"),
+                   "timed": {}}
             for w in workers:
                 env = dict(os.environ)
                 env.pop("POCL_MAX_PTHREAD_COUNT", None)  # 0: PoCL's own choice
@@ -187,7 +231,8 @@ def write_targets(args, scenes, results, kept_rows=()):
                                         "candidates_ms": {k: stat[k] for k in methods if k != "auto"},
                                         "ratio_min": ratio[0], "ratio_p20": ratio[1], "ratio_median": ratio[2],
                                         "fastest_rmse": methods[best]["rmse"],
-                                        "fastest_max": methods[best]["max_abs"], "frames": len(times["auto"])}
+                                        "fastest_max": methods[best]["max_abs"],
+                                        "fastest_path": methods[best].get("path"), "frames": len(times["auto"])}
                 print(f"{name} {size}, {worker_label(w)}: auto / {best} = {ratio[0]:.2f} (min) "
                       f"{ratio[1]:.2f} (p20) {ratio[2]:.2f} (median); candidates "
                       + ", ".join(f"{k} {stat[k][1]:.0f} ms" for k in methods), flush=True)
@@ -198,7 +243,7 @@ def write_targets(args, scenes, results, kept_rows=()):
     with open(os.path.join(args.out, "targets.json"), "w") as f:
         json.dump(rows, f, indent=1)
     md = ["# Targets: auto's time against the fastest method, side by side", "",
-          f"{args.backend} backend, {os.cpu_count()} cores.  auto (float, watertight, tolerance 1e-3) and the "
+          f"{args.backend} backend, {cpu_model()}, {os.cpu_count()} cores.  auto (float, watertight, tolerance 1e-3) and the "
           "cell's fastest other methods in results.json (those within 1.3x of the study's fastest time, at most 3: "
           "the study's medians move single points by 10-30%) interleaved process by process, "
           f"{max(1, args.target_repeats)} processes x {max(2, args.target_frames) - 1} timed frames each "
@@ -217,7 +262,8 @@ def write_targets(args, scenes, results, kept_rows=()):
                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             t = r["timed"][str(w)]
-            md.append(f"| {r['scene']} | {r['size']} | {t['fastest']} | {len(r['candidates'])} | "
+            paths = f" (auto on {r['auto_path']}, it on {t['fastest_path']})" if r.get("auto_path") else ""
+            md.append(f"| {r['scene']} | {r['size']} | {t['fastest']}{paths} | {len(r['candidates'])} | "
                       f"{t['auto_ms'][1]:.0f} | {t['fastest_ms'][1]:.0f} | {t['ratio_min']:.2f} | "
                       f"{t['ratio_p20']:.2f} | {t['ratio_median']:.2f} | {r['study_ratio']:.2f} | "
                       f"{'yes' if t['ratio_p20'] <= 1.2 else 'no'} | {r['auto_rmse']:.1e} | {r['auto_max']:.1e} | "
@@ -234,21 +280,27 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "accuracy"))
     ap.add_argument("--sizes", default="512 1024")
     ap.add_argument("--rounds", type=int, default=2, help="timing rounds over all methods")
-    ap.add_argument("--backend", default="opencl", choices=["opencl", "cpu"],
-                    help="the backend timed (default: opencl, the CLI's default)")
+    ap.add_argument("--backend", default="auto", choices=["auto", "opencl", "cpu"],
+                    help="the backend timed (default: auto, the CLI's default, raced per method)")
     ap.add_argument("--traversals", default="watertight plane", help="exit tests timed")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--targets-only", action="store_true",
                     help="only the side-by-side timing of the targets, for the methods of --out's results.json")
     ap.add_argument("--target-repeats", type=int, default=8, help="processes per method and cell (side by side)")
     ap.add_argument("--target-frames", type=int, default=5, help="frames per process (the first dropped)")
-    ap.add_argument("--target-workers", default="0 1",
-                    help="PoCL worker settings timed (POCL_MAX_PTHREAD_COUNT; 0: PoCL's default)")
+    ap.add_argument("--target-workers", default=None,
+                    help="PoCL worker settings timed (POCL_MAX_PTHREAD_COUNT; 0: PoCL's default); "
+                         "default '0 1' with --backend opencl, else '0'")
+    ap.add_argument("--as-accurate", action="store_true",
+                    help="only rewrite results.md's comparison with the fastest method as accurate as auto, "
+                         "from --out's results.json")
     ap.add_argument("--scenes", default="", help="comma-separated scene names to run (default: all)")
     ap.add_argument("--merge", action="store_true",
                     help="keep the other scenes' rows of --out's results.json and targets.json "
                          "(with --scenes: rerun some cells, report all)")
     args = ap.parse_args()
+    if args.target_workers is None:
+        args.target_workers = "0 1" if args.backend == "opencl" else "0"
     os.makedirs(args.out, exist_ok=True)
     all_scenes = scene_list()
     scenes = select_scenes(all_scenes, args.scenes)
@@ -260,6 +312,23 @@ def main():
             if os.path.exists(path):
                 with open(path) as f:
                     rows += [r for r in json.load(f) if r["scene"] not in names]
+    if args.as_accurate:  # rewrite that section of results.md from results.json
+        with open(os.path.join(args.out, "results.json")) as f:
+            results = json.load(f)
+        names = [s[0] for s in all_scenes if any(r["scene"] == s[0] for r in results)]
+        section = "\n".join(as_accurate_section(results, names, sorted({r["size"] for r in results})))
+        path = os.path.join(args.out, "results.md")
+        old = open(path).read()
+        if AS_ACCURATE_BEGIN in old:
+            head, rest = old.split(AS_ACCURATE_BEGIN, 1)
+            new = head + section + rest.split(AS_ACCURATE_END, 1)[1].lstrip("\n")
+        else:
+            at = old.find("## Error against tet count")
+            new = old[:at] + section + "\n" + old[at:] if at >= 0 else old + section
+        with open(path, "w") as f:
+            f.write(new)
+        print(section)
+        return
     if args.targets_only:
         with open(os.path.join(args.out, "results.json")) as f:
             results = json.load(f)
@@ -305,7 +374,8 @@ def main():
                                         # null: the image holds NaN (a defect, charted off the top)
                                         "rmse": max(c["rmse"] if c["rmse"] is not None else 1e3, 1e-9),
                                         "max_abs": c["max_abs"] if c["max_abs"] is not None else 1e3,
-                                        "lost_rays": fr[0]["lost_rays"], "rays": fr[0]["rays"]})
+                                        "lost_rays": fr[0]["lost_rays"], "rays": fr[0]["rays"],
+                                        "path": chosen_path(s)})
                 for r in results:
                     if r["scene"] == name and r["size"] == size:
                         fr = timed[(r["integrator"], r["precision"], r["traversal"])]
@@ -321,7 +391,7 @@ def main():
     sizes = sorted({r["size"] for r in results})
 
     md = ["# Accuracy against speed", "",
-          f"{args.backend} backend, {os.cpu_count()} cores, traversals {args.traversals}; time = median render time of frames 1-3 at a fixed view "
+          f"{args.backend} backend, {cpu_model()}, {os.cpu_count()} cores, traversals {args.traversals}; time = median render time of frames 1-3 at a fixed view "
           f"over {max(1, args.rounds)} rounds of all methods; "
           "errors against the reference backend (premultiplied RGBA).  Generated by `tools/accuracy_study.py`.", ""]
     targets = []
@@ -357,10 +427,11 @@ def main():
             fig.savefig(os.path.join(args.out, png), dpi=110)
             plt.close(fig)
             md += [f"## {name}, {size}^2", "", f"![]({png})", "",
-                   "| integrator | precision | traversal | ms | Msteps/s | RMSE | max | lost rays | Pareto |",
-                   "|---|---|---|---|---|---|---|---|---|"]
+                   "| integrator | precision | traversal | path | ms | Msteps/s | RMSE | max | lost rays | Pareto |",
+                   "|---|---|---|---|---|---|---|---|---|---|"]
             for i, p in sorted(enumerate(pts), key=lambda ip: ip[1]["ms"]):
-                md.append(f"| {p['integrator']} | {p['precision']} | {p['traversal']} | {p['ms']:.0f} | "
+                md.append(f"| {p['integrator']} | {p['precision']} | {p['traversal']} | {p.get('path', '')} | "
+                          f"{p['ms']:.0f} | "
                           f"{p['msteps_per_s']:.1f} | {p['rmse']:.2e} | {p['max_abs']:.2e} | {p['lost_rays']} | "
                           f"{'yes' if i in front else ''} |")
             md.append("")
@@ -376,6 +447,7 @@ def main():
     md.append("")
     md += ["The time ratios above are the study's medians, which a burst of the shared machine moves by "
            "10-30%; auto against the fastest method timed side by side: [targets.md](targets.md).", ""]
+    md += as_accurate_section(results, [s[0] for s in scenes], sizes)
 
     # Error against tet count: cube refined 4 times.
     refine = [8, 16, 32, 64] if not args.quick else [8, 16]

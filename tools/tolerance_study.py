@@ -2,7 +2,7 @@
 """The per-pixel tolerance against speed (docs/accuracy.md, "The per-pixel tolerance").
 
     /usr/bin/python3 tools/tolerance_study.py [--pray build/pray] [--out docs/benchmarks/accuracy]
-        [--size 256] [--repeats 4] [--frames 4] [--backend opencl] [--variant ray]
+        [--size 256] [--repeats 4] [--frames 4] [--backend auto] [--variant ray]
 
 For each scene, renders the reference (the ground truth) and, on --backend,
 every integrator in float with the watertight walk, plus `--tolerance E`
@@ -26,7 +26,7 @@ import sys
 import tempfile
 
 from ab import low_stats, render_times  # tools/ab.py: side-by-side timing
-from accuracy_study import compare, run  # one render or comparison, its JSON
+from accuracy_study import chosen_path, compare, run  # one render or comparison, its JSON; the path run
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -61,7 +61,8 @@ def main():
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--repeats", type=int, default=4, help="processes per method (interleaved)")
     ap.add_argument("--frames", type=int, default=4, help="frames per process (the first dropped)")
-    ap.add_argument("--backend", default="opencl", choices=["opencl", "cpu"])
+    ap.add_argument("--backend", default="auto", choices=["auto", "opencl", "cpu"],
+                    help="default auto: the CLI's default, the path raced and cached per method")
     ap.add_argument("--variant", default="ray", choices=["auto", "lanes", "ray"],
                     help="opencl kernel, the same for every method (default ray: PoCL vectorises the "
                          "lanes kernel only on AVX-512 CPUs, and preintegrated and exact run the one-ray "
@@ -91,7 +92,7 @@ def main():
                                "max_abs": compare(args.pray, img, ref)["max_abs"],
                                "bound": frame.get("pixel_error_bound"),
                                "precision": s["config"]["precision"], "cutoff": s["config"]["cutoff"],
-                               "lost_rays": frame["lost_rays"], "times": []})
+                               "lost_rays": frame["lost_rays"], "path": chosen_path(s), "times": []})
             for _ in range(args.repeats):  # interleaved, process by process
                 for p in points:
                     p["times"] += render_times(args.pray, base + backend + p["options"],
@@ -149,10 +150,11 @@ def main():
                       f"{auto['bound']:.2e} | {auto['ms']:.1f} | {fastest['method']} | {fastest['max_abs']:.2e} | "
                       f"{fastest['ms']:.1f} | {auto['ms'] / fastest['ms']:.2f} | "
                       f"{'yes' if auto in front else 'no'} |")
-    md += ["", "Every method's point:", "", "| scene | method | precision | max error | ms (p20) | lost rays |",
-           "|---|---|---|---|---|---|"]
+    md += ["", "Every method's point:", "", "| scene | method | precision | path | max error | ms (p20) | lost rays |",
+           "|---|---|---|---|---|---|---|"]
     for r in rows:
-        md.append(f"| {r['scene']} | {r['method']} | {r['precision']} | {r['max_abs']:.2e} | {r['ms']:.1f} | "
+        md.append(f"| {r['scene']} | {r['method']} | {r['precision']} | {r.get('path', '')} | {r['max_abs']:.2e} | "
+                  f"{r['ms']:.1f} | "
                   f"{r['lost_rays']} |")
     md += ["", "Charts: " + ", ".join(f"![](tolerance_{n.replace(':', '').replace(' ', '_')}.png)"
                                       for n, _ in SCENES), ""]
