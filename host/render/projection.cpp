@@ -15,6 +15,47 @@
 
 namespace pray {
 
+namespace {
+
+// Boundary face `code`'s screen triangle under `screen` (x, y, z of its
+// corners) and which way it faces: 1 towards the viewer, 0 edge-on (twice
+// its signed area, outward order, within a relative 1e-9 of zero), -1 away
+// or not finite.
+template <class Real>
+int screen_face(const TetMesh& mesh, const std::vector<Real>& screen, int32_t code, double* x,
+                double* y, double* z) {
+  const PrayTet& t = mesh.tets[size_t(pray_face_tet(code))];
+  const int f = pray_face_local(code);
+  bool finite = true;
+  for (int k = 0; k < 3; ++k) {
+    const Real* q = &screen[4 * size_t(t.v[pray_face_local_vertex(f, k)])];
+    x[k] = double(q[0]), y[k] = double(q[1]), z[k] = double(q[2]);
+    finite = finite && std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k]);
+  }
+  if (!finite) return -1;
+  const double ux = x[1] - x[0], uy = y[1] - y[0], vx = x[2] - x[0], vy = y[2] - y[0];
+  const double area2 = ux * vy - uy * vx;
+  const double slack = 1e-9 * (std::fabs(ux * vy) + std::fabs(uy * vx));
+  return area2 > slack ? 1 : (area2 < -slack ? -1 : 0);
+}
+
+// The pixels whose centre (c + 0.5, height - r - 0.5) can lie in the
+// triangle: col0, row0, col1, row1 (inclusive) within the image; false when
+// none.
+bool pixel_box(const double* x, const double* y, int width, int height,
+               std::array<int32_t, 4>& box) {
+  const double minx = std::min({x[0], x[1], x[2]}), maxx = std::max({x[0], x[1], x[2]});
+  const double miny = std::min({y[0], y[1], y[2]}), maxy = std::max({y[0], y[1], y[2]});
+  const double c0 = std::ceil(minx - 0.5), c1 = std::floor(maxx - 0.5);
+  const double r0 = std::ceil(height - 0.5 - maxy), r1 = std::floor(height - 0.5 - miny);
+  if (c1 < 0 || r1 < 0 || c0 > width - 1 || r0 > height - 1 || c0 > c1 || r0 > r1) return false;
+  box = {int32_t(std::max(c0, 0.0)), int32_t(std::max(r0, 0.0)), int32_t(std::min(c1, width - 1.0)),
+         int32_t(std::min(r1, height - 1.0))};
+  return true;
+}
+
+}  // namespace
+
 template <class Real>
 VisibleFaces find_visible_faces(const TetMesh& mesh, const std::vector<Real>& screen, int width,
                                 int height) {
@@ -26,32 +67,12 @@ VisibleFaces find_visible_faces(const TetMesh& mesh, const std::vector<Real>& sc
   std::vector<Candidate> found;
   found.reserve(mesh.external_faces.size() / 2 + 1);
   for (const int32_t code : mesh.external_faces) {
-    const PrayTet& t = mesh.tets[size_t(pray_face_tet(code))];
-    const int f = pray_face_local(code);
     double x[3], y[3], z[3];
-    bool finite = true;
-    for (int k = 0; k < 3; ++k) {
-      const Real* q = &screen[4 * size_t(t.v[pray_face_local_vertex(f, k)])];
-      x[k] = double(q[0]), y[k] = double(q[1]), z[k] = double(q[2]);
-      finite = finite && std::isfinite(x[k]) && std::isfinite(y[k]) && std::isfinite(z[k]);
-    }
-    if (!finite) continue;
-    // Twice the signed area, outward order: > 0 faces the viewer.  Faces seen
-    // edge-on are kept (the per-ray test in pray_ray_enter decides), only
-    // clearly back-facing ones are dropped.
-    const double ux = x[1] - x[0], uy = y[1] - y[0], vx = x[2] - x[0], vy = y[2] - y[0];
-    const double area2 = ux * vy - uy * vx;
-    const double slack = 1e-9 * (std::fabs(ux * vy) + std::fabs(uy * vx));
-    if (!(area2 > -slack)) continue;
-    const double minx = std::min({x[0], x[1], x[2]}), maxx = std::max({x[0], x[1], x[2]});
-    const double miny = std::min({y[0], y[1], y[2]}), maxy = std::max({y[0], y[1], y[2]});
-    // Pixels whose centre (c + 0.5, height - r - 0.5) can lie in the face.
-    const double c0 = std::ceil(minx - 0.5), c1 = std::floor(maxx - 0.5);
-    const double r0 = std::ceil(height - 0.5 - maxy), r1 = std::floor(height - 0.5 - miny);
-    if (c1 < 0 || r1 < 0 || c0 > width - 1 || r0 > height - 1 || c0 > c1 || r0 > r1) continue;
-    std::array<int32_t, 4> box{int32_t(std::max(c0, 0.0)), int32_t(std::max(r0, 0.0)),
-                               int32_t(std::min(c1, width - 1.0)),
-                               int32_t(std::min(r1, height - 1.0))};
+    // Faces seen edge-on are kept (the per-ray test in pray_ray_enter
+    // decides), only clearly back-facing ones are dropped.
+    std::array<int32_t, 4> box;
+    if (screen_face(mesh, screen, code, x, y, z) < 0 || !pixel_box(x, y, width, height, box))
+      continue;
     found.push_back({float(std::max({z[0], z[1], z[2]})), code, box});
   }
   std::sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) {
@@ -261,39 +282,25 @@ void newly_seen_pixels(const TetMesh& mesh, const Camera& last, const Camera& ca
   std::vector<float> before, now;
   screen_vertices(mesh, last, before);
   screen_vertices(mesh, camera, now);
-  // Twice the signed screen area of a boundary face (outward order: > 0
-  // faces the viewer), and its slack as find_visible_faces takes it.
-  const auto facing = [&mesh](const std::vector<float>& sv, int32_t code, double* x, double* y) {
-    const PrayTet& t = mesh.tets[size_t(pray_face_tet(code))];
-    for (int k = 0; k < 3; ++k) {
-      const float* q = &sv[4 * size_t(t.v[pray_face_local_vertex(pray_face_local(code), k)])];
-      x[k] = q[0], y[k] = q[1];
-    }
-    const double ux = x[1] - x[0], uy = y[1] - y[0], vx = x[2] - x[0], vy = y[2] - y[0];
-    const double area2 = ux * vy - uy * vx;
-    const double slack = 1e-9 * (std::fabs(ux * vy) + std::fabs(uy * vx));
-    return std::isfinite(area2) ? (area2 > slack ? 1 : (area2 < -slack ? -1 : 0)) : -1;
-  };
   struct Face {
     double x[3], y[3];
-    int c0, r0, c1, r1;
+    std::array<int32_t, 4> box;  // col0, row0, col1, row1
   };
   std::vector<Face> faces;
   for (const int32_t code : mesh.external_faces) {
     Face f;
-    double bx[3], by[3];
-    if (facing(now, code, f.x, f.y) <= 0 || facing(before, code, bx, by) > 0) continue;
-    f.c0 = std::max(0, int(std::ceil(std::min({f.x[0], f.x[1], f.x[2]}) - 0.5)));
-    f.c1 = std::min(width - 1, int(std::floor(std::max({f.x[0], f.x[1], f.x[2]}) - 0.5)));
-    f.r0 = std::max(0, int(std::ceil(height - 0.5 - std::max({f.y[0], f.y[1], f.y[2]}))));
-    f.r1 = std::min(height - 1, int(std::floor(height - 0.5 - std::min({f.y[0], f.y[1], f.y[2]}))));
-    if (f.c0 <= f.c1 && f.r0 <= f.r1) faces.push_back(f);
+    double z[3], bx[3], by[3], bz[3];
+    if (screen_face(mesh, now, code, f.x, f.y, z) <= 0 ||
+        screen_face(mesh, before, code, bx, by, bz) > 0 ||
+        !pixel_box(f.x, f.y, width, height, f.box))
+      continue;
+    faces.push_back(f);
   }
   for (const Face& f : faces)  // the centre strictly inside: edge functions of one sign
-    for (int row = f.r0; row <= f.r1; ++row) {
+    for (int row = f.box[1]; row <= f.box[3]; ++row) {
       const double py = camera.pixel_y(row);
       uint8_t* line = &seen[size_t(row) * size_t(width)];
-      for (int col = f.c0; col <= f.c1; ++col) {
+      for (int col = f.box[0]; col <= f.box[2]; ++col) {
         const double px = camera.pixel_x(col);
         const double e0 = (f.x[1] - f.x[0]) * (py - f.y[0]) - (f.y[1] - f.y[0]) * (px - f.x[0]);
         const double e1 = (f.x[2] - f.x[1]) * (py - f.y[1]) - (f.y[2] - f.y[1]) * (px - f.x[1]);
