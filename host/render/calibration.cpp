@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -94,18 +95,51 @@ void write_cache(const std::string& path, const nlohmann::json& j) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) std::remove(tmp.c_str());
 }
 
-// One render of the sample, its steps and wall time.
-std::pair<int64_t, double> render_sample(Backend& backend, const FrameContext& ctx,
-                                         const std::vector<Tile>& sample) {
+// A timed run renders the sample again until it has taken this long: a
+// sample of a few milliseconds is timed at the scheduler's and the timer's
+// grain, and one preempted render would decide the race.
+constexpr double kMinTimedRunMs = 20;
+
+struct SampleRun {
+  int64_t steps = 0;  // of all renders
+  int renders = 0;
+  double ms = 0;  // wall time of all renders
+};
+
+// Renders the sample once (`min_ms` 0) or again and again until `min_ms`
+// have passed.
+SampleRun render_sample(Backend& backend, const FrameContext& ctx, const std::vector<Tile>& sample,
+                        double min_ms) {
   std::vector<std::vector<int>> device_tiles(size_t(std::max(1, backend.device_count())));
   for (size_t t = 0; t < sample.size(); ++t)
     device_tiles[t % device_tiles.size()].push_back(int(t));
   FrameBuffers out;
   out.resize(ctx.camera.width, ctx.camera.height);
-  FrameCounters counters;
+  SampleRun run;
   const auto t0 = Clock::now();
-  backend.render(ctx, sample, device_tiles, out, counters);
-  return {counters.steps, ms_since(t0)};
+  do {
+    FrameCounters counters;
+    backend.render(ctx, sample, device_tiles, out, counters);
+    run.steps += counters.steps;
+    ++run.renders;
+    run.ms = ms_since(t0);
+  } while (run.ms < min_ms);
+  return run;
+}
+
+// The size of the work, in classes: pixels to the nearest power of 4 (the
+// image side to a power of 2) and tetrahedra to the nearest power of 8 (the
+// mesh's resolution to a power of 2).  The ranking depends on it: a small
+// frame is dominated by what a render costs before its first step (threads
+// woken, kernels launched), a large one by the rate of steps, so a choice
+// raced on a test's 64^2 frame must not serve a 1024^2 one.
+std::string work_class(const FrameContext& ctx) {
+  const double pixels = std::max(1.0, double(ctx.camera.width) * ctx.camera.height);
+  const double tets = ctx.mesh ? std::max<double>(1, double(ctx.mesh->tets.size())) : 1;
+  std::ostringstream w;
+  w << "pixels 4^" << std::lround(std::log2(pixels) / 2) << " tets 8^"
+    << std::lround(std::log2(tets) / 3);
+  return w.str();
 }
 
 }  // namespace
@@ -118,7 +152,7 @@ std::string calibration_key(const FrameContext& ctx, int devices) {
     << (ctx.precision == Precision::Double ? "double" : "float") << " integrator "
     << ctx.integrator.kind << " traversal " << ctx.traversal << " devices " << devices << " | "
     << (ctx.camera.perspective ? "perspective" : "parallel")
-    << (ctx.mesh && !ctx.mesh->tet_scalar.empty() ? " cell data" : "");
+    << (ctx.mesh && !ctx.mesh->tet_scalar.empty() ? " cell data" : "") << " | " << work_class(ctx);
   return k.str();
 }
 
@@ -196,26 +230,26 @@ PathChoice choose_path(const FrameContext& ctx, int devices,
   size_t best = 0;
   if (built.size() > 1) {
     const std::vector<Tile> sample = calibration_sample(ctx.camera.width, ctx.camera.height);
-    std::vector<double> best_ms(built.size(), 1e300);
-    std::vector<int64_t> steps(built.size(), 0);
-    for (auto& b : built) render_sample(*b, ctx, sample);  // warm-up: buffers, first launches
+    // Per candidate, the best timed run's time a render of the sample (the
+    // candidates walk the same rays, so the shortest is the fastest even
+    // where the sample has no step) and its rate.
+    std::vector<double> best_ms(built.size(), 1e300), rate(built.size(), 0);
+    for (auto& b : built) render_sample(*b, ctx, sample, 0);  // warm-up: buffers, first launches
     // Timed rounds, interleaved so that a burst of load on a shared machine
     // does not land on one candidate; while the two best are within 10% of
     // each other (noise can swap them), up to twice as many rounds.
     for (int r = 0; r < 2 * std::max(1, rounds); ++r) {
       for (size_t i = 0; i < built.size(); ++i) {
-        const auto [s, ms] = render_sample(*built[i], ctx, sample);
-        steps[i] = s;
-        best_ms[i] = std::min(best_ms[i], ms);
+        const SampleRun run = render_sample(*built[i], ctx, sample, kMinTimedRunMs);
+        best_ms[i] = std::min(best_ms[i], run.ms / run.renders);
+        rate[i] = std::max(rate[i], run.ms > 0 ? double(run.steps) / run.ms / 1e3 : 0);
       }
       std::vector<double> sorted = best_ms;
       std::sort(sorted.begin(), sorted.end());
       if (r + 1 >= rounds && sorted[1] > 1.1 * sorted[0]) break;
     }
     for (size_t i = 0; i < built.size(); ++i) {
-      // The candidates walk the same rays; with no step in the sample the time decides.
-      const double rate = best_ms[i] > 0 ? double(steps[i]) / best_ms[i] / 1e3 : 0;
-      choice.rates.push_back({raced[i]->name, rate, best_ms[i]});
+      choice.rates.push_back({raced[i]->name, rate[i], best_ms[i]});
       if (best_ms[i] < best_ms[best]) best = i;
     }
     choice.source = "measured";

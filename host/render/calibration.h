@@ -27,8 +27,8 @@ struct PathCandidate {
 
 struct PathRate {
   std::string name;
-  double msteps_per_s = 0;  // sample steps / best timed run
-  double ms = 0;            // best timed run of the sample
+  double msteps_per_s = 0;  // steps a second of the best timed run
+  double ms = 0;            // a render of the sample, in the best timed run
 };
 
 struct PathChoice {
@@ -41,7 +41,9 @@ struct PathChoice {
   std::string key;                    // the cache key
 };
 
-// The frame options and the machine a choice is valid for, as one line.
+// The frame options, the machine and the size of the work (pixels and
+// tetrahedra, in classes a factor of 2 apart in image side and mesh
+// resolution) a choice is valid for, as one line.
 std::string calibration_key(const FrameContext& ctx, int devices);
 
 // The cache file: $PRAY_CACHE_DIR, else $POCL_CACHE_DIR, else
@@ -54,9 +56,10 @@ std::vector<Tile> calibration_sample(int width, int height);
 
 // Chooses among `candidates` for frames like `ctx` (camera set: the first
 // frame's): the cached winner when `use_cache` and the cache has this key,
-// else races every candidate that builds on the sample (one untimed run,
+// else races every candidate that builds on the sample (one untimed render,
 // then `rounds` timed runs interleaved across candidates, up to 2 x rounds
-// while the two best are within 10%; the best run of each counts), writes
+// while the two best are within 10%; a timed run renders the sample until
+// 20 ms have passed; the best run of each counts), writes
 // the cache and returns the fastest by steps a second.
 // With one candidate it is chosen without a race.  Throws the first
 // candidate's BackendUnavailable when none builds.

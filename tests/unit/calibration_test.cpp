@@ -92,6 +92,10 @@ TEST_F(Calibration, TheFastestCandidateWinsAndIsCached) {
   EXPECT_NE(first.left_out[0].find("absent: not here"), std::string::npos);
   EXPECT_GT(first.rates[1].msteps_per_s, first.rates[0].msteps_per_s);
   EXPECT_EQ(race.slow_renders, 3);  // warm-up and two timed rounds (8x apart: no more)
+  // 4 ms a render of the sample (4 tiles): a timed run renders it again
+  // until 20 ms have passed, so no run is timed at the scheduler's grain
+  EXPECT_GE(race.fast_renders, 1 + 2 * 3);
+  EXPECT_NEAR(first.rates[1].ms, 4, 2.5);  // a render, not a run
   const auto cache = nlohmann::json::parse(test::read_file(calibration_cache_path()));
   EXPECT_EQ(cache[first.key]["chosen"], "fast");
 
@@ -128,6 +132,13 @@ TEST_F(Calibration, TheKeyHoldsWhatSelectsTheKernels) {
   EXPECT_NE(base, calibration_key(ctx, 0));
   ctx = context(mesh, 64);
   EXPECT_EQ(base, calibration_key(ctx, 0));
+  // the size of the work: a race on a test's small frame (launch costs
+  // decide it) is not taken for a large one (the rate of steps decides)
+  EXPECT_EQ(base, calibration_key(context(mesh, 70), 0));   // the same class
+  EXPECT_NE(base, calibration_key(context(mesh, 128), 0));  // twice the side
+  EXPECT_NE(base, calibration_key(context(mesh, 1024), 0));
+  const TetMesh finer = build_mesh(make_scene("cube:8"));  // 8x the tets
+  EXPECT_NE(base, calibration_key(context(finer, 64), 0));
   // a cache entry for another key is not taken
   Race race;
   choose_path(ctx, 0, race.candidates(), true);
