@@ -82,6 +82,9 @@ int main(int argc, char** argv) {
   render->add_option("--cost", cost, choice_help("per-pixel cost estimate", kCostChoices));
   std::string estimate = "warp";
   render->add_option("--estimate", estimate, choice_help("next frame's cost", kEstimateChoices));
+  render->add_flag("--pipeline", ro.pipeline,
+                   "plan frame k+1 from frame k-1's costs and send it before frame k is merged: "
+                   "MPI leaders never wait for the master");
   render->add_option("--device-weights", device_weights,
                      choice_help("device speeds of the LPT", kDeviceWeightChoices));
   render->add_option(

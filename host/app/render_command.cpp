@@ -289,6 +289,7 @@ PlannerOptions planner_options(const RenderOptions& o) {
   po.measure = o.cost;
   if (!o.warp_estimate) po.warp_points = 0;
   po.virtual_devices = o.virtual_devices;
+  po.lag = o.pipeline ? 2 : 1;
   return po;
 }
 
@@ -498,7 +499,6 @@ nlohmann::json next_series_mesh(const RenderOptions& o, Setup& setup, SeriesSour
 // watchdog, when given, ends the run when a frame's render does not return.
 int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
                SeriesSource* series = nullptr, Watchdog* watchdog = nullptr) {
-  FrameContext& ctx = setup.ctx;
   FramePlanner planner(planner_options(o));
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
@@ -520,29 +520,55 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   // writes it at once).
   FrameWriter writer(o.frames > 1 ? 1 : 0);
 
+  // Frame f's context, view and near-plane cut: with --pipeline frame f+1
+  // is planned while frame f renders, so the two alternate between two of
+  // each; otherwise both are setup's.
+  const bool pipeline = o.pipeline;
+  FrameContext second_ctx;
+  TetMesh second_clipped;
+  if (pipeline) second_ctx = setup.ctx;
+  FrameContext* contexts[2] = {&setup.ctx, pipeline ? &second_ctx : &setup.ctx};
+  TetMesh* clipped[2] = {&setup.clipped, pipeline ? &second_clipped : &setup.clipped};
+  ViewCamera views[2];
+  const FramePlan* plans[2] = {nullptr, nullptr};
+  const auto plan_frame = [&](int f) {
+    FrameContext& c = *contexts[f % 2];
+    c.camera = frame_camera(o, setup, f, &views[f % 2]);
+    c.mesh = frame_mesh(*setup.base, c.camera, *clipped[f % 2]);
+    // The pixels the motion brings into view, for the warp (estimate_warp.h).
+    const auto newly_seen = [mesh = c.mesh](const Camera& last, const Camera& now,
+                                            std::vector<uint8_t>& out) {
+      newly_seen_pixels(*mesh, last, now, out);
+    };
+    const FramePlan& plan =
+        planner.plan(o.width, o.height, executor.devices(), weights, &c.camera, newly_seen);
+    c.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
+    plans[f % 2] = &plan;
+  };
+
   for (int f = 0; f < o.frames; ++f) {
     const auto t_frame = Clock::now();
     nlohmann::json series_stats;
     if (series) series_stats = next_series_mesh(o, setup, *series, f);
     if (series && f > 0 && setup.share_series_meshes) executor.share_mesh(encode_mesh(setup.mesh));
-    ViewCamera view;
-    ctx.camera = frame_camera(o, setup, f, &view);
-    ctx.mesh = frame_mesh(*setup.base, ctx.camera, setup.clipped);
-
-    // The pixels the motion brings into view, for the warp (estimate_warp.h).
-    const auto newly_seen = [mesh = ctx.mesh](const Camera& last, const Camera& now,
-                                              std::vector<uint8_t>& out) {
-      newly_seen_pixels(*mesh, last, now, out);
-    };
-    const FramePlan& plan =
-        planner.plan(o.width, o.height, executor.devices(), weights, &ctx.camera, newly_seen);
-    ctx.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
+    // --pipeline: frame f+1 planned while frame f renders, from frame f-1's
+    // costs, from frame 1 on (frame 1 from frame 0's: the first frame has
+    // no estimate and would leave the second unbalanced too)
+    if (!pipeline || f <= 1) plan_frame(f);
+    FrameContext& ctx = *contexts[f % 2];
+    const FramePlan& plan = *plans[f % 2];
+    PlanAhead ahead;
+    if (pipeline && f >= 1 && f + 1 < o.frames)
+      ahead = [&, f]() -> std::optional<AheadFrame> {
+        plan_frame(f + 1);
+        return AheadFrame{contexts[(f + 1) % 2], f + 1, plans[(f + 1) % 2]};
+      };
 
     buffers.resize(o.width, o.height);
     FrameCounters counters;
     ExchangeTimes exchange;
     if (watchdog) watchdog->arm("frame " + std::to_string(f) + ": the render");
-    executor.render(ctx, f, plan, buffers, counters, exchange);
+    executor.render(ctx, f, plan, buffers, counters, exchange, ahead);
     if (watchdog) watchdog->disarm();
     check_lost_rays(o, f, counters.lost_rays);
 
@@ -552,8 +578,9 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     if (o.device_weights == DeviceWeighting::Measured)
       weights = measured_weights(plan, seen, counters);
     FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);
-    if (o.camera.any()) fs.extra["camera"] = camera_json(view);
+    if (o.camera.any()) fs.extra["camera"] = camera_json(views[f % 2]);
     fs.extra["observe_ms"] = ms_since(t_observe);
+    if (pipeline) fs.extra["plan_ahead_ms"] = exchange.plan_ahead;
     fs.times.total = ms_since(t_frame);
     if (series) fs.extra["series"] = series_stats;
 

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "mesh/series.h"
 #include "util/error.h"
 #include "util/text_reader.h"
 #include "view/camera_file.h"
@@ -271,6 +272,9 @@ void validate(RenderOptions& o) {
   if (o.step_cap < 0) throw InputError("--step-cap: must be >= 0");
   if (!(o.timeout > 0)) throw InputError("--timeout: must be > 0 seconds");
   if (!(o.cutoff >= 0 && o.cutoff < 1)) throw InputError("--cutoff: must lie in [0, 1)");
+  if (o.pipeline && !o.mesh_path.empty() && is_mesh_series(o.mesh_path))
+    throw InputError(
+        "--pipeline: not with a time series (a frame's file is read when the frame starts)");
   if (o.camera.any() && (o.rotate.rx != 0 || o.rotate.ry != 0 || o.rotate.rz != 0))
     throw InputError(
         "--rotate: turns the fitted view; with a camera (--camera, --camera-*) give its position "
@@ -357,6 +361,7 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
                                      ? json(given_weights)
                                      : json(kDeviceWeightChoices.name(device_weights))},
               {"estimate", kEstimateChoices.name(warp_estimate)},
+              {"pipeline", pipeline},
               {"integrator", integrator_label(integrator)},
               {"traversal", kTraversalChoices.name(traversal)},
               {"tolerance", integrator.tolerance},

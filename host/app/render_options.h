@@ -73,6 +73,9 @@ struct RenderOptions {
   DeviceWeighting device_weights = DeviceWeighting::Equal;
   std::vector<double> given_weights;  // --device-weights W1,W2,...: one per device
   bool warp_estimate = true;          // --estimate warp | last
+  // --pipeline: frame k+1 planned (from frame k-1's costs) and sent before
+  // frame k is merged, so that leaders never wait for the master's merge
+  bool pipeline = false;
   IntegratorConfig integrator;
   int traversal = PRAY_TRAVERSAL_WATERTIGHT;
   int virtual_devices = 0;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +15,7 @@
 #include "plan/frame_planner.h"
 #include "render/backend.h"
 #include "util/fault.h"
+#include "util/timer.h"
 
 namespace pray {
 
@@ -28,6 +30,7 @@ struct RankPhases {
 // Master-side times of the phases of section 5.2 that happen here.
 struct ExchangeTimes {
   double distribution = 0;                    // encoding and sending the plans
+  double plan_ahead = 0;                      // --pipeline: planning the next frame meanwhile
   double encode = 0;                          // slowest leader's encoding of its sub-image
   double send = 0;                            // waiting for sub-images after rendering its own
   double merge = 0;                           // decoding them into the final raster
@@ -38,6 +41,16 @@ struct ExchangeTimes {
   std::vector<RankPhases> ranks;              // by rank; empty for a single process
 };
 
+// The next frame, planned while this one renders (--pipeline): its context
+// (camera, mesh, quadtree) and plan, alive until that frame has rendered.
+struct AheadFrame {
+  const FrameContext* ctx = nullptr;
+  int frame = 0;
+  const FramePlan* plan = nullptr;
+};
+// Plans the next frame, or says there is none.
+using PlanAhead = std::function<std::optional<AheadFrame>()>;
+
 class FrameExecutor {
  public:
   virtual ~FrameExecutor() = default;
@@ -46,8 +59,11 @@ class FrameExecutor {
   virtual std::string device_name(int device) const = 0;
   // Renders plan on all devices into out (zeroed, full size).  counters
   // sums every rank; counters.devices lists every device with its rank.
+  // `ahead`, when set, is called once while the frame renders; the plans of
+  // the frame it returns go out at once, so that a leader starts that frame
+  // as soon as it has sent this one (the next render() sends them no more).
   virtual void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
-                      FrameCounters& counters, ExchangeTimes& times) = 0;
+                      FrameCounters& counters, ExchangeTimes& times, const PlanAhead& ahead) = 0;
   // Bytes every other rank takes before the next frame's plan: a time
   // series' next mesh (mesh_codec.h) for ranks that cannot read its files.
   // A single process has no one to send them to.
@@ -62,10 +78,15 @@ class LocalExecutor final : public FrameExecutor {
   int devices() const override { return backend_.device_count(); }
   std::string device_name(int d) const override { return backend_.device_name(d); }
   void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
-              FrameCounters& counters, ExchangeTimes&) override {
+              FrameCounters& counters, ExchangeTimes& times, const PlanAhead& ahead) override {
     inject_rank_fault(0, frame);  // PRAY_FAULT=throw|exit|hang@0[:F] (util/fault.h)
     inject_rank_delay(0, frame);  // PRAY_FAULT=late@0
     backend_.render(ctx, plan.tiles, plan.assignment, out, counters);
+    if (ahead) {  // no one to send it to: planned as a cluster would, for the same estimate
+      const auto t0 = Clock::now();
+      ahead();
+      times.plan_ahead = ms_since(t0);
+    }
   }
 
  private:

@@ -35,22 +35,30 @@ void check(int rc, const char* call) {
   }
 }
 
-// Waits for a message with `tag` (or any) from `source` (or any), polling
-// so that a dead or hung peer turns into an error after timeout_s.
-MPI_Status wait_message(int source, double timeout_s, const char* what, int tag = MPI_ANY_TAG) {
+// Waits for a message with `tag` (or any) from any of `sources` (probed in
+// turn; MPI_ANY_SOURCE for any), polling so that a dead or hung peer turns
+// into an error after timeout_s.
+MPI_Status wait_message_from(const std::vector<int>& sources, double timeout_s, const char* what,
+                             int tag = MPI_ANY_TAG) {
   const auto start = Clock::now();
   int delay_us = 20;
   for (;;) {
-    int flag = 0;
-    MPI_Status st;
-    check(MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
-    if (flag) return st;
+    for (const int source : sources) {
+      int flag = 0;
+      MPI_Status st;
+      check(MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
+      if (flag) return st;
+    }
     if (ms_since(start) > timeout_s * 1e3)
       throw std::runtime_error(std::string("no ") + what + " after " +
                                std::to_string(int(timeout_s)) + " s (a rank hung or died)");
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
     delay_us = std::min(delay_us * 2, 2000);
   }
+}
+
+MPI_Status wait_message(int source, double timeout_s, const char* what, int tag = MPI_ANY_TAG) {
+  return wait_message_from({source}, timeout_s, what, tag);
 }
 
 // Completes the requests, polling, or throws after timeout_s.  Plans must be
@@ -278,7 +286,7 @@ class MasterExecutor final : public FrameExecutor {
   }
 
   void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
-              FrameCounters& counters, ExchangeTimes& times) override {
+              FrameCounters& counters, ExchangeTimes& times, const PlanAhead& ahead) override {
     const int size = session_.size();
     auto t0 = Clock::now();
     if (!mesh_.empty()) {  // the frame's mesh first (a time series' next file)
@@ -286,35 +294,11 @@ class MasterExecutor final : public FrameExecutor {
       mesh_.clear();
       mesh_.shrink_to_fit();
     }
-    // Plans out (Figure 4.9: each leader gets its tiles and its sub-quadtree).
-    std::vector<std::vector<uint8_t>> sent(static_cast<size_t>(size));
-    std::vector<uint64_t> sizes(static_cast<size_t>(size));  // the headers, alive until sent
-    std::vector<MPI_Request> requests;
-    for (int r = 1; r < size; ++r) {
-      RankPlan rp;
-      rp.frame = frame;
-      rp.camera = ctx.camera;
-      std::vector<int> global;  // global tile index of each local tile
-      for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d) {
-        std::vector<int> local;
-        for (const int t : plan.assignment[size_t(d)]) {
-          local.push_back(int(global.size()));
-          global.push_back(t);
-        }
-        rp.device_tiles.push_back(std::move(local));
-      }
-      for (const int t : global) rp.tiles.push_back(plan.tiles[size_t(t)]);
-      if (ctx.quadtree) {
-        rp.quadtree = restrict_quadtree(*ctx.quadtree, global);
-        std::vector<int> to_local(plan.tiles.size(), -1);
-        for (size_t k = 0; k < global.size(); ++k) to_local[size_t(global[k])] = int(k);
-        for (auto& n : rp.quadtree.nodes)
-          if (n.tile >= 0) n.tile = to_local[size_t(n.tile)];
-      }
-      sent[size_t(r)] = encode_plan(rp);
-      isend_bytes(sent[size_t(r)], sizes[size_t(r)], r, kTagPlan, requests);
+    if (sent_ahead_ != frame) {  // not sent with the frame before (--pipeline)
+      Outgoing plans;
+      isend_plans(ctx, frame, plan, plans);
+      complete_all(plans.requests, options_.timeout_s, "the frame plans");
     }
-    complete_all(requests, options_.timeout_s, "the frame plans");
     times.distribution = ms_since(t0);
 
     // The master renders its own devices' tiles straight into the frame, on
@@ -346,6 +330,18 @@ class MasterExecutor final : public FrameExecutor {
       }
     } joiner{own_tiles};
 
+    // --pipeline: the next frame planned and its plans on their way while
+    // the own tiles render; a leader takes them once it has sent this frame.
+    Outgoing next_plans;
+    if (ahead) {
+      const auto t_ahead = Clock::now();
+      if (const std::optional<AheadFrame> next = ahead()) {
+        isend_plans(*next->ctx, next->frame, *next->plan, next_plans);
+        sent_ahead_ = next->frame;
+      }
+      times.plan_ahead = ms_since(t_ahead);
+    }
+
     // Which rank renders each pixel: a sub-image may write its sender's only.
     owner_.assign(size_t(out.image.width) * size_t(out.image.height), -1);
     for (int r = 0; r < size; ++r)
@@ -367,8 +363,14 @@ class MasterExecutor final : public FrameExecutor {
     int merged_while_rendering = 0;
     FrameCounters leaders;  // the leaders' counts, added once the own tiles are done
     times.ranks.assign(size_t(size), RankPhases{});
-    for (int pending = size - 1; pending > 0; --pending) {
-      const MPI_Status st = wait_message(MPI_ANY_SOURCE, options_.timeout_s, "sub-image");
+    // Only from the ranks this frame still waits for: with --pipeline a
+    // leader may send its next frame's result before a slower one sends
+    // this frame's.
+    std::vector<int> waiting;
+    for (int r = 1; r < size; ++r) waiting.push_back(r);
+    while (!waiting.empty()) {
+      const MPI_Status st = wait_message_from(waiting, options_.timeout_s, "sub-image");
+      waiting.erase(std::find(waiting.begin(), waiting.end(), st.MPI_SOURCE));
       std::vector<uint8_t> msg = receive_bytes(st, options_.timeout_s, &chunks);
       if (st.MPI_TAG == kTagError) {
         const int code = msg.empty() ? 1 : msg[0];
@@ -403,6 +405,8 @@ class MasterExecutor final : public FrameExecutor {
       }
     }
     const double all_in_ms = ms_since(t_render);
+    // every leader has sent this frame and waits for the next one's plan
+    complete_all(next_plans.requests, options_.timeout_s, "the next frame's plans");
     own_tiles.join();
     if (render_error) std::rethrow_exception(render_error);
     for (auto& d : counters.devices) d.rank = 0;
@@ -425,6 +429,47 @@ class MasterExecutor final : public FrameExecutor {
 
   void share_mesh(std::vector<uint8_t> bytes) override { mesh_ = std::move(bytes); }
 
+ private:
+  // Plans on their way: the bytes and headers stay alive until the requests complete.
+  struct Outgoing {
+    std::vector<std::vector<uint8_t>> bytes;
+    std::vector<uint64_t> sizes;
+    std::vector<MPI_Request> requests;
+  };
+
+  // Starts sending every leader its part of `plan` (Figure 4.9: its tiles,
+  // which of its devices renders each, its sub-quadtree) and the frame's camera.
+  void isend_plans(const FrameContext& ctx, int frame, const FramePlan& plan, Outgoing& out) {
+    const int size = session_.size();
+    out.bytes.assign(size_t(size), {});
+    out.sizes.assign(size_t(size), 0);
+    for (int r = 1; r < size; ++r) {
+      RankPlan rp;
+      rp.frame = frame;
+      rp.camera = ctx.camera;
+      std::vector<int> global;  // global tile index of each local tile
+      for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d) {
+        std::vector<int> local;
+        for (const int t : plan.assignment[size_t(d)]) {
+          local.push_back(int(global.size()));
+          global.push_back(t);
+        }
+        rp.device_tiles.push_back(std::move(local));
+      }
+      for (const int t : global) rp.tiles.push_back(plan.tiles[size_t(t)]);
+      if (ctx.quadtree) {
+        rp.quadtree = restrict_quadtree(*ctx.quadtree, global);
+        std::vector<int> to_local(plan.tiles.size(), -1);
+        for (size_t k = 0; k < global.size(); ++k) to_local[size_t(global[k])] = int(k);
+        for (auto& n : rp.quadtree.nodes)
+          if (n.tile >= 0) n.tile = to_local[size_t(n.tile)];
+      }
+      out.bytes[size_t(r)] = encode_plan(rp);
+      isend_bytes(out.bytes[size_t(r)], out.sizes[size_t(r)], r, kTagPlan, out.requests);
+    }
+  }
+
+ public:
   void finish() override {
     // A message no frame took (a rank's extra result, sent after the last
     // frame's) is an error, not a job that hangs in MPI_Finalize while its
@@ -449,6 +494,7 @@ class MasterExecutor final : public FrameExecutor {
   std::vector<std::string> names_;
   std::vector<int32_t> owner_;  // the rank of each pixel's tile, this frame
   std::vector<uint8_t> mesh_;   // share_mesh's bytes, sent with the next frame
+  int sent_ahead_ = -1;         // the frame whose plans went out with the frame before
 };
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "plan/estimate_warp.h"
@@ -62,10 +64,17 @@ double coefficient_of_variation(const std::vector<double>& v) {
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
                                     const std::vector<double>& weights, const Camera* camera,
                                     const NewlySeen& newly_seen) {
+  if (planned_ - observed_ >= std::clamp(options_.lag, 1, 2))
+    throw std::logic_error("FramePlanner: frame " + std::to_string(planned_) +
+                           " planned before frame " + std::to_string(observed_) + " was observed");
+  Slot& slot = slots_[planned_ % 2];
+  // the tree of the frame before, which Rule 1 adjusts (still in flight with lag 2)
+  const std::unique_ptr<Decomposition>& previous = slots_[(planned_ + 1) % 2].decomposition;
+  slot.frame = planned_;
   const bool have_estimate =
       !estimate_.empty() && estimate_.width() == width && estimate_.height() == height;
   auto t0 = Clock::now();
-  used_ = have_estimate ? &estimate_ : nullptr;
+  slot.used = nullptr;
   if (have_estimate && options_.warps(devices) && camera && have_camera_ &&
       camera->width == width && camera->height == height) {
     const RayPaths rays{
@@ -76,38 +85,46 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
                newly_seen && newly_seen_.size() == size_t(width) * size_t(height)
                    ? newly_seen_.data()
                    : nullptr);
-    warped_.refill(width, height, [&](size_t i) { return scratch_[i]; });
-    used_ = &warped_;
+    slot.estimate.refill(width, height, [&](size_t i) { return scratch_[i]; });
+    slot.used = &slot.estimate;
+  } else if (have_estimate && options_.lag >= 2) {
+    // a copy: the next observation replaces estimate_ before this frame's
+    // measures the estimate's error
+    slot.estimate = estimate_;
+    slot.used = &slot.estimate;
+  } else if (have_estimate) {
+    slot.used = &estimate_;
   }
-  const CostModel model{used_, kBasePixelCost};
+  const CostModel model{slot.used, kBasePixelCost};
   FramePlan p;
+  std::unique_ptr<Decomposition>& decomposition = slot.decomposition;
   if (options_.adaptive) {
-    const bool same_screen = decomposition_ && decomposition_->tree.node_count() > 0 &&
-                             decomposition_->tree.node(0).rect.x1 == width &&
-                             decomposition_->tree.node(0).rect.y1 == height;
+    const bool same_screen = previous && previous->tree.node_count() > 0 &&
+                             previous->tree.node(0).rect.x1 == width &&
+                             previous->tree.node(0).rect.y1 == height;
     const int balanced_devices = std::max(devices, options_.virtual_devices);
     if (have_estimate && same_screen) {
-      decomposition_ = std::make_unique<Decomposition>(adapt(
-          decomposition_->tree, model, options_.p, initial_leaves_,
+      decomposition = std::make_unique<Decomposition>(adapt(
+          previous->tree, model, options_.p, initial_leaves_,
           balance_test(balanced_devices, options_.balance_target, options_.fewest_tiles_per_device),
           balanced_devices > 1
               ? int(std::min<int64_t>(INT_MAX,
                                       int64_t(options_.most_tiles_per_device) * balanced_devices))
               : INT_MAX));
-      p.critical_w = decomposition_->critical_w;
+      p.critical_w = decomposition->critical_w;
     } else {  // first frame: full tree, all costs 1, a few tiles per device
-      decomposition_ = std::make_unique<Decomposition>(first_decomposition(
+      decomposition = std::make_unique<Decomposition>(first_decomposition(
           width, height, balanced_devices, 1, options_.min_side, kFirstTilesPerDevice));
-      initial_leaves_ = int(decomposition_->tiles.size());
+      initial_leaves_ = int(decomposition->tiles.size());
     }
-    p.tiles = decomposition_->tiles;
-    p.costs = decomposition_->costs;
-    p.decomposition = decomposition_.get();
+    p.tiles = decomposition->tiles;
+    p.costs = decomposition->costs;
+    p.decomposition = decomposition.get();
     std::vector<int> all(p.tiles.size());
     std::iota(all.begin(), all.end(), 0);
-    p.quadtree = sub_quadtree(*decomposition_, all);
-    p.quadtree_height = decomposition_->tree.height();
-    p.rounds = decomposition_->rounds;
+    p.quadtree = sub_quadtree(*decomposition, all);
+    p.quadtree_height = decomposition->tree.height();
+    p.rounds = decomposition->rounds;
   } else {
     p.tiles = regular_tiles(width, height, options_.regular_n);
     p.costs = tile_costs(p.tiles, model);
@@ -116,14 +133,20 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
 
   t0 = Clock::now();
   p.assignment = options_.assignment == Assignment::Random
-                     ? assign_random(p.tiles.size(), devices, options_.seed + uint64_t(frames_))
+                     ? assign_random(p.tiles.size(), devices, options_.seed + uint64_t(slot.frame))
                      : assign_makespan(p.costs, devices, weights);
   p.distribution_ms = ms_since(t0);
-  plan_ = std::move(p);
-  return plan_;
+  slot.plan = std::move(p);
+  ++planned_;
+  return slot.plan;
 }
 
 FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels_per_unit) {
+  if (observed_ >= planned_)
+    throw std::logic_error("FramePlanner: frame " + std::to_string(observed_) +
+                           " observed before it was planned");
+  const Slot& slot = slots_[observed_ % 2];
+  const FramePlan& plan = slot.plan;
   const int w = frame.width, h = frame.height;
   CostMap& actual = spare_;  // last frame's storage, refilled
   if (options_.measure == CostMeasure::Steps)
@@ -131,30 +154,29 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
   else
     actual.refill(w, h, [&](size_t i) { return double(frame.path[i]) * pixels_per_unit; });
   FrameObservation o;
-  if (used_) {
-    const double err = estimate_error(*used_, actual);
+  if (slot.used) {
+    const double err = estimate_error(*slot.used, actual);
     if (err >= 0) o.estimate_error = err;
   }
 
   const CostModel measured{&actual, kBasePixelCost};
-  o.measured_costs = tile_costs(plan_.tiles, measured);
+  o.measured_costs = tile_costs(plan.tiles, measured);
   const double cv_regular = coefficient_of_variation(tile_costs(regular_tiles(w, h, 32), measured));
   if (cv_regular > 0)
     o.tile_cost_stddev_vs_regular32 = coefficient_of_variation(o.measured_costs) / cv_regular;
 
   if (options_.virtual_devices > 0) {
     // The same policy on P simulated devices, judged by the measured costs.
-    const auto virtual_assignment =
-        options_.assignment == Assignment::Random
-            ? assign_random(plan_.tiles.size(), options_.virtual_devices,
-                            options_.seed + uint64_t(frames_))
-            : assign_makespan(plan_.costs, options_.virtual_devices);
+    const auto virtual_assignment = options_.assignment == Assignment::Random
+                                        ? assign_random(plan.tiles.size(), options_.virtual_devices,
+                                                        options_.seed + uint64_t(slot.frame))
+                                        : assign_makespan(plan.costs, options_.virtual_devices);
     o.virtual_loads = device_loads(virtual_assignment, o.measured_costs);
     o.virtual_load_imbalance = load_imbalance(o.virtual_loads);
     for (const auto& list : virtual_assignment) {
       int64_t busy = 0;
       for (const int t : list) {
-        const Tile& r = plan_.tiles[size_t(t)];
+        const Tile& r = plan.tiles[size_t(t)];
         for (int y = r.y0; y < r.y1; ++y)
           for (int x = r.x0; x < r.x1; ++x)
             busy += (frame.status[size_t(y) * size_t(w) + size_t(x)] & PRAY_RAY_ENTERED) != 0;
@@ -184,7 +206,7 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
       path_before_last_.clear();
     }
   }
-  ++frames_;
+  ++observed_;
   return o;
 }
 

@@ -53,6 +53,11 @@ struct PlannerOptions {
   // (docs/benchmarks/NOTES.md).
   int warp_from_devices = 4;
   int virtual_devices = 0;  // > 0: also report the imbalance of P devices
+  // Frames from the costs an estimate is made of to the frame it plans: 1,
+  // the last frame's; 2 when the next frame is planned before this one is
+  // observed (--pipeline: the leaders start frame k+1 while the master
+  // still merges frame k), the costs of the frame before, warped two frames.
+  int lag = 1;
 
   // Whether frames with `devices` devices are planned with the warp (the
   // frame loop then measures the entry depths it needs).
@@ -117,28 +122,38 @@ class FramePlanner {
   const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,
                         const Camera* camera = nullptr, const NewlySeen& newly_seen = {});
 
+  // The plan stays valid until the frame after next is planned: with
+  // options().lag 2, frames are planned one ahead of their observation (at
+  // most two planned and not observed; a third plan throws logic_error).
+
   // After rendering: the frame's per-pixel costs become the next estimate.
   // `pixels_per_unit` converts path lengths to pixel units (--cost path).
+  // Frames are observed in the order they were planned.
   FrameObservation observe(const MeasuredFrame& frame, double pixels_per_unit);
 
   const PlannerOptions& options() const { return options_; }
 
  private:
+  // A plan and what it was made of, until its frame is observed.
+  struct Slot {
+    FramePlan plan;
+    std::unique_ptr<Decomposition> decomposition;
+    CostMap estimate;               // the estimate warped to its camera (or copied, lag 2)
+    const CostMap* used = nullptr;  // the estimate it was planned with
+    int frame = 0;                  // the frame it plans (the random assignment's seed)
+  };
+  Slot slots_[2];  // frame f's in slots_[f % 2]
+  int planned_ = 0, observed_ = 0;
   PlannerOptions options_;
-  FramePlan plan_;
-  std::unique_ptr<Decomposition> decomposition_;
-  CostMap estimate_;               // raw per-pixel cost of the previous frame
-  CostMap spare_;                  // the one before: storage for the next observation
-  CostMap warped_;                 // estimate_ warped to this frame's camera
-  const CostMap* used_ = nullptr;  // the estimate this frame was planned with
-  // what the warp needs of the previous frame
+  CostMap estimate_;  // raw per-pixel cost of the last frame observed
+  CostMap spare_;     // the one before: storage for the next observation
+  // what the warp needs of the last frame observed
   std::vector<float> depth_, path_, last_depth_, path_before_last_;
   std::vector<uint8_t> newly_seen_;  // plan()'s, kept between frames
   std::vector<uint8_t> status_;      // the last frame's ray status (the warp's stopped rays)
   Camera camera_;
   bool have_camera_ = false;
   std::vector<double> scratch_;
-  int frames_ = 0;
   int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
 };
 

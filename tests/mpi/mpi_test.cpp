@@ -356,6 +356,56 @@ TEST(Mpi, TheWarpedEstimateIsThatOfOneProcess) {
   }
 }
 
+// --pipeline: frame k+1's plans go out while frame k renders (from frame 1
+// on).  With rank 2 slowed in frame 1 (late@2:1), rank 1 waits for the
+// master to merge frame 1 before it gets frame 2's plan; pipelined, it has
+// that plan as soon as it has sent frame 1 and renders frame 2 while rank 2
+// still sleeps.  The
+// images are the same, and the estimate (frame k-1's costs, warped two
+// frames) and tiles are those of one process with --pipeline.
+TEST(Mpi, PipelinedLeadersStartTheNextFrameWithoutWaiting) {
+  const std::string dir = test::temp_dir("mpi-pipeline");
+  const std::string common =
+      " render --scene shell:12 --size 96 --backend cpu --devices 1 --frames 3 --stride 4 --quiet";
+  ASSERT_EQ(sh(pray_bin() + common + " --out " + dir + "/ref_%d.exr").exit_code, 0);
+  for (const bool pipeline : {false, true}) {
+    const std::string name = pipeline ? "pipelined" : "serial";
+    const ShellRun r = sh("PRAY_FAULT=late@2:1 " + mpirun(3) + pray_bin() + common +
+                          (pipeline ? " --pipeline" : "") + " --out " + dir + "/" + name +
+                          "_%d.exr --stats " + dir + "/" + name + ".json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (int f = 0; f < 3; ++f)
+      expect_same_images(dir + "/ref_" + std::to_string(f) + ".exr",
+                         dir + "/" + name + "_" + std::to_string(f) + ".exr", name);
+    const auto frames =
+        nlohmann::json::parse(test::read_file(dir + "/" + name + ".json"))["frames"];
+    ASSERT_EQ(frames.size(), 3u);
+    EXPECT_GE(frames[1]["ranks"][2]["render_ms"].get<double>(), 380.0) << name;  // it slept
+    const double waited = frames[2]["ranks"][1]["wait_ms"];  // for frame 2's plan
+    if (pipeline) {
+      EXPECT_LT(waited, 150.0);
+    } else {
+      EXPECT_GE(waited, 250.0);
+    }
+  }
+
+  const std::string orbit =
+      " render --scene post:10 --size 64 --backend cpu --frames 5 --stride 4 --quiet --pipeline";
+  ASSERT_EQ(sh(pray_bin() + orbit + " --devices 4 --stats " + dir + "/one.json").exit_code, 0);
+  const ShellRun two =
+      sh(mpirun(2) + pray_bin() + orbit + " --devices 2 --stats " + dir + "/two.json");
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  const auto one_frames = nlohmann::json::parse(test::read_file(dir + "/one.json"))["frames"];
+  const auto two_frames = nlohmann::json::parse(test::read_file(dir + "/two.json"))["frames"];
+  for (size_t f = 1; f < 5; ++f) {
+    ASSERT_TRUE(one_frames[f]["estimate_error"].is_number()) << f;
+    EXPECT_DOUBLE_EQ(two_frames[f]["estimate_error"].get<double>(),
+                     one_frames[f]["estimate_error"].get<double>())
+        << "frame " << f;
+    EXPECT_EQ(two_frames[f]["tiles"], one_frames[f]["tiles"]) << "frame " << f;
+  }
+}
+
 // A .pvtu readable everywhere: each rank reads its share of the piece files
 // and assembles the mesh from all the shares: the image is the one process
 // reads, with fewer ranks than pieces, as many, and more (a rank with none).

@@ -65,28 +65,40 @@ struct PlannedFrame {
 // devices (and `virtual_devices`), rendered by the cpu backend, observed.
 // The fitted parallel view, or a perspective vtkCamera as ParaView resets
 // it (view angle 30) orbiting its focal point.
+// With `lag` 2 (--pipeline) frame f+1 is planned before frame f is
+// observed, from frame f-1's costs, from frame 1 on (as render_command.cpp).
 std::vector<PlannedFrame> orbit(const std::string& scene, int size, double stride, int frames,
                                 int devices, int virtual_devices, int warp_points,
-                                bool perspective = false, bool spans = true) {
+                                bool perspective = false, bool spans = true, int lag = 1) {
   const TetMesh mesh = build_mesh(make_scene(scene));
   auto cpu = make_cpu_backend(devices);
   PlannerOptions po;
   po.virtual_devices = virtual_devices;
   po.warp_points = warp_points;
+  po.lag = lag;
   FramePlanner planner(po);
   FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
   ctx.projection = ProjectionScheme::Quadtree;
   std::vector<PlannedFrame> out;
   std::vector<float> depth, last_depth;
+  const auto camera = [&](int f) {
+    return perspective ? view_camera(pray::orbit(resolve_camera(CameraRequest{}, mesh, size, size),
+                                                 30 + f * stride),
+                                     size, size)
+                       : fit_camera(mesh, {20, 30 + f * stride, 0}, size, size);
+  };
+  std::vector<Camera> cameras;
+  std::vector<const FramePlan*> plans;
+  const auto plan_frame = [&](int f) {
+    cameras.push_back(camera(f));
+    plans.push_back(&planner.plan(size, size, devices, {}, &cameras.back()));
+  };
+  cameras.reserve(size_t(frames) + 1);
   for (int f = 0; f < frames; ++f) {
-    if (perspective) {
-      ctx.camera = view_camera(
-          pray::orbit(resolve_camera(CameraRequest{}, mesh, size, size), 30 + f * stride), size,
-          size);
-    } else {
-      ctx.camera = fit_camera(mesh, {20, 30 + f * stride, 0}, size, size);
-    }
-    const FramePlan& plan = planner.plan(size, size, devices, {}, &ctx.camera);
+    if (lag < 2 || f <= 1) plan_frame(f);
+    if (lag >= 2 && f >= 1 && f + 1 < frames) plan_frame(f + 1);  // while frame f renders
+    ctx.camera = cameras[size_t(f)];
+    const FramePlan& plan = *plans[size_t(f)];
     ctx.quadtree = &plan.quadtree;
     FrameResult r;
     r.buffers.resize(size, size);
@@ -176,6 +188,43 @@ TEST(Planner, TheWarpedEstimateFollowsTheMotion) {
         EXPECT_LT(warped[1].estimate_error, stride < 3 ? 0.05 : 0.10) << stride;
       }
     }
+}
+
+// --pipeline's estimate (PlannerOptions::lag 2): frame f+1 planned before
+// frame f is observed, from frame f-1's costs warped two frames (frame 1
+// from frame 0's, as without it).  It follows
+// the motion too: better than those costs where they were, and within the
+// one-frame warp's bound for the motion of two frames (2 x 2 degrees:
+// 10%, the 6-degree target); at most two frames in flight.
+TEST(Planner, APipelinedEstimateIsWarpedTwoFrames) {
+  for (const bool perspective : {false, true})
+    for (const char* scene : {"cube:32", "post:32"}) {
+      SCOPED_TRACE(std::string(scene) + (perspective ? " perspective" : " parallel"));
+      const auto warped = orbit(scene, 192, 2, 4, 4, 0, 4, perspective, true, 2);
+      const auto kept = orbit(scene, 192, 2, 4, 4, 0, 0, perspective, true, 2);
+      const auto serial = orbit(scene, 192, 2, 2, 4, 0, 4, perspective);
+      EXPECT_EQ(warped[1].estimate_error, serial[1].estimate_error);  // from frame 0, as serial
+      for (size_t f = 2; f < warped.size(); ++f) {
+        EXPECT_LT(warped[f].estimate_error, 0.9 * kept[f].estimate_error) << f;
+        EXPECT_LT(warped[f].estimate_error, 0.10) << f;
+      }
+    }
+  PlannerOptions po;
+  FramePlanner one_ahead(po);  // lag 1: a frame is observed before the next is planned
+  one_ahead.plan(64, 64, 2, {});
+  EXPECT_THROW(one_ahead.plan(64, 64, 2, {}), std::logic_error);
+  po.lag = 2;
+  FramePlanner two_ahead(po);
+  two_ahead.plan(64, 64, 2, {});
+  two_ahead.plan(64, 64, 2, {});
+  EXPECT_THROW(two_ahead.plan(64, 64, 2, {}), std::logic_error);
+  std::vector<uint32_t> steps(64 * 64, 1);
+  std::vector<float> path(64 * 64, 1.0f);
+  std::vector<uint8_t> status(64 * 64, 0);
+  const MeasuredFrame seen{64, 64, steps.data(), path.data(), status.data()};
+  two_ahead.observe(seen, 1);
+  two_ahead.observe(seen, 1);
+  EXPECT_THROW(two_ahead.observe(seen, 1), std::logic_error);  // a frame never planned
 }
 
 // The shell's rays through its hole are two spans: warped with both, its

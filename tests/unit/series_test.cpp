@@ -127,6 +127,11 @@ TEST(Series, RenderAFramePerFileWithOneRange) {
   const auto wrong = test::run_pray("render --mesh " + dir + "/run.pvd --frames 5" + common);
   EXPECT_EQ(wrong.exit_code, 2) << wrong.err;
   EXPECT_NE(wrong.err.find("has 3 files, one frame each"), std::string::npos) << wrong.err;
+  // --pipeline plans a frame before the one before it has rendered: not
+  // with a series, whose frames' meshes are read as they start
+  const auto piped = test::run_pray("render --mesh " + dir + "/run.pvd --pipeline" + common);
+  EXPECT_EQ(piped.exit_code, 2) << piped.err;
+  EXPECT_NE(piped.err.find("--pipeline: not with a time series"), std::string::npos) << piped.err;
 }
 
 }  // namespace
