@@ -12,8 +12,12 @@
    (nodes of --per-node), with the merging after the master's own tiles
    (before the overlap: every sub-image decoded after the slowest device, and
    the image written before the next plan) against the overlap (only the last
-   sub-image's merge after it; the write on its own thread).  The merge and
-   write rates are this machine's, measured in part 1.
+   sub-image's merge after it; the write on its own thread) and against
+   --pipeline (frame k+1 planned from frame k-1's costs and sent while frame
+   k renders: a frame takes as long as the busiest resource's share of it,
+   the slowest device, the master's planning and merging, or its link; the
+   devices' loads those of a --pipeline plan).  The merge and write rates are
+   this machine's, measured in part 1.
 -> overlap.md, overlap.png
 """
 import argparse
@@ -64,17 +68,19 @@ def main():
     common = ["--scene", args.scene, "--size", str(args.size), "--backend", "cpu", "--frames",
               str(args.frames), "--stride", "2"]
     layouts = {"1 process x 2 devices": (0, ["--devices", "2"]),
-               "2 ranks x 1 device": (2, ["--devices", "1"])}
+               "2 ranks x 1 device": (2, ["--devices", "1"]),
+               "2 ranks x 1 device, --pipeline": (2, ["--devices", "1", "--pipeline"])}
     times = {k: [] for k in layouts}
     two_rank_frames = []
     for _ in range(args.repeats):  # interleaved: the machine's noise hits both alike
         for name, (np_, extra) in layouts.items():
             frames = run(args.pray, common + extra, np_)
             times[name] += [f["times_ms"]["total"] for f in frames]
-            if np_:
+            if name == "2 ranks x 1 device":
                 two_rank_frames += frames
     med = {k: statistics.median(v) for k, v in times.items()}
     ratio = med["2 ranks x 1 device"] / med["1 process x 2 devices"]
+    ratio_pipelined = med["2 ranks x 1 device, --pipeline"] / med["1 process x 2 devices"]
     split = {r: {k: statistics.median(f["ranks"][r][k] for f in two_rank_frames)
                  for k in ("wait_ms", "render_ms", "encode_ms", "send_ms")} for r in (0, 1)}
     merged_during = statistics.mean(f["merged_while_rendering"] for f in two_rank_frames)
@@ -92,7 +98,8 @@ def main():
           "| layout | ms/frame (median) | frames |", "|---|---|---|"]
     for k in layouts:
         md.append(f"| {k} | {med[k]:.1f} | {len(times[k])} |")
-    md += ["", f"2 ranks / 1 process: **{ratio:.3f}** (target: within 1.10).", "",
+    md += ["", f"2 ranks / 1 process: **{ratio:.3f}** (target: within 1.10); with --pipeline "
+           f"**{ratio_pipelined:.3f}**.", "",
            "Per-rank split of the 2-rank runs (Table 5.12; medians, ms):", "",
            "| rank | wait | render | encode | send |", "|---|---|---|---|---|"]
     for r in (0, 1):
@@ -120,21 +127,35 @@ def main():
             t_merge = bytes_total * merge_ms_per_byte
             serial.append(t + write_ms)
             overlap.append(t - t_merge + (t_merge / (ranks - 1) if ranks > 1 else 0.0))
-        rows.append((P, ranks, statistics.median(serial), statistics.median(overlap)))
+        # --pipeline: its own plans (frame k-1's costs), each resource busy
+        # with its share of a frame, the frames back to back
+        piped = []
+        for f in render(args.pray, common + ["--virtual-devices", str(P), "--pipeline"])["frames"][2:]:
+            t, bytes_total = model_frame(f, P, args.per_node, latency, bandwidth, ms_per_cost, merge_ms_per_byte)
+            t_render = max(f["virtual_device_loads"]) * ms_per_cost
+            t_master = (f["times_ms"]["decomposition"] + f["times_ms"]["distribution"]
+                        + bytes_total * merge_ms_per_byte)
+            t_link = ((ranks - 1) * latency + bytes_total / bandwidth) * 1e3 if ranks > 1 else 0.0
+            piped.append(max(t_render, t_master, t_link))
+        rows.append((P, ranks, statistics.median(serial), statistics.median(overlap), statistics.median(piped)))
     md += ["## Modelled: the gain of the overlap at cluster scale", "",
            f"tools/scaling.py's frame model (docs/cluster.md), nodes of {args.per_node} devices, "
            f"{args.latency_us} us, {args.bandwidth_gbps} Gb/s; {args.size}^2.  Serial: every sub-image merged "
            "after the slowest device and the image written before the next plan; overlap: only the last "
-           "sub-image's merge after it, the write on its own thread.", "",
-           "| devices | ranks | serial ms/frame | overlap ms/frame | gain |", "|---|---|---|---|---|"]
-    for P, ranks, a, b in rows:
-        md.append(f"| {P} | {ranks} | {a:.2f} | {b:.2f} | {a / b:.2f}x |")
+           "sub-image's merge after it, the write on its own thread; --pipeline: the next frame's plans sent "
+           "while a frame renders, so a frame costs its busiest resource's share (the slowest device on a "
+           "plan from costs two frames old, the master's planning and merging, or its link).", "",
+           "| devices | ranks | serial ms/frame | overlap ms/frame | gain | --pipeline ms/frame | gain over overlap |",
+           "|---|---|---|---|---|---|---|"]
+    for P, ranks, a, b, c in rows:
+        md.append(f"| {P} | {ranks} | {a:.2f} | {b:.2f} | {a / b:.2f}x | {c:.2f} | {b / c:.2f}x |")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     ax.plot([r[0] for r in rows], [r[2] for r in rows], "o-", label="serial merge + write")
     ax.plot([r[0] for r in rows], [r[3] for r in rows], "o-", label="overlap")
+    ax.plot([r[0] for r in rows], [r[4] for r in rows], "o-", label="--pipeline")
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xlabel("devices (model)")
