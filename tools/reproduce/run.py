@@ -26,7 +26,9 @@ Experiments (dissertation analogue -> what is run):
   T5.3   total application time           load + 20 frames, each size
   F5.6   timing breakdown                 times_ms phases, each dataset, largest size
   F5.7   variation of p                   --p 1.5 .. 4.0
-  F5.8-10 load-estimation accuracy         estimate_error per frame, --stride 2, 10, 40
+  F5.8-10 load-estimation accuracy         estimate_error per frame, --stride 2, 10, 40: the last
+                                          frame's costs (2 devices) and the warped estimate
+                                          (--virtual-devices 64: the warp runs from 4 devices)
   T5.4   tile cost std-dev vs regular 32  tile_cost_stddev_vs_regular32
   T5.5   decomposition + distribution %   (decomposition + distribution) / total
   T5.6-9 rotation, face projection time   times_ms.rotation, .projection per size
@@ -55,6 +57,8 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+from bench import cpu_family, cpu_name, git_commit  # noqa: E402
 PHASES = ["decomposition", "distribution", "rotation", "projection", "render", "encode", "send",
           "merge", "total"]
 
@@ -93,6 +97,9 @@ def experiments(a):
             runs.append(("p%s" % p, ds, big, ["--p", p], []))
         for s in (10, 40):
             runs.append(("stride%d" % s, ds, big, ["--stride", str(s)], []))
+            # the warped estimate, which pray plans with from 4 devices on
+            runs.append(("stride%d_v64" % s, ds, big, ["--stride", str(s), "--virtual-devices",
+                                                        "64"], []))
         for P in a.virtual.split(","):
             runs.append(("virtual%s" % P, ds, big, ["--virtual-devices", P], []))
         if a.ranks:
@@ -128,6 +135,8 @@ def run_all(a, out):
         t0 = time.time()
         r = subprocess.run(cmd, capture_output=True, text=True, env=env)
         index[tag]["seconds"] = index[tag].get("seconds", 0) + time.time() - t0
+        index[tag]["commit"] = git_commit()
+        index[tag]["date"] = time.strftime("%Y-%m-%d %H:%M")
         if r.returncode != 0:
             msg = (r.stderr or r.stdout).strip().splitlines()
             index[tag]["error"] = msg[-1] if msg else "exit %d" % r.returncode
@@ -190,10 +199,17 @@ def tables(index, a, out, docs):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    commits = sorted({e.get("commit") or "unrecorded" for e in index.values()})
+    runs_at = sorted({e.get("date") for e in index.values() if e.get("date")})
+    family = cpu_family()
     L = ["# Reproduction of the dissertation's evaluation (Tables 5.2-5.15, Figures 5.6-5.21)",
          "", "Made by `tools/reproduce/run.py` from `out/reproduce/runs/*.json`; n/a = the "
          "statistic is missing or null in pray's stats.json (a run that failed or does not "
-         "produce it).", ""]
+         "produce it).", "",
+         "CPU: %s%s, %d cores; pray at %s; runs %s." % (
+             cpu_name(), " (%s)" % family if family else "", os.cpu_count() or 0,
+             ", ".join(commits), " to ".join([runs_at[0], runs_at[-1]]) if runs_at else "undated"),
+         ""]
     ok = {t: e for t, e in index.items() if e.get("stats")}
     base = {t: e for t, e in ok.items() if e["experiment"] == "base"}
     datasets = list(dict.fromkeys(e["dataset"] for e in index.values()))
@@ -283,12 +299,17 @@ def tables(index, a, out, docs):
             for p in a.p_values.split(","))))
 
     L += ["", "## Figures 5.8-5.10 — load-estimation accuracy (estimate_error, mean over "
-          "frames)", "", "| dataset | stride 2 | stride 10 | stride 40 |", "|---|---|---|---|"]
+          "frames)", "", "The estimate each run planned with: the last frame's per-pixel costs "
+          "where they were (the dissertation's; pray's on 2 devices, the base runs) and those "
+          "costs warped to the new camera (pray's from 4 devices on: --virtual-devices 64).", "",
+          "| dataset | estimate | stride 2 | stride 10 | stride 40 |", "|---|---|---|---|---|"]
     fig, ax = plt.subplots(figsize=(7, 4))
     drew = False
-    for ds in datasets:
+    for ds, label, runs in [(ds, label, runs) for ds in datasets for label, runs in
+                            (("last frame's", ("base", "stride10", "stride40")),
+                             ("warped", ("virtual64", "stride10_v64", "stride40_v64")))]:
         cells = []
-        for exp in ("base", "stride10", "stride40"):
+        for exp in runs:
             e = pick(ds, exp, big)
             v = frame_field(e["stats"], "estimate_error") if e else None
             cells.append(fmt(v))
@@ -298,15 +319,15 @@ def tables(index, a, out, docs):
                     ax.plot([y if isinstance(y, (int, float)) else float("nan") for y in ys],
                             label="%s %s" % (ds, exp))
                     drew = True
-        L.append("| %s | %s |" % (ds, " | ".join(cells)))
+        L.append("| %s | %s | %s |" % (ds, label, " | ".join(cells)))
     if drew:
         ax.set_xlabel("frame")
         ax.set_ylabel("estimate_error")
         ax.legend(fontsize=7)
         p = os.path.join(docs, "reproduce_estimate_error.png")
         fig.savefig(p, dpi=100)
-        charts.append((p, "runs base/stride10/stride40 of the commands in out/reproduce/"
-                          "index.json"))
+        charts.append((p, "runs base/stride10/stride40 and virtual64/stride10_v64/stride40_v64 "
+                          "of the commands in out/reproduce/index.json"))
     plt.close(fig)
 
     L += ["", "## Table 5.4 — tile cost std-dev vs regular 32x32; Tables 5.12-5.14", "",
