@@ -332,11 +332,11 @@ class MasterExecutor final : public FrameExecutor {
 
     // --pipeline: the next frame planned and its plans on their way while
     // the own tiles render; a leader takes them once it has sent this frame.
-    Outgoing next_plans;
+    ahead_.requests.clear();
     if (ahead) {
       const auto t_ahead = Clock::now();
       if (const std::optional<AheadFrame> next = ahead()) {
-        isend_plans(*next->ctx, next->frame, *next->plan, next_plans);
+        isend_plans(*next->ctx, next->frame, *next->plan, ahead_);
         sent_ahead_ = next->frame;
       }
       times.plan_ahead = ms_since(t_ahead);
@@ -406,7 +406,7 @@ class MasterExecutor final : public FrameExecutor {
     }
     const double all_in_ms = ms_since(t_render);
     // every leader has sent this frame and waits for the next one's plan
-    complete_all(next_plans.requests, options_.timeout_s, "the next frame's plans");
+    complete_all(ahead_.requests, options_.timeout_s, "the next frame's plans");
     own_tiles.join();
     if (render_error) std::rethrow_exception(render_error);
     for (auto& d : counters.devices) d.rank = 0;
@@ -428,6 +428,22 @@ class MasterExecutor final : public FrameExecutor {
   }
 
   void share_mesh(std::vector<uint8_t> bytes) override { mesh_ = std::move(bytes); }
+
+  void finish() override {
+    // A message no frame took (a rank's extra result, sent after the last
+    // frame's) is an error, not a job that hangs in MPI_Finalize while its
+    // sender waits for a receive that never comes.
+    int flag = 0;
+    MPI_Status st;
+    check(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
+    if (flag)
+      throw std::runtime_error("rank " + std::to_string(st.MPI_SOURCE) +
+                               " sent a message after the last frame");
+    RankPlan done;
+    done.done = true;
+    const auto bytes = encode_plan(done);
+    for (int r = 1; r < session_.size(); ++r) send_bytes(bytes, r, kTagPlan);
+  }
 
  private:
   // Plans on their way: the bytes and headers stay alive until the requests complete.
@@ -469,24 +485,6 @@ class MasterExecutor final : public FrameExecutor {
     }
   }
 
- public:
-  void finish() override {
-    // A message no frame took (a rank's extra result, sent after the last
-    // frame's) is an error, not a job that hangs in MPI_Finalize while its
-    // sender waits for a receive that never comes.
-    int flag = 0;
-    MPI_Status st;
-    check(MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), "MPI_Iprobe");
-    if (flag)
-      throw std::runtime_error("rank " + std::to_string(st.MPI_SOURCE) +
-                               " sent a message after the last frame");
-    RankPlan done;
-    done.done = true;
-    const auto bytes = encode_plan(done);
-    for (int r = 1; r < session_.size(); ++r) send_bytes(bytes, r, kTagPlan);
-  }
-
- private:
   Session& session_;
   Backend& local_;
   ClusterOptions options_;
@@ -495,6 +493,7 @@ class MasterExecutor final : public FrameExecutor {
   std::vector<int32_t> owner_;  // the rank of each pixel's tile, this frame
   std::vector<uint8_t> mesh_;   // share_mesh's bytes, sent with the next frame
   int sent_ahead_ = -1;         // the frame whose plans went out with the frame before
+  Outgoing ahead_;              // its plans: alive until delivered, whatever a frame throws
 };
 
 }  // namespace
