@@ -1,6 +1,5 @@
 #include "render/calibration.h"
 
-#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,10 +11,10 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "tiling/regular.h"
 #include "util/log.h"
+#include "util/parallel.h"
 #include "util/timer.h"
 
 extern const char* pray_kernel_source(const char* name);
@@ -36,14 +35,6 @@ std::string cpu_model() {
       }
     }
   return "unknown CPU";
-}
-
-// CPUs this process may run on (its affinity), not the machine's.
-int usable_cpus() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0) return CPU_COUNT(&set);
-  return int(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 // This build: its version, the kernels' sources and this file's compile

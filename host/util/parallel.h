@@ -9,12 +9,25 @@
 // the calling thread instead, so the result is the same, only later.
 #pragma once
 
+#include <sched.h>
+
+#include <algorithm>
 #include <cstddef>
 #include <exception>
 #include <thread>
 #include <vector>
 
 namespace pray {
+
+// CPUs this process may run on: its affinity (mpirun binds each rank to a
+// core or a socket, taskset and cgroup cpusets narrow it), not the
+// machine's.  A worker a CPU more would only share a core.
+inline int usable_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return int(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 // Runs work(i) for every i in [0, n): i = 0 on the calling thread, the others
 // on threads of their own (or on the calling thread when one cannot be

@@ -124,6 +124,19 @@ TEST(Cli, RenderWritesImagesStatsAndFrames) {
   EXPECT_FALSE(j["frames"][1]["estimate_error"].is_null());
 }
 
+// The cpu backend's default is a device a CPU this process may run on, not
+// a CPU of the machine: an MPI rank bound to one core (Open MPI's default
+// for 2 ranks) or a taskset gets one worker, not two sharing its core.
+TEST(Cli, TheCpuBackendTakesTheCpusItMayRunOn) {
+  const std::string dir = test::temp_dir("cli-affinity");
+  const auto r = test::run_pray(
+      "render --scene cube:4 --backend cpu --size 32 --quiet --stats " + dir + "/s.json",
+      "taskset -c 0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(test::read_file(dir + "/s.json"));
+  EXPECT_EQ(j["config"]["backend_devices"].size(), 1u);
+}
+
 TEST(Cli, AJobThatCannotFitInMemoryIsRefusedBeforeAnyWork) {
   const std::string dir = test::temp_dir("cli-mem");
   const auto r =

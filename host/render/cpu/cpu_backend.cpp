@@ -5,13 +5,13 @@
 // (float, watertight, constant or auto, point data), each thread walks its
 // tiles' rays in SIMD lanes (ray_lanes.h), bitwise the same.
 #include <algorithm>
-#include <thread>
 #include <type_traits>
 
 #include "render/backend.h"
 #include "render/cpu/ray_lanes.h"
 #include "render/tile_worker.h"
 #include "util/kernel_math.h"
+#include "util/parallel.h"
 
 namespace pray {
 namespace {
@@ -96,7 +96,7 @@ class CpuBackend final : public Backend {
 }  // namespace
 
 std::unique_ptr<Backend> make_cpu_backend(int threads, bool lanes) {
-  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 0) threads = usable_cpus();
   return std::make_unique<CpuBackend>(threads, lanes);
 }
 

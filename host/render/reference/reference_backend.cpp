@@ -6,12 +6,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <thread>
 
 #include "render/backend.h"
 #include "render/reference/reference_integrator.h"
 #include "render/tile_worker.h"
 #include "util/kernel_math.h"
+#include "util/parallel.h"
 
 namespace pray {
 namespace {
@@ -88,7 +88,7 @@ class ReferenceBackend final : public Backend {
 }  // namespace
 
 std::unique_ptr<Backend> make_reference_backend(int threads) {
-  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 0) threads = usable_cpus();
   return std::make_unique<ReferenceBackend>(threads);
 }
 
