@@ -46,6 +46,7 @@ Experiments (dissertation analogue -> what is run):
                                           adaptive tiles (--assign random)
   T5.15  image merging overhead           times_ms.merge / total
   F5.12-21 overhead and speed-up vs devices  --virtual-devices P (P = 2..64) and real ranks
+                                          (R ranks x cores / R devices, unbound)
 """
 import argparse
 import glob
@@ -103,9 +104,12 @@ def experiments(a):
         for P in a.virtual.split(","):
             runs.append(("virtual%s" % P, ds, big, ["--virtual-devices", P], []))
         if a.ranks:
+            # the node's cores shared out: R ranks of cores / R devices each, unbound (Open
+            # MPI binds 1-2 ranks to a core each, which would leave one rank a core)
+            cores = os.cpu_count() or 1
             for R in a.ranks.split(","):
-                runs.append(("ranks%s" % R, ds, big, [],
-                             ["mpirun", "-np", R, "--oversubscribe"]))
+                runs.append(("ranks%s" % R, ds, big, ["--devices", str(max(1, cores // int(R)))],
+                             ["mpirun", "-np", R, "--oversubscribe", "--bind-to", "none"]))
     return runs
 
 
