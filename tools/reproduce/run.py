@@ -140,7 +140,7 @@ def run_all(a, out):
         r = subprocess.run(cmd, capture_output=True, text=True, env=env)
         index[tag]["seconds"] = index[tag].get("seconds", 0) + time.time() - t0
         index[tag]["commit"] = git_commit()
-        index[tag]["date"] = time.strftime("%Y-%m-%d %H:%M")
+        index[tag].setdefault("dates", []).append(time.strftime("%Y-%m-%d %H:%M"))
         if r.returncode != 0:
             msg = (r.stderr or r.stdout).strip().splitlines()
             index[tag]["error"] = msg[-1] if msg else "exit %d" % r.returncode
@@ -204,7 +204,7 @@ def tables(index, a, out, docs):
     import matplotlib.pyplot as plt
 
     commits = sorted({e.get("commit") or "unrecorded" for e in index.values()})
-    runs_at = sorted({e.get("date") for e in index.values() if e.get("date")})
+    runs_at = sorted({d for e in index.values() for d in e.get("dates", [])})
     family = cpu_family()
     L = ["# Reproduction of the dissertation's evaluation (Tables 5.2-5.15, Figures 5.6-5.21)",
          "", "Made by `tools/reproduce/run.py` from `out/reproduce/runs/*.json`; n/a = the "
