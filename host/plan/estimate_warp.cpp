@@ -44,8 +44,8 @@ void newly_seen_values(const uint8_t* newly_seen, int w, int h, size_t bands,
                        std::vector<float>& fill) {
   constexpr int kReach = 64;
   fill.assign(size_t(w) * size_t(h), std::numeric_limits<float>::quiet_NaN());
-  const auto source = [&](size_t i) { return !newly_seen[i] && covered(i); };
-  const auto wanted = [&](size_t i) { return newly_seen[i] && !covered(i); };
+  const auto source = [&](size_t i) { return !(newly_seen[i] & kPixelNewlySeen) && covered(i); };
+  const auto wanted = [&](size_t i) { return (newly_seen[i] & kPixelNewlySeen) && !covered(i); };
   // The value nearest index k of a line of n pixels, at(0..n-1), within
   // kReach (NaN where none): the nearer side, both when they are as near.
   const auto nearest = [&](int n, int k, const auto& at) {
@@ -235,10 +235,16 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
     return s;
   };
   out.resize(pixels);
-  if (!any_terminated) {
-    for (size_t i = 0; i < pixels; ++i) out[i] = double(sum(0, i));
-    return;
-  }
+  // no face covers it: the ray will miss the mesh, whatever the splat left
+  const auto missed = [newly_seen](size_t i) {
+    return newly_seen && !(newly_seen[i] & kPixelCovered);
+  };
+  // The mass; none on pixels that will miss the mesh: the fringe of a
+  // silhouette that the bilinear splat reached (the estimate error counts
+  // each of them as a whole miss; moved to the covered pixels beside them
+  // instead, the bracket's error rose).
+  for (size_t i = 0; i < pixels; ++i) out[i] = missed(i) ? 0.0 : double(sum(0, i));
+  if (!any_terminated) return;
   // A pixel is covered where the rays landing on it weigh kCovered or more
   // (a ray's bilinear weights sum to 1; a face turning towards the eye
   // spreads its rays apart, a silhouette's fringe gets fractions).  The
@@ -266,7 +272,6 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
         x.weight[i] = weight;
         x.value[i] = weight >= kCovered ? t / weight : t;
         x.fill[i] = std::numeric_limits<float>::quiet_NaN();
-        out[i] = double(sum(0, i));
         if (!(weight >= kCovered)) continue;
         if (last >= 0 && c - last > 1 && c - last - 1 <= kGap) {
           const float a = x.value[row + size_t(last)], d = x.value[i] - a;
@@ -301,6 +306,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
   });
   if (newly_seen) newly_seen_values(newly_seen, w, h, bands, covered, x.value, x.seen);
   for (size_t i = 0; i < pixels; ++i) {
+    if (missed(i)) continue;
     const float gap = x.fill[i], seen = newly_seen ? x.seen[i] : gap;
     out[i] += double(covered(i)          ? x.value[i]
                      : !std::isnan(seen) ? std::max(seen, std::isnan(gap) ? 0.0f : gap)

@@ -36,6 +36,12 @@ struct RayPaths {
   const uint8_t* status = nullptr;  // PRAY_RAY_* bits, or null
 };
 
+// What the new camera's geometry says of each of its pixels before it
+// renders (render/projection.h's newly_seen_pixels): a boundary face facing
+// the eye covers the pixel's centre (its ray will enter the mesh), and that
+// face was edge-on or turned away in the last frame.
+constexpr uint8_t kPixelCovered = 1, kPixelNewlySeen = 2;
+
 // cost[i] and rays (RayPaths) of a from.width x from.height frame; `out`
 // gets to.width x to.height costs.  A ray that the
 // opacity cut-off stopped (PRAY_RAY_TERMINATED) costs what reaching the
@@ -44,10 +50,12 @@ struct RayPaths {
 // that land on a pixel, so that a face turning towards the eye, spread over
 // more pixels, keeps its cost per ray (docs/algorithms.md).
 // With `newly_seen` (to.width x to.height, render/projection.h's
-// newly_seen_pixels from `from` to `to`): a pixel whose ray enters by a face
-// that was edge-on or turned away in the last frame, which no warped ray
-// crossed, takes at least the cost of its nearest neighbour along its row
-// (else its column) that warped rays reached.
+// newly_seen_pixels from `from` to `to`): a pixel no face covers costs
+// nothing (a ray of the fringe that the splat reached but that will miss the
+// mesh), and a pixel whose ray enters by a face that was edge-on or turned
+// away in the last frame, which no warped ray crossed, takes at least the
+// cost of its nearest neighbour along its row (else its column) that warped
+// rays reached.
 void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Camera& from,
                 const Camera& to, int sub_points, std::vector<double>& out,
                 const uint8_t* newly_seen = nullptr);

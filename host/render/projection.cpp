@@ -277,37 +277,59 @@ void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<i
 
 void newly_seen_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
                        std::vector<uint8_t>& seen) {
+  using Km = KernelMath<float>;
   const int width = camera.width, height = camera.height;
   seen.assign(size_t(width) * size_t(height), 0);
   std::vector<float> before, now;
   screen_vertices(mesh, last, before);
   screen_vertices(mesh, camera, now);
-  struct Face {
-    double x[3], y[3];
-    std::array<int32_t, 4> box;  // col0, row0, col1, row1
-  };
-  std::vector<Face> faces;
+  // The faces the rays may enter by, and of those the ones `last` saw
+  // edge-on or from behind; a pixel is covered where its ray enters by one
+  // (pray_ray_enter, the projection's own test: its ties as the frame's).
+  // (find_visible_faces' test, without its sort by depth)
+  VisibleFaces faces;
+  std::vector<uint8_t> fresh;
   for (const int32_t code : mesh.external_faces) {
-    Face f;
-    double z[3], bx[3], by[3], bz[3];
-    if (screen_face(mesh, now, code, f.x, f.y, z) <= 0 ||
-        screen_face(mesh, before, code, bx, by, bz) > 0 ||
-        !pixel_box(f.x, f.y, width, height, f.box))
-      continue;
-    faces.push_back(f);
+    double x[3], y[3], z[3];
+    std::array<int32_t, 4> box;
+    if (screen_face(mesh, now, code, x, y, z) < 0 || !pixel_box(x, y, width, height, box)) continue;
+    faces.code.push_back(code);
+    faces.box.push_back(box);
+    fresh.push_back(screen_face(mesh, before, code, x, y, z) <= 0);
   }
-  for (const Face& f : faces)  // the centre strictly inside: edge functions of one sign
-    for (int row = f.box[1]; row <= f.box[3]; ++row) {
-      const double py = camera.pixel_y(row);
-      uint8_t* line = &seen[size_t(row) * size_t(width)];
-      for (int col = f.box[0]; col <= f.box[2]; ++col) {
-        const double px = camera.pixel_x(col);
-        const double e0 = (f.x[1] - f.x[0]) * (py - f.y[0]) - (f.y[1] - f.y[0]) * (px - f.x[0]);
-        const double e1 = (f.x[2] - f.x[1]) * (py - f.y[1]) - (f.y[2] - f.y[1]) * (px - f.x[1]);
-        const double e2 = (f.x[0] - f.x[2]) * (py - f.y[2]) - (f.y[0] - f.y[2]) * (px - f.x[2]);
-        if ((e0 > 0 && e1 > 0 && e2 > 0) || (e0 < 0 && e1 < 0 && e2 < 0)) line[col] = 1;
+  const PrayTet* tets = mesh.tets.data();
+  const size_t parts = height >= 256 ? 4 : 1;
+  run_on_threads(parts, [&](size_t part) {
+    const int r0 = int(size_t(height) * part / parts),
+              r1 = int(size_t(height) * (part + 1) / parts);
+    for (size_t i = 0; i < faces.code.size(); ++i) {
+      const auto& b = faces.box[i];
+      const uint8_t bits = fresh[i] ? kPixelCovered | kPixelNewlySeen : kPixelCovered;
+      float fx[3], fy[3];
+      Km::face_screen(tets, now.data(), faces.code[i], fx, fy);
+      // seen nearly edge-on: every centre is a tie for the entry test
+      const float area = (fx[1] - fx[0]) * (fy[2] - fy[0]) - (fx[2] - fx[0]) * (fy[1] - fy[0]);
+      const bool edge_on = !(std::fabs(area) > 1e-3f);
+      for (int row = std::max(b[1], r0); row <= std::min(b[3], r1 - 1); ++row) {
+        const float py = float(height - row) - 0.5f;
+        int c0 = 0, c1 = -1;
+        if (!Km::row_span(fx, fy, py, &c0, &c1)) continue;
+        // The span's inner columns lie a pixel inside its widened bounds,
+        // clear of every sloped edge; its ends, and a row along a level
+        // edge, are left to the entry test (its ties).
+        bool ties = edge_on;
+        for (int k = 0; k < 3; ++k)
+          ties = ties || (fy[k] == fy[(k + 1) % 3] && std::fabs(py - fy[k]) < 1e-3f);
+        uint8_t* line = &seen[size_t(row) * size_t(width)];
+        for (int col = std::max(b[0], c0); col <= std::min(b[2], c1); ++col) {
+          typename Km::Ray ray;
+          if ((!ties && col > c0 && col < c1) ||
+              Km::enter(&ray, tets, now.data(), faces.code[i], float(col) + 0.5f, py))
+            line[col] |= bits;
+        }
       }
     }
+  });
 }
 
 template void prepare_frame_geometry<float>(const FrameContext&, std::vector<float>&,

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "mesh/mesh.h"
+#include "plan/estimate_warp.h"
 #include "render/frame.h"
 
 namespace pray {
@@ -86,12 +87,13 @@ void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<i
                   std::vector<float>& depth, const std::vector<int32_t>* last_entry = nullptr,
                   std::vector<float>* last_depth = nullptr);
 
-// The pixels whose rays enter the mesh under `camera` through a boundary
-// face that was edge-on or turned away under `last` (1; else 0), row-major:
-// what the motion from `last` brings into view, which no ray of the last
-// frame crossed.  Cheap beside a frame (a facing test a boundary face under
-// each camera, the few new faces rasterised), so the planner can estimate
-// those pixels before the frame is rendered (plan/estimate_warp.h).
+// Per pixel of `camera`, row-major (plan/estimate_warp.h's bits): kPixelCovered where a boundary
+// face facing the eye covers its centre (inside or on an edge: the rays that enter the mesh), and
+// kPixelNewlySeen too where that face was edge-on or turned away under `last` (the centre strictly
+// inside): what the motion from `last` brings into view, which no ray of the last frame crossed.
+// Cheap beside a frame (a facing test a boundary face under each camera,
+// the faces facing the eye rasterised), so the planner can estimate those
+// pixels before the frame is rendered (plan/estimate_warp.h).
 void newly_seen_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
                        std::vector<uint8_t>& seen);
 

@@ -329,11 +329,17 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
   FrameResult r;
   r.buffers.resize(n, n);
   cpu->render(ctx, {Tile{0, 0, n, n}}, {{0}}, r.buffers, r.counters);
-  int strip = 0, outside = 0;
+  int strip = 0, outside = 0, footprint = 0, covered_wrong = 0;
   for (size_t i = 0; i < seen.size(); ++i) {
-    strip += seen[i];
-    outside += seen[i] && !(r.buffers.status[i] & PRAY_RAY_ENTERED);
+    const bool fresh = seen[i] & kPixelNewlySeen, entered = r.buffers.status[i] & PRAY_RAY_ENTERED;
+    strip += fresh;
+    outside += fresh && !entered;
+    footprint += entered;
+    // covered: exactly the pixels whose rays enter the mesh
+    covered_wrong += bool(seen[i] & kPixelCovered) != entered;
   }
+  EXPECT_GT(footprint, 0);
+  EXPECT_EQ(covered_wrong, 0) << "of " << footprint;
   // the side face: the cube's depth (a fit's 2 units) times sin 10 deg, in
   // pixels, along its height
   const double width = 2 * turned.scale * std::sin(10 * M_PI / 180);
@@ -341,7 +347,43 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
   EXPECT_LT(strip, 1.3 * width * 2 * turned.scale);
   EXPECT_EQ(outside, 0);
   newly_seen_pixels(mesh, turned, more, none);
-  EXPECT_EQ(std::count(none.begin(), none.end(), 1), 0);
+  EXPECT_EQ(std::count_if(none.begin(), none.end(), [](uint8_t s) { return s & kPixelNewlySeen; }),
+            0);
+}
+
+// The bilinear splat spreads a silhouette's rays half a pixel past it; the
+// new camera's coverage (newly_seen_pixels' kPixelCovered) says which
+// pixels' rays will miss the mesh, and those cost nothing (the estimate
+// error counts each such pixel as a whole miss).  A 20 x 20 block of rays
+// moved a third of a pixel right: the column past its new right edge gets
+// a third of each ray's mass without the coverage, nothing with it, and
+// the block itself is unchanged.
+TEST(Planner, PixelsThatWillMissTheMeshCostNothing) {
+  const int n = 40;
+  Camera from;
+  from.width = from.height = n;
+  from.origin_x = from.origin_y = n / 2.0;
+  Camera to = from;
+  to.origin_x += 1.0 / 3;
+  std::vector<double> cost(size_t(n) * n, 0.0);
+  std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 1.0f);
+  std::vector<uint8_t> status(cost.size(), 0), coverage(cost.size(), 0);
+  for (int r = 10; r < 30; ++r)
+    for (int c = 10; c < 30; ++c) {
+      cost[size_t(r) * n + size_t(c)] = 9;
+      status[size_t(r) * n + size_t(c)] = PRAY_RAY_ENTERED;
+      coverage[size_t(r) * n + size_t(c)] = kPixelCovered;  // the block's centres stay inside
+    }
+  std::vector<double> with, without;
+  const RayPaths rays{depth.data(), path.data(), nullptr, nullptr, status.data()};
+  warp_costs(cost, rays, from, to, 1, with, coverage.data());
+  warp_costs(cost, rays, from, to, 1, without);
+  for (int r = 11; r < 29; ++r) {
+    EXPECT_NEAR(without[size_t(r) * n + 30], 3.0, 1e-4) << r;  // a third of a ray's mass
+    EXPECT_EQ(with[size_t(r) * n + 30], 0.0) << r;
+    for (int c = 10; c < 30; ++c)
+      EXPECT_EQ(with[size_t(r) * n + size_t(c)], without[size_t(r) * n + size_t(c)]) << r << c;
+  }
 }
 
 // A ray the cut-off will stop, entering by a face the last frame did not
@@ -364,7 +406,8 @@ TEST(Planner, NewlySeenPixelsTakeTheirNeighboursStoppedCost) {
       ran[i] = PRAY_RAY_ENTERED;
     }
   for (int r = 10; r < 50; ++r)
-    for (int c = 50; c < 58; ++c) seen[size_t(r) * n + size_t(c)] = 1;  // the new face
+    for (int c = 10; c < 58; ++c)  // the rays' footprint, and the new face beside it
+      seen[size_t(r) * n + size_t(c)] = c < 50 ? kPixelCovered : kPixelCovered | kPixelNewlySeen;
   std::vector<double> filled, plain, mass;
   warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, cam, cam, 4,
              filled, seen.data());
