@@ -538,7 +538,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     // The pixels the motion brings into view, for the warp (estimate_warp.h).
     const auto newly_seen = [mesh = c.mesh](const Camera& last, const Camera& now,
                                             std::vector<uint8_t>& out) {
-      newly_seen_pixels(*mesh, last, now, out);
+      visible_pixels(*mesh, last, now, out);
     };
     const FramePlan& plan =
         planner.plan(o.width, o.height, executor.devices(), weights, &c.camera, newly_seen);

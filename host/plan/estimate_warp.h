@@ -37,7 +37,7 @@ struct RayPaths {
 };
 
 // What the new camera's geometry says of each of its pixels before it
-// renders (render/projection.h's newly_seen_pixels): a boundary face facing
+// renders (render/projection.h's visible_pixels): a boundary face facing
 // the eye covers the pixel's centre (its ray will enter the mesh), and that
 // face was edge-on or turned away in the last frame.
 constexpr uint8_t kPixelCovered = 1, kPixelNewlySeen = 2;
@@ -50,7 +50,7 @@ constexpr uint8_t kPixelCovered = 1, kPixelNewlySeen = 2;
 // that land on a pixel, so that a face turning towards the eye, spread over
 // more pixels, keeps its cost per ray (docs/algorithms.md).
 // With `newly_seen` (to.width x to.height, render/projection.h's
-// newly_seen_pixels from `from` to `to`): a pixel no face covers costs
+// visible_pixels from `from` to `to`): a pixel no face covers costs
 // nothing (a ray of the fringe that the splat reached but that will miss the
 // mesh), and a pixel whose ray enters by a face that was edge-on or turned
 // away in the last frame, which no warped ray crossed, takes at least the

@@ -113,10 +113,11 @@ class FramePlanner {
   // Tiles and their assignment to `devices` devices with relative speeds
   // `weights` (empty: equal).  With `camera` (the frame's), the estimate is
   // the last frame's costs warped to it; with `newly_seen` too, called when
-  // it warps (the pixels whose rays enter by faces the last frame's camera
-  // did not see: render/projection.h's newly_seen_pixels, which needs the
-  // mesh), those take their neighbours' cost (estimate_warp.h).  Its time
-  // counts as the decomposition's.
+  // it warps (the pixels whose rays will enter the mesh, and of those the
+  // ones entering by faces the last frame's camera did not see:
+  // render/projection.h's visible_pixels, which needs the mesh), the others
+  // cost nothing and the newly seen take their neighbours' cost
+  // (estimate_warp.h).  Its time counts as the decomposition's.
   using NewlySeen =
       std::function<void(const Camera& last, const Camera& now, std::vector<uint8_t>& out)>;
   const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,

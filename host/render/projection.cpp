@@ -275,8 +275,8 @@ void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<i
   });
 }
 
-void newly_seen_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
-                       std::vector<uint8_t>& seen) {
+void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
+                    std::vector<uint8_t>& seen) {
   using Km = KernelMath<float>;
   const int width = camera.width, height = camera.height;
   seen.assign(size_t(width) * size_t(height), 0);

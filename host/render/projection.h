@@ -94,8 +94,8 @@ void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<i
 // Cheap beside a frame (a facing test a boundary face under each camera,
 // the faces facing the eye rasterised), so the planner can estimate those
 // pixels before the frame is rendered (plan/estimate_warp.h).
-void newly_seen_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
-                       std::vector<uint8_t>& seen);
+void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
+                    std::vector<uint8_t>& seen);
 
 // The most entries one projection may hold.  project_faces throws this once
 // a region's entries pass it, before the lists grow past what memory allows;

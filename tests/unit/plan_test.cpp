@@ -321,7 +321,7 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
   const Camera turned = fit_camera(mesh, {0, 10, 0}, n, n);
   const Camera more = fit_camera(mesh, {0, 12, 0}, n, n);
   std::vector<uint8_t> seen, covered, none;
-  newly_seen_pixels(mesh, front, turned, seen);
+  visible_pixels(mesh, front, turned, seen);
   // the turned view's footprint: the pixels its rays enter
   FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
   ctx.camera = turned;
@@ -346,13 +346,13 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
   EXPECT_GT(strip, 0.7 * width * 2 * turned.scale);
   EXPECT_LT(strip, 1.3 * width * 2 * turned.scale);
   EXPECT_EQ(outside, 0);
-  newly_seen_pixels(mesh, turned, more, none);
+  visible_pixels(mesh, turned, more, none);
   EXPECT_EQ(std::count_if(none.begin(), none.end(), [](uint8_t s) { return s & kPixelNewlySeen; }),
             0);
 }
 
 // The bilinear splat spreads a silhouette's rays half a pixel past it; the
-// new camera's coverage (newly_seen_pixels' kPixelCovered) says which
+// new camera's coverage (visible_pixels' kPixelCovered) says which
 // pixels' rays will miss the mesh, and those cost nothing (the estimate
 // error counts each such pixel as a whole miss).  A 20 x 20 block of rays
 // moved a third of a pixel right: the column past its new right edge gets
