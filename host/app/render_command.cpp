@@ -537,8 +537,8 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     c.mesh = frame_mesh(*setup.base, c.camera, *clipped[f % 2]);
     // The pixels the motion brings into view, for the warp (estimate_warp.h).
     const auto newly_seen = [mesh = c.mesh](const Camera& last, const Camera& now,
-                                            std::vector<uint8_t>& out) {
-      visible_pixels(*mesh, last, now, out);
+                                            std::vector<uint8_t>& out, std::vector<float>& path) {
+      visible_pixels(*mesh, last, now, out, &path);
     };
     const FramePlan& plan =
         planner.plan(o.width, o.height, executor.devices(), weights, &c.camera, newly_seen);

@@ -23,7 +23,7 @@ std::vector<std::vector<float>>& band_rasters() {
 // The stopped rays' per-pixel weight, mean cost and gap fill, kept between
 // frames as the rasters are.
 struct WarpScratch {
-  std::vector<float> weight, value, fill, seen;
+  std::vector<float> weight, value, walked, fill, seen;
 };
 WarpScratch& warp_scratch() {
   thread_local WarpScratch scratch;
@@ -38,14 +38,23 @@ WarpScratch& warp_scratch() {
 // the stopped rays' mean cost `value` of the nearest pixel along its row
 // that they cover (`covered`) and that is not newly seen (the mean of the
 // two sides at equal distance), within kReach; failing that, along its
-// column; NaN elsewhere.
-void newly_seen_values(const uint8_t* newly_seen, int w, int h, size_t bands,
-                       const std::function<bool(size_t)>& covered, const std::vector<float>& value,
+// column; NaN elsewhere.  Where the pixel's ray has only `fresh_path`
+// world units to walk (not NaN) and the neighbour's rays walked `walked`
+// before they stopped, the value shrinks by their ratio (a ray that leaves
+// the mesh before the cut-off stops it costs its path's share).
+void newly_seen_values(const uint8_t* newly_seen, const float* fresh_path, int w, int h,
+                       size_t bands, const std::function<bool(size_t)>& covered,
+                       const std::vector<float>& value, const std::vector<float>& walked,
                        std::vector<float>& fill) {
   constexpr int kReach = 64;
   fill.assign(size_t(w) * size_t(h), std::numeric_limits<float>::quiet_NaN());
   const auto source = [&](size_t i) { return !(newly_seen[i] & kPixelNewlySeen) && covered(i); };
   const auto wanted = [&](size_t i) { return (newly_seen[i] & kPixelNewlySeen) && !covered(i); };
+  // pixel i's value from source j
+  const auto from = [&](size_t i, size_t j) {
+    const float p = fresh_path ? fresh_path[i] : std::numeric_limits<float>::quiet_NaN();
+    return walked[j] > 0 && p < walked[j] ? value[j] * p / walked[j] : value[j];
+  };
   // The value nearest index k of a line of n pixels, at(0..n-1), within
   // kReach (NaN where none): the nearer side, both when they are as near.
   const auto nearest = [&](int n, int k, const auto& at) {
@@ -54,9 +63,10 @@ void newly_seen_values(const uint8_t* newly_seen, int w, int h, size_t bands,
       if (k - d >= 0 && source(at(k - d))) before = k - d;
       if (k + d < n && source(at(k + d))) after = k + d;
     }
-    if (before >= 0 && after >= 0) return 0.5f * (value[at(before)] + value[at(after)]);
-    if (before >= 0) return value[at(before)];
-    if (after >= 0) return value[at(after)];
+    const size_t i = at(k);
+    if (before >= 0 && after >= 0) return 0.5f * (from(i, at(before)) + from(i, at(after)));
+    if (before >= 0) return from(i, at(before));
+    if (after >= 0) return from(i, at(after));
     return std::numeric_limits<float>::quiet_NaN();
   };
   run_on_threads(bands, [&](size_t b) {
@@ -81,7 +91,7 @@ void newly_seen_values(const uint8_t* newly_seen, int w, int h, size_t bands,
 
 void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Camera& from,
                 const Camera& to, int sub_points, std::vector<double>& out,
-                const uint8_t* newly_seen) {
+                const uint8_t* newly_seen, const float* fresh_path) {
   const float* const depth = rays.entry_depth;
   const float* const path = rays.path;
   const uint8_t* const status = rays.status;
@@ -138,7 +148,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
   // in band order (the result depends on the band count only).
   const size_t threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   const size_t bands = from.height >= 256 ? threads : 1;
-  const size_t layers = any_terminated ? 3 : 1;
+  const size_t layers = any_terminated ? 4 : 1;
   std::vector<std::vector<float>>& part = band_rasters();
   part.resize(bands);
   // Splats `share` bilinearly onto the four pixel centres nearest screen
@@ -167,6 +177,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
     float* const mass = raster.data();
     float* const stopped = any_terminated ? mass + pixels : nullptr;
     float* const density = any_terminated ? mass + 2 * pixels : nullptr;
+    float* const stopped_path = any_terminated ? mass + 3 * pixels : nullptr;
     const int row0 = int(size_t(from.height) * b / bands);
     const int row1 = int(size_t(from.height) * (b + 1) / bands);
     const float inv_k = 1.0f / float(k_points);
@@ -188,6 +199,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
             // land on a pixel), not as mass.  A face turning towards the
             // eye covers more pixels, each ray costing as much as before.
             splat(stopped, float(q.x), float(q.y), float(cost[i]));
+            splat(stopped_path, float(q.x), float(q.y), length);
             continue;
           }
         }
@@ -258,6 +270,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
   WarpScratch& x = warp_scratch();
   x.weight.resize(pixels);
   x.value.resize(pixels);
+  x.walked.resize(pixels);
   x.fill.resize(pixels);
   const auto covered = [&](size_t i) { return x.weight[i] >= kCovered; };
   // Rows in bands: the sums, then each row's gaps.
@@ -271,6 +284,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
         const float weight = sum(2, i), t = sum(1, i);
         x.weight[i] = weight;
         x.value[i] = weight >= kCovered ? t / weight : t;
+        x.walked[i] = weight >= kCovered ? sum(3, i) / weight : 0.0f;
         x.fill[i] = std::numeric_limits<float>::quiet_NaN();
         if (!(weight >= kCovered)) continue;
         if (last >= 0 && c - last > 1 && c - last - 1 <= kGap) {
@@ -304,7 +318,8 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
         known[size_t(c - c0)] = v;
       }
   });
-  if (newly_seen) newly_seen_values(newly_seen, w, h, bands, covered, x.value, x.seen);
+  if (newly_seen)
+    newly_seen_values(newly_seen, fresh_path, w, h, bands, covered, x.value, x.walked, x.seen);
   for (size_t i = 0; i < pixels; ++i) {
     if (missed(i)) continue;
     const float gap = x.fill[i], seen = newly_seen ? x.seen[i] : gap;

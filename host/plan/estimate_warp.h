@@ -55,9 +55,11 @@ constexpr uint8_t kPixelCovered = 1, kPixelNewlySeen = 2;
 // mesh), and a pixel whose ray enters by a face that was edge-on or turned
 // away in the last frame, which no warped ray crossed, takes at least the
 // cost of its nearest neighbour along its row (else its column) that warped
-// rays reached.
+// rays reached; with `fresh_path` (visible_pixels' too), less where its ray
+// has less to walk than that neighbour's walked before the cut-off stopped
+// them, in their ratio.
 void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Camera& from,
                 const Camera& to, int sub_points, std::vector<double>& out,
-                const uint8_t* newly_seen = nullptr);
+                const uint8_t* newly_seen = nullptr, const float* fresh_path = nullptr);
 
 }  // namespace pray

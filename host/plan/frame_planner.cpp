@@ -80,11 +80,11 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
     const RayPaths rays{
         depth_.data(), path_.data(), last_depth_.empty() ? nullptr : last_depth_.data(),
         path_before_last_.empty() ? nullptr : path_before_last_.data(), status_.data()};
-    if (newly_seen) newly_seen(camera_, *camera, newly_seen_);
+    if (newly_seen) newly_seen(camera_, *camera, newly_seen_, fresh_path_);
+    const bool raster = newly_seen && newly_seen_.size() == size_t(width) * size_t(height);
     warp_costs(estimate_.values(), rays, camera_, *camera, options_.warp_points, scratch_,
-               newly_seen && newly_seen_.size() == size_t(width) * size_t(height)
-                   ? newly_seen_.data()
-                   : nullptr);
+               raster ? newly_seen_.data() : nullptr,
+               raster && fresh_path_.size() == newly_seen_.size() ? fresh_path_.data() : nullptr);
     slot.estimate.refill(width, height, [&](size_t i) { return scratch_[i]; });
     slot.used = &slot.estimate;
   } else if (have_estimate && options_.lag >= 2) {

@@ -118,8 +118,8 @@ class FramePlanner {
   // render/projection.h's visible_pixels, which needs the mesh), the others
   // cost nothing and the newly seen take their neighbours' cost
   // (estimate_warp.h).  Its time counts as the decomposition's.
-  using NewlySeen =
-      std::function<void(const Camera& last, const Camera& now, std::vector<uint8_t>& out)>;
+  using NewlySeen = std::function<void(const Camera& last, const Camera& now,
+                                       std::vector<uint8_t>& out, std::vector<float>& fresh_path)>;
   const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,
                         const Camera* camera = nullptr, const NewlySeen& newly_seen = {});
 
@@ -151,6 +151,7 @@ class FramePlanner {
   // what the warp needs of the last frame observed
   std::vector<float> depth_, path_, last_depth_, path_before_last_;
   std::vector<uint8_t> newly_seen_;  // plan()'s, kept between frames
+  std::vector<float> fresh_path_;    // and the newly seen rays' paths
   std::vector<uint8_t> status_;      // the last frame's ray status (the warp's stopped rays)
   Camera camera_;
   bool have_camera_ = false;

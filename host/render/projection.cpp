@@ -275,8 +275,79 @@ void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<i
   });
 }
 
+namespace {
+
+// The depth at the pixel centre (px, py) of the plane through a face's
+// screen corners (x, y, z), or NaN when the centre is outside the triangle
+// (its edges included) or the face is edge-on.
+double depth_inside(const double* x, const double* y, const double* z, double px, double py) {
+  const double ax = x[1] - x[0], ay = y[1] - y[0], bx = x[2] - x[0], by = y[2] - y[0];
+  const double det = ax * by - bx * ay;
+  if (!(std::fabs(det) > 0)) return std::numeric_limits<double>::quiet_NaN();
+  const double b1 = ((px - x[0]) * by - bx * (py - y[0])) / det;
+  const double b2 = (ax * (py - y[0]) - (px - x[0]) * ay) / det;
+  if (!(b1 >= 0 && b2 >= 0 && b1 + b2 <= 1)) return std::numeric_limits<double>::quiet_NaN();
+  return z[0] + b1 * (z[1] - z[0]) + b2 * (z[2] - z[0]);
+}
+
+// For each newly seen pixel of `seen` (visible_pixels), the world length
+// its ray will walk before it first leaves the mesh: from the nearest face
+// facing the eye to the nearest face turned away behind it (NaN elsewhere,
+// and where none is behind).  Only the few rows with such pixels are
+// rasterised.
+void newly_seen_paths(const TetMesh& mesh, const std::vector<float>& screen, const Camera& camera,
+                      const std::vector<uint8_t>& seen, std::vector<float>& path) {
+  const int width = camera.width, height = camera.height;
+  const size_t pixels = size_t(width) * size_t(height);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  path.assign(pixels, std::numeric_limits<float>::quiet_NaN());
+  std::vector<int32_t> first(size_t(height), width), last(size_t(height), -1);  // new columns
+  bool any = false;
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c)
+      if (seen[size_t(r) * size_t(width) + size_t(c)] & kPixelNewlySeen) {
+        first[size_t(r)] = std::min(first[size_t(r)], c);
+        last[size_t(r)] = c;
+        any = true;
+      }
+  if (!any) return;
+  // rays travel towards -z: the entry is the largest depth of a facing
+  // face, the first exit the largest of a turned-away face below it
+  std::vector<double> entry(pixels, nan), exit(pixels, nan);
+  for (const bool facing : {true, false})
+    for (const int32_t code : mesh.external_faces) {
+      double x[3], y[3], z[3];
+      std::array<int32_t, 4> box;
+      const int side = screen_face(mesh, screen, code, x, y, z);
+      if (!std::isfinite(x[0] + x[1] + x[2] + y[0] + y[1] + y[2] + z[0] + z[1] + z[2]) ||
+          (facing ? side <= 0 : side >= 0) || !pixel_box(x, y, width, height, box))
+        continue;
+      for (int r = box[1]; r <= box[3]; ++r) {
+        const int c0 = std::max(box[0], first[size_t(r)]), c1 = std::min(box[2], last[size_t(r)]);
+        for (int c = c0; c <= c1; ++c) {
+          const size_t i = size_t(r) * size_t(width) + size_t(c);
+          if (!(seen[i] & kPixelNewlySeen)) continue;
+          const double d = depth_inside(x, y, z, camera.pixel_x(c), camera.pixel_y(r));
+          if (std::isnan(d)) continue;
+          if (facing && !(d <= entry[i])) entry[i] = d;
+          if (!facing && d < entry[i] && !(d <= exit[i])) exit[i] = d;
+        }
+      }
+    }
+  for (int r = 0; r < height; ++r)
+    for (int c = std::max(0, first[size_t(r)]); c <= last[size_t(r)]; ++c) {
+      const size_t i = size_t(r) * size_t(width) + size_t(c);
+      if (std::isnan(entry[i]) || std::isnan(exit[i])) continue;
+      const double x = camera.pixel_x(c), y = camera.pixel_y(r);
+      path[i] = float(
+          glm::length(camera.from_screen(x, y, entry[i]) - camera.from_screen(x, y, exit[i])));
+    }
+}
+
+}  // namespace
+
 void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
-                    std::vector<uint8_t>& seen) {
+                    std::vector<uint8_t>& seen, std::vector<float>* fresh_path) {
   using Km = KernelMath<float>;
   const int width = camera.width, height = camera.height;
   seen.assign(size_t(width) * size_t(height), 0);
@@ -330,6 +401,7 @@ void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camer
       }
     }
   });
+  if (fresh_path) newly_seen_paths(mesh, now, camera, seen, *fresh_path);
 }
 
 template void prepare_frame_geometry<float>(const FrameContext&, std::vector<float>&,

@@ -94,8 +94,12 @@ void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<i
 // Cheap beside a frame (a facing test a boundary face under each camera,
 // the faces facing the eye rasterised), so the planner can estimate those
 // pixels before the frame is rendered (plan/estimate_warp.h).
+// With `fresh_path`: for each newly seen pixel, the world length its ray
+// will walk before it first leaves the mesh (from the nearest face facing
+// the eye to the nearest face turned away behind it; NaN elsewhere), which
+// bounds what the ray can cost (estimate_warp.h).
 void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
-                    std::vector<uint8_t>& seen);
+                    std::vector<uint8_t>& seen, std::vector<float>* fresh_path = nullptr);
 
 // The most entries one projection may hold.  project_faces throws this once
 // a region's entries pass it, before the lists grow past what memory allows;

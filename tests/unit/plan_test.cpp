@@ -2,6 +2,9 @@
 // give the same entry buffers under every projection scheme (section 4.2).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
 #include "plan/estimate_warp.h"
@@ -321,7 +324,8 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
   const Camera turned = fit_camera(mesh, {0, 10, 0}, n, n);
   const Camera more = fit_camera(mesh, {0, 12, 0}, n, n);
   std::vector<uint8_t> seen, covered, none;
-  visible_pixels(mesh, front, turned, seen);
+  std::vector<float> fresh_path;
+  visible_pixels(mesh, front, turned, seen, &fresh_path);
   // the turned view's footprint: the pixels its rays enter
   FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
   ctx.camera = turned;
@@ -340,6 +344,18 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
   }
   EXPECT_GT(footprint, 0);
   EXPECT_EQ(covered_wrong, 0) << "of " << footprint;
+  // a newly seen ray's path to where it first leaves the mesh: the convex
+  // cube's whole chord, which the render measured
+  int paths = 0;
+  for (size_t i = 0; i < seen.size(); ++i)
+    if ((seen[i] & kPixelNewlySeen) && (r.buffers.status[i] & PRAY_RAY_ENTERED)) {
+      ASSERT_FALSE(std::isnan(fresh_path[i])) << i;
+      EXPECT_NEAR(fresh_path[i], r.buffers.path[i], 1e-3) << i;
+      ++paths;
+    } else {
+      EXPECT_TRUE(std::isnan(fresh_path[i])) << i;
+    }
+  EXPECT_GT(paths, 0);
   // the side face: the cube's depth (a fit's 2 units) times sin 10 deg, in
   // pixels, along its height
   const double width = 2 * turned.scale * std::sin(10 * M_PI / 180);
@@ -390,6 +406,9 @@ TEST(Planner, PixelsThatWillMissTheMeshCostNothing) {
 // see, costs what its neighbours' stopped rays cost: the newly seen
 // columns take the nearest stopped rays' value; rays that ran to their end
 // are left to the mass (the matter behind a new face was crossed by others).
+// A new ray with less to walk than the neighbours walked before they
+// stopped (visible_pixels' fresh path: near a new face's far edge) costs
+// that share of their value.
 TEST(Planner, NewlySeenPixelsTakeTheirNeighboursStoppedCost) {
   const int n = 60;
   Camera cam;
@@ -397,11 +416,13 @@ TEST(Planner, NewlySeenPixelsTakeTheirNeighboursStoppedCost) {
   cam.origin_x = cam.origin_y = n / 2.0;
   std::vector<double> cost(size_t(n) * n, 0.0);
   std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 0.0f);
+  std::vector<float> fresh(cost.size(), std::numeric_limits<float>::quiet_NaN());
   std::vector<uint8_t> stopped(cost.size(), 0), ran(cost.size(), 0), seen(cost.size(), 0);
   for (int r = 10; r < 50; ++r)
     for (int c = 10; c < 50; ++c) {
       const size_t i = size_t(r) * n + size_t(c);
       cost[i] = c < 30 ? 6 : 10;  // the nearest stopped ray decides
+      path[i] = 2.0f;             // walked before the cut-off
       stopped[i] = PRAY_RAY_ENTERED | PRAY_RAY_TERMINATED;
       ran[i] = PRAY_RAY_ENTERED;
     }
@@ -415,10 +436,16 @@ TEST(Planner, NewlySeenPixelsTakeTheirNeighboursStoppedCost) {
              plain);
   warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, ran.data()}, cam, cam, 4, mass,
              seen.data());
+  std::vector<double> shorter;
+  for (int r = 10; r < 50; ++r)
+    for (int c = 50; c < 58; ++c) fresh[size_t(r) * n + size_t(c)] = c < 54 ? 3.0f : 0.5f;
+  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, cam, cam, 4,
+             shorter, seen.data(), fresh.data());
   for (int r = 12; r < 48; ++r)
     for (int c = 51; c < 58; ++c) {
       const size_t i = size_t(r) * n + size_t(c);
       EXPECT_NEAR(filled[i], 10.0, 1e-4) << r << " " << c;
+      EXPECT_NEAR(shorter[i], c < 54 ? 10.0 : 2.5, 1e-4) << r << " " << c;
       EXPECT_LT(plain[i], 1.0) << r << " " << c;
       EXPECT_LT(mass[i], 1.0) << r << " " << c;
     }
