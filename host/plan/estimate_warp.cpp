@@ -148,7 +148,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
   // in band order (the result depends on the band count only).
   const size_t threads = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   const size_t bands = from.height >= 256 ? threads : 1;
-  const size_t layers = any_terminated ? 4 : 1;
+  const size_t layers = any_terminated ? 5 : 2;
   std::vector<std::vector<float>>& part = band_rasters();
   part.resize(bands);
   // Splats `share` bilinearly onto the four pixel centres nearest screen
@@ -178,6 +178,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
     float* const stopped = any_terminated ? mass + pixels : nullptr;
     float* const density = any_terminated ? mass + 2 * pixels : nullptr;
     float* const stopped_path = any_terminated ? mass + 3 * pixels : nullptr;
+    float* const mass_path = mass + (layers - 1) * pixels;
     const int row0 = int(size_t(from.height) * b / bands);
     const int row1 = int(size_t(from.height) * (b + 1) / bands);
     const float inv_k = 1.0f / float(k_points);
@@ -218,6 +219,7 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
             for (int j = 0; j < k; ++j) {
               const glm::dvec3 q = carry(x, y, from_depth, span, (j + 0.5) * double(span) / k);
               splat(mass, float(q.x), float(q.y), share);
+              splat(mass_path, float(q.x), float(q.y), span / float(k));
             }
             return;
           }
@@ -228,7 +230,10 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
           float qx = float(o.x) + x * float(ex.x) + y * float(ey.x) + z0 * float(ez.x);
           float qy = float(o.y) + x * float(ex.y) + y * float(ey.y) + z0 * float(ez.y);
           const float sx = dz * float(ez.x), sy = dz * float(ez.y);
-          for (int j = 0; j < k; ++j, qx += sx, qy += sy) splat(mass, qx, qy, share);
+          for (int j = 0; j < k; ++j, qx += sx, qy += sy) {
+            splat(mass, qx, qy, share);
+            splat(mass_path, qx, qy, span / float(k));
+          }
         };
         if (before > 0 && k_first < k_points) {
           const float c = float(cost[i]);
@@ -256,6 +261,15 @@ void warp_costs(const std::vector<double>& cost, const RayPaths& rays, const Cam
   // each of them as a whole miss; moved to the covered pixels beside them
   // instead, the bracket's error rose).
   for (size_t i = 0; i < pixels; ++i) out[i] = missed(i) ? 0.0 : double(sum(0, i));
+  // On the silhouette's inner edge (a grazing ray, shorter than the ones
+  // whose mass the splat spread there): the mass's cost per unit of path
+  // times the pixel's own path to its first exit, where that is less.
+  if (newly_seen && fresh_path)
+    for (size_t i = 0; i < pixels; ++i) {
+      if (!(newly_seen[i] & kPixelEdge) || !(fresh_path[i] >= 0)) continue;
+      const double walked = sum(layers - 1, i);
+      if (walked > 0) out[i] = std::min(out[i], out[i] / walked * double(fresh_path[i]));
+    }
   if (!any_terminated) return;
   // A pixel is covered where the rays landing on it weigh kCovered or more
   // (a ray's bilinear weights sum to 1; a face turning towards the eye

@@ -40,7 +40,7 @@ struct RayPaths {
 // renders (render/projection.h's visible_pixels): a boundary face facing
 // the eye covers the pixel's centre (its ray will enter the mesh), and that
 // face was edge-on or turned away in the last frame.
-constexpr uint8_t kPixelCovered = 1, kPixelNewlySeen = 2;
+constexpr uint8_t kPixelCovered = 1, kPixelNewlySeen = 2, kPixelEdge = 4;
 
 // cost[i] and rays (RayPaths) of a from.width x from.height frame; `out`
 // gets to.width x to.height costs.  A ray that the

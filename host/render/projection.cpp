@@ -292,55 +292,76 @@ double depth_inside(const double* x, const double* y, const double* z, double px
 
 // For each newly seen pixel of `seen` (visible_pixels), the world length
 // its ray will walk before it first leaves the mesh: from the nearest face
-// facing the eye to the nearest face turned away behind it (NaN elsewhere,
-// and where none is behind).  Only the few rows with such pixels are
-// rasterised.
+// facing the eye to the nearest face turned away behind it; for a pixel of
+// the silhouette's inner edge, to the farthest face turned away (a bound on
+// what it walks, gaps included); NaN elsewhere and where no face is behind.
+// Only those pixels are rasterised.
 void newly_seen_paths(const TetMesh& mesh, const std::vector<float>& screen, const Camera& camera,
+                      const VisibleFaces& facing_faces, const VisibleFaces& away_faces,
                       const std::vector<uint8_t>& seen, std::vector<float>& path) {
   const int width = camera.width, height = camera.height;
-  const size_t pixels = size_t(width) * size_t(height);
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  path.assign(pixels, std::numeric_limits<float>::quiet_NaN());
-  std::vector<int32_t> first(size_t(height), width), last(size_t(height), -1);  // new columns
+  path.assign(size_t(width) * size_t(height), std::numeric_limits<float>::quiet_NaN());
+  // Rays travel towards -z: the entry is the largest depth of a facing
+  // face, the first exit the largest of a turned-away face below it, the
+  // last exit the smallest.  Kept for the wanted pixels only, a row's in
+  // column order.
+  struct Wanted {
+    int32_t col;
+    double entry, first, last;
+  };
+  std::vector<std::vector<Wanted>> rows(static_cast<size_t>(height));
   bool any = false;
   for (int r = 0; r < height; ++r)
     for (int c = 0; c < width; ++c)
-      if (seen[size_t(r) * size_t(width) + size_t(c)] & kPixelNewlySeen) {
-        first[size_t(r)] = std::min(first[size_t(r)], c);
-        last[size_t(r)] = c;
+      if (seen[size_t(r) * size_t(width) + size_t(c)] & (kPixelNewlySeen | kPixelEdge)) {
+        rows[size_t(r)].push_back({c, nan, nan, nan});
         any = true;
       }
   if (!any) return;
-  // rays travel towards -z: the entry is the largest depth of a facing
-  // face, the first exit the largest of a turned-away face below it
-  std::vector<double> entry(pixels, nan), exit(pixels, nan);
+  // the wanted pixels' summed-area table: a face whose pixel box holds none
+  // (most: they are a silhouette's rim and the newly seen strips) is skipped
+  const size_t w1 = size_t(width) + 1;
+  std::vector<int32_t> sat(w1 * (size_t(height) + 1), 0);
+  for (int r = 0; r < height; ++r) {
+    int32_t run = 0;
+    for (int c = 0; c < width; ++c) {
+      run += (seen[size_t(r) * size_t(width) + size_t(c)] & (kPixelNewlySeen | kPixelEdge)) != 0;
+      sat[(size_t(r) + 1) * w1 + size_t(c) + 1] = sat[size_t(r) * w1 + size_t(c) + 1] + run;
+    }
+  }
+  const auto holds_wanted = [&](const std::array<int32_t, 4>& b) {
+    const size_t c0 = size_t(b[0]), r0 = size_t(b[1]), c1 = size_t(b[2]) + 1, r1 = size_t(b[3]) + 1;
+    return sat[r1 * w1 + c1] - sat[r0 * w1 + c1] - sat[r1 * w1 + c0] + sat[r0 * w1 + c0] > 0;
+  };
   for (const bool facing : {true, false})
-    for (const int32_t code : mesh.external_faces) {
+    for (size_t f = 0; f < (facing ? facing_faces : away_faces).size(); ++f) {
+      const VisibleFaces& list = facing ? facing_faces : away_faces;
+      const std::array<int32_t, 4>& box = list.box[f];
+      if (!holds_wanted(box)) continue;
       double x[3], y[3], z[3];
-      std::array<int32_t, 4> box;
-      const int side = screen_face(mesh, screen, code, x, y, z);
-      if (!std::isfinite(x[0] + x[1] + x[2] + y[0] + y[1] + y[2] + z[0] + z[1] + z[2]) ||
-          (facing ? side <= 0 : side >= 0) || !pixel_box(x, y, width, height, box))
-        continue;
+      screen_face(mesh, screen, list.code[f], x, y, z);
       for (int r = box[1]; r <= box[3]; ++r) {
-        const int c0 = std::max(box[0], first[size_t(r)]), c1 = std::min(box[2], last[size_t(r)]);
-        for (int c = c0; c <= c1; ++c) {
-          const size_t i = size_t(r) * size_t(width) + size_t(c);
-          if (!(seen[i] & kPixelNewlySeen)) continue;
-          const double d = depth_inside(x, y, z, camera.pixel_x(c), camera.pixel_y(r));
+        std::vector<Wanted>& row = rows[size_t(r)];
+        auto it = std::lower_bound(row.begin(), row.end(), box[0],
+                                   [](const Wanted& p, int32_t c) { return p.col < c; });
+        for (; it != row.end() && it->col <= box[2]; ++it) {
+          const double d = depth_inside(x, y, z, camera.pixel_x(it->col), camera.pixel_y(r));
           if (std::isnan(d)) continue;
-          if (facing && !(d <= entry[i])) entry[i] = d;
-          if (!facing && d < entry[i] && !(d <= exit[i])) exit[i] = d;
+          if (facing && !(d <= it->entry)) it->entry = d;
+          if (!facing && d < it->entry && !(d <= it->first)) it->first = d;
+          if (!facing && d < it->entry && !(d >= it->last)) it->last = d;
         }
       }
     }
   for (int r = 0; r < height; ++r)
-    for (int c = std::max(0, first[size_t(r)]); c <= last[size_t(r)]; ++c) {
-      const size_t i = size_t(r) * size_t(width) + size_t(c);
-      if (std::isnan(entry[i]) || std::isnan(exit[i])) continue;
-      const double x = camera.pixel_x(c), y = camera.pixel_y(r);
-      path[i] = float(
-          glm::length(camera.from_screen(x, y, entry[i]) - camera.from_screen(x, y, exit[i])));
+    for (const Wanted& p : rows[size_t(r)]) {
+      const size_t i = size_t(r) * size_t(width) + size_t(p.col);
+      const double exit = (seen[i] & kPixelNewlySeen) ? p.first : p.last;
+      if (std::isnan(p.entry) || std::isnan(exit)) continue;
+      const double x = camera.pixel_x(p.col), y = camera.pixel_y(r);
+      path[i] =
+          float(glm::length(camera.from_screen(x, y, p.entry) - camera.from_screen(x, y, exit)));
     }
 }
 
@@ -358,15 +379,19 @@ void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camer
   // edge-on or from behind; a pixel is covered where its ray enters by one
   // (pray_ray_enter, the projection's own test: its ties as the frame's).
   // (find_visible_faces' test, without its sort by depth)
-  VisibleFaces faces;
+  VisibleFaces faces, away;  // facing the eye (or edge-on), and turned away
   std::vector<uint8_t> fresh;
   for (const int32_t code : mesh.external_faces) {
     double x[3], y[3], z[3];
     std::array<int32_t, 4> box;
-    if (screen_face(mesh, now, code, x, y, z) < 0 || !pixel_box(x, y, width, height, box)) continue;
-    faces.code.push_back(code);
-    faces.box.push_back(box);
-    fresh.push_back(screen_face(mesh, before, code, x, y, z) <= 0);
+    const int side = screen_face(mesh, now, code, x, y, z);
+    if (!std::isfinite(x[0] + x[1] + x[2] + y[0] + y[1] + y[2] + z[0] + z[1] + z[2]) ||
+        !pixel_box(x, y, width, height, box))
+      continue;
+    VisibleFaces& list = side < 0 ? away : faces;
+    list.code.push_back(code);
+    list.box.push_back(box);
+    if (side >= 0) fresh.push_back(screen_face(mesh, before, code, x, y, z) <= 0);
   }
   const PrayTet* tets = mesh.tets.data();
   const size_t parts = height >= 256 ? 4 : 1;
@@ -401,7 +426,17 @@ void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camer
       }
     }
   });
-  if (fresh_path) newly_seen_paths(mesh, now, camera, seen, *fresh_path);
+  // the silhouette's inner edge: covered, beside a pixel that is not
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) {
+      const size_t i = size_t(r) * size_t(width) + size_t(c);
+      if (!(seen[i] & kPixelCovered)) continue;
+      const auto out = [&](size_t j) { return !(seen[j] & kPixelCovered); };
+      if ((c > 0 && out(i - 1)) || (c + 1 < width && out(i + 1)) ||
+          (r > 0 && out(i - size_t(width))) || (r + 1 < height && out(i + size_t(width))))
+        seen[i] |= kPixelEdge;
+    }
+  if (fresh_path) newly_seen_paths(mesh, now, camera, faces, away, seen, *fresh_path);
 }
 
 template void prepare_frame_geometry<float>(const FrameContext&, std::vector<float>&,

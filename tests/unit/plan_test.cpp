@@ -344,18 +344,21 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
   }
   EXPECT_GT(footprint, 0);
   EXPECT_EQ(covered_wrong, 0) << "of " << footprint;
-  // a newly seen ray's path to where it first leaves the mesh: the convex
-  // cube's whole chord, which the render measured
-  int paths = 0;
+  // a newly seen ray's path to where it first leaves the mesh, and a rim
+  // ray's to where it last does: the convex cube's whole chord, which the
+  // render measured
+  int paths = 0, rim = 0;
   for (size_t i = 0; i < seen.size(); ++i)
-    if ((seen[i] & kPixelNewlySeen) && (r.buffers.status[i] & PRAY_RAY_ENTERED)) {
+    if ((seen[i] & (kPixelNewlySeen | kPixelEdge)) && (r.buffers.status[i] & PRAY_RAY_ENTERED)) {
       ASSERT_FALSE(std::isnan(fresh_path[i])) << i;
       EXPECT_NEAR(fresh_path[i], r.buffers.path[i], 1e-3) << i;
       ++paths;
+      rim += (seen[i] & kPixelEdge) != 0;
     } else {
       EXPECT_TRUE(std::isnan(fresh_path[i])) << i;
     }
-  EXPECT_GT(paths, 0);
+  EXPECT_GT(paths, rim);
+  EXPECT_GT(rim, 0);
   // the side face: the cube's depth (a fit's 2 units) times sin 10 deg, in
   // pixels, along its height
   const double width = 2 * turned.scale * std::sin(10 * M_PI / 180);
@@ -373,7 +376,8 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
 // error counts each such pixel as a whole miss).  A 20 x 20 block of rays
 // moved a third of a pixel right: the column past its new right edge gets
 // a third of each ray's mass without the coverage, nothing with it, and
-// the block itself is unchanged.
+// the block itself is unchanged.  A grazing ray on the rim costs its
+// share of path: the splat's cost per unit of path times its own path.
 TEST(Planner, PixelsThatWillMissTheMeshCostNothing) {
   const int n = 40;
   Camera from;
@@ -399,6 +403,20 @@ TEST(Planner, PixelsThatWillMissTheMeshCostNothing) {
     EXPECT_EQ(with[size_t(r) * n + 30], 0.0) << r;
     for (int c = 10; c < 30; ++c)
       EXPECT_EQ(with[size_t(r) * n + size_t(c)], without[size_t(r) * n + size_t(c)]) << r << c;
+  }
+  // The block's right column as a silhouette's rim (kPixelEdge) whose rays
+  // will walk 0.3 of the 1 the block's rays walked: the mass's cost per
+  // unit of path (9) times 0.3; elsewhere nothing changes.
+  std::vector<float> fresh(cost.size(), std::numeric_limits<float>::quiet_NaN());
+  for (int r = 10; r < 30; ++r) {
+    coverage[size_t(r) * n + 29] |= kPixelEdge;
+    fresh[size_t(r) * n + 29] = 0.3f;
+  }
+  std::vector<double> rim;
+  warp_costs(cost, rays, from, to, 1, rim, coverage.data(), fresh.data());
+  for (int r = 11; r < 29; ++r) {
+    EXPECT_NEAR(rim[size_t(r) * n + 29], 9 * 0.3, 1e-4) << r;
+    EXPECT_EQ(rim[size_t(r) * n + 28], with[size_t(r) * n + 28]) << r;
   }
 }
 
