@@ -59,6 +59,14 @@ TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
 namespace pray {
 namespace {
 
+// A parallel n x n screen centred on the origin at one pixel a unit.
+Camera centred_screen(int n) {
+  Camera c;
+  c.width = c.height = n;
+  c.origin_x = c.origin_y = n / 2.0;
+  return c;
+}
+
 struct PlannedFrame {
   size_t tiles = 0;
   double estimate_error = -1, virtual_imbalance = -1;
@@ -146,9 +154,7 @@ TEST(Planner, AsFewTilesAsBalanceNeeds) {
 // as mass (the total kept).
 TEST(Planner, StoppedRaysMoveAsValuesAndTheOthersAsMass) {
   const int n = 60;
-  Camera from;
-  from.width = from.height = n;
-  from.origin_x = from.origin_y = n / 2.0;
+  const Camera from = centred_screen(n);
   Camera to = from;
   to.scale = 3;
   std::vector<double> cost(size_t(n) * n, 0.0);
@@ -380,9 +386,7 @@ TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
 // share of path: the splat's cost per unit of path times its own path.
 TEST(Planner, PixelsThatWillMissTheMeshCostNothing) {
   const int n = 40;
-  Camera from;
-  from.width = from.height = n;
-  from.origin_x = from.origin_y = n / 2.0;
+  const Camera from = centred_screen(n);
   Camera to = from;
   to.origin_x += 1.0 / 3;
   std::vector<double> cost(size_t(n) * n, 0.0);
@@ -429,9 +433,7 @@ TEST(Planner, PixelsThatWillMissTheMeshCostNothing) {
 // that share of their value.
 TEST(Planner, NewlySeenPixelsTakeTheirNeighboursStoppedCost) {
   const int n = 60;
-  Camera cam;
-  cam.width = cam.height = n;
-  cam.origin_x = cam.origin_y = n / 2.0;
+  const Camera cam = centred_screen(n);
   std::vector<double> cost(size_t(n) * n, 0.0);
   std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 0.0f);
   std::vector<float> fresh(cost.size(), std::numeric_limits<float>::quiet_NaN());
