@@ -42,6 +42,29 @@ int screen_face(const TetMesh& mesh, const std::vector<Real>& screen, int32_t co
 // The pixels whose centre (c + 0.5, height - r - 0.5) can lie in the
 // triangle: col0, row0, col1, row1 (inclusive) within the image; false when
 // none.
+// The depth at the pixel centre (px, py) of the plane through a face's
+// screen corners (x, y, z), by the centre's barycentric weights in the
+// screen triangle; whether the centre is inside it (edges included); and
+// whether the face is edge-on (no plane: depth and inside are not set).
+struct PlaneDepth {
+  double depth = 0;
+  bool inside = false, edge_on = false;
+};
+PlaneDepth plane_depth(const double* x, const double* y, const double* z, double px, double py) {
+  PlaneDepth d;
+  const double ax = x[1] - x[0], ay = y[1] - y[0], bx = x[2] - x[0], by = y[2] - y[0];
+  const double det = ax * by - bx * ay;
+  if (!(std::fabs(det) > 0)) {
+    d.edge_on = true;
+    return d;
+  }
+  const double b1 = ((px - x[0]) * by - bx * (py - y[0])) / det;
+  const double b2 = (ax * (py - y[0]) - (px - x[0]) * ay) / det;
+  d.depth = z[0] + b1 * (z[1] - z[0]) + b2 * (z[2] - z[0]);
+  d.inside = b1 >= 0 && b2 >= 0 && b1 + b2 <= 1;
+  return d;
+}
+
 bool pixel_box(const double* x, const double* y, int width, int height,
                std::array<int32_t, 4>& box) {
   const double minx = std::min({x[0], x[1], x[2]}), maxx = std::max({x[0], x[1], x[2]});
@@ -245,18 +268,10 @@ void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<i
   screen_vertices(mesh, camera, sv);
   // The depth of face `code`'s plane at the pixel centre (col, row).
   const auto face_depth = [&](int32_t code, int col, int row) {
-    const PrayTet& t = mesh.tets[size_t(code >> 2)];
-    const double* q[3];
-    for (int k = 0; k < 3; ++k) q[k] = &sv[4 * size_t(t.v[pray_face_local_vertex(code & 3, k)])];
-    // Barycentric weights of the pixel centre in the face's screen triangle.
-    const double px = camera.pixel_x(col), py = camera.pixel_y(row);
-    const double ax = q[1][0] - q[0][0], ay = q[1][1] - q[0][1];
-    const double bx = q[2][0] - q[0][0], by = q[2][1] - q[0][1];
-    const double det = ax * by - bx * ay;
-    if (!(std::fabs(det) > 0)) return float((q[0][2] + q[1][2] + q[2][2]) / 3);  // edge-on
-    const double b1 = ((px - q[0][0]) * by - bx * (py - q[0][1])) / det;
-    const double b2 = (ax * (py - q[0][1]) - (px - q[0][0]) * ay) / det;
-    return float(q[0][2] + b1 * (q[1][2] - q[0][2]) + b2 * (q[2][2] - q[0][2]));
+    double x[3], y[3], z[3];
+    screen_face(mesh, sv, code, x, y, z);
+    const PlaneDepth d = plane_depth(x, y, z, camera.pixel_x(col), camera.pixel_y(row));
+    return float(d.edge_on ? (z[0] + z[1] + z[2]) / 3 : d.depth);
   };
   const auto known = [&mesh](int32_t code) {
     return code >= 0 && size_t(code >> 2) < mesh.tets.size();
@@ -281,13 +296,8 @@ namespace {
 // screen corners (x, y, z), or NaN when the centre is outside the triangle
 // (its edges included) or the face is edge-on.
 double depth_inside(const double* x, const double* y, const double* z, double px, double py) {
-  const double ax = x[1] - x[0], ay = y[1] - y[0], bx = x[2] - x[0], by = y[2] - y[0];
-  const double det = ax * by - bx * ay;
-  if (!(std::fabs(det) > 0)) return std::numeric_limits<double>::quiet_NaN();
-  const double b1 = ((px - x[0]) * by - bx * (py - y[0])) / det;
-  const double b2 = (ax * (py - y[0]) - (px - x[0]) * ay) / det;
-  if (!(b1 >= 0 && b2 >= 0 && b1 + b2 <= 1)) return std::numeric_limits<double>::quiet_NaN();
-  return z[0] + b1 * (z[1] - z[0]) + b2 * (z[2] - z[0]);
+  const PlaneDepth d = plane_depth(x, y, z, px, py);
+  return d.inside ? d.depth : std::numeric_limits<double>::quiet_NaN();
 }
 
 // For each newly seen pixel of `seen` (visible_pixels), the world length
@@ -319,26 +329,10 @@ void newly_seen_paths(const TetMesh& mesh, const std::vector<float>& screen, con
         any = true;
       }
   if (!any) return;
-  // the wanted pixels' summed-area table: a face whose pixel box holds none
-  // (most: they are a silhouette's rim and the newly seen strips) is skipped
-  const size_t w1 = size_t(width) + 1;
-  std::vector<int32_t> sat(w1 * (size_t(height) + 1), 0);
-  for (int r = 0; r < height; ++r) {
-    int32_t run = 0;
-    for (int c = 0; c < width; ++c) {
-      run += (seen[size_t(r) * size_t(width) + size_t(c)] & (kPixelNewlySeen | kPixelEdge)) != 0;
-      sat[(size_t(r) + 1) * w1 + size_t(c) + 1] = sat[size_t(r) * w1 + size_t(c) + 1] + run;
-    }
-  }
-  const auto holds_wanted = [&](const std::array<int32_t, 4>& b) {
-    const size_t c0 = size_t(b[0]), r0 = size_t(b[1]), c1 = size_t(b[2]) + 1, r1 = size_t(b[3]) + 1;
-    return sat[r1 * w1 + c1] - sat[r0 * w1 + c1] - sat[r1 * w1 + c0] + sat[r0 * w1 + c0] > 0;
-  };
   for (const bool facing : {true, false})
     for (size_t f = 0; f < (facing ? facing_faces : away_faces).size(); ++f) {
       const VisibleFaces& list = facing ? facing_faces : away_faces;
       const std::array<int32_t, 4>& box = list.box[f];
-      if (!holds_wanted(box)) continue;
       double x[3], y[3], z[3];
       screen_face(mesh, screen, list.code[f], x, y, z);
       for (int r = box[1]; r <= box[3]; ++r) {
