@@ -21,7 +21,11 @@ if(PRAY_WITH_OPENCL)
   target_link_libraries(pray_core PUBLIC OpenCL::OpenCL)
 endif()
 if(hwy_FOUND)
-  target_compile_definitions(pray_core PRIVATE PRAY_WITH_HWY=1)
+  # HWY_WANT_AVX3_DL: Highway 1.0.3 leaves AVX3_DL out of its dispatch targets
+  # unless asked, and then fails to compile (#error "best baseline should be
+  # included in dynamic targets") when -march=native makes AVX3_DL the static
+  # target, as on AMD Zen 4/5 and Intel Ice Lake or later.
+  target_compile_definitions(pray_core PRIVATE PRAY_WITH_HWY=1 PUBLIC HWY_WANT_AVX3_DL=1)
   target_link_libraries(pray_core PUBLIC hwy::hwy)
 endif()
 if(PRAY_WITH_MPI)
