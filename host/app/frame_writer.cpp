@@ -1,11 +1,14 @@
 #include "app/frame_writer.h"
 
+#include <algorithm>
+
 #include "util/timer.h"
 
 namespace pray {
 
-FrameWriter::FrameWriter(int depth) : depth_(size_t(depth > 0 ? depth : 0)) {
-  if (depth_ > 0) thread_ = std::thread([this] { run(); });
+FrameWriter::FrameWriter(int depth, int writers) : depth_(size_t(depth > 0 ? depth : 0)) {
+  if (depth_ > 0)
+    for (int k = 0; k < std::max(1, writers); ++k) threads_.emplace_back([this] { run(); });
 }
 
 FrameWriter::~FrameWriter() {
@@ -14,7 +17,8 @@ FrameWriter::~FrameWriter() {
     closing_ = true;
   }
   changed_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  for (auto& t : threads_)
+    if (t.joinable()) t.join();
 }
 
 void FrameWriter::rethrow_error() {
@@ -46,7 +50,7 @@ void FrameWriter::submit(int frame, std::function<void()> write) {
 
 void FrameWriter::finish() {
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return (queue_.empty() && !busy_) || error_; });
+  changed_.wait(lock, [&] { return (queue_.empty() && busy_ == 0) || error_; });
   rethrow_error();
 }
 
@@ -58,7 +62,7 @@ void FrameWriter::run() {
     Job job = std::move(queue_.front());
     queue_.pop_front();
     if (failed_) continue;  // nothing written past a frame that failed
-    busy_ = true;
+    ++busy_;
     lock.unlock();
     std::exception_ptr failed;
     const auto t0 = Clock::now();
@@ -69,7 +73,7 @@ void FrameWriter::run() {
     }
     const double ms = ms_since(t0);
     lock.lock();
-    busy_ = false;
+    --busy_;
     write_ms_[size_t(job.frame)] = ms;
     if (failed && !failed_) error_ = failed, failed_ = true;
     changed_.notify_all();

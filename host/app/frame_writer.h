@@ -1,7 +1,9 @@
-// host/app/frame_writer.h — writes a run's frames on a thread of its own, so
+// host/app/frame_writer.h — writes a run's frames on threads of their own, so
 // that the next frame's plans go out and its tiles render while this one's
-// image is encoded and written (issue 26: a master that never waits).
-// Owns: the bounded queue of frames to write and the first write error.
+// image is encoded and written, several frames in flight when one frame's
+// write takes longer than a frame.
+// Owns: the bounded queue of frames to write, its writer threads and the
+// first write error.
 #pragma once
 
 #include <condition_variable>
@@ -17,8 +19,9 @@ namespace pray {
 class FrameWriter {
  public:
   // At most `depth` frames wait (each holds its image): submit() blocks
-  // beyond that.  depth 0 writes on the caller's thread.
-  explicit FrameWriter(int depth = 2);
+  // beyond that.  depth 0 writes on the caller's thread.  `writers` threads
+  // take the frames in order and write them at once (one: in order).
+  explicit FrameWriter(int depth = 2, int writers = 1);
   // Joins the thread; a job still queued is written, an error not yet
   // reported by submit()/finish() is dropped (the run is failing already).
   ~FrameWriter();
@@ -26,8 +29,8 @@ class FrameWriter {
   FrameWriter& operator=(const FrameWriter&) = delete;
 
   // Queues `write` (frame `frame`).  Rethrows the error of a job that
-  // failed before; after an error no later job runs (nothing written past a
-  // frame that could not be).
+  // failed before; after an error no later job starts (nothing written past
+  // a frame that could not be, but those already being written).
   void submit(int frame, std::function<void()> write);
   // Waits for every job; rethrows the first error.
   void finish();
@@ -46,10 +49,11 @@ class FrameWriter {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<Job> queue_;
-  bool busy_ = false, closing_ = false, failed_ = false;
+  int busy_ = 0;  // jobs being written
+  bool closing_ = false, failed_ = false;
   std::exception_ptr error_;
   std::vector<double> write_ms_;
-  std::thread thread_;
+  std::vector<std::thread> threads_;
 };
 
 }  // namespace pray

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   RenderOptions ro;
   std::string size, rotate = "0,0,0", background = "0,0,0", backend = "auto", precision = "float",
                     tiles = "adaptive", assign = "makespan", projection = "quadtree",
-                    cost = "steps", device_weights = "equal", integrator = "auto",
+                    cost = "steps", device_weights = "measured", integrator = "auto",
                     traversal = "watertight";
   double tolerance = 1e-3;
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");

@@ -28,7 +28,6 @@
 #include "render/backend.h"
 #include "render/calibration.h"
 #include "render/frame_context.h"
-#include "render/projection.h"
 #include "render/render_memory.h"
 #include "schedule/schedule.h"
 #include "util/error.h"
@@ -305,18 +304,6 @@ std::vector<double> measured_weights(const FramePlan& plan, const FrameObservati
   return throughput_weights(work, ms);
 }
 
-// What the planner learns from a frame: its per-pixel costs and, for the
-// warped estimate, its camera and the depths where its rays entered.
-// The depths only when the planner will warp (it balances several devices).
-MeasuredFrame measured(const FrameBuffers& b, const FrameContext& ctx, bool warp,
-                       std::vector<float>& depth, std::vector<float>& last_depth) {
-  if (!warp) return {b.image.width, b.image.height, b.steps.data(), b.path.data(), b.status.data()};
-  entry_depths(*ctx.mesh, ctx.camera, b.entry, depth, &b.last_entry, &last_depth);
-  return {b.image.width, b.image.height,    b.steps.data(),
-          b.path.data(), b.status.data(),   &ctx.camera,
-          depth.data(),  last_depth.data(), b.path_before_last.data()};
-}
-
 // stats.json's record of frame f: what the plan chose, what the frame
 // measured, what the exchange cost, per device and in total.
 FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& camera,
@@ -350,6 +337,13 @@ FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& came
   fs.times.merge = exchange.merge;
   fs.message_bytes = exchange.message_bytes;
   fs.raw_bytes = exchange.raw_bytes;
+  if (exchange.message_bytes && counters.rays > 0)
+    fs.extra["message_bytes_per_busy_pixel"] =
+        double(*exchange.message_bytes) / double(counters.rays);
+  fs.extra["cells_ms"] = exchange.cells;
+  fs.extra["visibility_ms"] = plan.visibility_ms;
+  fs.extra["warp_ms"] = plan.warp_ms;
+  fs.extra["cell_side"] = plan.cells.side;
   fs.extra["steps_per_second"] =
       fs.times.render > 0 ? double(counters.steps) / (fs.times.render / 1e3) : 0.0;
 
@@ -502,8 +496,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   FramePlanner planner(planner_options(o));
   std::vector<FrameStats> stats;
   FrameBuffers buffers;
-  std::vector<float> entry_depth, last_depth;
-  const bool warp = planner_options(o).warps(executor.devices());
+  CellFrame cells;  // what each frame measured for the next one's estimate
   // Relative device speeds for the LPT: none (equal), the given ones, or
   // from each frame's measured throughput of all devices of all ranks.
   std::vector<double> weights;
@@ -515,10 +508,10 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   }
   ProgressBar progress(o.frames, !o.quiet);
   if (!o.stats.empty()) make_parent(o.stats);
-  // Frame f is written while frame f+1 is planned, sent and rendered; one
-  // frame renders while a single frame's image waits (a run of one frame
-  // writes it at once).
-  FrameWriter writer(o.frames > 1 ? 1 : 0);
+  // Frame f is written while frame f+1 is planned, sent and rendered: two
+  // frames are written at once and two wait (a run of one frame writes it at
+  // once).
+  FrameWriter writer(o.frames > 1 ? 2 : 0, 2);
 
   // Frame f's context, view and near-plane cut: with --pipeline frame f+1
   // is planned while frame f renders, so the two alternate between two of
@@ -535,13 +528,8 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     FrameContext& c = *contexts[f % 2];
     c.camera = frame_camera(o, setup, f, &views[f % 2]);
     c.mesh = frame_mesh(*setup.base, c.camera, *clipped[f % 2]);
-    // The pixels the motion brings into view, for the warp (estimate_warp.h).
-    const auto newly_seen = [mesh = c.mesh](const Camera& last, const Camera& now,
-                                            std::vector<uint8_t>& out, std::vector<float>& path) {
-      visible_pixels(*mesh, last, now, out, &path);
-    };
     const FramePlan& plan =
-        planner.plan(o.width, o.height, executor.devices(), weights, &c.camera, newly_seen);
+        planner.plan(o.width, o.height, executor.devices(), weights, &c.camera, c.mesh);
     c.quadtree = plan.decomposition ? &plan.quadtree : nullptr;
     plans[f % 2] = &plan;
   };
@@ -568,15 +556,14 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     FrameCounters counters;
     ExchangeTimes exchange;
     if (watchdog) watchdog->arm("frame " + std::to_string(f) + ": the render");
-    executor.render(ctx, f, plan, buffers, counters, exchange, ahead);
+    executor.render(ctx, f, plan, buffers, cells, counters, exchange, ahead);
     if (watchdog) watchdog->disarm();
     check_lost_rays(o, f, counters.lost_rays);
 
     const auto t_observe = Clock::now();
-    const FrameObservation seen = planner.observe(
-        measured(buffers, ctx, warp, entry_depth, last_depth), ctx.camera.pixels_per_unit());
+    const FrameObservation seen = planner.observe(cells);
     if (o.device_weights == DeviceWeighting::Measured)
-      weights = measured_weights(plan, seen, counters);
+      weights = blend_weights(weights, measured_weights(plan, seen, counters));
     FrameStats fs = collect_frame_stats(o, f, ctx.camera, plan, seen, counters, exchange);
     if (o.camera.any()) fs.extra["camera"] = camera_json(views[f % 2]);
     fs.extra["observe_ms"] = ms_since(t_observe);

@@ -70,7 +70,7 @@ struct RenderOptions {
   Assignment assign = Assignment::Makespan;
   ProjectionScheme projection = ProjectionScheme::Quadtree;
   CostMeasure cost = CostMeasure::Steps;  // per-pixel cost of the estimate
-  DeviceWeighting device_weights = DeviceWeighting::Equal;
+  DeviceWeighting device_weights = DeviceWeighting::Measured;
   std::vector<double> given_weights;  // --device-weights W1,W2,...: one per device
   bool warp_estimate = true;          // --estimate warp | last
   // --pipeline: frame k+1 planned (from frame k-1's costs) and sent before

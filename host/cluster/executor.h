@@ -12,8 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "plan/cell_frame.h"
 #include "plan/frame_planner.h"
 #include "render/backend.h"
+#include "render/frame_cells.h"
 #include "util/fault.h"
 #include "util/timer.h"
 
@@ -34,6 +36,7 @@ struct ExchangeTimes {
   double encode = 0;                          // slowest leader's encoding of its sub-image
   double send = 0;                            // waiting for sub-images after rendering its own
   double merge = 0;                           // decoding them into the final raster
+  double cells = 0;                           // the master's own tiles' cells (frame_cells.h)
   std::optional<int64_t> message_bytes;       // encoded sub-images received
   std::optional<int64_t> message_chunks;      // the MPI messages that carried them
   int64_t raw_bytes = 0;                      // the full rasters they stand for
@@ -57,13 +60,17 @@ class FrameExecutor {
   virtual int devices() const = 0;  // all devices of all ranks
   virtual int ranks() const { return 1; }
   virtual std::string device_name(int device) const = 0;
-  // Renders plan on all devices into out (zeroed, full size).  counters
-  // sums every rank; counters.devices lists every device with its rank.
+  // Renders plan on all devices into out (zeroed, full size) and measures
+  // the cells of the next frame's estimate into `cells` (plan.cells' grid:
+  // every rank its own tiles', summed on the master; out's per-pixel costs
+  // are the master's own tiles' only).  counters sums every rank;
+  // counters.devices lists every device with its rank.
   // `ahead`, when set, is called once while the frame renders; the plans of
   // the frame it returns go out at once, so that a leader starts that frame
   // as soon as it has sent this one (the next render() sends them no more).
   virtual void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
-                      FrameCounters& counters, ExchangeTimes& times, const PlanAhead& ahead) = 0;
+                      CellFrame& cells, FrameCounters& counters, ExchangeTimes& times,
+                      const PlanAhead& ahead) = 0;
   // Bytes every other rank takes before the next frame's plan: a time
   // series' next mesh (mesh_codec.h) for ranks that cannot read its files.
   // A single process has no one to send them to.
@@ -78,10 +85,15 @@ class LocalExecutor final : public FrameExecutor {
   int devices() const override { return backend_.device_count(); }
   std::string device_name(int d) const override { return backend_.device_name(d); }
   void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
-              FrameCounters& counters, ExchangeTimes& times, const PlanAhead& ahead) override {
+              CellFrame& cells, FrameCounters& counters, ExchangeTimes& times,
+              const PlanAhead& ahead) override {
     inject_rank_fault(0, frame);  // PRAY_FAULT=throw|exit|hang@0[:F] (util/fault.h)
     inject_rank_delay(0, frame);  // PRAY_FAULT=late@0
     backend_.render(ctx, plan.tiles, plan.assignment, out, counters);
+    const auto t_cells = Clock::now();
+    cells.reset(plan.cells, ctx.camera, plan.warp_inputs, plan.path_cost);
+    add_frame_cells(out, ctx, plan.tiles, cells);
+    times.cells = ms_since(t_cells);
     if (ahead) {  // no one to send it to: planned as a cluster would, for the same estimate
       const auto t0 = Clock::now();
       ahead();

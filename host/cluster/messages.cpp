@@ -85,6 +85,7 @@ std::vector<uint8_t> encode_plan(const RankPlan& p) {
     for (const int c : n.child) w.i32(c);
     w.i32(n.tile);
   }
+  w.i32(p.cell_side);
   return out;
 }
 
@@ -133,6 +134,8 @@ RankPlan decode_plan(const uint8_t* data, size_t size) {
     n.tile = r.i32();
     if (n.tile < -1 || n.tile >= int(p.tiles.size())) r.fail("quadtree tile out of range");
   }
+  p.cell_side = r.i32();
+  if (p.cell_side < 1 || p.cell_side > (1 << 16)) r.fail("cell side out of range");
   if (r.left()) r.fail("trailing bytes");
   return p;
 }
@@ -145,7 +148,9 @@ std::vector<uint8_t> encode_result(const RankResult& res) {
   put_counters(w, res.counters);
   w.f64(res.times.wait_ms), w.f64(res.times.render_ms), w.f64(res.times.encode_ms);
   w.f64(res.times.send_ms);
+  w.u64(res.spans.size());
   out.insert(out.end(), res.spans.begin(), res.spans.end());
+  out.insert(out.end(), res.cells.begin(), res.cells.end());
   return out;
 }
 
@@ -157,8 +162,12 @@ RankResult decode_result(const uint8_t* data, size_t size) {
   res.counters = get_counters(r);
   res.times.wait_ms = r.f64(), res.times.render_ms = r.f64(), res.times.encode_ms = r.f64();
   res.times.send_ms = r.f64();
+  const uint64_t spans = r.u64();
+  if (spans > r.left()) r.fail("spans past the end");
+  const uint8_t* pixels = r.take(size_t(spans));
+  res.spans.assign(pixels, pixels + spans);
   const uint8_t* rest = r.take(r.left());
-  res.spans.assign(rest, data + size);
+  res.cells.assign(rest, data + size);
   return res;
 }
 

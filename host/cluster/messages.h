@@ -23,6 +23,7 @@ struct RankPlan {
   std::vector<Tile> tiles;                     // this rank's tiles
   std::vector<std::vector<int>> device_tiles;  // per local device, indices into tiles
   SubQuadtree quadtree;                        // leaves' tile = index into tiles (may be empty)
+  int cell_side = 1;                           // the estimate's cells (FramePlan::cells)
 };
 
 // A leader's frame, by phase (Table 5.12's split): waiting for its plan
@@ -40,7 +41,8 @@ struct RankResult {
   int rank = 0;
   FrameCounters counters;  // devices[] carry their rank
   RankTimes times;
-  std::vector<uint8_t> spans;  // span_codec.h
+  std::vector<uint8_t> spans;  // span_codec.h: the pixels
+  std::vector<uint8_t> cells;  // span_codec.h: the cells of the next frame's estimate
 };
 
 std::vector<uint8_t> encode_plan(const RankPlan& plan);

@@ -35,13 +35,19 @@ void check(int rc, const char* call) {
   }
 }
 
+// Every wait polls (MPI_Iprobe, MPI_Test) and sleeps between polls, never
+// spinning on a core the devices need (Open MPI's blocking calls busy-poll):
+// the sleep doubles from kFirstPollUs up to kLongestPollUs, which bounds the
+// latency a poll adds.
+constexpr int kFirstPollUs = 10, kLongestPollUs = 250;
+
 // Waits for a message with `tag` (or any) from any of `sources` (probed in
 // turn; MPI_ANY_SOURCE for any), polling so that a dead or hung peer turns
 // into an error after timeout_s.
 MPI_Status wait_message_from(const std::vector<int>& sources, double timeout_s, const char* what,
                              int tag = MPI_ANY_TAG) {
   const auto start = Clock::now();
-  int delay_us = 20;
+  int delay_us = kFirstPollUs;
   for (;;) {
     for (const int source : sources) {
       int flag = 0;
@@ -53,7 +59,7 @@ MPI_Status wait_message_from(const std::vector<int>& sources, double timeout_s, 
       throw std::runtime_error(std::string("no ") + what + " after " +
                                std::to_string(int(timeout_s)) + " s (a rank hung or died)");
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
-    delay_us = std::min(delay_us * 2, 2000);
+    delay_us = std::min(delay_us * 2, kLongestPollUs);
   }
 }
 
@@ -67,6 +73,7 @@ MPI_Status wait_message(int source, double timeout_s, const char* what, int tag 
 // start when the master has finished its own tiles.
 void complete_all(std::vector<MPI_Request>& requests, double timeout_s, const char* what) {
   const auto start = Clock::now();
+  int delay_us = kFirstPollUs;
   for (;;) {
     int done = 0;
     check(MPI_Testall(int(requests.size()), requests.data(), &done, MPI_STATUSES_IGNORE),
@@ -75,7 +82,8 @@ void complete_all(std::vector<MPI_Request>& requests, double timeout_s, const ch
     if (ms_since(start) > timeout_s * 1e3)
       throw std::runtime_error(std::string("could not deliver ") + what + " within " +
                                std::to_string(int(timeout_s)) + " s (a rank hung or died)");
-    std::this_thread::sleep_for(std::chrono::microseconds(50));
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+    delay_us = std::min(delay_us * 2, kLongestPollUs);
   }
 }
 
@@ -103,14 +111,11 @@ void isend_bytes(const std::vector<uint8_t>& bytes, uint64_t& size_slot, int des
   }
 }
 
-void send_bytes(const std::vector<uint8_t>& bytes, int dest, int tag) {
-  uint64_t size = bytes.size();
-  check(MPI_Send(&size, 1, MPI_UINT64_T, dest, tag, MPI_COMM_WORLD), "MPI_Send");
-  const uint64_t c = chunk_bytes();
-  for (uint64_t at = 0; at < bytes.size(); at += c) {
-    const int len = int(std::min<uint64_t>(c, bytes.size() - at));
-    check(MPI_Send(bytes.data() + at, len, MPI_BYTE, dest, tag, MPI_COMM_WORLD), "MPI_Send");
-  }
+void send_bytes(const std::vector<uint8_t>& bytes, int dest, int tag, double timeout_s = 600) {
+  uint64_t size = 0;
+  std::vector<MPI_Request> requests;
+  isend_bytes(bytes, size, dest, tag, requests);
+  complete_all(requests, timeout_s, "a message");
 }
 
 // The message whose header `st` probed; `chunks` counts its MPI messages.
@@ -133,8 +138,10 @@ std::vector<uint8_t> receive_bytes(const MPI_Status& st, double timeout_s,
                                " sent a chunk past its message's size");
     const size_t at = bytes.size();
     bytes.resize(at + size_t(n));
-    check(MPI_Recv(bytes.data() + at, n, MPI_BYTE, source, tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-          "MPI_Recv");
+    std::vector<MPI_Request> request(1);
+    check(MPI_Irecv(bytes.data() + at, n, MPI_BYTE, source, tag, MPI_COMM_WORLD, &request[0]),
+          "MPI_Irecv");
+    complete_all(request, timeout_s, "a message chunk");
     if (chunks) ++*chunks;
     if (n == 0) throw std::runtime_error("rank " + std::to_string(source) + " sent an empty chunk");
   }
@@ -286,7 +293,8 @@ class MasterExecutor final : public FrameExecutor {
   }
 
   void render(const FrameContext& ctx, int frame, const FramePlan& plan, FrameBuffers& out,
-              FrameCounters& counters, ExchangeTimes& times, const PlanAhead& ahead) override {
+              CellFrame& cells, FrameCounters& counters, ExchangeTimes& times,
+              const PlanAhead& ahead) override {
     const int size = session_.size();
     auto t0 = Clock::now();
     if (!mesh_.empty()) {  // the frame's mesh first (a time series' next file)
@@ -309,18 +317,30 @@ class MasterExecutor final : public FrameExecutor {
     maybe_inject_fault(0, frame);
     std::vector<std::vector<int>> own(plan.assignment.begin(),
                                       plan.assignment.begin() + offset_[1]);
+    std::vector<Tile> own_tiles_list;
+    for (const auto& list : own)
+      for (const int t : list) own_tiles_list.push_back(plan.tiles[size_t(t)]);
+    // The leaders' cells are added into `cells` as they arrive, the own
+    // tiles' into own_cells_ on the render thread (integer sums: the order
+    // does not matter).
+    cells.reset(plan.cells, ctx.camera, plan.warp_inputs, plan.path_cost);
+    own_cells_.reset(plan.cells, ctx.camera, plan.warp_inputs, plan.path_cost);
     const auto t_render = Clock::now();
     std::atomic<bool> rendered{false};
-    double render_ms = 0;
+    double render_ms = 0, cells_ms = 0;
     std::exception_ptr render_error;
     std::thread own_tiles([&] {
       try {
         inject_rank_delay(0, frame);  // PRAY_FAULT=late@0 (util/fault.h)
         local_.render(ctx, plan.tiles, own, out, counters);
+        render_ms = ms_since(t_render);
+        const auto t_cells = Clock::now();
+        add_frame_cells(out, ctx, own_tiles_list, own_cells_);
+        cells_ms = ms_since(t_cells);
       } catch (...) {
         render_error = std::current_exception();
+        render_ms = ms_since(t_render);
       }
-      render_ms = ms_since(t_render);
       rendered.store(true, std::memory_order_release);
     });
     struct Joiner {  // on every way out, a receive that throws included
@@ -386,13 +406,14 @@ class MasterExecutor final : public FrameExecutor {
       const int rank = st.MPI_SOURCE;
       ledger.accept(rank, res, per_rank_);
       decode_spans(res.spans.data(), res.spans.size(), options_.codec, out, &owner_, rank);
+      decode_cells(res.cells.data(), res.cells.size(), cells);
       const double m = ms_since(m0);
       merge_ms += m;
       if (during)
         ++merged_while_rendering;
       else
         merge_after_ms += m;
-      bytes += int64_t(res.spans.size());
+      bytes += int64_t(msg.size());
       times.encode = std::max(times.encode, res.times.encode_ms);
       times.ranks[size_t(rank)] = {res.times.wait_ms, res.times.render_ms, res.times.encode_ms,
                                    res.times.send_ms};
@@ -409,6 +430,9 @@ class MasterExecutor final : public FrameExecutor {
     complete_all(ahead_.requests, options_.timeout_s, "the next frame's plans");
     own_tiles.join();
     if (render_error) std::rethrow_exception(render_error);
+    const auto t_add = Clock::now();
+    cells.add(own_cells_);
+    times.cells = cells_ms + ms_since(t_add);
     for (auto& d : counters.devices) d.rank = 0;
     counters.add(leaders);
     counters.devices.insert(counters.devices.end(), leaders.devices.begin(), leaders.devices.end());
@@ -463,6 +487,7 @@ class MasterExecutor final : public FrameExecutor {
       RankPlan rp;
       rp.frame = frame;
       rp.camera = ctx.camera;
+      rp.cell_side = plan.cells.side;
       std::vector<int> global;  // global tile index of each local tile
       for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d) {
         std::vector<int> local;
@@ -491,6 +516,7 @@ class MasterExecutor final : public FrameExecutor {
   std::vector<int> per_rank_, offset_;
   std::vector<std::string> names_;
   std::vector<int32_t> owner_;  // the rank of each pixel's tile, this frame
+  CellFrame own_cells_;         // the own tiles' cells, this frame
   std::vector<uint8_t> mesh_;   // share_mesh's bytes, sent with the next frame
   int sent_ahead_ = -1;         // the frame whose plans went out with the frame before
   Outgoing ahead_;              // its plans: alive until delivered, whatever a frame throws
@@ -508,6 +534,7 @@ std::unique_ptr<FrameExecutor> make_master_executor(Session& session, Backend& l
 void serve(Session& session, Backend& local, const LeaderFrames& frames,
            const ClusterOptions& options) {
   FrameBuffers buffers;
+  CellFrame cells;
   auto idle_since = Clock::now();  // the previous result sent (or the loop's start)
   double last_send_ms = 0;
   FrameContext ctx;
@@ -559,6 +586,10 @@ void serve(Session& session, Backend& local, const LeaderFrames& frames,
       res.times.render_ms = ms_since(t_render);
       const auto t0 = Clock::now();
       encode_spans(buffers, plan.tiles, options.codec, res.spans);
+      cells.reset(CellGrid{options.width, options.height, plan.cell_side}, ctx.camera,
+                  options.codec.warp, options.codec.path_cost);
+      add_frame_cells(buffers, ctx, plan.tiles, cells);
+      encode_cells(cells, res.cells);
       res.times.encode_ms = ms_since(t0);
       res.times.wait_ms = wait_ms;
       res.times.send_ms = last_send_ms;

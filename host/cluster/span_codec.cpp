@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -26,10 +27,9 @@ size_t colour_bytes(PixelFormat f) {
 }
 
 // A pixel as the master's frame starts (so not sent).
-bool empty_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o) {
+bool empty_pixel(const FrameBuffers& frame, size_t pix) {
   const float* c = &frame.image.rgba[4 * pix];
-  return c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0 && frame.steps[pix] == 0 &&
-         frame.path[pix] == 0 && frame.status[pix] == 0 && (!o.warp || frame.entry[pix] == -1);
+  return c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0;
 }
 
 void put_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o, wire::Writer& w) {
@@ -47,14 +47,6 @@ void put_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o,
       for (const uint8_t v : rgb) w.u8(v);
       break;
     }
-  }
-  if (o.path_cost || o.warp) w.f32(frame.path[pix]);
-  if (!o.path_cost || o.warp) w.u32(frame.steps[pix]);
-  w.u8(frame.status[pix]);
-  if (o.warp) {
-    w.i32(frame.entry[pix]);
-    w.i32(frame.last_entry[pix]);
-    w.f32(frame.path_before_last[pix]);
   }
 }
 
@@ -77,20 +69,51 @@ void get_pixel(wire::Reader& r, const SpanCodecOptions& o, FrameBuffers& frame, 
       c[3] = 1.0f;
       break;
   }
-  if (o.path_cost || o.warp) frame.path[pix] = r.f32();
-  if (!o.path_cost || o.warp) frame.steps[pix] = r.u32();
-  frame.status[pix] = r.u8();
-  if (o.warp) {  // faces checked against the mesh where they are used
-    frame.entry[pix] = r.i32();
-    frame.last_entry[pix] = r.i32();
-    frame.path_before_last[pix] = r.f32();
+}
+
+// Unsigned LEB128: 7 bits a byte, low first; at most 10 bytes.
+void put_varint(std::vector<uint8_t>& out, uint64_t v) {
+  while (v >= 0x80) {
+    out.push_back(uint8_t(v) | 0x80);
+    v >>= 7;
   }
+  out.push_back(uint8_t(v));
+}
+uint64_t get_varint(wire::Reader& r) {
+  uint64_t v = 0;
+  for (int shift = 0; shift < 64; shift += 7) {
+    const uint8_t b = r.u8();
+    if (shift == 63 && b > 1) r.fail("varint past 64 bits");
+    v |= uint64_t(b & 0x7f) << shift;
+    if (!(b & 0x80)) return v;
+  }
+  r.fail("varint past 64 bits");
+}
+// Signed values zigzag-coded (small magnitudes stay short).
+void put_signed(std::vector<uint8_t>& out, int64_t v) {
+  put_varint(out, (uint64_t(v) << 1) ^ uint64_t(v >> 63));
+}
+int64_t get_signed(wire::Reader& r) {
+  const uint64_t u = get_varint(r);
+  return int64_t(u >> 1) ^ -int64_t(u & 1);
+}
+
+bool has_rays(const CellRays& c) {
+  return c[0].rays || c[1].rays || c[2].rays;
+}
+
+// a + b, refusing a sum that wraps
+template <class T>
+T checked_sum(wire::Reader& r, T a, T b) {
+  T s;
+  if (__builtin_add_overflow(a, b, &s)) r.fail("a cell's sum overflows");
+  return s;
 }
 
 }  // namespace
 
 size_t pixel_record_bytes(const SpanCodecOptions& o) {
-  return colour_bytes(o.format) + 4 + 1 + (o.warp ? 16 : 0);
+  return colour_bytes(o.format);
 }
 
 size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
@@ -105,10 +128,10 @@ size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
       const size_t row = size_t(y) * width;
       int x = t.x0;
       while (x < t.x1) {
-        while (x < t.x1 && empty_pixel(frame, row + size_t(x), options)) ++x;
+        while (x < t.x1 && empty_pixel(frame, row + size_t(x))) ++x;
         if (x == t.x1) break;
         const int start = x;
-        while (x < t.x1 && !empty_pixel(frame, row + size_t(x), options)) ++x;
+        while (x < t.x1 && !empty_pixel(frame, row + size_t(x))) ++x;
         w.u32(uint32_t(row + size_t(start)));  // offset into the raster
         w.u32(uint32_t(x - start));            // pixels that follow
         for (int k = start; k < x; ++k) put_pixel(frame, row + size_t(k), options, w);
@@ -126,6 +149,7 @@ size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& op
   const size_t record = pixel_record_bytes(options);
   const uint32_t spans = r.count(8);
   const uint64_t pixels = uint64_t(frame.image.width) * uint64_t(frame.image.height);
+  if (frame.image.rgba.size() != 4 * pixels) r.fail("a frame of another size");
   size_t written = 0;
   for (uint32_t s = 0; s < spans; ++s) {
     const uint32_t offset = r.u32(), count = r.u32();
@@ -141,6 +165,101 @@ size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& op
   }
   if (r.left() != 0) r.fail(std::to_string(r.left()) + " trailing bytes");
   return written;
+}
+
+size_t encode_cells(const CellFrame& cells, std::vector<uint8_t>& out) {
+  const std::vector<CellRays>& c = cells.cells();
+  // the runs first: (first cell after the last run's end, count)
+  std::vector<std::pair<size_t, size_t>> runs;
+  for (size_t i = 0; i < c.size();) {
+    if (!has_rays(c[i])) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < c.size() && has_rays(c[j])) ++j;
+    runs.push_back({i, j - i});
+    i = j;
+  }
+  put_varint(out, runs.size());
+  size_t end = 0;
+  for (const auto& [first, count] : runs) {
+    put_varint(out, first - end);
+    put_varint(out, count);
+    end = first + count;
+    for (size_t i = first; i < end; ++i) {
+      uint8_t mask = 0;
+      for (int k = 0; k < kRayKinds; ++k) mask |= uint8_t(c[i][size_t(k)].rays ? 1 << k : 0);
+      out.push_back(mask);
+      for (int k = 0; k < kRayKinds; ++k) {
+        const RayBundle& b = c[i][size_t(k)];
+        if (!b.rays) continue;
+        put_varint(out, b.rays);
+        put_varint(out, b.cost);
+        if (!cells.warp_inputs()) continue;
+        put_varint(out, b.cols);
+        put_varint(out, b.rows);
+        put_signed(out, b.depth);
+        put_varint(out, b.path);
+        if (RayKind(k) != RayKind::TwoSpans) continue;
+        put_varint(out, b.before);
+        put_signed(out, b.last_depth);
+      }
+    }
+  }
+  return runs.size();
+}
+
+size_t decode_cells(const uint8_t* data, size_t size, CellFrame& cells) {
+  wire::Reader r(data, size, "sub-image cells");
+  std::vector<CellRays>& c = cells.cells();
+  const uint64_t side = uint64_t(cells.grid().side);
+  const uint64_t runs = get_varint(r);
+  if (runs > size) r.fail("more runs than bytes");
+  uint64_t end = 0, read = 0;
+  for (uint64_t run = 0; run < runs; ++run) {
+    const uint64_t gap = get_varint(r), count = get_varint(r);
+    if (gap > c.size() || count == 0 || count > c.size() || end + gap + count > c.size())
+      r.fail("run " + std::to_string(run) + " outside the grid");
+    const uint64_t first = end + gap;
+    end = first + count;
+    for (uint64_t i = first; i < end; ++i) {
+      const uint8_t mask = r.u8();
+      if (mask == 0 || mask >= (1 << kRayKinds)) r.fail("a cell without rays or of unknown kinds");
+      for (int k = 0; k < kRayKinds; ++k) {
+        if (!(mask & (1 << k))) continue;
+        RayBundle b;
+        const uint64_t rays = get_varint(r);
+        if (rays == 0 || rays > side * side) r.fail("a cell with more rays than pixels");
+        b.rays = uint32_t(rays);
+        b.cost = get_varint(r);
+        if (cells.warp_inputs()) {
+          b.cols = get_varint(r);
+          b.rows = get_varint(r);
+          if (b.cols > rays * (side - 1) || b.rows > rays * (side - 1))
+            r.fail("a cell's rays outside it");
+          b.depth = get_signed(r);
+          b.path = get_varint(r);
+          if (RayKind(k) == RayKind::TwoSpans) {
+            b.before = get_varint(r);
+            b.last_depth = get_signed(r);
+          }
+        }
+        RayBundle& a = c[size_t(i)][size_t(k)];
+        a.rays = checked_sum(r, a.rays, b.rays);
+        a.cost = checked_sum(r, a.cost, b.cost);
+        a.cols = checked_sum(r, a.cols, b.cols);
+        a.rows = checked_sum(r, a.rows, b.rows);
+        a.depth = checked_sum(r, a.depth, b.depth);
+        a.path = checked_sum(r, a.path, b.path);
+        a.before = checked_sum(r, a.before, b.before);
+        a.last_depth = checked_sum(r, a.last_depth, b.last_depth);
+      }
+      ++read;
+    }
+  }
+  if (r.left() != 0) r.fail(std::to_string(r.left()) + " trailing bytes");
+  return size_t(read);
 }
 
 }  // namespace pray

@@ -1,19 +1,19 @@
 // host/cluster/span_codec.h — encoded sub-images (section 4.4, Figure 4.10).
 // Owns: the byte layout of a rank's sub-image: spans of contiguous non-empty
-// pixels, each (offset, count, count pixel records), and its lossless
-// decoding into the master's frame.  A pixel record carries the colour in
-// the output's precision (float32, half, or the 8-bit composited value an
-// 8-bit file will hold), the per-pixel cost of the next frame's estimate,
-// the ray status and, when the master warps its estimate, both costs, the
-// faces the ray first and last entered by and the path walked before the
-// last (the spans and depths it warps from: every rank walks the same mesh).  Pure bytes: no MPI
-// here (the decoder is fuzzed).
+// pixels, each (offset, count, count colours) in the output's precision
+// (float32, half, or the 8-bit composited value an 8-bit file will hold),
+// and the rank's cells of the next frame's estimate (plan/cell_frame.h:
+// runs of cells with rays, their sums as variable-length integers), both
+// decoded losslessly into the master's frame.  What the picture needs and
+// what the planner reads, no per-pixel costs.  Pure bytes: no MPI here (the
+// decoders are fuzzed).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <vector>
 
+#include "plan/cell_frame.h"
 #include "render/frame.h"
 #include "tiling/tile.h"
 
@@ -28,27 +28,38 @@ enum class PixelFormat : uint8_t {
 struct SpanCodecOptions {
   PixelFormat format = PixelFormat::Float32;
   std::array<float, 3> background{0, 0, 0};  // for Rgb8
-  bool path_cost = false;                    // cost: path length (float) instead of steps
-  bool warp = false;  // what the master's warped estimate needs: steps, path, first and
-                      // last entry face codes and the path before the last
+  bool path_cost = false;                    // cells' cost: path length instead of steps
+  bool warp = false;  // cells carry what the master's warped estimate needs (CellFrame)
 };
 
-// Bytes of one pixel record in this format.
+// Bytes of one pixel's colour in this format.
 size_t pixel_record_bytes(const SpanCodecOptions& options);
 
 // Appends the encoded pixels of `tiles` of `frame` to out.  A pixel is empty
-// (not sent) when its colour, cost and status are all zero; the master's
-// frame starts zeroed, so decoding is lossless.  Returns the span count.
+// (not sent) when its colour is all zero; the master's frame starts zeroed,
+// so decoding is lossless.  Returns the span count.
 size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
                     const SpanCodecOptions& options, std::vector<uint8_t>& out);
 
 // Decodes spans from [data, data + size) into frame (same size as encoded).
-// Throws std::runtime_error on anything malformed (never reads out of bounds).
-// With `owner` (a value per pixel), every pixel written must be `sender`'s:
-// a sub-image writes only its rank's tiles (the master's own render writes
-// the others meanwhile).  Returns the number of pixels written.
+// Throws std::runtime_error on anything malformed (never reads or writes out
+// of bounds: a span ending past the frame is refused).  With `owner` (a value
+// per pixel), every pixel written must be `sender`'s: a sub-image writes only
+// its rank's tiles (the master's own render writes the others meanwhile).
+// Returns the number of pixels written.
 size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& options,
                     FrameBuffers& frame, const std::vector<int32_t>* owner = nullptr,
                     int32_t sender = 0);
+
+// Appends the cells of `cells` that hold rays: runs of consecutive cells,
+// each cell a bitmask of its ray kinds and each kind's sums (rays, cost;
+// with the warp inputs its positions, depths and paths).  Returns the runs.
+size_t encode_cells(const CellFrame& cells, std::vector<uint8_t>& out);
+
+// Adds the encoded cells to `cells` (reset for the frame: the grid and warp
+// inputs the encoder had).  Throws std::runtime_error on anything malformed:
+// a run past the grid, a kind with no rays, offsets past the cell's side,
+// sums that overflow, trailing bytes.  Returns the cells read.
+size_t decode_cells(const uint8_t* data, size_t size, CellFrame& cells);
 
 }  // namespace pray

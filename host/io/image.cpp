@@ -12,6 +12,7 @@
 #include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
+#include <ImfThreading.h>
 #include <ImfTileDescription.h>
 #include <fcntl.h>
 #include <half.h>
@@ -36,6 +37,7 @@
 
 #include "util/atomic_file.h"
 #include "util/memory.h"
+#include "util/parallel.h"
 
 namespace pray {
 namespace {
@@ -126,13 +128,16 @@ std::vector<uint8_t> to_8bit(const Image& image, const std::array<float, 3>& bg,
   const size_t pixels = size_t(image.width) * size_t(image.height);
   const size_t channels = with_alpha ? 4 : 3;
   std::vector<uint8_t> out(pixels * channels);
-  for (size_t i = 0; i < pixels; ++i) {
-    uint8_t* o = &out[i * channels];
-    composite_rgb8(&image.rgba[i * 4], bg, o);
-    // Already composited: the pixel is opaque (PNG alpha is straight, so
-    // writing A here would apply coverage twice in every viewer).
-    if (with_alpha) o[3] = 255;
-  }
+  const size_t parts = pixels >= (size_t(1) << 20) ? size_t(usable_cpus()) : 1;
+  run_on_threads(parts, [&](size_t part) {
+    for (size_t i = pixels * part / parts; i < pixels * (part + 1) / parts; ++i) {
+      uint8_t* o = &out[i * channels];
+      composite_rgb8(&image.rgba[i * 4], bg, o);
+      // Already composited: the pixel is opaque (PNG alpha is straight, so
+      // writing A here would apply coverage twice in every viewer).
+      if (with_alpha) o[3] = 255;
+    }
+  });
   return out;
 }
 
@@ -197,7 +202,15 @@ void limit_exr_size() {
   });
 }
 
+// OpenEXR compresses a file's blocks of lines on its global thread pool: as
+// many threads as this process may use.
+void use_exr_threads() {
+  static std::once_flag once;
+  std::call_once(once, [] { Imf::setGlobalThreadCount(usable_cpus()); });
+}
+
 void write_exr(FILE* file, const std::string& name, const Image& image, bool half) {
+  use_exr_threads();
   Imf::Header header(image.width, image.height);
   header.compression() = Imf::ZIP_COMPRESSION;
   const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
@@ -532,6 +545,11 @@ bool png_write_guarded(PngContext* ctx, png_bytepp rows) {
   png_set_write_fn(ctx->png, ctx, png_write_bytes, png_flush_nothing);
   png_set_IHDR(ctx->png, ctx->info, ctx->width, ctx->height, 8, PNG_COLOR_TYPE_RGBA,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // Fast deflate: level 1 with the Sub filter alone (zlib's default level 6
+  // and libpng's adaptive filter choice cost several times the time for
+  // files a fifth smaller on rendered frames); lossless either way.
+  png_set_compression_level(ctx->png, 1);
+  png_set_filter(ctx->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(ctx->png, ctx->info);
   png_write_image(ctx->png, rows);
   png_write_end(ctx->png, nullptr);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
-#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -61,9 +60,19 @@ double coefficient_of_variation(const std::vector<double>& v) {
   return std::sqrt(ss / double(v.size())) / mean;
 }
 
+CellGrid PlannerOptions::cell_grid(int width, int height, int devices) const {
+  const double balanced = std::max({devices, virtual_devices, 1});
+  const double most_tiles = std::max(1, most_tiles_per_device) * balanced;
+  // the side of a full tree's leaves when it has the most tiles allowed
+  const double leaf_side = std::sqrt(double(width) * double(height) / most_tiles);
+  int side = std::max(1, min_cell_side);
+  while (2 * side <= leaf_side / 8 && 2 * side <= max_cell_side) side *= 2;
+  return {width, height, side};
+}
+
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
                                     const std::vector<double>& weights, const Camera* camera,
-                                    const NewlySeen& newly_seen) {
+                                    const TetMesh* mesh) {
   if (planned_ - observed_ >= std::clamp(options_.lag, 1, 2))
     throw std::logic_error("FramePlanner: frame " + std::to_string(planned_) +
                            " planned before frame " + std::to_string(observed_) + " was observed");
@@ -71,21 +80,22 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
   // the tree of the frame before, which Rule 1 adjusts (still in flight with lag 2)
   const std::unique_ptr<Decomposition>& previous = slots_[(planned_ + 1) % 2].decomposition;
   slot.frame = planned_;
-  const bool have_estimate =
-      !estimate_.empty() && estimate_.width() == width && estimate_.height() == height;
+  FramePlan p;
+  p.cells = options_.cell_grid(width, height, devices);
+  p.warp_inputs = options_.warps(devices);
+  p.path_cost = options_.measure == CostMeasure::Path;
+  const bool have_estimate = !estimate_.empty() && estimate_.grid() == p.cells;
   auto t0 = Clock::now();
   slot.used = nullptr;
-  if (have_estimate && options_.warps(devices) && camera && have_camera_ &&
+  if (have_estimate && p.warp_inputs && camera && have_last_ && last_.warp_inputs() &&
       camera->width == width && camera->height == height) {
-    const RayPaths rays{
-        depth_.data(), path_.data(), last_depth_.empty() ? nullptr : last_depth_.data(),
-        path_before_last_.empty() ? nullptr : path_before_last_.data(), status_.data()};
-    if (newly_seen) newly_seen(camera_, *camera, newly_seen_, fresh_path_);
-    const bool raster = newly_seen && newly_seen_.size() == size_t(width) * size_t(height);
-    warp_costs(estimate_.values(), rays, camera_, *camera, options_.warp_points, scratch_,
-               raster ? newly_seen_.data() : nullptr,
-               raster && fresh_path_.size() == newly_seen_.size() ? fresh_path_.data() : nullptr);
-    slot.estimate.refill(width, height, [&](size_t i) { return scratch_[i]; });
+    const auto t_seen = Clock::now();
+    if (mesh) visible_cells(*mesh, last_.camera(), *camera, p.cells, visible_, 4);
+    p.visibility_ms = ms_since(t_seen);
+    const auto t_warp = Clock::now();
+    warp_cells(last_, *camera, p.cells, options_.warp_points, mesh ? &visible_ : nullptr, scratch_);
+    slot.estimate.refill(p.cells, [&](size_t i) { return scratch_[i]; });
+    p.warp_ms = ms_since(t_warp);
     slot.used = &slot.estimate;
   } else if (have_estimate && options_.lag >= 2) {
     // a copy: the next observation replaces estimate_ before this frame's
@@ -96,7 +106,6 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
     slot.used = &estimate_;
   }
   const CostModel model{slot.used, kBasePixelCost};
-  FramePlan p;
   std::unique_ptr<Decomposition>& decomposition = slot.decomposition;
   if (options_.adaptive) {
     const bool same_screen = previous && previous->tree.node_count() > 0 &&
@@ -113,8 +122,9 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
               : INT_MAX));
       p.critical_w = decomposition->critical_w;
     } else {  // first frame: full tree, all costs 1, a few tiles per device
-      decomposition = std::make_unique<Decomposition>(first_decomposition(
-          width, height, balanced_devices, 1, options_.min_side, kFirstTilesPerDevice));
+      decomposition = std::make_unique<Decomposition>(
+          first_decomposition(width, height, balanced_devices, 1,
+                              std::max(options_.min_side, p.cells.side), kFirstTilesPerDevice));
       initial_leaves_ = int(decomposition->tiles.size());
     }
     p.tiles = decomposition->tiles;
@@ -141,18 +151,14 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
   return slot.plan;
 }
 
-FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels_per_unit) {
+FrameObservation FramePlanner::observe(CellFrame& frame) {
   if (observed_ >= planned_)
     throw std::logic_error("FramePlanner: frame " + std::to_string(observed_) +
                            " observed before it was planned");
   const Slot& slot = slots_[observed_ % 2];
   const FramePlan& plan = slot.plan;
-  const int w = frame.width, h = frame.height;
   CostMap& actual = spare_;  // last frame's storage, refilled
-  if (options_.measure == CostMeasure::Steps)
-    actual.refill(w, h, [&](size_t i) { return double(frame.steps[i]); });
-  else
-    actual.refill(w, h, [&](size_t i) { return double(frame.path[i]) * pixels_per_unit; });
+  frame.cost_map(actual);
   FrameObservation o;
   if (slot.used) {
     const double err = estimate_error(*slot.used, actual);
@@ -161,6 +167,7 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
 
   const CostModel measured{&actual, kBasePixelCost};
   o.measured_costs = tile_costs(plan.tiles, measured);
+  const int w = actual.width(), h = actual.height();
   const double cv_regular = coefficient_of_variation(tile_costs(regular_tiles(w, h, 32), measured));
   if (cv_regular > 0)
     o.tile_cost_stddev_vs_regular32 = coefficient_of_variation(o.measured_costs) / cv_regular;
@@ -173,39 +180,16 @@ FrameObservation FramePlanner::observe(const MeasuredFrame& frame, double pixels
                                         : assign_makespan(plan.costs, options_.virtual_devices);
     o.virtual_loads = device_loads(virtual_assignment, o.measured_costs);
     o.virtual_load_imbalance = load_imbalance(o.virtual_loads);
+    frame.ray_map(rays_);
     for (const auto& list : virtual_assignment) {
-      int64_t busy = 0;
-      for (const int t : list) {
-        const Tile& r = plan.tiles[size_t(t)];
-        for (int y = r.y0; y < r.y1; ++y)
-          for (int x = r.x0; x < r.x1; ++x)
-            busy += (frame.status[size_t(y) * size_t(w) + size_t(x)] & PRAY_RAY_ENTERED) != 0;
-      }
-      o.virtual_pixels.push_back(busy);
+      double busy = 0;
+      for (const int t : list) busy += rays_.tile_cost(plan.tiles[size_t(t)]);
+      o.virtual_pixels.push_back(int64_t(std::llround(busy)));
     }
   }
   std::swap(estimate_, spare_);
-  have_camera_ = frame.camera && frame.path;
-  if (have_camera_) {
-    camera_ = *frame.camera;
-    path_.assign(frame.path, frame.path + size_t(w) * size_t(h));
-    if (frame.status)
-      status_.assign(frame.status, frame.status + size_t(w) * size_t(h));
-    else
-      status_.assign(size_t(w) * size_t(h), 0);
-    if (frame.entry_depth)
-      depth_.assign(frame.entry_depth, frame.entry_depth + size_t(w) * size_t(h));
-    else
-      depth_.assign(size_t(w) * size_t(h), std::numeric_limits<float>::quiet_NaN());
-    if (frame.last_depth && frame.path_before_last) {
-      last_depth_.assign(frame.last_depth, frame.last_depth + size_t(w) * size_t(h));
-      path_before_last_.assign(frame.path_before_last,
-                               frame.path_before_last + size_t(w) * size_t(h));
-    } else {
-      last_depth_.clear();
-      path_before_last_.clear();
-    }
-  }
+  std::swap(last_, frame);
+  have_last_ = true;
   ++observed_;
   return o;
 }

@@ -1,7 +1,8 @@
 // host/plan/frame_planner.h — decomposition and distribution of a frame,
 // and what the frame taught us for the next one (sections 4.1, 5.3).
 // Owns: the frame-to-frame state of the master: the previous quadtree and
-// the per-pixel cost estimate; the choice of tiles (adaptive quadtree with
+// the cost estimate on a grid of cells (the quadtree's grain: planning grows
+// with cells and tiles, not pixels); the choice of tiles (adaptive quadtree with
 // critical value adjustment, or regular N x N) and of their assignment to
 // all devices (Makespan/LPT with optional device weights, or random); the
 // balance statistics computed from the measured costs: estimate error,
@@ -16,7 +17,11 @@
 #include <optional>
 #include <vector>
 
+#include "mesh/mesh.h"
+#include "plan/cell_frame.h"
 #include "schedule/schedule.h"
+#include "screen/visibility.h"
+#include "tiling/cell_grid.h"
 #include "tiling/cost_map.h"
 #include "tiling/quadtree.h"
 #include "tiling/tile.h"
@@ -31,7 +36,13 @@ struct PlannerOptions {
   Assignment assignment = Assignment::Makespan;
   uint64_t seed = 1;
   CostMeasure measure = CostMeasure::Steps;
-  int min_side = 4;  // smallest tile side of the quadtree
+  int min_side = 4;  // smallest tile side of the quadtree (and at least a cell's)
+  // The estimate's cells (cell_grid()): an eighth of the side of the leaves
+  // of a full tree with the most tiles the devices may get
+  // (most_tiles_per_device each), a power of two times min_cell_side, at
+  // most max_cell_side.
+  int min_cell_side = 2;
+  int max_cell_side = 32;
   // The adjustment stops splitting once Makespan on the estimated tile costs
   // leaves at most this imbalance (eq. 4.10) over the devices (and the
   // virtual devices): the fewest tiles that balance.  The measured imbalance
@@ -60,10 +71,12 @@ struct PlannerOptions {
   int lag = 1;
 
   // Whether frames with `devices` devices are planned with the warp (the
-  // frame loop then measures the entry depths it needs).
+  // frames' cells then carry what it needs: CellFrame's warp inputs).
   bool warps(int devices) const {
     return warp_points > 0 && std::max(devices, virtual_devices) >= std::max(2, warp_from_devices);
   }
+  // The estimate's cells for a width x height frame on `devices` devices.
+  CellGrid cell_grid(int width, int height, int devices) const;
 };
 
 struct FramePlan {
@@ -76,23 +89,11 @@ struct FramePlan {
   std::optional<int> quadtree_height;
   int rounds = 0;  // rounds of the literal critical-value loop this plan stands for
   double decomposition_ms = 0, distribution_ms = 0;  // decomposition: with the warp
-};
-
-// What a rendered frame measured, per pixel, as the planner reads it (views
-// of the frame buffers' arrays, render/frame.h; width x height each).
-struct MeasuredFrame {
-  int width = 0, height = 0;
-  const uint32_t* steps = nullptr;  // tetrahedron steps of the pixel's ray
-  const float* path = nullptr;      // world length of the ray inside the mesh
-  const uint8_t* status = nullptr;  // PRAY_RAY_* bits (shared/types.h)
-  // For the warped estimate: the camera of the frame and the depth at which
-  // each pixel's ray entered (NaN where unknown); null: not warped.
-  const Camera* camera = nullptr;
-  const float* entry_depth = nullptr;
-  // and, for rays that came back into the mesh, the depth of their last
-  // entry (NaN: one span) and the path walked before it (RayPaths)
-  const float* last_depth = nullptr;
-  const float* path_before_last = nullptr;
+  double visibility_ms = 0, warp_ms = 0;             // the decomposition's parts
+  // What the frame's renderers measure for the next estimate: the cells
+  // (CellFrame::reset's grid, warp inputs and cost measure).
+  CellGrid cells;
+  bool warp_inputs = false, path_cost = false;
 };
 
 struct FrameObservation {
@@ -112,25 +113,21 @@ class FramePlanner {
 
   // Tiles and their assignment to `devices` devices with relative speeds
   // `weights` (empty: equal).  With `camera` (the frame's), the estimate is
-  // the last frame's costs warped to it; with `newly_seen` too, called when
-  // it warps (the pixels whose rays will enter the mesh, and of those the
-  // ones entering by faces the last frame's camera did not see:
-  // render/projection.h's visible_pixels, which needs the mesh), the others
-  // cost nothing and the newly seen take their neighbours' cost
-  // (estimate_warp.h).  Its time counts as the decomposition's.
-  using NewlySeen = std::function<void(const Camera& last, const Camera& now,
-                                       std::vector<uint8_t>& out, std::vector<float>& fresh_path)>;
+  // the last frame's cells warped to it; with `mesh` too (what the frame
+  // walks), the cells no ray will enter cost nothing and those only newly
+  // seen faces cover take their neighbours' cost (screen/visibility.h,
+  // estimate_warp.h).  Its time counts as the decomposition's.
   const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,
-                        const Camera* camera = nullptr, const NewlySeen& newly_seen = {});
+                        const Camera* camera = nullptr, const TetMesh* mesh = nullptr);
 
   // The plan stays valid until the frame after next is planned: with
   // options().lag 2, frames are planned one ahead of their observation (at
   // most two planned and not observed; a third plan throws logic_error).
 
-  // After rendering: the frame's per-pixel costs become the next estimate.
-  // `pixels_per_unit` converts path lengths to pixel units (--cost path).
+  // After rendering: the frame's cells (on the grid its plan asked for)
+  // become the next estimate; `frame` keeps the storage of an older one.
   // Frames are observed in the order they were planned.
-  FrameObservation observe(const MeasuredFrame& frame, double pixels_per_unit);
+  FrameObservation observe(CellFrame& frame);
 
   const PlannerOptions& options() const { return options_; }
 
@@ -146,15 +143,12 @@ class FramePlanner {
   Slot slots_[2];  // frame f's in slots_[f % 2]
   int planned_ = 0, observed_ = 0;
   PlannerOptions options_;
-  CostMap estimate_;  // raw per-pixel cost of the last frame observed
+  CostMap estimate_;  // cost of each cell of the last frame observed
   CostMap spare_;     // the one before: storage for the next observation
-  // what the warp needs of the last frame observed
-  std::vector<float> depth_, path_, last_depth_, path_before_last_;
-  std::vector<uint8_t> newly_seen_;  // plan()'s, kept between frames
-  std::vector<float> fresh_path_;    // and the newly seen rays' paths
-  std::vector<uint8_t> status_;      // the last frame's ray status (the warp's stopped rays)
-  Camera camera_;
-  bool have_camera_ = false;
+  CostMap rays_;      // rays of each cell of the frame being observed
+  CellFrame last_;    // the last frame observed (what the warp moves)
+  bool have_last_ = false;
+  CellVisibility visible_;  // plan()'s, kept between frames
   std::vector<double> scratch_;
   int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
 };

@@ -10,12 +10,11 @@
 
 #include "io/image.h"
 #include "mesh/mesh.h"
+#include "tiling/quadtree.h"
 #include "tiling/tile.h"
 #include "view/camera.h"
 
 namespace pray {
-
-struct SubQuadtree;  // tiling/quadtree.h
 
 enum class Precision { Float, Double };
 enum class ProjectionScheme { All, Tiles, Quadtree };

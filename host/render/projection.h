@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "mesh/mesh.h"
-#include "plan/estimate_warp.h"
 #include "render/frame.h"
 
 namespace pray {
@@ -76,30 +75,6 @@ struct FrameGeometry {
 template <class Real>
 void prepare_frame_geometry(const FrameContext& ctx, std::vector<Real>& screen,
                             FrameGeometry<Real>& geometry);
-
-// The depth at which each pixel's ray first enters the mesh: the plane of
-// its entry face (FrameBuffers::entry, a face code or -1) at the pixel
-// centre, or NaN where no ray entered.  From the mesh and camera alone, so
-// the master can compute it for any frame it holds the entry faces of.
-// With `last_entry` (FrameBuffers::last_entry), `last_depth` gets the same
-// for each ray's last entry where it is not its first (NaN elsewhere).
-void entry_depths(const TetMesh& mesh, const Camera& camera, const std::vector<int32_t>& entry,
-                  std::vector<float>& depth, const std::vector<int32_t>* last_entry = nullptr,
-                  std::vector<float>* last_depth = nullptr);
-
-// Per pixel of `camera`, row-major (plan/estimate_warp.h's bits): kPixelCovered where a boundary
-// face facing the eye covers its centre (inside or on an edge: the rays that enter the mesh), and
-// kPixelNewlySeen too where that face was edge-on or turned away under `last` (the centre strictly
-// inside): what the motion from `last` brings into view, which no ray of the last frame crossed.
-// Cheap beside a frame (a facing test a boundary face under each camera,
-// the faces facing the eye rasterised), so the planner can estimate those
-// pixels before the frame is rendered (plan/estimate_warp.h).
-// With `fresh_path`: for each newly seen pixel, the world length its ray
-// will walk before it first leaves the mesh (from the nearest face facing
-// the eye to the nearest face turned away behind it; NaN elsewhere), which
-// bounds what the ray can cost (estimate_warp.h).
-void visible_pixels(const TetMesh& mesh, const Camera& last, const Camera& camera,
-                    std::vector<uint8_t>& seen, std::vector<float>* fresh_path = nullptr);
 
 // The most entries one projection may hold.  project_faces throws this once
 // a region's entries pass it, before the lists grow past what memory allows;

@@ -1,6 +1,7 @@
 #include "schedule/schedule.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <queue>
 #include <random>
@@ -73,6 +74,17 @@ std::vector<double> throughput_weights(const std::vector<double>& work,
   const double mean = sum / known;
   for (double& r : rate) r = r > 0 ? r / mean : 1.0;  // a device that did nothing: average
   return rate;
+}
+
+std::vector<double> blend_weights(const std::vector<double>& used,
+                                  const std::vector<double>& measured) {
+  std::vector<double> out(measured.size(), 1.0);
+  for (size_t d = 0; d < measured.size(); ++d) {
+    const double now = measured[d] > 0 ? measured[d] : 1.0;
+    const double before = d < used.size() && used[d] > 0 ? used[d] : now;
+    out[d] = std::clamp(std::sqrt(before * now), 0.25, 4.0);
+  }
+  return out;
 }
 
 std::vector<std::vector<int>> assign_random(size_t tiles, int devices, uint64_t seed) {

@@ -33,6 +33,15 @@ std::vector<std::vector<int>> assign_random(size_t tiles, int devices, uint64_t 
 std::vector<double> throughput_weights(const std::vector<double>& work,
                                        const std::vector<double>& ms);
 
+// The speeds the next frame is planned with (--device-weights measured):
+// each device's measured rate blended with the speed it was planned with,
+// half each (geometric mean), so that one frame's jitter moves a device's
+// share by half of it while a device that stays slower (the master, whose
+// core also merges and sends) converges to its rate; within [1/4, 4].
+// Empty `used`: the measured rates.
+std::vector<double> blend_weights(const std::vector<double>& used,
+                                  const std::vector<double>& measured);
+
 // Sum of costs per device.
 std::vector<double> device_loads(const std::vector<std::vector<int>>& assignment,
                                  const std::vector<double>& costs);

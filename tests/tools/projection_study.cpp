@@ -28,6 +28,7 @@
 #include "mesh/scenes.h"
 #include "plan/frame_planner.h"
 #include "render/backend.h"
+#include "render/frame_cells.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
 #include "schedule/schedule.h"
@@ -124,10 +125,14 @@ int main(int argc, char** argv) {
     for (const int devices : device_counts) {
       // The second frame of a still view: planned from the first's steps.
       FramePlanner planner{PlannerOptions{}};
-      planner.plan(size, size, devices, {});
-      planner.observe({size, size, frame.buffers.steps.data(), frame.buffers.path.data(),
-                       frame.buffers.status.data()},
-                      camera.pixels_per_unit());
+      const FramePlan& first = planner.plan(size, size, devices, {});
+      CellFrame cells;
+      cells.reset(first.cells, camera, false, false);
+      FrameContext seen;
+      seen.mesh = &mesh;
+      seen.camera = camera;
+      add_frame_cells(frame.buffers, seen, {Tile{0, 0, size, size}}, cells);
+      planner.observe(cells);
       const FramePlan& plan = planner.plan(size, size, devices, {});
       const Decomposition& d = *plan.decomposition;
       const auto& assignment = plan.assignment;

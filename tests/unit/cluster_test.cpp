@@ -1,6 +1,7 @@
 // Cluster messages without MPI: span encoding (section 4.4), plans, results.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "cluster/messages.h"
@@ -8,6 +9,8 @@
 #include "io/image.h"
 #include "mesh/mesh_codec.h"
 #include "mesh/scenes.h"
+#include "plan/cell_frame.h"
+#include "shared/types.h"
 #include "tiling/regular.h"
 
 namespace pray {
@@ -30,55 +33,123 @@ FrameBuffers random_frame(int w, int h, double density, std::mt19937& rng) {
   return f;
 }
 
+// The spans carry the colours in the output's precision, nothing else: the
+// master's frame starts zeroed, so an all-zero pixel is not sent.
 TEST(SpanCodec, RoundTripIsLosslessOnSparseAndDenseRasters) {
   std::mt19937 rng(4);
   for (const double density : {0.0, 0.01, 0.3, 0.9, 1.0}) {
     for (const auto format : {PixelFormat::Float32, PixelFormat::Half, PixelFormat::Rgb8}) {
-      for (const bool path : {false, true}) {
-        for (const bool warp : {false, true}) {  // then both costs and the spans travel
-          const int w = 37, h = 29;
-          const FrameBuffers src = random_frame(w, h, density, rng);
-          const auto tiles = regular_tiles(w, h, 5);
-          SpanCodecOptions o;
-          o.format = format;
-          o.path_cost = path;
-          o.warp = warp;
-          o.background = {0.1f, 0.5f, 0.9f};
-          std::vector<uint8_t> bytes;
-          const size_t spans = encode_spans(src, tiles, o, bytes);
-          // message size <= raw size + 8 bytes per span (+ the count)
-          EXPECT_LE(bytes.size(), size_t(w) * h * pixel_record_bytes(o) + 8 * spans + 4);
-          FrameBuffers dst;
-          dst.resize(w, h);
-          decode_spans(bytes.data(), bytes.size(), o, dst);
-          for (size_t i = 0; i < src.steps.size(); ++i) {
-            if (path || warp) {
-              ASSERT_EQ(dst.path[i], src.path[i]);
-            }
-            if (!path || warp) {
-              ASSERT_EQ(dst.steps[i], src.steps[i]);
-            }
-            ASSERT_EQ(dst.status[i], src.status[i]);
-            ASSERT_EQ(dst.entry[i], warp ? src.entry[i] : -1);
-            ASSERT_EQ(dst.last_entry[i], warp ? src.last_entry[i] : -1);
-            ASSERT_EQ(dst.path_before_last[i], warp ? src.path_before_last[i] : 0.0f);
-            const float* a = &src.image.rgba[4 * i];
-            const float* b = &dst.image.rgba[4 * i];
-            if (format == PixelFormat::Float32) {
-              for (int c = 0; c < 4; ++c) ASSERT_EQ(a[c], b[c]);
-            } else if (format == PixelFormat::Rgb8) {
-              // lossless with respect to the 8-bit file: the same bytes
-              uint8_t want[3], got[3];
-              composite_rgb8(a, o.background, want);
-              composite_rgb8(b, o.background, got);
-              for (int c = 0; c < 3; ++c) ASSERT_EQ(want[c], got[c]);
-            } else {
-              for (int c = 0; c < 4; ++c) ASSERT_NEAR(a[c], b[c], 1e-3);
-            }
-          }
+      const int w = 37, h = 29;
+      const FrameBuffers src = random_frame(w, h, density, rng);
+      const auto tiles = regular_tiles(w, h, 5);
+      SpanCodecOptions o;
+      o.format = format;
+      o.background = {0.1f, 0.5f, 0.9f};
+      std::vector<uint8_t> bytes;
+      const size_t spans = encode_spans(src, tiles, o, bytes);
+      // the busy pixels' colours, 8 bytes a span and the count
+      size_t busy = 0;
+      for (size_t i = 0; i < src.steps.size(); ++i) busy += src.image.rgba[4 * i] != 0;
+      EXPECT_EQ(bytes.size(), busy * pixel_record_bytes(o) + 8 * spans + 4);
+      FrameBuffers dst;
+      dst.resize(w, h);
+      decode_spans(bytes.data(), bytes.size(), o, dst);
+      for (size_t i = 0; i < src.steps.size(); ++i) {
+        const float* a = &src.image.rgba[4 * i];
+        const float* b = &dst.image.rgba[4 * i];
+        if (format == PixelFormat::Float32) {
+          for (int c = 0; c < 4; ++c) ASSERT_EQ(a[c], b[c]);
+        } else if (format == PixelFormat::Rgb8) {
+          // lossless with respect to the 8-bit file: the same bytes
+          uint8_t want[3], got[3];
+          composite_rgb8(a, o.background, want);
+          composite_rgb8(b, o.background, got);
+          for (int c = 0; c < 3; ++c) ASSERT_EQ(want[c], got[c]);
+        } else {
+          for (int c = 0; c < 4; ++c) ASSERT_NEAR(a[c], b[c], 1e-3);
         }
       }
     }
+  }
+  EXPECT_EQ(pixel_record_bytes({PixelFormat::Rgb8}), 3u);
+  EXPECT_EQ(pixel_record_bytes({PixelFormat::Half}), 8u);
+  EXPECT_EQ(pixel_record_bytes({PixelFormat::Float32}), 16u);
+}
+
+// Random rays into cells, with or without the warp's inputs.
+CellFrame random_cells(const CellGrid& grid, bool warp, double density, std::mt19937& rng) {
+  Camera camera;
+  camera.width = grid.width, camera.height = grid.height, camera.scale = 3;
+  CellFrame cells;
+  cells.reset(grid, camera, warp, false);
+  std::uniform_real_distribution<float> u(0, 1);
+  for (int row = 0; row < grid.height; ++row)
+    for (int col = 0; col < grid.width; ++col) {
+      if (u(rng) >= density) continue;
+      PixelRay p;
+      p.col = col, p.row = row;
+      p.status = uint8_t(PRAY_RAY_ENTERED | (rng() % 3 == 0 ? PRAY_RAY_TERMINATED : 0));
+      p.steps = uint32_t(rng() % 500);
+      p.path = u(rng) * 3;
+      p.entry_depth = u(rng) * 4 - 2;
+      p.last_depth = rng() % 2 ? p.entry_depth - 1 : NAN;
+      p.path_before_last = std::isnan(p.last_depth) ? 0.0f : p.path * u(rng);
+      cells.add(p);
+    }
+  return cells;
+}
+
+// The cells of the next frame's estimate travel as their integer sums:
+// decoded, they add up to the encoder's bitwise, whoever sent which part.
+TEST(SpanCodec, CellsRoundTripAndAddUpWhateverTheSplit) {
+  std::mt19937 rng(5);
+  for (const bool warp : {false, true})
+    for (const double density : {0.0, 0.05, 0.7}) {
+      const CellGrid grid{45, 38, 4};
+      const CellFrame src = random_cells(grid, warp, density, rng);
+      std::vector<uint8_t> bytes;
+      encode_cells(src, bytes);
+      CellFrame dst;
+      dst.reset(grid, src.camera(), warp, false);
+      decode_cells(bytes.data(), bytes.size(), dst);
+      EXPECT_EQ(dst.cells(), src.cells());
+      // two halves, encoded apart and added: the whole
+      CellFrame a = src, b = src;
+      for (size_t i = 0; i < a.cells().size(); ++i) (i % 3 ? a : b).cells()[i] = CellRays{};
+      std::vector<uint8_t> first, second;
+      encode_cells(a, first);
+      encode_cells(b, second);
+      CellFrame sum;
+      sum.reset(grid, src.camera(), warp, false);
+      decode_cells(second.data(), second.size(), sum);
+      decode_cells(first.data(), first.size(), sum);
+      EXPECT_EQ(sum.cells(), src.cells());
+      if (density == 0.0) {
+        EXPECT_EQ(bytes.size(), 1u);  // no run
+      }
+    }
+}
+
+TEST(SpanCodec, MalformedCellsAreRefused) {
+  std::mt19937 rng(6);
+  const CellGrid grid{40, 40, 4};
+  const CellFrame src = random_cells(grid, true, 0.5, rng);
+  std::vector<uint8_t> bytes;
+  encode_cells(src, bytes);
+  for (size_t cut = 0; cut + 1 < bytes.size(); cut += 5) {
+    CellFrame dst;
+    dst.reset(grid, src.camera(), true, false);
+    EXPECT_THROW(decode_cells(bytes.data(), cut, dst), std::runtime_error) << cut;
+  }
+  CellFrame smaller;  // runs past a smaller grid
+  smaller.reset(CellGrid{20, 20, 4}, src.camera(), true, false);
+  EXPECT_THROW(decode_cells(bytes.data(), bytes.size(), smaller), std::runtime_error);
+  // one run of one cell whose only kind has no rays, then one with 17 rays in 16 pixels
+  for (const std::vector<uint8_t>& bad :
+       {std::vector<uint8_t>{1, 0, 1, 1, 0, 0}, std::vector<uint8_t>{1, 0, 1, 1, 17, 0}}) {
+    CellFrame dst;
+    dst.reset(grid, src.camera(), false, false);
+    EXPECT_THROW(decode_cells(bad.data(), bad.size(), dst), std::runtime_error);
   }
 }
 
@@ -174,6 +245,7 @@ TEST(Messages, PlanResultAndMeshRoundTrip) {
   r.counters.devices.push_back({2, 1, 5, 6.5, 1.5, 9.25, 123});
   r.times = {1.5, 2.25, 3.0, 4.75};
   r.spans = {1, 2, 3};
+  r.cells = {4, 5};
   const auto rb = encode_result(r);
   const RankResult s = decode_result(rb.data(), rb.size());
   EXPECT_EQ(s.rank, 2);
@@ -185,6 +257,7 @@ TEST(Messages, PlanResultAndMeshRoundTrip) {
   EXPECT_EQ(s.times.encode_ms, 3.0);
   EXPECT_EQ(s.times.send_ms, 4.75);
   EXPECT_EQ(s.spans, r.spans);
+  EXPECT_EQ(s.cells, r.cells);
 
   const TetMesh mesh = build_mesh(make_scene("shell:8"));
   const auto mb = encode_mesh(mesh);

@@ -80,5 +80,23 @@ TEST(FrameWriter, TheFirstErrorIsReportedOnceAndNothingIsWrittenAfterIt) {
   EXPECT_EQ(written, std::vector<int>{0});
 }
 
+// Two writers have two frames in flight: a frame waits for no slower one.
+TEST(FrameWriter, TwoWritersWriteTwoFramesAtOnce) {
+  std::atomic<int> running{0}, most{0};
+  FrameWriter writer(2, 2);
+  for (int f = 0; f < 4; ++f)
+    writer.submit(f, [&] {
+      const int now = ++running;
+      int seen = most.load();
+      while (now > seen && !most.compare_exchange_weak(seen, now)) {
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
+      --running;
+    });
+  writer.finish();
+  EXPECT_EQ(most, 2);
+  for (const double ms : writer.write_ms()) EXPECT_GE(ms, 25.0);
+}
+
 }  // namespace
 }  // namespace pray

@@ -9,12 +9,23 @@
 #include "optics/transfer_function.h"
 #include "plan/estimate_warp.h"
 #include "plan/frame_planner.h"
+#include "render/frame_cells.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
+#include "screen/visibility.h"
 #include "view/camera.h"
 
 namespace pray {
 namespace {
+
+// A rendered frame's cells as its plan asks for them, every tile's (a
+// leader measures its own tiles the same way: render/frame_cells.h).
+CellFrame measure(const FrameBuffers& b, const FrameContext& ctx, const FramePlan& plan) {
+  CellFrame cells;
+  cells.reset(plan.cells, ctx.camera, plan.warp_inputs, plan.path_cost);
+  add_frame_cells(b, ctx, plan.tiles, cells);
+  return cells;
+}
 
 TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
   const TetMesh mesh = build_mesh(make_scene("shell:16"));
@@ -37,8 +48,8 @@ TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
   const FramePlan& p0 = planner.plan(120, 100, 3, {});
   ctx.quadtree = &p0.quadtree;
   cpu->render(ctx, p0.tiles, p0.assignment, warm, wc);
-  planner.observe({120, 100, warm.steps.data(), warm.path.data(), warm.status.data()},
-                  ctx.camera.scale);
+  CellFrame cells = measure(warm, ctx, p0);
+  planner.observe(cells);
   const FramePlan& plan = planner.plan(120, 100, 3, {});
   ASSERT_TRUE(plan.critical_w.has_value());
   ctx.quadtree = &plan.quadtree;
@@ -91,7 +102,6 @@ std::vector<PlannedFrame> orbit(const std::string& scene, int size, double strid
   FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
   ctx.projection = ProjectionScheme::Quadtree;
   std::vector<PlannedFrame> out;
-  std::vector<float> depth, last_depth;
   const auto camera = [&](int f) {
     return perspective ? view_camera(pray::orbit(resolve_camera(CameraRequest{}, mesh, size, size),
                                                  30 + f * stride),
@@ -102,7 +112,7 @@ std::vector<PlannedFrame> orbit(const std::string& scene, int size, double strid
   std::vector<const FramePlan*> plans;
   const auto plan_frame = [&](int f) {
     cameras.push_back(camera(f));
-    plans.push_back(&planner.plan(size, size, devices, {}, &cameras.back()));
+    plans.push_back(&planner.plan(size, size, devices, {}, &cameras.back(), &mesh));
   };
   cameras.reserve(size_t(frames) + 1);
   for (int f = 0; f < frames; ++f) {
@@ -114,12 +124,10 @@ std::vector<PlannedFrame> orbit(const std::string& scene, int size, double strid
     FrameResult r;
     r.buffers.resize(size, size);
     cpu->render(ctx, plan.tiles, plan.assignment, r.buffers, r.counters);
-    entry_depths(mesh, ctx.camera, r.buffers.entry, depth, &r.buffers.last_entry, &last_depth);
-    const FrameObservation seen = planner.observe(
-        {size, size, r.buffers.steps.data(), r.buffers.path.data(), r.buffers.status.data(),
-         &ctx.camera, depth.data(), spans ? last_depth.data() : nullptr,
-         spans ? r.buffers.path_before_last.data() : nullptr},
-        ctx.camera.scale);
+    if (!spans)  // every ray as one span from its entry
+      std::fill(r.buffers.path_before_last.begin(), r.buffers.path_before_last.end(), 0.0f);
+    CellFrame cells = measure(r.buffers, ctx, plan);
+    const FrameObservation seen = planner.observe(cells);
     out.push_back({plan.tiles.size(), seen.estimate_error.value_or(-1),
                    seen.virtual_load_imbalance.value_or(-1)});
   }
@@ -145,42 +153,6 @@ TEST(Planner, AsFewTilesAsBalanceNeeds) {
       EXPECT_LE(many[k].virtual_imbalance, 0.03);
     }
   }
-}
-
-// A ray the opacity cut-off stopped costs what reaching the cut-off costs:
-// zoomed in 3x (each old pixel's ray now stands for 9 pixels, 3 apart
-// along rows and columns), stopped rays keep their cost per pixel, the gaps
-// between them bridged, while rays that ran to their end spread their cost
-// as mass (the total kept).
-TEST(Planner, StoppedRaysMoveAsValuesAndTheOthersAsMass) {
-  const int n = 60;
-  const Camera from = centred_screen(n);
-  Camera to = from;
-  to.scale = 3;
-  std::vector<double> cost(size_t(n) * n, 0.0);
-  std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 0.0f);
-  std::vector<uint8_t> stopped(cost.size(), 0), ran(cost.size(), PRAY_RAY_ENTERED);
-  for (int r = 20; r < 40; ++r)  // the centre third, which fills the zoomed view
-    for (int c = 20; c < 40; ++c) {
-      const size_t i = size_t(r) * n + size_t(c);
-      cost[i] = 10;
-      stopped[i] = PRAY_RAY_ENTERED | PRAY_RAY_TERMINATED;
-    }
-  std::vector<double> as_value, as_mass;
-  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, from, to, 4,
-             as_value);
-  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, ran.data()}, from, to, 4, as_mass);
-  double mass = 0;
-  for (int r = 3; r < n - 3; ++r)  // away from the view's edge
-    for (int c = 3; c < n - 3; ++c) {
-      const size_t i = size_t(r) * n + size_t(c);
-      EXPECT_NEAR(as_value[i], 10.0, 1e-4) << r << " " << c;
-      mass += as_mass[i];
-    }
-  double total = 0;
-  for (const double v : as_mass) total += v;
-  EXPECT_NEAR(total, 400 * 10.0, 1e-2);  // mass kept: 20 x 20 rays of 10
-  EXPECT_NEAR(mass / double((n - 6) * (n - 6)), 10.0 / 9, 0.05);
 }
 
 // The estimate follows the camera: the last frame's costs warped to the new
@@ -227,13 +199,12 @@ TEST(Planner, APipelinedEstimateIsWarpedTwoFrames) {
   two_ahead.plan(64, 64, 2, {});
   two_ahead.plan(64, 64, 2, {});
   EXPECT_THROW(two_ahead.plan(64, 64, 2, {}), std::logic_error);
-  std::vector<uint32_t> steps(64 * 64, 1);
-  std::vector<float> path(64 * 64, 1.0f);
-  std::vector<uint8_t> status(64 * 64, 0);
-  const MeasuredFrame seen{64, 64, steps.data(), path.data(), status.data()};
-  two_ahead.observe(seen, 1);
-  two_ahead.observe(seen, 1);
-  EXPECT_THROW(two_ahead.observe(seen, 1), std::logic_error);  // a frame never planned
+  CellFrame seen;
+  seen.reset(po.cell_grid(64, 64, 2), centred_screen(64), false, false);
+  two_ahead.observe(seen);
+  seen.reset(po.cell_grid(64, 64, 2), centred_screen(64), false, false);
+  two_ahead.observe(seen);
+  EXPECT_THROW(two_ahead.observe(seen), std::logic_error);  // a frame never planned
 }
 
 // The shell's rays through its hole are two spans: warped with both, its
@@ -248,229 +219,104 @@ TEST(Planner, RaysThroughAHoleAreWarpedWithBothSpans) {
   }
 }
 
-// A ray that leaves the mesh and comes back (RayPaths): its cost moves with
-// both spans.  One ray through cube:4 (2 units wide), 0.3 units of path in
-// two spans a unit apart, turned 12 degrees: the warped mass's centre is the spans' centres carried
-// to the new view, weighted by their lengths (the warp's map is affine, its points even along each
-// span, the bilinear splat keeps a centre), in parallel and perspective; without the spans it lands
-// where one span from the entry would, pixels off.
-TEST(Planner, TwoSpanRaysMoveWithBothSpans) {
-  const TetMesh mesh = build_mesh(make_scene("cube:4"));
-  const int n = 96;
-  for (const bool perspective : {false, true}) {
-    SCOPED_TRACE(perspective ? "perspective" : "parallel");
-    Camera from, to;
-    if (perspective) {
-      const ViewCamera start = resolve_camera(CameraRequest{}, mesh, n, n);
-      from = view_camera(start, n, n);
-      to = view_camera(pray::orbit(start, 12), n, n);
-    } else {
-      from = fit_camera(mesh, {0, 0, 0}, n, n);
-      to = fit_camera(mesh, {0, 12, 0}, n, n);
-    }
-    const int col = 40, row = 50;
-    const size_t i = size_t(row) * n + col;
-    const double x = from.pixel_x(col), y = from.pixel_y(row);
-    // the ray's points: the entry a unit in front of the centre, spans of
-    // 0.1 and 0.2 units, the last entry 1.1 units further on
-    const glm::dvec3 ahead = perspective
-                                 ? glm::normalize(from.from_screen(x, y, 1.0) - from.center)
-                                 : from.from_screen(x, y, -1.0) - from.from_screen(x, y, 0.0);
-    const glm::dvec3 centre = from.from_screen(x, y, perspective ? 1.0 : 0.0);
-    const glm::dvec3 entry = centre - 1.0 * ahead, last = entry + 1.1 * ahead;
-    std::vector<double> cost(size_t(n) * n, 0.0);
-    cost[i] = 300;
-    std::vector<float> depth(cost.size(), NAN), path(cost.size(), 0.0f),
-        last_depth(cost.size(), NAN), before(cost.size(), 0.0f);
-    std::vector<uint8_t> status(cost.size(), 0);
-    depth[i] = float(from.to_screen(entry).z);
-    last_depth[i] = float(from.to_screen(last).z);
-    path[i] = 0.3f;
-    before[i] = 0.1f;
-    status[i] = PRAY_RAY_ENTERED;
-    const auto centroid = [&](const std::vector<double>& m) {
-      double sx = 0, sy = 0, sm = 0;
-      for (int r = 0; r < n; ++r)
-        for (int c = 0; c < n; ++c) {
-          const double v = m[size_t(r) * n + c];
-          sx += v * to.pixel_x(c), sy += v * to.pixel_y(r), sm += v;
-        }
-      return glm::dvec3(sx / sm, sy / sm, sm);
-    };
-    std::vector<double> spans, one_span;
-    warp_costs(cost, {depth.data(), path.data(), last_depth.data(), before.data(), status.data()},
-               from, to, 12, spans);
-    warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, status.data()}, from, to, 12,
-               one_span);
-    // Parallel: the centre of each span carried, weighted 1 : 2.  In
-    // perspective the carried points are no longer even on the new screen:
-    // the exact centre is their mean, each point carried.
-    glm::dvec3 expected(0.0);
-    const auto add_span = [&](const glm::dvec3& start, double length, int k, double weight) {
-      for (int j = 0; j < k; ++j)
-        expected += weight / k * to.to_screen(start + (j + 0.5) * length / k * ahead);
-    };
-    add_span(entry, 0.1, 4, 1.0 / 3.0);  // 12 points shared 1 : 2 by length
-    add_span(last, 0.2, 8, 2.0 / 3.0);
-    const glm::dvec3 got = centroid(spans), without = centroid(one_span);
-    EXPECT_NEAR(got.z, 300.0, 1e-3);  // nothing left the screen
-    EXPECT_NEAR(got.x, expected.x, 0.02);
-    EXPECT_NEAR(got.y, expected.y, 0.02);
-    EXPECT_GT(std::fabs(without.x - expected.x), 1.0);
-  }
+// The estimate's grain follows the cap on tiles, not the image: the cells
+// of a 4096^2 frame for 64 devices are as many as those of a 1024^2 one
+// (the planning grows with cells and tiles, not pixels), never smaller
+// than the quadtree's smallest tile.
+TEST(Planner, CellsGrowWithTheTilesNotThePixels) {
+  const PlannerOptions po;
+  const CellGrid small = po.cell_grid(1024, 1024, 64), large = po.cell_grid(4096, 4096, 64);
+  EXPECT_EQ(small.side, 4);
+  EXPECT_EQ(large.count(), small.count());
+  EXPECT_EQ(large.side, 4 * small.side);
+  EXPECT_LE(po.cell_grid(4096, 4096, 1).side, po.max_cell_side);
+  EXPECT_EQ(po.cell_grid(100, 60, 512).side, po.min_cell_side);
 }
 
-// A face edge-on or turned away in the last frame and seen now: its pixels
-// are exactly the strip the turn brings into view, and none while the same
-// faces stay in view.
-TEST(Planner, NewlySeenPixelsAreThoseOfFacesTheLastViewDidNotSee) {
+// A ray the opacity cut-off stopped costs what reaching the cut-off costs:
+// zoomed in 3x (each old cell's rays now spread over 9 cells), stopped rays
+// keep their cost per ray, so a cell costs the same as before, while rays
+// that ran to their end spread their cost as mass (the total kept).
+TEST(Planner, StoppedRaysMoveAsValuesAndTheOthersAsMass) {
+  const int n = 60;
+  const Camera from = centred_screen(n);
+  Camera to = from;
+  to.scale = 3;
+  const CellGrid grid{n, n, 4};
+  CellFrame stopped, ran;
+  stopped.reset(grid, from, true, false);
+  ran.reset(grid, from, true, false);
+  for (int r = 20; r < 40; ++r)  // the centre third, which fills the zoomed view
+    for (int c = 20; c < 40; ++c) {
+      PixelRay p;
+      p.col = c, p.row = r, p.steps = 10, p.path = 0, p.entry_depth = 0;
+      p.last_depth = NAN;
+      p.status = PRAY_RAY_ENTERED;
+      ran.add(p);
+      p.status = PRAY_RAY_ENTERED | PRAY_RAY_TERMINATED;
+      stopped.add(p);
+    }
+  std::vector<double> as_value, as_mass;
+  warp_cells(stopped, to, grid, 4, nullptr, as_value);
+  warp_cells(ran, to, grid, 4, nullptr, as_mass);
+  double mass = 0;
+  for (int r = 1; r < grid.rows() - 1; ++r)  // away from the view's edge
+    for (int c = 1; c < grid.cols() - 1; ++c) {
+      const size_t i = size_t(r) * size_t(grid.cols()) + size_t(c);
+      ASSERT_NEAR(as_value[i], 16 * 10.0, 1e-6) << r << " " << c;
+      mass += as_mass[i];
+    }
+  double total = 0;
+  for (const double v : as_mass) total += v;
+  EXPECT_NEAR(total, 400 * 10.0, 1e-6);  // mass kept: 20 x 20 rays of 10
+  // spread evenly: each old cell's rays over the 3 x 3 cells it now covers
+  for (int r = 2; r < grid.rows() - 2; ++r)
+    for (int c = 2; c < grid.cols() - 2; ++c)
+      EXPECT_NEAR(as_mass[size_t(r) * size_t(grid.cols()) + size_t(c)], 4000.0 / 169, 8) << r << c;
+}
+
+// The planner sees the screen in cells: which pixels the new camera's rays
+// will enter (the cells' covered pixels add up to the rays the frame
+// entered, within the sampling's error), and the strip a turn brings into
+// view, none while the same faces stay in view.
+TEST(Planner, CoveredAndNewlySeenCellsAreThoseOfTheRays) {
   const TetMesh mesh = build_mesh(make_scene("cube:4"));
   const int n = 96;
   const Camera front = fit_camera(mesh, {0, 0, 0}, n, n);
   const Camera turned = fit_camera(mesh, {0, 10, 0}, n, n);
   const Camera more = fit_camera(mesh, {0, 12, 0}, n, n);
-  std::vector<uint8_t> seen, covered, none;
-  std::vector<float> fresh_path;
-  visible_pixels(mesh, front, turned, seen, &fresh_path);
-  // the turned view's footprint: the pixels its rays enter
+  const CellGrid grid{n, n, 4};
+  CellVisibility seen, none;
+  visible_cells(mesh, front, turned, grid, seen, 2);
   FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
   ctx.camera = turned;
   auto cpu = make_cpu_backend(1);
   FrameResult r;
   r.buffers.resize(n, n);
   cpu->render(ctx, {Tile{0, 0, n, n}}, {{0}}, r.buffers, r.counters);
-  int strip = 0, outside = 0, footprint = 0, covered_wrong = 0;
-  for (size_t i = 0; i < seen.size(); ++i) {
-    const bool fresh = seen[i] & kPixelNewlySeen, entered = r.buffers.status[i] & PRAY_RAY_ENTERED;
-    strip += fresh;
-    outside += fresh && !entered;
-    footprint += entered;
-    // covered: exactly the pixels whose rays enter the mesh
-    covered_wrong += bool(seen[i] & kPixelCovered) != entered;
-  }
-  EXPECT_GT(footprint, 0);
-  EXPECT_EQ(covered_wrong, 0) << "of " << footprint;
-  // a newly seen ray's path to where it first leaves the mesh, and a rim
-  // ray's to where it last does: the convex cube's whole chord, which the
-  // render measured
-  int paths = 0, rim = 0;
-  for (size_t i = 0; i < seen.size(); ++i)
-    if ((seen[i] & (kPixelNewlySeen | kPixelEdge)) && (r.buffers.status[i] & PRAY_RAY_ENTERED)) {
-      ASSERT_FALSE(std::isnan(fresh_path[i])) << i;
-      EXPECT_NEAR(fresh_path[i], r.buffers.path[i], 1e-3) << i;
-      ++paths;
-      rim += (seen[i] & kPixelEdge) != 0;
-    } else {
-      EXPECT_TRUE(std::isnan(fresh_path[i])) << i;
+  double covered = 0, entered = 0, strip = 0, wrong = 0;
+  for (size_t cell = 0; cell < grid.count(); ++cell) {
+    const Tile t = grid.rect(cell);
+    double rays = 0;
+    for (int y = t.y0; y < t.y1; ++y)
+      for (int x = t.x0; x < t.x1; ++x) rays += (r.buffers.status[size_t(y) * n + x] & 1) != 0;
+    covered += seen.covered[cell], entered += rays, strip += seen.newly_seen[cell];
+    wrong += std::fabs(seen.covered[cell] - rays);
+    EXPECT_LE(seen.newly_seen[cell], seen.covered[cell]);
+    if (seen.newly_seen[cell] > 0) {
+      EXPECT_GT(seen.fresh_path[cell], 0) << cell;
     }
-  EXPECT_GT(paths, rim);
-  EXPECT_GT(rim, 0);
+  }
+  EXPECT_GT(entered, 0);
+  EXPECT_NEAR(covered, entered, 0.04 * entered);  // 2 x 2 samples a cell
+  EXPECT_LT(wrong, 0.1 * entered);                // the silhouette's cells, sampled
   // the side face: the cube's depth (a fit's 2 units) times sin 10 deg, in
   // pixels, along its height
   const double width = 2 * turned.scale * std::sin(10 * M_PI / 180);
   EXPECT_GT(strip, 0.7 * width * 2 * turned.scale);
   EXPECT_LT(strip, 1.3 * width * 2 * turned.scale);
-  EXPECT_EQ(outside, 0);
-  visible_pixels(mesh, turned, more, none);
-  EXPECT_EQ(std::count_if(none.begin(), none.end(), [](uint8_t s) { return s & kPixelNewlySeen; }),
-            0);
-}
-
-// The bilinear splat spreads a silhouette's rays half a pixel past it; the
-// new camera's coverage (visible_pixels' kPixelCovered) says which
-// pixels' rays will miss the mesh, and those cost nothing (the estimate
-// error counts each such pixel as a whole miss).  A 20 x 20 block of rays
-// moved a third of a pixel right: the column past its new right edge gets
-// a third of each ray's mass without the coverage, nothing with it, and
-// the block itself is unchanged.  A grazing ray on the rim costs its
-// share of path: the splat's cost per unit of path times its own path.
-TEST(Planner, PixelsThatWillMissTheMeshCostNothing) {
-  const int n = 40;
-  const Camera from = centred_screen(n);
-  Camera to = from;
-  to.origin_x += 1.0 / 3;
-  std::vector<double> cost(size_t(n) * n, 0.0);
-  std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 1.0f);
-  std::vector<uint8_t> status(cost.size(), 0), coverage(cost.size(), 0);
-  for (int r = 10; r < 30; ++r)
-    for (int c = 10; c < 30; ++c) {
-      cost[size_t(r) * n + size_t(c)] = 9;
-      status[size_t(r) * n + size_t(c)] = PRAY_RAY_ENTERED;
-      coverage[size_t(r) * n + size_t(c)] = kPixelCovered;  // the block's centres stay inside
-    }
-  std::vector<double> with, without;
-  const RayPaths rays{depth.data(), path.data(), nullptr, nullptr, status.data()};
-  warp_costs(cost, rays, from, to, 1, with, coverage.data());
-  warp_costs(cost, rays, from, to, 1, without);
-  for (int r = 11; r < 29; ++r) {
-    EXPECT_NEAR(without[size_t(r) * n + 30], 3.0, 1e-4) << r;  // a third of a ray's mass
-    EXPECT_EQ(with[size_t(r) * n + 30], 0.0) << r;
-    for (int c = 10; c < 30; ++c)
-      EXPECT_EQ(with[size_t(r) * n + size_t(c)], without[size_t(r) * n + size_t(c)]) << r << c;
-  }
-  // The block's right column as a silhouette's rim (kPixelEdge) whose rays
-  // will walk 0.3 of the 1 the block's rays walked: the mass's cost per
-  // unit of path (9) times 0.3; elsewhere nothing changes.
-  std::vector<float> fresh(cost.size(), std::numeric_limits<float>::quiet_NaN());
-  for (int r = 10; r < 30; ++r) {
-    coverage[size_t(r) * n + 29] |= kPixelEdge;
-    fresh[size_t(r) * n + 29] = 0.3f;
-  }
-  std::vector<double> rim;
-  warp_costs(cost, rays, from, to, 1, rim, coverage.data(), fresh.data());
-  for (int r = 11; r < 29; ++r) {
-    EXPECT_NEAR(rim[size_t(r) * n + 29], 9 * 0.3, 1e-4) << r;
-    EXPECT_EQ(rim[size_t(r) * n + 28], with[size_t(r) * n + 28]) << r;
-  }
-}
-
-// A ray the cut-off will stop, entering by a face the last frame did not
-// see, costs what its neighbours' stopped rays cost: the newly seen
-// columns take the nearest stopped rays' value; rays that ran to their end
-// are left to the mass (the matter behind a new face was crossed by others).
-// A new ray with less to walk than the neighbours walked before they
-// stopped (visible_pixels' fresh path: near a new face's far edge) costs
-// that share of their value.
-TEST(Planner, NewlySeenPixelsTakeTheirNeighboursStoppedCost) {
-  const int n = 60;
-  const Camera cam = centred_screen(n);
-  std::vector<double> cost(size_t(n) * n, 0.0);
-  std::vector<float> depth(cost.size(), 0.0f), path(cost.size(), 0.0f);
-  std::vector<float> fresh(cost.size(), std::numeric_limits<float>::quiet_NaN());
-  std::vector<uint8_t> stopped(cost.size(), 0), ran(cost.size(), 0), seen(cost.size(), 0);
-  for (int r = 10; r < 50; ++r)
-    for (int c = 10; c < 50; ++c) {
-      const size_t i = size_t(r) * n + size_t(c);
-      cost[i] = c < 30 ? 6 : 10;  // the nearest stopped ray decides
-      path[i] = 2.0f;             // walked before the cut-off
-      stopped[i] = PRAY_RAY_ENTERED | PRAY_RAY_TERMINATED;
-      ran[i] = PRAY_RAY_ENTERED;
-    }
-  for (int r = 10; r < 50; ++r)
-    for (int c = 10; c < 58; ++c)  // the rays' footprint, and the new face beside it
-      seen[size_t(r) * n + size_t(c)] = c < 50 ? kPixelCovered : kPixelCovered | kPixelNewlySeen;
-  std::vector<double> filled, plain, mass;
-  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, cam, cam, 4,
-             filled, seen.data());
-  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, cam, cam, 4,
-             plain);
-  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, ran.data()}, cam, cam, 4, mass,
-             seen.data());
-  std::vector<double> shorter;
-  for (int r = 10; r < 50; ++r)
-    for (int c = 50; c < 58; ++c) fresh[size_t(r) * n + size_t(c)] = c < 54 ? 3.0f : 0.5f;
-  warp_costs(cost, {depth.data(), path.data(), nullptr, nullptr, stopped.data()}, cam, cam, 4,
-             shorter, seen.data(), fresh.data());
-  for (int r = 12; r < 48; ++r)
-    for (int c = 51; c < 58; ++c) {
-      const size_t i = size_t(r) * n + size_t(c);
-      EXPECT_NEAR(filled[i], 10.0, 1e-4) << r << " " << c;
-      EXPECT_NEAR(shorter[i], c < 54 ? 10.0 : 2.5, 1e-4) << r << " " << c;
-      EXPECT_LT(plain[i], 1.0) << r << " " << c;
-      EXPECT_LT(mass[i], 1.0) << r << " " << c;
-    }
-  for (int r = 12; r < 48; ++r)  // elsewhere as before
-    for (int c = 12; c < 48; ++c) EXPECT_EQ(filled[size_t(r) * n + c], plain[size_t(r) * n + c]);
+  visible_cells(mesh, turned, more, grid, none, 1);
+  for (const float f : none.newly_seen) EXPECT_EQ(f, 0.0f);
 }
 
 }  // namespace

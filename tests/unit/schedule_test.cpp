@@ -90,3 +90,27 @@ TEST(Makespan, RandomIsARoundRobinOfAShuffle) {
 
 }  // namespace
 }  // namespace pray
+
+namespace pray {
+namespace {
+
+// --device-weights measured (the default): a device that stays twice as
+// slow (the master's, whose core also merges) converges to half the speed,
+// frame by frame, and gets half the work; one frame's jitter moves a
+// device's speed by half of it.
+TEST(Schedule, MeasuredWeightsConvergeToTheDevicesRates) {
+  std::vector<double> used;  // equal at first
+  const std::vector<double> rates = {0.5, 1.5};
+  for (int frame = 0; frame < 8; ++frame) used = blend_weights(used, rates);
+  EXPECT_NEAR(used[0], 0.5, 1e-9);
+  EXPECT_NEAR(used[1], 1.5, 1e-9);
+  const std::vector<double> jitter = blend_weights({1.0, 1.0}, {1.21, 1.0});
+  EXPECT_NEAR(jitter[0], 1.1, 1e-9);
+  EXPECT_EQ(blend_weights({}, {100.0, 0.0}), (std::vector<double>{4.0, 1.0}));
+  std::vector<double> costs(40, 1.0);
+  const auto loads = device_loads(assign_makespan(costs, 2, used), costs);
+  EXPECT_NEAR(loads[0] / loads[1], 1.0 / 3.0, 0.1);
+}
+
+}  // namespace
+}  // namespace pray

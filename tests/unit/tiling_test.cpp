@@ -269,3 +269,33 @@ TEST(SubQuadtree, HoldsExactlyTheDevicesLeaves) {
 
 }  // namespace
 }  // namespace pray
+namespace pray {
+namespace {
+
+// A cost map on cells sums pixel rectangles as if each cell's cost were
+// spread evenly over its pixels (the last column and row of cells narrower).
+TEST(CostMap, ACellsCostIsSpreadEvenlyOverItsPixels) {
+  const CellGrid grid{10, 7, 4};  // cells of 4x4, 2x4, 4x3 and 2x3 pixels
+  std::vector<double> cell_cost(grid.count());
+  for (size_t i = 0; i < cell_cost.size(); ++i) cell_cost[i] = 1.0 + double(i * i);
+  CostMap map;
+  map.refill(grid, [&](size_t i) { return cell_cost[i]; });
+  const auto by_pixel = [&](int x0, int y0, int x1, int y1) {
+    double s = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const size_t c = grid.cell_of(x, y);
+        s += cell_cost[c] / double(grid.rect(c).pixels());
+      }
+    return s;
+  };
+  for (int x0 = 0; x0 <= 10; ++x0)
+    for (int x1 = x0; x1 <= 10; ++x1)
+      for (int y0 = 0; y0 <= 7; y0 += 2)
+        for (int y1 = y0; y1 <= 7; ++y1)
+          ASSERT_NEAR(map.rect_sum(x0, y0, x1, y1), by_pixel(x0, y0, x1, y1), 1e-9)
+              << x0 << " " << y0 << " " << x1 << " " << y1;
+}
+
+}  // namespace
+}  // namespace pray
