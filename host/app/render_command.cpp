@@ -552,6 +552,12 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
         return AheadFrame{contexts[(f + 1) % 2], f + 1, plans[(f + 1) % 2]};
       };
 
+    // The next plan's view of the screen worked out while this frame renders
+    // (a time series changes the mesh between frames; a near-plane cut, its
+    // walked part).
+    if (!pipeline && !series && f + 1 < o.frames && ctx.mesh == setup.base)
+      planner.prepare(ctx.camera, frame_camera(o, setup, f + 1), setup.base, o.width, o.height,
+                      executor.devices());
     buffers.resize(o.width, o.height);
     FrameCounters counters;
     ExchangeTimes exchange;

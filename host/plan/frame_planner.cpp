@@ -70,6 +70,28 @@ CellGrid PlannerOptions::cell_grid(int width, int height, int devices) const {
   return {width, height, side};
 }
 
+namespace {
+
+bool same_camera(const Camera& a, const Camera& b) {
+  return a.rotation == b.rotation && a.center == b.center && a.scale == b.scale &&
+         a.origin_x == b.origin_x && a.origin_y == b.origin_y && a.width == b.width &&
+         a.height == b.height && a.perspective == b.perspective && a.depth_scale == b.depth_scale;
+}
+
+}  // namespace
+
+void FramePlanner::prepare(const Camera& from, const Camera& to, const TetMesh* mesh, int width,
+                           int height, int devices) {
+  if (!mesh || !options_.warps(devices)) return;
+  if (prepared_ && prepared_->done.valid()) prepared_->done.wait();
+  prepared_ = std::make_unique<Prepared>();
+  Prepared& p = *prepared_;
+  p.from = from, p.to = to, p.mesh = mesh;
+  const CellGrid grid = options_.cell_grid(width, height, devices);
+  p.done = std::async(std::launch::async,
+                      [&p, grid] { visible_cells(*p.mesh, p.from, p.to, grid, p.visible, 2); });
+}
+
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
                                     const std::vector<double>& weights, const Camera* camera,
                                     const TetMesh* mesh) {
@@ -90,7 +112,13 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
   if (have_estimate && p.warp_inputs && camera && have_last_ && last_.warp_inputs() &&
       camera->width == width && camera->height == height) {
     const auto t_seen = Clock::now();
-    if (mesh) visible_cells(*mesh, last_.camera(), *camera, p.cells, visible_, 4);
+    if (prepared_ && prepared_->done.valid()) prepared_->done.get();  // rethrows its error
+    if (mesh && prepared_ && prepared_->mesh == mesh && prepared_->visible.grid == p.cells &&
+        same_camera(prepared_->from, last_.camera()) && same_camera(prepared_->to, *camera))
+      std::swap(visible_, prepared_->visible);
+    else if (mesh)
+      visible_cells(*mesh, last_.camera(), *camera, p.cells, visible_, 4);
+    prepared_.reset();
     p.visibility_ms = ms_since(t_seen);
     const auto t_warp = Clock::now();
     warp_cells(last_, *camera, p.cells, options_.warp_points, mesh ? &visible_ : nullptr, scratch_);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -120,6 +121,17 @@ class FramePlanner {
   const FramePlan& plan(int width, int height, int devices, const std::vector<double>& weights,
                         const Camera* camera = nullptr, const TetMesh* mesh = nullptr);
 
+  // Starts working out, on a thread of its own, what the next plan's warp
+  // needs of the screen (screen/visibility.h: the cells `to` will cover, and
+  // which of them newly seen faces cover, seen from `from`), so that the
+  // frame being rendered meanwhile hides it: it depends on the cameras and
+  // the mesh only, not on the frame's costs.  The next plan() takes it when
+  // its own cameras and mesh are these (`from`: the camera of the frame its
+  // estimate comes from), else works it out itself.  `mesh` must live until
+  // then.
+  void prepare(const Camera& from, const Camera& to, const TetMesh* mesh, int width, int height,
+               int devices);
+
   // The plan stays valid until the frame after next is planned: with
   // options().lag 2, frames are planned one ahead of their observation (at
   // most two planned and not observed; a third plan throws logic_error).
@@ -149,6 +161,13 @@ class FramePlanner {
   CellFrame last_;    // the last frame observed (what the warp moves)
   bool have_last_ = false;
   CellVisibility visible_;  // plan()'s, kept between frames
+  struct Prepared {         // prepare()'s work, in flight or done
+    Camera from, to;
+    const TetMesh* mesh = nullptr;
+    CellVisibility visible;
+    std::future<void> done;  // last: destroyed (joined) first
+  };
+  std::unique_ptr<Prepared> prepared_;
   std::vector<double> scratch_;
   int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
 };
