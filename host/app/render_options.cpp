@@ -251,6 +251,10 @@ std::string tiles_label(int regular_tiles) {
 void validate(RenderOptions& o) {
   if (o.mesh_path.empty() == o.scene.empty())
     throw InputError("render: give exactly one of --mesh PATH or --scene NAME[:RES]");
+  validate_rendering(o);
+}
+
+void validate_rendering(RenderOptions& o) {
   if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
     throw InputError("--size/--width/--height: image sides must lie in [1, 16384]");
   if (o.frames < 1 || o.frames > 100000) throw InputError("--frames: must lie in [1, 100000]");

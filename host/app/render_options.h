@@ -116,6 +116,9 @@ struct CameraOptionText {
 };
 void parse_camera_options(const CameraOptionText& text, RenderOptions& options);
 void validate(RenderOptions& options);
+// Every check of validate() but the source's (--mesh or --scene): the
+// options of a caller that brings its own mesh (renderer.h).
+void validate_rendering(RenderOptions& options);
 // stats.json's record of a vtkCamera.
 nlohmann::json camera_json(const ViewCamera& camera);
 

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "app/render_options.h"
+#include "schedule/schedule.h"
 #include "util/atomic_file.h"
 #include "util/text_reader.h"
 
@@ -48,48 +50,165 @@ nlohmann::json cull_json(const CullReport& c, const TetMesh& whole) {
               {"build_ms", c.build_ms}};
 }
 
+PlanStats plan_stats(const FramePlan& plan) {
+  PlanStats p;
+  p.tiles = int(plan.tiles.size());
+  p.quadtree_height = plan.quadtree_height;
+  p.critical_w = plan.critical_w;
+  p.critical_rounds = plan.rounds;
+  p.decomposition_ms = plan.decomposition_ms;
+  p.distribution_ms = plan.distribution_ms;
+  return p;
+}
+
+std::vector<TileStats> tile_stats(const FramePlan& plan, const FrameObservation& seen) {
+  std::vector<TileStats> list(plan.tiles.size());
+  for (size_t t = 0; t < plan.tiles.size(); ++t) {
+    list[t].rect = plan.tiles[t];
+    list[t].estimated_cost = plan.costs[t];
+    list[t].measured_cost = seen.measured_costs[t];
+  }
+  for (size_t d = 0; d < plan.assignment.size(); ++d)
+    for (const int t : plan.assignment[d]) list[size_t(t)].device = int(d);
+  return list;
+}
+
+double FrameStats::load_imbalance() const {
+  std::vector<double> device_ms;
+  for (const auto& d : counters.devices) device_ms.push_back(d.render_ms);
+  return pray::load_imbalance(device_ms);
+}
+
+namespace {
+
+// Where the frame's time went, by phase (section 5.2), from the modules
+// that timed each phase.
+nlohmann::json times_json(const FrameStats& f) {
+  return {{"decomposition", f.plan.decomposition_ms},
+          {"distribution", f.plan.distribution_ms + f.exchange.distribution},
+          {"rotation", f.counters.rotation_ms},
+          {"projection", f.counters.projection_ms},
+          {"render", f.counters.render_ms},
+          {"encode", f.exchange.encode},
+          {"send", f.exchange.send},
+          {"merge", f.exchange.merge},
+          {"total", f.total_ms}};
+}
+
+nlohmann::json devices_json(const std::vector<DeviceReport>& devices) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& d : devices)
+    list.push_back({{"rank", d.rank},
+                    {"device", d.device},
+                    {"tiles", d.tiles},
+                    {"estimated_cost", d.estimated_cost},
+                    {"projection_ms", d.projection_ms},
+                    {"render_ms", d.render_ms},
+                    {"steps", d.steps}});
+  return list;
+}
+
+void add_plan(nlohmann::json& j, const PlanStats& p) {
+  j["tiles"] = p.tiles;
+  j["quadtree_height"] = optional_json(p.quadtree_height);
+  j["critical_w"] = optional_json(p.critical_w);
+  j["critical_rounds"] = p.critical_rounds;
+}
+
+void add_observation(nlohmann::json& j, const FrameObservation& seen) {
+  j["estimate_error"] = optional_json(seen.estimate_error);
+  j["tile_cost_stddev_vs_regular32"] = optional_json(seen.tile_cost_stddev_vs_regular32);
+  j["virtual_load_imbalance"] = optional_json(seen.virtual_load_imbalance);
+  if (!seen.virtual_loads.empty()) {
+    j["virtual_device_loads"] = seen.virtual_loads;
+    j["virtual_device_pixels"] = seen.virtual_pixels;
+  }
+}
+
+void add_counters(nlohmann::json& j, const FrameStats& f) {
+  const FrameCounters& c = f.counters;
+  j["rays"] = c.rays;
+  j["steps"] = c.steps;
+  j["lost_rays"] = c.lost_rays;
+  j["degenerate_rays"] = c.degenerate_rays;
+  j["terminated_rays"] = c.terminated_rays;
+  j["entries"] = c.entries;
+  j["split_regions"] = c.split_regions;
+  j["steps_per_second"] = c.render_ms > 0 ? double(c.steps) / (c.render_ms / 1e3) : 0.0;
+  if (f.integrator_mix)
+    j["integration"] = {{"midpoint_pieces", c.cheap_pieces}, {"exact_pieces", c.exact_pieces}};
+  // The largest pixel error bound reached (docs/accuracy.md, "The per-pixel
+  // tolerance"), where the integrator has one.
+  j["pixel_error_bound"] =
+      f.error_bounded ? nlohmann::json(c.error_bound) : nlohmann::json(nullptr);
+  j["devices"] = devices_json(c.devices);
+}
+
+void add_exchange(nlohmann::json& j, const ExchangeTimes& e, bool pipelined) {
+  j["message_bytes"] = optional_json(e.message_bytes);
+  j["raw_bytes"] = e.raw_bytes;
+  if (e.message_chunks) j["message_chunks"] = *e.message_chunks;
+  if (e.merged_while_rendering) j["merged_while_rendering"] = *e.merged_while_rendering;
+  if (!e.ranks.empty()) {
+    nlohmann::json ranks = nlohmann::json::array();
+    for (size_t r = 0; r < e.ranks.size(); ++r) {
+      const RankPhases& p = e.ranks[r];
+      ranks.push_back({{"rank", r},
+                       {"wait_ms", p.wait_ms},
+                       {"render_ms", p.render_ms},
+                       {"encode_ms", p.encode_ms},
+                       {"send_ms", p.send_ms}});
+    }
+    j["ranks"] = std::move(ranks);
+  }
+  if (pipelined) j["plan_ahead_ms"] = e.plan_ahead;
+}
+
+nlohmann::json tiles_json(const std::vector<TileStats>& tiles) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const TileStats& t : tiles)
+    list.push_back({{"rect", {t.rect.x0, t.rect.y0, t.rect.x1, t.rect.y1}},
+                    {"device", t.device},
+                    {"estimated_cost", t.estimated_cost},
+                    {"measured_cost", t.measured_cost}});
+  return list;
+}
+
+nlohmann::json series_json(const SeriesFrameStats& s) {
+  return {{"file", s.file},
+          {"time", s.time},
+          {"mesh", s.built ? "built" : "scalars only"},
+          {"load_ms", s.load_ms}};
+}
+
+}  // namespace
+
 nlohmann::json frame_json(const FrameStats& f) {
   using nlohmann::json;
-  json devices = json::array();
-  for (const auto& d : f.devices)
-    devices.push_back({{"rank", d.rank},
-                       {"device", d.device},
-                       {"tiles", d.tiles},
-                       {"estimated_cost", d.estimated_cost},
-                       {"projection_ms", d.projection_ms},
-                       {"render_ms", d.render_ms},
-                       {"steps", d.steps}});
-  json j{{"index", f.index},
-         {"angles", {f.angles.rx, f.angles.ry, f.angles.rz}},
-         {"width", f.width},
-         {"height", f.height},
-         {"tiles", f.tiles},
-         {"quadtree_height", optional_json(f.quadtree_height)},
-         {"critical_w", optional_json(f.critical_w)},
-         {"times_ms",
-          {{"decomposition", f.times.decomposition},
-           {"distribution", f.times.distribution},
-           {"rotation", f.times.rotation},
-           {"projection", f.times.projection},
-           {"render", f.times.render},
-           {"encode", f.times.encode},
-           {"send", f.times.send},
-           {"merge", f.times.merge},
-           {"total", f.times.total}}},
-         {"load_imbalance", optional_json(f.load_imbalance)},
-         {"virtual_load_imbalance", optional_json(f.virtual_load_imbalance)},
-         {"tile_cost_stddev_vs_regular32", optional_json(f.tile_cost_stddev_vs_regular32)},
-         {"estimate_error", optional_json(f.estimate_error)},
-         {"rays", f.rays},
-         {"steps", f.steps},
-         {"lost_rays", f.lost_rays},
-         {"degenerate_rays", f.degenerate_rays},
-         {"terminated_rays", f.terminated_rays},
-         {"message_bytes", optional_json(f.message_bytes)},
-         {"raw_bytes", f.raw_bytes},
-         {"devices", devices}};
-  for (auto it = f.extra.begin(); it != f.extra.end(); ++it) j[it.key()] = it.value();
+  json j{{"index", f.index},          {"angles", {f.angles.rx, f.angles.ry, f.angles.rz}},
+         {"width", f.width},          {"height", f.height},
+         {"times_ms", times_json(f)}, {"load_imbalance", f.load_imbalance()},
+         {"observe_ms", f.observe_ms}};
+  add_plan(j, f.plan);
+  add_observation(j, f.seen);
+  add_counters(j, f);
+  add_exchange(j, f.exchange, f.pipelined);
+  if (f.camera) j["camera"] = camera_json(*f.camera);
+  if (f.series) j["series"] = series_json(*f.series);
+  if (f.tile_list) j["tile_list"] = tiles_json(*f.tile_list);
+  if (f.write_ms) j["write_ms"] = *f.write_ms;
   return j;
+}
+
+nlohmann::json path_json(const PathChoice& p) {
+  nlohmann::json rates = nlohmann::json::array();
+  for (const auto& r : p.rates)
+    rates.push_back({{"name", r.name}, {"msteps_per_s", r.msteps_per_s}, {"sample_ms", r.ms}});
+  return {{"chosen", p.chosen},
+          {"source", p.source},
+          {"rates", rates},
+          {"left_out", p.left_out},
+          {"race_ms", p.race_ms}};
 }
 
 nlohmann::json stats_json(const nlohmann::json& config, const TetMesh& mesh,
@@ -102,9 +221,9 @@ nlohmann::json stats_json(const nlohmann::json& config, const TetMesh& mesh,
   int64_t lost = 0;
   for (const auto& f : frames) {
     list.push_back(frame_json(f));
-    total += f.times.total;
-    if (f.load_imbalance) imbalance += *f.load_imbalance, ++imbalance_frames;
-    lost += f.lost_rays;
+    total += f.total_ms;
+    imbalance += f.load_imbalance(), ++imbalance_frames;
+    lost += f.counters.lost_rays;
   }
   out["frames"] = list;
   out["summary"] = {{"frames", frames.size()},
