@@ -1,53 +1,61 @@
-// host/app/main.cpp — the pray command line (SPEC.md): render, info, compare.
+// host/app/main.cpp — the pray command line (README.md): render, info, compare.
+// Every option of `pray render` is parsed as CLI11 reads it, into
+// RenderOptions: the options that name one of a few values through their
+// choice table (choices.h), the others through render_options.h's parsers.
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <iostream>
 
 #include "app/commands.h"
 #include "util/error.h"
 #include "util/log.h"
 
+namespace pray {
 namespace {
 
-// The CLI's text for an option with a choice table: what it does, then its
-// choices.
-template <class Table>
-std::string choice_help(const char* what, const Table& table) {
-  return std::string(what) + ": " + table.help();
+// An option whose value is one of `table`'s names, parsed into `value`; its
+// help: what it does, then its choices.
+template <class Value, size_t N>
+CLI::Option* add_choice(CLI::App* command, Value& value, const ChoiceTable<Value, N>& table,
+                        const char* what) {
+  return command->add_option_function<std::string>(
+      table.option, [&value, &table](const std::string& text) { value = table.parse(text); },
+      std::string(what) + ": " + table.help());
 }
 
-}  // namespace
+// An option whose text `parse` reads (a parser of render_options.h).
+CLI::Option* add_parsed(CLI::App* command, const char* name,
+                        std::function<void(const std::string&)> parse, const std::string& help) {
+  return command->add_option_function<std::string>(name, std::move(parse), help);
+}
 
-int main(int argc, char** argv) {
-  using namespace pray;
-  CLI::App app{"pray: parallel ray casting of unstructured tetrahedral meshes"};
-  app.set_version_flag("--version", std::string("pray ") + PRAY_VERSION);
-  app.require_subcommand(1);
-
-  RenderOptions ro;
-  std::string size, rotate = "0,0,0", background = "0,0,0", backend = "auto", precision = "float",
-                    tiles = "adaptive", assign = "makespan", projection = "quadtree",
-                    cost = "steps", device_weights = "equal", integrator = "auto",
-                    traversal = "watertight";
-  double tolerance = 1e-3;
-  auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
+void add_source_options(CLI::App* render, RenderOptions& o) {
   auto* src = render->add_option_group("source");
-  src->add_option("--mesh", ro.mesh_path, "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele)");
-  src->add_option("--scene", ro.scene, "built-in scene: cube:N, shell:N, post:N, demo");
+  src->add_option("--mesh", o.mesh_path, "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele)");
+  src->add_option("--scene", o.scene, "built-in scene: cube:N, shell:N, post:N, demo");
   src->require_option(1);
-  render->add_option("--field", ro.field, "scalar field (VTK point- or cell-data array name)");
-  render->add_flag("--cell-to-point", ro.cell_to_point,
+  render->add_option("--field", o.field, "scalar field (VTK point- or cell-data array name)");
+  render->add_flag("--cell-to-point", o.cell_to_point,
                    "cell data averaged onto the points (ParaView's Cell Data to Point Data)");
-  std::string range;
-  render->add_option("--range", range,
-                     "LO,HI: the transfer function spans LO..HI (values outside clamp)");
-  render->add_flag("--repair", ro.repair,
+  add_parsed(
+      render, "--range", [&o](const std::string& t) { parse_range(t, o); },
+      "LO,HI: the transfer function spans LO..HI (values outside clamp)");
+  render->add_flag("--repair", o.repair,
                    "drop degenerate, non-manifold and folded cells, merge coincident vertices, "
                    "with a warning");
-  render->add_option("--size", size, "square image side N");
-  render->add_option("--width", ro.width, "image width");
-  render->add_option("--height", ro.height, "image height");
-  render->add_option("--rotate", rotate, "RX,RY,RZ in degrees, P.Rx.Ry.Rz (eq. 3.4)");
-  CameraOptionText camera;
+}
+
+// The image and the views of the animation.  The camera options are read
+// together after the command line (parse_camera_options: the file first,
+// then each option over it).
+void add_view_options(CLI::App* render, RenderOptions& o, CameraOptionText& camera) {
+  auto* size = add_parsed(
+      render, "--size", [&o](const std::string& t) { parse_size(t, o); }, "square image side N");
+  size->excludes(render->add_option("--width", o.width, "image width"));
+  size->excludes(render->add_option("--height", o.height, "image height"));
+  add_parsed(
+      render, "--rotate", [&o](const std::string& t) { o.rotate = parse_angles(t); },
+      "RX,RY,RZ in degrees, P.Rx.Ry.Rz (eq. 3.4)");
   render->add_option("--camera", camera.file,
                      "ParaView camera file (.pvcc, \"Save Camera\"); replaces the fitted view");
   render->add_option("--camera-position", camera.position, "X,Y,Z of the eye (vtkCamera)");
@@ -58,72 +66,130 @@ int main(int argc, char** argv) {
                      "perspective: vertical full angle in degrees (default 30)");
   render->add_option("--camera-parallel-scale", camera.parallel_scale,
                      "parallel projection: half the view's height in world units");
-  render->add_option("--frames", ro.frames, "frames of the animation path");
-  render->add_option("--stride", ro.stride,
+  render->add_option("--frames", o.frames, "frames of the animation path");
+  render->add_option("--stride", o.stride,
                      "degrees added to RY per frame (with a camera: orbit about view up)");
-  render->add_option("--tf", ro.tf,
-                     "transfer function preset (grey, rainbow, fire, bands) or file");
-  render->add_option("--density", ro.density, "extinction scale");
-  std::string cull = "on";
-  render->add_option("--cull", cull, choice_help("culling", kCullChoices));
-  render->add_option("--background", background, "R,G,B under 8-bit outputs");
-  render->add_option("--backend", backend, choice_help("renderer", kBackendChoices));
-  std::string variant = "auto";
-  render->add_option("--variant", variant, choice_help("OpenCL traversal kernel", kVariantChoices));
-  render->add_flag("--calibrate", ro.calibrate,
+}
+
+// The transfer function and the rendering path.
+void add_path_options(CLI::App* render, RenderOptions& o) {
+  render->add_option("--tf", o.tf, "transfer function preset (grey, rainbow, fire, bands) or file");
+  render->add_option("--density", o.density, "extinction scale");
+  add_choice(render, o.cull, kCullChoices, "culling");
+  add_parsed(
+      render, "--background", [&o](const std::string& t) { o.background = parse_colour(t); },
+      "R,G,B under 8-bit outputs");
+  add_choice(render, o.backend, kBackendChoices, "renderer");
+  add_choice(render, o.variant, kVariantChoices, "OpenCL traversal kernel");
+  render->add_flag("--calibrate", o.calibrate,
                    "--backend auto: race the paths again instead of taking the cached choice");
-  render->add_option("--devices", ro.devices, "rendering devices per rank");
-  render->add_option("--precision", precision, choice_help("arithmetic", kPrecisionChoices));
-  render->add_option("--tiles", tiles, "adaptive (quadtree, section 4.1.1) | regular:N (N x N)");
-  render->add_option("--p", ro.p, "critical value adjustment parameter (eq. 4.9)");
-  render->add_option("--assign", assign, choice_help("tiles to devices", kAssignChoices));
-  render->add_option("--projection", projection,
-                     choice_help("boundary face projection", kProjectionChoices));
-  render->add_option("--cost", cost, choice_help("per-pixel cost estimate", kCostChoices));
-  std::string estimate = "warp";
-  render->add_option("--estimate", estimate, choice_help("next frame's cost", kEstimateChoices));
-  render->add_flag("--pipeline", ro.pipeline,
+  render->add_option("--devices", o.devices, "rendering devices per rank");
+  add_choice(render, o.precision, kPrecisionChoices, "arithmetic");
+}
+
+// How a frame is cut into tiles and dealt to the devices (sections 4.1-4.2).
+void add_planning_options(CLI::App* render, RenderOptions& o) {
+  add_parsed(
+      render, "--tiles", [&o](const std::string& t) { o.regular_tiles = parse_tiles(t); },
+      "adaptive (quadtree, section 4.1.1) | regular:N (N x N)");
+  render->add_option("--p", o.p, "critical value adjustment parameter (eq. 4.9)");
+  add_choice(render, o.assign, kAssignChoices, "tiles to devices");
+  add_choice(render, o.projection, kProjectionChoices, "boundary face projection");
+  add_choice(render, o.cost, kCostChoices, "per-pixel cost estimate");
+  add_choice(render, o.warp_estimate, kEstimateChoices, "next frame's cost");
+  render->add_flag("--pipeline", o.pipeline,
                    "plan frame k+1 from frame k-1's costs and send it before frame k is merged: "
                    "MPI leaders never wait for the master");
-  render->add_option("--device-weights", device_weights,
-                     choice_help("device speeds of the LPT", kDeviceWeightChoices));
-  render->add_option(
-      "--integrator", integrator,
-      choice_help("emission-absorption rule (docs/accuracy.md)", kIntegratorChoices));
-  render->add_option("--traversal", traversal, choice_help("exit test", kTraversalChoices));
-  render->add_option("--tolerance", tolerance,
+  add_parsed(
+      render, "--device-weights", [&o](const std::string& t) { parse_device_weights(t, o); },
+      "device speeds of the LPT: " + kDeviceWeightChoices.help());
+}
+
+// The integration and its error (docs/accuracy.md), and the walk's limits.
+void add_accuracy_options(CLI::App* render, RenderOptions& o) {
+  add_parsed(
+      render, "--integrator",
+      [&o](const std::string& t) { o.integrator = parse_integrator(t, o.integrator.tolerance); },
+      "emission-absorption rule (docs/accuracy.md): " + kIntegratorChoices.help());
+  add_choice(render, o.traversal, kTraversalChoices, "exit test");
+  render->add_option("--tolerance", o.integrator.tolerance,
                      "bound on every pixel's RGBA error (auto); alone, it also picks precision "
                      "and cut-off");
-  render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
-  render->add_option("--cutoff", ro.cutoff,
+  render->add_option("--virtual-devices", o.virtual_devices, "simulate P devices");
+  render->add_option("--cutoff", o.cutoff,
                      "early ray termination at this transmittance (default: --tolerance / 10)");
-  render->add_option("--step-cap", ro.step_cap,
+  render->add_option("--step-cap", o.step_cap,
                      "steps per ray before it counts as lost (0: tets + 16)");
-  render->add_option("--seed", ro.seed, "seed of --assign random");
-  render->add_option("--timeout", ro.timeout,
+}
+
+void add_output_options(CLI::App* render, RenderOptions& o) {
+  render->add_option("--seed", o.seed, "seed of --assign random");
+  render->add_option("--timeout", o.timeout,
                      "seconds to wait for a rank, or for a frame's render in one process (OpenCL, "
                      "or any backend when given), before stopping the job");
-  render->add_flag("--strict", ro.strict, "a frame with lost rays ends the run with exit code 1");
-  render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
-  render->add_flag("--half", ro.half, "EXR output in 16-bit half channels");
-  render->add_option("--stats", ro.stats, "statistics JSON");
-  render->add_flag("--quiet", ro.quiet, "no progress or summary");
-  render->add_flag("--stats-tiles", ro.stats_tiles,
+  render->add_flag("--strict", o.strict, "a frame with lost rays ends the run with exit code 1");
+  render->add_option("--out", o.out, "image: .exr, .png or .ppm (%04d numbers frames)");
+  render->add_flag("--half", o.half, "EXR output in 16-bit half channels");
+  render->add_option("--stats", o.stats, "statistics JSON");
+  render->add_flag("--quiet", o.quiet, "no progress or summary");
+  render->add_flag("--stats-tiles", o.stats_tiles,
                    "list every tile (rect, device, estimated and measured cost) in --stats");
+}
 
-  std::string info_path, info_field;
-  bool info_repair = false, info_list_fields = false;
+// What the command line said beyond the values: the camera read as a
+// whole, the accuracy options' one knob (apply_tolerance), the watchdog.
+void finish_render_options(const CLI::App& render, const CameraOptionText& camera,
+                           RenderOptions& o) {
+  parse_camera_options(camera, o);
+  AccuracyGiven given;
+  given.tolerance = render.count("--tolerance") > 0;
+  given.integrator = render.count("--integrator") > 0;
+  given.precision = render.count("--precision") > 0;
+  given.cutoff = render.count("--cutoff") > 0;
+  apply_tolerance(o, given);
+  o.timeout_given = render.count("--timeout") > 0;
+}
+
+struct InfoArguments {
+  std::string path, field, tf;
+  bool repair = false, list_fields = false;
+  double density = 1.0;
+};
+
+CLI::App* add_info_command(CLI::App& app, InfoArguments& a) {
   auto* info = app.add_subcommand("info", "mesh statistics as JSON");
-  info->add_option("path", info_path, "mesh file, or scene:NAME[:RES]")->required();
-  info->add_option("--field", info_field, "scalar field (point- or cell-data array name)");
-  info->add_flag("--repair", info_repair, "apply --repair first");
-  std::string info_tf;
-  double info_density = 1.0;
-  info->add_option("--tf", info_tf,
+  info->add_option("path", a.path, "mesh file, or scene:NAME[:RES]")->required();
+  info->add_option("--field", a.field, "scalar field (point- or cell-data array name)");
+  info->add_flag("--repair", a.repair, "apply --repair first");
+  info->add_option("--tf", a.tf,
                    "also report what this transfer function lets --cull drop (preset or file)");
-  info->add_option("--density", info_density, "extinction scale of --tf");
-  info->add_flag("--list-fields", info_list_fields,
+  info->add_option("--density", a.density, "extinction scale of --tf");
+  info->add_flag("--list-fields", a.list_fields,
                  "one line per data array: point|cell NAME components min max");
+  return info;
+}
+
+}  // namespace
+}  // namespace pray
+
+int main(int argc, char** argv) {
+  using namespace pray;
+  CLI::App app{"pray: parallel ray casting of unstructured tetrahedral meshes"};
+  app.set_version_flag("--version", std::string("pray ") + PRAY_VERSION);
+  app.require_subcommand(1);
+
+  RenderOptions ro;
+  CameraOptionText camera;
+  auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
+  add_source_options(render, ro);
+  add_view_options(render, ro, camera);
+  add_path_options(render, ro);
+  add_planning_options(render, ro);
+  add_accuracy_options(render, ro);
+  add_output_options(render, ro);
+
+  InfoArguments ia;
+  auto* info = add_info_command(app, ia);
 
   std::string cmp_a, cmp_b;
   auto* compare = app.add_subcommand("compare", "RMSE, max error, PSNR between two images");
@@ -131,54 +197,21 @@ int main(int argc, char** argv) {
   compare->add_option("b", cmp_b)->required();
 
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    log_error(e.what());
-    return kExitBadInput;
-  }
-
-  try {
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+      return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      log_error(e.what());
+      return kExitBadInput;
+    }
     if (*render) {
-      if (!size.empty()) {
-        try {
-          size_t used = 0;
-          ro.width = ro.height = std::stoi(size, &used);
-          if (used != size.size()) throw std::invalid_argument(size);
-        } catch (const std::exception&) {
-          throw InputError("--size: '" + size + "' is not an integer");
-        }
-      }
-      if (!range.empty()) parse_range(range, ro);
-      ro.rotate = parse_angles(rotate);
-      parse_camera_options(camera, ro);
-      ro.background = parse_colour(background);
-      ro.backend = kBackendChoices.parse(backend);
-      ro.variant = kVariantChoices.parse(variant);
-      ro.cull = kCullChoices.parse(cull);
-      ro.precision = kPrecisionChoices.parse(precision);
-      ro.regular_tiles = parse_tiles(tiles);
-      ro.assign = kAssignChoices.parse(assign);
-      ro.projection = kProjectionChoices.parse(projection);
-      ro.cost = kCostChoices.parse(cost);
-      ro.warp_estimate = kEstimateChoices.parse(estimate);
-      parse_device_weights(device_weights, ro);
-      ro.integrator = parse_integrator(integrator, tolerance);
-      AccuracyGiven given;
-      given.tolerance = render->count("--tolerance") > 0;
-      given.integrator = render->count("--integrator") > 0;
-      given.precision = render->count("--precision") > 0;
-      given.cutoff = render->count("--cutoff") > 0;
-      apply_tolerance(ro, given);
-      ro.traversal = kTraversalChoices.parse(traversal);
-      ro.timeout_given = render->count("--timeout") > 0;
+      finish_render_options(*render, camera, ro);
       return run_render(ro);
     }
-    if (*info)
-      return run_info(info_path, info_field, info_repair, info_tf, info_density, info_list_fields);
+    if (*info) return run_info(ia.path, ia.field, ia.repair, ia.tf, ia.density, ia.list_fields);
     if (*compare) return run_compare(cmp_a, cmp_b);
   } catch (const std::exception& e) {
     log_error(e.what());

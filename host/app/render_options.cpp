@@ -60,6 +60,16 @@ std::array<float, 3> parse_colour(const std::string& text) {
   return {float(v[0]), float(v[1]), float(v[2])};
 }
 
+void parse_size(const std::string& text, RenderOptions& o) {
+  try {
+    size_t used = 0;
+    o.width = o.height = std::stoi(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw InputError("--size: '" + text + "' is not an integer");
+  }
+}
+
 const ChoiceTable<BackendChoice, 4> kBackendChoices{
     "--backend",
     {{"auto", BackendChoice::Auto, "the fastest here, raced once and cached"},

@@ -99,6 +99,7 @@ struct RenderOptions {
 };
 
 // Parsers for option values; throw InputError with one line naming the option.
+void parse_size(const std::string& text, RenderOptions& options);  // --size N: N x N
 ViewAngles parse_angles(const std::string& text);
 std::array<float, 3> parse_colour(const std::string& text);
 IntegratorConfig parse_integrator(const std::string& text, double tolerance);
