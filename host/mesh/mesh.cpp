@@ -278,7 +278,13 @@ uint64_t next_mesh_id() {
   return next++;
 }
 
-TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
+namespace {
+
+// build_mesh's passes, in the order it runs them.
+
+// The raw arrays' shapes and values: whole records, counts that fit 32-bit
+// ids, finite coordinates and scalars.
+void check_arrays(const RawMesh& raw) {
   const size_t nv = raw.vertex_count();
   if (raw.xyz.size() % 3 != 0 || raw.tets.size() % 4 != 0)
     throw InputError(raw.source + ": internal: ragged vertex or cell arrays");
@@ -307,19 +313,11 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
     if (!std::isfinite(raw.cell_scalar[i]))
       throw InputError(raw.source + ": cell " + std::to_string(i) +
                        ": scalar is not finite (NaN or Inf)");
+}
 
-  TetMesh mesh;
-  mesh.id = next_mesh_id();
-  mesh.source = raw.source;
-  mesh.field = raw.field;
-  MeshReport& rep = mesh.report;
-
-  // Coincident vertices: a crack (two cells meeting at a face with vertices
-  // of their own) renders right, but is counted; --repair merges them.
-  const std::vector<int32_t> canon = coincident_vertices(raw.xyz, rep.coincident_vertices);
-  if (options.repair) rep.merged_vertices = rep.coincident_vertices;
-
-  // Twisted hexahedra (add_hexahedron): refused, or dropped with --repair.
+// The tets of twisted hexahedra (add_hexahedron), marked: refused, or
+// dropped with --repair.
+std::vector<char> twisted_cells(const RawMesh& raw, const BuildOptions& options, MeshReport& rep) {
   std::vector<char> twisted(raw.tet_count(), 0);
   rep.twisted_hexahedra = int64_t(raw.twisted_hexahedra.size());
   for (const int64_t first : raw.twisted_hexahedra) {
@@ -330,16 +328,47 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
     for (int64_t k = first; k < first + 6 && k < int64_t(twisted.size()); ++k)
       twisted[size_t(k)] = 1;
   }
+  return twisted;
+}
 
-  // Cells: range, repeated vertices, orientation, zero volume.
-  std::vector<PrayTet> tets;
+// What is wrong with cell t ("" when nothing): a repeated vertex, or zero
+// volume relative to the cell's size (slivers above it are fine: the
+// traversal is robust to them; exactly flat cells are not).  A negatively
+// oriented cell is turned (its last two vertices swapped) and counted.
+std::string orient_cell(const std::vector<float>& xyz, PrayTet& t, MeshReport& rep) {
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+      if (t.v[a] == t.v[b]) return "repeated vertex " + std::to_string(t.v[a]);
+  const float* p[4];
+  double lmax = 0;
+  for (int k = 0; k < 4; ++k) p[k] = &xyz[3 * size_t(t.v[k])];
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b) {
+      double l2 = 0;
+      for (int c = 0; c < 3; ++c) l2 += (double(p[a][c]) - p[b][c]) * (double(p[a][c]) - p[b][c]);
+      lmax = std::max(lmax, std::sqrt(l2));
+    }
+  const double vol6 = tet_volume6(p[0], p[1], p[2], p[3]);
+  if (std::fabs(vol6) <= 1e-10 * lmax * lmax * lmax) return "zero volume (degenerate tetrahedron)";
+  if (vol6 < 0) {
+    std::swap(t.v[2], t.v[3]);
+    ++rep.reoriented_tets;
+  }
+  return "";
+}
+
+// The cells kept, oriented, into `tets`, each one's raw index into `origin`
+// (messages name the file's records): vertex ids in range, merged into
+// `canon` with --repair; degenerate cells refused, dropped with --repair, or
+// kept (lenient); twisted ones dropped with --repair.
+void valid_cells(const RawMesh& raw, const std::vector<int32_t>& canon,
+                 const std::vector<char>& twisted, const BuildOptions& options, MeshReport& rep,
+                 std::vector<PrayTet>& tets, std::vector<size_t>& origin) {
+  const size_t nv = raw.vertex_count();
   tets.reserve(raw.tet_count());
-  std::vector<size_t> origin;  // raw index of each kept tet, for messages
   origin.reserve(raw.tet_count());
   for (size_t i = 0; i < raw.tet_count(); ++i) {
     PrayTet t{};
-    bool bad = false;
-    std::string problem;
     for (int k = 0; k < 4; ++k) {
       const int32_t id = raw.tets[4 * i + size_t(k)];
       if (id < 0 || size_t(id) >= nv)
@@ -352,36 +381,8 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
       ++rep.dropped_tets;
       continue;
     }
-    for (int a = 0; a < 4 && !bad; ++a)
-      for (int b = a + 1; b < 4; ++b)
-        if (t.v[a] == t.v[b]) {
-          bad = true;
-          problem = "repeated vertex " + std::to_string(t.v[a]);
-          break;
-        }
-    if (!bad) {
-      const float* p[4];
-      double lmax = 0;
-      for (int k = 0; k < 4; ++k) p[k] = &raw.xyz[3 * size_t(t.v[k])];
-      for (int a = 0; a < 4; ++a)
-        for (int b = a + 1; b < 4; ++b) {
-          double l2 = 0;
-          for (int c = 0; c < 3; ++c)
-            l2 += (double(p[a][c]) - p[b][c]) * (double(p[a][c]) - p[b][c]);
-          lmax = std::max(lmax, std::sqrt(l2));
-        }
-      const double vol6 = tet_volume6(p[0], p[1], p[2], p[3]);
-      // Zero volume relative to the cell's size; slivers above this are fine
-      // (the traversal is robust to them), exactly flat cells are not.
-      if (std::fabs(vol6) <= 1e-10 * lmax * lmax * lmax) {
-        bad = true;
-        problem = "zero volume (degenerate tetrahedron)";
-      } else if (vol6 < 0) {
-        std::swap(t.v[2], t.v[3]);
-        ++rep.reoriented_tets;
-      }
-    }
-    if (bad) {
+    const std::string problem = orient_cell(raw.xyz, t, rep);
+    if (!problem.empty()) {
       ++rep.degenerate_tets;
       if (!options.repair && !options.lenient)
         throw InputError(where(raw, i) + ": " + problem + "; --repair drops such cells");
@@ -400,122 +401,162 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
     log_warning(raw.source + ": dropped " + std::to_string(rep.dropped_tets) +
                 " degenerate or twisted cells (--repair)");
   if (tets.empty()) throw InputError(raw.source + ": no valid tetrahedra left");
-  std::vector<int32_t> renamed;  // raw vertex -> mesh vertex, when renumbered
-  if (!raw.spatially_ordered && tets.size() >= kSpatialOrderMinTets)
-    order_spatially(raw, tets, origin, renamed);
+}
 
-  // Adjacency by face hashing.  Faces shared by more than two cells are an
-  // error (or, with --repair, the extra cells are dropped and we go again).
-  for (int pass = 0;; ++pass) {
-    FaceTable table = face_table(tets, nv);
-    std::vector<char> drop;
-    int64_t non_manifold = 0;
-    size_t first_bad = SIZE_MAX;
-    for_each_face_run(table, [&](size_t first, size_t count) {
-      if (count == 2) {
-        const int32_t a = table.faces[first].code, b = table.faces[first + 1].code;
-        tets[size_t(a >> 2)].n[a & 3] = b;
-        tets[size_t(b >> 2)].n[b & 3] = a;
-      } else if (count > 2) {
-        ++non_manifold;
-        if (first_bad == SIZE_MAX) first_bad = size_t(table.faces[first].code >> 2);
-        const int32_t a = table.faces[first].code, b = table.faces[first + 1].code;
-        tets[size_t(a >> 2)].n[a & 3] = b;
-        tets[size_t(b >> 2)].n[b & 3] = a;
-        if (options.repair) {
-          if (drop.empty()) drop.assign(tets.size(), 0);
-          for (size_t k = first + 2; k < first + count; ++k)
-            drop[size_t(table.faces[k].code >> 2)] = 1;
-        }
+// What a pass of link_cells found wrong with the faces.
+struct FaceProblems {
+  int64_t non_manifold = 0;  // faces shared by more than two cells
+  size_t first_bad = SIZE_MAX;
+  int64_t folded_faces = 0;  // linked faces with both cells on one side
+  size_t first_fold = SIZE_MAX;
+  std::vector<char> folded;  // the cells of those faces (empty: none)
+  std::vector<char> drop;    // with --repair: the cells to drop before linking again
+};
+
+// Links every two cells that share a face (adjacency by face hashing).  At
+// a face of more than two cells the first two are linked; with --repair the
+// others are marked to drop.
+void link_shared_faces(std::vector<PrayTet>& tets, size_t nv, bool repair, FaceProblems& p) {
+  const FaceTable table = face_table(tets, nv);
+  const auto link = [&](size_t first) {
+    const int32_t a = table.faces[first].code, b = table.faces[first + 1].code;
+    tets[size_t(a >> 2)].n[a & 3] = b;
+    tets[size_t(b >> 2)].n[b & 3] = a;
+  };
+  for_each_face_run(table, [&](size_t first, size_t count) {
+    if (count == 2) {
+      link(first);
+    } else if (count > 2) {
+      ++p.non_manifold;
+      if (p.first_bad == SIZE_MAX) p.first_bad = size_t(table.faces[first].code >> 2);
+      link(first);
+      if (repair) {
+        if (p.drop.empty()) p.drop.assign(tets.size(), 0);
+        for (size_t k = first + 2; k < first + count; ++k)
+          p.drop[size_t(table.faces[k].code >> 2)] = 1;
       }
-    });
-    // Folded cells: two cells on the same side of their shared face overlap
-    // (the face passes topology checks, but a ray crossing it walks into a
-    // cell it is not in, and gets lost).  Each linked face once.
-    int64_t folded_faces = 0;
-    size_t first_fold = SIZE_MAX;
-    std::vector<char> folded;
-    for (size_t i = 0; i < tets.size(); ++i)
-      for (int f = 0; f < 4; ++f) {
-        const int32_t n = tets[i].n[f];
-        if (n < 0 || size_t(n >> 2) <= i) continue;
-        const PrayTet& other = tets[size_t(n >> 2)];
-        const double mine = face_volume6(raw.xyz, tets[i], f, tets[i].v[f]);
-        const double theirs = face_volume6(raw.xyz, tets[i], f, other.v[n & 3]);
-        if ((mine > 0) != (theirs > 0)) continue;
-        if (folded.empty()) folded.assign(tets.size(), 0);
-        folded[i] = folded[size_t(n >> 2)] = 1;
-        ++folded_faces;
-        if (first_fold == SIZE_MAX) first_fold = size_t(n >> 2);
-        if (options.repair) {
-          if (drop.empty()) drop.assign(tets.size(), 0);
-          drop[size_t(n >> 2)] = 1;
-        }
-      }
-    if (pass == 0) {
-      rep.non_manifold_faces = non_manifold;
-      for (const char c : folded) rep.folded_tets += c;
     }
-    if ((non_manifold == 0 && folded_faces == 0) || options.lenient) break;
-    if (!options.repair && non_manifold > 0)
+  });
+}
+
+// Folded cells: two cells on the same side of their shared face overlap
+// (the face passes topology checks, but a ray crossing it walks into a cell
+// it is not in, and gets lost).  Each linked face once; with --repair the
+// cell across it is marked to drop.
+void find_folded_cells(const std::vector<float>& xyz, const std::vector<PrayTet>& tets, bool repair,
+                       FaceProblems& p) {
+  for (size_t i = 0; i < tets.size(); ++i)
+    for (int f = 0; f < 4; ++f) {
+      const int32_t n = tets[i].n[f];
+      if (n < 0 || size_t(n >> 2) <= i) continue;
+      const PrayTet& other = tets[size_t(n >> 2)];
+      const double mine = face_volume6(xyz, tets[i], f, tets[i].v[f]);
+      const double theirs = face_volume6(xyz, tets[i], f, other.v[n & 3]);
+      if ((mine > 0) != (theirs > 0)) continue;
+      if (p.folded.empty()) p.folded.assign(tets.size(), 0);
+      p.folded[i] = p.folded[size_t(n >> 2)] = 1;
+      ++p.folded_faces;
+      if (p.first_fold == SIZE_MAX) p.first_fold = size_t(n >> 2);
+      if (repair) {
+        if (p.drop.empty()) p.drop.assign(tets.size(), 0);
+        p.drop[size_t(n >> 2)] = 1;
+      }
+    }
+}
+
+// The cells not marked in `drop`, unlinked for the next pass.
+void drop_cells(const std::vector<char>& drop, std::vector<PrayTet>& tets,
+                std::vector<size_t>& origin, MeshReport& rep) {
+  std::vector<PrayTet> kept;
+  std::vector<size_t> kept_origin;
+  for (size_t i = 0; i < tets.size(); ++i) {
+    if (drop[i]) {
+      ++rep.dropped_tets;
+      continue;
+    }
+    PrayTet t = tets[i];
+    for (int k = 0; k < 4; ++k) t.n[k] = -1;
+    kept.push_back(t);
+    kept_origin.push_back(origin[i]);
+  }
+  tets.swap(kept);
+  origin.swap(kept_origin);
+}
+
+// Adjacency: every shared face linked (PrayTet::n).  Non-manifold faces and
+// folded cells are refused; with --repair their extra cells are dropped and
+// the rest linked again until none is left; lenient (pray info) counts them.
+// The report counts what the first pass found.
+void link_cells(const RawMesh& raw, const BuildOptions& options, MeshReport& rep,
+                std::vector<PrayTet>& tets, std::vector<size_t>& origin) {
+  for (int pass = 0;; ++pass) {
+    FaceProblems p;
+    link_shared_faces(tets, raw.vertex_count(), options.repair, p);
+    find_folded_cells(raw.xyz, tets, options.repair, p);
+    if (pass == 0) {
+      rep.non_manifold_faces = p.non_manifold;
+      for (const char c : p.folded) rep.folded_tets += c;
+    }
+    if ((p.non_manifold == 0 && p.folded_faces == 0) || options.lenient) return;
+    if (!options.repair && p.non_manifold > 0)
       throw InputError(
-          where(raw, origin[first_bad]) + ": a face is shared by more than two cells (" +
-          std::to_string(non_manifold) + " such faces); --repair drops the extra cells");
+          where(raw, origin[p.first_bad]) + ": a face is shared by more than two cells (" +
+          std::to_string(p.non_manifold) + " such faces); --repair drops the extra cells");
     if (!options.repair)
-      throw InputError(where(raw, origin[first_fold]) +
+      throw InputError(where(raw, origin[p.first_fold]) +
                        ": a folded cell: it lies on the same side of a face as the neighbour "
                        "across it (" +
-                       std::to_string(folded_faces) +
+                       std::to_string(p.folded_faces) +
                        " such faces; rays through them get lost); --repair drops one cell of each");
-    std::vector<PrayTet> kept;
-    std::vector<size_t> kept_origin;
-    for (size_t i = 0; i < tets.size(); ++i) {
-      if (drop[i]) {
-        ++rep.dropped_tets;
-        continue;
-      }
-      PrayTet t = tets[i];
-      for (int k = 0; k < 4; ++k) t.n[k] = -1;
-      kept.push_back(t);
-      kept_origin.push_back(origin[i]);
-    }
-    log_warning(raw.source + ": dropped cells at " + std::to_string(non_manifold) +
-                " non-manifold and " + std::to_string(folded_faces) + " folded faces (--repair)");
-    tets.swap(kept);
-    origin.swap(kept_origin);
+    drop_cells(p.drop, tets, origin, rep);
+    log_warning(raw.source + ": dropped cells at " + std::to_string(p.non_manifold) +
+                " non-manifold and " + std::to_string(p.folded_faces) + " folded faces (--repair)");
   }
+}
 
+// The faces with no neighbour, as face codes.
+std::vector<int32_t> boundary_faces(const std::vector<PrayTet>& tets) {
+  std::vector<int32_t> faces;
   for (size_t i = 0; i < tets.size(); ++i)
     for (int f = 0; f < 4; ++f)
-      if (tets[i].n[f] < 0) mesh.external_faces.push_back(int32_t(i << 2) | f);
+      if (tets[i].n[f] < 0) faces.push_back(int32_t(i << 2) | f);
+  return faces;
+}
 
-  // Coincident boundary faces: the same three positions under other ids
-  // (positions, not ids: the vertices may have been renumbered since).
-  if (rep.coincident_vertices > 0) {
-    using Corner = std::array<float, 3>;
-    std::vector<std::array<Corner, 3>> keys;
-    keys.reserve(mesh.external_faces.size());
-    for (const int32_t code : mesh.external_faces) {
-      const PrayTet& t = tets[size_t(code >> 2)];
-      std::array<Corner, 3> k{};
-      for (int c = 0; c < 3; ++c) {
-        const float* p = &raw.xyz[3 * size_t(t.v[pray_face_local_vertex(code & 3, c)])];
-        k[size_t(c)] = {p[0], p[1], p[2]};
-      }
-      std::sort(k.begin(), k.end());
-      keys.push_back(k);
+// Boundary faces at the same three positions as another (a crack), by
+// positions, not ids: the vertices may have been renumbered since.
+int64_t coincident_boundary_faces(const std::vector<float>& xyz, const std::vector<PrayTet>& tets,
+                                  const std::vector<int32_t>& faces) {
+  using Corner = std::array<float, 3>;
+  std::vector<std::array<Corner, 3>> keys;
+  keys.reserve(faces.size());
+  for (const int32_t code : faces) {
+    const PrayTet& t = tets[size_t(code >> 2)];
+    std::array<Corner, 3> k{};
+    for (int c = 0; c < 3; ++c) {
+      const float* p = &xyz[3 * size_t(t.v[pray_face_local_vertex(code & 3, c)])];
+      k[size_t(c)] = {p[0], p[1], p[2]};
     }
-    std::sort(keys.begin(), keys.end());
-    for (size_t i = 0; i < keys.size();) {
-      size_t j = i + 1;
-      while (j < keys.size() && keys[j] == keys[i]) ++j;
-      if (j - i > 1) rep.coincident_faces += int64_t(j - i);
-      i = j;
-    }
+    std::sort(k.begin(), k.end());
+    keys.push_back(k);
   }
+  std::sort(keys.begin(), keys.end());
+  int64_t coincident = 0;
+  for (size_t i = 0; i < keys.size();) {
+    size_t j = i + 1;
+    while (j < keys.size() && keys[j] == keys[i]) ++j;
+    if (j - i > 1) coincident += int64_t(j - i);
+    i = j;
+  }
+  return coincident;
+}
 
-  // Vertices: bounds, radius, normalised scalar (of the vertices, or of the
-  // kept tets for cell data, whose tets follow `origin`).
+// The render-ready vertices, their bounds and radius, and the normalised
+// scalar: of the vertices, or of the kept tets for cell data (the tets
+// follow `origin`).
+void set_vertices(TetMesh& mesh, const RawMesh& raw, const std::vector<size_t>& origin,
+                  const BuildOptions& options) {
+  const size_t nv = raw.vertex_count();
   mesh.vertices.resize(nv);
   for (size_t i = 0; i < nv; ++i) {
     Vertex& v = mesh.vertices[i];
@@ -523,8 +564,8 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
   }
   std::vector<float> tet_values;
   if (!raw.cell_scalar.empty()) {
-    tet_values.resize(tets.size());
-    for (size_t i = 0; i < tets.size(); ++i) tet_values[i] = raw.cell_scalar[origin[i]];
+    tet_values.resize(origin.size());
+    for (size_t i = 0; i < origin.size(); ++i) tet_values[i] = raw.cell_scalar[origin[i]];
   }
   normalise_scalars(mesh, raw.scalar, tet_values, options);
   const Bounds b = bounds_of(raw.xyz);
@@ -536,15 +577,48 @@ TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
     r2 = std::max(r2, dx * dx + dy * dy + dz * dz);
   }
   mesh.radius = std::sqrt(r2);
-  mesh.tets = std::move(tets);
-  if (map) {
-    map->vertex = std::move(renamed);
-    if (map->vertex.empty()) {  // the file's numbering kept
-      map->vertex.resize(nv);
-      for (size_t i = 0; i < nv; ++i) map->vertex[i] = int32_t(i);
-    }
-    map->tet = std::move(origin);
+}
+
+// The numbering build_mesh chose: `renamed` (empty: the file's kept) and
+// each mesh tet's raw index.
+void fill_map(BuildMap& map, std::vector<int32_t> renamed, std::vector<size_t> origin, size_t nv) {
+  map.vertex = std::move(renamed);
+  if (map.vertex.empty()) {
+    map.vertex.resize(nv);
+    for (size_t i = 0; i < nv; ++i) map.vertex[i] = int32_t(i);
   }
+  map.tet = std::move(origin);
+}
+
+}  // namespace
+
+TetMesh build_mesh(RawMesh raw, const BuildOptions& options, BuildMap* map) {
+  check_arrays(raw);
+  TetMesh mesh;
+  mesh.id = next_mesh_id();
+  mesh.source = raw.source;
+  mesh.field = raw.field;
+  MeshReport& rep = mesh.report;
+
+  // Coincident vertices: a crack (two cells meeting at a face with vertices
+  // of their own) renders right, but is counted; --repair merges them.
+  const std::vector<int32_t> canon = coincident_vertices(raw.xyz, rep.coincident_vertices);
+  if (options.repair) rep.merged_vertices = rep.coincident_vertices;
+  const std::vector<char> twisted = twisted_cells(raw, options, rep);
+  std::vector<PrayTet> tets;
+  std::vector<size_t> origin;  // raw index of each kept tet, for messages
+  valid_cells(raw, canon, twisted, options, rep, tets, origin);
+  std::vector<int32_t> renamed;  // raw vertex -> mesh vertex, when renumbered
+  if (!raw.spatially_ordered && tets.size() >= kSpatialOrderMinTets)
+    order_spatially(raw, tets, origin, renamed);
+  link_cells(raw, options, rep, tets, origin);
+
+  mesh.external_faces = boundary_faces(tets);
+  if (rep.coincident_vertices > 0)
+    rep.coincident_faces = coincident_boundary_faces(raw.xyz, tets, mesh.external_faces);
+  set_vertices(mesh, raw, origin, options);
+  mesh.tets = std::move(tets);
+  if (map) fill_map(*map, std::move(renamed), std::move(origin), raw.vertex_count());
   return mesh;
 }
 
