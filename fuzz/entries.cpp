@@ -298,7 +298,7 @@ bool same_pixels(const FrameBuffers& a, const FrameBuffers& b, const SpanCodecOp
     if (!same(a.image.rgba[i], b.image.rgba[i])) return false;
   for (size_t i = 0; i < a.status.size(); ++i) {
     if (a.status[i] != b.status[i] || a.steps[i] != b.steps[i]) return false;
-    // (found by fuzz_spans: a pixel with only a path cost used to be dropped)
+    // (a pixel with only a path cost is a span too)
     if ((o.path_cost || o.warp) && !same(a.path[i], b.path[i])) return false;
     if (o.warp && a.entry[i] != b.entry[i]) return false;
   }

@@ -435,7 +435,7 @@ def main():
                           f"{p['msteps_per_s']:.1f} | {p['rmse']:.2e} | {p['max_abs']:.2e} | {p['lost_rays']} | "
                           f"{'yes' if i in front else ''} |")
             md.append("")
-            # Targets of issue #6.
+            # The targets: the default on the Pareto front, its time against the fastest's.
             auto, fast = default_and_fastest(pts)
             targets.append((name, size, pts.index(auto) in front, auto["ms"] / fast["ms"], fast["rmse"], auto["rmse"],
                             method_name(fast), auto["lost_rays"]))

@@ -1,6 +1,6 @@
 // host/app/frame_writer.h — writes a run's frames on a thread of its own, so
 // that the next frame's plans go out and its tiles render while this one's
-// image is encoded and written (issue 26: a master that never waits).
+// image is encoded and written: the master does not wait for the disk.
 // Owns: the bounded queue of frames to write and the first write error.
 #pragma once
 

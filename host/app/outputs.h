@@ -2,9 +2,8 @@
 // work and named per frame.
 // Owns: the start-up refusal (exit 2, one line) of outputs that would
 // overwrite an input or each other, of an image extension pray cannot
-// write and of a bad frame-name pattern (they used to fail after the first
-// frame had rendered, or silently replace the mesh); the folder of each
-// frame's expanded name.
+// write and of a bad frame-name pattern, before the first frame renders;
+// the folder of each frame's expanded name.
 #pragma once
 
 #include <string>

@@ -200,10 +200,10 @@ uint64_t morton_code(const double* p, const Bounds& b) {
 
 // Renumbers the vertices by the Morton code of their position and the cells
 // by that of their centroid, so that a ray's walk from cell to neighbour
-// reads nearby memory.  Files from mesh generators (Gmsh, TetGen) number
-// cells in no spatial order: measured on the Gmsh bracket (98 K tets),
-// 12% more steps per second.  `origin` follows the cells (messages keep
-// naming the file's records).
+// reads nearby memory: files from mesh generators (Gmsh, TetGen) number
+// cells in no spatial order (docs/benchmarks/throughput/NOTES.md has the
+// gain).  `origin` follows the cells (messages keep naming the file's
+// records).
 void order_spatially(RawMesh& raw, std::vector<PrayTet>& tets, std::vector<size_t>& origin,
                      std::vector<int32_t>& renamed) {
   const size_t nv = raw.vertex_count();

@@ -48,9 +48,8 @@ struct PlannerOptions {
   // points along each ray; 0: the last frame's costs where they were.
   int warp_points = 4;
   // ... when this many devices or more are balanced: with fewer the last
-  // frame's costs balance them as well (2 devices at 1024^2: 0.01-0.15%
-  // either way) and the warp would cost a tenth of a 2-core frame
-  // (docs/benchmarks/NOTES.md).
+  // frame's costs balance them about as well, and the warp's own time would
+  // weigh on the frame (docs/benchmarks/balance/NOTES.md).
   int warp_from_devices = 4;
   int virtual_devices = 0;  // > 0: also report the imbalance of P devices
   // Frames from the costs an estimate is made of to the frame it plans: 1,

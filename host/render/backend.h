@@ -63,7 +63,7 @@ std::string opencl_platform_version();
 // Whether the lanes kernel (pray_traverse_lanes) runs as vector code on the
 // first OpenCL device: PoCL vectorises it with gathers for its AVX-512 CPU
 // targets only; for `pthread-haswell` (AVX2) LLVM's cost model keeps it
-// scalar, 2.1x the one-ray kernel's instructions a step
+// scalar, with more instructions a step than the one-ray kernel
 // (docs/benchmarks/PORTABILITY-RESEARCH.md).  False for GPUs (the backend
 // turns lanes off there) and without OpenCL.
 bool opencl_lanes_vectorise();

@@ -30,8 +30,8 @@ std::optional<TetMesh> visible_submesh(const TetMesh& mesh, const FrameContext& 
       ctx.integrator.kind == PRAY_INTEGRATOR_PREINTEGRATED ? ctx.integrator.table_size : 0;
   const TetBits keep = visible_tets(mesh, ctx.tf, ctx.tf_points, visibility_margin(table));
   // A sub-mesh that hides few tets saves few steps and adds boundary faces
-  // and re-entries at its holes (hiding 1.3% of the wavelet's tets cost 5-12%
-  // a frame, docs/benchmarks/NOTES.md): under kFewHidden of them hidden the
+  // and re-entries at its holes, which can cost more than the steps saved
+  // (docs/benchmarks/culling/NOTES.md): under kFewHidden of them hidden the
   // renderers walk the mesh itself, the picture the same.
   constexpr double kFewHidden = 0.05;
   if (double(kept_tets(keep)) >= (1 - kFewHidden) * double(mesh.tets.size())) return std::nullopt;

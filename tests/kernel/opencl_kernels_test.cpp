@@ -327,7 +327,7 @@ TEST(KernelFrame, ImageDoesNotDependOnDevicesOrTiles) {
   EXPECT_EQ(a.buffers.entry, c.buffers.entry);
 }
 
-// An explicit camera (issue 24), parallel and perspective: the kernels walk
+// An explicit camera, parallel and perspective: the kernels walk
 // what the cpu backend walks (float and double; perspective with the lens on
 // the one-ray kernel, parallel with the lanes where they run), and the image
 // does not depend on the devices or the tiles.

@@ -79,7 +79,7 @@ TEST(Mpi, ImagesDoNotDependOnRanksOrDevices) {
   }
 }
 
-// An explicit camera (issue 24), perspective, parallel and the eye inside
+// An explicit camera, perspective, parallel and the eye inside
 // the volume, orbiting over 3 frames: the leaders render the master's camera
 // (and clip by its near plane), bitwise the one-process image; with the
 // camera left out of the plan they would fit their own.
@@ -187,11 +187,11 @@ TEST(Mpi, AHungRankTimesOut) {
   EXPECT_NE(r.err.find("no sub-image after 3 s"), std::string::npos) << r.err;
 }
 
-// A second result from one rank used to be taken for another rank's: with
-// three ranks, rank 2's tiles stayed black and the job ended with exit 0
-// (or, the copy arriving late, hung in MPI_Finalize).  The master takes each
-// rank's result once per frame, from its MPI sender: the copy is an error
-// naming rank 1, in frame 0 or as frame 0's in frame 1.
+// A second result from one rank is never taken for another rank's (with
+// three ranks, rank 2's tiles would stay black, or the job hang in
+// MPI_Finalize).  The master takes each rank's result once per frame, from
+// its MPI sender: the copy is an error naming rank 1, in frame 0 or as
+// frame 0's in frame 1.
 TEST(Mpi, ARankThatSendsTwoResultsEndsTheJobNamingIt) {
   const std::string dir = test::temp_dir("mpi-resend");
   const ShellRun r = sh("PRAY_FAULT=resend@1:0 timeout 120 " + mpirun(3) + pray_bin() +

@@ -100,9 +100,9 @@ std::vector<Case> silhouette_cases() {
   std::vector<Case> c;
   // Decimal dimensions (0.3 mm is no float) from a decimal origin: a face's
   // screen position is then a hair off a pixel centre in double where float
-  // rounds it onto the centre (plate 0.3 mm at 78 pixels: 60 silhouette
-  // pixels differed before the screen positions were shared); binary ones
-  // (2.5 mm) land exactly on centres in both.
+  // rounds it onto the centre (plate 0.3 mm at 78 pixels: the silhouette's
+  // pixels agree only because host and kernels share the screen positions);
+  // binary ones (2.5 mm) land exactly on centres in both.
   const struct {
     const char* name;
     Part part;
@@ -199,7 +199,7 @@ std::vector<Case> cases() {
                {10, 30, 0},
                "bands",
                6});
-  // Perspective (issue 24): the screen-space walk of kernels/shared/lens.h.
+  // Perspective: the screen-space walk of kernels/shared/lens.h.
   c.push_back(perspective(
       "perspective axis",
       "the view axis on a pixel centre: a ray through a column of vertices, in two grid planes",

@@ -20,7 +20,7 @@ struct Case {
   std::string tf = "rainbow";
   double density = 1;
   int size = 96;
-  // An explicit camera (perspective views, issue 24) instead of the fit at `angles`.
+  // An explicit camera (perspective views) instead of the fit at `angles`.
   bool has_camera = false;
   ViewCamera camera{};
 };

@@ -1,4 +1,4 @@
-// The explicit camera (issue 24): vtkCamera's meaning and ResetCamera's
+// The explicit camera: vtkCamera's meaning and ResetCamera's
 // defaults, the orbit, .pvcc files, parallel and perspective frames through
 // the backends (tile and device independence, the reference, an analytic
 // chord), the options on the command line.

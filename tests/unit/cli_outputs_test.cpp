@@ -1,4 +1,4 @@
-// What `pray render` writes, and when it must not (issue 23): outputs that
+// What `pray render` writes, and when it must not: outputs that
 // would overwrite inputs or each other and bad output names refused before
 // any work, failures after the first frame and a full disk leaving whole
 // files only, lost rays never silent, a hung render ended by --timeout,
@@ -138,9 +138,9 @@ TEST(CliOutputs, AFailureAfterTheFirstFrameLeavesOnlyWholeFiles) {
 }
 
 // A full disk (here RLIMIT_FSIZE, the shell's ulimit -f, with SIGXFSZ
-// ignored so that writes fail with EFBIG): stats.json of a few KiB was
-// written by a buffered stream whose close was never checked, so a
-// truncated file was renamed into place and the run ended with exit 0.
+// ignored so that writes fail with EFBIG): every write and the close of
+// stats.json are checked, so the run fails with one line and no truncated
+// file is renamed into place.
 TEST(CliOutputs, AFullDiskIsAnErrorNotATruncatedFile) {
   const std::string dir = test::temp_dir("out-full");
   const char* bin = std::getenv("PRAY_BINARY");

@@ -275,9 +275,8 @@ TEST(Messages, TheMasterTakesEachRanksResultOncePerFrame) {
   EXPECT_EQ(error(2, device), "");
 }
 
-// Every count of FrameCounters crosses the wire: the master used to sum five
-// of them field by field and the integration's piece counts never left the
-// rank (stats.json's integration counts covered rank 0 only).
+// Every count of FrameCounters crosses the wire, the integration's piece
+// counts included: stats.json's counts cover every rank, not rank 0's.
 TEST(Messages, AResultCarriesEveryCounter) {
   RankResult r;
   r.frame = 1;

@@ -1,5 +1,5 @@
 // tests/unit/hostile_input_test.cpp — files from strangers, through the pray
-// binary (issue #8): giant and negative counts, counts that overflow when
+// binary: giant and negative counts, counts that overflow when
 // multiplied, 0-byte files, files that end mid-record, NaN/Inf in every
 // numeric field, indices at and past INT32_MAX, faces shared by 3 tets,
 // absurd transfer functions and image headers, devices and FIFOs given as
@@ -502,7 +502,7 @@ TEST(HostileTransferFunction, AbsurdFiles) {
       {"zero_bytes.tf", "", "no control points"},
       {"comments.tf", "# s r g b a\n\n", "no control points"},
       {"many.tf", many, "line 257: more than 256 control points"},
-      // sized before it is read (issue 23): a transfer function is a few KiB
+      // sized before it is read: a transfer function is a few KiB
       {"million.tf", million, "million.tf: 24000000 bytes, more than the 1048576"},
       {"cut.tf", "0 0 0 0 0\n1 1 1", "line 2: expected 5 numbers `s r g b a`, found 3 fields"},
       {"six.tf", "0 0 0 0 0 0\n", "found 6 fields"},
@@ -620,7 +620,7 @@ TEST(HostileImage, AbsurdHeadersEmptyAndSpecialFiles) {
                        "truncated or corrupt file (header)");
   expect_image_refused(dir(), "Is a directory");
   // A display window of 2^27 pixels round a 4x4 image: 2 GiB of made-up
-  // transparent pixels from a few hundred bytes (issue 23).
+  // transparent pixels from a few hundred bytes.
   std::string display = bytes;
   const std::string dkey("displayWindow\0box2i\0", 20);
   const size_t dat = display.find(dkey);
@@ -630,7 +630,7 @@ TEST(HostileImage, AbsurdHeadersEmptyAndSpecialFiles) {
   expect_image_refused(put("display.exr", display), "display window of 8192x16384 in");
 }
 
-// Every input is sized before it is read or decoded (issue 23): an image
+// Every input is sized before it is read or decoded: an image
 // pray compare cannot hold, a transfer function file far larger than 256
 // control points need.
 TEST(HostileFiles, InputsAreSizedBeforeTheyAreRead) {

@@ -202,7 +202,7 @@ TEST(Backends, ImageDoesNotDependOnTilingOrDevices) {
   EXPECT_EQ(a.buffers.image.rgba, c.buffers.image.rgba);
 }
 
-// Entry lists are budgeted (issue 23): a tile whose entries pass the budget
+// Entry lists are budgeted: a tile whose entries pass the budget
 // is rendered in parts, and the image is the same.  40 slabs re-enter every
 // ray 40 times; PRAY_MEMORY_LIMIT makes the budget (half of it over the
 // devices, 32 bytes an entry) smaller than the one tile's 40 per pixel.

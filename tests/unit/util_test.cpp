@@ -1,4 +1,4 @@
-// The util layer's promises (issue 23): threads that cannot start, private
+// The util layer's promises: threads that cannot start, private
 // folders for code pray loads, output files that appear whole, printable
 // and UTF-8 text.
 #include <gtest/gtest.h>
@@ -36,10 +36,9 @@ uint64_t mapped_bytes() {
 #endif
 
 // Under an address-space limit a thread's stack (8 MiB) cannot be mapped:
-// std::thread throws, and run_on_threads used to let the vector of started
-// threads be destroyed while they ran: std::terminate, signal 6, no message
-// (150 slabs at 2048^2 with --backend cpu under a 3 GB limit).  Now the work
-// of a thread that cannot start runs on the calling thread.
+// std::thread throws.  run_on_threads then runs the work of a thread that
+// cannot start on the calling thread, and never destroys the started
+// threads while they run (std::terminate, signal 6, no message).
 TEST(RunOnThreads, AThreadThatCannotStartRunsItsWorkOnTheCaller) {
 #ifdef PRAY_TEST_SANITIZED
   GTEST_SKIP() << "sanitizers need far more address space than any limit this test sets";

@@ -38,8 +38,9 @@ constexpr size_t kBatchPixels = size_t(kOpenClBatchPixels);  // batch.h
 constexpr int kEntrySlots = kOpenClEntrySlots;               // batch.h
 constexpr int kScanChunk = 256;
 // Work-group size of every kernel.  PoCL's own choice for these divergent,
-// loop-heavy kernels halves throughput on its pthread device (few, huge
-// work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
+// loop-heavy kernels is a few huge work-groups on its pthread device, which
+// leaves cores idle; 64 keeps every core busy
+// (docs/benchmarks/throughput/NOTES.md).
 constexpr size_t kLocal = 64;
 // Rays per work-item of pray_traverse_lanes (PRAY_LANES): a work-group of
 // kLocal / kLanes work-items covers the kLocal pixels of one group_tile entry.
