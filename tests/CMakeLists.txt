@@ -57,7 +57,7 @@ add_executable(projection_study tools/projection_study.cpp)
 target_compile_options(projection_study PRIVATE ${PRAY_WARNINGS})
 target_link_libraries(projection_study PRIVATE pray_core)
 
-# Not a test: the time to read (parse) mesh files, best of N (docs/benchmarks/NOTES.md,
+# Not a test: the time to read (parse) mesh files, best of N (docs/benchmarks/loading/NOTES.md,
 # .vtu against legacy .vtk).
 add_executable(read_time tools/read_time.cpp)
 target_compile_options(read_time PRIVATE ${PRAY_WARNINGS})

@@ -7,7 +7,7 @@ faults) is dropped.  Prints, per options string, the minimum, 20th percentile
 and median of the render phase (times_ms.render) per binary and their ratios
 to the first binary.  On the shared 2-core VM, `--workers 1` (one PoCL worker
 thread, POCL_MAX_PTHREAD_COUNT=1) keeps two copies of one binary within 1-2%
-where two workers spread them by ~10% (docs/benchmarks/NOTES.md).
+where two workers spread them by ~10% (docs/benchmarks/throughput/NOTES.md).
 
   tools/ab.py --bins build/pray /tmp/pray_old \\
       --configs "--scene shell:32 --tf bands --size 512 --integrator auto" \\

@@ -10,7 +10,7 @@ with a thread a core, opencl (its default, the lanes kernel) and opencl
 
     /usr/bin/python3 tools/path_targets.py [--pray build/pray] [--rounds 3] [--frames 4]
         [--scenes "wavelet=out/datasets/wavelet-t320000.vtk@1024 cube=scene:cube:32@768"]
-        [--md docs/benchmarks/path_targets.md]
+        [--md docs/benchmarks/paths/path_targets.md]
 """
 import argparse
 import os

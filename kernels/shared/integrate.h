@@ -293,7 +293,7 @@ PRAY_HOT void PRAY_FN(pray_piece_from_mid)(PRAY_FN(PrayAccum) * PRAY_RESTRICT ac
 }
 
 /* pray_piece_quadrature's rungs past the corrected rule (the rule on halves,
- * the closed form; the rare parts, docs/benchmarks/NOTES.md counts them): out
+ * the closed form; the rare parts, docs/benchmarks/accuracy/NOTES.md counts them): out
  * of line, so that the corrected rule inlines into the walk without them.  The closed form's end
  * values are m -/+ d / 2, their extinction kept >= 0 against rounding. */
 PRAY_OUTLINE void PRAY_FN(pray_piece_thick)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
@@ -399,7 +399,7 @@ PRAY_HOT void PRAY_FN(pray_record_piece)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
  * the corrected rule costs ~20 flops more than the midpoint rule, with the
  * same exp and lookup, and on such parts the midpoint bound fails about as
  * often as it holds, so a branch on it is mispredicted (the counts are in
- * docs/benchmarks/NOTES.md, "Where auto loses on the bands").  Its error is
+ * docs/benchmarks/accuracy/NOTES.md, "Where auto loses on the bands").  Its error is
  * within the same tolerance; the piece counts are the same (both cheap). */
 PRAY_HOT void PRAY_FN(pray_edge_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                       const PRAY_FN(PrayOptics) * o, PRAY_GLOBAL const float* rec,

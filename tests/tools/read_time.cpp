@@ -1,6 +1,6 @@
 // tests/tools/read_time.cpp — how long reading a mesh file takes, parsing
 // only (load_mesh_file: bytes to RawMesh, no build_mesh), best of N runs:
-// the figure behind docs/benchmarks/NOTES.md's .vtu against legacy .vtk.
+// the figure behind docs/benchmarks/loading/NOTES.md's .vtu against legacy .vtk.
 //   build/tests/read_time [--runs N] FILE...
 // Prints one line per file: the best and the median wall time, tets, points.
 #include <algorithm>
