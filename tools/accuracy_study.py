@@ -16,7 +16,7 @@ methods, not all frames of one) of frames 1..3 of a fixed view.  Writes a
 Pareto chart per scene (pareto_<scene>.png: RMSE and max error against the
 time), the error-vs-tet-count chart of
 a refined cube (refinement.png), results.json and results.md (tables and the
-issue's targets, checked).
+targets, checked: the default on the Pareto front, its time against the fastest).
 
 The study's medians move single points by 10-30% on a shared machine, more
 than the 1.2x target resolves, so the targets' time ratio is measured again
@@ -31,46 +31,21 @@ tools/ab.py); the verdict on the 20th percentile.
 
 re-measures only that, for the methods of an earlier results.json.
 """
-import argparse
 import json
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 
-from ab import low_stats, render_times  # tools/ab.py: side-by-side timing
+from praytools import ROOT
+from praytools.machine import cpu_model
+from praytools.runs import chosen_path, compare, low_stats, render_times
+from praytools.cli import study_parser
+from praytools.runs import render as run  # one render, its stats JSON
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
 
 INTEGRATORS = ["constant", "linear:2", "linear:4", "linear:8", "preintegrated:64", "preintegrated:256",
                "exact", "auto"]
-
-
-def run(pray, args):
-    with tempfile.TemporaryDirectory() as d:
-        stats = os.path.join(d, "s.json")
-        subprocess.run([pray, "render", "--quiet", "--stats", stats] + args, check=True)
-        with open(stats) as f:
-            return json.load(f)
-
-
-def compare(pray, a, b):
-    out = subprocess.run([pray, "compare", a, b], check=True, capture_output=True, text=True).stdout
-    return json.loads(out)
-
-
-def chosen_path(stats):
-    """The path a render ran: the raced or cached choice of --backend auto
-    (cpu, opencl-lanes, opencl-ray), else the backend asked for."""
-    path = stats["config"].get("path") or {}
-    return path.get("chosen") or stats["config"]["backend"]
-
-
-def cpu_model():
-    with open("/proc/cpuinfo") as f:
-        return next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "unknown CPU")
 
 
 def pareto(points):
@@ -151,10 +126,9 @@ AS_ACCURATE_BEGIN, AS_ACCURATE_END = "<!-- as-accurate -->", "<!-- /as-accurate 
 
 
 def as_accurate_section(results, names, sizes):
-    """The issue's measure: auto against the fastest method that meets the
+    """The targets' measure: auto against the fastest method that meets the
     same per-pixel error (max error at most auto's, no lost ray), by the
-    study's medians -- those methods are 1.4x and more slower, beyond the
-    medians' 10-30% noise.  Markdown lines between markers (--as-accurate
+    study's medians.  Markdown lines between markers (--as-accurate
     rewrites them in place)."""
     md = [AS_ACCURATE_BEGIN, "## Against the fastest method as accurate", "",
           "auto (float, watertight) against the fastest other method whose max pixel error is at most "
@@ -275,9 +249,7 @@ def write_targets(args, scenes, results, kept_rows=()):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "accuracy"))
+    ap = study_parser(__doc__, "accuracy")
     ap.add_argument("--sizes", default="512 1024")
     ap.add_argument("--rounds", type=int, default=2, help="timing rounds over all methods")
     ap.add_argument("--backend", default="auto", choices=["auto", "opencl", "cpu"],

@@ -25,7 +25,6 @@ Every number comes from pray's --stats JSON of a run made by this script
 reruns the per-device projection part alone and replaces its section in
 balance.md.
 """
-import argparse
 import json
 import os
 import statistics
@@ -33,24 +32,15 @@ import subprocess
 import sys
 import tempfile
 
-from accuracy_study import cpu_model  # the CPU's model name, for every table's header
-
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
+from praytools import ROOT
+from praytools.machine import cpu_model
+from praytools.cli import study_parser
+from praytools.runs import render as run_render
 
 
 def render(pray, args, keep=None):
-    """Runs pray render with args; returns the stats JSON."""
-    with tempfile.TemporaryDirectory() as d:
-        stats = os.path.join(d, "s.json")
-        cmd = [pray, "render", "--quiet", "--stats", stats] + args
-        subprocess.run(cmd, check=True)
-        with open(stats) as f:
-            s = json.load(f)
-        s["_command"] = " ".join(["pray", "render"] + args)
-        if keep:
-            os.replace(stats, keep)
-        return s
+    """Runs pray render with args; returns the stats JSON (a copy kept at `keep`)."""
+    return run_render(pray, args, keep=keep)
 
 
 # Held-out meshes tools/datasets/fetch.sh puts under out/datasets, by short name.
@@ -133,9 +123,7 @@ def mean(xs):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "balance"))
+    ap = study_parser(__doc__, "balance")
     ap.add_argument("--scenes", default=None,
                     help="scenes, dataset names (wavelet, bracket) or mesh files (default: cube:64 shell:64 "
                          "post:64 and the fetched datasets)")

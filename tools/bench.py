@@ -16,70 +16,15 @@ CPU model, ISA and PoCL device (every machine's rows are kept there).
 import argparse
 import json
 import os
-import platform
 import statistics
-import subprocess
-import tempfile
 import time
 
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
-
-
-def cpu_family():
-    """'family F model M' from /proc/cpuinfo ('' when unknown): a VM's model name can be as bare
-    as 'AMD EPYC', and the family tells Zen 2 (23) from Zen 3 (25)."""
-    info = {}
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                key, _, value = line.partition(":")
-                if key.strip() in ("cpu family", "model"):
-                    info.setdefault(key.strip(), value.strip())
-    except OSError:
-        pass
-    if "cpu family" in info and "model" in info:
-        return "family %s model %s" % (info["cpu family"], info["model"])
-    return ""
-
-
-def cpu_isa():
-    """The widest vector ISA the kernel reports: avx512f, avx2, sse4_2 or ''."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("flags"):
-                    flags = set(line.split(":", 1)[1].split())
-                    for isa in ("avx512f", "avx2", "sse4_2"):
-                        if isa in flags:
-                            return isa + ("+fma" if "fma" in flags else "")
-    except OSError:
-        pass
-    return ""
+from praytools.machine import cpu_isa, cpu_name, git_commit
+from praytools.runs import render_stats
 
 
 PATHS = {"default": [], "cpu": ["--backend", "cpu"], "opencl": ["--backend", "opencl"],
          "opencl-ray": ["--backend", "opencl", "--variant", "ray"]}
-
-
-def render_stats(pray, args, frames, env=None):
-    """The --stats JSON of one `pray render` process of `frames` frames at one
-    view (--stride 0)."""
-    with tempfile.TemporaryDirectory() as d:
-        stats = os.path.join(d, "s.json")
-        cmd = [pray, "render", *args, "--frames", str(frames), "--stride", "0", "--stats", stats,
-               "--quiet"]
-        subprocess.run(cmd, check=True, env=env)
-        with open(stats) as f:
-            return json.load(f)
 
 
 def frames_of(pray, scene, size, path, frames, extra):
@@ -156,15 +101,6 @@ def main():
         print(line)
     if args.record:
         record(args.record, result, args)
-
-
-def git_commit():
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True, cwd=os.path.dirname(os.path.abspath(__file__)),
-                              check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def ratio_lines(rows):

@@ -17,7 +17,6 @@ Writes OUT/results.json, and DOC/culling.md with DOC/culling.png (time and
 steps against the visible fraction, one line a mesh).  A benchmark, not a
 test: run it on a quiet machine; the CPU model is written with the figures.
 """
-import argparse
 import json
 import os
 import statistics
@@ -26,8 +25,9 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench import cpu_name, git_commit, render_stats  # noqa: E402
+from praytools.cli import study_parser
+from praytools.machine import cpu_name, git_commit
+from praytools.runs import compare, render_stats, source_args
 
 RAINBOW = [(0.00, 0.10, 0.00, 0.60, 0.0), (0.20, 0.00, 0.40, 1.00, 0.6),
            (0.40, 0.00, 0.90, 0.60, 1.2), (0.60, 0.60, 1.00, 0.00, 1.8),
@@ -55,18 +55,8 @@ def threshold_tf(t):
     return "".join(f"{s:.6f} {r:.6f} {g:.6f} {b:.6f} {a:.6f}\n" for s, r, g, b, a in pts)
 
 
-def source_args(spec):
-    return ["--scene", spec[6:]] if spec.startswith("scene:") else ["--mesh", spec]
-
-
-def compare(pray, a, b):
-    r = subprocess.run([pray, "compare", a, b], capture_output=True, text=True, check=True)
-    return json.loads(r.stdout)
-
-
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--pray", default="build/pray")
+    ap = study_parser(__doc__)
     ap.add_argument("--meshes", default="wavelet=out/datasets/wavelet-t320000.vtk "
                     "post=scene:post:64 bracket=out/datasets/bracket-small.vtk")
     ap.add_argument("--thresholds", default="0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9")

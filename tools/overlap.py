@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The master's overlap (issue 26): measured on this machine, modelled beyond it.
+"""The master's overlap: measured on this machine, modelled beyond it.
 
     tools/overlap.py [--pray build/pray] [--out docs/benchmarks/cluster] [--repeats 5]
 
@@ -20,41 +20,26 @@
    this machine's, measured in part 1.
 -> overlap.md, overlap.png
 """
-import argparse
-import json
 import os
 import statistics
-import subprocess
-import sys
 import tempfile
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-sys.path.insert(0, HERE)
-from bench import cpu_family, cpu_name  # noqa: E402
-from scaling import env_root, model_frame, render  # noqa: E402
-
-
-def cpu_model():
-    family = cpu_family()
-    return cpu_name() + (" (%s)" % family if family else "")
+from praytools.machine import cpu_model
+from praytools.cli import study_parser
+from praytools.runs import mpi_env, render
+from scaling import model_frame  # tools/scaling.py: the cluster model
 
 
 def run(pray, args, np_):
+    """Frames 1.. of one run writing its PNGs (the writer's time counts), on np_ ranks."""
     with tempfile.TemporaryDirectory() as d:
-        stats = os.path.join(d, "s.json")
-        cmd = [pray, "render", "--quiet", "--stats", stats, "--out", os.path.join(d, "f_%03d.png")] + args
-        if np_:
-            cmd = ["mpirun", "--oversubscribe", "--bind-to", "none", "-np", str(np_)] + cmd
-        subprocess.run(cmd, check=True, env=env_root())
-        with open(stats) as f:
-            return json.load(f)["frames"][1:]
+        s = render(pray, args + ["--out", os.path.join(d, "f_%03d.png")], ranks=np_, env=mpi_env(),
+                   mpi_args=("--bind-to", "none"))
+    return s["frames"][1:]
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "cluster"))
+    ap = study_parser(__doc__, "cluster")
     ap.add_argument("--scene", default="shell:48")
     ap.add_argument("--size", type=int, default=768)
     ap.add_argument("--frames", type=int, default=6)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 21's targets, side by side: the default path against the others.
+"""The race's targets, side by side: the default path against the others.
 
 For each scene, the paths take turns (--rounds rounds, one process each of
 --frames frames at one view, the first frame dropped); reported per path the
@@ -12,19 +12,17 @@ with a thread a core, opencl (its default, the lanes kernel) and opencl
         [--scenes "wavelet=out/datasets/wavelet-t320000.vtk@1024 cube=scene:cube:32@768"]
         [--md docs/benchmarks/paths/path_targets.md]
 """
-import argparse
 import os
 import statistics
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench import cpu_isa, cpu_name, git_commit, render_stats  # noqa: E402
+from praytools.cli import study_parser
+from praytools.machine import cpu_isa, cpu_name, git_commit
+from praytools.runs import render_stats, source_args
 
 
 def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--pray", default="build/pray")
+    ap = study_parser(__doc__)
     ap.add_argument("--scenes", default="wavelet=out/datasets/wavelet-t320000.vtk@1024 "
                                         "cube=scene:cube:32@768")
     ap.add_argument("--rotate", default="20,30,0")
@@ -45,7 +43,7 @@ def main():
     for item in args.scenes.split():
         name, rest = item.split("=", 1)
         spec, size = rest.rsplit("@", 1)
-        src = ["--scene", spec[6:]] if spec.startswith("scene:") else ["--mesh", spec]
+        src = source_args(spec)
         base = src + ["--size", size, "--rotate", args.rotate]
         got = {p: [] for p in paths}
         chosen = {}

@@ -17,15 +17,13 @@
    Makespan) and the traditional parallel ray caster (regular 32x32 + random).
    -> fig517_speedup.png, model.md
 """
-import argparse
-import json
 import os
 import statistics
-import subprocess
-import tempfile
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
+from praytools.runs import mpi_env
+from praytools.cli import study_parser
+from praytools.runs import render as run_render
+
 # float RGBA + steps + path + status + first and last entry faces + the path
 # before the last (span_codec.h, Float32 with the warped estimate, the
 # default; 21 with --estimate last)
@@ -33,23 +31,8 @@ RECORD_BYTES = 16 + 4 + 4 + 1 + 4 + 4 + 4
 PHASES = ["decomposition", "distribution", "rotation", "projection", "render", "encode", "send", "merge"]
 
 
-def env_root():
-    e = dict(os.environ)
-    e.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    return e
-
-
 def render(pray, args, np_=0):
-    with tempfile.TemporaryDirectory() as d:
-        stats = os.path.join(d, "s.json")
-        cmd = [pray, "render", "--quiet", "--stats", stats] + args
-        if np_:
-            cmd = ["mpirun", "--oversubscribe", "-np", str(np_)] + cmd
-        subprocess.run(cmd, check=True, env=env_root())
-        with open(stats) as f:
-            s = json.load(f)
-    s["_command"] = (f"mpirun -np {np_} " if np_ else "") + "pray render " + " ".join(args)
-    return s
+    return run_render(pray, args, ranks=np_, env=mpi_env())
 
 
 def model_frame(frame, P, per_node, latency_s, bandwidth_Bps, ms_per_cost, merge_ms_per_byte):
@@ -75,9 +58,7 @@ def model_frame(frame, P, per_node, latency_s, bandwidth_Bps, ms_per_cost, merge
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "cluster"))
+    ap = study_parser(__doc__, "cluster")
     ap.add_argument("--scene", default="shell:64")
     ap.add_argument("--scenes-model", default="cube:64 shell:64 post:64")
     ap.add_argument("--frames", type=int, default=6)

@@ -18,17 +18,16 @@ tolerance.md and one chart per scene, tolerance_<scene>.png: time against max
 pixel error, the Pareto front drawn, the three E points of the default
 marked.
 """
-import argparse
 import json
 import os
 import sys
 import tempfile
 
-from ab import low_stats, render_times  # tools/ab.py: side-by-side timing
-from accuracy_study import chosen_path, compare, cpu_model, run  # one render or comparison, its JSON; the path run
+from praytools.machine import cpu_model
+from praytools.runs import chosen_path, compare, low_stats, render_times
+from praytools.cli import study_parser
+from praytools.runs import render as run
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
 
 SCENES = [("cube:32 rainbow", ["--scene", "cube:32", "--tf", "rainbow", "--rotate", "0,30,0"]),
           ("shell:32 bands", ["--scene", "shell:32", "--tf", "bands", "--rotate", "20,40,0"]),
@@ -54,9 +53,7 @@ def pareto(points):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--pray", default=os.path.join(ROOT, "build", "pray"))
-    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "benchmarks", "accuracy"))
+    ap = study_parser(__doc__, "accuracy")
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--repeats", type=int, default=4, help="processes per method (interleaved)")
     ap.add_argument("--frames", type=int, default=4, help="frames per process (the first dropped)")

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""pray against VTK from the same explicit camera (issue 24): perspective and parallel views of
+"""pray against VTK from the same explicit camera: perspective and parallel views of
 one mesh, given to pray as --camera-* options and to VTK as a vtkCamera (vtk_render.py
 --camera), compared away from the silhouettes; and a .pvcc written by ParaView itself (pvbatch,
 vtkSMCameraConfigurationWriter) for the same camera, which must give pray's image bitwise.
@@ -207,7 +207,7 @@ def main():
     if begin in text:
         text = text[:text.index(begin)] + block + text[text.index(end) + len(end):]
     else:
-        text = text.rstrip() + "\n\n## The same explicit camera (issue 24)\n\n" + block + "\n"
+        text = text.rstrip() + "\n\n## The same explicit camera\n\n" + block + "\n"
     open(md, "w").write(text)
 
 

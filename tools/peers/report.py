@@ -153,7 +153,7 @@ def write(results_path, docs):
     L.append("![time vs error](peers_time_vs_error.png)")
     L.append("")
     small = min(sizes)
-    L.append("## Targets (issue #21): pray's default path >= 8x VTK's Bunyk at %d^2 and >= 2x "
+    L.append("## Targets: pray's default path >= 8x VTK's Bunyk at %d^2 and >= 2x "
              "the best ParaView mapper at %d^2" % (small, big))
     L.append("")
     L.append("| dataset | tets | pray path | pray s/frame %d^2 | VTK Bunyk s/frame | Bunyk / pray "

@@ -2,10 +2,10 @@
 """Reproduces the analogues of the dissertation's Tables 5.2-5.15 and Figures 5.6-5.21 on our
 datasets (datasets/generate.py) with pray's own statistics (--stats).  One command:
 
-    /usr/bin/python3 tools/reproduce/run.py                 # the full study (hours on 2 cores)
-    /usr/bin/python3 tools/reproduce/run.py --quick         # a few minutes: 2 datasets, 512-1024^2
-    /usr/bin/python3 tools/reproduce/run.py --medium        # ~15 min: 5 small datasets, 1024-4096^2
-    /usr/bin/python3 tools/reproduce/run.py --tables-only   # re-tabulate out/reproduce/runs/
+    /usr/bin/python3 tools/reproduce.py                 # the full study (hours on 2 cores)
+    /usr/bin/python3 tools/reproduce.py --quick         # a few minutes: 2 datasets, 512-1024^2
+    /usr/bin/python3 tools/reproduce.py --medium        # ~15 min: 5 small datasets, 1024-4096^2
+    /usr/bin/python3 tools/reproduce.py --tables-only   # re-tabulate out/reproduce/runs/
 
 --repeats N runs every experiment N times, the experiments interleaved (repeat k of all before
 repeat k+1 of any), and tabulates the median over repeats of each frame's numbers.
@@ -57,9 +57,9 @@ import subprocess
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-from bench import cpu_family, cpu_name, git_commit  # noqa: E402
+from praytools import ROOT
+from praytools.machine import cpu_family, cpu_name, git_commit
+
 PHASES = ["decomposition", "distribution", "rotation", "projection", "render", "encode", "send",
           "merge", "total"]
 
@@ -207,7 +207,7 @@ def tables(index, a, out, docs):
     runs_at = sorted({d for e in index.values() for d in e.get("dates", [])})
     family = cpu_family()
     L = ["# Reproduction of the dissertation's evaluation (Tables 5.2-5.15, Figures 5.6-5.21)",
-         "", "Made by `tools/reproduce/run.py` from `out/reproduce/runs/*.json`; n/a = the "
+         "", "Made by `tools/reproduce.py` from `out/reproduce/runs/*.json`; n/a = the "
          "statistic is missing or null in pray's stats.json (a run that failed or does not "
          "produce it).", "",
          "CPU: %s%s, %d cores; pray at %s; runs %s." % (
@@ -429,7 +429,7 @@ def tables(index, a, out, docs):
         with open(path, "w") as f:
             f.write("\n".join(L) + "\n")
     md = ["# Reproduction charts", "", "Tables: [reproduce_tables.md](reproduce_tables.md) (made with the "
-          "charts by `/usr/bin/python3 tools/reproduce/run.py %s`)." % " ".join(sys.argv[1:]),
+          "charts by `/usr/bin/python3 tools/reproduce.py %s`)." % " ".join(sys.argv[1:]),
           ""]
     for p, cmd in charts:
         md += ["![%s](%s)" % (os.path.basename(p), os.path.basename(p)), "",
