@@ -1,4 +1,4 @@
-// host/app/stats.h — the stats.json of SPEC.md and the `pray info` JSON.
+// host/app/stats.h — stats.json (README.md, docs/cluster.md) and the `pray info` JSON.
 // Owns: the JSON layout (nlohmann::json) and the typed records it is
 // written from.  The numbers come from the modules that measure them;
 // fields a run did not compute are null, never invented.
