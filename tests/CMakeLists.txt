@@ -43,7 +43,11 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME Layering.IncludesPointDown
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME Format.TreeIsClangFormatted COMMAND ${PROJECT_SOURCE_DIR}/tools/check_format.sh)
-set_tests_properties(Layering.IncludesPointDown Format.TreeIsClangFormatted PROPERTIES LABELS unit)
+# The study scripts start and import tools/praytools, not each other through sys.path.
+add_test(NAME Tools.StudyScriptsStart
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_tools.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layering.IncludesPointDown Format.TreeIsClangFormatted Tools.StudyScriptsStart
+                     PROPERTIES LABELS unit)
 
 # Not a test: the per-method table of the stability suite (docs/accuracy.md).
 add_executable(stability_report tools/stability_report.cpp support/stability_cases.cpp)

@@ -11,6 +11,12 @@
 //       [&](const Image& image, const FrameStats& frame) { /* copy image.rgba */ });
 //   nlohmann::json j = renderer.stats_json(stats);      // what --stats writes
 //
+// The CLI does three things beyond the options' values that a caller does
+// itself where it wants them: apply_tolerance() (render_options.h: the one
+// knob --tolerance, the cut-off E / 10), parse_camera_options() (a .pvcc
+// file and the --camera-* texts into options.camera) and set_log_quiet()
+// (util/log.h: warnings go to stderr unless quiet).
+//
 // Owns: a process's RenderSetup (render_setup.h), its LocalExecutor and
 // the watchdog of a run whose renders could hang (OpenCL, or --timeout).
 // A cluster run (`pray render` under mpirun) has its own start-up
