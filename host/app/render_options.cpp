@@ -60,6 +60,16 @@ std::array<float, 3> parse_colour(const std::string& text) {
   return {float(v[0]), float(v[1]), float(v[2])};
 }
 
+void parse_size(const std::string& text, RenderOptions& o) {
+  try {
+    size_t used = 0;
+    o.width = o.height = std::stoi(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw InputError("--size: '" + text + "' is not an integer");
+  }
+}
+
 const ChoiceTable<BackendChoice, 4> kBackendChoices{
     "--backend",
     {{"auto", BackendChoice::Auto, "the fastest here, raced once and cached"},
@@ -251,6 +261,10 @@ std::string tiles_label(int regular_tiles) {
 void validate(RenderOptions& o) {
   if (o.mesh_path.empty() == o.scene.empty())
     throw InputError("render: give exactly one of --mesh PATH or --scene NAME[:RES]");
+  validate_rendering(o);
+}
+
+void validate_rendering(RenderOptions& o) {
   if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
     throw InputError("--size/--width/--height: image sides must lie in [1, 16384]");
   if (o.frames < 1 || o.frames > 100000) throw InputError("--frames: must lie in [1, 100000]");
