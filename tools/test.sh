@@ -46,8 +46,12 @@ fi
 # is left out (Open MPI is not instrumented), and a sanitizer report fails
 # the test it happens in with a distinctive exit code (86: ASan/UBSan/LSan,
 # 66: TSan), also inside the pray processes the CLI tests start.
+# PRAY_NATIVE=OFF: GCC 12 places 64-byte-aligned locals in ASan's fake stack
+# frames (detect_stack_use_after_return) at 32-byte alignment (GCC PR 110027),
+# so -march=native's AVX-512 aligned stores fault on CPUs that have it (AMD
+# Zen 4/5, Intel Skylake-SP and later); Highway still dispatches the lanes.
 flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRAY_WERROR=OFF -DPRAY_WITH_MPI=OFF
-       -DPRAY_BUILD_TESTS=ON)
+       -DPRAY_BUILD_TESTS=ON -DPRAY_NATIVE=OFF)
 labels=unit
 if [[ $mode == asan ]]; then
   opencl="${PRAY_ASAN_OPENCL:-OFF}"
