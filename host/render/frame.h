@@ -11,6 +11,7 @@
 #include "io/image.h"
 #include "mesh/mesh.h"
 #include "tiling/tile.h"
+#include "util/cancel.h"
 #include "view/camera.h"
 
 namespace pray {
@@ -43,6 +44,8 @@ struct FrameContext {
   const SubQuadtree* quadtree = nullptr;
   double cutoff = 1e-4;  // early ray termination: stop when transmittance <= cutoff
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: number of tets + 16)
+  // Raised from another thread: the backends stop between tiles (util/cancel.h).
+  const CancelFlag* cancel = nullptr;
 
   // auto: the integration's share of the pixel's error budget, the tolerance
   // less what the opacity cut-off may leave behind (at most the cut-off's

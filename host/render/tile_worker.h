@@ -169,6 +169,7 @@ void render_tile_batches_on_threads(const FrameContext& ctx, const std::vector<T
     // image is the same: a pixel's entry list does not depend on the region).
     std::vector<Tile> regions;
     for (size_t k = 0; k < device_tiles[d].size(); ++k) {
+      throw_if_cancelled(ctx.cancel);
       const Tile& tile = tiles[size_t(device_tiles[d][k])];
       if (tile.empty()) continue;
       const auto tile_start = Clock::now();

@@ -253,6 +253,7 @@ class OpenClBackend final : public Backend {
     };
     const auto t0 = Clock::now();
     run_on_threads(ndev, work);
+    throw_if_cancelled(ctx.cancel);  // devices that stopped for it did not fail
     // A device that failed in the middle of the frame: its tiles (some maybe
     // half written) are rendered again on a device that did not fail; with
     // none left the frame fails (and nothing is written as if complete).
@@ -315,6 +316,7 @@ class OpenClBackend final : public Backend {
         ++i;
       }
       if (batch.empty()) continue;
+      throw_if_cancelled(ctx.cancel);
       report.tiles += int(batch.size());
       guard([&] {
         run_batch(ctx, whole, tiles, list, batch, s, out, partial, report);
