@@ -3,19 +3,9 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/render_cli.h"
 #include "util/error.h"
 #include "util/log.h"
-
-namespace {
-
-// The CLI's text for an option with a choice table: what it does, then its
-// choices.
-template <class Table>
-std::string choice_help(const char* what, const Table& table) {
-  return std::string(what) + ": " + table.help();
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace pray;
@@ -23,93 +13,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("pray ") + PRAY_VERSION);
   app.require_subcommand(1);
 
-  RenderOptions ro;
-  std::string size, rotate = "0,0,0", background = "0,0,0", backend = "auto", precision = "float",
-                    tiles = "adaptive", assign = "makespan", projection = "quadtree",
-                    cost = "steps", device_weights = "equal", integrator = "auto",
-                    traversal = "watertight";
-  double tolerance = 1e-3;
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
-  auto* src = render->add_option_group("source");
-  src->add_option("--mesh", ro.mesh_path, "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele)");
-  src->add_option("--scene", ro.scene, "built-in scene: cube:N, shell:N, post:N, demo");
-  src->require_option(1);
-  render->add_option("--field", ro.field, "scalar field (VTK point- or cell-data array name)");
-  render->add_flag("--cell-to-point", ro.cell_to_point,
-                   "cell data averaged onto the points (ParaView's Cell Data to Point Data)");
-  std::string range;
-  render->add_option("--range", range,
-                     "LO,HI: the transfer function spans LO..HI (values outside clamp)");
-  render->add_flag("--repair", ro.repair,
-                   "drop degenerate, non-manifold and folded cells, merge coincident vertices, "
-                   "with a warning");
-  render->add_option("--size", size, "square image side N");
-  render->add_option("--width", ro.width, "image width");
-  render->add_option("--height", ro.height, "image height");
-  render->add_option("--rotate", rotate, "RX,RY,RZ in degrees, P.Rx.Ry.Rz (eq. 3.4)");
-  CameraOptionText camera;
-  render->add_option("--camera", camera.file,
-                     "ParaView camera file (.pvcc, \"Save Camera\"); replaces the fitted view");
-  render->add_option("--camera-position", camera.position, "X,Y,Z of the eye (vtkCamera)");
-  render->add_option("--camera-focal-point", camera.focal_point,
-                     "X,Y,Z the view looks at (default: the bounds' centre)");
-  render->add_option("--camera-view-up", camera.view_up, "X,Y,Z up direction (default 0,1,0)");
-  render->add_option("--camera-view-angle", camera.view_angle,
-                     "perspective: vertical full angle in degrees (default 30)");
-  render->add_option("--camera-parallel-scale", camera.parallel_scale,
-                     "parallel projection: half the view's height in world units");
-  render->add_option("--frames", ro.frames, "frames of the animation path");
-  render->add_option("--stride", ro.stride,
-                     "degrees added to RY per frame (with a camera: orbit about view up)");
-  render->add_option("--tf", ro.tf,
-                     "transfer function preset (grey, rainbow, fire, bands) or file");
-  render->add_option("--density", ro.density, "extinction scale");
-  std::string cull = "on";
-  render->add_option("--cull", cull, choice_help("culling", kCullChoices));
-  render->add_option("--background", background, "R,G,B under 8-bit outputs");
-  render->add_option("--backend", backend, choice_help("renderer", kBackendChoices));
-  std::string variant = "auto";
-  render->add_option("--variant", variant, choice_help("OpenCL traversal kernel", kVariantChoices));
-  render->add_flag("--calibrate", ro.calibrate,
-                   "--backend auto: race the paths again instead of taking the cached choice");
-  render->add_option("--devices", ro.devices, "rendering devices per rank");
-  render->add_option("--precision", precision, choice_help("arithmetic", kPrecisionChoices));
-  render->add_option("--tiles", tiles, "adaptive (quadtree, section 4.1.1) | regular:N (N x N)");
-  render->add_option("--p", ro.p, "critical value adjustment parameter (eq. 4.9)");
-  render->add_option("--assign", assign, choice_help("tiles to devices", kAssignChoices));
-  render->add_option("--projection", projection,
-                     choice_help("boundary face projection", kProjectionChoices));
-  render->add_option("--cost", cost, choice_help("per-pixel cost estimate", kCostChoices));
-  std::string estimate = "warp";
-  render->add_option("--estimate", estimate, choice_help("next frame's cost", kEstimateChoices));
-  render->add_flag("--pipeline", ro.pipeline,
-                   "plan frame k+1 from frame k-1's costs and send it before frame k is merged: "
-                   "MPI leaders never wait for the master");
-  render->add_option("--device-weights", device_weights,
-                     choice_help("device speeds of the LPT", kDeviceWeightChoices));
-  render->add_option(
-      "--integrator", integrator,
-      choice_help("emission-absorption rule (docs/accuracy.md)", kIntegratorChoices));
-  render->add_option("--traversal", traversal, choice_help("exit test", kTraversalChoices));
-  render->add_option("--tolerance", tolerance,
-                     "bound on every pixel's RGBA error (auto); alone, it also picks precision "
-                     "and cut-off");
-  render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
-  render->add_option("--cutoff", ro.cutoff,
-                     "early ray termination at this transmittance (default: --tolerance / 10)");
-  render->add_option("--step-cap", ro.step_cap,
-                     "steps per ray before it counts as lost (0: tets + 16)");
-  render->add_option("--seed", ro.seed, "seed of --assign random");
-  render->add_option("--timeout", ro.timeout,
-                     "seconds to wait for a rank, or for a frame's render in one process (OpenCL, "
-                     "or any backend when given), before stopping the job");
-  render->add_flag("--strict", ro.strict, "a frame with lost rays ends the run with exit code 1");
-  render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
-  render->add_flag("--half", ro.half, "EXR output in 16-bit half channels");
-  render->add_option("--stats", ro.stats, "statistics JSON");
-  render->add_flag("--quiet", ro.quiet, "no progress or summary");
-  render->add_flag("--stats-tiles", ro.stats_tiles,
-                   "list every tile (rect, device, estimated and measured cost) in --stats");
+  RenderCommandLine render_line(*render);
 
   std::string info_path, info_field;
   bool info_repair = false, info_list_fields = false;
@@ -142,41 +47,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*render) {
-      if (!size.empty()) {
-        try {
-          size_t used = 0;
-          ro.width = ro.height = std::stoi(size, &used);
-          if (used != size.size()) throw std::invalid_argument(size);
-        } catch (const std::exception&) {
-          throw InputError("--size: '" + size + "' is not an integer");
-        }
-      }
-      if (!range.empty()) parse_range(range, ro);
-      ro.rotate = parse_angles(rotate);
-      parse_camera_options(camera, ro);
-      ro.background = parse_colour(background);
-      ro.backend = kBackendChoices.parse(backend);
-      ro.variant = kVariantChoices.parse(variant);
-      ro.cull = kCullChoices.parse(cull);
-      ro.precision = kPrecisionChoices.parse(precision);
-      ro.regular_tiles = parse_tiles(tiles);
-      ro.assign = kAssignChoices.parse(assign);
-      ro.projection = kProjectionChoices.parse(projection);
-      ro.cost = kCostChoices.parse(cost);
-      ro.warp_estimate = kEstimateChoices.parse(estimate);
-      parse_device_weights(device_weights, ro);
-      ro.integrator = parse_integrator(integrator, tolerance);
-      AccuracyGiven given;
-      given.tolerance = render->count("--tolerance") > 0;
-      given.integrator = render->count("--integrator") > 0;
-      given.precision = render->count("--precision") > 0;
-      given.cutoff = render->count("--cutoff") > 0;
-      apply_tolerance(ro, given);
-      ro.traversal = kTraversalChoices.parse(traversal);
-      ro.timeout_given = render->count("--timeout") > 0;
-      return run_render(ro);
-    }
+    if (*render) return run_render(render_line.options());
     if (*info)
       return run_info(info_path, info_field, info_repair, info_tf, info_density, info_list_fields);
     if (*compare) return run_compare(cmp_a, cmp_b);
