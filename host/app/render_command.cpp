@@ -14,6 +14,7 @@
 #include "app/frame_writer.h"
 #include "app/outputs.h"
 #include "app/progress.h"
+#include "app/render_steps.h"
 #include "app/series_source.h"
 #include "app/stats.h"
 #include "cluster/executor.h"
@@ -43,7 +44,7 @@
 #endif
 
 namespace pray {
-namespace {
+namespace render_steps {
 
 OpenClOptions opencl_options(const RenderOptions& o, bool lanes) {
   OpenClOptions cl;
@@ -135,26 +136,10 @@ void check_lost_rays(const RenderOptions& o, int f, int64_t lost) {
   log_warning(line);
 }
 
-// Everything a rank needs before its first frame.
-struct Setup {
-  TetMesh mesh;    // as loaded
-  TetMesh walked;  // the tets the transfer function can see (--cull on), else empty
-  CullReport cull;
-  TransferFunction tf;
-  std::unique_ptr<Backend> backend;
-  PathChoice path;  // how the backend was chosen (its rates when raced); backend moved out
-  FrameContext ctx;
-  const TetMesh* base = nullptr;  // what frames walk (walked or mesh) before a near plane
-  TetMesh clipped;                // the frame's part beyond the near plane (render/frame_context.h)
-  ViewCamera view;                // with a camera (--camera*): frame 0's, resolved for the mesh
-  double load_ms = 0;
-  bool share_series_meshes = false;  // cluster: ranks that cannot read a time series get its meshes
-};
-
 // Frame f's camera: the fit at --rotate plus f strides about y (eq. 3.4), or
 // the explicit camera orbited f strides about its view up.  `view`, when
 // given, gets the latter's vtkCamera.
-Camera frame_camera(const RenderOptions& o, const Setup& s, int f, ViewCamera* view = nullptr) {
+Camera frame_camera(const RenderOptions& o, const Setup& s, int f, ViewCamera* view) {
   if (!o.camera.any()) {
     const ViewAngles angles{o.rotate.rx, o.rotate.ry + f * o.stride, o.rotate.rz};
     return fit_camera(s.mesh, angles, o.width, o.height);
@@ -174,19 +159,24 @@ FieldRequest field_request(const RenderOptions& o) {
 }
 
 // The mesh of a loaded file or scene, refusing first what cannot fit in memory.
-TetMesh build_loaded(const RenderOptions& o, RawMesh raw) {
-  check_build_memory(raw);
+BuildOptions build_options(const RenderOptions& o) {
   BuildOptions build{o.repair, false};
   build.has_range = o.has_range;
   build.range_lo = o.range_lo, build.range_hi = o.range_hi;
-  return build_mesh(std::move(raw), build);
+  return build;
+}
+
+TetMesh build_loaded(const RenderOptions& o, RawMesh raw, BuildMap* map) {
+  check_build_memory(raw);
+  return build_mesh(std::move(raw), build_options(o), map);
 }
 
 // Loads and builds the mesh, refusing before each step what cannot fit in
 // memory (host/util/memory.h; load_mesh_file checks the file and its parse).
-TetMesh load_mesh(const RenderOptions& o) {
+TetMesh load_mesh(const RenderOptions& o, BuildMap* map) {
   return build_loaded(
-      o, o.scene.empty() ? load_mesh_file(o.mesh_path, field_request(o)) : make_scene(o.scene));
+      o, o.scene.empty() ? load_mesh_file(o.mesh_path, field_request(o)) : make_scene(o.scene),
+      map);
 }
 
 // The frame and the devices' working sets for this mesh and backend.
@@ -422,9 +412,8 @@ void write_frame(const RenderOptions& o, int f, const Image& image) {
   write_image(frame_output(o, f), image, wo);
 }
 
-void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& executor,
-                 const std::vector<FrameStats>& stats) {
-  if (o.stats.empty()) return;
+nlohmann::json stats_document(const RenderOptions& o, const Setup& setup, FrameExecutor& executor,
+                              const std::vector<FrameStats>& stats) {
   nlohmann::json config = o.config_json(setup.backend->name());
   config["path"] = path_json(setup.path);
   config["backend_devices"] = nlohmann::json::array();
@@ -434,7 +423,12 @@ void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
   config["load_ms"] = setup.load_ms;
   nlohmann::json j = stats_json(config, setup.mesh, stats);
   j["mesh"]["culling"] = cull_json(setup.cull, setup.mesh);
-  write_json(o.stats, j);
+  return j;
+}
+
+void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& executor,
+                 const std::vector<FrameStats>& stats) {
+  if (!o.stats.empty()) write_json(o.stats, stats_document(o, setup, executor, stats));
 }
 
 // ", 34% of the tets walked" when culling dropped any.
@@ -827,7 +821,12 @@ int run_cluster(RenderOptions& o) {
 }
 #endif
 
-}  // namespace
+}  // namespace render_steps
+
+using render_steps::run_local;
+#ifdef PRAY_WITH_MPI
+using render_steps::run_cluster;
+#endif
 
 int run_render(RenderOptions o) {
   validate(o);
