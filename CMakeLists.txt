@@ -22,6 +22,11 @@ option(PRAY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" 
 option(PRAY_TSAN "Build with ThreadSanitizer" OFF)
 option(PRAY_FUZZ "Build libFuzzer targets (clang only)" OFF)
 option(PRAY_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The Python package (python/): ON, OFF, or auto (built when pybind11 and a
+# Python with its development files are found; -DPython_EXECUTABLE=... picks
+# the Python).
+set(PRAY_PYTHON auto CACHE STRING "Build the Python package (python/): auto, ON or OFF")
+set_property(CACHE PRAY_PYTHON PROPERTY STRINGS auto ON OFF)
 
 set(PRAY_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(PRAY_WERROR)
@@ -81,6 +86,27 @@ if(PRAY_WITH_MPI)
   endif()
 endif()
 
+set(PRAY_WITH_PYTHON OFF)
+string(TOUPPER "${PRAY_PYTHON}" PRAY_PYTHON_CHOICE)
+if(PRAY_PYTHON_CHOICE STREQUAL "AUTO" OR PRAY_PYTHON)
+  set(PRAY_PYTHON_REQUIRED)
+  if(NOT PRAY_PYTHON_CHOICE STREQUAL "AUTO")
+    set(PRAY_PYTHON_REQUIRED REQUIRED)
+  endif()
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module ${PRAY_PYTHON_REQUIRED})
+  if(Python_FOUND)
+    find_package(pybind11 2.6 CONFIG ${PRAY_PYTHON_REQUIRED})
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
+    set(PRAY_WITH_PYTHON ON)
+    # pray_core goes into the module, a shared object, as well as into the CLI.
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  else()
+    message(STATUS "pray: no Python module (needs pybind11 and Python's development files: "
+                   "Debian pybind11-dev python3-dev)")
+  endif()
+endif()
+
 add_subdirectory(kernels)
 add_subdirectory(host)
 
@@ -95,4 +121,7 @@ if(PRAY_FUZZ)
 endif()
 if(PRAY_FUZZ OR PRAY_BUILD_TESTS)
   add_subdirectory(fuzz)
+endif()
+if(PRAY_WITH_PYTHON)
+  add_subdirectory(python)
 endif()

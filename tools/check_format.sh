@@ -11,7 +11,7 @@ if ! command -v "$fmt" >/dev/null; then
 fi
 mapfile -t files < <(git ls-files --cached --others --exclude-standard -- \
   'host/*.h' 'host/*.cpp' 'kernels/*.h' 'kernels/*.cl' 'tests/*.h' 'tests/*.cpp' \
-  'fuzz/*.h' 'fuzz/*.cpp' | while read -r f; do [[ -f $f ]] && echo "$f"; done)
+  'fuzz/*.h' 'fuzz/*.cpp' 'python/*.h' 'python/*.cpp' | while read -r f; do [[ -f $f ]] && echo "$f"; done)
 if [[ ${1:-} == --fix ]]; then
   "$fmt" -i "${files[@]}"
   exit 0

@@ -16,6 +16,7 @@ PRAY_PACKAGES=(
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-matplotlib
+  python3-dev pybind11-dev python3-meshio
 )
 
 pray_install_packages() {
@@ -44,6 +45,8 @@ export PRAY_PYTHON="${PRAY_PYTHON:-/usr/bin/python3}"
 pray_build() {
   local jobs
   jobs="$(nproc 2>/dev/null || echo 2)"
-  cmake -S "$PRAY_ROOT" -B "$PRAY_BUILD_DIR" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  # The Python package is built for (and tested with) the tools' Python.
+  cmake -S "$PRAY_ROOT" -B "$PRAY_BUILD_DIR" -DCMAKE_BUILD_TYPE=Release \
+    -DPython_EXECUTABLE="$PRAY_PYTHON" "$@" >/dev/null
   cmake --build "$PRAY_BUILD_DIR" -j "$jobs"
 }

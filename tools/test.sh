@@ -46,7 +46,7 @@ fi
 # is left out (Open MPI is not instrumented), and a sanitizer report fails
 # the test it happens in with a distinctive exit code (86: ASan/UBSan/LSan,
 # 66: TSan), also inside the pray processes the CLI tests start.
-flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRAY_WERROR=OFF -DPRAY_WITH_MPI=OFF
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRAY_WERROR=OFF -DPRAY_WITH_MPI=OFF -DPRAY_PYTHON=OFF
        -DPRAY_BUILD_TESTS=ON)
 labels=unit
 if [[ $mode == asan ]]; then

@@ -36,6 +36,7 @@ struct MeshRenderer::State {
   FrameBuffers buffers;
   std::vector<float> entry_depth, last_depth;
   std::vector<FrameStats> last;  // the last frame's, or none
+  int setups = 0;
 };
 
 MeshRenderer::MeshRenderer(TetMesh mesh) : state_(std::make_unique<State>()) {
@@ -86,6 +87,7 @@ Image MeshRenderer::render(const RenderOptions& given, int frame, const CancelFl
       }
       st.key = key;
       st.prepared = true;
+      ++st.setups;
     } else if (o.camera.any()) {
       s.view = resolve_camera(o.camera, s.mesh, o.width, o.height);
     }
@@ -133,6 +135,8 @@ Image MeshRenderer::render(const RenderOptions& given, int frame, const CancelFl
     throw;
   }
 }
+
+int MeshRenderer::setups() const { return state_->setups; }
 
 nlohmann::json MeshRenderer::last_stats() const {
   const State& st = *state_;

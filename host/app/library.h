@@ -43,6 +43,9 @@ class MeshRenderer {
   // was raised (the next call starts over).
   Image render(const RenderOptions& options, int frame, const CancelFlag* cancel = nullptr);
 
+  // How many times a render made the set-up (backend, context, plan) anew.
+  int setups() const;
+
   // stats.json of the last frame rendered (config, mesh, frames[0], summary).
   nlohmann::json last_stats() const;
 
