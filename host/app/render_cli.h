@@ -1,9 +1,11 @@
 // host/app/render_cli.h — the options of `pray render` as a command line:
-// their CLI11 declarations (names, help) and the RenderOptions they parse
-// into.  main.cpp declares them on its `render` subcommand; the Python
-// module writes its keyword arguments as the same options and parses them
-// through the same declarations, so both take the same names, values and
-// defaults and fail with the same one-line messages.
+// their CLI11 declarations (names, help) bound to RenderOptions, each value
+// parsed as CLI11 reads it (choice tables, render_options.h's parsers), and
+// what is read after the whole line (the camera, the accuracy options).
+// main.cpp declares them on its `render` subcommand; the Python module
+// writes its keyword arguments as the same options and parses them here,
+// so both take the same names, values and defaults and fail with the same
+// one-line messages.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -14,30 +16,15 @@
 
 namespace pray {
 
-class RenderCommandLine {
- public:
-  // Declares every option of `render` on `command`, bound to this object
-  // (which must outlive the parse and stay where it is).
-  explicit RenderCommandLine(CLI::App& command);
-  RenderCommandLine(const RenderCommandLine&) = delete;
-  RenderCommandLine& operator=(const RenderCommandLine&) = delete;
-
-  // After `command` was parsed: the options, with the values that the
-  // command line gives as text parsed (parse_*, the choice tables) and the
-  // accuracy options applied (apply_tolerance).  Throws InputError.
-  RenderOptions options() const;
-
- private:
-  CLI::App& command_;
-  RenderOptions ro_;
-  std::string size_, rotate_ = "0,0,0", background_ = "0,0,0", backend_ = "auto",
-                     precision_ = "float", tiles_ = "adaptive", assign_ = "makespan",
-                     projection_ = "quadtree", cost_ = "steps", device_weights_ = "equal",
-                     integrator_ = "auto", traversal_ = "watertight", range_, cull_ = "on",
-                     variant_ = "auto", estimate_ = "warp";
-  double tolerance_ = 1e-3;
-  CameraOptionText camera_;
-};
+// Every option of `render` on `render`, in the order --help lists them
+// (source, view, path, planning, accuracy, outputs), bound to `o` and, for
+// the camera options read together afterwards, to `camera`.
+void add_render_options(CLI::App* render, RenderOptions& o, CameraOptionText& camera);
+// After the parse: the camera read as a whole (the file first, then each
+// option over it), the accuracy options' one knob (apply_tolerance), the
+// watchdog flag.
+void finish_render_options(const CLI::App& render, const CameraOptionText& camera,
+                           RenderOptions& o);
 
 // The options of `pray render ARGS...` (ARGS without the program and
 // subcommand names).  Throws InputError with the CLI's line for an unknown

@@ -99,6 +99,7 @@ struct RenderOptions {
 };
 
 // Parsers for option values; throw InputError with one line naming the option.
+void parse_size(const std::string& text, RenderOptions& options);  // --size N: N x N
 ViewAngles parse_angles(const std::string& text);
 std::array<float, 3> parse_colour(const std::string& text);
 IntegratorConfig parse_integrator(const std::string& text, double tolerance);
@@ -116,6 +117,9 @@ struct CameraOptionText {
 };
 void parse_camera_options(const CameraOptionText& text, RenderOptions& options);
 void validate(RenderOptions& options);
+// Every check of validate() but the source's (--mesh or --scene): the
+// options of a caller that brings its own mesh (renderer.h).
+void validate_rendering(RenderOptions& options);
 // stats.json's record of a vtkCamera.
 nlohmann::json camera_json(const ViewCamera& camera);
 

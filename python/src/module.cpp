@@ -28,7 +28,7 @@
 
 #include "app/library.h"
 #include "app/render_cli.h"
-#include "app/render_steps.h"
+#include "app/render_setup.h"
 #include "app/series_source.h"
 #include "app/stats.h"
 #include "io/image.h"
@@ -50,10 +50,10 @@ constexpr auto kSignalPoll = std::chrono::milliseconds(20);
 
 // fn() on a thread of its own with the GIL released, Python's signal
 // handlers run meanwhile; an exception they raise (KeyboardInterrupt)
-// raises `cancel`, waits for fn to return and is raised here.  fn's own
+// calls cancel(), waits for fn to return and is raised here.  fn's own
 // exception is rethrown otherwise.
-template <class Fn>
-void run_interruptible(Fn&& fn, CancelFlag* cancel) {
+template <class Fn, class Cancel>
+void run_interruptible(Fn&& fn, Cancel&& cancel) {
   std::mutex m;
   std::condition_variable cv;
   bool done = false, interrupted = false;
@@ -73,13 +73,13 @@ void run_interruptible(Fn&& fn, CancelFlag* cancel) {
     std::unique_lock<std::mutex> lock(m);
     while (!done) {
       if (cv.wait_for(lock, kSignalPoll, [&] { return done; })) break;
-      if (interrupted || !cancel) continue;
+      if (interrupted) continue;
       lock.unlock();
       {
         py::gil_scoped_acquire gil;
         if (PyErr_CheckSignals() != 0) interrupted = true;  // the exception stays set
       }
-      if (interrupted) cancel->store(true);
+      if (interrupted) cancel();
       lock.lock();
     }
     lock.unlock();
@@ -155,14 +155,13 @@ class Mesh {
     o.range_lo = built_with_.range_lo, o.range_hi = built_with_.range_hi;
     o.repair = built_with_.repair;
     Image image;
-    CancelFlag cancel{false};
     run_interruptible(
         [&] {
           std::lock_guard<std::mutex> lock(busy_);
           set_log_quiet(o.quiet);
-          image = renderer_.render(o, frame, &cancel);
+          image = renderer_.render(o, frame);
         },
-        &cancel);
+        [&] { renderer_.cancel(); });
     return to_array(std::move(image));
   }
 
@@ -210,7 +209,7 @@ class Mesh {
       py::gil_scoped_release nogil;
       std::lock_guard<std::mutex> lock(busy_);
       renderer_.change_mesh([&](TetMesh& mesh) {
-        replace_scalars(mesh, map_, raw, render_steps::build_options(o));
+        replace_scalars(mesh, map_, raw, build_options(o));
         return false;
       });
     }
@@ -275,7 +274,7 @@ std::unique_ptr<Mesh> load(const std::string& source_option, const std::string& 
   {
     py::gil_scoped_release nogil;
     set_log_quiet(o.quiet);
-    mesh = render_steps::load_mesh(o, &map);
+    mesh = load_mesh(o, &map);
   }
   return std::make_unique<Mesh>(std::move(mesh), source_option, source, o, std::move(map),
                                 std::vector<int64_t>{});
@@ -332,8 +331,8 @@ std::unique_ptr<Mesh> from_arrays(const std::string& label, const DoubleArray& p
   {
     py::gil_scoped_release nogil;
     set_log_quiet(o.quiet);
-    RawMesh raw = load_grid_arrays(g, render_steps::field_request(o), &tet_cell);
-    mesh = render_steps::build_loaded(o, std::move(raw), &map);
+    RawMesh raw = load_grid_arrays(g, field_request(o), &tet_cell);
+    mesh = build_loaded(o, std::move(raw), &map);
   }
   auto m = std::make_unique<Mesh>(std::move(mesh), "--mesh", label, o, std::move(map),
                                   std::move(tet_cell));
