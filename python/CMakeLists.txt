@@ -41,5 +41,12 @@ if(PRAY_BUILD_TESTS)
       set_tests_properties(Python.${name} PROPERTIES LABELS python
         ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PRAY_TEST_BINARY=$<TARGET_FILE:pray>;PRAY_TEST_SOURCE_DIR=${PROJECT_SOURCE_DIR};POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache;PYTHONDONTWRITEBYTECODE=1")
     endforeach()
+    # The example runs (small), with pyvista where installed, else its NumPy grid.
+    add_test(NAME Python.example_orbit_and_series
+             COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/examples/orbit_and_series.py
+                     ${CMAKE_CURRENT_BINARY_DIR}/example_out --size 48 --steps 3)
+    set_tests_properties(Python.example_orbit_and_series PROPERTIES LABELS python
+      ENVIRONMENT "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache;PYTHONDONTWRITEBYTECODE=1"
+      PASS_REGULAR_EXPRESSION "6 frames in .*set up 1 time")
   endif()
 endif()

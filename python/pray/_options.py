@@ -27,6 +27,8 @@ ELSEWHERE = {
     "scene": "pray.scene('cube:32') makes a built-in scene",
     "out": "pray.save(image, path) writes the image",
     "half": "pray.save(image, path, half=True) writes 16-bit half channels",
+    "background": "pray.save(image, path, background=(r, g, b)) composites 8-bit files over "
+    "it (the image itself is premultiplied RGBA)",
     "stats": "mesh.last_stats is the last frame's stats.json",
     "frames": "render() renders one frame: frame=F picks frame F of the path (stride degrees apart)",
     "camera": "give camera= a .pvcc path, a dict of vtkCamera fields or a pyvista camera",

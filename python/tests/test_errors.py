@@ -28,7 +28,8 @@ class Errors(support.TempDir):
         self.assertCliMessage(["--density", "-1"], density=-1)
         self.assertCliMessage(["--backend", "gpu"], backend="gpu")
         self.assertCliMessage(["--integrator", "simpson"], integrator="simpson")
-        self.assertCliMessage(["--background", "2,0,0"], background=(2, 0, 0))
+        self.assertCliMessage(["--p", "0.5"], p=0.5)
+        self.assertCliMessage(["--step-cap", "-3"], step_cap=-3)
         self.assertCliMessage(["--width", "0"], size=(0, 10))
         self.assertCliMessage(["--camera-view-angle", "200"], camera={"view_angle": 200})
         self.assertCliMessage(["--camera-position", "1,2,3", "--rotate", "0,10,0"],
@@ -63,6 +64,9 @@ class Errors(support.TempDir):
         self.assertIn("pray.save", str(caught.exception))
         with self.assertRaises(TypeError):
             pray.render(self.mesh, camera={"eye": (1, 2, 3)})
+        with self.assertRaises(TypeError) as caught:
+            pray.render(self.mesh, background=(1, 1, 1))
+        self.assertIn("pray.save", str(caught.exception))
         with self.assertRaises(NotImplementedError):
             pray.render(self.mesh, opacity="sigmoid")
 
