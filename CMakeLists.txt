@@ -99,8 +99,11 @@ if(PRAY_PYTHON_CHOICE STREQUAL "AUTO" OR PRAY_PYTHON)
   endif()
   if(Python_FOUND AND pybind11_FOUND)
     set(PRAY_WITH_PYTHON ON)
-    # pray_core goes into the module, a shared object, as well as into the CLI.
+    # pray_core goes into the module, a shared object, as well as into the
+    # CLI; no semantic interposition, so that GCC inlines and calls within
+    # it as it does in an executable.
     set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    add_compile_options(-fno-semantic-interposition)
   else()
     message(STATUS "pray: no Python module (needs pybind11 and Python's development files: "
                    "Debian pybind11-dev python3-dev)")

@@ -6,6 +6,9 @@
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 pybind11_add_module(_pray MODULE src/module.cpp)
 target_link_libraries(_pray PRIVATE pray_core)
+# pray_core's symbols stay inside the module: its calls bind directly (no
+# PLT), as in the CLI, and nothing it holds is interposed by another library.
+target_link_options(_pray PRIVATE -Wl,--exclude-libs,ALL)
 target_compile_options(_pray PRIVATE ${PRAY_WARNINGS})
 set(PRAY_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/pray)
 set_target_properties(_pray PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PRAY_PACKAGE_DIR})

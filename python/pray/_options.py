@@ -30,7 +30,8 @@ ELSEWHERE = {
     "background": "pray.save(image, path, background=(r, g, b)) composites 8-bit files over "
     "it (the image itself is premultiplied RGBA)",
     "stats": "mesh.last_stats is the last frame's stats.json",
-    "frames": "render() renders one frame: frame=F picks frame F of the path (stride degrees apart)",
+    "frames": "render() renders one frame: frame=F picks frame F of the path (stride degrees "
+    "apart)",
     "camera": "give camera= a .pvcc path, a dict of vtkCamera fields or a pyvista camera",
     "camera_position": "camera={'position': (x, y, z)}",
     "camera_focal_point": "camera={'focal_point': (x, y, z)}",
@@ -51,6 +52,18 @@ NOT_IN_PRAY = {
 }
 
 _names = None
+_default_tf = False
+
+
+def default_tf():
+    """render()'s transfer function when none is given: viridis where pray
+    has it as a preset, else None (the CLI's default)."""
+    global _default_tf
+    if _default_tf is False:
+        _default_tf = next((name for name in _pray.transfer_function_presets()
+                            if name.lower() == "viridis" or name.lower().startswith("viridis ")),
+                           None)
+    return _default_tf
 
 
 def option_names():
@@ -93,7 +106,7 @@ def cli_arguments(options):
         if value is None:
             continue
         name = ALIASES.get(key, key)
-        if name in NOT_IN_PRAY and name.replace("_", "-") not in names:
+        if name in NOT_IN_PRAY and name not in names:
             raise NotImplementedError(f"{key}=: {NOT_IN_PRAY[name]}")
         if name in ELSEWHERE:
             raise TypeError(f"{key}=: not a keyword of render(): {ELSEWHERE[name]}")

@@ -5,8 +5,8 @@ import os
 from . import _pray
 from ._camera import camera_arguments
 from ._mesh import MESH_OPTIONS_DOC, Mesh
-from ._options import (ALIASES, ELSEWHERE, MESH_OPTIONS, cli_arguments, option_names,
-                       size_arguments)
+from ._options import (ALIASES, ELSEWHERE, MESH_OPTIONS, cli_arguments, default_tf,
+                       option_names, size_arguments)
 
 
 def options():
@@ -31,7 +31,8 @@ def render(mesh, field=None, size=None, camera=None, tf=None, tolerance=None, ba
     ``rotate=(rx, ry, rz)``), a .pvcc path, a dict of vtkCamera fields
     (position, focal_point, view_up, view_angle, parallel_scale,
     parallel_projection), a pyvista camera or camera position, a vtkCamera.
-    ``tf`` (pyvista's ``cmap``): a transfer function preset or file.
+    ``tf`` (pyvista's ``cmap``): a transfer function preset or file (default:
+    viridis where pray has that preset, else the CLI's default).
     ``frame``: frame F of the CLI's animation path, ``stride`` degrees a
     frame (the fitted view about y, a camera about its view up).
     Other options: any of ``pray render --help`` in snake_case
@@ -54,6 +55,8 @@ def render(mesh, field=None, size=None, camera=None, tf=None, tolerance=None, ba
         if "clim" in build:
             build["range"] = build.pop("clim")
         mesh = Mesh(mesh, **build)
+    if tf is None and "cmap" not in options:
+        tf = default_tf()
     args = size_arguments(size) + camera_arguments(camera)
     args += cli_arguments({"tf": tf, "tolerance": tolerance, "backend": backend, **options})
     if not isinstance(frame, int) or isinstance(frame, bool):

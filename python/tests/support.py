@@ -20,6 +20,8 @@ import pray
 SOURCE_DIR = os.environ.get("PRAY_TEST_SOURCE_DIR",
                             os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..")))
 SAMPLES = os.path.join(SOURCE_DIR, "datasets", "samples")
+# render()'s default transfer function as CLI arguments (none: the CLI's default).
+DEFAULT_TF_ARGS = ["--tf", pray._options.default_tf()] if pray._options.default_tf() else []
 
 
 def cli_binary():
@@ -73,7 +75,8 @@ class TempDir(unittest.TestCase):
     def cli_image(self, *args):
         """The EXR `pray render ARGS --out x.exr` writes, read back."""
         out = self.path(f"cli_{len(os.listdir(self.dir))}.exr")
-        run_cli("render", *args, "--out", out, "--quiet")
+        tf = [] if "--tf" in args else DEFAULT_TF_ARGS
+        run_cli("render", *tf, *args, "--out", out, "--quiet")
         return pray.read_image(out)
 
     def assertBitwiseEqual(self, a, b, what=""):

@@ -14,7 +14,7 @@ from support import box_grid, installed, read_vtk, write_vtu
 # (CLI arguments, the same as render() keywords): defaults, then options
 # that take other paths through the renderer.
 CASES = [
-    ([], {}),
+    ([], {}),  # render()'s defaults
     (["--field", "temperature", "--tf", "fire", "--density", "3", "--width", "40", "--height",
       "30", "--rotate", "20,35,0"],
      dict(field="temperature", cmap="fire", density=3, size=(40, 30), rotate=(20, 35, 0))),
@@ -101,7 +101,8 @@ class Parity(support.TempDir):
         args = ["--camera-position", "2,1.5,3", "--camera-parallel-scale", "0.6", "--size", "32",
                 "--stride", "25", "--frames", "3"]
         pattern = self.path("orbit_%04d.exr")
-        support.run_cli("render", "--mesh", self.grid, *args, "--out", pattern, "--quiet")
+        support.run_cli("render", *support.DEFAULT_TF_ARGS, "--mesh", self.grid, *args, "--out",
+                        pattern, "--quiet")
         mesh = pray.Mesh(self.grid)
         camera = {"position": (2, 1.5, 3), "parallel_scale": 0.6, "parallel_projection": True,
                   "view_angle": 30}
@@ -111,8 +112,9 @@ class Parity(support.TempDir):
 
     def test_fitted_view_frames_reuse_the_mesh(self):
         pattern = self.path("turn_%04d.exr")
-        support.run_cli("render", "--mesh", self.grid, "--size", "32", "--frames", "4",
-                        "--stride", "30", "--devices", "2", "--out", pattern, "--quiet")
+        support.run_cli("render", *support.DEFAULT_TF_ARGS, "--mesh", self.grid, "--size", "32",
+                        "--frames", "4", "--stride", "30", "--devices", "2", "--out", pattern,
+                        "--quiet")
         mesh = pray.Mesh(self.grid)
         for f in range(4):
             image = pray.render(mesh, size=32, devices=2, rotate=(0, 30 * f, 0))
@@ -160,8 +162,8 @@ class Parity(support.TempDir):
             f.write('<VTKFile type="Collection"><Collection>' + "".join(entries) +
                     "</Collection></VTKFile>")
         pattern = self.path("t_%04d.exr")
-        support.run_cli("render", "--mesh", pvd, "--field", "temperature", "--size", "32",
-                        "--stride", "0", "--out", pattern, "--quiet")
+        support.run_cli("render", *support.DEFAULT_TF_ARGS, "--mesh", pvd, "--field",
+                        "temperature", "--size", "32", "--stride", "0", "--out", pattern, "--quiet")
         seen = []
         for f, (time, mesh) in enumerate(pray.series(pvd, field="temperature")):
             seen.append(time)

@@ -4,15 +4,17 @@
     PYTHONPATH=build/python /usr/bin/python3 docs/benchmarks/python/frame_time.py \\
         [--pray build/pray] [--scene post:48] [--size 512] [--frames 12] [--repeats 5]
 
-Interleaved, `repeats` times: the CLI renders the scene's animation
-(`--frames N --stride D --stats`, no output file) and Python renders the
-same N frames on one pray.Mesh, a call a frame (`rotate=(0, D f, 0)`).  Per
-run it takes the median over frames 1..N-1 (frame 0 sets up: backend,
-culling, plan) of the CLI's stats.json times_ms.total and of Python's wall
-time per render() call (the whole call: options parsed, the frame rendered
+Interleaved, `repeats` times (each side first in every other run): the CLI
+renders the scene's animation (`--frames N --stride D --stats`, no output
+file) and Python renders the same N frames on one pray.Mesh, a call a frame
+(`rotate=(0, D f, 0)`).  Per run it takes the median over frames 1..N-1
+(frame 0 sets up: backend, culling, plan) of the CLI's stats.json
+times_ms.total and of Python's wall time per render() call (the whole call: options parsed, the frame rendered
 on its thread, the image handed over as a NumPy array) and of the C++ frame
-time the Python call reports (mesh.last_stats).  Writes frame_time.json
-beside this file (or --out) and prints the ratios.
+time the Python call reports (mesh.last_stats).  The summary has the
+median over runs and the best run of each side (other work on the machine
+only slows a run down).  Writes frame_time.json beside this file (or --out)
+and prints the ratios.
 """
 
 import argparse
@@ -66,9 +68,16 @@ def main():
 
     runs = []
     for r in range(a.repeats):
-        cli, path = cli_frames(a.pray, a.scene, a.size, a.frames, a.stride, options)
-        mesh = pray.scene(a.scene)  # a new mesh each run: frame 0 sets up as the CLI's does
-        wall, inner = python_frames(mesh, a.size, a.frames, a.stride, kwargs)
+        def python_side():
+            mesh = pray.scene(a.scene)  # a new mesh each run: frame 0 sets up as the CLI's does
+            return mesh, python_frames(mesh, a.size, a.frames, a.stride, kwargs)
+
+        if r % 2 == 0:  # each side first in every other run
+            cli, path = cli_frames(a.pray, a.scene, a.size, a.frames, a.stride, options)
+            mesh, (wall, inner) = python_side()
+        else:
+            mesh, (wall, inner) = python_side()
+            cli, path = cli_frames(a.pray, a.scene, a.size, a.frames, a.stride, options)
         run = {"cli_ms": statistics.median(cli[1:]), "python_call_ms": statistics.median(wall[1:]),
                "python_frame_ms": statistics.median(inner[1:]), "path": path,
                "cli_frames_ms": cli, "python_calls_ms": wall, "python_inner_ms": inner,
@@ -82,6 +91,12 @@ def main():
     summary = {k: statistics.median(r[k] for r in runs)
                for k in ("cli_ms", "python_call_ms", "python_frame_ms", "ratio_call",
                          "ratio_frame")}
+    # Other work on the machine only slows a run down: the best run of each
+    # side is the least disturbed.
+    best = {k: min(r[k] for r in runs) for k in ("cli_ms", "python_call_ms", "python_frame_ms")}
+    summary.update({"best_" + k: v for k, v in best.items()})
+    summary["best_ratio_call"] = best["python_call_ms"] / best["cli_ms"]
+    summary["best_ratio_frame"] = best["python_frame_ms"] / best["cli_ms"]
     print("median of the runs: " + ", ".join(f"{k} {v:.3f}" for k, v in summary.items()))
     doc = {"scene": a.scene, "size": a.size, "frames": a.frames, "stride": a.stride,
            "repeats": a.repeats, "backend": a.backend or "auto", "machine": platform.processor()
