@@ -229,18 +229,34 @@ class Mesh {
   }
 
   py::dict info() const {
-    const TetMesh& m = renderer_.mesh();
+    struct Counts {
+      std::string source, field;
+      size_t vertices = 0, tets = 0, faces = 0;
+      Bounds bounds;
+      double lo = 0, hi = 0;
+      bool cells = false;
+      int setups = 0;
+    } c;
+    {
+      py::gil_scoped_release nogil;  // a render of another thread may hold the mesh
+      std::lock_guard<std::mutex> lock(busy_);
+      const TetMesh& m = renderer_.mesh();
+      c = {
+          m.source, m.field,      m.vertices.size(), m.tets.size(),         m.external_faces.size(),
+          m.bounds, m.scalar_min, m.scalar_max,      !m.tet_scalar.empty(), renderer_.setups()};
+    }
     py::dict d;
-    d["source"] = m.source;
-    d["field"] = m.field;
-    d["vertices"] = m.vertices.size();
-    d["tets"] = m.tets.size();
-    d["boundary_faces"] = m.external_faces.size();
-    d["bounds"] = py::make_tuple(py::make_tuple(m.bounds.lo[0], m.bounds.lo[1], m.bounds.lo[2]),
-                                 py::make_tuple(m.bounds.hi[0], m.bounds.hi[1], m.bounds.hi[2]));
-    d["scalar_range"] = py::make_tuple(m.scalar_min, m.scalar_max);
-    d["cell_data"] = !m.tet_scalar.empty();
-    d["setups"] = renderer_.setups();
+    d["source"] = c.source;
+    d["field"] = c.field;
+    d["vertices"] = c.vertices;
+    d["tets"] = c.tets;
+    d["boundary_faces"] = c.faces;
+    const auto& b = c.bounds;
+    d["bounds"] = py::make_tuple(py::make_tuple(b.lo[0], b.lo[1], b.lo[2]),
+                                 py::make_tuple(b.hi[0], b.hi[1], b.hi[2]));
+    d["scalar_range"] = py::make_tuple(c.lo, c.hi);
+    d["cell_data"] = c.cells;
+    d["setups"] = c.setups;
     d["range"] = built_with_.has_range
                      ? py::object(py::make_tuple(built_with_.range_lo, built_with_.range_hi))
                      : py::object(py::none());
@@ -248,6 +264,7 @@ class Mesh {
   }
 
   std::string last_stats() const {
+    py::gil_scoped_release nogil;
     std::lock_guard<std::mutex> lock(busy_);
     return json_text(renderer_.last_stats(), -1);
   }
