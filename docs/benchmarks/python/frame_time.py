@@ -50,6 +50,20 @@ def python_frames(mesh, size, frames, stride, kwargs):
     return wall, inner
 
 
+def machine():
+    """The CPU as /proc/cpuinfo names it, its family, and the CPUs this process may use."""
+    fields = {}
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                fields.setdefault(key.strip(), value.strip())
+    except OSError:
+        pass
+    return {"cpu": fields.get("model name", platform.machine()),
+            "family": fields.get("cpu family"), "cpus": len(os.sched_getaffinity(0))}
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -67,6 +81,7 @@ def main():
         options, kwargs = ["--backend", a.backend], {"backend": a.backend}
 
     runs = []
+    load_before = os.getloadavg()
     for r in range(a.repeats):
         def python_side():
             mesh = pray.scene(a.scene)  # a new mesh each run: frame 0 sets up as the CLI's does
@@ -99,8 +114,9 @@ def main():
     summary["best_ratio_frame"] = best["python_frame_ms"] / best["cli_ms"]
     print("median of the runs: " + ", ".join(f"{k} {v:.3f}" for k, v in summary.items()))
     doc = {"scene": a.scene, "size": a.size, "frames": a.frames, "stride": a.stride,
-           "repeats": a.repeats, "backend": a.backend or "auto", "machine": platform.processor()
-           or platform.machine(), "summary": summary, "runs": runs}
+           "repeats": a.repeats, "backend": a.backend or "auto", "machine": machine(),
+           "load_average": {"before": load_before, "after": os.getloadavg()}, "summary": summary,
+           "runs": runs}
     with open(a.out, "w") as f:
         json.dump(doc, f, indent=1)
 
