@@ -6,8 +6,8 @@ the CLI reads it: numbers exactly (``repr`` of a float reads back as the
 same double), sequences comma-separated, ``True`` for a flag.  The C++ side
 parses the result with the CLI's own declarations (app/render_cli.h), so
 names, defaults and error messages are the CLI's.  pyvista's names for the
-options it shares with pray (``add_volume``: ``cmap``, ``clim``) are
-accepted too.
+options it shares with pray (``add_volume``'s ``scalars``, ``cmap``,
+``clim``) are accepted too.
 """
 
 import numbers
@@ -16,7 +16,7 @@ import os
 from . import _pray
 
 # pyvista's Plotter.add_volume names for pray's options.
-ALIASES = {"cmap": "tf", "clim": "range"}
+ALIASES = {"cmap": "tf", "clim": "range", "scalars": "field"}
 
 # The options that build the mesh (pray.Mesh takes them), not a frame.
 MESH_OPTIONS = ("field", "cell_to_point", "range", "repair")

@@ -25,7 +25,8 @@ def render(mesh, field=None, size=None, camera=None, tf=None, tolerance=None, ba
     ``mesh``: a :class:`Mesh` (built once, reused: an orbit or a sweep of
     options renders without loading or building again), or anything
     :class:`Mesh` takes, built for this call with ``field`` and the mesh
-    options (``cell_to_point``, ``range``/``clim``, ``repair``).
+    options (``cell_to_point``, ``range``/``clim``, ``repair``); pyvista's
+    ``scalars`` names the field too.
     ``size``: (width, height) or one side (default 512 x 512).
     ``camera``: None (the mesh fitted orthographically, turned by
     ``rotate=(rx, ry, rz)``), a .pvcc path, a dict of vtkCamera fields
@@ -47,13 +48,15 @@ def render(mesh, field=None, size=None, camera=None, tf=None, tolerance=None, ba
     the CLI's one-line message for bad options or input.
     """
     build = {k: options.pop(k) for k in list(options) if ALIASES.get(k, k) in MESH_OPTIONS}
+    if "scalars" in build:  # pyvista's name
+        if field is not None:
+            raise TypeError("field= and scalars= are the same option: give one")
+        field = build.pop("scalars")
     if field is not None:
         build["field"] = field
     if isinstance(mesh, Mesh):
         _check_built_with(mesh, build)
     else:
-        if "clim" in build:
-            build["range"] = build.pop("clim")
         mesh = Mesh(mesh, **build)
     if tf is None and "cmap" not in options:
         tf = default_tf()
@@ -71,6 +74,8 @@ def _check_built_with(mesh, build):
         if value is None:
             continue
         name = ALIASES.get(key, key)
+        if name in ("cell_to_point", "repair") and not value:
+            continue  # the CLI's default: nothing asked
         if name == "field" and value == info["field"]:
             continue
         if name == "range" and info["range"] is not None and tuple(map(float, value)) == \

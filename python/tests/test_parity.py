@@ -20,7 +20,7 @@ CASES = [
      dict(field="temperature", cmap="fire", density=3, size=(40, 30), rotate=(20, 35, 0))),
     (["--field", "pressure", "--tiles", "regular:4", "--devices", "2", "--precision", "double",
       "--size", "36"],
-     dict(field="pressure", tiles="regular:4", devices=2, precision="double", size=36)),
+     dict(scalars="pressure", tiles="regular:4", devices=2, precision="double", size=36)),
     (["--field", "temperature", "--range", "0.2,1.1", "--integrator", "linear:3", "--cull", "off",
       "--size", "32", "--backend", "cpu"],
      dict(field="temperature", clim=(0.2, 1.1), integrator="linear:3", cull=False, size=32,
@@ -67,9 +67,10 @@ class Parity(support.TempDir):
                 with self.subTest(kind=kind, args=" ".join(cli_args)):
                     expected = self.cli_image("--mesh", path, *cli_args)
                     kwargs = dict(kwargs)
-                    build = {k: kwargs.pop(k) for k in ("field", "clim") if k in kwargs}
-                    mesh = as_mesh(kind, make(), **{("range" if k == "clim" else k): v
-                                                    for k, v in build.items()})
+                    build = {k: kwargs.pop(k) for k in ("field", "scalars", "clim")
+                             if k in kwargs}
+                    names = {"clim": "range", "scalars": "field"}
+                    mesh = as_mesh(kind, make(), **{names.get(k, k): v for k, v in build.items()})
                     image = pray.render(mesh, **kwargs)
                     self.assertEqual(image.dtype, np.float32)
                     self.assertBitwiseEqual(image, expected, f"{kind} {cli_args}")
