@@ -50,7 +50,7 @@ fi
 # frames (detect_stack_use_after_return) at 32-byte alignment (GCC PR 110027),
 # so -march=native's AVX-512 aligned stores fault on CPUs that have it (AMD
 # Zen 4/5, Intel Skylake-SP and later); Highway still dispatches the lanes.
-flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRAY_WERROR=OFF -DPRAY_WITH_MPI=OFF
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPRAY_WERROR=OFF -DPRAY_WITH_MPI=OFF -DPRAY_PYTHON=OFF
        -DPRAY_BUILD_TESTS=ON -DPRAY_NATIVE=OFF)
 labels=unit
 if [[ $mode == asan ]]; then

@@ -81,6 +81,12 @@ std::vector<FrameStats> FrameLoop::run(const FrameSink& sink) {
   return stats;
 }
 
+FrameStats FrameLoop::render_frame(int f, const FrameSink& sink) {
+  FrameStats fs = render(f);
+  if (sink) sink(buffers_.image, fs);
+  return fs;
+}
+
 void FrameLoop::plan(PlannedFrame& frame, int f) {
   frame.index = f;
   Camera& camera = frame.ctx.camera;

@@ -42,6 +42,11 @@ class FrameLoop {
 
   // Renders every frame of the options, calling `sink` after each.
   std::vector<FrameStats> run(const FrameSink& sink);
+  // Renders frame f alone, planned from the frame this loop rendered last,
+  // then calls `sink`: for a caller that asks for frames one at a time
+  // (renderer.h's render_frame); --pipeline plans ahead only within the
+  // options' frames.
+  FrameStats render_frame(int f, const FrameSink& sink);
 
  private:
   // A frame between its plan and the end of its render: what the render

@@ -124,17 +124,22 @@ FieldRequest field_request(const RenderOptions& o) {
   return field;
 }
 
-TetMesh build_loaded(const RenderOptions& o, RawMesh raw) {
-  check_build_memory(raw);
+BuildOptions build_options(const RenderOptions& o) {
   BuildOptions build{o.repair, false};
   build.has_range = o.has_range;
   build.range_lo = o.range_lo, build.range_hi = o.range_hi;
-  return build_mesh(std::move(raw), build);
+  return build;
 }
 
-TetMesh load_mesh(const RenderOptions& o) {
+TetMesh build_loaded(const RenderOptions& o, RawMesh raw, BuildMap* map) {
+  check_build_memory(raw);
+  return build_mesh(std::move(raw), build_options(o), map);
+}
+
+TetMesh load_mesh(const RenderOptions& o, BuildMap* map) {
   return build_loaded(
-      o, o.scene.empty() ? load_mesh_file(o.mesh_path, field_request(o)) : make_scene(o.scene));
+      o, o.scene.empty() ? load_mesh_file(o.mesh_path, field_request(o)) : make_scene(o.scene),
+      map);
 }
 
 void check_frame_memory(const RenderOptions& o, const RenderSetup& s) {

@@ -48,12 +48,15 @@ struct RenderSetup {
 };
 
 FieldRequest field_request(const RenderOptions& o);
-// The mesh of a loaded file or scene, refusing first what cannot fit in memory.
-TetMesh build_loaded(const RenderOptions& o, RawMesh raw);
+// What --repair and --range ask of build_mesh.
+BuildOptions build_options(const RenderOptions& o);
+// The mesh of a loaded file or scene, refusing first what cannot fit in
+// memory; `map`, when given, gets build_mesh's numbering (replace_scalars).
+TetMesh build_loaded(const RenderOptions& o, RawMesh raw, BuildMap* map = nullptr);
 // Loads and builds --mesh or --scene, refusing before each step what cannot
 // fit in memory (host/util/memory.h; load_mesh_file checks the file and its
 // parse).
-TetMesh load_mesh(const RenderOptions& o);
+TetMesh load_mesh(const RenderOptions& o, BuildMap* map = nullptr);
 
 // Transfer function, frame context, culling, camera and backend for
 // setup.mesh (the backend raced on the first frame's view).

@@ -33,6 +33,7 @@
 #include "app/series_source.h"
 #include "app/stats.h"
 #include "cluster/executor.h"
+#include "util/cancel.h"
 #include "util/watchdog.h"
 
 namespace pray {
@@ -49,6 +50,8 @@ class Renderer {
   // The mesh the options name: --mesh (a time series too: a frame a file)
   // or --scene, loaded and built, then set up as above.
   explicit Renderer(RenderOptions options);
+  // The caller's mesh, set up for no options yet: reset() sets it up.
+  explicit Renderer(TetMesh mesh);
   ~Renderer();
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;
@@ -59,6 +62,29 @@ class Renderer {
   // valid during the call) and its stats.  Each call starts the animation
   // afresh: the same frames, the same images.
   std::vector<FrameStats> render(const FrameSink& sink = {});
+
+  // The setup made again for other options, the mesh kept (as the
+  // constructor with a mesh and options sets it up); render_frame's frames
+  // start over.  One that throws leaves the renderer holding the mesh, not
+  // set up.
+  void reset(RenderOptions options);
+  // Frame f alone, planned from the frame render_frame rendered last (the
+  // first: from none, as frame 0), with the view of set_view: for a caller
+  // that asks for frames one at a time (the Python module); `sink` as
+  // render()'s.
+  FrameStats render_frame(int f, const FrameSink& sink = {});
+  // The view of the frames render_frame renders next: `view`'s --rotate,
+  // --stride and camera (resolved for the mesh as the setup resolves it);
+  // the other options stay.  Throws InputError.
+  void set_view(const RenderOptions& view);
+  // The mesh, for a caller that changes it in place (new scalars, a time
+  // series' next file); then mesh_changed says whether it was built anew,
+  // and what depends on it is made again (remake_context).
+  const TetMesh& mesh() const { return setup_->mesh; }
+  TetMesh& mesh() { return setup_->mesh; }
+  void mesh_changed(bool built);
+  // Where the frames look for a stop request (util/cancel.h; null: none).
+  void set_cancel(const CancelFlag* cancel);
 
   // The --stats file's object for frames this renderer rendered.
   nlohmann::json stats_json(const std::vector<FrameStats>& frames) const;
@@ -71,12 +97,15 @@ class Renderer {
 
  private:
   void start();  // setup_->mesh loaded: prepare, memory check, executor, watchdog
+  void check_set_up() const;
 
   std::unique_ptr<RenderOptions> options_;  // held apart: FrameLoop keeps a reference
   std::unique_ptr<RenderSetup> setup_;
   std::optional<SeriesSource> series_;  // --mesh run.pvd or 'run_%04d.vtu'
   std::unique_ptr<LocalExecutor> executor_;
   std::unique_ptr<Watchdog> watchdog_;
+  std::unique_ptr<FrameLoop> loop_;  // render_frame's, kept between frames
+  const CancelFlag* cancel_ = nullptr;
   bool rendered_ = false;
 };
 
