@@ -124,6 +124,14 @@ class VtuFileReader {
     throw InputError(text::printable(path_ + ": line " + std::to_string(e.line) + ": " + problem));
   }
 
+  // v resized to n values, checked against the memory left first.
+  template <class T>
+  void allocate(std::vector<T>& v, size_t n, const char* what) const {
+    check_allocation(path_, std::string("keeping ") + what + " (" + std::to_string(n) + " values)",
+                     saturating_bytes(double(n), double(sizeof(T))));
+    v.resize(n);
+  }
+
   VtuPiece read_piece(const xml::Element& piece) {
     VtuPiece p;
     p.path = path_;
@@ -144,7 +152,7 @@ class VtuFileReader {
     if (!array) fail(*points, "Points has no DataArray");
     if (components_of(path_, *array) != 3) fail(*array, "Points must have 3 components");
     const VtuArray xyz(enc_, doc_, *array, uint64_t(npoints) * 3);
-    p.xyz.resize(xyz.size());
+    allocate(p.xyz, xyz.size(), "the points");
     xyz.for_each([&](size_t i, auto v) {
       const auto d = double(v);
       if (!(std::fabs(d) <= double(std::numeric_limits<float>::max())))
@@ -166,7 +174,7 @@ class VtuFileReader {
     {
       const VtuArray offsets(enc_, doc_, cells_array(*cells, "offsets"), uint64_t(ncells));
       if (offsets.is_real()) offsets.fail("offsets must have an integer type");
-      p.offsets.resize(size_t(ncells) + 1);
+      allocate(p.offsets, size_t(ncells) + 1, "the cells' offsets");
       p.offsets[0] = 0;
       for (size_t c = 0; c < size_t(ncells); ++c) {
         const int64_t end = offsets.integer(c);
@@ -191,7 +199,7 @@ class VtuFileReader {
       const VtuArray ids(enc_, doc_, cells_array(*cells, "connectivity"),
                          uint64_t(p.offsets.back()));
       if (ids.is_real()) ids.fail("connectivity must have an integer type");
-      p.connectivity.resize(ids.size());
+      allocate(p.connectivity, ids.size(), "the connectivity");
       bool bad = false;
       ids.for_each([&](size_t i, auto v) {
         if constexpr (std::is_integral_v<decltype(v)>) {
@@ -207,7 +215,7 @@ class VtuFileReader {
     }
     const VtuArray types(enc_, doc_, cells_array(*cells, "types"), uint64_t(ncells));
     if (types.is_real()) types.fail("types must have an integer type");
-    p.types.resize(types.size());
+    allocate(p.types, types.size(), "the cell types");
     for (size_t c = 0; c < types.size(); ++c) {
       const int64_t code = types.integer(c);
       const VtkCellType* t = find_vtk_cell_type(code);
@@ -238,7 +246,7 @@ class VtuFileReader {
         const int64_t comps = components_of(path_, *e);
         if (name == "vtkGhostType" && a == Association::Cell) {
           const VtuArray ghost(enc_, doc_, *e, uint64_t(ncells));
-          p.duplicate.resize(ghost.size());
+          allocate(p.duplicate, ghost.size(), "the ghost flags");
           for (size_t c = 0; c < ghost.size(); ++c)
             p.duplicate[c] = (uint64_t(ghost.integer(c)) & kDuplicateCell) != 0;
           continue;
@@ -283,7 +291,7 @@ class VtuFileReader {
       const VtuArray values(enc_, doc_, *o.e, uint64_t(o.tuples) * uint64_t(o.components));
       if (request_.list_arrays) p.arrays.push_back(summary(o.a, values, o.components));
       if (chosen) {
-        p.values.resize(values.size());
+        allocate(p.values, values.size(), "the scalar");
         values.for_each([&](size_t i, auto v) {
           const std::string problem = text::float_problem(double(v), "scalar");
           if (!problem.empty()) values.fail_value(i, problem);
@@ -292,7 +300,7 @@ class VtuFileReader {
       }
       if (ids) {
         if (values.is_real()) values.fail("global ids must have an integer type");
-        p.global_ids.resize(values.size());
+        allocate(p.global_ids, values.size(), "the global ids");
         for (size_t i = 0; i < values.size(); ++i) p.global_ids[i] = values.integer(i);
       }
     }
@@ -386,6 +394,8 @@ RawMesh assemble(const std::string& source, std::vector<VtuPiece>& pieces, const
       ++ncells;
       ntets += CellSplitter::tets_of(find_vtk_cell_type(t)->shape);
     }
+  check_allocation(source, "splitting its cells into " + std::to_string(ntets) + " tetrahedra",
+                   saturating_bytes(double(ntets), 16));
   raw.tets.reserve(4 * ntets);
   CellSplitter split(raw);
   std::vector<float> cell_values;

@@ -6,6 +6,7 @@
 #include "util/base64.h"
 #include "util/error.h"
 #include "util/inflate.h"
+#include "util/memory.h"
 #include "util/text_reader.h"
 
 namespace pray {
@@ -82,6 +83,8 @@ class ByteSource {
     return scratch.data();
   }
   const std::string& problem() const { return problem_; }
+  // Whether take() decodes into scratch (base64) rather than pointing into the file.
+  bool decodes() const { return is_base64_; }
 
  private:
   std::string_view raw_;
@@ -198,6 +201,7 @@ void VtuArray::read_ascii(uint64_t values) {
          std::to_string(text_.size()) + " bytes");
   const bool real = is_real();
   type_ = real ? VtuType::Float64 : VtuType::Int64;
+  reserve(values * 8, values);
   storage_.resize(size_t(values) * 8);
   data_ = storage_.data();
   count_ = size_t(values);
@@ -266,6 +270,7 @@ void VtuArray::read_binary(const VtuEncoding& enc, const xml::Element& e,
     if (want > src.left_bound())
       fail("claims " + std::to_string(want) + " bytes but the file has only " +
            std::to_string(src.left_bound()) + " left");
+    if (src.decodes()) reserve(want, values);  // base64: decoded into scratch
     const unsigned char* p = src.take(size_t(want), scratch);
     if (!p) fail(src.problem());
     if (p == scratch.data()) {
@@ -310,6 +315,10 @@ void VtuArray::read_binary(const VtuEncoding& enc, const xml::Element& e,
         fail("block " + std::to_string(b) + " claims " + std::to_string(out) + " bytes from " +
              std::to_string(sizes[b]) + " compressed ones, more than zlib can give");
     }
+    // The output, and base64's decoded input, checked against the memory
+    // left before either is allocated; inflation then writes only into the
+    // output and stops at its end.
+    reserve(saturating_add(want, src.decodes() ? total_in : 0), values);
     const unsigned char* in = src.take(size_t(total_in), scratch);
     if (!in) fail(src.problem());
     storage_.resize(size_t(want));
@@ -326,6 +335,7 @@ void VtuArray::read_binary(const VtuEncoding& enc, const xml::Element& e,
   }
   if (enc.big_endian && each > 1) {
     if (data_ != storage_.data()) {
+      reserve(want, values);
       storage_.assign(data_, data_ + want);
       data_ = storage_.data();
     }
@@ -370,6 +380,13 @@ int64_t VtuArray::integer(size_t i) const {
     default:
       fail("must have an integer type");
   }
+}
+
+void VtuArray::reserve(uint64_t bytes, uint64_t values) const {
+  check_allocation(path_,
+                   "decoding DataArray '" + name_ + "' (line " + std::to_string(line_) + ", " +
+                       std::to_string(values) + " values)",
+                   bytes);
 }
 
 void VtuArray::fail(const std::string& problem) const {

@@ -9,7 +9,8 @@
 // AppendedData), the value types (Int8 .. Float64), the headers and blocks
 // with every size they claim checked against the bytes that can back it
 // before anything is allocated (a compressed block cannot expand beyond
-// deflate's ratio), and typed access to the values.  Errors are InputErrors
+// deflate's ratio) and every buffer checked against the memory left
+// (check_allocation), and typed access to the values.  Errors are InputErrors
 // "<path>: line <n>: DataArray '<name>': <problem>".  Knows nothing of
 // meshes: which array means what is load_vtu.cpp's.
 #pragma once
@@ -82,6 +83,8 @@ class VtuArray {
     std::memcpy(&v, data_ + i * sizeof(T), sizeof(T));
     return v;
   }
+  // check_allocation of `bytes` about to be allocated for the values.
+  void reserve(uint64_t bytes, uint64_t values) const;
   void read_ascii(uint64_t values);
   void read_binary(const VtuEncoding& enc, const xml::Element& e, std::string_view inline_text,
                    uint64_t values);

@@ -1,11 +1,16 @@
 #include "util/memory.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 // InputError: refusing a job that cannot fit is bad input (exit 2), like a bad file.
@@ -116,6 +121,23 @@ void offer_cgroups(Budget& budget, const std::string& root) {
   }
 }
 
+// RLIMIT_AS (`ulimit -v`) minus the address space this process maps now
+// (/proc/self/statm's first field, in pages): what an allocation may still
+// map.  Address space, not resident memory: thread stacks and reserved
+// arenas count, as they do against the limit.
+void offer_address_space(Budget& budget, const std::string& root) {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return;
+  uint64_t mapped = 0;
+  if (const auto statm = read_small_file(root + "/proc/self/statm")) {
+    std::istringstream fields(*statm);
+    uint64_t pages = 0;
+    if (fields >> pages) mapped = pages * uint64_t(::sysconf(_SC_PAGESIZE));
+  }
+  const uint64_t cap = uint64_t(limit.rlim_cur);
+  budget.offer(cap > mapped ? cap - mapped : 0, "RLIMIT_AS, ulimit -v");
+}
+
 }  // namespace
 
 uint64_t saturating_add(uint64_t a, uint64_t b) {
@@ -174,6 +196,7 @@ AvailableMemory available_memory(const std::string& root) {
     if (const auto bytes = keyed_value(*meminfo, "MemAvailable"))  // "MemAvailable: 123 kB"
       budget.offer(*bytes, "MemAvailable");
   offer_cgroups(budget, root);
+  offer_address_space(budget, root);
   if (const char* limit = std::getenv("PRAY_MEMORY_LIMIT"))
     if (const auto bytes = parse_byte_count(limit)) budget.offer(*bytes, "PRAY_MEMORY_LIMIT");
   return {budget.bytes, budget.source.empty() ? "unknown" : budget.source};
@@ -184,6 +207,38 @@ void check_memory(const std::string& who, const std::string& what, uint64_t need
   if (needed <= available.bytes) return;
   throw InputError(who + ": " + what + " needs " + format_bytes(needed) + ", " +
                    format_bytes(available.bytes) + " available (" + available.source + ")");
+}
+
+void check_allocation(const std::string& who, const std::string& what, uint64_t bytes) {
+  static std::atomic<uint64_t> unread{0};
+  if (bytes < kAllocationReadEvery &&
+      unread.fetch_add(bytes, std::memory_order_relaxed) + bytes < kAllocationReadEvery)
+    return;
+  unread.store(0, std::memory_order_relaxed);
+  check_memory(who, what, bytes, available_memory());
+}
+
+MemoryMeter::MemoryMeter(std::string who, std::string what)
+    : who_(std::move(who)), what_(std::move(what)) {}
+
+void MemoryMeter::add(uint64_t bytes) {
+  if (!try_add(bytes)) refuse(bytes);
+}
+
+bool MemoryMeter::try_add(uint64_t bytes) {
+  const uint64_t held = saturating_add(held_, bytes);
+  if (held >= kAllocationReadEvery && !read_) {  // the limits, read once it is not small
+    available_ = available_memory();
+    read_ = true;
+  }
+  if (read_ && held > available_.bytes) return false;
+  held_ = held;
+  return true;
+}
+
+void MemoryMeter::refuse(uint64_t more) const {
+  check_memory(who_, what_, saturating_add(held_, more), read_ ? available_ : available_memory());
+  throw std::logic_error("MemoryMeter::refuse: it fits");
 }
 
 }  // namespace pray

@@ -4,6 +4,9 @@
 #include "util/memory.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <string>
@@ -84,6 +87,84 @@ TEST(Memory, CgroupV1TakesTheTightestAncestorAndIgnoresNoLimit) {
   const AvailableMemory m = available_memory(root);
   EXPECT_EQ(m.bytes, 2 * kGiB);
   EXPECT_NE(m.source.find("/a/memory.limit_in_bytes"), std::string::npos) << m.source;
+}
+
+// Usage over the limit (a cgroup over its memory.max, being reclaimed)
+// leaves nothing: limit - usage in unsigned arithmetic would wrap to
+// nearly 2^64 and the budget fall back to MemAvailable.
+TEST(Memory, CgroupUsageOverItsLimitLeavesNothing) {
+  const std::string root = fake_root("over", 8 * kGiB, "0::/job\n");
+  cgroup_dir(root + "/sys/fs/cgroup/job", "memory.max", std::to_string(kGiB), "memory.current",
+             kGiB + 4096, "inactive_file", 0);
+  const AvailableMemory m = available_memory(root);
+  EXPECT_EQ(m.bytes, 0u);
+  EXPECT_NE(m.source.find("job/memory.max"), std::string::npos) << m.source;
+  const std::string v1 = fake_root("over-v1", 8 * kGiB, "4:memory:/job\n");
+  cgroup_dir(v1 + "/sys/fs/cgroup/memory/job", "memory.limit_in_bytes", std::to_string(kGiB),
+             "memory.usage_in_bytes", 3 * kGiB, "total_inactive_file", kGiB);
+  EXPECT_EQ(available_memory(v1).bytes, 0u);
+}
+
+// ulimit -v: the limit minus the address space mapped now (statm), in a
+// child that sets RLIMIT_AS (the test's own process keeps its limits).
+TEST(Memory, TheAddressSpaceLimitCounts) {
+#ifdef PRAY_TEST_SANITIZED
+  GTEST_SKIP() << "a sanitizer's shadow memory does not run under an address-space limit";
+#endif
+  const std::string root = fake_root("as", 64 * kGiB, "0::/\n");
+  test::write_file(root + "/proc/self/statm", "25600 100 10 1 0 50 0\n");  // 100 MiB at 4 KiB pages
+  const uint64_t mapped = 25600 * uint64_t(::sysconf(_SC_PAGESIZE));
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const rlimit limit{rlim_t(2 * kGiB), RLIM_INFINITY};
+    if (::setrlimit(RLIMIT_AS, &limit) != 0) _exit(10);
+    const AvailableMemory m = available_memory(root);
+    if (m.source != "RLIMIT_AS, ulimit -v") _exit(11);
+    if (m.bytes != 2 * kGiB - mapped) _exit(12);
+    // mapped past the limit: nothing, not a wrap
+    test::write_file(root + "/proc/self/statm", std::to_string(3 * kGiB / 4096) + " 1 1 1 0 1 0\n");
+    if (::sysconf(_SC_PAGESIZE) == 4096 && available_memory(root).bytes != 0) _exit(13);
+    // the real process: its own statm
+    const AvailableMemory here = available_memory();
+    _exit(here.source == "RLIMIT_AS, ulimit -v" && here.bytes < 2 * kGiB ? 0 : 14);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+// One allocation sized by input: refused before it is made, naming what
+// and how much; small ones read the limits once they add up to 1 MiB.
+TEST(Memory, AllocationsAndGrowingStructuresAreChecked) {
+  setenv("PRAY_MEMORY_LIMIT", "3M", 1);
+  try {
+    check_allocation("x.vtu", "decoding DataArray 'Points'", 4 * kMiB);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "x.vtu: decoding DataArray 'Points' needs 4.0 MiB, 3.0 MiB available "
+                 "(PRAY_MEMORY_LIMIT)");
+  }
+  EXPECT_NO_THROW(check_allocation("x.vtu", "a little", 2 * kMiB));
+  EXPECT_NO_THROW(for (int i = 0; i < 100; ++i) check_allocation("x.vtu", "small", 64 * 1024));
+  MemoryMeter tree("x.vtu", "its XML element tree");
+  tree.add(2 * kMiB);
+  tree.remove(kMiB);
+  EXPECT_EQ(tree.held(), kMiB);
+  EXPECT_TRUE(tree.try_add(kMiB));
+  EXPECT_FALSE(tree.try_add(2 * kMiB));
+  EXPECT_EQ(tree.held(), 2 * kMiB);
+  try {
+    tree.add(2 * kMiB);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(
+        e.what(),
+        "x.vtu: its XML element tree needs 4.0 MiB, 3.0 MiB available (PRAY_MEMORY_LIMIT)");
+  }
+  unsetenv("PRAY_MEMORY_LIMIT");
 }
 
 TEST(Memory, CgroupNamespaceUsesTheMountItself) {
