@@ -3,6 +3,7 @@
 //   .ele:  ntets [nodes_per_tet [nattr]],  then "id n1 .. nk [attr...]"
 // Node ids start at 0 or 1 (the first record decides) and the .ele file
 // refers to them in that numbering.  The scalar is the first node attribute.
+#include <array>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -138,14 +139,17 @@ void read_elements(const std::string& path, std::string_view bytes, const NodeFi
 
 }  // namespace
 
-RawMesh load_tetgen(const std::string& path) {
+std::array<std::string, 2> tetgen_files(const std::string& path) {
   namespace fs = std::filesystem;
-  const fs::path given(path);
   const std::string ext = text::lower_extension(path);
   if (ext != ".node" && ext != ".ele")
     throw InputError(path + ": expected a TetGen .node or .ele file");
-  const std::string node_path = fs::path(given).replace_extension(".node").string();
-  const std::string ele_path = fs::path(given).replace_extension(".ele").string();
+  return {fs::path(path).replace_extension(".node").string(),
+          fs::path(path).replace_extension(".ele").string()};
+}
+
+RawMesh load_tetgen(const std::string& path) {
+  const auto [node_path, ele_path] = tetgen_files(path);
   const std::string node_bytes = text::read_whole_file(node_path);
   const std::string ele_bytes = text::read_whole_file(ele_path);
   return parse_tetgen(node_path, node_bytes, ele_path, ele_bytes);

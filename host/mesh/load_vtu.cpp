@@ -479,6 +479,10 @@ std::vector<std::string> pvtu_sources(const std::string& path, std::string_view 
 
 }  // namespace
 
+std::vector<std::string> pvtu_piece_files(const std::string& path) {
+  return pvtu_sources(path, text::read_whole_file(path));
+}
+
 RawMesh parse_vtu(const std::string& path, std::string_view bytes, const FieldRequest& request) {
   Decision decision;
   std::vector<VtuPiece> pieces;

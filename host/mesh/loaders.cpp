@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "mesh/series.h"
 #include "util/log.h"
 #include "util/memory.h"
 #include "util/text_reader.h"
@@ -33,6 +34,39 @@ RawMesh load_mesh_file(const std::string& path, const FieldRequest& field) {
                 " ignored: only .vtk and .vtu files have named fields");
   if (ext == ".off") return load_off(path);
   return load_tetgen(path);
+}
+
+std::vector<std::string> mesh_input_files(const std::string& path) {
+  std::vector<std::string> files;
+  // What cannot be read names no more files: nothing there to overwrite,
+  // and loading reports it (in a cluster, ranks without the file are sent
+  // the mesh).
+  const auto listed = [](auto&& list) {
+    try {
+      return list();
+    } catch (const InputError&) {
+      return decltype(list()){};
+    }
+  };
+  const auto add_mesh = [&](const std::string& file) {
+    const std::string ext = text::lower_extension(file);
+    if (ext == ".node" || ext == ".ele") {
+      for (const std::string& f : tetgen_files(file)) files.push_back(f);
+      return;
+    }
+    files.push_back(file);
+    if (ext == ".pvtu")
+      for (const std::string& piece : listed([&] { return pvtu_piece_files(file); }))
+        files.push_back(piece);
+  };
+  if (is_mesh_series(path)) {  // a pattern's syntax is checked here, not tolerated
+    if (text::lower_extension(path) == ".pvd") files.push_back(path);
+    for (const SeriesFile& member : listed([&] { return list_mesh_series(path); }))
+      add_mesh(member.path);
+  } else {
+    add_mesh(path);
+  }
+  return files;
 }
 
 void check_parse_memory(const std::string& path, const std::string& what, uint64_t bytes) {

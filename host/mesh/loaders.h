@@ -7,6 +7,7 @@
 // build_mesh()'s (mesh.h).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -28,6 +29,19 @@ RawMesh load_vtk(const std::string& path, const FieldRequest& field);
 RawMesh load_vtu(const std::string& path, const FieldRequest& field = {});
 RawMesh load_pvtu(const std::string& path, const FieldRequest& field = {});
 RawMesh load_tetgen(const std::string& path);  // path to .node or .ele
+
+// The .node and the .ele file of the TetGen pair `path` names (either).
+std::array<std::string, 2> tetgen_files(const std::string& path);
+// The piece files a .pvtu names (reads it; throws InputError).
+std::vector<std::string> pvtu_piece_files(const std::string& path);
+
+// Every file that loading `path` (with --mesh) reads: the file; both files
+// of a TetGen pair; a .pvtu and each of its pieces; a series (a .pvd or a
+// printf pattern, mesh/series.h): its .pvd and each member's files.  No
+// output may name one of them (app/outputs.h).  Reads what it must to know
+// (a .pvtu, a .pvd, a pattern's folder); one it cannot read adds no names
+// (loading reports it).  Throws InputError for a bad pattern ('%99..9d').
+std::vector<std::string> mesh_input_files(const std::string& path);
 
 // A .pvtu read by several processes (cluster mode, docs/cluster.md): each
 // reads the piece files whose index modulo `ranks` is `rank` into bytes

@@ -27,8 +27,15 @@ bool split_pattern(const std::string& path, std::string& prefix, size_t& width,
   if (path.find('%', i) != std::string::npos) return false;
   prefix = path.substr(0, at);
   suffix = path.substr(i + 1);
-  width = digits.empty() ? 0 : size_t(std::stoul(digits));
-  return width <= 32;
+  // Digit by digit: a width of 20 digits does not fit an integer.
+  width = 0;
+  for (const char c : digits) {
+    width = 10 * width + size_t(c - '0');
+    if (width > 32)
+      throw InputError(
+          text::printable(path + ": the pattern's width %" + digits + "d is more than 32 digits"));
+  }
+  return true;
 }
 
 std::vector<SeriesFile> list_pattern(const std::string& path) {

@@ -25,8 +25,9 @@ void Watchdog::arm(const std::string& what) {
     armed_ = true;
     ++generation_;
     what_ = what;
-    deadline_ = std::chrono::steady_clock::now() +
-                std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout_);
+    if (timeout_.count() < kNoTimeout)
+      deadline_ = std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout_);
   }
   changed_.notify_all();
 }
@@ -46,8 +47,12 @@ void Watchdog::watch() {
     changed_.wait(lock, [&] { return stop_ || armed_; });
     if (stop_) return;
     const unsigned long armed_at = generation_;
-    const bool changed =
-        changed_.wait_until(lock, deadline_, [&] { return stop_ || generation_ != armed_at; });
+    const auto moved = [&] { return stop_ || generation_ != armed_at; };
+    if (!(timeout_.count() < kNoTimeout)) {  // no limit: wait for the step's end
+      changed_.wait(lock, moved);
+      continue;
+    }
+    const bool changed = changed_.wait_until(lock, deadline_, moved);
     if (changed) continue;
     // The step is still running past its deadline: it will not return.
     char seconds[32];

@@ -14,8 +14,13 @@
 
 namespace pray {
 
+// Timeouts from this many seconds on (about 31 years; also +inf) are no
+// limit: the steady clock's nanoseconds would overflow before the deadline.
+constexpr double kNoTimeout = 1e9;
+
 class Watchdog {
  public:
+  // timeout_s >= kNoTimeout: steps are never timed out.
   explicit Watchdog(double timeout_s);
   ~Watchdog();
   Watchdog(const Watchdog&) = delete;

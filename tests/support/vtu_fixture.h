@@ -190,6 +190,17 @@ inline std::string legacy_vtk_text(const VtuGrid& g) {
   return out.str();
 }
 
+// One tetrahedron (the unit corner) with the point array `array` = 0 1 2 3.
+inline VtuGrid one_tet_grid(const std::string& array = "s") {
+  VtuGrid g;
+  g.points = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
+  g.connectivity = {0, 1, 2, 3};
+  g.offsets = {4};
+  g.types = {10};
+  g.point_data = {{array, "Float32", 1, {0, 1, 2, 3}}};
+  return g;
+}
+
 enum class BoxCells { Hexahedra, Wedges, Pyramids, Mixed };
 
 // An n x n x n box of unit cubes on the lattice id = i + (n+1) j + (n+1)^2 k,

@@ -1,25 +1,35 @@
-// What `pray render` writes, and when it must not (issue 23): outputs that
-// would overwrite inputs or each other and bad output names refused before
-// any work, failures after the first frame and a full disk leaving whole
-// files only, lost rays never silent, a hung render ended by --timeout,
-// names that are not UTF-8 in the JSON.
+// What `pray render` writes, and when it must not (issues 23 and 38):
+// outputs that would overwrite inputs (every file the render reads: series
+// members, .pvtu pieces, TetGen partners, --tf, --camera) or each other, and
+// outputs that cannot be written, refused before any work; devices and
+// FIFOs written in place, never replaced; failures after the first frame
+// and a full disk leaving whole files only, lost rays never silent, a hung
+// render ended by --timeout (and a huge one taken as no limit), names that
+// are not UTF-8 in the JSON.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "app/stats.h"
 #include "io/image.h"
 #include "test_support.h"
+#include "vtu_fixture.h"
 
 namespace pray {
 namespace {
@@ -82,6 +92,214 @@ TEST(CliOutputs, AnOutputThatWouldOverwriteAnInputIsRefusedAtStartUp) {
     }
   }
   EXPECT_EQ(listing(dir), (std::vector<std::string>{"g.ele", "g.node", "m.off", "t.tf"}));
+}
+
+// The output check compared against --mesh only: --stats a_1.vtu with a
+// .pvd naming a_1.vtu turned the member into JSON (exit 0), and the same
+// with a pattern's member, a .pvtu's piece and the .node of --mesh g.ele.
+// Every file the render reads is an input (mesh_input_files).
+TEST(CliOutputs, EveryFileTheRenderReadsIsAnInput) {
+  const std::string dir = test::temp_dir("out-inputs");
+  const std::string tet = test::vtu_text(test::one_tet_grid(), {});
+  for (const char* name : {"/a_0.vtu", "/a_1.vtu", "/p_0.vtu", "/p_1.vtu"})
+    test::write_file(dir + name, tet);
+  test::write_file(dir + "/s.pvd",
+                   "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\">\n<Collection>\n"
+                   "<DataSet timestep=\"0\" file=\"a_0.vtu\"/>\n"
+                   "<DataSet timestep=\"1\" file=\"a_1.vtu\"/>\n</Collection>\n</VTKFile>\n");
+  test::write_file(dir + "/p.pvtu",
+                   "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\">\n"
+                   "<PUnstructuredGrid>\n<Piece Source=\"p_0.vtu\"/>\n<Piece Source=\"p_1.vtu\"/>\n"
+                   "</PUnstructuredGrid>\n</VTKFile>\n");
+  test::write_file(dir + "/g.node", "4 3 0 0\n0 0 0 0\n1 1 0 0\n2 0 1 0\n3 0 0 1\n");
+  test::write_file(dir + "/g.ele", "1 4 0\n0 0 1 2 3\n");
+  std::string pvcc =
+      "<?xml version=\"1.0\"?>\n<PVCameraConfiguration description=\"ParaView camera "
+      "configuration\" version=\"1.0\">\n<Proxy group=\"views\" type=\"RenderView\" id=\"1\" "
+      "servers=\"21\">\n";
+  const auto property = [&](const std::string& name, const std::vector<std::string>& values) {
+    pvcc += "<Property name=\"" + name + "\" id=\"1." + name + "\" number_of_elements=\"" +
+            std::to_string(values.size()) + "\">";
+    for (size_t i = 0; i < values.size(); ++i)
+      pvcc += "<Element index=\"" + std::to_string(i) + "\" value=\"" + values[i] + "\"/>";
+    pvcc += "</Property>\n";
+  };
+  property("CameraPosition", {"0.3", "0.3", "5"});
+  property("CameraFocalPoint", {"0.3", "0.3", "0"});
+  property("CameraViewUp", {"0", "1", "0"});
+  property("CameraViewAngle", {"30"});
+  property("CameraParallelScale", {"1"});
+  property("CameraParallelProjection", {"0"});
+  test::write_file(dir + "/v.pvcc", pvcc + "</Proxy>\n</PVCameraConfiguration>\n");
+  const std::string base = "render --backend cpu --size 16 --quiet ";
+  struct Case {
+    std::string mesh, output, keep, phrase;
+  };
+  const Case cases[] = {
+      {"s.pvd", "a_1.vtu", "a_1.vtu", "--mesh " + dir + "/s.pvd, which reads " + dir + "/a_1.vtu"},
+      {"s.pvd", "s.pvd", "s.pvd", "would overwrite the input --mesh " + dir + "/s.pvd"},
+      {"'a_%d.vtu'", "a_0.vtu", "a_0.vtu", "which reads " + dir + "/a_0.vtu"},
+      {"p.pvtu", "p_1.vtu", "p_1.vtu",
+       "--mesh " + dir + "/p.pvtu, which reads " + dir + "/p_1.vtu"},
+      // both sides of a TetGen pair, whichever is given
+      {"g.ele", "g.node", "g.node", "--mesh " + dir + "/g.ele, which reads " + dir + "/g.node"},
+      {"g.node", "g.ele", "g.ele", "--mesh " + dir + "/g.node, which reads " + dir + "/g.ele"},
+  };
+  for (const auto& c : cases) {
+    const std::string before = test::read_file(dir + "/" + c.keep);
+    const std::string mesh =
+        c.mesh[0] == '\'' ? "'" + dir + "/" + c.mesh.substr(1) : dir + "/" + c.mesh;
+    const auto r = run_pray(base + "--mesh " + mesh + " --stats " + dir + "/" + c.output);
+    SCOPED_TRACE(c.mesh + " --stats " + c.output);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("--stats " + dir + "/" + c.output + ": would overwrite the input"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find(c.phrase), std::string::npos)
+        << "expected '" << c.phrase << "': " << r.err;
+    EXPECT_EQ(test::read_file(dir + "/" + c.keep), before);
+  }
+  const std::string camera = test::read_file(dir + "/v.pvcc");
+  const auto r = run_pray(base + "--mesh " + dir + "/g.node --camera " + dir + "/v.pvcc --stats " +
+                          dir + "/v.pvcc");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("would overwrite the input --camera"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_file(dir + "/v.pvcc"), camera);
+}
+
+// mknod needs root (or CAP_MKNOD): tests run as root in CI; elsewhere the
+// test says why it did not run.
+bool make_null_device(const std::string& path) {
+  return ::mknod(path.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0;
+}
+
+bool is_null_device(const std::string& path) {
+  struct stat st {};
+  return ::lstat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode) && major(st.st_rdev) == 1 &&
+         minor(st.st_rdev) == 3;
+}
+
+// An output that is a character device was replaced by a regular file (the
+// temporary file renamed over it), as root even /dev/null.  A device or
+// FIFO is written in place; a symbolic link to one is followed.  The real
+// /dev/null is tried only once copies of it have held (a pray that replaces
+// devices would break the machine's /dev/null, as root).
+TEST(CliOutputs, DevicesAndFifosAreWrittenInPlaceNeverReplaced) {
+  const std::string dir = test::temp_dir("out-devices");
+  const std::string base = "render --scene cube:4 --backend cpu --size 16 --quiet ";
+
+  // A FIFO that a reader empties: the JSON arrives through it.
+  const std::string fifo = dir + "/f";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] {
+    const int fd = ::open(fifo.c_str(), O_RDONLY);
+    char buf[4096];
+    for (ssize_t n; fd >= 0 && (n = ::read(fd, buf, sizeof buf)) > 0;)
+      received.append(buf, size_t(n));
+    if (fd >= 0) ::close(fd);
+  });
+  const auto piped = run_pray(base + "--stats " + fifo);
+  if (!piped.err.empty() || piped.exit_code != 0) {  // no writer came: release the reader
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  }
+  reader.join();
+  EXPECT_EQ(piped.exit_code, 0) << piped.err;
+  EXPECT_NE(received.find("\"config\""), std::string::npos) << received.substr(0, 200);
+  struct stat st {};
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  // No reader: an error, not a wait for ever, and the FIFO stays.
+  const auto unread = run_pray(base + "--stats " + fifo);
+  EXPECT_EQ(unread.exit_code, 1) << unread.err;
+  EXPECT_EQ(line_count(unread.err), 1) << unread.err;
+  EXPECT_NE(unread.err.find("a FIFO that no process reads"), std::string::npos) << unread.err;
+  ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+
+  const std::string node = dir + "/n", image = dir + "/n.png", link = dir + "/link.json";
+  if (!make_null_device(node) || !make_null_device(image))
+    GTEST_SKIP() << "mknod is not permitted here (needs root or CAP_MKNOD): "
+                 << std::strerror(errno)
+                 << "; the FIFO was checked, copies of /dev/null could not be made";
+  fs::create_symlink(node, link);
+  for (const std::string& args : {"--stats " + node, "--out " + image, "--stats " + link}) {
+    const auto r = run_pray(base + args);
+    EXPECT_EQ(r.exit_code, 0) << args << ": " << r.err;
+  }
+  const bool held = is_null_device(node) && is_null_device(image);
+  EXPECT_TRUE(held);
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_TRUE(is_null_device(node));
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"f", "link.json", "n", "n.png"}));
+  ASSERT_TRUE(held) << "/dev/null itself not tried";
+  const auto null = run_pray(base + "--stats /dev/null");
+  EXPECT_EQ(null.exit_code, 0) << null.err;
+  EXPECT_TRUE(is_null_device("/dev/null"));
+}
+
+// --out m.vtu/x.png (m.vtu a file) ended "filesystem error" after the whole
+// render; --stats DIR and --out DIR.png failed only after rendering.  Each
+// is refused at start-up: exit 2, one line.
+TEST(CliOutputs, OutputsThatCannotBeWrittenAreRefusedBeforeTheFirstFrame) {
+  const std::string dir = test::temp_dir("out-unwritable");
+  const std::string file = test::write_file(dir + "/m.vtu", "a file");
+  fs::create_directories(dir + "/d.png");
+  fs::create_directories(dir + "/folder");
+  struct Case {
+    std::string args, phrase;
+  };
+  const Case cases[] = {
+      {"--out " + file + "/x.png", "--out " + file + "/x.png: " + file + " is not a folder"},
+      {"--out " + file + "/deeper/x.png", file + " is not a folder"},
+      {"--stats " + file + "/s.json", "--stats " + file + "/s.json: " + file + " is not a folder"},
+      {"--stats " + dir + "/folder", "--stats " + dir + "/folder: is a folder, not a file"},
+      {"--out " + dir + "/d.png", "--out " + dir + "/d.png: is a folder, not a file"},
+      {"--frames 2 --out " + dir + "/d%d.png --stats " + dir + "/s.json", ""},
+  };
+  fs::create_directories(dir + "/d1.png");  // the second frame's name
+  for (const auto& c : cases) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // a frame that takes seconds to render: the refusal must come first
+    const auto r =
+        run_pray("render --scene shell:48 --backend reference --size 512 --quiet " + c.args);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    SCOPED_TRACE(c.args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+    EXPECT_NE(
+        r.err.find(c.phrase.empty() ? "--out (frame 1) " + dir + "/d1.png: is a folder" : c.phrase),
+        std::string::npos)
+        << r.err;
+    EXPECT_LT(s, 2.0) << "refused only after rendering";
+  }
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"d.png", "d1.png", "folder", "m.vtu"}));
+  EXPECT_EQ(test::read_file(file), "a file");
+}
+
+// --timeout 1e10 (or inf) failed at once: "did not finish within 1e+10 s"
+// (the deadline overflowed the clock).  Huge is no limit.
+TEST(CliOutputs, AHugeTimeoutIsNoLimit) {
+  for (const char* t : {"1e10", "inf", "1e300"}) {
+    const auto r = run_pray(std::string("render --scene cube:4 --backend cpu --size 16 --quiet "
+                                        "--timeout ") +
+                            t);
+    EXPECT_EQ(r.exit_code, 0) << t << ": " << r.err;
+    EXPECT_EQ(r.err, "") << t;
+  }
+}
+
+// A pattern's width of 20 digits ended "exit 1: stoul".
+TEST(CliOutputs, APatternWidthPastAnyIntegerIsOneLine) {
+  const auto r =
+      run_pray("render --backend cpu --size 16 --quiet --mesh 'a_%99999999999999999999d.vtu'");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("the pattern's width %99999999999999999999d is more than 32 digits"),
+            std::string::npos)
+      << r.err;
 }
 
 // --out x.jpg rendered every frame and then failed to write it (exit 1);
