@@ -93,5 +93,43 @@ TEST(OpenclFaults, AKernelCacheFolderSomeoneElseMadeIsNotUsed) {
   EXPECT_TRUE(std::filesystem::is_empty(attacker));
 }
 
+// Truncated files in PoCL's kernel cache (a full disk, a killed build)
+// aborted every later run in PoCL (SIGABRT, exit 134, with --backend auto
+// too) until the folder was deleted.  The damaged entries are removed
+// before PoCL starts (one warning) and built again: the same image.
+TEST(OpenclFaults, ATruncatedKernelCacheIsBuiltAgain) {
+  namespace fs = std::filesystem;
+  const std::string dir = test::temp_dir("clcache-cut");
+  const std::string cache = dir + "/cache";
+  const std::string env = "POCL_CACHE_DIR=" + cache + " PRAY_CACHE_DIR=" + dir;
+  const std::string args = "render --scene cube:6 --size 32 --quiet --out " + dir + "/";
+  ASSERT_EQ(run_pray(args + "whole.exr --backend opencl", env).exit_code, 0);
+  for (const std::string& what : {std::string(".so"), std::string("program.bc")}) {
+    int cut = 0;
+    for (const auto& e : fs::recursive_directory_iterator(cache)) {
+      const std::string name = e.path().filename().string();
+      if (e.is_regular_file() &&
+          (what == ".so" ? e.path().extension() == ".so" : name == "program.bc")) {
+        fs::resize_file(e.path(), 100);
+        ++cut;
+      }
+    }
+    ASSERT_GT(cut, 0) << "no " << what << " in " << cache;
+    for (const char* backend : {"opencl", "auto"}) {
+      const auto r = run_pray(args + "again.exr --backend " + std::string(backend), env);
+      SCOPED_TRACE(what + " cut, --backend " + backend);
+      EXPECT_EQ(r.exit_code, 0) << r.err;
+      if (std::string(backend) == "opencl") {
+        EXPECT_NE(r.err.find("warning: kernel cache: "), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("damaged entr"), std::string::npos) << r.err;
+      } else {
+        EXPECT_EQ(r.err.find("kernel cache"), std::string::npos)
+            << "built again already: " << r.err;
+      }
+      EXPECT_EQ(read_image(dir + "/whole.exr").rgba, read_image(dir + "/again.exr").rgba);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pray

@@ -5,9 +5,11 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <sstream>
 #include <system_error>
 
+#include "util/kernel_cache.h"
 #include "util/log.h"
 #include "util/private_dir.h"
 
@@ -89,8 +91,24 @@ std::string error_name(cl_int code) {
   return std::string(name) + " (" + std::to_string(code) + ")";
 }
 
-void ensure_kernel_cache_dir() {
-  if (std::getenv("POCL_CACHE_DIR")) return;
+namespace {
+
+// A damaged entry aborts PoCL (SIGABRT) on every run that builds its
+// program: removed before PoCL starts, it is built again.
+void remove_damaged_entries(const std::string& cache) {
+  const std::vector<std::string> removed = remove_damaged_kernel_cache_entries(cache);
+  if (removed.empty()) return;
+  log_warning("kernel cache: " + std::to_string(removed.size()) + " damaged entr" +
+              (removed.size() == 1 ? "y" : "ies") + " removed, built again (" + removed.front() +
+              (removed.size() > 1 ? "; ..." : "") + ")");
+}
+
+void choose_kernel_cache_dir() {
+  if (const char* given = std::getenv("POCL_CACHE_DIR")) {
+    const char* caching = std::getenv("POCL_KERNEL_CACHE");
+    if (!caching || std::string(caching) != "0") remove_damaged_entries(given);
+    return;
+  }
   namespace fs = std::filesystem;
   std::vector<std::string> candidates;
   if (const char* x = std::getenv("XDG_CACHE_HOME"))
@@ -110,10 +128,19 @@ void ensure_kernel_cache_dir() {
   for (const auto& why : refused)
     if (why.rfind(temp_dir + "/", 0) == 0)  // /tmp is shared; the user's own folders are not news
       log_warning("kernel cache " + why + "; not used");
-  if (!dir.empty())
+  if (!dir.empty()) {
+    remove_damaged_entries(dir);
     ::setenv("POCL_CACHE_DIR", dir.c_str(), 0);
-  else
+  } else {
     ::setenv("POCL_KERNEL_CACHE", "0", 0);  // no private folder at all: at least do not reuse
+  }
+}
+
+}  // namespace
+
+void ensure_kernel_cache_dir() {
+  static std::once_flag once;
+  std::call_once(once, choose_kernel_cache_dir);
 }
 
 Devices discover(int wanted) {

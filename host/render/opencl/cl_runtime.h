@@ -49,7 +49,9 @@ struct Devices {
 };
 
 // Points PoCL's kernel cache at a writable folder unless POCL_CACHE_DIR is
-// already set.  Must run before the first OpenCL call.
+// already set, and removes the cache's damaged entries (util/kernel_cache.h)
+// so that PoCL builds them again.  Once a process; must run before the
+// first OpenCL call.
 void ensure_kernel_cache_dir();
 
 // Discovers the rendering devices.  `wanted` = 0: every device of the first
