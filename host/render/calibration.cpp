@@ -1,5 +1,7 @@
 #include "render/calibration.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -9,12 +11,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "tiling/regular.h"
+#include "util/atomic_file.h"
 #include "util/log.h"
 #include "util/parallel.h"
+#include "util/private_dir.h"
 #include "util/timer.h"
 
 extern const char* pray_kernel_source(const char* name);
@@ -57,33 +62,92 @@ std::string env_or(const char* name, const char* fallback) {
   return v ? v : fallback;
 }
 
-nlohmann::json read_cache(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return nlohmann::json::object();
-  try {
-    nlohmann::json j = nlohmann::json::parse(in);
-    if (j.is_object()) return j;
-  } catch (const std::exception&) {  // a damaged cache is rebuilt, never an error
+// The cache file's text, or "" when there is none to read: only a regular
+// file of at most 4 MiB is read (a FIFO planted there would hang the open
+// or the read, a device never end), never through a symbolic link.
+std::string read_cache_text(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return "";
+  struct stat st {};
+  std::string text;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size <= (4 << 20)) {
+    text.resize(size_t(st.st_size));
+    size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t n = ::read(fd, text.data() + done, text.size() - done);
+      if (n <= 0) break;
+      done += size_t(n);
+    }
+    text.resize(done);
   }
-  return nlohmann::json::object();
+  ::close(fd);
+  return text;
 }
 
-// Through a temporary file renamed into place: concurrent ranks and runs
-// never read half a file; the last writer wins.
-void write_cache(const std::string& path, const nlohmann::json& j) {
-  std::error_code ec;
-  std::filesystem::create_directories(std::filesystem::path(path).parent_path(), ec);
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp);
-    if (!out) return;  // a cache that cannot be written only costs a race next time
-    out << j.dump(1) << "\n";
-    if (!out) {
-      std::remove(tmp.c_str());
-      return;
-    }
+// An entry as choose_path writes it: {"chosen": name, "rates": [{"name":
+// name, "msteps_per_s": number, "ms": number}, ...]}.
+bool valid_entry(const nlohmann::json& e) {
+  if (!e.is_object() || !e.contains("chosen") || !e["chosen"].is_string()) return false;
+  if (!e.contains("rates")) return true;
+  if (!e["rates"].is_array()) return false;
+  for (const auto& r : e["rates"])
+    if (!r.is_object() || !r.contains("name") || !r["name"].is_string() ||
+        !r.contains("msteps_per_s") || !r["msteps_per_s"].is_number() || !r.contains("ms") ||
+        !r["ms"].is_number())
+      return false;
+  return true;
+}
+
+// The cache's valid entries; `damaged` tells whether anything was left out
+// (a file that is not JSON, an entry of the wrong shape), which the next
+// write then drops.
+nlohmann::json read_cache(const std::string& path, bool& damaged) {
+  damaged = false;
+  const std::string text = read_cache_text(path);
+  nlohmann::json out = nlohmann::json::object();
+  if (text.empty()) return out;
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) {
+    damaged = true;
+    return out;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) std::remove(tmp.c_str());
+  for (const auto& [key, entry] : j.items()) {
+    if (valid_entry(entry))
+      out[key] = entry;
+    else
+      damaged = true;
+  }
+  return out;
+}
+
+// Through a temporary file created exclusively (util/atomic_file.h: never
+// through a planted symlink) and renamed into place: concurrent ranks and
+// runs never read half a file; the last writer wins.  Only over a regular
+// file or nothing: whatever else is at the name stays, and nothing is cached.
+void write_cache(const std::string& path, const nlohmann::json& j) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) return;
+  try {
+    AtomicFile file(path);
+    if (file.in_place()) return;
+    const std::string text = j.dump(1) + "\n";
+    file.write(text.data(), text.size());
+    file.commit();
+  } catch (const std::exception&) {  // a cache that cannot be written only costs a race next time
+  }
+}
+
+// The cache folder, if only this user can write it (util/private_dir.h: made
+// 0700 when missing); otherwise one warning a process and no cache.
+bool usable_cache_folder(const std::string& path) {
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  const std::string why = make_private_dir(folder);
+  if (why.empty()) return true;
+  static std::once_flag warned;
+  std::call_once(warned, [&] {
+    log_warning("path cache " + folder + ": " + why + "; the race's choice is not cached");
+  });
+  return false;
 }
 
 // A timed run renders the sample again until it has taken this long: a
@@ -157,8 +221,9 @@ std::string calibration_cache_path() {
     dir = std::string(x) + "/pray";
   else if (const char* h = std::getenv("HOME"))
     dir = std::string(h) + "/.cache/pray";
-  else
-    dir = std::filesystem::temp_directory_path().string();
+  else  // the shared temp folder: a folder of this user's in it (private, or not used)
+    dir = std::filesystem::temp_directory_path().string() + "/pray-cache-" +
+          std::to_string(::getuid());
   return dir + "/pray-paths.json";
 }
 
@@ -180,8 +245,17 @@ PathChoice choose_path(const FrameContext& ctx, int devices,
   PathChoice choice;
   choice.key = calibration_key(ctx, devices);
   const std::string cache_path = calibration_cache_path();
-  nlohmann::json cache = read_cache(cache_path);
-  if (use_cache && candidates.size() > 1 && cache.contains(choice.key)) {
+  const bool cache_usable = candidates.size() > 1 && usable_cache_folder(cache_path);
+  bool damaged = false;
+  nlohmann::json cache = cache_usable ? read_cache(cache_path, damaged) : nlohmann::json::object();
+  if (damaged) {
+    static std::once_flag warned;
+    std::call_once(warned, [&] {
+      log_warning("path cache " + cache_path +
+                  ": damaged entries left out; rewritten after the race");
+    });
+  }
+  if (use_cache && cache_usable && cache.contains(choice.key)) {
     const nlohmann::json& entry = cache[choice.key];
     const std::string chosen = entry.value("chosen", "");
     for (const auto& c : candidates) {
@@ -250,7 +324,7 @@ PathChoice choose_path(const FrameContext& ctx, int devices,
   choice.race_ms = ms_since(t0);
   choice.backend = std::move(built[best]);
   choice.chosen = raced[best]->name;
-  if (built.size() > 1) {
+  if (built.size() > 1 && cache_usable) {
     nlohmann::json rates = nlohmann::json::array();
     for (const auto& r : choice.rates)
       rates.push_back({{"name", r.name}, {"msteps_per_s", r.msteps_per_s}, {"ms", r.ms}});

@@ -5,9 +5,13 @@
 #include "render/calibration.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -153,6 +157,83 @@ TEST_F(Calibration, ADamagedCacheIsRacedAgain) {
   Race race;
   EXPECT_EQ(choose_path(context(mesh, 64), 0, race.candidates(), true).chosen, "fast");
   EXPECT_NO_THROW(nlohmann::json::parse(test::read_file(calibration_cache_path())));
+}
+
+// An entry of the wrong JSON type ended every later run with exit 1 and a
+// raw "[json.exception.type_error.306]".  Every field is checked: a bad
+// entry is raced again and rewritten.
+TEST_F(Calibration, AnEntryOfTheWrongShapeIsRacedAgainAndRewritten) {
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
+  const FrameContext ctx = context(mesh, 64);
+  const std::string key = calibration_key(ctx, 0);
+  for (const char* bad :
+       {"[]", "5", "{\"chosen\": 5}", "{\"chosen\": \"fast\", \"rates\": \"x\"}",
+        "{\"chosen\": \"fast\", \"rates\": [{\"name\": 1, \"msteps_per_s\": 1, \"ms\": 1}]}",
+        "{\"chosen\": \"fast\", \"rates\": [{\"name\": \"fast\", \"msteps_per_s\": \"1\", "
+        "\"ms\": 1}]}",
+        "{\"chosen\": \"fast\", \"rates\": [7]}"}) {
+    SCOPED_TRACE(bad);
+    nlohmann::json planted = nlohmann::json::parse("{\"other\": " + std::string(bad) + "}");
+    planted[key] = nlohmann::json::parse(bad);
+    test::write_file(calibration_cache_path(), planted.dump());
+    Race race;
+    PathChoice choice;
+    ASSERT_NO_THROW(choice = choose_path(ctx, 0, race.candidates(), true));
+    EXPECT_EQ(choice.source, "measured");
+    EXPECT_EQ(choice.chosen, "fast");
+    const auto cache = nlohmann::json::parse(test::read_file(calibration_cache_path()));
+    EXPECT_EQ(cache[key]["chosen"], "fast");
+    EXPECT_FALSE(cache.contains("other"));  // the damaged entries are dropped
+  }
+}
+
+// A FIFO in place of the cache file hung pray at its open.  Only a regular
+// file is read (O_NONBLOCK, O_NOFOLLOW, fstat).
+TEST_F(Calibration, AFifoOrADeviceInPlaceOfTheCacheIsNotRead) {
+  const std::string path = calibration_cache_path();
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::alarm(20);  // a hang ends the child with SIGALRM
+    const TetMesh mesh = build_mesh(make_scene("cube:4"));
+    Race race;
+    const PathChoice c = choose_path(context(mesh, 64), 0, race.candidates(), true);
+    _exit(c.source == "measured" ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status)) << "signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  struct stat st {};
+  ASSERT_EQ(::lstat(path.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));  // left alone, not written through or over
+}
+
+// The cache was written to `pray-paths.json.tmp-<pid>` by a truncating open
+// that followed a planted symlink: with PRAY_CACHE_DIR shared, another
+// user's link overwrote a victim file.  The temporary file is created
+// exclusively, and a folder others can write is not used.
+TEST_F(Calibration, TheCacheIsWrittenExclusivelyInAPrivateFolder) {
+  const std::string victim = test::write_file(dir_ + "/victim", "keep me");
+  const std::string path = calibration_cache_path();
+  const std::string pid = std::to_string(::getpid());
+  std::filesystem::create_symlink(victim, path + ".tmp-" + pid);
+  for (int n = 1; n <= 64; ++n)
+    std::filesystem::create_symlink(victim, path + ".tmp-" + pid + "-" + std::to_string(n));
+  const TetMesh mesh = build_mesh(make_scene("cube:4"));
+  Race race;
+  EXPECT_EQ(choose_path(context(mesh, 64), 0, race.candidates(), true).source, "measured");
+  EXPECT_EQ(test::read_file(victim), "keep me");
+  EXPECT_NO_THROW(nlohmann::json::parse(test::read_file(path)));
+
+  const std::string shared = dir_ + "/shared";
+  std::filesystem::create_directory(shared);
+  ::chmod(shared.c_str(), 0777);
+  ::setenv("PRAY_CACHE_DIR", shared.c_str(), 1);
+  Race again;
+  EXPECT_EQ(choose_path(context(mesh, 64), 0, again.candidates(), true).source, "measured");
+  EXPECT_TRUE(std::filesystem::is_empty(shared));
 }
 
 TEST(CalibrationSample, CentralSixteenthOfTheFrame) {
