@@ -24,6 +24,7 @@ SeriesSource::SeriesSource(const RenderOptions& options)
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (size_t i = 0; i < files_.size(); ++i) {
     const RawMesh raw = read(i, /*quiet=*/true);
+    check_field(i, raw);
     const std::vector<float>& v = raw.cell_scalar.empty() ? raw.scalar : raw.cell_scalar;
     if (v.empty()) continue;
     const auto mm = std::minmax_element(v.begin(), v.end());
@@ -51,9 +52,28 @@ RawMesh SeriesSource::read(size_t i, bool quiet) const {
   return load_mesh_file(path, request);
 }
 
+void SeriesSource::check_field(size_t i, const RawMesh& raw) {
+  const bool any = !raw.scalar.empty() || !raw.cell_scalar.empty();
+  const std::string field = !raw.field.empty() ? "the field '" + raw.field + "'"
+                            : any              ? "an unnamed scalar"
+                                               : "no field";
+  const std::string shown = field + (raw.cell_scalar.empty() ? "" : " (cell data)");
+  if (!first_field_) {
+    first_field_ = {files_[i].path, shown};
+    return;
+  }
+  if (shown == first_field_->second) return;
+  throw InputError(text::printable(
+      options_.mesh_path + ": " + files_[i].path + " shows " + shown + ", " + first_field_->first +
+      " " + first_field_->second +
+      ": every frame of a series shows one field; give --field NAME (pray info FILE lists the "
+      "arrays)"));
+}
+
 bool SeriesSource::load(size_t i, TetMesh& mesh) {
   // The loaders' notes (no arrays, cell data used, skipped cells) once, for the first file.
   RawMesh raw = read(i, /*quiet=*/i > 0);
+  check_field(i, raw);
   if (loaded_ && raw.xyz == xyz_ && raw.tets == tets_) {
     replace_scalars(mesh, map_, raw, build_);
     return false;

@@ -10,7 +10,9 @@
 // asks for frame f's mesh before its camera.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/render_options.h"
@@ -37,6 +39,9 @@ class SeriesSource {
 
  private:
   RawMesh read(size_t i, bool quiet) const;
+  // File i's scalar against the first file read: the same field (name and
+  // point or cell data), or InputError saying to give --field.
+  void check_field(size_t i, const RawMesh& raw);
 
   RenderOptions options_;
   std::vector<SeriesFile> files_;
@@ -47,6 +52,7 @@ class SeriesSource {
   std::vector<int32_t> tets_;
   BuildMap map_;
   bool loaded_ = false;
+  std::optional<std::pair<std::string, std::string>> first_field_;  // its file, its field
 };
 
 }  // namespace pray

@@ -357,34 +357,59 @@ RawMesh assemble(const std::string& source, std::vector<VtuPiece>& pieces, const
     raw.xyz = std::move(pieces[0].xyz);
     if (point_field) point_values = std::move(pieces[0].values);
   } else {
+    // Merges the pieces' points by GlobalIds or by equal coordinates;
+    // returns "" or, by ids, the first id two different points share.
+    const auto merge = [&](bool by_ids) -> std::string {
+      raw.xyz.clear();
+      point_values.clear();
+      std::unordered_map<int64_t, int32_t> by_id;
+      std::unordered_map<PointKey, int32_t, PointKeyHash> by_xyz;
+      for (size_t k = 0; k < pieces.size(); ++k) {
+        const VtuPiece& p = pieces[k];
+        const size_t n = p.xyz.size() / 3;
+        local_to_mesh[k].resize(n);
+        for (size_t i = 0; i < n; ++i) {
+          const auto next = int32_t(raw.xyz.size() / 3);
+          int32_t id = next;
+          bool inserted = false;
+          if (by_ids) {
+            const auto r = by_id.emplace(p.global_ids[i], next);
+            id = r.first->second, inserted = r.second;
+            if (!inserted && !(key_of(&p.xyz[3 * i]) == key_of(&raw.xyz[3 * size_t(id)]))) {
+              const auto point = [](const float* q) {
+                return "(" + text::format_real(q[0]) + ", " + text::format_real(q[1]) + ", " +
+                       text::format_real(q[2]) + ")";
+              };
+              return "GlobalId " + std::to_string(p.global_ids[i]) + " names " +
+                     point(&raw.xyz[3 * size_t(id)]) + " and, in " + p.path + ", " +
+                     point(&p.xyz[3 * i]);
+            }
+          } else {
+            const auto r = by_xyz.emplace(key_of(&p.xyz[3 * i]), next);
+            id = r.first->second, inserted = r.second;
+          }
+          if (inserted) {
+            if (raw.xyz.size() / 3 >= size_t(INT32_MAX))
+              throw InputError(source + ": too many points for 32-bit ids");
+            raw.xyz.insert(raw.xyz.end(), &p.xyz[3 * i], &p.xyz[3 * i] + 3);
+            if (point_field) point_values.push_back(p.values[i]);
+          }
+          local_to_mesh[k][i] = id;
+        }
+      }
+      return "";
+    };
     const bool by_ids = std::all_of(pieces.begin(), pieces.end(), [](const VtuPiece& p) {
       return !p.global_ids.empty() || p.xyz.empty();
     });
-    std::unordered_map<int64_t, int32_t> by_id;
-    std::unordered_map<PointKey, int32_t, PointKeyHash> by_xyz;
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      const VtuPiece& p = pieces[k];
-      const size_t n = p.xyz.size() / 3;
-      local_to_mesh[k].resize(n);
-      for (size_t i = 0; i < n; ++i) {
-        const auto next = int32_t(raw.xyz.size() / 3);
-        int32_t id = next;
-        bool inserted = false;
-        if (by_ids) {
-          const auto r = by_id.emplace(p.global_ids[i], next);
-          id = r.first->second, inserted = r.second;
-        } else {
-          const auto r = by_xyz.emplace(key_of(&p.xyz[3 * i]), next);
-          id = r.first->second, inserted = r.second;
-        }
-        if (inserted) {
-          if (raw.xyz.size() / 3 >= size_t(INT32_MAX))
-            throw InputError(source + ": too many points for 32-bit ids");
-          raw.xyz.insert(raw.xyz.end(), &p.xyz[3 * i], &p.xyz[3 * i] + 3);
-          if (point_field) point_values.push_back(p.values[i]);
-        }
-        local_to_mesh[k][i] = id;
-      }
+    // Ids that name two points would join cells that do not touch
+    // (stretched geometry): the coordinates decide instead.
+    const std::string conflict = by_ids ? merge(true) : merge(false);
+    if (!conflict.empty()) {
+      log_warning(text::printable(source + ": the pieces' GlobalIds conflict (" + conflict +
+                                  "): their shared points are merged by equal coordinates "
+                                  "instead"));
+      merge(false);
     }
   }
   // Cells, numbered across the pieces in order (cell data follows them).

@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <mutex>
 #include <numeric>
 #include <sstream>
 
 #include "util/log.h"
 #include "util/memory.h"
+#include "util/text_reader.h"
 
 namespace pray {
 
@@ -264,11 +266,32 @@ void normalise_scalars(TetMesh& mesh, const std::vector<float>& vertex_values,
   mesh.scalar_min = smin, mesh.scalar_max = smax;
   if (options.has_range) smin = options.range_lo, smax = options.range_hi;
   const double srange = smax > smin ? smax - smin : 1.0;
+  // Outside [0, 1] the transfer function holds its end values; a value far
+  // outside (--range 0,1e-37 over values near 1: 1e37) is held at
+  // kHeldRanges ranges beyond, where float still holds the integrators'
+  // products and table positions (unheld, they overflowed: every ray lost).
+  constexpr double kHeldRanges = 1048576;
+  int64_t held = 0;
+  const auto normalised = [&](double v) {
+    const double s = (v - smin) / srange;
+    if (std::fabs(s - 0.5) <= kHeldRanges) return float(s);
+    ++held;
+    return float(s < 0.5 ? -kHeldRanges : 1 + kHeldRanges);
+  };
   mesh.tet_scalar.resize(tet_values.size());
-  for (size_t i = 0; i < tet_values.size(); ++i)
-    mesh.tet_scalar[i] = float((tet_values[i] - smin) / srange);
+  for (size_t i = 0; i < tet_values.size(); ++i) mesh.tet_scalar[i] = normalised(tet_values[i]);
   for (size_t i = 0; i < mesh.vertices.size(); ++i)
-    mesh.vertices[i].s = vertex_values.empty() ? 0.0f : float((vertex_values[i] - smin) / srange);
+    mesh.vertices[i].s = vertex_values.empty() ? 0.0f : normalised(vertex_values[i]);
+  static std::once_flag warned;  // once a run, not once a frame of a series
+  if (held > 0 && options.has_range)
+    std::call_once(warned, [&] {
+      log_warning(mesh.source + ": " + std::to_string(held) +
+                  " scalar value(s) lie more than 2^20 times the width of --range " +
+                  text::format_real(options.range_lo) + "," + text::format_real(options.range_hi) +
+                  " outside it (the values span [" + text::format_real(mesh.scalar_min) + ", " +
+                  text::format_real(mesh.scalar_max) +
+                  "]): held there, they take the transfer function's end colours");
+    });
 }
 
 }  // namespace

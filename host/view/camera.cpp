@@ -1,11 +1,15 @@
 #include "view/camera.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "util/error.h"
+#include "util/log.h"
 #include "util/parallel.h"
 
 namespace pray {
@@ -72,13 +76,76 @@ inline double round_to_float(double x) {
   return double(f);
 }
 
+// The mesh no farther from the image centre than this many pixels: the
+// traversal's edge values multiply two relative screen coordinates in
+// float (predicates.h), exact in sign only while the products stay finite
+// (|u| < 2^63).  A view that magnifies the mesh beyond it (a parallel scale
+// of 1e-19, a view angle of 1e-300 degrees) is refused instead of losing
+// every ray to infinities.
+constexpr double kMaxScreenCoordinate = 1099511627776.0;  // 2^40 pixels
+
+// Perspective: a segment's length comes from the difference of the depths
+// w = depth_scale / d at its ends.  When w varies across the mesh by less
+// than this share of itself (a view angle of a thousandth of a degree from
+// far away, a very thin mesh seen face on), float keeps too few of its
+// digits for the lengths; double keeps 29 bits more.
+constexpr double kFloatDepthSpread = 1.0 / 16384, kDoubleDepthSpread = 1.0 / 8796093022208;
+
+// What a worker saw of its vertices' screen positions.
+struct Reach {
+  double far = 0;  // the largest |x - origin_x|, |y - origin_y| (NaN: infinite)
+  double w_lo = HUGE_VAL, w_hi = -HUGE_VAL;
+};
+
+template <class Real>
+void check_view(const std::array<Reach, 4>& parts, const Camera& camera) {
+  Reach all;
+  for (const Reach& r : parts) {
+    all.far = std::max(all.far, r.far);
+    all.w_lo = std::min(all.w_lo, r.w_lo), all.w_hi = std::max(all.w_hi, r.w_hi);
+  }
+  const char* widen = camera.perspective ? "--camera-view-angle" : "--camera-parallel-scale";
+  char text[240];
+  if (!(all.far <= kMaxScreenCoordinate)) {
+    std::snprintf(text, sizeof text,
+                  "camera: the view puts the mesh %.3g pixels from the image centre (at most "
+                  "2^40): it magnifies the mesh too much; widen %s",
+                  all.far, widen);
+    throw InputError(text);
+  }
+  if (!camera.perspective || !(all.w_lo > 0) || !(all.w_hi >= all.w_lo)) return;
+  const double spread = (all.w_hi - all.w_lo) / all.w_hi;
+  const bool single = sizeof(Real) == sizeof(float);
+  if (!(spread < (single ? kFloatDepthSpread : kDoubleDepthSpread))) return;
+  if (spread < std::numeric_limits<Real>::epsilon()) {  // one depth for the whole mesh
+    std::snprintf(text, sizeof text,
+                  "camera: the mesh's perspective depths differ by %.2g of their size, less than "
+                  "%s resolves: the picture would be wrong; render in a parallel view "
+                  "(--camera-parallel-scale)%s or widen %s",
+                  spread, single ? "float" : "double", single ? ", with --precision double" : "",
+                  widen);
+    throw InputError(text);
+  }
+  static std::once_flag warned;
+  std::call_once(warned, [&] {
+    std::snprintf(text, sizeof text,
+                  "camera: the mesh's perspective depths differ by %.2g of their size, too little "
+                  "for %s: the picture loses accuracy; render in a parallel view "
+                  "(--camera-parallel-scale)%s",
+                  spread, single ? "float" : "double", single ? " or with --precision double" : "");
+    log_warning(text);
+  });
+}
+
 template <class Real>
 void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out) {
   const size_t n = mesh.vertices.size();
   out.resize(4 * n);
   // Rotation is a small share of a frame (Table 5.6) but trivially parallel.
   const unsigned workers = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-  auto work = [&](size_t begin, size_t end) {
+  std::array<Reach, 4> reach{};
+  auto work = [&](size_t begin, size_t end, Reach& seen) {
+    double far = 0, w_lo = HUGE_VAL, w_hi = -HUGE_VAL;
     for (size_t i = begin; i < end; ++i) {
       const Vertex& v = mesh.vertices[i];
       const glm::dvec3 p = camera.to_screen({v.x, v.y, v.z});
@@ -96,15 +163,21 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
       out[4 * i + 1] = Real(round_to_float(p.y));
       out[4 * i + 2] = Real(p.z);
       out[4 * i + 3] = camera.perspective ? Real(v.s * p.z) : Real(v.s);
+      far = std::max({far, std::fabs(p.x - camera.origin_x), std::fabs(p.y - camera.origin_y),
+                      std::isnan(p.x) || std::isnan(p.y) ? HUGE_VAL : 0.0});
+      w_lo = std::min(w_lo, p.z), w_hi = std::max(w_hi, p.z);
     }
+    seen = {far, w_lo, w_hi};
   };
   if (n < 200000 || workers == 1) {
-    work(0, n);
-    return;
+    work(0, n, reach[0]);
+  } else {
+    const size_t chunk = (n + workers - 1) / workers;
+    run_on_threads(workers, [&](size_t w) {
+      work(std::min(n, w * chunk), std::min(n, (w + 1) * chunk), reach[w]);
+    });
   }
-  const size_t chunk = (n + workers - 1) / workers;
-  run_on_threads(workers,
-                 [&](size_t w) { work(std::min(n, w * chunk), std::min(n, (w + 1) * chunk)); });
+  check_view<Real>(reach, camera);
 }
 }  // namespace
 
@@ -156,6 +229,14 @@ ViewCamera resolve_camera(const CameraRequest& request, const TetMesh& mesh, int
   } else {
     // the view direction is kept (vtkCamera's default looks down -z)
     const double distance = radius / std::sin(half_angle);
+    if (!(distance < 1e150)) {  // squared in the view transform: beyond, it overflows
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "camera: a view angle of %g degrees fits the mesh only from infinitely far; "
+                    "widen --camera-view-angle",
+                    c.view_angle);
+      throw InputError(text);
+    }
     c.position = c.focal_point + distance * glm::dvec3(0, 0, 1);
   }
   const glm::dvec3 back = c.position - c.focal_point;

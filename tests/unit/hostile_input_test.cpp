@@ -8,7 +8,10 @@
 // >= 128), a hang or a partial output.  tests/unit/loaders_test.cpp checks
 // the loaders' messages in detail; this file checks the whole program.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -44,23 +47,68 @@ std::string put(const std::string& name, const std::string& bytes) {
   return test::write_file(dir() + "/" + name, bytes);
 }
 
-// test::run_pray under a wall-clock bound (coreutils timeout: exit 124, or
-// 137 after the kill), so that a hang fails the test instead of the suite.
-test::RunResult run_bounded(const std::string& args, const std::string& env = "") {
+// The pray binary under a wall-clock bound (coreutils timeout: exit 124, or
+// 137 after the kill), so that a hang fails the test instead of the suite;
+// `limits` is shell run first (ulimit -v N).  Its output goes to `out`.
+std::string bounded_command(const std::string& args, const std::string& env, const std::string& out,
+                            const std::string& limits = "") {
   const char* bin = std::getenv("PRAY_BINARY");
   const std::string exe =
       bin ? bin
           : (fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "pray").string();
-  const std::string out = test::temp_dir("run");
-  const std::string command = (env.empty() ? "" : "env " + env + " ") + "timeout -k 5 " +
-                              std::to_string(kRunLimitSeconds) + " " + exe + " " + args + " >" +
-                              out + "/out 2>" + out + "/err";
-  const int status = std::system(command.c_str());
+  const std::string run = (env.empty() ? "" : "env " + env + " ") + "timeout -k 5 " +
+                          std::to_string(kRunLimitSeconds) + " " + exe + " " + args;
+  const std::string command = limits.empty() ? run : "bash -c \"" + limits + "; exec " + run + "\"";
+  return command + " >" + out + "/out 2>" + out + "/err";
+}
+
+test::RunResult result_of(int status, const std::string& out) {
   test::RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = test::read_file(out + "/out");
   r.err = test::read_file(out + "/err");
   return r;
+}
+
+// test::run_pray under the time bound.
+test::RunResult run_bounded(const std::string& args, const std::string& env = "",
+                            const std::string& limits = "") {
+  const std::string out = test::temp_dir("run");
+  return result_of(std::system(bounded_command(args, env, out, limits).c_str()), out);
+}
+
+// run_bounded, and the largest resident set of the processes it ran (KiB):
+// the command runs in a child of a fork, whose RUSAGE_CHILDREN is theirs
+// alone.
+struct Measured {
+  test::RunResult run;
+  long peak_kib = 0;
+};
+Measured run_measured(const std::string& args, const std::string& env = "") {
+  const std::string out = test::temp_dir("run");
+  const std::string command = bounded_command(args, env, out);
+  int fds[2];
+  if (::pipe(fds) != 0) return {};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    long v[2] = {std::system(command.c_str()), 0};
+    rusage u{};
+    ::getrusage(RUSAGE_CHILDREN, &u);
+    v[1] = u.ru_maxrss;
+    (void)!::write(fds[1], v, sizeof v);
+    _exit(0);
+  }
+  ::close(fds[1]);
+  long v[2] = {-1, 0};
+  const bool got = ::read(fds[0], v, sizeof v) == ssize_t(sizeof v);
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  Measured m;
+  m.run = result_of(got ? int(v[0]) : -1, out);
+  m.peak_kib = v[1];
+  return m;
 }
 
 int lines(const std::string& s) {
@@ -93,8 +141,9 @@ void report_row(const std::string& path, const test::RunResult& r) {
 // A bad input: exit 2 (`codes` lists others allowed), one line of printable
 // text naming `path` and containing `phrase`.
 void expect_refused(const std::string& args, const std::string& path, const std::string& phrase,
-                    std::vector<int> codes = {2}, const std::string& env = "") {
-  const test::RunResult r = run_bounded(args, env);
+                    std::vector<int> codes = {2}, const std::string& env = "",
+                    const std::string& limits = "") {
+  const test::RunResult r = run_bounded(args, env, limits);
   report_row(path, r);
   SCOPED_TRACE(args);
   EXPECT_LT(r.exit_code, 124) << "crash or hang: " << r.err;
@@ -648,12 +697,7 @@ TEST(HostileFiles, InputsAreSizedBeforeTheyAreRead) {
 
 // The one-tet .vtu of the fixture writer (tests/support/vtu_fixture.h).
 test::VtuGrid one_tet() {
-  test::VtuGrid g;
-  g.points = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1};
-  g.connectivity = {0, 1, 2, 3};
-  g.offsets = {4};
-  g.types = {10};
-  g.point_data = {{"s", "Float32", 1, {0, 1, 2, 3}}};
+  test::VtuGrid g = test::one_tet_grid();
   g.cell_data = {{"c", "Float64", 1, {5}}};
   return g;
 }
@@ -713,6 +757,250 @@ TEST(HostileVtu, GiantCountsAndCompressedBlocksThatClaimTooMuch) {
            {}),
        "DataArray 'c': value 0: NaN scalar"},
   });
+}
+
+// --- memory: every allocation that input sizes is checked first (issue 38) --------------------
+
+// A .vtu whose points are `bytes` of zeros in zlib blocks of 1 MiB (~1 KiB
+// each compressed): a file about a thousandth of what it holds.
+std::string inflating_vtu(uint64_t bytes) {
+  constexpr uint64_t kBlock = uint64_t(1) << 20;
+  const std::string zeros(kBlock, '\0');
+  uLongf size = compressBound(uLong(kBlock));
+  std::string block(size, '\0');
+  compress2(reinterpret_cast<Bytef*>(block.data()), &size,
+            reinterpret_cast<const Bytef*>(zeros.data()), uLong(kBlock), 9);
+  block.resize(size);
+  const uint64_t points = bytes / 12, blocks = (12 * points + kBlock - 1) / kBlock;
+  const uint64_t last = 12 * points - (blocks - 1) * kBlock;
+  uLongf last_size = compressBound(uLong(last));
+  std::string last_block(last_size, '\0');
+  compress2(reinterpret_cast<Bytef*>(last_block.data()), &last_size,
+            reinterpret_cast<const Bytef*>(zeros.data()), uLong(last), 9);
+  last_block.resize(last_size);
+  std::string header;
+  const auto u64 = [&](uint64_t v) {
+    for (int i = 0; i < 8; ++i) header.push_back(char((v >> (8 * i)) & 0xff));
+  };
+  u64(blocks), u64(kBlock), u64(last == kBlock ? 0 : last);
+  for (uint64_t b = 0; b + 1 < blocks; ++b) u64(block.size());
+  u64(last_block.size());
+  std::string data = header;
+  for (uint64_t b = 0; b + 1 < blocks; ++b) data += block;
+  data += last_block;
+  return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
+         "byte_order=\"LittleEndian\" header_type=\"UInt64\" "
+         "compressor=\"vtkZLibDataCompressor\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"" +
+         std::to_string(points) +
+         "\" NumberOfCells=\"1\">\n<Points>\n<DataArray type=\"Float32\" Name=\"Points\" "
+         "NumberOfComponents=\"3\" format=\"appended\" offset=\"0\"/>\n</Points>\n<Cells>\n"
+         "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">0 1 2 3</DataArray>\n"
+         "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">4</DataArray>\n"
+         "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">10</DataArray>\n</Cells>\n"
+         "</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_" +
+         data + "\n</AppendedData>\n</VTKFile>\n";
+}
+
+constexpr long kMiB = 1024;  // in KiB, as ru_maxrss counts
+
+// A 1.2 MB .vtu whose blocks inflate to 1.1 GiB of points reached 1.77 GB
+// of RSS under PRAY_MEMORY_LIMIT=200M before it was refused (the piece's
+// check came after its points), and ended "exit 1: std::bad_alloc" under
+// ulimit -v, which the budget did not count.  The output buffer is checked
+// before it is allocated, against every limit.
+TEST(HostileVtu, InflatedBlocksAreCheckedBeforeTheyAreAllocated) {
+  const std::string path = put("inflates.vtu", inflating_vtu(uint64_t(1100) << 20));
+  ASSERT_LT(fs::file_size(path), uint64_t(2) << 20);
+  const Measured m = run_measured(render_mesh(path), "PRAY_MEMORY_LIMIT=200M");
+  report_row(path, m.run);
+  EXPECT_EQ(m.run.exit_code, 2) << m.run.err;
+  EXPECT_EQ(lines(m.run.err), 1) << m.run.err;
+  EXPECT_NE(m.run.err.find(path + ": decoding DataArray 'Points' (line 6, 288358398 values) "
+                                  "needs 1.1 GiB, 200.0 MiB available (PRAY_MEMORY_LIMIT)"),
+            std::string::npos)
+      << m.run.err;
+  EXPECT_LT(m.peak_kib, 150 * kMiB) << "allocated before it was refused";
+#ifndef PRAY_TEST_SANITIZED  // their shadow memory does not run under an address-space limit
+  expect_refused(render_mesh(path), path, "available (RLIMIT_AS, ulimit -v)", {2}, "",
+                 "ulimit -v 1000000");
+#endif
+}
+
+// A 50 MB .vtu of <a/> elements grew its XML tree to 2.3 GB under
+// PRAY_MEMORY_LIMIT=300M.  The tree is counted as it grows.
+TEST(HostileVtu, AnElementTreeIsSizedWhileItGrows) {
+  std::string text = "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\">";
+  text.reserve(size_t(20) << 20);
+  while (text.size() < (size_t(20) << 20)) text += "<a/><a/><a/><a/><a/><a/><a/><a/>";
+  const std::string path = put("elements.vtu", text + "</VTKFile>\n");
+  const Measured m = run_measured(render_mesh(path), "PRAY_MEMORY_LIMIT=100M");
+  report_row(path, m.run);
+  EXPECT_EQ(m.run.exit_code, 2) << m.run.err;
+  EXPECT_EQ(lines(m.run.err), 1) << m.run.err;
+  EXPECT_NE(m.run.err.find(path + ": its XML element tree needs "), std::string::npos) << m.run.err;
+  EXPECT_NE(m.run.err.find(", 100.0 MiB available (PRAY_MEMORY_LIMIT)"), std::string::npos)
+      << m.run.err;
+  EXPECT_LT(m.peak_kib, 250 * kMiB) << "the tree grew past the budget";
+}
+
+#ifndef PRAY_TEST_SANITIZED
+// Under ulimit -v the budget counted MemAvailable and the cgroups only: a
+// frame (--size 16384: 19 GiB) and the entry lists of 150 stacked slabs at
+// 1024^2 with one tile (depth complexity 150) ended "exit 1:
+// std::bad_alloc".  RLIMIT_AS counts: the frame is refused at start-up,
+// the slabs' tile is rendered in parts (the same image).
+TEST(HostileRender, TheAddressSpaceLimitIsPartOfTheBudget) {
+  expect_refused("render --scene cube:4 --backend cpu --size 16384 --quiet", "--size 16384",
+                 "available (RLIMIT_AS, ulimit -v)", {2}, "", "ulimit -v 3000000");
+  const std::string mesh = put("slabs150.off", test::slabs_off(150));
+  const std::string args = "render --backend cpu --size 1024 --tiles regular:1 --quiet --mesh " +
+                           mesh + " --out " + dir() + "/slabs_";
+  const test::RunResult limited =
+      run_bounded(args + "limited.png --stats " + dir() + "/slabs.json", "", "ulimit -v 700000");
+  report_row(mesh, limited);
+  EXPECT_EQ(limited.exit_code, 0) << limited.err;
+  EXPECT_EQ(limited.err, "");
+  const test::RunResult free = run_bounded(args + "free.png");
+  ASSERT_EQ(free.exit_code, 0) << free.err;
+  EXPECT_EQ(test::read_file(dir() + "/slabs_limited.png"),
+            test::read_file(dir() + "/slabs_free.png"));
+  const std::string stats = test::read_file(dir() + "/slabs.json");
+  EXPECT_EQ(stats.find("\"split_regions\": 0,"), std::string::npos) << "rendered whole";
+  fs::remove(dir() + "/slabs_limited.png"), fs::remove(dir() + "/slabs_free.png");
+}
+#endif
+
+// --- views and ranges that lost every ray without a word (issue 38) --------------------------
+
+// A parallel scale of 1e-19 put the mesh 10^20 pixels out: the traversal's
+// products overflowed and every ray was lost (exit 0, a black image, a
+// warning that blamed the mesh); a view angle of 1e-300 degrees the same.
+TEST(HostileView, ViewsThatMagnifyPastFloatAreRefused) {
+  const std::string base =
+      "render --scene cube:8 --backend cpu --size 64 --quiet --out " + out_png() + " ";
+  const Case cases[] = {
+      {"--camera-parallel-scale 1e-19",
+       "the view puts the mesh 3.2e+20 pixels from the image centre (at most 2^40)", ""},
+      {"--camera-view-angle 1e-300",
+       "a view angle of 1e-300 degrees fits the mesh only from "
+       "infinitely far",
+       ""},
+      {"--camera-view-angle 1e-300 --camera-position 0.1,0.1,5",
+       "the view puts the mesh 9.35e+302 pixels from the image centre (at most 2^40): it "
+       "magnifies the mesh too much; widen --camera-view-angle",
+       ""},
+      {"--camera-view-angle 1e-100",
+       "the mesh's perspective depths differ by 0 of their size, less than float resolves", ""},
+  };
+  for (const auto& c : cases) {
+    const test::RunResult r = run_bounded(base + c.name);
+    report_row(c.name, r);
+    SCOPED_TRACE(c.name);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("pray: error: camera: " + c.text), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out_png()));
+  }
+  // Narrow, not degenerate: float's depths lose digits, said once.
+  const test::RunResult narrow = run_bounded(base + "--camera-view-angle 1e-4");
+  report_row("--camera-view-angle 1e-4", narrow);
+  EXPECT_EQ(narrow.exit_code, 0) << narrow.err;
+  EXPECT_EQ(lines(narrow.err), 1) << narrow.err;
+  EXPECT_NE(narrow.err.find("warning: camera: the mesh's perspective depths differ by 1e-06 of "
+                            "their size, too little for float"),
+            std::string::npos)
+      << narrow.err;
+  fs::remove(out_png());
+}
+
+// --range 0,1e-300 normalised values near 1 to 1e300: float overflowed and
+// rays were lost, the warning blaming the mesh.  Values that far outside
+// are held (they take the end colours either way), with one warning.
+TEST(HostileView, ADegenerateRangeLosesNoRay) {
+  const std::string stats = dir() + "/range.json";
+  for (const char* range : {"0,1e-38", "0,1e-300", "-1e-300,0"}) {
+    const test::RunResult r =
+        run_bounded(std::string("render --scene cube:8 --backend cpu --size 64 --quiet --stats ") +
+                    stats + " --range " + range);
+    report_row(std::string("--range ") + range, r);
+    SCOPED_TRACE(range);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("scalar value(s) lie more than 2^20 times the width of --range"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.err.find("lost ray"), std::string::npos) << r.err;
+    EXPECT_NE(test::read_file(stats).find("\"lost_rays\": 0"), std::string::npos);
+    fs::remove(stats);
+  }
+}
+
+// --- pieces and series that disagreed without a word (issue 38) ------------------------------
+
+// Two tets sharing the face (0, 1, 2) as two .pvtu pieces.  Their GlobalIds
+// give the shared points the same ids, or (conflict) give the second
+// piece's apex the id of a shared point: merged by ids that made one
+// stretched cell.
+std::string two_pieces(const std::string& name, bool conflict) {
+  const auto piece = [&](const std::vector<double>& points, const std::vector<double>& ids) {
+    test::VtuGrid g = test::one_tet_grid();
+    g.points = points;
+    g.point_data.push_back({"gid", "Int64", 1, ids});
+    std::string text = test::vtu_text(g, {});
+    const std::string from = "<PointData>";
+    return text.replace(text.find(from), from.size(), "<PointData GlobalIds=\"gid\">");
+  };
+  put(name + "_0.vtu", piece({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 1, 2, 3}));
+  put(name + "_1.vtu",
+      piece({0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 0, -1}, {0, 2, 1, conflict ? 1.0 : 4.0}));
+  return put(name + ".pvtu",
+             "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\">\n"
+             "<PUnstructuredGrid>\n<Piece Source=\"" +
+                 name + "_0.vtu\"/>\n<Piece Source=\"" + name +
+                 "_1.vtu\"/>\n</PUnstructuredGrid>\n</VTKFile>\n");
+}
+
+TEST(HostilePieces, ConflictingGlobalIdsAreNotMergedIntoStretchedCells) {
+  const test::RunResult good = run_bounded("info " + two_pieces("ids", false));
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("\"vertices\": 5"), std::string::npos) << good.out;
+  const std::string path = two_pieces("conflict", true);
+  const test::RunResult r = run_bounded("info " + path);
+  report_row(path, r);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(path +
+                       ": the pieces' GlobalIds conflict (GlobalId 1 names (1, 0, 0) and, "
+                       "in " +
+                       dir() +
+                       "/conflict_1.vtu, (0, 0, -1)): their shared points are merged by "
+                       "equal coordinates instead"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("\"vertices\": 5"), std::string::npos) << r.out;  // not 4
+}
+
+// A .pvd whose files name different arrays rendered a different field per
+// frame, exit 0.
+TEST(HostilePieces, ASeriesShowsOneFieldOrIsRefused) {
+  put("f_0.vtu", test::vtu_text(test::one_tet_grid("pressure"), {}));
+  put("f_1.vtu", test::vtu_text(test::one_tet_grid("temperature"), {}));
+  const std::string pvd =
+      put("fields.pvd",
+          "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\">\n<Collection>\n"
+          "<DataSet timestep=\"0\" file=\"f_0.vtu\"/>\n"
+          "<DataSet timestep=\"1\" file=\"f_1.vtu\"/>\n</Collection>\n</VTKFile>\n");
+  const std::string common =
+      " --backend cpu --size 8 --quiet --frames 2 --out " + dir() + "/f%d.png";
+  // with --range the files are read frame by frame: refused at the second
+  for (const std::string range : {"", " --range 0,3"}) {
+    expect_refused("render --mesh " + pvd + common + range, pvd,
+                   dir() + "/f_1.vtu shows the field 'temperature', " + dir() +
+                       "/f_0.vtu the field 'pressure': every frame of a series shows one field; "
+                       "give --field NAME");
+    EXPECT_FALSE(fs::exists(dir() + "/f1.png"));
+    fs::remove(dir() + "/f0.png");
+  }
 }
 
 // --- control bytes from a file never reach the terminal raw ----------------------------------
