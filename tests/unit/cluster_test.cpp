@@ -9,6 +9,7 @@
 #include "mesh/mesh_codec.h"
 #include "mesh/scenes.h"
 #include "tiling/regular.h"
+#include "util/wire.h"
 
 namespace pray {
 namespace {
@@ -104,6 +105,41 @@ TEST(SpanCodec, MalformedInputIsRefused) {
   EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, small), std::runtime_error);
   std::vector<uint8_t> huge = {0xff, 0xff, 0xff, 0xff};  // 4G spans claimed
   EXPECT_THROW(decode_spans(huge.data(), huge.size(), {}, dst), std::runtime_error);
+}
+
+// A span whose end is one pixel past the frame (offset + count = pixels + 1)
+// would write past the raster: heap corruption from one bad message.  The
+// last pixel is the frame's last; one more is refused, with or without the
+// owner map.
+TEST(SpanCodec, ASpanEndingPastTheFrameByOnePixelIsRefused) {
+  const SpanCodecOptions o;
+  const size_t record = pixel_record_bytes(o);
+  const auto message = [&](uint32_t offset, uint32_t count) {
+    std::vector<uint8_t> bytes;
+    wire::Writer w(bytes);
+    w.u32(1);  // one span
+    w.u32(offset);
+    w.u32(count);
+    bytes.resize(bytes.size() + size_t(count) * record, 0);
+    // each pixel's steps (after its 16 bytes of colour) = 1
+    for (size_t at = 12 + 16; at < bytes.size(); at += record) bytes[at] = 1;
+    return bytes;
+  };
+  for (const bool owned : {false, true}) {
+    SCOPED_TRACE(owned ? "with the owner map" : "without");
+    const std::vector<int32_t> owner(6 * 5, 1);
+    const std::vector<int32_t>* map = owned ? &owner : nullptr;
+    FrameBuffers dst;
+    dst.resize(6, 5);  // 30 pixels
+    const std::vector<uint8_t> last = message(25, 5), past = message(25, 6),
+                               beyond = message(30, 1), whole = message(0, 30),
+                               one_more = message(0, 31);
+    EXPECT_EQ(decode_spans(last.data(), last.size(), o, dst, map, 1), 5u);
+    EXPECT_EQ(dst.steps[29], 1u);
+    EXPECT_EQ(decode_spans(whole.data(), whole.size(), o, dst, map, 1), 30u);
+    for (const auto* bad : {&past, &beyond, &one_more})
+      EXPECT_THROW(decode_spans(bad->data(), bad->size(), o, dst, map, 1), std::runtime_error);
+  }
 }
 
 // A sub-image writes its sender's tiles only: the master renders its own

@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <random>
+#include <vector>
 
 #include "mesh/scenes.h"
 #include "plan/frame_planner.h"
@@ -185,6 +187,65 @@ TEST(Quadtree, EventDrivenAdjustmentEqualsTheLiteralLoop) {
     expect_partition(fast.tiles, w, h);
   }
   EXPECT_GT(long_loops, 30);  // most trials really ran many rounds of W - 1
+}
+
+// The ratios dD_j / dD_{j-1} that eq. (4.9) compares with p in the literal
+// loop's first `rounds` rounds: the values of p where its answer changes.
+std::vector<double> deciding_ratios(Quadtree tree, const CostModel& model, int leaves0,
+                                    int rounds) {
+  tree.update_costs(model);
+  double w = tree.node(0).cost / double(std::max(1, leaves0));
+  tree.rearrange(w, model);
+  double before = density_displacement(w, tree.height(), tree.generational_difference());
+  std::vector<double> ratios;
+  for (int j = 1; j < rounds && w - 1 > 0; ++j) {
+    w -= 1;
+    tree.rearrange(w, model);
+    const double now = density_displacement(w, tree.height(), tree.generational_difference());
+    ratios.push_back(now / before);
+    before = now;
+  }
+  return ratios;
+}
+
+// The test above draws p on a 0.1 grid: the event-driven loop started at
+// round 1 instead of 0 (it skips a first round that splits) disagreed with
+// the literal loop for 24 of 36,000 random (map, p) pairs, none on the
+// grid.  Here p is each ratio eq. (4.9) meets in the first rounds, a hair
+// above and below it (where the answer changes), and random p; the maps
+// include uniform ones on whole quadrants, whose leaves all cost exactly W0
+// and split in round 1.
+TEST(Quadtree, EventDrivenAdjustmentEqualsTheLiteralLoopAtEveryDecidingP) {
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> random_p(1.0, 5.0);
+  int pairs = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const bool uniform = trial % 3 == 0;
+    const int w = uniform ? 16 << (rng() % 3) : 32 + int(rng() % 33);
+    const int h = uniform ? 16 << (rng() % 3) : 32 + int(rng() % 33);
+    const CostMap map =
+        uniform ? CostMap(w, h, std::vector<double>(size_t(w) * size_t(h), double(1 + rng() % 4)))
+                : random_map(w, h, rng);
+    const CostModel model{&map, 1.0};
+    Quadtree start = Quadtree::full(w, h, 1 + int(rng() % 3), 2);
+    const int leaves0 = int(start.leaves().size());
+    start.update_costs(model);
+    if (!uniform) start.rearrange(map.total() / double(2 + rng() % 12) + 1, model);
+    std::vector<double> ps;
+    for (const double r : deciding_ratios(start, model, leaves0, 40))
+      ps.insert(ps.end(), {r, std::nextafter(r, 0.0), std::nextafter(r, 10.0)});
+    for (int k = 0; k < 4; ++k) ps.push_back(random_p(rng));
+    for (const double p : ps) {
+      if (!(p > 1)) continue;
+      Quadtree literal = start;
+      const double w_literal = literal_critical_value(literal, model, p, leaves0);
+      const Decomposition fast = adapt(start, model, p, leaves0);
+      ++pairs;
+      ASSERT_EQ(fast.critical_w, w_literal) << "trial " << trial << ", p " << p;
+      ASSERT_EQ(fast.tiles.size(), literal.leaves().size()) << "trial " << trial << ", p " << p;
+    }
+  }
+  EXPECT_GT(pairs, 1000);
 }
 
 // With a balance test the adjustment stops at the first round whose tree it
