@@ -53,7 +53,7 @@ elseif(PRAY_BUILD_TESTS)
   add_executable(fuzz_smoke smoke_test.cpp entries.cpp)
   target_include_directories(fuzz_smoke PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_options(fuzz_smoke PRIVATE ${PRAY_WARNINGS})
-  target_link_libraries(fuzz_smoke PRIVATE pray_core GTest::gtest GTest::gtest_main)
+  target_link_libraries(fuzz_smoke PRIVATE pray_core ZLIB::ZLIB GTest::gtest GTest::gtest_main)
   gtest_discover_tests(fuzz_smoke PROPERTIES LABELS unit ENVIRONMENT
                        "PRAY_SOURCE_DIR=${PROJECT_SOURCE_DIR}" DISCOVERY_TIMEOUT 60)
 endif()

@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include "mesh/mesh_codec.h"
 #include "optics/transfer_function.h"
 #include "tiling/quadtree.h"
+#include "util/memory.h"
 
 // A broken promise: report it and abort, which the fuzzer records as a crash.
 #define PRAY_FUZZ_CHECK(cond)                                                             \
@@ -224,7 +226,53 @@ int vtk(const uint8_t* data, size_t size) {
   return 0;
 }
 
+HeapWatch& heap_watch() {
+  static HeapWatch watch;
+  return watch;
+}
+
+uint64_t vtu_budget(size_t size) {
+  return 2 * uint64_t(size) + (uint64_t(64) << 10);
+}
+
+uint64_t heap_bound(size_t size) {
+  return 4 * vtu_budget(size) + kAllocationReadEvery + (uint64_t(256) << 10);
+}
+
+namespace {
+
+// parse_vtu under vtu_budget(size): refused or read, never holding more than
+// heap_bound(size) (checked where the harness watches the heap).
+void vtu_within_budget(const uint8_t* data, size_t size) {
+  const char* before = std::getenv("PRAY_MEMORY_LIMIT");
+  const std::string saved = before ? before : "";
+  ::setenv("PRAY_MEMORY_LIMIT", std::to_string(vtu_budget(size)).c_str(), 1);
+  HeapWatch& watch = heap_watch();
+  const uint64_t base = watch.in_use ? watch.in_use() : 0;
+  if (watch.reset) watch.reset();
+  try {
+    parse_vtu(kVtuLabel, as_text(data, size));
+  } catch (const InputError& e) {
+    check_message(e, kVtuLabel);
+  }
+  if (before)
+    ::setenv("PRAY_MEMORY_LIMIT", saved.c_str(), 1);
+  else
+    ::unsetenv("PRAY_MEMORY_LIMIT");
+  if (watch.peak) {
+    const uint64_t held = watch.peak() - std::min(base, watch.peak());
+    if (held > heap_bound(size))
+      std::fprintf(stderr, "the budgeted parse held %llu bytes, more than %llu\n",
+                   static_cast<unsigned long long>(held),
+                   static_cast<unsigned long long>(heap_bound(size)));
+    PRAY_FUZZ_CHECK(held <= heap_bound(size));
+  }
+}
+
+}  // namespace
+
 int vtu(const uint8_t* data, size_t size) {
+  vtu_within_budget(data, size);
   try {
     const RawMesh raw = parse_vtu(kVtuLabel, as_text(data, size));
     PRAY_FUZZ_CHECK(raw.scalar.empty() || raw.scalar.size() == raw.vertex_count());

@@ -33,4 +33,22 @@ struct Target {
 };
 const std::vector<Target>& targets();
 
+// The heap as a harness sees it (fuzz_smoke: its operator new; libFuzzer:
+// the sanitizer's malloc hooks), or null functions where it does not.
+struct HeapWatch {
+  uint64_t (*in_use)() = nullptr;  // bytes allocated and not freed
+  uint64_t (*peak)() = nullptr;    // the most in use since the last reset
+  void (*reset)() = nullptr;       // the peak back to what is in use now
+};
+HeapWatch& heap_watch();
+
+// The vtu entry's second pass parses under this budget (PRAY_MEMORY_LIMIT):
+// compressed blocks and element trees that input makes larger than it must
+// be refused before they are built.  With a heap watch, the pass may hold
+// at most heap_bound(size) bytes more than before it: each allocation is
+// checked alone against the budget (a few may be alive at once), small ones
+// pass unread up to kAllocationReadEvery (util/memory.h), plus a fixed slack.
+uint64_t vtu_budget(size_t size);
+uint64_t heap_bound(size_t size);
+
 }  // namespace pray::fuzz

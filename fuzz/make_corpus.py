@@ -50,6 +50,29 @@ def vtk_seeds():
             shutil.copy(os.path.join(SAMPLES, name), os.path.join(CORPUS, "vtk", name))
 
 
+def vtu_budget_seeds():
+    """Inputs for the budgeted pass (entries.h): a block of 1 MiB of zeros
+    in 1 KiB (inflation past the budget, which must be refused before it is
+    allocated; no cells, so that the unbudgeted pass ends quickly) and
+    4 KiB of <a/> elements (a tree the meter counts; one past the budget
+    is fuzz_smoke's FuzzSmokeBudget test, too slow to mutate)."""
+    points = 90000  # 1.08 MB of coordinates: past kAllocationReadEvery, so checked
+    block = zlib.compress(bytes(points * 12), 9)
+    header = struct.pack("<4Q", 1, points * 12, 0, len(block))
+    xml = ('<VTKFile type="UnstructuredGrid" header_type="UInt64" '
+           'compressor="vtkZLibDataCompressor"><UnstructuredGrid>'
+           '<Piece NumberOfPoints="%d" NumberOfCells="0"><Points><DataArray type="Float32" '
+           'NumberOfComponents="3" format="appended" offset="0"/></Points><Cells>'
+           '<DataArray type="Int64" Name="connectivity" format="ascii"></DataArray>'
+           '<DataArray type="Int64" Name="offsets" format="ascii"></DataArray>'
+           '<DataArray type="UInt8" Name="types" format="ascii"></DataArray></Cells></Piece>'
+           '</UnstructuredGrid><AppendedData encoding="raw">_' % points)
+    put("vtu", "budget_inflation.vtu", xml.encode() + header + block +
+        b"</AppendedData></VTKFile>\n")
+    put("vtu", "budget_elements.vtu",
+        '<VTKFile type="UnstructuredGrid">' + "<a/>" * 1024 + "</VTKFile>\n")
+
+
 def vtu_seeds():
     """The .vtu files VTK 9 wrote, one per layout (datasets/samples)."""
     for name in sorted(os.listdir(SAMPLES)):
@@ -185,6 +208,7 @@ def main():
     off_seeds()
     vtk_seeds()
     vtu_seeds()
+    vtu_budget_seeds()
     tetgen_seeds()
     mesh_seeds()
     tf_seeds()

@@ -3,13 +3,17 @@
 // through the same entries (entries.h), so that a normal (g++) build and
 // the sanitizer builds exercise them on every test run.
 #include <gtest/gtest.h>
+#include <malloc.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <new>
 #include <random>
 #include <sstream>
 #include <string>
@@ -17,8 +21,59 @@
 
 #include "fuzz/entries.h"
 
+// The heap watch of entries.h: every C++ allocation of this test binary
+// counted (glibc's malloc_usable_size), for the vtu entry's budgeted pass.
+namespace {
+
+std::atomic<uint64_t> g_in_use{0}, g_peak{0};
+
+void* counted(size_t n) {
+  void* p = std::malloc(n ? n : 1);
+  if (!p) throw std::bad_alloc();
+  const uint64_t now = g_in_use.fetch_add(malloc_usable_size(p)) + malloc_usable_size(p);
+  uint64_t peak = g_peak.load();
+  while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {
+  }
+  return p;
+}
+
+void uncounted(void* p) noexcept {
+  if (!p) return;
+  g_in_use.fetch_sub(malloc_usable_size(p));
+  std::free(p);
+}
+
+}  // namespace
+
+void* operator new(size_t n) {
+  return counted(n);
+}
+void* operator new[](size_t n) {
+  return counted(n);
+}
+void operator delete(void* p) noexcept {
+  uncounted(p);
+}
+void operator delete[](void* p) noexcept {
+  uncounted(p);
+}
+void operator delete(void* p, size_t) noexcept {
+  uncounted(p);
+}
+void operator delete[](void* p, size_t) noexcept {
+  uncounted(p);
+}
+
 namespace pray::fuzz {
 namespace {
+
+const bool kWatching = [] {
+  HeapWatch& w = heap_watch();
+  w.in_use = [] { return g_in_use.load(); };
+  w.peak = [] { return g_peak.load(); };
+  w.reset = [] { g_peak.store(g_in_use.load()); };
+  return true;
+}();
 
 namespace fs = std::filesystem;
 
@@ -158,6 +213,46 @@ TEST_P(FuzzSmoke, SeedsAndMutationsKeepThePromises) {
   }
   testing::internal::GetCapturedStderr();
   fs::remove(last);
+}
+
+// What the mutations of small seeds cannot reach: inputs a thousand times
+// the seeds' size through the vtu entry, whose budgeted pass must refuse
+// them without holding more than heap_bound (entries.h) — a compressed
+// block inflating to 64 MiB from 64 KiB, and 1 MiB of <a/> elements (an
+// element tree of ~40 MiB unchecked).  Each is refused by the budget.
+TEST(FuzzSmokeBudget, InflationAndElementTreesStayWithinTheBudget) {
+  ASSERT_TRUE(kWatching);
+  std::string zeros(size_t(64) << 20, '\0');
+  std::vector<unsigned char> packed(compressBound(uLong(zeros.size())));
+  uLongf packed_size = uLongf(packed.size());
+  ASSERT_EQ(compress2(packed.data(), &packed_size, reinterpret_cast<const Bytef*>(zeros.data()),
+                      uLong(zeros.size()), 9),
+            Z_OK);
+  zeros = std::string();
+  std::string header;
+  const auto u64 = [&](uint64_t v) {
+    for (int i = 0; i < 8; ++i) header.push_back(char((v >> (8 * i)) & 0xff));
+  };
+  const uint64_t points = (uint64_t(64) << 20) / 12;
+  u64(1), u64(points * 12), u64(0), u64(packed_size);
+  const std::string inflating =
+      "<VTKFile type=\"UnstructuredGrid\" header_type=\"UInt64\" "
+      "compressor=\"vtkZLibDataCompressor\"><UnstructuredGrid><Piece NumberOfPoints=\"" +
+      std::to_string(points) +
+      "\" NumberOfCells=\"0\"><Points><DataArray type=\"Float32\" NumberOfComponents=\"3\" "
+      "format=\"appended\" offset=\"0\"/></Points></Piece></UnstructuredGrid>"
+      "<AppendedData encoding=\"raw\">_" +
+      header + std::string(reinterpret_cast<const char*>(packed.data()), packed_size) +
+      "</AppendedData></VTKFile>";
+  std::string elements = "<VTKFile type=\"UnstructuredGrid\">";
+  while (elements.size() < (size_t(1) << 20)) elements += "<a/><a/><a/><a/><a/><a/><a/><a/>";
+  elements += "</VTKFile>";
+  const std::string* const inputs[] = {&inflating, &elements};
+  for (const std::string* input : inputs) {
+    testing::internal::CaptureStderr();
+    vtu(reinterpret_cast<const uint8_t*>(input->data()), input->size());
+    testing::internal::GetCapturedStderr();
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, FuzzSmoke, testing::ValuesIn(targets()),

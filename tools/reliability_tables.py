@@ -25,6 +25,9 @@ TITLES = [
     ("HostileFiles", "Devices, FIFOs, directories and inputs too large for memory"),
     ("HostileImage", "Images (`pray compare X X`)"),
     ("HostileMessages", "Control bytes from a file in the error line"),
+    ("HostileRender", "Renders under an address-space limit (`ulimit -v`)"),
+    ("HostileView", "Views and ranges that lost every ray (`pray render --scene cube:8`)"),
+    ("HostilePieces", "`.pvtu` pieces and `.pvd` series that disagree"),
 ]
 
 
@@ -52,7 +55,7 @@ def main():
     for suite, title in TITLES:
         got = rows.get(suite, [])
         out += ["### %s (%d cases)" % (title, len(got)), "",
-                "| input | exit | the one stderr line (after `pray: error: `) |", "|---|---|---|"]
+                "| input | exit | the one stderr line (after `pray: error: `; warnings as printed) |", "|---|---|---|"]
         out += [r.replace("pray: error: ", "", 1) for r in got] + [""]
     missing = sorted(set(rows) - {suite for suite, _ in TITLES})
     if missing:
