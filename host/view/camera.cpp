@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -76,7 +78,7 @@ inline double round_to_float(double x) {
   return double(f);
 }
 
-// The mesh no farther from the image centre than this many pixels: the
+// The mesh's screen coordinates no larger than this many pixels: the
 // traversal's edge values multiply two relative screen coordinates in
 // float (predicates.h), exact in sign only while the products stay finite
 // (|u| < 2^63).  A view that magnifies the mesh beyond it (a parallel scale
@@ -91,11 +93,39 @@ constexpr double kMaxScreenCoordinate = 1099511627776.0;  // 2^40 pixels
 // digits for the lengths; double keeps 29 bits more.
 constexpr double kFloatDepthSpread = 1.0 / 16384, kDoubleDepthSpread = 1.0 / 8796093022208;
 
-// What a worker saw of its vertices' screen positions.
+// What a worker saw of its vertices' screen positions: the largest |x| and
+// |y| (infinite for a coordinate that is not finite) and the range of w.
 struct Reach {
-  double far = 0;  // the largest |x - origin_x|, |y - origin_y| (NaN: infinite)
+  double far = 0;
   double w_lo = HUGE_VAL, w_hi = -HUGE_VAL;
 };
+
+// The bits of a float's magnitude: they order as the magnitudes do, NaN
+// and the infinities above every finite value.  The transform keeps its
+// running maxima in integers: a chain of floating-point maxima (several
+// cycles each) would bound its loop.
+inline uint32_t magnitude_bits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b & 0x7fffffffu;
+}
+// A real's bits as a signed integer: positive reals order as their bits.
+inline int32_t ordered_bits(float f) {
+  int32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+inline int64_t ordered_bits(double d) {
+  int64_t b;
+  std::memcpy(&b, &d, sizeof b);
+  return b;
+}
+template <class Real, class Bits>
+Real from_bits(Bits b) {
+  Real r;
+  std::memcpy(&r, &b, sizeof r);
+  return r;
+}
 
 template <class Real>
 void check_view(const std::array<Reach, 4>& parts, const Camera& camera) {
@@ -107,10 +137,12 @@ void check_view(const std::array<Reach, 4>& parts, const Camera& camera) {
   const char* widen = camera.perspective ? "--camera-view-angle" : "--camera-parallel-scale";
   char text[240];
   if (!(all.far <= kMaxScreenCoordinate)) {
+    char far[32] = "more than 3.4e+38";  // past float: the coordinates as the kernels hold them
+    if (std::isfinite(all.far)) std::snprintf(far, sizeof far, "%.3g", all.far);
     std::snprintf(text, sizeof text,
-                  "camera: the view puts the mesh %.3g pixels from the image centre (at most "
+                  "camera: the view puts the mesh %s pixels out (screen coordinates at most "
                   "2^40): it magnifies the mesh too much; widen %s",
-                  all.far, widen);
+                  far, widen);
     throw InputError(text);
   }
   if (!camera.perspective || !(all.w_lo > 0) || !(all.w_hi >= all.w_lo)) return;
@@ -144,8 +176,10 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
   // Rotation is a small share of a frame (Table 5.6) but trivially parallel.
   const unsigned workers = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
   std::array<Reach, 4> reach{};
+  using Bits = decltype(ordered_bits(Real()));
   auto work = [&](size_t begin, size_t end, Reach& seen) {
-    double far = 0, w_lo = HUGE_VAL, w_hi = -HUGE_VAL;
+    uint32_t xy = 0;
+    Bits w_lo = std::numeric_limits<Bits>::max(), w_hi = std::numeric_limits<Bits>::min();
     for (size_t i = begin; i < end; ++i) {
       const Vertex& v = mesh.vertices[i];
       const glm::dvec3 p = camera.to_screen({v.x, v.y, v.z});
@@ -159,15 +193,18 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
       // (lengths: a short chord near a perspective eye is a difference of
       // nearly equal depths).  Perspective: the depth is w (lens.h) and the
       // scalar slot holds s w, affine in screen space.
-      out[4 * i + 0] = Real(round_to_float(p.x));
-      out[4 * i + 1] = Real(round_to_float(p.y));
-      out[4 * i + 2] = Real(p.z);
+      const float x = float(round_to_float(p.x)), y = float(round_to_float(p.y));
+      const Real w = Real(p.z);
+      out[4 * i + 0] = Real(x);
+      out[4 * i + 1] = Real(y);
+      out[4 * i + 2] = w;
       out[4 * i + 3] = camera.perspective ? Real(v.s * p.z) : Real(v.s);
-      far = std::max({far, std::fabs(p.x - camera.origin_x), std::fabs(p.y - camera.origin_y),
-                      std::isnan(p.x) || std::isnan(p.y) ? HUGE_VAL : 0.0});
-      w_lo = std::min(w_lo, p.z), w_hi = std::max(w_hi, p.z);
+      xy = std::max(xy, std::max(magnitude_bits(x), magnitude_bits(y)));
+      w_lo = std::min(w_lo, ordered_bits(w)), w_hi = std::max(w_hi, ordered_bits(w));
     }
-    seen = {far, w_lo, w_hi};
+    seen.far = xy >= 0x7f800000u ? HUGE_VAL : double(from_bits<float>(xy));
+    if (begin < end)
+      seen.w_lo = double(from_bits<Real>(w_lo)), seen.w_hi = double(from_bits<Real>(w_hi));
   };
   if (n < 200000 || workers == 1) {
     work(0, n, reach[0]);

@@ -880,14 +880,14 @@ TEST(HostileView, ViewsThatMagnifyPastFloatAreRefused) {
       "render --scene cube:8 --backend cpu --size 64 --quiet --out " + out_png() + " ";
   const Case cases[] = {
       {"--camera-parallel-scale 1e-19",
-       "the view puts the mesh 3.2e+20 pixels from the image centre (at most 2^40)", ""},
+       "the view puts the mesh 3.2e+20 pixels out (screen coordinates at most 2^40)", ""},
       {"--camera-view-angle 1e-300",
        "a view angle of 1e-300 degrees fits the mesh only from "
        "infinitely far",
        ""},
       {"--camera-view-angle 1e-300 --camera-position 0.1,0.1,5",
-       "the view puts the mesh 9.35e+302 pixels from the image centre (at most 2^40): it "
-       "magnifies the mesh too much; widen --camera-view-angle",
+       "the view puts the mesh more than 3.4e+38 pixels out (screen coordinates at most "
+       "2^40): it magnifies the mesh too much; widen --camera-view-angle",
        ""},
       {"--camera-view-angle 1e-100",
        "the mesh's perspective depths differ by 0 of their size, less than float resolves", ""},
@@ -906,7 +906,7 @@ TEST(HostileView, ViewsThatMagnifyPastFloatAreRefused) {
   report_row("--camera-view-angle 1e-4", narrow);
   EXPECT_EQ(narrow.exit_code, 0) << narrow.err;
   EXPECT_EQ(lines(narrow.err), 1) << narrow.err;
-  EXPECT_NE(narrow.err.find("warning: camera: the mesh's perspective depths differ by 1e-06 of "
+  EXPECT_NE(narrow.err.find("warning: camera: the mesh's perspective depths differ by 9.5e-07 of "
                             "their size, too little for float"),
             std::string::npos)
       << narrow.err;
