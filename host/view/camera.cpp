@@ -1,11 +1,17 @@
 #include "view/camera.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "util/error.h"
+#include "util/log.h"
 #include "util/parallel.h"
 
 namespace pray {
@@ -72,13 +78,108 @@ inline double round_to_float(double x) {
   return double(f);
 }
 
+// The mesh's screen coordinates no larger than this many pixels: the
+// traversal's edge values multiply two relative screen coordinates in
+// float (predicates.h), exact in sign only while the products stay finite
+// (|u| < 2^63).  A view that magnifies the mesh beyond it (a parallel scale
+// of 1e-19, a view angle of 1e-300 degrees) is refused instead of losing
+// every ray to infinities.
+constexpr double kMaxScreenCoordinate = 1099511627776.0;  // 2^40 pixels
+
+// Perspective: a segment's length comes from the difference of the depths
+// w = depth_scale / d at its ends.  When w varies across the mesh by less
+// than this share of itself (a view angle of a thousandth of a degree from
+// far away, a very thin mesh seen face on), float keeps too few of its
+// digits for the lengths; double keeps 29 bits more.
+constexpr double kFloatDepthSpread = 1.0 / 16384, kDoubleDepthSpread = 1.0 / 8796093022208;
+
+// What a worker saw of its vertices' screen positions: the largest |x| and
+// |y| (infinite for a coordinate that is not finite) and the range of w.
+struct Reach {
+  double far = 0;
+  double w_lo = HUGE_VAL, w_hi = -HUGE_VAL;
+};
+
+// The bits of a float's magnitude: they order as the magnitudes do, NaN
+// and the infinities above every finite value.  The transform keeps its
+// running maxima in integers: a chain of floating-point maxima (several
+// cycles each) would bound its loop.
+inline uint32_t magnitude_bits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b & 0x7fffffffu;
+}
+// A real's bits as a signed integer: positive reals order as their bits.
+inline int32_t ordered_bits(float f) {
+  int32_t b;
+  std::memcpy(&b, &f, sizeof b);
+  return b;
+}
+inline int64_t ordered_bits(double d) {
+  int64_t b;
+  std::memcpy(&b, &d, sizeof b);
+  return b;
+}
+template <class Real, class Bits>
+Real from_bits(Bits b) {
+  Real r;
+  std::memcpy(&r, &b, sizeof r);
+  return r;
+}
+
+template <class Real>
+void check_view(const std::array<Reach, 4>& parts, const Camera& camera) {
+  Reach all;
+  for (const Reach& r : parts) {
+    all.far = std::max(all.far, r.far);
+    all.w_lo = std::min(all.w_lo, r.w_lo), all.w_hi = std::max(all.w_hi, r.w_hi);
+  }
+  const char* widen = camera.perspective ? "--camera-view-angle" : "--camera-parallel-scale";
+  char text[240];
+  if (!(all.far <= kMaxScreenCoordinate)) {
+    char far[32] = "more than 3.4e+38";  // past float: the coordinates as the kernels hold them
+    if (std::isfinite(all.far)) std::snprintf(far, sizeof far, "%.3g", all.far);
+    std::snprintf(text, sizeof text,
+                  "camera: the view puts the mesh %s pixels out (screen coordinates at most "
+                  "2^40): it magnifies the mesh too much; widen %s",
+                  far, widen);
+    throw InputError(text);
+  }
+  if (!camera.perspective || !(all.w_lo > 0) || !(all.w_hi >= all.w_lo)) return;
+  const double spread = (all.w_hi - all.w_lo) / all.w_hi;
+  const bool single = sizeof(Real) == sizeof(float);
+  if (!(spread < (single ? kFloatDepthSpread : kDoubleDepthSpread))) return;
+  if (spread < std::numeric_limits<Real>::epsilon()) {  // one depth for the whole mesh
+    std::snprintf(text, sizeof text,
+                  "camera: the mesh's perspective depths differ by %.2g of their size, less than "
+                  "%s resolves: the picture would be wrong; render in a parallel view "
+                  "(--camera-parallel-scale)%s or widen %s",
+                  spread, single ? "float" : "double", single ? ", with --precision double" : "",
+                  widen);
+    throw InputError(text);
+  }
+  static std::once_flag warned;
+  std::call_once(warned, [&] {
+    std::snprintf(text, sizeof text,
+                  "camera: the mesh's perspective depths differ by %.2g of their size, too little "
+                  "for %s: the picture loses accuracy; render in a parallel view "
+                  "(--camera-parallel-scale)%s",
+                  spread, single ? "float" : "double", single ? " or with --precision double" : "");
+    log_warning(text);
+  });
+}
+
 template <class Real>
 void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out) {
   const size_t n = mesh.vertices.size();
   out.resize(4 * n);
   // Rotation is a small share of a frame (Table 5.6) but trivially parallel.
   const unsigned workers = std::max(1u, std::min(4u, std::thread::hardware_concurrency()));
-  auto work = [&](size_t begin, size_t end) {
+  std::array<Reach, 4> reach{};
+  using Bits = decltype(ordered_bits(Real()));
+  auto work = [&](size_t begin, size_t end, Reach& seen) {
+    uint32_t xy = 0;
+    Bits w_lo = std::numeric_limits<Bits>::max(), w_hi = std::numeric_limits<Bits>::min();
     for (size_t i = begin; i < end; ++i) {
       const Vertex& v = mesh.vertices[i];
       const glm::dvec3 p = camera.to_screen({v.x, v.y, v.z});
@@ -92,19 +193,28 @@ void transform(const TetMesh& mesh, const Camera& camera, std::vector<Real>& out
       // (lengths: a short chord near a perspective eye is a difference of
       // nearly equal depths).  Perspective: the depth is w (lens.h) and the
       // scalar slot holds s w, affine in screen space.
-      out[4 * i + 0] = Real(round_to_float(p.x));
-      out[4 * i + 1] = Real(round_to_float(p.y));
-      out[4 * i + 2] = Real(p.z);
+      const float x = float(round_to_float(p.x)), y = float(round_to_float(p.y));
+      const Real w = Real(p.z);
+      out[4 * i + 0] = Real(x);
+      out[4 * i + 1] = Real(y);
+      out[4 * i + 2] = w;
       out[4 * i + 3] = camera.perspective ? Real(v.s * p.z) : Real(v.s);
+      xy = std::max(xy, std::max(magnitude_bits(x), magnitude_bits(y)));
+      w_lo = std::min(w_lo, ordered_bits(w)), w_hi = std::max(w_hi, ordered_bits(w));
     }
+    seen.far = xy >= 0x7f800000u ? HUGE_VAL : double(from_bits<float>(xy));
+    if (begin < end)
+      seen.w_lo = double(from_bits<Real>(w_lo)), seen.w_hi = double(from_bits<Real>(w_hi));
   };
   if (n < 200000 || workers == 1) {
-    work(0, n);
-    return;
+    work(0, n, reach[0]);
+  } else {
+    const size_t chunk = (n + workers - 1) / workers;
+    run_on_threads(workers, [&](size_t w) {
+      work(std::min(n, w * chunk), std::min(n, (w + 1) * chunk), reach[w]);
+    });
   }
-  const size_t chunk = (n + workers - 1) / workers;
-  run_on_threads(workers,
-                 [&](size_t w) { work(std::min(n, w * chunk), std::min(n, (w + 1) * chunk)); });
+  check_view<Real>(reach, camera);
 }
 }  // namespace
 
@@ -156,6 +266,14 @@ ViewCamera resolve_camera(const CameraRequest& request, const TetMesh& mesh, int
   } else {
     // the view direction is kept (vtkCamera's default looks down -z)
     const double distance = radius / std::sin(half_angle);
+    if (!(distance < 1e150)) {  // squared in the view transform: beyond, it overflows
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "camera: a view angle of %g degrees fits the mesh only from infinitely far; "
+                    "widen --camera-view-angle",
+                    c.view_angle);
+      throw InputError(text);
+    }
     c.position = c.focal_point + distance * glm::dvec3(0, 0, 1);
   }
   const glm::dvec3 back = c.position - c.focal_point;

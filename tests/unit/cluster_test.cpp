@@ -12,6 +12,7 @@
 #include "plan/cell_frame.h"
 #include "shared/types.h"
 #include "tiling/regular.h"
+#include "util/wire.h"
 
 namespace pray {
 namespace {
@@ -175,6 +176,43 @@ TEST(SpanCodec, MalformedInputIsRefused) {
   EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, small), std::runtime_error);
   std::vector<uint8_t> huge = {0xff, 0xff, 0xff, 0xff};  // 4G spans claimed
   EXPECT_THROW(decode_spans(huge.data(), huge.size(), {}, dst), std::runtime_error);
+}
+
+// A span whose end is one pixel past the frame (offset + count = pixels + 1)
+// would write past the raster: heap corruption from one bad message.  The
+// last pixel is the frame's last; one more is refused, with or without the
+// owner map.
+TEST(SpanCodec, ASpanEndingPastTheFrameByOnePixelIsRefused) {
+  const SpanCodecOptions o;
+  ASSERT_EQ(pixel_record_bytes(o), 16u);
+  const auto message = [&](uint32_t offset, uint32_t count) {
+    std::vector<uint8_t> bytes;
+    wire::Writer w(bytes);
+    w.u32(1);  // one span
+    w.u32(offset);
+    w.u32(count);
+    // each pixel's colour (float32 RGBA) red = 1
+    for (uint32_t k = 0; k < count; ++k) {
+      w.f32(1.0f);
+      for (int c = 1; c < 4; ++c) w.f32(0.0f);
+    }
+    return bytes;
+  };
+  for (const bool owned : {false, true}) {
+    SCOPED_TRACE(owned ? "with the owner map" : "without");
+    const std::vector<int32_t> owner(6 * 5, 1);
+    const std::vector<int32_t>* map = owned ? &owner : nullptr;
+    FrameBuffers dst;
+    dst.resize(6, 5);  // 30 pixels
+    const std::vector<uint8_t> last = message(25, 5), past = message(25, 6),
+                               beyond = message(30, 1), whole = message(0, 30),
+                               one_more = message(0, 31);
+    EXPECT_EQ(decode_spans(last.data(), last.size(), o, dst, map, 1), 5u);
+    EXPECT_EQ(dst.image.rgba[4 * 29], 1.0f);
+    EXPECT_EQ(decode_spans(whole.data(), whole.size(), o, dst, map, 1), 30u);
+    for (const auto* bad : {&past, &beyond, &one_more})
+      EXPECT_THROW(decode_spans(bad->data(), bad->size(), o, dst, map, 1), std::runtime_error);
+  }
 }
 
 // A sub-image writes its sender's tiles only: the master renders its own
