@@ -9,6 +9,7 @@
 #include "io/image.h"
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
+#include "optics/opacity_unit.h"
 #include "render/frame_context.h"
 #include "util/timer.h"
 
@@ -43,8 +44,9 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
   if (!tf.empty()) {
     if (!(density >= 0 && density <= 1e6)) throw InputError("--density: must lie in [0, 1e6]");
     FrameSettings settings;
-    settings.density = density;
-    const FrameContext ctx = make_frame_context(mesh, load_transfer_function(tf), settings);
+    settings.density = density / default_opacity_unit_distance(mesh);
+    const FrameContext ctx = make_frame_context(
+        mesh, load_transfer_function(tf, mesh.range_lo, mesh.range_hi), settings);
     const auto t0 = Clock::now();
     const std::optional<TetMesh> visible = visible_submesh(mesh, ctx);
     const TetMesh& walked = visible ? *visible : mesh;

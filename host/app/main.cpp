@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "optics/transfer_function.h"
 #include "util/error.h"
 #include "util/log.h"
 
@@ -13,6 +14,14 @@ namespace {
 template <class Table>
 std::string choice_help(const char* what, const Table& table) {
   return std::string(what) + ": " + table.help();
+}
+
+// "grey, rainbow, fire, bands, Cool to Warm, ..." as --tf's help lists them.
+std::string preset_list() {
+  std::string list;
+  for (const auto& name : pray::transfer_function_presets())
+    list += (list.empty() ? "" : ", ") + name;
+  return list;
 }
 
 }  // namespace
@@ -62,8 +71,14 @@ int main(int argc, char** argv) {
   render->add_option("--stride", ro.stride,
                      "degrees added to RY per frame (with a camera: orbit about view up)");
   render->add_option("--tf", ro.tf,
-                     "transfer function preset (grey, rainbow, fire, bands) or file");
-  render->add_option("--density", ro.density, "extinction scale");
+                     "transfer function: a preset (" + preset_list() +
+                         "; any case, spaces or dashes), a ParaView colour-map .json or a .tf "
+                         "file (docs/cli.md)");
+  render->add_option("--density", ro.density,
+                     "extinction scale: the transfer function's extinction times this");
+  render->add_option("--opacity-unit-distance", ro.opacity_unit_distance,
+                     "world length the extinction is given per (ParaView's Scalar Opacity Unit "
+                     "Distance); 0: the mesh's diagonal over the cube root of its tets");
   std::string cull = "on";
   render->add_option("--cull", cull, choice_help("culling", kCullChoices));
   render->add_option("--background", background, "R,G,B under 8-bit outputs");

@@ -23,6 +23,7 @@
 #include "mesh/mesh_codec.h"
 #include "mesh/scenes.h"
 #include "mesh/series.h"
+#include "optics/opacity_unit.h"
 #include "optics/transfer_function.h"
 #include "plan/frame_planner.h"
 #include "render/backend.h"
@@ -34,6 +35,7 @@
 #include "util/error.h"
 #include "util/log.h"
 #include "util/memory.h"
+#include "util/text_reader.h"
 #include "util/timer.h"
 #include "util/watchdog.h"
 #include "util/wire.h"
@@ -147,6 +149,7 @@ struct Setup {
   const TetMesh* base = nullptr;  // what frames walk (walked or mesh) before a near plane
   TetMesh clipped;                // the frame's part beyond the near plane (render/frame_context.h)
   ViewCamera view;                // with a camera (--camera*): frame 0's, resolved for the mesh
+  double opacity_unit = 1;        // --opacity-unit-distance, or the first mesh's default
   double load_ms = 0;
   bool share_series_meshes = false;  // cluster: ranks that cannot read a time series get its meshes
 };
@@ -205,9 +208,11 @@ void check_frame_memory(const RenderOptions& o, const Setup& s) {
   check_render_memory(shape, s.mesh.source, available_memory());
 }
 
-FrameSettings frame_settings(const RenderOptions& o) {
+// The extinction per world unit is the transfer function's per opacity unit
+// distance, times --density, over the unit (optics/opacity_unit.h).
+FrameSettings frame_settings(const RenderOptions& o, double opacity_unit) {
   FrameSettings f;
-  f.density = o.density;
+  f.density = o.density / opacity_unit;
   f.integrator = o.integrator;
   f.traversal = o.traversal;
   f.precision = o.precision;
@@ -238,8 +243,14 @@ const TetMesh* cull_invisible(const TetMesh& mesh, const FrameContext& ctx, TetM
 // Transfer function, frame context and backend for a loaded mesh (the
 // backend raced on the first frame's view).
 void prepare(const RenderOptions& o, Setup& s) {
-  s.tf = load_transfer_function(o.tf);
-  s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o));
+  if (!s.mesh.field.empty() && !o.has_range && !(s.mesh.scalar_max > s.mesh.scalar_min))
+    log_info(s.mesh.source + ": field '" + s.mesh.field + "' is constant (" +
+             text::format_real(s.mesh.scalar_min) +
+             "): rendering it at the middle of the transfer function (--range LO,HI places it)");
+  s.tf = load_transfer_function(o.tf, s.mesh.range_lo, s.mesh.range_hi);
+  s.opacity_unit =
+      o.opacity_unit_distance > 0 ? o.opacity_unit_distance : default_opacity_unit_distance(s.mesh);
+  s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o, s.opacity_unit));
   if (o.cull) {
     s.ctx.mesh = cull_invisible(s.mesh, s.ctx, s.walked, s.cull);
   }
@@ -432,6 +443,7 @@ void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
     config["backend_devices"].push_back(executor.device_name(d));
   config["ranks"] = executor.ranks();
   config["load_ms"] = setup.load_ms;
+  config["opacity_unit_distance"] = setup.opacity_unit;
   nlohmann::json j = stats_json(config, setup.mesh, stats);
   j["mesh"]["culling"] = cull_json(setup.cull, setup.mesh);
   write_json(o.stats, j);
@@ -468,7 +480,7 @@ void log_summary(const RenderOptions& o, const Setup& setup, FrameExecutor& exec
 // culling tests the scalars); setup.ctx.mesh and setup.base what frames walk.
 void remake_context(const RenderOptions& o, Setup& setup, bool built) {
   if (built) {
-    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o, setup.opacity_unit));
     setup.base = setup.ctx.mesh;
   }
   if (o.cull) {

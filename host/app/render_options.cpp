@@ -257,6 +257,8 @@ void validate(RenderOptions& o) {
   if (!std::isfinite(o.stride)) throw InputError("--stride: not a number");
   // a float extinction times the density must stay finite
   if (!(o.density >= 0 && o.density <= 1e6)) throw InputError("--density: must lie in [0, 1e6]");
+  if (!(o.opacity_unit_distance >= 0) || !std::isfinite(o.opacity_unit_distance))
+    throw InputError("--opacity-unit-distance: must be a length > 0");
   if (o.devices < 0 || o.devices > 256) throw InputError("--devices: must lie in [1, 256]");
   if (o.variant != KernelVariant::Auto && o.backend != BackendChoice::Auto &&
       o.backend != BackendChoice::OpenCl)
@@ -345,6 +347,8 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
               {"stride", stride},
               {"tf", tf},
               {"density", density},
+              {"opacity_unit_distance",
+               opacity_unit_distance > 0 ? json(opacity_unit_distance) : json(nullptr)},
               {"background", background},
               {"backend", backend_used},
               {"variant", kVariantChoices.name(variant)},

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/choices.h"
+#include "optics/transfer_function.h"
 #include "render/frame.h"
 #include "schedule/schedule.h"
 #include "tiling/cost_map.h"
@@ -56,8 +57,11 @@ struct RenderOptions {
   CameraRequest camera;
   int frames = 1;
   double stride = 2.0;
-  std::string tf = "rainbow";
+  std::string tf = kDefaultTransferFunction;
   double density = 1.0;
+  // --opacity-unit-distance: the length the transfer function's extinction
+  // is given per (optics/opacity_unit.h); 0: the mesh's default.
+  double opacity_unit_distance = 0;
   std::array<float, 3> background{0, 0, 0};
   BackendChoice backend = BackendChoice::Auto;
   KernelVariant variant = KernelVariant::Auto;

@@ -262,13 +262,21 @@ void normalise_scalars(TetMesh& mesh, const std::vector<float>& vertex_values,
     smin = *mm.first, smax = *mm.second;
   }
   mesh.scalar_min = smin, mesh.scalar_max = smax;
-  if (options.has_range) smin = options.range_lo, smax = options.range_hi;
-  const double srange = smax > smin ? smax - smin : 1.0;
+  // A constant field (or none) in the middle of the transfer function, so
+  // that the geometry shows.
+  if (options.has_range)
+    smin = options.range_lo, smax = options.range_hi;
+  else if (!(smax > smin))
+    smin -= 0.5, smax += 0.5;
+  mesh.range_lo = smin, mesh.range_hi = smax;
+  const double srange = smax - smin;
   mesh.tet_scalar.resize(tet_values.size());
   for (size_t i = 0; i < tet_values.size(); ++i)
     mesh.tet_scalar[i] = float((tet_values[i] - smin) / srange);
+  // No field at all: every vertex at s = 0.5 (cell data leaves them at 0).
+  const float none = tet_values.empty() ? 0.5f : 0.0f;
   for (size_t i = 0; i < mesh.vertices.size(); ++i)
-    mesh.vertices[i].s = vertex_values.empty() ? 0.0f : float((vertex_values[i] - smin) / srange);
+    mesh.vertices[i].s = vertex_values.empty() ? none : float((vertex_values[i] - smin) / srange);
 }
 
 }  // namespace

@@ -88,6 +88,9 @@ struct TetMesh {
   Bounds bounds;
   double radius = 0;  // max distance of a vertex from bounds.center()
   double scalar_min = 0, scalar_max = 0;
+  // The values s = 0 and s = 1 stand for: --range, else the field's range;
+  // a constant field (or none) lies at s = 0.5, in [value - 0.5, value + 0.5].
+  double range_lo = -0.5, range_hi = 0.5;
   // Cell data: the normalised scalar of each tet, constant on it (the
   // vertices' s are then 0); empty for point data.
   std::vector<float> tet_scalar;

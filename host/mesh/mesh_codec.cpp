@@ -16,7 +16,7 @@ std::vector<uint8_t> encode_mesh(const TetMesh& m) {
   w.u32(kMeshMagic);
   w.str(m.source), w.str(m.field);
   for (int k = 0; k < 3; ++k) w.f64(m.bounds.lo[size_t(k)]), w.f64(m.bounds.hi[size_t(k)]);
-  w.f64(m.radius), w.f64(m.scalar_min), w.f64(m.scalar_max);
+  w.f64(m.radius), w.f64(m.scalar_min), w.f64(m.scalar_max), w.f64(m.range_lo), w.f64(m.range_hi);
   w.i64(m.report.reoriented_tets), w.i64(m.report.degenerate_tets);
   w.i64(m.report.non_manifold_faces), w.i64(m.report.dropped_tets);
   w.u64(m.vertices.size());
@@ -38,6 +38,7 @@ TetMesh decode_mesh(const uint8_t* data, size_t size) {
   m.source = r.str(), m.field = r.str();
   for (int k = 0; k < 3; ++k) m.bounds.lo[size_t(k)] = r.f64(), m.bounds.hi[size_t(k)] = r.f64();
   m.radius = r.f64(), m.scalar_min = r.f64(), m.scalar_max = r.f64();
+  m.range_lo = r.f64(), m.range_hi = r.f64();
   m.report.reoriented_tets = r.i64(), m.report.degenerate_tets = r.i64();
   m.report.non_manifold_faces = r.i64(), m.report.dropped_tets = r.i64();
   auto count = [&](size_t record) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -107,13 +108,18 @@ TEST(Series, RenderAFramePerFileWithOneRange) {
     EXPECT_EQ(s["mesh"], kinds[f]);
     EXPECT_EQ(j["frames"][size_t(f)]["lost_rays"], 0);
   }
-  // The range is the union, f = x + 2y + 3z over [0, 3]^3 times 3: [0, 54].
-  // Every frame is what its file alone renders with that range (frame 1,
-  // the scalars-only one, included), bitwise.
+  // The range is the union, f = x + 2y + 3z over [0, 3]^3 times 3: [0, 54],
+  // and the opacity unit distance the first file's.  Every frame is what its
+  // file alone renders with that range and unit (frame 1, the scalars-only
+  // one, included), bitwise.
+  const double unit = j["config"]["opacity_unit_distance"].get<double>();
+  char unit_text[32];
+  std::snprintf(unit_text, sizeof unit_text, "%.17g", unit);
   for (int f = 0; f < 3; ++f) {
     const std::string alone = dir + "/alone.exr";
     const auto one = test::run_pray("render --mesh " + dir + "/run_000" + std::to_string(f) +
-                                    ".vtu --range 0,54" + common + " --out " + alone);
+                                    ".vtu --range 0,54 --opacity-unit-distance " + unit_text +
+                                    common + " --out " + alone);
     ASSERT_EQ(one.exit_code, 0) << one.err;
     EXPECT_EQ(read_image(alone).rgba, read_image(dir + "/f_0" + std::to_string(f) + ".exr").rgba)
         << "frame " << f;
