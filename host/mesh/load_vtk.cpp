@@ -581,29 +581,30 @@ class VtkReader {
   void read_array(const std::string& section, const std::string& name, const VtkType& type,
                   int64_t tuples, int64_t components, const char* kind_of_data = "") {
     std::string why_not = kind_of_data;
-    if (why_not.empty() && components != 1) why_not = std::to_string(components) + " components";
     if (why_not.empty() && !is_numeric_kind(type.kind)) why_not = "not numeric";
     const Association a = context_ == Context::kPointData ? Association::Point : Association::Cell;
-    if (context_ == Context::kDataset || !choice_.offer(a, name, why_not))
+    if (context_ == Context::kDataset || !choice_.offer(a, name, why_not, components))
       return skip_array(section, type, tuples, components, name);
     if (tuples != context_count_)
       in_.fail(section + " has " + std::to_string(tuples) + " tuples but " +
                (a == Association::Point ? "POINT_DATA" : "CELL_DATA") + " has " +
                std::to_string(context_count_));
-    ArrayValues values(in_, binary_, section, type, uint64_t(tuples), 1, "values");
+    ArrayValues values(in_, binary_, section, type, uint64_t(tuples), uint64_t(components),
+                       "values");
+    ArrayInfo info{a, name, components, true, std::nan(""), std::nan("")};
     std::vector<float> kept;
     kept.reserve(size_t(tuples));
+    std::vector<double> tuple(static_cast<size_t>(components), 0.0);
     for (int64_t i = 0; i < tuples; ++i) {
-      const double v = values.real("scalar");
-      const std::string problem = text::float_problem(v, "scalar");
-      if (!problem.empty()) values.fail(problem);
-      kept.push_back(float(v));
+      for (auto& v : tuple) {
+        v = values.real("scalar");
+        const std::string problem = text::float_problem(v, "scalar");
+        if (!problem.empty()) values.fail(problem);
+        include(info, v);
+      }
+      kept.push_back(float(tuple_scalar(tuple.data(), components, choice_.component())));
     }
-    if (request_.list_arrays) {
-      ArrayInfo info{a, name, 1, true, std::nan(""), std::nan("")};
-      for (const float v : kept) include(info, v);
-      raw_.arrays.push_back(info);
-    }
+    if (request_.list_arrays) raw_.arrays.push_back(info);
     choice_.keep(a, name, std::move(kept));
   }
 

@@ -254,11 +254,9 @@ class VtuFileReader {
       for (const Offer& o : arrays) {
         VtuType type;
         const std::string* t = o.e->attribute("type");
-        const std::string why_not = !t || !parse_vtu_type(*t, type) ? "not numeric"
-                                    : o.components != 1
-                                        ? std::to_string(o.components) + " components"
-                                        : "";
-        if (choice.offer(o.a, name_of(*o.e), why_not)) choice.keep(o.a, name_of(*o.e), {});
+        const std::string why_not = !t || !parse_vtu_type(*t, type) ? "not numeric" : "";
+        if (choice.offer(o.a, name_of(*o.e), why_not, o.components))
+          choice.keep(o.a, name_of(*o.e), {});
       }
       decision_.field = choice.finish(path_);
       decision_.made = true;
@@ -268,7 +266,8 @@ class VtuFileReader {
       VtuType numeric;
       const std::string* type_name = o.e->attribute("type");
       const bool chosen = !taken && decision_.field.found && decision_.field.association == o.a &&
-                          decision_.field.name == name_of(*o.e) && o.components == 1 && type_name &&
+                          decision_.field.name == name_of(*o.e) &&
+                          o.components == decision_.field.components && type_name &&
                           parse_vtu_type(*type_name, numeric);
       taken = taken || chosen;
       const bool ids = o.e == global_ids;
@@ -283,11 +282,16 @@ class VtuFileReader {
       const VtuArray values(enc_, doc_, *o.e, uint64_t(o.tuples) * uint64_t(o.components));
       if (request_.list_arrays) p.arrays.push_back(summary(o.a, values, o.components));
       if (chosen) {
-        p.values.resize(values.size());
+        const auto n = size_t(o.components);
+        std::vector<double> tuple(n);
+        p.values.resize(values.size() / n);
         values.for_each([&](size_t i, auto v) {
           const std::string problem = text::float_problem(double(v), "scalar");
           if (!problem.empty()) values.fail_value(i, problem);
-          p.values[i] = float(v);
+          tuple[i % n] = double(v);
+          if (i % n + 1 == n)
+            p.values[i / n] =
+                float(tuple_scalar(tuple.data(), o.components, decision_.field.component));
         });
       }
       if (ids) {
@@ -527,6 +531,9 @@ std::vector<uint8_t> read_pvtu_share(const std::string& path, const FieldRequest
   w.u8(decision.field.found ? 1 : 0);
   w.u8(uint8_t(decision.field.association));
   w.str(decision.field.name);
+  w.str(decision.field.label);
+  w.i64(decision.field.components);
+  w.i64(decision.field.component);
   w.str(decision.field.note);
   w.u32(uint32_t(pieces.size()));
   for (size_t i = 0; i < pieces.size(); ++i) {
@@ -569,6 +576,12 @@ RawMesh assemble_pvtu_shares(const std::string& path,
     d.field.found = r.u8() != 0;
     d.field.association = r.u8() ? Association::Cell : Association::Point;
     d.field.name = r.str();
+    d.field.label = r.str();
+    d.field.components = r.i64();
+    d.field.component = int(r.i64());
+    if (d.field.components < 1 || d.field.component < kWholeScalar ||
+        d.field.component >= d.field.components)
+      r.fail("a field component out of range");
     d.field.note = r.str();
     const uint32_t n = r.count(4);
     for (uint32_t i = 0; i < n; ++i) {

@@ -31,8 +31,13 @@ RawMesh load_mesh_file(const std::string& path, const FieldRequest& field) {
   if (!field.name.empty())
     log_warning(path + ": --field " + field.name +
                 " ignored: only .vtk and .vtu files have named fields");
-  if (ext == ".off") return load_off(path);
-  return load_tetgen(path);
+  RawMesh raw = ext == ".off" ? load_off(path) : load_tetgen(path);
+  if (raw.field.empty() && !field.quiet)
+    log_warning(path + ": no scalar (" +
+                (ext == ".off" ? "vertices have no 4th column" : "the nodes have no attribute") +
+                "): rendering the geometry with a constant scalar (the middle of the transfer "
+                "function)");
+  return raw;
 }
 
 void check_parse_memory(const std::string& path, const std::string& what, uint64_t bytes) {

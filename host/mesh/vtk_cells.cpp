@@ -242,7 +242,7 @@ void set_field(RawMesh& raw, FieldChoice::Result field, const std::vector<int64_
                const FieldRequest& request) {
   if (!field.note.empty() && !request.quiet) log_warning(field.note);
   if (!field.found) return;
-  raw.field = field.name;
+  raw.field = field.label;
   if (field.association == Association::Point) {
     raw.scalar = std::move(field.values);
   } else if (request.cell_to_point) {

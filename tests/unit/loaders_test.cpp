@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -431,7 +432,7 @@ TEST(VtkLoader, SkipsLowerDimensionalCellsWithOneWarning) {
   EXPECT_EQ(raw.tets, kCubeTets);
   // One line for the skipped cells, one for the missing arrays.
   EXPECT_CONTAINS(err, "skipped 4 cells of lower dimension");
-  EXPECT_CONTAINS(err, "no data arrays: the scalar is 0 everywhere");
+  EXPECT_CONTAINS(err, "no data arrays: rendering the geometry with a constant scalar");
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 2) << err;
 }
 
@@ -530,10 +531,27 @@ TEST(VtkLoader, SelectsTheFieldByNameAndListsTheNamesWhenItIsMissing) {
   EXPECT_EQ(load_vtk(path, "flags").scalar, (std::vector<float>{1, 0, 1, 0}));
   const std::string missing = error_of([&] { load_vtk(path, "nope"); }, path);
   EXPECT_CONTAINS(missing, "no point- or cell-data array named 'nope'");
-  EXPECT_CONTAINS(missing,
-                  "available: pressure, my density, flags, material (cell), quality (cell)");
-  const std::string multi = error_of([&] { load_vtk(path, "velocity"); }, path);
-  EXPECT_CONTAINS(multi, "array velocity (3 components) is not a scalar field");
+  EXPECT_CONTAINS(missing, "available: rgb:magnitude|x|y|z, velocity:magnitude|x|y|z, ");
+  EXPECT_CONTAINS(missing, "multi:magnitude|x|y, pressure, my density, flags, material (cell), ");
+  EXPECT_CONTAINS(missing, "stress:magnitude|0|1|2|3|4|5|6|7|8, ");
+  // A vector: its magnitude by default (ParaView's), or a component.
+  const RawMesh speed = load_vtk(path, "velocity");
+  EXPECT_EQ(speed.field, "velocity Magnitude");
+  const float r3 = std::sqrt(3.0f);
+  EXPECT_EQ(speed.scalar, (std::vector<float>{0, r3, 2 * r3, 3 * r3}));
+  EXPECT_EQ(load_vtk(path, "velocity:magnitude").scalar, speed.scalar);
+  EXPECT_EQ(load_vtk(path, "rgb:y").scalar, (std::vector<float>{2, 5, 8, 11}));
+  EXPECT_EQ(load_vtk(path, "rgb:Z").field, "rgb Z");
+  EXPECT_EQ(load_vtk(path, "rgb:0").scalar, (std::vector<float>{1, 4, 7, 10}));
+  EXPECT_EQ(load_vtk(path, "multi:1").scalar, (std::vector<float>{2, 4, 6, 8}));
+  EXPECT_EQ(load_vtk(path, "flow:x").cell_scalar, (std::vector<float>{1}));
+  EXPECT_EQ(load_vtk(path, "pressure:x").scalar, (std::vector<float>{10, 11, 12, 13}));
+  const std::string past = error_of([&] { load_vtk(path, "multi:z"); }, path);
+  EXPECT_CONTAINS(past, "array multi has 2 components: no component 'z' (multi:magnitude|x|y)");
+  const std::string scalar = error_of([&] { load_vtk(path, "pressure:y"); }, path);
+  EXPECT_CONTAINS(scalar, "array pressure has 1 component: no component 'y'");
+  const std::string coords = error_of([&] { load_vtk(path, "uv"); }, path);
+  EXPECT_CONTAINS(coords, "array uv (texture coordinates) is not a scalar field");
   // --field finds cell data too: a value per tetrahedron, no point scalar.
   const RawMesh material = load_vtk(path, "material");
   EXPECT_EQ(material.field, "material");

@@ -238,11 +238,47 @@ TEST(VtuLoader, AFileWithOnlyCellDataOrNoneSaysSo) {
   testing::internal::CaptureStderr();
   EXPECT_TRUE(load_vtu(bare).scalar.empty());
   err = testing::internal::GetCapturedStderr();
-  EXPECT_NE(err.find("no data arrays: the scalar is 0 everywhere"), std::string::npos) << err;
+  EXPECT_NE(err.find("no data arrays: rendering the geometry with a constant scalar"),
+            std::string::npos)
+      << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
   EXPECT_NE(error_of([&] { load_vtu(cells_only, field("nope")); }, cells_only)
                 .find("no point- or cell-data array named 'nope' (available: material (cell))"),
             std::string::npos);
+}
+
+// --field NAME:magnitude|x|y|z on vector arrays, point and cell data, in
+// the ascii and the compressed appended layouts.
+TEST(VtuLoader, VectorArraysGiveTheirMagnitudeOrAComponent) {
+  test::VtuGrid g = cube_grid();
+  std::vector<double> velocity;
+  for (int i = 0; i < 8; ++i) velocity.insert(velocity.end(), {double(i), 2.0 * i, 2.0 * i});
+  g.point_data.push_back({"velocity", "Float64", 3, velocity});
+  g.cell_data.push_back({"flux", "Float32", 2, {3, 4, 6, 8, 9, 12, 12, 16, 15, 20, 18, 24}});
+  test::VtuLayout zlib;
+  zlib.zlib = true;
+  for (const test::VtuLayout& l : {test::VtuLayout{"ascii"}, zlib}) {
+    SCOPED_TRACE(l.format);
+    const std::string path = write("vectors_" + l.format + ".vtu", test::vtu_text(g, l));
+    testing::internal::CaptureStderr();
+    const RawMesh speed = load_vtu(path, field("velocity"));
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("rendering its magnitude (velocity:magnitude|x|y|z picks one)"),
+              std::string::npos)
+        << err;
+    EXPECT_EQ(speed.field, "velocity Magnitude");
+    EXPECT_EQ(speed.scalar, (std::vector<float>{0, 3, 6, 9, 12, 15, 18, 21}));
+    EXPECT_EQ(load_vtu(path, field("velocity:x")).scalar,
+              (std::vector<float>{0, 1, 2, 3, 4, 5, 6, 7}));
+    EXPECT_EQ(load_vtu(path, field("velocity:2")).field, "velocity Z");
+    EXPECT_EQ(load_vtu(path, field("flux:magnitude")).cell_scalar,
+              (std::vector<float>{5, 10, 15, 20, 25, 30}));
+    EXPECT_EQ(load_vtu(path, field("flux:y")).cell_scalar,
+              (std::vector<float>{4, 8, 12, 16, 20, 24}));
+    EXPECT_NE(error_of([&] { load_vtu(path, field("flux:z")); }, path)
+                  .find("array flux (cell) has 2 components: no component 'z'"),
+              std::string::npos);
+  }
 }
 
 // Found by fuzz_vtu: names repeat or are missing; the scalar is the first
