@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
                      "parallel projection: half the view's height in world units");
   render->add_option("--frames", ro.frames, "frames of the animation path");
   render->add_option("--stride", ro.stride,
-                     "degrees added to RY per frame (with a camera: orbit about view up)");
+                     "degrees added to RY per frame (with a camera: orbit about view up); a time "
+                     "series holds the camera still unless given");
   render->add_option("--tf", ro.tf,
                      "transfer function: a preset (" + preset_list() +
                          "; any case, spaces or dashes), a ParaView colour-map .json or a .tf "
@@ -190,6 +191,7 @@ int main(int argc, char** argv) {
       apply_tolerance(ro, given);
       ro.traversal = kTraversalChoices.parse(traversal);
       ro.timeout_given = render->count("--timeout") > 0;
+      hold_series_camera(ro, render->count("--stride") > 0);
       return run_render(ro);
     }
     if (*info)

@@ -283,6 +283,10 @@ void validate(RenderOptions& o) {
         "(--stride orbits it)");
 }
 
+void hold_series_camera(RenderOptions& o, bool stride_given) {
+  if (!stride_given && !o.mesh_path.empty() && is_mesh_series(o.mesh_path)) o.stride = 0;
+}
+
 void apply_tolerance(RenderOptions& o, const AccuracyGiven& given) {
   const double e = o.integrator.tolerance;
   if (!(e > 0) || !std::isfinite(e)) throw InputError("--tolerance: must be > 0");

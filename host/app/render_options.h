@@ -120,6 +120,9 @@ struct CameraOptionText {
 };
 void parse_camera_options(const CameraOptionText& text, RenderOptions& options);
 void validate(RenderOptions& options);
+// A time series (--mesh run.pvd or 'run_%04d.vtu') holds the camera still
+// unless --stride was given: its frames are the files' times, not a path.
+void hold_series_camera(RenderOptions& options, bool stride_given);
 // stats.json's record of a vtkCamera.
 nlohmann::json camera_json(const ViewCamera& camera);
 

@@ -124,7 +124,13 @@ TEST(Series, RenderAFramePerFileWithOneRange) {
     EXPECT_EQ(read_image(alone).rgba, read_image(dir + "/f_0" + std::to_string(f) + ".exr").rgba)
         << "frame " << f;
   }
-  // The camera path: --stride turns the view per frame.
+  // A series holds the camera still by default; --stride turns the view per frame.
+  const auto still = test::run_pray("render --mesh '" + dir + "/run_%04d.vtu'" + common +
+                                    " --stats " + dir + "/still.json");
+  ASSERT_EQ(still.exit_code, 0) << still.err;
+  const auto held = nlohmann::json::parse(test::read_file(dir + "/still.json"));
+  for (const auto& frame : held["frames"]) EXPECT_EQ(frame["angles"][1], 30.0);
+  EXPECT_EQ(held["config"]["stride"], 0.0);
   const auto turning = test::run_pray("render --mesh '" + dir + "/run_%04d.vtu' --stride 15" +
                                       common + " --stats " + dir + "/t.json");
   ASSERT_EQ(turning.exit_code, 0) << turning.err;
