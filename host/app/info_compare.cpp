@@ -9,6 +9,7 @@
 #include "io/image.h"
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
+#include "mesh/series.h"
 #include "optics/opacity_unit.h"
 #include "render/frame_context.h"
 #include "util/timer.h"
@@ -20,8 +21,12 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
   FieldRequest request;
   request.name = field;
   request.list_arrays = true;
-  RawMesh raw =
-      path.rfind("scene:", 0) == 0 ? make_scene(path.substr(6)) : load_mesh_file(path, request);
+  // A time series: its files, and the first one's mesh (as render's first frame).
+  std::vector<SeriesFile> series;
+  if (path.rfind("scene:", 0) != 0 && is_mesh_series(path)) series = list_mesh_series(path);
+  RawMesh raw = path.rfind("scene:", 0) == 0 ? make_scene(path)
+                : series.empty()             ? load_mesh_file(path, request)
+                                             : load_mesh_file(series.front().path, request);
   // Point arrays first, then cell arrays, each in file order (convert.py's order).
   std::vector<ArrayInfo> arrays = std::move(raw.arrays);
   std::stable_partition(arrays.begin(), arrays.end(),
@@ -55,6 +60,11 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
     j["culling"] = cull_json(cull, mesh);
     j["culling"]["tf"] = tf;
     j["culling"]["density"] = density;
+  }
+  if (!series.empty()) {
+    nlohmann::json files = nlohmann::json::array();
+    for (const SeriesFile& f : series) files.push_back({{"file", f.path}, {"time", f.time}});
+    j["series"] = {{"count", series.size()}, {"files", files}, {"mesh_of", series.front().path}};
   }
   j["arrays"] = nlohmann::json::array();
   for (const ArrayInfo& a : arrays) {

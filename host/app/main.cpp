@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "mesh/scenes.h"
 #include "optics/transfer_function.h"
 #include "util/error.h"
 #include "util/log.h"
@@ -41,7 +42,9 @@ int main(int argc, char** argv) {
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
   auto* src = render->add_option_group("source");
   src->add_option("--mesh", ro.mesh_path, "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele)");
-  src->add_option("--scene", ro.scene, "built-in scene: cube:N, shell:N, post:N, demo");
+  src->add_option("--scene", ro.scene,
+                  "built-in scene: cube:N, shell:N, post:N, demo (scene:NAME as info spells it, "
+                  "too)");
   src->require_option(1);
   render->add_option("--field", ro.field, "scalar field (VTK point- or cell-data array name)");
   render->add_flag("--cell-to-point", ro.cell_to_point,
@@ -127,10 +130,16 @@ int main(int argc, char** argv) {
   render->add_flag("--stats-tiles", ro.stats_tiles,
                    "list every tile (rect, device, estimated and measured cost) in --stats");
 
-  std::string info_path, info_field;
+  std::string info_path, info_field, info_mesh, info_scene;
   bool info_repair = false, info_list_fields = false;
   auto* info = app.add_subcommand("info", "mesh statistics as JSON");
-  info->add_option("path", info_path, "mesh file, or scene:NAME[:RES]")->required();
+  auto* info_src = info->add_option_group("source");
+  info_src->add_option("path", info_path,
+                       "anything render's --mesh reads (a file, a .pvd or 'run_%04d.vtu' series: "
+                       "its files and the first one's mesh), or scene:NAME[:RES]");
+  info_src->add_option("--mesh", info_mesh, "as render's --mesh");
+  info_src->add_option("--scene", info_scene, "as render's --scene: cube:N, shell:N, post:N, demo");
+  info_src->require_option(1);
   info->add_option("--field", info_field, "scalar field (point- or cell-data array name)");
   info->add_flag("--repair", info_repair, "apply --repair first");
   std::string info_tf;
@@ -194,8 +203,12 @@ int main(int argc, char** argv) {
       hold_series_camera(ro, render->count("--stride") > 0);
       return run_render(ro);
     }
-    if (*info)
-      return run_info(info_path, info_field, info_repair, info_tf, info_density, info_list_fields);
+    if (*info) {
+      const std::string path = !info_mesh.empty()    ? info_mesh
+                               : !info_scene.empty() ? "scene:" + scene_name(info_scene)
+                                                     : info_path;
+      return run_info(path, info_field, info_repair, info_tf, info_density, info_list_fields);
+    }
     if (*compare) return run_compare(cmp_a, cmp_b);
   } catch (const std::exception& e) {
     log_error(e.what());

@@ -122,7 +122,12 @@ RawMesh post(const std::string& spec, int n) {
 
 }  // namespace
 
-RawMesh make_scene(const std::string& spec) {
+std::string scene_name(const std::string& spec) {
+  return spec.rfind("scene:", 0) == 0 ? spec.substr(6) : spec;
+}
+
+RawMesh make_scene(const std::string& given) {
+  const std::string spec = scene_name(given);
   const auto colon = spec.find(':');
   const std::string name = spec.substr(0, colon);
   const std::string tail = colon == std::string::npos ? "" : spec.substr(colon + 1);

@@ -15,7 +15,12 @@
 
 namespace pray {
 
-// Parses NAME[:RES]; throws InputError for an unknown name or bad resolution.
+// Parses NAME[:RES] (or scene:NAME[:RES]); throws InputError for an unknown
+// name or bad resolution.
 RawMesh make_scene(const std::string& spec);
+
+// The scene of "scene:NAME[:RES]" or "NAME[:RES]": `pray info scene:cube:8`
+// and `--scene cube:8` (render and info) name the same scene.
+std::string scene_name(const std::string& spec);
 
 }  // namespace pray
