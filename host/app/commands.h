@@ -14,6 +14,13 @@ int run_render(RenderOptions options);
 // prints them ("point|cell NAME components min max"), instead of the JSON.
 int run_info(const std::string& path, const std::string& field, bool repair,
              const std::string& tf = "", double density = 1.0, bool list_fields = false);
-int run_compare(const std::string& a, const std::string& b);
+// `pray compare A B`: the differences as JSON; with thresholds, exit 0 when
+// the images are within them, 1 when beyond; `diff` names an image of the
+// differences (docs/cli.md).
+struct CompareOptions {
+  double max_rmse = -1, max_abs = -1;  // < 0: no threshold
+  std::string diff;
+};
+int run_compare(const std::string& a, const std::string& b, const CompareOptions& options = {});
 
 }  // namespace pray

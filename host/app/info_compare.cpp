@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "app/commands.h"
@@ -90,21 +91,64 @@ Image read_input_image(const std::string& path) {
   }
 }
 
-int run_compare(const std::string& a, const std::string& b) {
+// The per-channel |A - B| of two images; for 8-bit files the colour scaled so
+// that the largest difference is white (all black when they are equal).
+Image difference_image(const Image& a, const Image& b, const std::string& path) {
+  Image d(a.width, a.height);
+  double top = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    d.rgba[i] = std::fabs(a.rgba[i] - b.rgba[i]);
+    top = std::max(top, double(d.rgba[i]));
+  }
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".exr") return d;
+  for (size_t i = 0; i < d.rgba.size(); i += 4) {
+    const float alpha = d.rgba[i + 3];
+    for (size_t c = 0; c < 3; ++c)
+      d.rgba[i + c] = top > 0 ? float(std::max(d.rgba[i + c], alpha) / top) : 0.0f;
+    d.rgba[i + 3] = 1;
+  }
+  return d;
+}
+
+int run_compare(const std::string& a, const std::string& b, const CompareOptions& options) {
+  if (!options.diff.empty()) {
+    try {
+      check_image_path(options.diff);
+    } catch (const std::runtime_error& e) {
+      throw InputError("--diff " + options.diff + ": " + e.what());
+    }
+  }
   const Image ia = read_input_image(a), ib = read_input_image(b);
   if (ia.width != ib.width || ia.height != ib.height)
     throw InputError("compare: size mismatch: " + std::to_string(ia.width) + "x" +
                      std::to_string(ia.height) + " vs " + std::to_string(ib.width) + "x" +
                      std::to_string(ib.height));
   const ImageDiff d = compare_images(ia, ib);
+  const bool within = (options.max_rmse < 0 || d.rmse <= options.max_rmse) &&
+                      (options.max_abs < 0 || d.max_abs <= options.max_abs);
+  // PSNR is infinite for equal images: JSON null (JSON has no infinity).
   nlohmann::json j{{"rmse", d.rmse},
                    {"max_abs", d.max_abs},
-                   {"psnr", std::isfinite(d.psnr) ? nlohmann::json(d.psnr) : nlohmann::json("inf")},
+                   {"psnr", std::isfinite(d.psnr) ? nlohmann::json(d.psnr) : nlohmann::json()},
                    {"pixels_differing", d.pixels_differing},
                    {"width", ia.width},
                    {"height", ia.height}};
+  if (options.max_rmse >= 0 || options.max_abs >= 0) {
+    const auto limit = [](double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(); };
+    j["thresholds"] = {{"max_rmse", limit(options.max_rmse)}, {"max_abs", limit(options.max_abs)}};
+    j["within"] = within;
+  }
+  if (!options.diff.empty()) {
+    try {
+      write_image(options.diff, difference_image(ia, ib, options.diff));
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error("--diff " + options.diff + ": " + e.what());
+    }
+    j["diff"] = options.diff;
+  }
   std::cout << j.dump(2) << std::endl;
-  return 0;
+  return within ? 0 : kExitFailure;
 }
 
 }  // namespace pray

@@ -151,9 +151,21 @@ int main(int argc, char** argv) {
                  "one line per data array: point|cell NAME components min max");
 
   std::string cmp_a, cmp_b;
-  auto* compare = app.add_subcommand("compare", "RMSE, max error, PSNR between two images");
-  compare->add_option("a", cmp_a)->required();
-  compare->add_option("b", cmp_b)->required();
+  CompareOptions cmp;
+  auto* compare = app.add_subcommand(
+      "compare",
+      "RMSE, max error, PSNR between two images as JSON; with --max-rmse or --max-abs, exit 0 "
+      "when within them, 1 when beyond");
+  compare->add_option("a", cmp_a, "image (.exr, .png, .ppm)")->required();
+  compare->add_option("b", cmp_b, "image of the same size")->required();
+  compare->add_option("--max-rmse", cmp.max_rmse,
+                      "largest RMSE (RGBA, over all pixels) counted as equal: beyond it, exit 1");
+  compare->add_option("--max-abs", cmp.max_abs,
+                      "largest difference of any channel of any pixel counted as equal: beyond "
+                      "it, exit 1");
+  compare->add_option("--diff", cmp.diff,
+                      "write |A - B| as an image (.exr: per channel; .png/.ppm: scaled so the "
+                      "largest difference is white)");
 
   try {
     app.parse(argc, argv);
@@ -209,7 +221,13 @@ int main(int argc, char** argv) {
                                                      : info_path;
       return run_info(path, info_field, info_repair, info_tf, info_density, info_list_fields);
     }
-    if (*compare) return run_compare(cmp_a, cmp_b);
+    if (*compare) {
+      if (compare->count("--max-rmse") && !(cmp.max_rmse >= 0))
+        throw InputError("--max-rmse: must be >= 0");
+      if (compare->count("--max-abs") && !(cmp.max_abs >= 0))
+        throw InputError("--max-abs: must be >= 0");
+      return run_compare(cmp_a, cmp_b, cmp);
+    }
   } catch (const std::exception& e) {
     log_error(e.what());
     return exit_code_of(e);

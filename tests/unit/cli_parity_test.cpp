@@ -69,5 +69,52 @@ TEST(CliParity, InfoReadsEveryInputRenderReads) {
   EXPECT_EQ(both.exit_code, 2) << both.err;
 }
 
+// Two 4 x 2 images differing in one pixel by 0.25 in red.
+void write_pair(const std::string& dir) {
+  Image a(4, 2), b(4, 2);
+  for (size_t i = 0; i < a.rgba.size(); ++i) a.rgba[i] = b.rgba[i] = float(i % 5) / 8;
+  b.pixel(2, 1)[0] += 0.25f;
+  write_image(dir + "/a.exr", a);
+  write_image(dir + "/b.exr", b);
+}
+
+TEST(CliParity, CompareSetsItsExitStatusAndWritesADifferenceImage) {
+  const std::string dir = test::temp_dir("parity-compare");
+  write_pair(dir);
+  const std::string a = dir + "/a.exr", b = dir + "/b.exr";
+  // Identical images: PSNR is null (infinite), valid JSON.
+  const auto same = run_pray("compare " + a + " " + a + " --max-rmse 0");
+  ASSERT_EQ(same.exit_code, 0) << same.err;
+  const auto s = nlohmann::json::parse(same.out);
+  EXPECT_TRUE(s["psnr"].is_null());
+  EXPECT_EQ(s["within"], true);
+  EXPECT_EQ(s["rmse"], 0.0);
+  // Without thresholds the exit status is 0 whatever the difference.
+  EXPECT_EQ(run_pray("compare " + a + " " + b).exit_code, 0);
+  const auto beyond = run_pray("compare " + a + " " + b + " --max-abs 0.1");
+  EXPECT_EQ(beyond.exit_code, 1) << beyond.err;
+  const auto j = nlohmann::json::parse(beyond.out);
+  EXPECT_EQ(j["within"], false);
+  EXPECT_DOUBLE_EQ(j["max_abs"].get<double>(), 0.25);
+  EXPECT_EQ(j["thresholds"]["max_abs"], 0.1);
+  EXPECT_TRUE(j["thresholds"]["max_rmse"].is_null());
+  EXPECT_EQ(run_pray("compare " + a + " " + b + " --max-abs 0.25 --max-rmse 0.1").exit_code, 0);
+  EXPECT_EQ(run_pray("compare " + a + " " + b + " --max-abs 1 --max-rmse 0.01").exit_code, 1);
+  EXPECT_EQ(run_pray("compare " + a + " " + b + " --max-rmse -1").exit_code, 2);
+  // The difference image: |A - B| per channel in EXR, scaled to white in PNG.
+  ASSERT_EQ(run_pray("compare " + a + " " + b + " --diff " + dir + "/d.exr").exit_code, 0);
+  const Image d = read_image(dir + "/d.exr");
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 4; ++x)
+      for (int c = 0; c < 4; ++c)
+        EXPECT_EQ(d.pixel(x, y)[c], x == 2 && y == 1 && c == 0 ? 0.25f : 0.0f) << x << y << c;
+  ASSERT_EQ(run_pray("compare " + a + " " + b + " --diff " + dir + "/d.png").exit_code, 0);
+  const Image png = read_image(dir + "/d.png");
+  EXPECT_EQ(png.pixel(2, 1)[0], 1.0f);
+  EXPECT_EQ(png.pixel(0, 0)[0], 0.0f);
+  EXPECT_EQ(png.pixel(0, 0)[3], 1.0f);
+  EXPECT_EQ(run_pray("compare " + a + " " + b + " --diff " + dir + "/d.jpg").exit_code, 2);
+}
+
 }  // namespace
 }  // namespace pray
