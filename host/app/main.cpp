@@ -40,8 +40,11 @@ int main(int argc, char** argv) {
                     traversal = "watertight";
   double tolerance = 1e-3;
   auto* render = app.add_subcommand("render", "render a mesh or a built-in scene");
+  render->option_defaults()->always_capture_default();
   auto* src = render->add_option_group("source");
-  src->add_option("--mesh", ro.mesh_path, "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele)");
+  src->add_option("--mesh", ro.mesh_path,
+                  "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele) or time series (.pvd, "
+                  "'run_%04d.vtu')");
   src->add_option("--scene", ro.scene,
                   "built-in scene: cube:N, shell:N, post:N, demo (scene:NAME as info spells it, "
                   "too)");
@@ -55,10 +58,12 @@ int main(int argc, char** argv) {
   render->add_flag("--repair", ro.repair,
                    "drop degenerate, non-manifold and folded cells, merge coincident vertices, "
                    "with a warning");
-  render->add_option("--size", size, "square image side N");
-  render->add_option("--width", ro.width, "image width");
-  render->add_option("--height", ro.height, "image height");
-  render->add_option("--rotate", rotate, "RX,RY,RZ in degrees, P.Rx.Ry.Rz (eq. 3.4)");
+  render->add_option("--size", size, "image size: N (N x N) or WxH")->default_str("512");
+  render->add_option("--width", ro.width, "image width (alone: a square image)");
+  render->add_option("--height", ro.height, "image height (alone: a square image)");
+  render->add_option("--rotate", rotate,
+                     "RX,RY,RZ: rotation angles in degrees about x, y and z of the fitted view, "
+                     "applied in that order (P Rx Ry Rz, eq. 3.4)");
   CameraOptionText camera;
   render->add_option("--camera", camera.file,
                      "ParaView camera file (.pvcc, \"Save Camera\"); replaces the fitted view");
@@ -85,16 +90,22 @@ int main(int argc, char** argv) {
                      "Distance); 0: the mesh's diagonal over the cube root of its tets");
   std::string cull = "on";
   render->add_option("--cull", cull, choice_help("culling", kCullChoices));
-  render->add_option("--background", background, "R,G,B under 8-bit outputs");
+  render->add_option("--background", background,
+                     "colour under 8-bit outputs: a name (black, white, grey, paraview, ...), "
+                     "#rrggbb or R,G,B in [0, 1]");
   render->add_option("--backend", backend, choice_help("renderer", kBackendChoices));
   std::string variant = "auto";
   render->add_option("--variant", variant, choice_help("OpenCL traversal kernel", kVariantChoices));
   render->add_flag("--calibrate", ro.calibrate,
                    "--backend auto: race the paths again instead of taking the cached choice");
-  render->add_option("--devices", ro.devices, "rendering devices per rank");
+  render->add_option("--devices", ro.devices,
+                     "rendering devices per rank (0: a cpu worker per CPU this process may use, "
+                     "or every OpenCL device)");
   render->add_option("--precision", precision, choice_help("arithmetic", kPrecisionChoices));
   render->add_option("--tiles", tiles, "adaptive (quadtree, section 4.1.1) | regular:N (N x N)");
-  render->add_option("--p", ro.p, "critical value adjustment parameter (eq. 4.9)");
+  render->add_option("--tile-split-ratio,--p", ro.p,
+                     "the adaptive tiles' stopping ratio: the critical tile cost stops falling "
+                     "once one step multiplies the tiles' density by this (p of eq. 4.9)");
   render->add_option("--assign", assign, choice_help("tiles to devices", kAssignChoices));
   render->add_option("--projection", projection,
                      choice_help("boundary face projection", kProjectionChoices));
@@ -113,7 +124,9 @@ int main(int argc, char** argv) {
   render->add_option("--tolerance", tolerance,
                      "bound on every pixel's RGBA error (auto); alone, it also picks precision "
                      "and cut-off");
-  render->add_option("--virtual-devices", ro.virtual_devices, "simulate P devices");
+  render->add_option("--virtual-devices", ro.virtual_devices,
+                     "also schedule each frame onto P simulated devices and report their "
+                     "imbalance (0: none)");
   render->add_option("--cutoff", ro.cutoff,
                      "early ray termination at this transmittance (default: --tolerance / 10)");
   render->add_option("--step-cap", ro.step_cap,
@@ -123,8 +136,13 @@ int main(int argc, char** argv) {
                      "seconds to wait for a rank, or for a frame's render in one process (OpenCL, "
                      "or any backend when given), before stopping the job");
   render->add_flag("--strict", ro.strict, "a frame with lost rays ends the run with exit code 1");
-  render->add_option("--out", ro.out, "image: .exr, .png or .ppm (%04d numbers frames)");
+  render->add_option("--out", ro.out,
+                     "image: .exr, .png or .ppm (%04d numbers frames; a missing folder is "
+                     "created, with a note); without it nothing is written");
   render->add_flag("--half", ro.half, "EXR output in 16-bit half channels");
+  render->add_flag("--legend", ro.legend,
+                   "draw a colour legend into the images: the field's name and range beside "
+                   "the colour bar, at the right (as ParaView's scalar bar)");
   render->add_option("--stats", ro.stats, "statistics JSON");
   render->add_flag("--quiet", ro.quiet, "no progress or summary");
   render->add_flag("--stats-tiles", ro.stats_tiles,
@@ -133,6 +151,7 @@ int main(int argc, char** argv) {
   std::string info_path, info_field, info_mesh, info_scene;
   bool info_repair = false, info_list_fields = false;
   auto* info = app.add_subcommand("info", "mesh statistics as JSON");
+  info->option_defaults()->always_capture_default();
   auto* info_src = info->add_option_group("source");
   info_src->add_option("path", info_path,
                        "anything render's --mesh reads (a file, a .pvd or 'run_%04d.vtu' series: "
@@ -180,15 +199,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*render) {
-      if (!size.empty()) {
-        try {
-          size_t used = 0;
-          ro.width = ro.height = std::stoi(size, &used);
-          if (used != size.size()) throw std::invalid_argument(size);
-        } catch (const std::exception&) {
-          throw InputError("--size: '" + size + "' is not an integer");
-        }
-      }
+      parse_size(size, render->count("--width") > 0, render->count("--height") > 0, ro);
       if (!range.empty()) parse_range(range, ro);
       ro.rotate = parse_angles(rotate);
       parse_camera_options(camera, ro);

@@ -10,6 +10,7 @@
 #include "io/image.h"
 #include "optics/transfer_function.h"
 #include "util/error.h"
+#include "util/log.h"
 
 namespace pray {
 namespace {
@@ -97,7 +98,10 @@ void check_outputs(const RenderOptions& o) {
 std::string frame_output(const RenderOptions& o, int f) {
   const std::string path = frame_path(o.out, f, o.frames > 1);
   const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty()) fs::create_directories(parent);
+  if (!parent.empty() && !fs::exists(parent)) {
+    fs::create_directories(parent);
+    log_info("created the folder " + parent.string() + " for --out");
+  }
   return path;
 }
 

@@ -1,6 +1,7 @@
 #include "app/render_options.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -54,10 +55,70 @@ ViewAngles parse_angles(const std::string& text) {
 }
 
 std::array<float, 3> parse_colour(const std::string& text) {
+  static const struct {
+    const char* name;
+    float r, g, b;
+  } kNamed[] = {{"black", 0, 0, 0},
+                {"white", 1, 1, 1},
+                {"grey", 0.5f, 0.5f, 0.5f},
+                {"gray", 0.5f, 0.5f, 0.5f},
+                {"red", 1, 0, 0},
+                {"green", 0, 1, 0},
+                {"blue", 0, 0, 1},
+                {"cyan", 0, 1, 1},
+                {"magenta", 1, 0, 1},
+                {"yellow", 1, 1, 0},
+                {"paraview", 0.32f, 0.34f, 0.43f}};
+  std::string lower;
+  for (const char c : text) lower += char(std::tolower(static_cast<unsigned char>(c)));
+  for (const auto& n : kNamed)
+    if (lower == n.name) return {n.r, n.g, n.b};
+  if (!lower.empty() && lower[0] == '#') {
+    const std::string hex = lower.substr(1);
+    const bool ok = (hex.size() == 6 || hex.size() == 3) &&
+                    hex.find_first_not_of("0123456789abcdef") == std::string::npos;
+    if (!ok) throw InputError("--background: '" + text + "' is not #rrggbb or #rgb");
+    const size_t digits = hex.size() / 3;
+    std::array<float, 3> c{};
+    for (size_t k = 0; k < 3; ++k) {
+      const int v = std::stoi(hex.substr(k * digits, digits), nullptr, 16);
+      c[k] = float(digits == 1 ? v * 17 : v) / 255.0f;
+    }
+    return c;
+  }
+  if (text.find(',') == std::string::npos)
+    throw InputError("--background: '" + text +
+                     "' is not a colour (black, white, grey, red, green, blue, cyan, magenta, "
+                     "yellow, paraview, #rrggbb or R,G,B)");
   const auto v = parse_numbers("--background", text, 3);
   for (double c : v)
     if (c < 0 || c > 1) throw InputError("--background: components must lie in [0, 1]");
   return {float(v[0]), float(v[1]), float(v[2])};
+}
+
+void parse_size(const std::string& size, bool width_given, bool height_given, RenderOptions& o) {
+  if (!size.empty()) {
+    if (width_given || height_given)
+      throw InputError("--size and --width/--height: give one (--size N or WxH)");
+    const size_t x = size.find_first_of("xX");
+    const auto side = [&](const std::string& t) {
+      int v = 0;
+      try {
+        size_t used = 0;
+        v = std::stoi(t, &used);
+        if (used != t.size() || t.empty() || !std::isdigit(static_cast<unsigned char>(t[0])))
+          throw std::invalid_argument(t);
+      } catch (const std::exception&) {
+        throw InputError("--size: '" + size + "' is not N or WxH");
+      }
+      return v;
+    };
+    o.width = side(size.substr(0, x));
+    o.height = x == std::string::npos ? o.width : side(size.substr(x + 1));
+    return;
+  }
+  if (width_given && !height_given) o.height = o.width;
+  if (height_given && !width_given) o.width = o.height;
 }
 
 const ChoiceTable<BackendChoice, 4> kBackendChoices{
@@ -377,6 +438,7 @@ nlohmann::json RenderOptions::config_json(const std::string& backend_used) const
               {"cutoff", cutoff},
               {"step_cap", step_cap},
               {"out", or_null(out)},
+              {"legend", legend},
               {"half", half},
               {"stats", or_null(stats)},
               {"stats_tiles", stats_tiles},

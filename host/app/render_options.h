@@ -89,7 +89,8 @@ struct RenderOptions {
   std::string accuracy_choice;
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: tets + 16)
   std::string out, stats;
-  bool half = false;  // EXR: 16-bit half channels (and half sub-image payloads)
+  bool legend = false;  // --legend: a colour legend drawn into the images (io/legend.h)
+  bool half = false;    // EXR: 16-bit half channels (and half sub-image payloads)
   bool quiet = false;
   bool stats_tiles = false;  // include every tile (rect, device, costs) in stats.json
   uint64_t seed = 1;
@@ -104,7 +105,14 @@ struct RenderOptions {
 
 // Parsers for option values; throw InputError with one line naming the option.
 ViewAngles parse_angles(const std::string& text);
+// --background: a name (black, white, grey/gray, red, green, blue, cyan,
+// magenta, yellow, paraview: ParaView's default 0.32,0.34,0.43), #rrggbb,
+// #rgb or R,G,B in [0, 1].
 std::array<float, 3> parse_colour(const std::string& text);
+// --size N (N x N) or WxH into width and height; without --size, --width or
+// --height alone makes a square.  Both --size and --width/--height: an error.
+void parse_size(const std::string& size, bool width_given, bool height_given,
+                RenderOptions& options);
 IntegratorConfig parse_integrator(const std::string& text, double tolerance);
 int parse_tiles(const std::string& text);  // "adaptive" -> 0, "regular:N" -> N
 // "equal", "measured" or "W1,W2,..." (positive speeds) into the options.

@@ -33,10 +33,10 @@ RawMesh load_mesh_file(const std::string& path, const FieldRequest& field) {
                 " ignored: only .vtk and .vtu files have named fields");
   RawMesh raw = ext == ".off" ? load_off(path) : load_tetgen(path);
   if (raw.field.empty() && !field.quiet)
-    log_warning(path + ": no scalar (" +
-                (ext == ".off" ? "vertices have no 4th column" : "the nodes have no attribute") +
-                "): rendering the geometry with a constant scalar (the middle of the transfer "
-                "function)");
+    log_info(path + ": no scalar (" +
+             (ext == ".off" ? "vertices have no 4th column" : "the nodes have no attribute") +
+             "): rendering the geometry with a constant scalar (the middle of the transfer "
+             "function)");
   return raw;
 }
 

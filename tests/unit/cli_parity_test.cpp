@@ -4,6 +4,8 @@
 // difference image; sizes, colours, defaults in --help, notes about outputs.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -114,6 +116,86 @@ TEST(CliParity, CompareSetsItsExitStatusAndWritesADifferenceImage) {
   EXPECT_EQ(png.pixel(0, 0)[0], 0.0f);
   EXPECT_EQ(png.pixel(0, 0)[3], 1.0f);
   EXPECT_EQ(run_pray("compare " + a + " " + b + " --diff " + dir + "/d.jpg").exit_code, 2);
+}
+
+std::pair<int, int> size_of(const std::string& options) {
+  const std::string dir = test::temp_dir("parity-size");
+  const auto r = run_pray("render --scene cube:2 --backend cpu --quiet " + options + " --out " +
+                          dir + "/i.exr");
+  if (r.exit_code != 0) return {-r.exit_code, 0};
+  const Image i = read_image(dir + "/i.exr");
+  return {i.width, i.height};
+}
+
+TEST(CliParity, SizesAreNOrWxHAndOneSideAloneIsASquare) {
+  EXPECT_EQ(size_of("--size 48x20"), std::make_pair(48, 20));
+  EXPECT_EQ(size_of("--size 24X36"), std::make_pair(24, 36));
+  EXPECT_EQ(size_of("--size 30"), std::make_pair(30, 30));
+  EXPECT_EQ(size_of("--width 26"), std::make_pair(26, 26));
+  EXPECT_EQ(size_of("--height 22"), std::make_pair(22, 22));
+  EXPECT_EQ(size_of("--width 30 --height 12"), std::make_pair(30, 12));
+  for (const char* bad : {"--size 30x", "--size x30", "--size 3x4x5", "--size -4", "--size 20y4",
+                          "--size 20 --width 4"})
+    EXPECT_EQ(size_of(bad).first, -2) << bad;
+}
+
+TEST(CliParity, HelpShowsTheDefaults) {
+  const auto r = run_pray("render --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* shown : {"--size TEXT=512", "--tf TEXT=Cool to Warm", "--density FLOAT=1",
+                            "--rotate TEXT=0,0,0", "--backend TEXT=auto", "--tolerance FLOAT=0.001",
+                            "--tile-split-ratio,--p FLOAT=2.9", "--background TEXT=0,0,0"})
+    EXPECT_NE(r.out.find(shown), std::string::npos) << shown << "\n" << r.out;
+  EXPECT_NE(r.out.find("rotation angles in degrees about x, y and z"), std::string::npos);
+}
+
+TEST(CliParity, BackgroundsByNameHexOrNumbers) {
+  const std::string dir = test::temp_dir("parity-background");
+  const std::pair<const char*, std::array<int, 3>> cases[] = {
+      {"white", {255, 255, 255}},  {"#ff8000", {255, 128, 0}}, {"#0F8", {0, 255, 136}},
+      {"Paraview", {82, 87, 110}}, {"0.5,0,1", {128, 0, 255}}, {"grey", {128, 128, 128}}};
+  for (const auto& [given, want] : cases) {
+    const std::string out = dir + "/b.png";
+    ASSERT_EQ(run_pray(std::string("render --scene cube:2 --size 16 --backend cpu --quiet "
+                                   "--background '") +
+                       given + "' --out " + out)
+                  .exit_code,
+              0)
+        << given;
+    const Image i = read_image(out);  // a corner: no mesh, the background alone
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(int(std::lround(i.pixel(0, 0)[c] * 255)), want[size_t(c)]) << given << c;
+  }
+  for (const char* bad : {"mauve", "#12345", "#gg0000", "1,2,3", "0.5,0.5"}) {
+    const auto r = run_pray(std::string("render --scene cube:2 --size 8 --backend cpu --quiet "
+                                        "--background '") +
+                            bad + "'");
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--background"), std::string::npos) << r.err;
+  }
+}
+
+TEST(CliParity, NotesSayWhatIsAndIsNotWritten) {
+  const std::string dir = test::temp_dir("parity-notes");
+  const std::string render = "render --scene cube:2 --size 8 --backend cpu";
+  auto r = run_pray(render);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.err.find("no --out: rendered, but no image is written"), std::string::npos) << r.err;
+  r = run_pray(render + " --stats " + dir + "/s.json");
+  EXPECT_NE(r.err.find("no --out: no image is written, only the statistics (--stats)"),
+            std::string::npos)
+      << r.err;
+  // --out into a folder that does not exist: created, with a note.
+  r = run_pray(render + " --out " + dir + "/new/deeper/i.png");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/new/deeper/i.png"));
+  EXPECT_NE(r.err.find("created the folder " + dir + "/new/deeper"), std::string::npos) << r.err;
+  r = run_pray(render + " --out " + dir + "/new/deeper/j.png");
+  EXPECT_EQ(r.err.find("created the folder"), std::string::npos) << r.err;
+  // The plain-word name of --p.
+  ASSERT_EQ(
+      run_pray(render + " --quiet --tile-split-ratio 3.5 --stats " + dir + "/p.json").exit_code, 0);
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/p.json"))["config"]["p"], 3.5);
 }
 
 }  // namespace

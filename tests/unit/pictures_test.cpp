@@ -106,7 +106,8 @@ TEST(Pictures, GeometryWithoutAFieldShowsWithANote) {
   const std::string dir = test::temp_dir("pictures-nofield");
   test::write_file(dir + "/tet.node", "5 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n5 1 1 1\n");
   const std::string ele = test::write_file(dir + "/tet.ele", "2 4 0\n1 1 2 3 4\n2 2 3 4 5\n");
-  auto r = run_pray("render --mesh " + ele + kCommon + " --out " + dir + "/tetgen.exr");
+  auto r =
+      run_pray("render --mesh " + ele + " --backend cpu --size 64 --out " + dir + "/tetgen.exr");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("no scalar (the nodes have no attribute): rendering the geometry with a "
                        "constant scalar"),
