@@ -19,6 +19,7 @@
 #include "cluster/executor.h"
 #include "cluster/span_codec.h"
 #include "io/image.h"
+#include "io/legend.h"
 #include "mesh/loaders.h"
 #include "mesh/mesh_codec.h"
 #include "mesh/scenes.h"
@@ -122,7 +123,10 @@ PathChoice select_backend(const RenderOptions& o, const FrameContext& first_fram
 
 void make_parent(const std::string& path) {
   const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
+  if (!parent.empty() && !std::filesystem::exists(parent)) {
+    std::filesystem::create_directories(parent);
+    log_info("created the folder " + parent.string() + " for " + path);
+  }
 }
 
 // Lost rays (SPEC.md: entered the mesh, stopped for any other reason than
@@ -150,6 +154,7 @@ struct Setup {
   TetMesh clipped;                // the frame's part beyond the near plane (render/frame_context.h)
   ViewCamera view;                // with a camera (--camera*): frame 0's, resolved for the mesh
   double opacity_unit = 1;        // --opacity-unit-distance, or the first mesh's default
+  std::optional<Legend> legend;   // --legend: the first mesh's field, range and colours
   double load_ms = 0;
   bool share_series_meshes = false;  // cluster: ranks that cannot read a time series get its meshes
 };
@@ -240,6 +245,22 @@ const TetMesh* cull_invisible(const TetMesh& mesh, const FrameContext& ctx, TetM
   return &w;
 }
 
+// The colour legend of --legend: the field's name and the range the
+// transfer function spans, its colours (as rendered) from bottom to top.
+Legend legend_of(const RenderOptions& o, const TetMesh& mesh, const TransferFunction& tf) {
+  Legend l;
+  l.title = mesh.field;
+  l.lo = mesh.range_lo, l.hi = mesh.range_hi;
+  const std::string ext = std::filesystem::path(o.out).extension().string();
+  if (ext != ".exr") l.background = o.background;
+  constexpr int kSteps = 256;
+  for (int k = 0; k < kSteps; ++k) {
+    const Rgb c = tf.colour_at(double(k) / (kSteps - 1));
+    l.colours.push_back({float(c[0]), float(c[1]), float(c[2])});
+  }
+  return l;
+}
+
 // Transfer function, frame context and backend for a loaded mesh (the
 // backend raced on the first frame's view).
 void prepare(const RenderOptions& o, Setup& s) {
@@ -251,6 +272,7 @@ void prepare(const RenderOptions& o, Setup& s) {
   s.opacity_unit =
       o.opacity_unit_distance > 0 ? o.opacity_unit_distance : default_opacity_unit_distance(s.mesh);
   s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o, s.opacity_unit));
+  if (o.legend) s.legend = legend_of(o, s.mesh, s.tf);
   if (o.cull) {
     s.ctx.mesh = cull_invisible(s.mesh, s.ctx, s.walked, s.cull);
   }
@@ -426,11 +448,14 @@ FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& came
 
 // Writes frame f's image; its time is reported apart (write_ms), so that
 // times_ms.total compares across outputs.
-void write_frame(const RenderOptions& o, int f, const Image& image) {
+void write_frame(const RenderOptions& o, int f, const Image& image, const Legend* legend) {
   WriteOptions wo;
   wo.background = o.background;
   wo.half = o.half;
-  write_image(frame_output(o, f), image, wo);
+  if (!legend) return write_image(frame_output(o, f), image, wo);
+  Image with_legend = image;
+  draw_legend(with_legend, *legend);
+  write_image(frame_output(o, f), with_legend, wo);
 }
 
 void write_stats(const RenderOptions& o, const Setup& setup, FrameExecutor& executor,
@@ -596,10 +621,12 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     fs.times.total = ms_since(t_frame);
     if (series) fs.extra["series"] = series_stats;
 
+    const Legend* legend = setup.legend ? &*setup.legend : nullptr;
     if (!o.out.empty() && o.frames == 1)
-      writer.submit(f, [&] { write_frame(o, f, buffers.image); });
+      writer.submit(f, [&] { write_frame(o, f, buffers.image, legend); });
     else if (!o.out.empty())  // a copy: the buffers take the next frame
-      writer.submit(f, [&o, f, image = buffers.image] { write_frame(o, f, image); });
+      writer.submit(f,
+                    [&o, f, legend, image = buffers.image] { write_frame(o, f, image, legend); });
     stats.push_back(std::move(fs));
     progress.update(f + 1, std::to_string(int(stats.back().times.total)) + " ms/frame");
   }
@@ -609,6 +636,9 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   progress.finish();
   write_stats(o, setup, executor, stats);
   log_summary(o, setup, executor, stats);
+  if (o.out.empty())
+    log_info(o.stats.empty() ? "no --out: rendered, but no image is written"
+                             : "no --out: no image is written, only the statistics (--stats)");
   return 0;
 }
 
