@@ -1,4 +1,4 @@
-# pray_core: every host module (one folder per noun, DESIGN.md); the pray
+# pray_core: every host module (one folder per noun, docs/architecture.md); the pray
 # binary is host/app/main.cpp on top of it.
 file(GLOB_RECURSE PRAY_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER PRAY_CORE_SOURCES EXCLUDE REGEX "/app/main\\.cpp$")
@@ -37,4 +37,3 @@ add_executable(pray app/main.cpp)
 target_compile_options(pray PRIVATE ${PRAY_WARNINGS})
 target_link_libraries(pray PRIVATE pray_core)
 set_target_properties(pray PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-install(TARGETS pray RUNTIME DESTINATION bin)

@@ -82,7 +82,7 @@ int run_info(const std::string& path, const std::string& field, bool repair, con
   return 0;
 }
 
-// An image that cannot be read is bad input (exit 2, SPEC.md).
+// An image that cannot be read is bad input (exit 2, docs/cli.md).
 Image read_input_image(const std::string& path) {
   try {
     return read_image(path);

@@ -1,4 +1,4 @@
-// host/app/main.cpp — the pray command line (SPEC.md): render, info, compare.
+// host/app/main.cpp — the pray command line (docs/cli.md): render, info, compare.
 #include <CLI/CLI.hpp>
 #include <iostream>
 

@@ -129,7 +129,7 @@ void make_parent(const std::string& path) {
   }
 }
 
-// Lost rays (SPEC.md: entered the mesh, stopped for any other reason than
+// Lost rays (docs/cli.md: entered the mesh, stopped for any other reason than
 // leaving it or the opacity cut-off) are never silent: a warning even under
 // --quiet, and with --strict the run ends before the frame is written.
 void check_lost_rays(const RenderOptions& o, int f, int64_t lost) {

@@ -1,4 +1,4 @@
-// host/app/render_options.h — every option of `pray render` (SPEC.md), parsed
+// host/app/render_options.h — every option of `pray render` (docs/cli.md), parsed
 // and checked.  Owns: defaults, the choice tables of the options that name
 // one of a few values (choices.h: read by the CLI's help and validation, by
 // config_json() and by the summary line), validation with one-line errors,

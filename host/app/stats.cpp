@@ -25,6 +25,8 @@ nlohmann::json mesh_json(const TetMesh& mesh) {
               {"external_faces", mesh.external_faces.size()},
               {"bounds", {{"min", mesh.bounds.lo}, {"max", mesh.bounds.hi}}},
               {"scalar_range", {mesh.scalar_min, mesh.scalar_max}},
+              // the values the transfer function's s = 0 and 1 stand for
+              {"transfer_range", {mesh.range_lo, mesh.range_hi}},
               {"bytes_per_tet", mesh.bytes_per_tet()},
               {"reoriented_tets", mesh.report.reoriented_tets},
               {"degenerate_tets", mesh.report.degenerate_tets},

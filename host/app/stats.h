@@ -1,4 +1,4 @@
-// host/app/stats.h — the stats.json of SPEC.md and the `pray info` JSON.
+// host/app/stats.h — the stats.json of docs/cli.md and the `pray info` JSON.
 // Owns: the JSON layout (nlohmann::json).  The numbers come from the app;
 // fields a run did not compute are null, never invented.
 #pragma once

@@ -1,4 +1,4 @@
-// host/mesh/loaders.h — mesh files into RawMesh (SPEC.md, input formats).
+// host/mesh/loaders.h — mesh files into RawMesh (docs/cli.md, input formats).
 // Owns: parsing of .off, VTK legacy .vtk (UNSTRUCTURED_GRID, ASCII and BINARY,
 // layouts 4.2 and 5.1), VTK XML .vtu / .pvtu (every layout VTK writes) and
 // TetGen .node/.ele.  Parsing only: structural

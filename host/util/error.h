@@ -1,6 +1,6 @@
 // host/util/error.h — what can go wrong, and the exit code each kind means.
 // Owns: InputError (bad input: a file, an option, a job that cannot fit),
-// the exit codes of SPEC.md and the one rule mapping an error to its code.
+// the exit codes of docs/cli.md and the one rule mapping an error to its code.
 // Every command, rank and test that turns an exception into an exit code
 // asks exit_code_of(); nobody restates the rule.
 #pragma once
@@ -18,7 +18,7 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Exit codes (SPEC.md): 0 ok, 1 failure while running, 2 bad input or options.
+// Exit codes (docs/cli.md): 0 ok, 1 failure while running, 2 bad input or options.
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitBadInput = 2;

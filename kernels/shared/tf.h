@@ -5,14 +5,15 @@
  * PRAY_TF_* in types.h) is
  *   n control points of 5 floats (s, r, g, b, a), s strictly increasing in
  *   [0, 1] over the mesh's scalar range, a = extinction per world unit
- *   already multiplied by --density; then
+ *   (the transfer function's per opacity unit distance, times --density,
+ *   over the unit); then
  *   n + 1 piece records of PRAY_TF_RECORD floats, one per piece k = -1 .. n-1
  *   (record k + 1): the scalars [lo, hi) it covers, its origin s_k (s_0 for
  *   piece -1), the largest colour slope max(|dr|, |dg|, |db|) / ds, the value
  *   at the origin (4), the slope per unit s (4) and the rounding error of that
  *   slope in float (4; read by double programs only).
  * Piece -1 is below s_0, n - 1 at or above s_{n-1}: both hold the end value
- * (slope 0).  Between control points the value is linear (SPEC.md, transfer
+ * (slope 0).  Between control points the value is linear (docs/cli.md, transfer
  * function file); a lookup is one range check of the piece last used and 4
  * fused multiply-adds, no division.
  */

@@ -1,4 +1,4 @@
-// The pray command line: exit codes, one-line errors, outputs (SPEC.md).
+// The pray command line: exit codes, one-line errors, outputs (docs/cli.md).
 #include <gtest/gtest.h>
 
 #include <cstdlib>

@@ -1,4 +1,4 @@
-// host/render/reference — the accuracy ground truth (SPEC.md): double
+// host/render/reference — the accuracy ground truth (docs/cli.md): double
 // precision, the kernels' traversal step (exact-sign predicates with
 // simulation of simplicity, kernels/shared/predicates.h) and an integrator of
 // its own (reference_integrator.h).  No early termination above a
