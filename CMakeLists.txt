@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(pray VERSION 0.1.0 LANGUAGES C CXX)
 
 # pray: hybrid CPU/OpenCL distributed volume renderer for tetrahedral meshes.
-# Layout (DESIGN.md): host/ (C++ modules, one noun each), kernels/ (OpenCL C,
+# Layout (docs/architecture.md): host/ (C++ modules, one noun each), kernels/ (OpenCL C,
 # kernels/shared holds the math compiled by both), tests/, tools/.
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -15,7 +15,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(PRAY_WERROR "Treat warnings as errors" ON)
-option(PRAY_NATIVE "Tune for the build machine (-march=native)" ON)
+# OFF: a binary for any x86-64 (the cpu backend's SIMD lanes still pick the
+# best of SSE4, AVX2, AVX-512 at run time, through Highway's dispatch).
+option(PRAY_NATIVE "Tune for the build machine (-march=native); OFF: portable" ON)
 option(PRAY_WITH_OPENCL "Build the OpenCL backend" ON)
 option(PRAY_WITH_MPI "Build the MPI cluster mode" ON)
 option(PRAY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
@@ -83,6 +85,15 @@ endif()
 
 add_subdirectory(kernels)
 add_subdirectory(host)
+
+# cmake --install: the binary (its OpenCL kernels are compiled into it), the
+# licence, the README and the user documentation.
+include(GNUInstallDirs)
+install(TARGETS pray RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+file(GLOB PRAY_USER_DOCS ${CMAKE_CURRENT_SOURCE_DIR}/docs/*.md)
+install(FILES ${PRAY_USER_DOCS} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+install(DIRECTORY docs/images DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 if(PRAY_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,5 @@
 # One GoogleTest executable per label folder: tests/<label>/*_test.cpp.
-# Labels (DESIGN.md): unit, kernel (OpenCL under PoCL), mpi, slow.
+# Labels (docs/architecture.md): unit, kernel (OpenCL under PoCL), mpi, slow.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -44,6 +44,21 @@ add_test(NAME Layering.IncludesPointDown
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME Format.TreeIsClangFormatted COMMAND ${PROJECT_SOURCE_DIR}/tools/check_format.sh)
 set_tests_properties(Layering.IncludesPointDown Format.TreeIsClangFormatted PROPERTIES LABELS unit)
+
+# cmake --install into a fresh prefix, then the installed binary renders from
+# outside both trees (its kernels are compiled in) and its docs are there.
+if(PRAY_WITH_OPENCL)
+  set(PRAY_INSTALL_CHECK_BACKEND opencl)
+else()
+  set(PRAY_INSTALL_CHECK_BACKEND cpu)
+endif()
+add_test(NAME Install.TheInstalledBinaryRendersWithItsKernelsAndDocs
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+                 -DPREFIX=${PROJECT_BINARY_DIR}/install-check
+                 -DBACKEND=${PRAY_INSTALL_CHECK_BACKEND}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/install_check.cmake)
+set_tests_properties(Install.TheInstalledBinaryRendersWithItsKernelsAndDocs PROPERTIES
+                     LABELS unit ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
 
 # Not a test: the per-method table of the stability suite (docs/accuracy.md).
 add_executable(stability_report tools/stability_report.cpp support/stability_cases.cpp)
