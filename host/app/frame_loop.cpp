@@ -3,6 +3,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "io/legend.h"
 #include "mesh/mesh_codec.h"
 #include "schedule/schedule.h"
 #include "util/error.h"
@@ -76,15 +77,23 @@ std::vector<FrameStats> FrameLoop::run(const FrameSink& sink) {
   std::vector<FrameStats> stats;
   for (int f = 0; f < o_.frames; ++f) {
     stats.push_back(render(f));
-    if (sink) sink(buffers_.image, stats.back());
+    emit(sink, stats.back());
   }
   return stats;
 }
 
 FrameStats FrameLoop::render_frame(int f, const FrameSink& sink) {
   FrameStats fs = render(f);
-  if (sink) sink(buffers_.image, fs);
+  emit(sink, fs);
   return fs;
+}
+
+void FrameLoop::emit(const FrameSink& sink, const FrameStats& fs) const {
+  if (!sink) return;
+  if (!setup_.legend) return sink(buffers_.image, fs);
+  Image with_legend = buffers_.image;  // the buffers stay the frame's pixels
+  draw_legend(with_legend, *setup_.legend);
+  sink(with_legend, fs);
 }
 
 void FrameLoop::plan(PlannedFrame& frame, int f) {
@@ -191,6 +200,7 @@ nlohmann::json run_stats_json(const RenderOptions& o, const RenderSetup& setup,
     config["backend_devices"].push_back(executor.device_name(d));
   config["ranks"] = executor.ranks();
   config["load_ms"] = setup.load_ms;
+  config["opacity_unit_distance"] = setup.opacity_unit;
   nlohmann::json j = stats_json(config, setup.mesh, frames);
   j["mesh"]["culling"] = cull_json(setup.cull, setup.mesh);
   return j;

@@ -69,6 +69,9 @@ class FrameLoop {
   // would leave the second unbalanced too).
   PlanAhead plan_ahead(int f);
   FrameStats render(int f);
+  // Hands frame `fs.index`'s image to `sink`, with the legend drawn when
+  // --legend asked for one.
+  void emit(const FrameSink& sink, const FrameStats& fs) const;
   // What the planner learns from the frame just rendered.
   FrameObservation observe(const PlannedFrame& frame, const FrameCounters& counters);
   FrameStats frame_stats(const PlannedFrame& frame, const FrameObservation& seen,

@@ -2,33 +2,53 @@
 
 #include <functional>
 
+#include "optics/transfer_function.h"
 #include "util/error.h"
 
 namespace pray {
 namespace {
 
 // An option whose value is one of `table`'s names, parsed into `value`; its
-// help: what it does, then its choices.
+// help: what it does, then its choices; its default: the name of `value`.
 template <class Value, size_t N>
 CLI::Option* add_choice(CLI::App* command, Value& value, const ChoiceTable<Value, N>& table,
                         const char* what) {
-  return command->add_option_function<std::string>(
-      table.option, [&value, &table](const std::string& text) { value = table.parse(text); },
-      std::string(what) + ": " + table.help());
+  return command
+      ->add_option_function<std::string>(
+          table.option, [&value, &table](const std::string& text) { value = table.parse(text); },
+          std::string(what) + ": " + table.help())
+      ->default_str(table.name(value));
 }
 
-// An option whose text `parse` reads (a parser of render_options.h).
+// An option whose text `parse` reads (a parser of render_options.h); --help
+// shows `default_text` when given.
 CLI::Option* add_parsed(CLI::App* command, const char* name,
-                        std::function<void(const std::string&)> parse, const std::string& help) {
-  return command->add_option_function<std::string>(name, std::move(parse), help);
+                        std::function<void(const std::string&)> parse, const std::string& help,
+                        const std::string& default_text = "") {
+  CLI::Option* option = command->add_option_function<std::string>(name, std::move(parse), help);
+  if (!default_text.empty()) option->default_str(default_text);
+  return option;
+}
+
+// "grey, rainbow, fire, bands, Cool to Warm, ..." as --tf's help lists them.
+std::string preset_list() {
+  std::string list;
+  for (const auto& name : transfer_function_presets()) list += (list.empty() ? "" : ", ") + name;
+  return list;
 }
 
 void add_source_options(CLI::App* render, RenderOptions& o) {
   auto* src = render->add_option_group("source");
-  src->add_option("--mesh", o.mesh_path, "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele)");
-  src->add_option("--scene", o.scene, "built-in scene: cube:N, shell:N, post:N, demo");
+  src->add_option("--mesh", o.mesh_path,
+                  "mesh file (.off, .vtk, .vtu, .pvtu, .node/.ele) or time series (.pvd, "
+                  "'run_%04d.vtu')");
+  src->add_option("--scene", o.scene,
+                  "built-in scene: cube:N, shell:N, post:N, demo (scene:NAME as info spells it, "
+                  "too)");
   src->require_option(1);
-  render->add_option("--field", o.field, "scalar field (VTK point- or cell-data array name)");
+  render->add_option("--field", o.field,
+                     "scalar field (VTK point- or cell-data array name); NAME:magnitude|x|y|z|K "
+                     "for a component of a vector array (a bare vector name: its magnitude)");
   render->add_flag("--cell-to-point", o.cell_to_point,
                    "cell data averaged onto the points (ParaView's Cell Data to Point Data)");
   add_parsed(
@@ -44,12 +64,15 @@ void add_source_options(CLI::App* render, RenderOptions& o) {
 // then each option over it).
 void add_view_options(CLI::App* render, RenderOptions& o, CameraOptionText& camera) {
   auto* size = add_parsed(
-      render, "--size", [&o](const std::string& t) { parse_size(t, o); }, "square image side N");
-  size->excludes(render->add_option("--width", o.width, "image width"));
-  size->excludes(render->add_option("--height", o.height, "image height"));
+      render, "--size", [&o](const std::string& t) { parse_size(t, false, false, o); },
+      "image size: N (N x N) or WxH", "512");
+  size->excludes(render->add_option("--width", o.width, "image width (alone: a square image)"));
+  size->excludes(render->add_option("--height", o.height, "image height (alone: a square image)"));
   add_parsed(
       render, "--rotate", [&o](const std::string& t) { o.rotate = parse_angles(t); },
-      "RX,RY,RZ in degrees, P.Rx.Ry.Rz (eq. 3.4)");
+      "RX,RY,RZ: rotation angles in degrees about x, y and z of the fitted view, applied in that "
+      "order (P Rx Ry Rz, eq. 3.4)",
+      "0,0,0");
   render->add_option("--camera", camera.file,
                      "ParaView camera file (.pvcc, \"Save Camera\"); replaces the fitted view");
   render->add_option("--camera-position", camera.position, "X,Y,Z of the eye (vtkCamera)");
@@ -62,22 +85,34 @@ void add_view_options(CLI::App* render, RenderOptions& o, CameraOptionText& came
                      "parallel projection: half the view's height in world units");
   render->add_option("--frames", o.frames, "frames of the animation path");
   render->add_option("--stride", o.stride,
-                     "degrees added to RY per frame (with a camera: orbit about view up)");
+                     "degrees added to RY per frame (with a camera: orbit about view up); a time "
+                     "series holds the camera still unless given");
 }
 
 // The transfer function and the rendering path.
 void add_path_options(CLI::App* render, RenderOptions& o) {
-  render->add_option("--tf", o.tf, "transfer function preset (grey, rainbow, fire, bands) or file");
-  render->add_option("--density", o.density, "extinction scale");
+  render->add_option("--tf", o.tf,
+                     "transfer function: a preset (" + preset_list() +
+                         "; any case, spaces or dashes), a ParaView colour-map .json or a .tf "
+                         "file (docs/cli.md)");
+  render->add_option("--density", o.density,
+                     "extinction scale: the transfer function's extinction times this");
+  render->add_option("--opacity-unit-distance", o.opacity_unit_distance,
+                     "world length the extinction is given per (ParaView's Scalar Opacity Unit "
+                     "Distance); 0: the mesh's diagonal over the cube root of its tets");
   add_choice(render, o.cull, kCullChoices, "culling");
   add_parsed(
       render, "--background", [&o](const std::string& t) { o.background = parse_colour(t); },
-      "R,G,B under 8-bit outputs");
+      "colour under 8-bit outputs: a name (black, white, grey, paraview, ...), #rrggbb or R,G,B "
+      "in [0, 1]",
+      "0,0,0");
   add_choice(render, o.backend, kBackendChoices, "renderer");
   add_choice(render, o.variant, kVariantChoices, "OpenCL traversal kernel");
   render->add_flag("--calibrate", o.calibrate,
                    "--backend auto: race the paths again instead of taking the cached choice");
-  render->add_option("--devices", o.devices, "rendering devices per rank");
+  render->add_option("--devices", o.devices,
+                     "rendering devices per rank (0: a cpu worker per CPU this process may use, "
+                     "or every OpenCL device)");
   add_choice(render, o.precision, kPrecisionChoices, "arithmetic");
 }
 
@@ -85,8 +120,10 @@ void add_path_options(CLI::App* render, RenderOptions& o) {
 void add_planning_options(CLI::App* render, RenderOptions& o) {
   add_parsed(
       render, "--tiles", [&o](const std::string& t) { o.regular_tiles = parse_tiles(t); },
-      "adaptive (quadtree, section 4.1.1) | regular:N (N x N)");
-  render->add_option("--p", o.p, "critical value adjustment parameter (eq. 4.9)");
+      "adaptive (quadtree, section 4.1.1) | regular:N (N x N)", "adaptive");
+  render->add_option("--tile-split-ratio,--p", o.p,
+                     "the adaptive tiles' stopping ratio: the critical tile cost stops falling "
+                     "once one step multiplies the tiles' density by this (p of eq. 4.9)");
   add_choice(render, o.assign, kAssignChoices, "tiles to devices");
   add_choice(render, o.projection, kProjectionChoices, "boundary face projection");
   add_choice(render, o.cost, kCostChoices, "per-pixel cost estimate");
@@ -96,7 +133,7 @@ void add_planning_options(CLI::App* render, RenderOptions& o) {
                    "MPI leaders never wait for the master");
   add_parsed(
       render, "--device-weights", [&o](const std::string& t) { parse_device_weights(t, o); },
-      "device speeds of the LPT: " + kDeviceWeightChoices.help());
+      "device speeds of the LPT: " + kDeviceWeightChoices.help(), "measured");
 }
 
 // The integration and its error (docs/accuracy.md), and the walk's limits.
@@ -104,12 +141,14 @@ void add_accuracy_options(CLI::App* render, RenderOptions& o) {
   add_parsed(
       render, "--integrator",
       [&o](const std::string& t) { o.integrator = parse_integrator(t, o.integrator.tolerance); },
-      "emission-absorption rule (docs/accuracy.md): " + kIntegratorChoices.help());
+      "emission-absorption rule (docs/accuracy.md): " + kIntegratorChoices.help(), "auto");
   add_choice(render, o.traversal, kTraversalChoices, "exit test");
   render->add_option("--tolerance", o.integrator.tolerance,
                      "bound on every pixel's RGBA error (auto); alone, it also picks precision "
                      "and cut-off");
-  render->add_option("--virtual-devices", o.virtual_devices, "simulate P devices");
+  render->add_option("--virtual-devices", o.virtual_devices,
+                     "also schedule each frame onto P simulated devices and report their "
+                     "imbalance (0: none)");
   render->add_option("--cutoff", o.cutoff,
                      "early ray termination at this transmittance (default: --tolerance / 10)");
   render->add_option("--step-cap", o.step_cap,
@@ -122,8 +161,13 @@ void add_output_options(CLI::App* render, RenderOptions& o) {
                      "seconds to wait for a rank, or for a frame's render in one process (OpenCL, "
                      "or any backend when given), before stopping the job");
   render->add_flag("--strict", o.strict, "a frame with lost rays ends the run with exit code 1");
-  render->add_option("--out", o.out, "image: .exr, .png or .ppm (%04d numbers frames)");
+  render->add_option("--out", o.out,
+                     "image: .exr, .png or .ppm (%04d numbers frames; a missing folder is "
+                     "created, with a note); without it nothing is written");
   render->add_flag("--half", o.half, "EXR output in 16-bit half channels");
+  render->add_flag("--legend", o.legend,
+                   "draw a colour legend into the images: the field's name and range beside "
+                   "the colour bar, at the right (as ParaView's scalar bar)");
   render->add_option("--stats", o.stats, "statistics JSON");
   render->add_flag("--quiet", o.quiet, "no progress or summary");
   render->add_flag("--stats-tiles", o.stats_tiles,
@@ -132,10 +176,12 @@ void add_output_options(CLI::App* render, RenderOptions& o) {
 
 }  // namespace
 
-// What the command line said beyond the values: the camera read as a
-// whole, the accuracy options' one knob (apply_tolerance), the watchdog.
+// What the command line said beyond the values: one side alone of the
+// image (a square), the camera read as a whole, the accuracy options' one
+// knob (apply_tolerance), the watchdog, a time series' still camera.
 void finish_render_options(const CLI::App& render, const CameraOptionText& camera,
                            RenderOptions& o) {
+  parse_size("", render.count("--width") > 0, render.count("--height") > 0, o);
   parse_camera_options(camera, o);
   AccuracyGiven given;
   given.tolerance = render.count("--tolerance") > 0;
@@ -144,9 +190,11 @@ void finish_render_options(const CLI::App& render, const CameraOptionText& camer
   given.cutoff = render.count("--cutoff") > 0;
   apply_tolerance(o, given);
   o.timeout_given = render.count("--timeout") > 0;
+  hold_series_camera(o, render.count("--stride") > 0);
 }
 
 void add_render_options(CLI::App* render, RenderOptions& o, CameraOptionText& camera) {
+  render->option_defaults()->always_capture_default();
   add_source_options(render, o);
   add_view_options(render, o, camera);
   add_path_options(render, o);

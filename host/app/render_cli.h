@@ -20,9 +20,10 @@ namespace pray {
 // (source, view, path, planning, accuracy, outputs), bound to `o` and, for
 // the camera options read together afterwards, to `camera`.
 void add_render_options(CLI::App* render, RenderOptions& o, CameraOptionText& camera);
-// After the parse: the camera read as a whole (the file first, then each
-// option over it), the accuracy options' one knob (apply_tolerance), the
-// watchdog flag.
+// After the parse: one side alone of the image (a square), the camera read
+// as a whole (the file first, then each option over it), the accuracy
+// options' one knob (apply_tolerance), the watchdog flag, a time series'
+// still camera unless --stride was given (hold_series_camera).
 void finish_render_options(const CLI::App& render, const CameraOptionText& camera,
                            RenderOptions& o);
 

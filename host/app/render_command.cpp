@@ -30,7 +30,10 @@ namespace {
 
 void make_parent(const std::string& path) {
   const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
+  if (!parent.empty() && !std::filesystem::exists(parent)) {
+    std::filesystem::create_directories(parent);
+    log_info("created the folder " + parent.string() + " for " + path);
+  }
 }
 
 // Writes frame f's image; its time is reported apart (write_ms), so that
@@ -108,6 +111,9 @@ int write_run(const RenderOptions& o, const RenderSetup& setup, const FrameExecu
   progress.finish();
   if (!o.stats.empty()) write_json(o.stats, run_stats_json(o, setup, executor, stats));
   log_summary(o, setup, executor, stats);
+  if (o.out.empty())
+    log_info(o.stats.empty() ? "no --out: rendered, but no image is written"
+                             : "no --out: no image is written, only the statistics (--stats)");
   return 0;
 }
 

@@ -1,4 +1,4 @@
-// host/app/render_options.h — every option of `pray render` (SPEC.md), parsed
+// host/app/render_options.h — every option of `pray render` (docs/cli.md), parsed
 // and checked.  Owns: defaults, the choice tables of the options that name
 // one of a few values (choices.h: read by the CLI's help and validation, by
 // config_json() and by the summary line), validation with one-line errors,
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/choices.h"
+#include "optics/transfer_function.h"
 #include "render/frame.h"
 #include "schedule/schedule.h"
 #include "tiling/cost_map.h"
@@ -56,8 +57,11 @@ struct RenderOptions {
   CameraRequest camera;
   int frames = 1;
   double stride = 2.0;
-  std::string tf = "rainbow";
+  std::string tf = kDefaultTransferFunction;
   double density = 1.0;
+  // --opacity-unit-distance: the length the transfer function's extinction
+  // is given per (optics/opacity_unit.h); 0: the mesh's default.
+  double opacity_unit_distance = 0;
   std::array<float, 3> background{0, 0, 0};
   BackendChoice backend = BackendChoice::Auto;
   KernelVariant variant = KernelVariant::Auto;
@@ -85,7 +89,8 @@ struct RenderOptions {
   std::string accuracy_choice;
   int64_t step_cap = 0;  // steps per ray before it counts as lost (0: tets + 16)
   std::string out, stats;
-  bool half = false;  // EXR: 16-bit half channels (and half sub-image payloads)
+  bool legend = false;  // --legend: a colour legend drawn into the images (io/legend.h)
+  bool half = false;    // EXR: 16-bit half channels (and half sub-image payloads)
   bool quiet = false;
   bool stats_tiles = false;  // include every tile (rect, device, costs) in stats.json
   uint64_t seed = 1;
@@ -99,9 +104,15 @@ struct RenderOptions {
 };
 
 // Parsers for option values; throw InputError with one line naming the option.
-void parse_size(const std::string& text, RenderOptions& options);  // --size N: N x N
 ViewAngles parse_angles(const std::string& text);
+// --background: a name (black, white, grey/gray, red, green, blue, cyan,
+// magenta, yellow, paraview: ParaView's default 0.32,0.34,0.43), #rrggbb,
+// #rgb or R,G,B in [0, 1].
 std::array<float, 3> parse_colour(const std::string& text);
+// --size N (N x N) or WxH into width and height; without --size, --width or
+// --height alone makes a square.  Both --size and --width/--height: an error.
+void parse_size(const std::string& size, bool width_given, bool height_given,
+                RenderOptions& options);
 IntegratorConfig parse_integrator(const std::string& text, double tolerance);
 int parse_tiles(const std::string& text);  // "adaptive" -> 0, "regular:N" -> N
 // "equal", "measured" or "W1,W2,..." (positive speeds) into the options.
@@ -120,6 +131,9 @@ void validate(RenderOptions& options);
 // Every check of validate() but the source's (--mesh or --scene): the
 // options of a caller that brings its own mesh (renderer.h).
 void validate_rendering(RenderOptions& options);
+// A time series (--mesh run.pvd or 'run_%04d.vtu') holds the camera still
+// unless --stride was given: its frames are the files' times, not a path.
+void hold_series_camera(RenderOptions& options, bool stride_given);
 // stats.json's record of a vtkCamera.
 nlohmann::json camera_json(const ViewCamera& camera);
 

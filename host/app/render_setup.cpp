@@ -1,12 +1,15 @@
 #include "app/render_setup.h"
 
 #include <cstdlib>
+#include <filesystem>
 
 #include "mesh/scenes.h"
+#include "optics/opacity_unit.h"
 #include "render/render_memory.h"
 #include "util/error.h"
 #include "util/log.h"
 #include "util/memory.h"
+#include "util/text_reader.h"
 #include "util/timer.h"
 
 namespace pray {
@@ -85,9 +88,11 @@ PathChoice select_backend(const RenderOptions& o, const FrameContext& first_fram
   return p;
 }
 
-FrameSettings frame_settings(const RenderOptions& o) {
+// The extinction per world unit is the transfer function's per opacity unit
+// distance, times --density, over the unit (optics/opacity_unit.h).
+FrameSettings frame_settings(const RenderOptions& o, double opacity_unit) {
   FrameSettings f;
-  f.density = o.density;
+  f.density = o.density / opacity_unit;
   f.integrator = o.integrator;
   f.traversal = o.traversal;
   f.precision = o.precision;
@@ -113,6 +118,22 @@ const TetMesh* cull_invisible(const TetMesh& mesh, const FrameContext& ctx, TetM
   report.boundary_faces = int64_t(w.external_faces.size());
   report.build_ms = ms_since(t0);
   return &w;
+}
+
+// The colour legend of --legend: the field's name and the range the
+// transfer function spans, its colours (as rendered) from bottom to top.
+Legend legend_of(const RenderOptions& o, const TetMesh& mesh, const TransferFunction& tf) {
+  Legend l;
+  l.title = mesh.field;
+  l.lo = mesh.range_lo, l.hi = mesh.range_hi;
+  const std::string ext = std::filesystem::path(o.out).extension().string();
+  if (ext != ".exr") l.background = o.background;
+  constexpr int kSteps = 256;
+  for (int k = 0; k < kSteps; ++k) {
+    const Rgb c = tf.colour_at(double(k) / (kSteps - 1));
+    l.colours.push_back({float(c[0]), float(c[1]), float(c[2])});
+  }
+  return l;
 }
 
 }  // namespace
@@ -170,8 +191,15 @@ Camera frame_camera(const RenderOptions& o, const RenderSetup& s, int f, ViewCam
 }
 
 void prepare(const RenderOptions& o, RenderSetup& s) {
-  s.tf = load_transfer_function(o.tf);
-  s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o));
+  if (!s.mesh.field.empty() && !o.has_range && !(s.mesh.scalar_max > s.mesh.scalar_min))
+    log_info(s.mesh.source + ": field '" + s.mesh.field + "' is constant (" +
+             text::format_real(s.mesh.scalar_min) +
+             "): rendering it at the middle of the transfer function (--range LO,HI places it)");
+  s.tf = load_transfer_function(o.tf, s.mesh.range_lo, s.mesh.range_hi);
+  s.opacity_unit =
+      o.opacity_unit_distance > 0 ? o.opacity_unit_distance : default_opacity_unit_distance(s.mesh);
+  s.ctx = make_frame_context(s.mesh, s.tf, frame_settings(o, s.opacity_unit));
+  if (o.legend) s.legend = legend_of(o, s.mesh, s.tf);
   if (o.cull) {
     s.ctx.mesh = cull_invisible(s.mesh, s.ctx, s.walked, s.cull);
   }
@@ -197,7 +225,7 @@ void open_series(RenderOptions& o, std::optional<SeriesSource>& series) {
 void remake_context(const RenderOptions& o, RenderSetup& setup, bool built) {
   if (built) {
     const Camera camera = setup.ctx.camera;
-    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o));
+    setup.ctx = make_frame_context(setup.mesh, setup.tf, frame_settings(o, setup.opacity_unit));
     setup.ctx.camera = camera;
     setup.base = setup.ctx.mesh;
   }

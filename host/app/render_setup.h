@@ -16,6 +16,7 @@
 #include "app/render_options.h"
 #include "app/series_source.h"
 #include "app/stats.h"
+#include "io/legend.h"
 #include "mesh/loaders.h"
 #include "optics/transfer_function.h"
 #include "render/backend.h"
@@ -43,6 +44,8 @@ struct RenderSetup {
   const TetMesh* base = nullptr;  // what frames walk (walked or mesh) before a near plane
   TetMesh clipped;                // frame 0's part beyond the near plane (render/frame_context.h)
   ViewCamera view;                // with a camera (--camera*): frame 0's, resolved for the mesh
+  double opacity_unit = 1;        // --opacity-unit-distance, or the first mesh's default
+  std::optional<Legend> legend;   // --legend: the first mesh's field, range and colours
   double load_ms = 0;
   bool share_series_meshes = false;  // cluster: ranks that cannot read a time series get its meshes
 };

@@ -74,24 +74,27 @@ RawMesh load_grid_arrays(const GridArrays& g, const FieldRequest& request,
       if (a.association == Association::Cell && a.components == 1 && a.numeric) ghost = &a;
       continue;
     }
-    const std::string why_not = !a.numeric          ? "not numeric"
-                                : a.components != 1 ? std::to_string(a.components) + " components"
-                                                    : "";
-    if (choice.offer(a.association, a.name, why_not)) choice.keep(a.association, a.name, {});
+    const std::string why_not = a.numeric ? "" : "not numeric";
+    if (choice.offer(a.association, a.name, why_not, a.components))
+      choice.keep(a.association, a.name, {});
   }
+  const int component = choice.component();
   FieldChoice::Result field = choice.finish(g.source);
   if (field.found) {
     for (const GridDataArray& a : g.arrays) {
-      if (a.association != field.association || a.name != field.name || a.components != 1 ||
-          !a.numeric)
-        continue;
+      if (a.association != field.association || a.name != field.name || !a.numeric) continue;
+      // each tuple reduced as the file loaders reduce it (tuple_scalar)
+      const auto n = size_t(a.components);
       field.values.resize(a.tuples);
       for (size_t i = 0; i < a.tuples; ++i) {
-        const std::string problem = text::float_problem(a.values[i], "scalar");
-        if (!problem.empty())
-          fail(g, std::string(association_name(a.association)) + " array '" + a.name + "': value " +
-                      std::to_string(i) + ": " + problem);
-        field.values[i] = float(a.values[i]);
+        const double* tuple = a.values + i * n;
+        for (size_t k = 0; k < n; ++k) {
+          const std::string problem = text::float_problem(tuple[k], "scalar");
+          if (!problem.empty())
+            fail(g, std::string(association_name(a.association)) + " array '" + a.name +
+                        "': value " + std::to_string(i * n + k) + ": " + problem);
+        }
+        field.values[i] = float(tuple_scalar(tuple, a.components, component));
       }
       break;
     }

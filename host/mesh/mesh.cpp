@@ -264,7 +264,13 @@ void normalise_scalars(TetMesh& mesh, const std::vector<float>& vertex_values,
     smin = *mm.first, smax = *mm.second;
   }
   mesh.scalar_min = smin, mesh.scalar_max = smax;
-  if (options.has_range) smin = options.range_lo, smax = options.range_hi;
+  // A constant field (or none) in the middle of the transfer function, so
+  // that the geometry shows.
+  if (options.has_range)
+    smin = options.range_lo, smax = options.range_hi;
+  else if (!(smax > smin))
+    smin -= 0.5, smax += 0.5;
+  mesh.range_lo = smin, mesh.range_hi = smax;
   const double srange = smax > smin ? smax - smin : 1.0;
   // Outside [0, 1] the transfer function holds its end values; a value far
   // outside (--range 0,1e-37 over values near 1: 1e37) is held at
@@ -280,8 +286,10 @@ void normalise_scalars(TetMesh& mesh, const std::vector<float>& vertex_values,
   };
   mesh.tet_scalar.resize(tet_values.size());
   for (size_t i = 0; i < tet_values.size(); ++i) mesh.tet_scalar[i] = normalised(tet_values[i]);
+  // No field at all: every vertex at s = 0.5 (cell data leaves them at 0).
+  const float none = tet_values.empty() ? 0.5f : 0.0f;
   for (size_t i = 0; i < mesh.vertices.size(); ++i)
-    mesh.vertices[i].s = vertex_values.empty() ? 0.0f : normalised(vertex_values[i]);
+    mesh.vertices[i].s = vertex_values.empty() ? none : normalised(vertex_values[i]);
   static std::once_flag warned;  // once a run, not once a frame of a series
   if (held > 0 && options.has_range)
     std::call_once(warned, [&] {

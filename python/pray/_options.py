@@ -43,12 +43,10 @@ ELSEWHERE = {
     "height": "size=(width, height)",
 }
 
-# pyvista names whose pray option does not exist (yet): what to do instead.
+# pyvista names whose pray option does not exist: what to do instead.
 NOT_IN_PRAY = {
     "opacity": "pray's opacity is the transfer function's: give tf= a preset or a .tf file "
     "(lines of s r g b a, a the extinction per world unit before density)",
-    "opacity_unit_distance": "pray render has no --opacity-unit-distance: scale the extinction "
-    "with density= instead",
 }
 
 _names = None

@@ -76,7 +76,7 @@ def _check_built_with(mesh, build):
         name = ALIASES.get(key, key)
         if name in ("cell_to_point", "repair") and not value:
             continue  # the CLI's default: nothing asked
-        if name == "field" and value == info["field"]:
+        if name == "field" and value in (info["field"], info["field_asked"]):
             continue
         if name == "range" and info["range"] is not None and tuple(map(float, value)) == \
                 tuple(info["range"]):

@@ -257,6 +257,7 @@ class Mesh {
     d["scalar_range"] = py::make_tuple(c.lo, c.hi);
     d["cell_data"] = c.cells;
     d["setups"] = c.setups;
+    d["field_asked"] = built_with_.field;  // as --field named it ("velocity:y")
     d["range"] = built_with_.has_range
                      ? py::object(py::make_tuple(built_with_.range_lo, built_with_.range_hi))
                      : py::object(py::none());

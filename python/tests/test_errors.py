@@ -50,9 +50,9 @@ class Errors(support.TempDir):
             pray.render(bad)
         self.assertEqual(str(caught.exception), expected)
         grid = support.write_vtu(self.path("grid.vtu"), *support.box_grid(2, 2, 2))
-        expected = support.cli_error_line("--mesh", grid, "--field", "velocity")
+        expected = support.cli_error_line("--mesh", grid, "--field", "velocity:w")
         with self.assertRaises(pray.InputError) as caught:
-            pray.Mesh(grid, field="velocity")
+            pray.Mesh(grid, field="velocity:w")
         self.assertEqual(str(caught.exception), expected)
 
     def test_unknown_and_misplaced_keywords(self):

@@ -25,6 +25,12 @@ CASES = [
       "--size", "32", "--backend", "cpu"],
      dict(field="temperature", clim=(0.2, 1.1), integrator="linear:3", cull=False, size=32,
           backend="cpu")),
+    (["--field", "velocity:y", "--tf", "viridis", "--opacity-unit-distance", "0.5", "--legend",
+      "--size", "64x40"],
+     dict(field="velocity:y", cmap="viridis", opacity_unit_distance=0.5, legend=True,
+          size=(64, 40))),
+    (["--field", "velocity", "--tf", "Black-Body Radiation", "--size", "30"],
+     dict(field="velocity", tf="Black-Body Radiation", size=30)),
 ]
 CAMERA = {"position": (1.3, -0.4, 2.2), "focal_point": (0.3, 0.25, 0.2), "view_up": (0, 0, 1),
           "view_angle": 35.0}

@@ -25,7 +25,7 @@ TEST(CliOptions, ABadChoiceNamesTheOptionAndItsChoices) {
       {"--cull maybe", "pray: error: --cull: 'maybe' is not on or off"},
       {"--traversal walk", "pray: error: --traversal: 'walk' is not watertight or plane"},
       {"--tiles regular:x", "pray: error: --tiles: 'x' is not an integer"},
-      {"--size 12x", "pray: error: --size: '12x' is not an integer"},
+      {"--size 12x", "pray: error: --size: '12x' is not N or WxH"},
       {"--background 2,0,0", "pray: error: --background: components must lie in [0, 1]"},
   };
   for (const auto& c : cases) {

@@ -1,6 +1,7 @@
-// The pray command line: exit codes, one-line errors, outputs (SPEC.md).
+// The pray command line: exit codes, one-line errors, outputs (docs/cli.md).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -318,7 +319,12 @@ TEST(Cli, DeviceWeightsGivenAndMeasured) {
         if (t["device"] == d) work += t["measured_cost"].get<double>();
       rate[d] = work / before["devices"][size_t(d)]["render_ms"].get<double>();
     }
-    EXPECT_NEAR(share_of_1(j["frames"][f], "estimated_cost"), rate[1] / (rate[0] + rate[1]), 0.08)
+    // frame f's speeds: the last frame's rates blended with the speeds it
+    // was planned with (schedule.h blend_weights: their geometric mean), the
+    // latter as the share of the work it gave device 1
+    const double planned = share_of_1(before, "estimated_cost");
+    const double ratio = std::sqrt(planned / (1 - planned) * rate[1] / rate[0]);
+    EXPECT_NEAR(share_of_1(j["frames"][f], "estimated_cost"), ratio / (1 + ratio), 0.08)
         << "frame " << f;
   }
   const auto bad = run_pray("render --scene cube:4 --backend cpu --devices 2 --device-weights 1,0");

@@ -73,7 +73,8 @@ TEST(GridArrays, AreTheMeshOfTheirVtu) {
   const test::VtuGrid g = mixed_box();
   const std::string text = test::vtu_text(g, test::VtuLayout{});
   Arrays a = arrays_of(g);
-  for (const char* field : {"", "f", "id"}) {
+  for (const char* field :
+       {"", "f", "id", "velocity", "velocity:magnitude", "velocity:x", "velocity:z"}) {
     FieldRequest request;
     request.name = field;
     request.quiet = true;
@@ -95,7 +96,7 @@ TEST(GridArrays, NameTheirFieldAsAFileDoes) {
   const test::VtuGrid g = mixed_box();
   Arrays a = arrays_of(g);
   FieldRequest vector;
-  vector.name = "velocity";
+  vector.name = "velocity:w";  // a fourth component of a 3-component array
   const std::string text = test::vtu_text(g, test::VtuLayout{});
   std::string from_file, from_arrays;
   try {
