@@ -759,7 +759,7 @@ TEST(HostileVtu, GiantCountsAndCompressedBlocksThatClaimTooMuch) {
   });
 }
 
-// --- memory: every allocation that input sizes is checked first (issue 38) --------------------
+// --- memory: every allocation that input sizes is checked first -------------------------------
 
 // A .vtu whose points are `bytes` of zeros in zlib blocks of 1 MiB (~1 KiB
 // each compressed): a file about a thousandth of what it holds.
@@ -870,7 +870,7 @@ TEST(HostileRender, TheAddressSpaceLimitIsPartOfTheBudget) {
 }
 #endif
 
-// --- views and ranges that lost every ray without a word (issue 38) --------------------------
+// --- views and ranges that lost every ray without a word ------------------------------------
 
 // A parallel scale of 1e-19 put the mesh 10^20 pixels out: the traversal's
 // products overflowed and every ray was lost (exit 0, a black image, a
@@ -935,7 +935,7 @@ TEST(HostileView, ADegenerateRangeLosesNoRay) {
   }
 }
 
-// --- pieces and series that disagreed without a word (issue 38) ------------------------------
+// --- pieces and series that disagreed without a word ----------------------------------------
 
 // Two tets sharing the face (0, 1, 2) as two .pvtu pieces.  Their GlobalIds
 // give the shared points the same ids, or (conflict) give the second
