@@ -802,6 +802,14 @@ std::string inflating_vtu(uint64_t bytes) {
 }
 
 constexpr long kMiB = 1024;  // in KiB, as ru_maxrss counts
+// ThreadSanitizer's shadow and meta memory grow a process's RSS with what it
+// touches, several times over (AddressSanitizer's by an eighth): the bounds
+// on a pray run's peak are the plain build's times this.
+#ifdef __SANITIZE_THREAD__
+constexpr long kRssScale = 5;
+#else
+constexpr long kRssScale = 1;
+#endif
 
 // A 1.2 MB .vtu whose blocks inflate to 1.1 GiB of points reached 1.77 GB
 // of RSS under PRAY_MEMORY_LIMIT=200M before it was refused (the piece's
@@ -819,7 +827,7 @@ TEST(HostileVtu, InflatedBlocksAreCheckedBeforeTheyAreAllocated) {
                                   "needs 1.1 GiB, 200.0 MiB available (PRAY_MEMORY_LIMIT)"),
             std::string::npos)
       << m.run.err;
-  EXPECT_LT(m.peak_kib, 150 * kMiB) << "allocated before it was refused";
+  EXPECT_LT(m.peak_kib, 150 * kMiB * kRssScale) << "allocated before it was refused";
 #ifndef PRAY_TEST_SANITIZED  // their shadow memory does not run under an address-space limit
   expect_refused(render_mesh(path), path, "available (RLIMIT_AS, ulimit -v)", {2}, "",
                  "ulimit -v 1000000");
@@ -840,7 +848,7 @@ TEST(HostileVtu, AnElementTreeIsSizedWhileItGrows) {
   EXPECT_NE(m.run.err.find(path + ": its XML element tree needs "), std::string::npos) << m.run.err;
   EXPECT_NE(m.run.err.find(", 100.0 MiB available (PRAY_MEMORY_LIMIT)"), std::string::npos)
       << m.run.err;
-  EXPECT_LT(m.peak_kib, 250 * kMiB) << "the tree grew past the budget";
+  EXPECT_LT(m.peak_kib, 250 * kMiB * kRssScale) << "the tree grew past the budget";
 }
 
 #ifndef PRAY_TEST_SANITIZED
