@@ -18,11 +18,12 @@
 namespace pray {
 namespace {
 
-// A backend that takes `ms_per_tile` for each tile and counts one step a pixel.
+// A backend that sleeps `ms_per_render` (at least: a busy machine wakes it
+// later) a render and counts one step a pixel.
 class FakeBackend final : public Backend {
  public:
-  FakeBackend(std::string name, double ms_per_tile, int* renders)
-      : name_(std::move(name)), ms_(ms_per_tile), renders_(renders) {}
+  FakeBackend(std::string name, double ms_per_render, int* renders)
+      : name_(std::move(name)), ms_(ms_per_render), renders_(renders) {}
   std::string name() const override { return name_; }
   int device_count() const override { return 1; }
   std::string device_name(int) const override { return name_; }
@@ -30,11 +31,9 @@ class FakeBackend final : public Backend {
               const std::vector<std::vector<int>>& device_tiles, FrameBuffers&,
               FrameCounters& counters) override {
     ++*renders_;
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(ms_));
     for (const auto& list : device_tiles)
-      for (const int t : list) {
-        std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(ms_));
-        counters.steps += tiles[size_t(t)].pixels();
-      }
+      for (const int t : list) counters.steps += tiles[size_t(t)].pixels();
   }
 
  private:
@@ -43,13 +42,17 @@ class FakeBackend final : public Backend {
   int* renders_;
 };
 
+// The candidates' speeds differ by construction, whatever the load: a slow
+// render sleeps longer than a timed run lasts (20 ms), so it is one render
+// a run, and 80 times a fast one's sleep, which a busy machine's late
+// wake-ups (a few ms) cannot bring within the race's 10%.
 struct Race {
   int slow_renders = 0, fast_renders = 0, builds = 0;
   std::vector<PathCandidate> candidates() {
     return {{"slow",
              [this] {
                ++builds;
-               return std::make_unique<FakeBackend>("slow", 8, &slow_renders);
+               return std::make_unique<FakeBackend>("slow", 80, &slow_renders);
              }},
             {"fast",
              [this] {
@@ -91,11 +94,13 @@ TEST_F(Calibration, TheFastestCandidateWinsAndIsCached) {
   ASSERT_EQ(first.left_out.size(), 1u);
   EXPECT_NE(first.left_out[0].find("absent: not here"), std::string::npos);
   EXPECT_GT(first.rates[1].msteps_per_s, first.rates[0].msteps_per_s);
-  EXPECT_EQ(race.slow_renders, 3);  // warm-up and two timed rounds (8x apart: no more)
-  // 4 ms a render of the sample (4 tiles): a timed run renders it again
-  // until 20 ms have passed, so no run is timed at the scheduler's grain
+  EXPECT_EQ(race.slow_renders, 3);  // warm-up and two timed rounds (far apart: no more)
+  // 1 ms a render of the sample: a timed run renders it again until 20 ms
+  // have passed, so no run is timed at the scheduler's grain
   EXPECT_GE(race.fast_renders, 1 + 2 * 3);
-  EXPECT_NEAR(first.rates[1].ms, 4, 2.5);  // a render, not a run
+  // a render (it sleeps 1 ms at least), not a run (20 ms at least)
+  EXPECT_GE(first.rates[1].ms, 1.0);
+  EXPECT_LT(first.rates[1].ms, 20.0);
   const auto cache = nlohmann::json::parse(test::read_file(calibration_cache_path()));
   EXPECT_EQ(cache[first.key]["chosen"], "fast");
 
