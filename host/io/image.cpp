@@ -20,8 +20,10 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -107,8 +109,11 @@ float clamp01(float v) {
   return v > 0.0f ? std::min(v, 1.0f) : 0.0f;
 }  // NaN -> 0
 
+// round(clamp01(v) * 255), halves away from zero (std::lround's rounding):
+// for x >= 0, floor(x + 0.5) with the sum exact in double, which compilers
+// turn into vector code.
 uint8_t to_byte(float v) {
-  return static_cast<uint8_t>(std::lround(clamp01(v) * 255.0f));
+  return static_cast<uint8_t>(int(double(clamp01(v) * 255.0f) + 0.5));
 }
 
 }  // namespace
@@ -212,7 +217,11 @@ void use_exr_threads() {
 void write_exr(FILE* file, const std::string& name, const Image& image, bool half) {
   use_exr_threads();
   Imf::Header header(image.width, image.height);
-  header.compression() = Imf::ZIP_COMPRESSION;
+  // Lossless and fast: run lengths of the bytes' differences (ZIP's byte
+  // planes and predictor without its deflate, which takes most of ZIP's
+  // time at any zlib level); a rendered frame's background and the high
+  // bytes of its floats are runs (docs/benchmarks/cluster/NOTES.md).
+  header.compression() = Imf::RLE_COMPRESSION;
   const Imf::PixelType type = half ? Imf::HALF : Imf::FLOAT;
   // OutputFile does not convert between frame-buffer and file types, so half data is
   // converted here.
@@ -540,40 +549,124 @@ bool png_read_rows_guarded(PngContext* ctx, png_bytepp rows) {
   return true;
 }
 
-bool png_write_guarded(PngContext* ctx, png_bytepp rows) {
+// The image data of a PNG as one zlib stream (RFC 1950) cut into pieces,
+// deflated in strips of rows on threads of their own (as pigz does): each
+// strip's rows 8-bit RGBA, each row with the Sub filter (PNG filter 1: a
+// byte less the byte a pixel before), deflated alone at zlib level 1 (the
+// default level 6 and libpng's adaptive filters cost several times the
+// time for files a fifth smaller on rendered frames) and ended on a byte
+// boundary (Z_SYNC_FLUSH; the last strip ends the stream), so that the
+// strips concatenate into one deflate stream; their Adler-32 sums combine.
+// The strips are cut by the image size alone, so the file does not depend
+// on how many threads wrote it.
+constexpr size_t kPngStripPixels = size_t(1) << 18;
+
+std::vector<Bytes> png_image_data(const Image& image, const std::array<float, 3>& bg) {
+  const size_t width = size_t(image.width), height = size_t(image.height);
+  const size_t row_bytes = 4 * width + 1;  // the filter byte, then RGBA
+  const size_t strip_rows = std::max<size_t>(1, kPngStripPixels / std::max<size_t>(1, width));
+  const size_t strips = (height + strip_rows - 1) / strip_rows;
+  std::vector<Bytes> out(strips + 2);  // the zlib header, the strips, the Adler-32
+  std::vector<uLong> adler(strips, 1);
+  std::vector<size_t> raw(strips, 0);
+  std::vector<int> status(strips, Z_OK);
+  const size_t workers = std::min(strips, size_t(usable_cpus()));
+  run_on_threads(workers, [&](size_t worker) {
+    Bytes rows, line(4 * width);
+    for (size_t k = worker; k < strips; k += workers) {
+      const size_t y0 = k * strip_rows, y1 = std::min(height, y0 + strip_rows);
+      rows.resize((y1 - y0) * row_bytes);
+      for (size_t y = y0; y < y1; ++y) {
+        const float* in = &image.rgba[y * width * 4];
+        for (size_t x = 0; x < width; ++x) {
+          // Already composited: the pixel is opaque (PNG alpha is straight,
+          // so writing A here would apply coverage twice in every viewer).
+          composite_rgb8(in + 4 * x, bg, &line[4 * x]);
+          line[4 * x + 3] = 255;
+        }
+        uint8_t* row = &rows[(y - y0) * row_bytes];
+        row[0] = 1;  // Sub
+        std::copy_n(line.begin(), std::min<size_t>(4, line.size()), row + 1);
+        for (size_t i = 4; i < line.size(); ++i) row[1 + i] = uint8_t(line[i] - line[i - 4]);
+      }
+      raw[k] = rows.size();
+      adler[k] = adler32(1, rows.data(), uInt(rows.size()));
+      z_stream z{};
+      if (deflateInit2(&z, 1, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+        status[k] = Z_MEM_ERROR;
+        continue;
+      }
+      Bytes& piece = out[k + 1];
+      piece.resize(deflateBound(&z, uLong(rows.size())) + 16);
+      z.next_in = rows.data();
+      z.avail_in = uInt(rows.size());
+      z.next_out = piece.data();
+      z.avail_out = uInt(piece.size());
+      const int rc = deflate(&z, k + 1 == strips ? Z_FINISH : Z_SYNC_FLUSH);
+      const bool done = k + 1 == strips ? rc == Z_STREAM_END : rc == Z_OK && z.avail_in == 0;
+      if (!done) status[k] = rc == Z_OK ? Z_BUF_ERROR : rc;
+      piece.resize(z.total_out);
+      deflateEnd(&z);
+    }
+  });
+  for (const int rc : status)
+    if (rc != Z_OK) fail(std::string("deflate failed (") + zError(rc) + ")");
+  out.front() = {0x78, 0x01};  // deflate, 32 K window, the fastest level
+  uLong sum = strips ? adler[0] : 1;
+  for (size_t k = 1; k < strips; ++k) sum = adler32_combine(sum, adler[k], z_off_t(raw[k]));
+  out.back() = {uint8_t(sum >> 24), uint8_t(sum >> 16), uint8_t(sum >> 8), uint8_t(sum)};
+  return out;
+}
+
+// The signature and the header by libpng, then the image data as IDAT
+// chunks of at most 2^30 bytes (libpng's own writer takes rows, not
+// deflated data), then the end.
+bool png_write_guarded(PngContext* ctx, const std::vector<Bytes>* data) {
   if (setjmp(png_jmpbuf(ctx->png))) return false;
   png_set_write_fn(ctx->png, ctx, png_write_bytes, png_flush_nothing);
   png_set_IHDR(ctx->png, ctx->info, ctx->width, ctx->height, 8, PNG_COLOR_TYPE_RGBA,
                PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  // Fast deflate: level 1 with the Sub filter alone (zlib's default level 6
-  // and libpng's adaptive filter choice cost several times the time for
-  // files a fifth smaller on rendered frames); lossless either way.
-  png_set_compression_level(ctx->png, 1);
-  png_set_filter(ctx->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(ctx->png, ctx->info);
-  png_write_image(ctx->png, rows);
-  png_write_end(ctx->png, nullptr);
+  static const png_byte kIdat[5] = "IDAT", kIend[5] = "IEND";
+  constexpr size_t kMostChunk = size_t(1) << 30;
+  // consecutive pieces gathered into chunks of kMostChunk at most
+  size_t chunk = 0;
+  for (const Bytes& piece : *data) chunk += piece.size();
+  png_write_chunk_start(ctx->png, kIdat, png_uint_32(std::min(chunk, kMostChunk)));
+  size_t left = std::min(chunk, kMostChunk);
+  for (const Bytes& piece : *data)
+    for (size_t at = 0; at < piece.size();) {
+      if (left == 0) {
+        png_write_chunk_end(ctx->png);
+        chunk -= kMostChunk;
+        left = std::min(chunk, kMostChunk);
+        png_write_chunk_start(ctx->png, kIdat, png_uint_32(left));
+      }
+      const size_t n = std::min(left, piece.size() - at);
+      png_write_chunk_data(ctx->png, piece.data() + at, n);
+      at += n, left -= n;
+    }
+  png_write_chunk_end(ctx->png);
+  png_write_chunk(ctx->png, kIend, nullptr, 0);
   return true;
+}
+
+void write_png(FILE* file, const Image& image, const WriteOptions& options) {
+  const std::vector<Bytes> data = png_image_data(image, options.background);
+  PngContext ctx;
+  ctx.create(true);
+  ctx.file = file;
+  ctx.width = png_uint_32(image.width);
+  ctx.height = png_uint_32(image.height);
+  if (!png_write_guarded(&ctx, &data)) {
+    fail(ctx.write_errno ? errno_text(ctx.write_errno) : std::string(ctx.message));
+  }
 }
 
 std::vector<png_bytep> row_pointers(unsigned char* data, size_t rowbytes, size_t height) {
   std::vector<png_bytep> rows(height);
   for (size_t y = 0; y < height; ++y) rows[y] = data + y * rowbytes;
   return rows;
-}
-
-void write_png(FILE* file, const Image& image, const WriteOptions& options) {
-  std::vector<uint8_t> rgba = to_8bit(image, options.background, true);
-  std::vector<png_bytep> rows =
-      row_pointers(rgba.data(), size_t(image.width) * 4, size_t(image.height));
-  PngContext ctx;
-  ctx.create(true);
-  ctx.file = file;
-  ctx.width = png_uint_32(image.width);
-  ctx.height = png_uint_32(image.height);
-  if (!png_write_guarded(&ctx, rows.data())) {
-    fail(ctx.write_errno ? errno_text(ctx.write_errno) : std::string(ctx.message));
-  }
 }
 
 Image read_png(const Bytes& bytes) {

@@ -137,7 +137,7 @@ class ImageIo : public ::testing::Test {
 // ---------------------------------------------------------------------------------------------
 // Round trips
 
-TEST_F(ImageIo, ExrFloatIsExactAndZipCompressed) {
+TEST_F(ImageIo, ExrFloatIsExactAndRunLengthCompressed) {
   Image image = test_image(7, 5);
   image.pixel(1, 1)[0] = 1e-30f;  // float range beyond half, and signed values, survive
   image.pixel(2, 1)[1] = 3.0e30f;
@@ -149,7 +149,7 @@ TEST_F(ImageIo, ExrFloatIsExactAndZipCompressed) {
   EXPECT_EQ(back.rgba, image.rgba);
 
   Imf::InputFile file(path("a.exr").c_str());
-  EXPECT_EQ(file.header().compression(), Imf::ZIP_COMPRESSION);
+  EXPECT_EQ(file.header().compression(), Imf::RLE_COMPRESSION);
   for (const char* name : {"R", "G", "B", "A"}) {
     ASSERT_NE(file.header().channels().findChannel(name), nullptr) << name;
     EXPECT_EQ(file.header().channels().findChannel(name)->type, Imf::FLOAT) << name;
@@ -231,6 +231,26 @@ TEST_F(ImageIo, PngCompositesOverBackground) {
       EXPECT_EQ(out[3], 1.0f) << x << "," << y;  // composited: opaque
     }
   }
+}
+
+// A frame larger than one strip of the PNG encoder (deflated in strips on
+// threads into one zlib stream): libpng reads it back (inflate checks the
+// stream and its Adler-32) to the same 8-bit pixels.
+TEST_F(ImageIo, PngDeflatedInStripsReadsBackExactly) {
+  const Image image = test_image(700, 801);  // 3 strips, the last one short
+  WriteOptions options;
+  options.background = {0.1f, 0.0f, 0.3f};
+  pray::write_image(path("big.png"), image, options);
+  const Image back = pray::read_image(path("big.png"));
+  ASSERT_EQ(back.width, 700);
+  ASSERT_EQ(back.height, 801);
+  size_t differing = 0;
+  for (int y = 0; y < 801; ++y)
+    for (int x = 0; x < 700; ++x)
+      for (int c = 0; c < 3; ++c)
+        differing += back.pixel(x, y)[c] != expected8(image.pixel(x, y)[c], image.pixel(x, y)[3],
+                                                      options.background[size_t(c)]);
+  EXPECT_EQ(differing, 0u);
 }
 
 TEST_F(ImageIo, PpmCompositesAndDropsAlpha) {
