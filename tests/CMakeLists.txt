@@ -57,6 +57,12 @@ add_executable(projection_study tools/projection_study.cpp)
 target_compile_options(projection_study PRIVATE ${PRAY_WARNINGS})
 target_link_libraries(projection_study PRIVATE pray_core)
 
+# Not a test: the master's planning time for P devices by part, against the image size
+# (docs/benchmarks/cluster/NOTES.md).
+add_executable(plan_study tools/plan_study.cpp)
+target_compile_options(plan_study PRIVATE ${PRAY_WARNINGS})
+target_link_libraries(plan_study PRIVATE pray_core)
+
 # Not a test: the time to read (parse) mesh files, best of N (docs/benchmarks/NOTES.md,
 # .vtu against legacy .vtk).
 add_executable(read_time tools/read_time.cpp)

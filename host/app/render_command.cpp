@@ -360,7 +360,8 @@ FrameStats collect_frame_stats(const RenderOptions& o, int f, const Camera& came
                        {"wait_ms", p.wait_ms},
                        {"render_ms", p.render_ms},
                        {"encode_ms", p.encode_ms},
-                       {"send_ms", p.send_ms}});
+                       {"send_ms", p.send_ms},
+                       {"rays", p.rays}});
     }
     fs.extra["ranks"] = std::move(ranks);
   }
@@ -524,6 +525,8 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
   TetMesh* clipped[2] = {&setup.clipped, pipeline ? &second_clipped : &setup.clipped};
   ViewCamera views[2];
   const FramePlan* plans[2] = {nullptr, nullptr};
+  bool planned_ahead[2] = {false, false};  // frame f's plan made while frame f-1 rendered
+  double ahead_late = 0;                   // ... and how long it went on past that render
   const auto plan_frame = [&](int f) {
     FrameContext& c = *contexts[f % 2];
     c.camera = frame_camera(o, setup, f, &views[f % 2]);
@@ -545,19 +548,23 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     if (!pipeline || f <= 1) plan_frame(f);
     FrameContext& ctx = *contexts[f % 2];
     const FramePlan& plan = *plans[f % 2];
+    // The next plan's view of the screen worked out on a thread of its own
+    // while this frame renders (frame `to` seen from frame `from`, whose
+    // costs it warps; a time series changes the mesh between frames, a
+    // near-plane cut its walked part).
+    const auto prepare_view = [&](int from, int to) {
+      if (!series && to < o.frames && contexts[from % 2]->mesh == setup.base)
+        planner.prepare(contexts[from % 2]->camera, frame_camera(o, setup, to), setup.base, o.width,
+                        o.height, executor.devices());
+    };
     PlanAhead ahead;
     if (pipeline && f >= 1 && f + 1 < o.frames)
       ahead = [&, f]() -> std::optional<AheadFrame> {
         plan_frame(f + 1);
+        prepare_view(f, f + 2);  // the next plan ahead: frame f+2 from frame f's costs
         return AheadFrame{contexts[(f + 1) % 2], f + 1, plans[(f + 1) % 2]};
       };
-
-    // The next plan's view of the screen worked out while this frame renders
-    // (a time series changes the mesh between frames; a near-plane cut, its
-    // walked part).
-    if (!pipeline && !series && f + 1 < o.frames && ctx.mesh == setup.base)
-      planner.prepare(ctx.camera, frame_camera(o, setup, f + 1), setup.base, o.width, o.height,
-                      executor.devices());
+    if (!pipeline || f == 0) prepare_view(f, f + 1);
     buffers.resize(o.width, o.height);
     FrameCounters counters;
     ExchangeTimes exchange;
@@ -574,6 +581,13 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
     if (o.camera.any()) fs.extra["camera"] = camera_json(views[f % 2]);
     fs.extra["observe_ms"] = ms_since(t_observe);
     if (pipeline) fs.extra["plan_ahead_ms"] = exchange.plan_ahead;
+    // The planning the frame's devices waited for: all of it when planned
+    // between frames, the part past the frame before's render when planned
+    // while it rendered (--pipeline).
+    fs.times.plan_critical =
+        planned_ahead[f % 2] ? ahead_late : plan.decomposition_ms + plan.distribution_ms;
+    planned_ahead[(f + 1) % 2] = bool(ahead);
+    ahead_late = exchange.plan_ahead_late;
     fs.times.total = ms_since(t_frame);
     if (series) fs.extra["series"] = series_stats;
 

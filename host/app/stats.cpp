@@ -75,6 +75,7 @@ nlohmann::json frame_json(const FrameStats& f) {
            {"encode", f.times.encode},
            {"send", f.times.send},
            {"merge", f.times.merge},
+           {"plan_critical", f.times.plan_critical},
            {"total", f.times.total}}},
          {"load_imbalance", optional_json(f.load_imbalance)},
          {"virtual_load_imbalance", optional_json(f.virtual_load_imbalance)},

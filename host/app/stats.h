@@ -16,6 +16,7 @@ namespace pray {
 struct PhaseTimes {
   double decomposition = 0, distribution = 0, rotation = 0, projection = 0, render = 0, encode = 0,
          send = 0, merge = 0, total = 0;
+  double plan_critical = 0;  // the planning the frame's devices waited for
 };
 
 struct FrameStats {

@@ -5,6 +5,8 @@
 // frame loop (app) sees the same interface either way.
 #pragma once
 
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -17,6 +19,7 @@
 #include "render/backend.h"
 #include "render/frame_cells.h"
 #include "util/fault.h"
+#include "util/parallel.h"
 #include "util/timer.h"
 
 namespace pray {
@@ -27,16 +30,18 @@ namespace pray {
 // sending of the plans.
 struct RankPhases {
   double wait_ms = 0, render_ms = 0, encode_ms = 0, send_ms = 0;
+  int64_t rays = 0;  // its pixels with a ray (what its sub-image carries)
 };
 
 // Master-side times of the phases of section 5.2 that happen here.
 struct ExchangeTimes {
-  double distribution = 0;                    // encoding and sending the plans
-  double plan_ahead = 0;                      // --pipeline: planning the next frame meanwhile
-  double encode = 0;                          // slowest leader's encoding of its sub-image
-  double send = 0;                            // waiting for sub-images after rendering its own
-  double merge = 0;                           // decoding them into the final raster
-  double cells = 0;                           // the master's own tiles' cells (frame_cells.h)
+  double distribution = 0;     // encoding and sending the plans
+  double plan_ahead = 0;       // --pipeline: planning the next frame meanwhile
+  double plan_ahead_late = 0;  // ... how long it went on after this process's own tiles were done
+  double encode = 0;           // slowest leader's encoding of its sub-image
+  double send = 0;             // waiting for sub-images after rendering its own
+  double merge = 0;            // decoding them into the final raster
+  double cells = 0;            // the master's own tiles' cells (frame_cells.h)
   std::optional<int64_t> message_bytes;       // encoded sub-images received
   std::optional<int64_t> message_chunks;      // the MPI messages that carried them
   int64_t raw_bytes = 0;                      // the full rasters they stand for
@@ -88,17 +93,29 @@ class LocalExecutor final : public FrameExecutor {
               CellFrame& cells, FrameCounters& counters, ExchangeTimes& times,
               const PlanAhead& ahead) override {
     inject_rank_fault(0, frame);  // PRAY_FAULT=throw|exit|hang@0[:F] (util/fault.h)
-    inject_rank_delay(0, frame);  // PRAY_FAULT=late@0
-    backend_.render(ctx, plan.tiles, plan.assignment, out, counters);
-    const auto t_cells = Clock::now();
-    cells.reset(plan.cells, ctx.camera, plan.warp_inputs, plan.path_cost);
-    add_frame_cells(out, ctx, plan.tiles, cells);
-    times.cells = ms_since(t_cells);
-    if (ahead) {  // no one to send it to: planned as a cluster would, for the same estimate
-      const auto t0 = Clock::now();
-      ahead();
-      times.plan_ahead = ms_since(t0);
-    }
+    // No one to send the next frame's plans to: planned as a cluster would,
+    // for the same estimate, on a thread of its own while the tiles render,
+    // so that its time past the render is what a cluster's devices would
+    // wait for.
+    Clock::time_point rendered, planned;
+    run_on_threads(ahead ? 2 : 1, [&](size_t part) {
+      if (part == 1) {
+        const auto t0 = Clock::now();
+        ahead();
+        planned = Clock::now();
+        times.plan_ahead = ms_since(t0);
+        return;
+      }
+      inject_rank_delay(0, frame);  // PRAY_FAULT=late@0
+      backend_.render(ctx, plan.tiles, plan.assignment, out, counters);
+      rendered = Clock::now();
+      cells.reset(plan.cells, ctx.camera, plan.warp_inputs, plan.path_cost);
+      add_frame_cells(out, ctx, plan.tiles, cells);
+      times.cells = ms_since(rendered);
+    });
+    if (ahead)
+      times.plan_ahead_late =
+          std::max(0.0, std::chrono::duration<double, std::milli>(planned - rendered).count());
   }
 
  private:

@@ -353,6 +353,7 @@ class MasterExecutor final : public FrameExecutor {
     // --pipeline: the next frame planned and its plans on their way while
     // the own tiles render; a leader takes them once it has sent this frame.
     ahead_.requests.clear();
+    double ahead_done_ms = 0;  // since t_render
     if (ahead) {
       const auto t_ahead = Clock::now();
       if (const std::optional<AheadFrame> next = ahead()) {
@@ -360,6 +361,7 @@ class MasterExecutor final : public FrameExecutor {
         sent_ahead_ = next->frame;
       }
       times.plan_ahead = ms_since(t_ahead);
+      ahead_done_ms = ms_since(t_render);
     }
 
     // Which rank renders each pixel: a sub-image may write its sender's only.
@@ -416,7 +418,7 @@ class MasterExecutor final : public FrameExecutor {
       bytes += int64_t(msg.size());
       times.encode = std::max(times.encode, res.times.encode_ms);
       times.ranks[size_t(rank)] = {res.times.wait_ms, res.times.render_ms, res.times.encode_ms,
-                                   res.times.send_ms};
+                                   res.times.send_ms, res.counters.rays};
       std::vector<DeviceReport> reports = std::move(res.counters.devices);
       leaders.add(res.counters);
       for (auto d : reports) {
@@ -430,10 +432,14 @@ class MasterExecutor final : public FrameExecutor {
     complete_all(ahead_.requests, options_.timeout_s, "the next frame's plans");
     own_tiles.join();
     if (render_error) std::rethrow_exception(render_error);
+    // the next frame's plans ready this long after the own tiles were done
+    // (a balanced frame's leaders finish with them)
+    if (ahead) times.plan_ahead_late = std::max(0.0, ahead_done_ms - render_ms);
     const auto t_add = Clock::now();
     cells.add(own_cells_);
     times.cells = cells_ms + ms_since(t_add);
     for (auto& d : counters.devices) d.rank = 0;
+    const int64_t own_rays = counters.rays;
     counters.add(leaders);
     counters.devices.insert(counters.devices.end(), leaders.devices.begin(), leaders.devices.end());
 
@@ -443,7 +449,7 @@ class MasterExecutor final : public FrameExecutor {
     times.send = std::max(0.0, all_in_ms - render_ms - merge_after_ms);
     times.merge = merge_ms;
     times.merged_while_rendering = merged_while_rendering;
-    times.ranks[0] = {times.send, render_ms, 0.0, times.distribution};
+    times.ranks[0] = {times.send, render_ms, 0.0, times.distribution, own_rays};
     times.message_bytes = bytes;
     times.raw_bytes =
         int64_t(size - 1) * int64_t(out.image.width) * out.image.height * int64_t(record);

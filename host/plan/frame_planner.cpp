@@ -66,7 +66,7 @@ CellGrid PlannerOptions::cell_grid(int width, int height, int devices) const {
   // the side of a full tree's leaves when it has the most tiles allowed
   const double leaf_side = std::sqrt(double(width) * double(height) / most_tiles);
   int side = std::max(1, min_cell_side);
-  while (2 * side <= leaf_side / 8 && 2 * side <= max_cell_side) side *= 2;
+  while (2 * side <= leaf_side / cells_per_leaf_side && 2 * side <= max_cell_side) side *= 2;
   return {width, height, side};
 }
 

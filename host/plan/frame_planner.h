@@ -38,12 +38,14 @@ struct PlannerOptions {
   uint64_t seed = 1;
   CostMeasure measure = CostMeasure::Steps;
   int min_side = 4;  // smallest tile side of the quadtree (and at least a cell's)
-  // The estimate's cells (cell_grid()): an eighth of the side of the leaves
-  // of a full tree with the most tiles the devices may get
+  // The estimate's cells (cell_grid()): 1/cells_per_leaf_side of the side
+  // of the leaves of a full tree with the most tiles the devices may get
   // (most_tiles_per_device each), a power of two times min_cell_side, at
-  // most max_cell_side.
+  // most max_cell_side.  Coarser cells would cost the warp its accuracy
+  // (a cell's rays move as their mean ray; docs/benchmarks/cluster/NOTES.md).
   int min_cell_side = 2;
   int max_cell_side = 32;
+  int cells_per_leaf_side = 8;
   // The adjustment stops splitting once Makespan on the estimated tile costs
   // leaves at most this imbalance (eq. 4.10) over the devices (and the
   // virtual devices): the fewest tiles that balance.  The measured imbalance

@@ -250,9 +250,10 @@ TEST(Mpi, CountersOfEveryRankAreSummed) {
 
 // The master merges the leaders' sub-images while its own tiles render, and
 // every rank reports its wait, render, encode and send times (Table 5.12's
-// split).  A master slowed on purpose (late@0) merges both leaders' results
-// before its own tiles are done; before the overlap it merged none.  A slowed
-// leader (late@2) makes the others wait for it, and the images stay the same.
+// split) and its pixels with a ray.  A master slowed on purpose (late@0)
+// merges both leaders' results before its own tiles are done; before the
+// overlap it merged none.  A slowed leader (late@2) makes the others wait
+// for it, and the images stay the same.
 TEST(Mpi, TheMasterMergesWhileItRendersAndRanksReportTheirWaits) {
   const std::string dir = test::temp_dir("mpi-overlap");
   const std::string common =
@@ -274,9 +275,14 @@ TEST(Mpi, TheMasterMergesWhileItRendersAndRanksReportTheirWaits) {
     ASSERT_EQ(frames.size(), 3u);
     for (const auto& fr : frames) {
       ASSERT_EQ(fr["ranks"].size(), 3u) << c.name;
-      for (const auto& rank : fr["ranks"])
+      int64_t rays = 0;  // each rank's pixels with a ray: the frame's, shared out
+      for (const auto& rank : fr["ranks"]) {
         for (const char* k : {"wait_ms", "render_ms", "encode_ms", "send_ms"})
           EXPECT_GE(rank[k].get<double>(), 0.0) << c.name << " " << k;
+        EXPECT_GT(rank["rays"].get<int64_t>(), 0) << c.name;
+        rays += rank["rays"].get<int64_t>();
+      }
+      EXPECT_EQ(rays, fr["rays"].get<int64_t>()) << c.name;
       // Every rank slept 400 ms in its render (kInjectedDelay) or waited for one that did.
       const double slept = fr["ranks"][std::string(c.name) == "master" ? 0 : 2]["render_ms"];
       EXPECT_GE(slept, 380.0) << c.name;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
@@ -13,6 +14,7 @@
 #include "render/projection.h"
 #include "render/single_frame.h"
 #include "screen/visibility.h"
+#include "test_support.h"
 #include "view/camera.h"
 
 namespace pray {
@@ -317,6 +319,38 @@ TEST(Planner, CoveredAndNewlySeenCellsAreThoseOfTheRays) {
   EXPECT_LT(strip, 1.3 * width * 2 * turned.scale);
   visible_cells(mesh, turned, more, grid, none, 1);
   for (const float f : none.newly_seen) EXPECT_EQ(f, 0.0f);
+}
+
+// The planning a frame's devices wait for (times_ms.plan_critical): all of
+// a plan made between frames; with --pipeline, of a plan made while the
+// frame before rendered, only what it took past that render: here none,
+// every render starting 400 ms late (PRAY_FAULT=late@0) while the next
+// plan is made meanwhile.
+TEST(Planner, TheCriticalPlanningIsWhatTheDevicesWaitFor) {
+  const std::string dir = test::temp_dir("plan-critical");
+  for (const bool pipeline : {false, true}) {
+    SCOPED_TRACE(pipeline ? "pipelined" : "serial");
+    const auto r = test::run_pray(
+        "render --scene cube:16 --backend cpu --devices 2 --virtual-devices 8 --size 64 "
+        "--frames 4 --stride 2 --quiet --stats " +
+            dir + "/s.json" + (pipeline ? " --pipeline" : ""),
+        "PRAY_FAULT=late@0");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto frames = nlohmann::json::parse(test::read_file(dir + "/s.json"))["frames"];
+    ASSERT_EQ(frames.size(), 4u);
+    for (size_t f = 0; f < frames.size(); ++f) {
+      const auto& t = frames[f]["times_ms"];
+      EXPECT_GT(t["decomposition"].get<double>(), 0.0) << f;
+      if (pipeline && f >= 2) {  // planned while frame f-1 rendered
+        EXPECT_EQ(t["plan_critical"].get<double>(), 0.0) << f;
+        EXPECT_GT(frames[f - 1]["plan_ahead_ms"].get<double>(), 0.0) << f;
+      } else {
+        EXPECT_DOUBLE_EQ(t["plan_critical"].get<double>(),
+                         t["decomposition"].get<double>() + t["distribution"].get<double>())
+            << f;
+      }
+    }
+  }
 }
 
 }  // namespace
