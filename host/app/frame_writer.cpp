@@ -1,6 +1,8 @@
 #include "app/frame_writer.h"
 
 #include <algorithm>
+#include <memory>
+#include <utility>
 
 #include "util/timer.h"
 
@@ -46,6 +48,24 @@ void FrameWriter::submit(int frame, std::function<void()> write) {
   rethrow_error();
   queue_.push_back({frame, std::move(write)});
   changed_.notify_all();
+}
+
+void FrameWriter::submit(int frame, Image image, std::function<void(const Image&)> write) {
+  // shared: a std::function must be copyable, an image is not copied
+  auto held = std::make_shared<Image>(std::move(image));
+  submit(frame, [this, held, write = std::move(write)] {
+    write(*held);
+    std::lock_guard<std::mutex> lock(spare_mutex_);
+    spares_.push_back(std::move(*held));
+  });
+}
+
+Image FrameWriter::spare() {
+  std::lock_guard<std::mutex> lock(spare_mutex_);
+  if (spares_.empty()) return {};
+  Image image = std::move(spares_.back());
+  spares_.pop_back();
+  return image;
 }
 
 void FrameWriter::finish() {

@@ -2,8 +2,8 @@
 // that the next frame's plans go out and its tiles render while this one's
 // image is encoded and written, several frames in flight when one frame's
 // write takes longer than a frame.
-// Owns: the bounded queue of frames to write, its writer threads and the
-// first write error.
+// Owns: the bounded queue of frames to write, its writer threads, the first
+// write error and the written images' storage, for the frames to come.
 #pragma once
 
 #include <condition_variable>
@@ -13,6 +13,8 @@
 #include <mutex>
 #include <thread>
 #include <vector>
+
+#include "io/image.h"
 
 namespace pray {
 
@@ -32,6 +34,14 @@ class FrameWriter {
   // failed before; after an error no later job starts (nothing written past
   // a frame that could not be, but those already being written).
   void submit(int frame, std::function<void()> write);
+  // Queues the writing of `image`, frame `frame`'s, by `write`; once
+  // written, its storage is kept for spare().
+  void submit(int frame, Image image, std::function<void(const Image&)> write);
+  // The storage of an image written before (any content, any size), else an
+  // empty image: the next frame renders into it, so that a frame handed to
+  // the writer is neither copied nor allocated afresh (at 4096^2 either
+  // costs about as much as deflating it).
+  Image spare();
   // Waits for every job; rethrows the first error.
   void finish();
   // Milliseconds each frame's write took, by frame (0 for one not written).
@@ -53,6 +63,8 @@ class FrameWriter {
   bool closing_ = false, failed_ = false;
   std::exception_ptr error_;
   std::vector<double> write_ms_;
+  std::mutex spare_mutex_;
+  std::vector<Image> spares_;
   std::vector<std::thread> threads_;
 };
 

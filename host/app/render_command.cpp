@@ -565,6 +565,7 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
         return AheadFrame{contexts[(f + 1) % 2], f + 1, plans[(f + 1) % 2]};
       };
     if (!pipeline || f == 0) prepare_view(f, f + 1);
+    if (pipeline && f == 0) prepare_view(0, 2);  // the first plan ahead's
     buffers.resize(o.width, o.height);
     FrameCounters counters;
     ExchangeTimes exchange;
@@ -593,8 +594,11 @@ int frame_loop(const RenderOptions& o, Setup& setup, FrameExecutor& executor,
 
     if (!o.out.empty() && o.frames == 1)
       writer.submit(f, [&] { write_frame(o, f, buffers.image); });
-    else if (!o.out.empty())  // a copy: the buffers take the next frame
-      writer.submit(f, [&o, f, image = buffers.image] { write_frame(o, f, image); });
+    else if (!o.out.empty()) {  // the image to the writer, the buffers take one it wrote
+      Image image = writer.spare();
+      std::swap(image, buffers.image);
+      writer.submit(f, std::move(image), [&o, f](const Image& done) { write_frame(o, f, done); });
+    }
     stats.push_back(std::move(fs));
     progress.update(f + 1, std::to_string(int(stats.back().times.total)) + " ms/frame");
   }

@@ -83,13 +83,16 @@ bool same_camera(const Camera& a, const Camera& b) {
 void FramePlanner::prepare(const Camera& from, const Camera& to, const TetMesh* mesh, int width,
                            int height, int devices) {
   if (!mesh || !options_.warps(devices)) return;
-  if (prepared_ && prepared_->done.valid()) prepared_->done.wait();
-  prepared_ = std::make_unique<Prepared>();
-  Prepared& p = *prepared_;
+  if (prepared_.size() >= kMostPrepared) {  // the oldest, never taken, dropped
+    if (prepared_.front()->done.valid()) prepared_.front()->done.wait();
+    prepared_.erase(prepared_.begin());
+  }
+  prepared_.push_back(std::make_unique<Prepared>());
+  Prepared& p = *prepared_.back();
   p.from = from, p.to = to, p.mesh = mesh;
-  const CellGrid grid = options_.cell_grid(width, height, devices);
+  p.grid = options_.cell_grid(width, height, devices);
   p.done = std::async(std::launch::async,
-                      [&p, grid] { visible_cells(*p.mesh, p.from, p.to, grid, p.visible, 2); });
+                      [&p] { visible_cells(*p.mesh, p.from, p.to, p.grid, p.visible, 2); });
 }
 
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
@@ -112,13 +115,18 @@ const FramePlan& FramePlanner::plan(int width, int height, int devices,
   if (have_estimate && p.warp_inputs && camera && have_last_ && last_.warp_inputs() &&
       camera->width == width && camera->height == height) {
     const auto t_seen = Clock::now();
-    if (prepared_ && prepared_->done.valid()) prepared_->done.get();  // rethrows its error
-    if (mesh && prepared_ && prepared_->mesh == mesh && prepared_->visible.grid == p.cells &&
-        same_camera(prepared_->from, last_.camera()) && same_camera(prepared_->to, *camera))
-      std::swap(visible_, prepared_->visible);
-    else if (mesh)
+    const auto ready = std::find_if(prepared_.begin(), prepared_.end(), [&](const auto& q) {
+      return mesh && q->mesh == mesh && q->grid == p.cells &&
+             same_camera(q->from, last_.camera()) && same_camera(q->to, *camera);
+    });
+    if (ready != prepared_.end()) {
+      if ((*ready)->done.valid()) (*ready)->done.get();  // rethrows its error
+      std::swap(visible_, (*ready)->visible);
+      prepared_.erase(ready);
+      p.visibility_prepared = true;
+    } else if (mesh) {
       visible_cells(*mesh, last_.camera(), *camera, p.cells, visible_, 4);
-    prepared_.reset();
+    }
     p.visibility_ms = ms_since(t_seen);
     const auto t_warp = Clock::now();
     warp_cells(last_, *camera, p.cells, options_.warp_points, mesh ? &visible_ : nullptr, scratch_);

@@ -93,6 +93,7 @@ struct FramePlan {
   int rounds = 0;  // rounds of the literal critical-value loop this plan stands for
   double decomposition_ms = 0, distribution_ms = 0;  // decomposition: with the warp
   double visibility_ms = 0, warp_ms = 0;             // the decomposition's parts
+  bool visibility_prepared = false;                  // taken from prepare()
   // What the frame's renderers measure for the next estimate: the cells
   // (CellFrame::reset's grid, warp inputs and cost measure).
   CellGrid cells;
@@ -130,7 +131,7 @@ class FramePlanner {
   // the mesh only, not on the frame's costs.  The next plan() takes it when
   // its own cameras and mesh are these (`from`: the camera of the frame its
   // estimate comes from), else works it out itself.  `mesh` must live until
-  // then.
+  // then.  Two may wait to be taken; a third drops the oldest.
   void prepare(const Camera& from, const Camera& to, const TetMesh* mesh, int width, int height,
                int devices);
 
@@ -166,10 +167,14 @@ class FramePlanner {
   struct Prepared {         // prepare()'s work, in flight or done
     Camera from, to;
     const TetMesh* mesh = nullptr;
+    CellGrid grid;
     CellVisibility visible;
     std::future<void> done;  // last: destroyed (joined) first
   };
-  std::unique_ptr<Prepared> prepared_;
+  // At most two, oldest first: with --pipeline the next serial plan's and
+  // the first plan ahead's.
+  static constexpr size_t kMostPrepared = 2;
+  std::vector<std::unique_ptr<Prepared>> prepared_;
   std::vector<double> scratch_;
   int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
 };

@@ -32,6 +32,28 @@ TEST(FrameWriter, WritesEveryFrameInOrderAndTimesThem) {
   }
 }
 
+// A frame's image goes to the writer whole and its storage comes back for
+// a later frame (spare()): no frame is copied, and the frames after the
+// first ones allocate nothing.
+TEST(FrameWriter, AWrittenImageIsWrittenWholeAndItsStorageComesBack) {
+  for (const int depth : {0, 2}) {
+    FrameWriter writer(depth, 2);
+    EXPECT_TRUE(writer.spare().rgba.empty()) << depth;
+    Image image(64, 32);
+    image.pixel(3, 5)[1] = 0.5f;
+    const float* storage = image.rgba.data();
+    std::atomic<int> seen{0};
+    writer.submit(0, std::move(image), [&](const Image& written) {
+      if (written.rgba.data() == storage && written.pixel(3, 5)[1] == 0.5f) ++seen;
+    });
+    writer.finish();
+    EXPECT_EQ(seen, 1) << depth;  // the very storage, not a copy
+    const Image back = writer.spare();
+    EXPECT_EQ(back.rgba.data(), storage) << depth;
+    EXPECT_TRUE(writer.spare().rgba.empty()) << depth;  // taken once
+  }
+}
+
 // The caller goes on while a frame is written: submit returns before the
 // write is done (with room in the queue), and blocks when the queue is full.
 TEST(FrameWriter, SubmitDoesNotWaitForTheWriteButTheQueueIsBounded) {

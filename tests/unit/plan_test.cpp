@@ -321,6 +321,53 @@ TEST(Planner, CoveredAndNewlySeenCellsAreThoseOfTheRays) {
   for (const float f : none.newly_seen) EXPECT_EQ(f, 0.0f);
 }
 
+// The screen visibility worked out ahead (FramePlanner::prepare, while the
+// frame before renders) is taken by the plan it was made for and gives that
+// plan's tiles and costs bitwise; with --pipeline's lag 2, two wait at once
+// (the next serial plan's and the first plan ahead's).
+TEST(Planner, APreparedVisibilityIsTakenAndChangesNothing) {
+  const TetMesh mesh = build_mesh(make_scene("shell:16"));
+  auto cpu = make_cpu_backend(2);
+  FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
+  const int size = 96;
+  Camera cameras[3];
+  for (int f = 0; f < 3; ++f) cameras[f] = fit_camera(mesh, {20, 30 + 3.0 * f, 0}, size, size);
+  for (const int lag : {1, 2}) {
+    SCOPED_TRACE("lag " + std::to_string(lag));
+    PlannerOptions po;
+    po.virtual_devices = 16;
+    po.lag = lag;
+    FramePlanner ahead(po), alone(po);
+    std::vector<const FramePlan*> got, want;
+    const auto observe_both = [&](int f) {
+      ctx.camera = cameras[f];
+      ctx.quadtree = &want[size_t(f)]->quadtree;
+      FrameBuffers b;
+      b.resize(size, size);
+      FrameCounters c;
+      cpu->render(ctx, want[size_t(f)]->tiles, want[size_t(f)]->assignment, b, c);
+      CellFrame one = measure(b, ctx, *want[size_t(f)]), two = one;
+      ahead.observe(one);
+      alone.observe(two);
+    };
+    got.push_back(&ahead.plan(size, size, 2, {}, &cameras[0], &mesh));
+    want.push_back(&alone.plan(size, size, 2, {}, &cameras[0], &mesh));
+    ahead.prepare(cameras[0], cameras[1], &mesh, size, size, 2);
+    if (lag == 2) ahead.prepare(cameras[0], cameras[2], &mesh, size, size, 2);
+    observe_both(0);
+    for (int f = 1; f < 3; ++f) {
+      if (lag == 1 && f == 2) ahead.prepare(cameras[1], cameras[2], &mesh, size, size, 2);
+      if (lag == 1 && f == 2) observe_both(1);
+      got.push_back(&ahead.plan(size, size, 2, {}, &cameras[f], &mesh));
+      want.push_back(&alone.plan(size, size, 2, {}, &cameras[f], &mesh));
+      EXPECT_TRUE(got.back()->visibility_prepared) << f;
+      EXPECT_FALSE(want.back()->visibility_prepared) << f;
+      EXPECT_EQ(got.back()->costs, want.back()->costs) << f;
+      EXPECT_EQ(got.back()->assignment, want.back()->assignment) << f;
+    }
+  }
+}
+
 // The planning a frame's devices wait for (times_ms.plan_critical): all of
 // a plan made between frames; with --pipeline, of a plan made while the
 // frame before rendered, only what it took past that render: here none,
