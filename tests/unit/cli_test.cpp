@@ -1,6 +1,8 @@
 // The pray command line: exit codes, one-line errors, outputs (SPEC.md).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -287,10 +289,13 @@ TEST(Cli, ToleranceAloneChoosesPrecisionAndCutOff) {
 
 // Device speeds in the LPT (section 4.1.2): given ones share the work by
 // speed; measured ones are each device's throughput in the frame before
-// (the measured cost of its tiles a millisecond), so a frame's shares
-// follow the rates the stats report for the previous one.  PRAY_FAULT=
-// slow@1 makes device 1 wait as long as each tile took, so the rates
-// differ (by how much depends on the machine's load: not asserted).
+// (the measured cost of its tiles a millisecond, normalised to mean 1),
+// blended with the speeds that frame was planned with (geometric mean,
+// within [1/4, 4]: schedule.h), so a frame's shares follow the rates the
+// stats report for the frames before.  PRAY_FAULT=slow@1 makes device 1
+// wait as long as each tile took, so the rates differ (by how much depends
+// on the machine's load, which wakes a sleeping device late: not asserted;
+// under load it can run many times slower, its speed held at the bound).
 TEST(Cli, DeviceWeightsGivenAndMeasured) {
   const std::string dir = test::temp_dir("cli-weights");
   auto run = [&](const std::string& weights, const std::string& env) {
@@ -309,7 +314,8 @@ TEST(Cli, DeviceWeightsGivenAndMeasured) {
   };
   EXPECT_NEAR(share_of_1(run("1,3", "")["frames"].back(), "estimated_cost"), 0.75, 0.05);
   const auto j = run("measured", "PRAY_FAULT=slow@1");
-  for (size_t f = 2; f < j["frames"].size(); ++f) {
+  double speed[2] = {0, 0};  // what frame f was planned with (0: none yet)
+  for (size_t f = 1; f < j["frames"].size(); ++f) {
     const auto& before = j["frames"][f - 1];
     double rate[2];
     for (int d = 0; d < 2; ++d) {
@@ -318,7 +324,13 @@ TEST(Cli, DeviceWeightsGivenAndMeasured) {
         if (t["device"] == d) work += t["measured_cost"].get<double>();
       rate[d] = work / before["devices"][size_t(d)]["render_ms"].get<double>();
     }
-    EXPECT_NEAR(share_of_1(j["frames"][f], "estimated_cost"), rate[1] / (rate[0] + rate[1]), 0.08)
+    const double mean = 0.5 * (rate[0] + rate[1]);
+    for (int d = 0; d < 2; ++d) {
+      const double now = rate[d] / mean;
+      speed[d] = std::clamp(std::sqrt((speed[d] > 0 ? speed[d] : now) * now), 0.25, 4.0);
+    }
+    EXPECT_NEAR(share_of_1(j["frames"][f], "estimated_cost"), speed[1] / (speed[0] + speed[1]),
+                0.08)
         << "frame " << f;
   }
   const auto bad = run_pray("render --scene cube:4 --backend cpu --devices 2 --device-weights 1,0");
