@@ -88,7 +88,7 @@ FrameStats FrameLoop::render_frame(int f, const FrameSink& sink) {
   return fs;
 }
 
-void FrameLoop::emit(const FrameSink& sink, const FrameStats& fs) const {
+void FrameLoop::emit(const FrameSink& sink, const FrameStats& fs) {
   if (!sink) return;
   if (!setup_.legend) return sink(buffers_.image, fs);
   Image with_legend = buffers_.image;  // the buffers stay the frame's pixels
@@ -112,14 +112,23 @@ FrameLoop::PlannedFrame& FrameLoop::planned(int f) {
   } else {
     if (series_) rendering_->ctx = setup_.ctx;  // the series' frame may have a context of its own
     plan(*rendering_, f);
+    rendering_->planned_ahead = false;
   }
   return *rendering_;
+}
+
+void FrameLoop::prepare_view(const FrameContext& from, int to) {
+  if (!series_ && to < o_.frames && from.mesh == setup_.base)
+    planner_.prepare(from.camera, frame_camera(o_, setup_, to), setup_.base, from.camera.width,
+                     from.camera.height, executor_.devices());
 }
 
 PlanAhead FrameLoop::plan_ahead(int f) {
   if (!o_.pipeline || f < 1 || f + 1 >= o_.frames) return {};
   return [this, f]() -> std::optional<AheadFrame> {
     plan(*ahead_, f + 1);
+    ahead_->planned_ahead = true;
+    prepare_view(rendering_->ctx, f + 2);  // the next plan ahead: frame f+2 from frame f's costs
     return AheadFrame{&ahead_->ctx, f + 1, ahead_->plan};
   };
 }
@@ -133,24 +142,31 @@ FrameStats FrameLoop::render(int f) {
   PlannedFrame& frame = planned(f);
 
   const Camera& camera = frame.ctx.camera;
-  // The next plan's view of the screen worked out while this frame renders
-  // (a time series changes the mesh between frames; a near-plane cut, its
-  // walked part).
-  if (!o_.pipeline && !series_ && f + 1 < o_.frames && frame.ctx.mesh == setup_.base)
-    planner_.prepare(camera, frame_camera(o_, setup_, f + 1), setup_.base, camera.width,
-                     camera.height, executor_.devices());
+  // The next plan's view of the screen worked out on a thread of its own
+  // while this frame renders; with --pipeline the first plan ahead's too
+  // (frame 2 from frame 0's costs).
+  if (!o_.pipeline || f == 0) prepare_view(frame.ctx, f + 1);
+  if (o_.pipeline && f == 0) prepare_view(frame.ctx, 2);
   buffers_.resize(camera.width, camera.height);
   FrameCounters counters;
   ExchangeTimes exchange;
   if (watchdog_) watchdog_->arm("frame " + std::to_string(f) + ": the render");
   executor_.render(frame.ctx, f, *frame.plan, buffers_, cells_, counters, exchange, plan_ahead(f));
   if (watchdog_) watchdog_->disarm();
+  // The planning the frame's devices waited for: all of it when planned
+  // between frames, the part past the frame before's render when planned
+  // while it rendered (--pipeline).
+  const double plan_critical = frame.planned_ahead
+                                   ? ahead_late_
+                                   : frame.plan->decomposition_ms + frame.plan->distribution_ms;
+  ahead_late_ = exchange.plan_ahead_late;
   check_lost_rays(o_, f, counters.lost_rays);
 
   const auto t_observe = Clock::now();
   const FrameObservation seen = observe(frame, counters);
   FrameStats fs = frame_stats(frame, seen, std::move(counters), exchange);
   fs.observe_ms = ms_since(t_observe);
+  fs.plan_critical_ms = plan_critical;
   fs.series = std::move(series_stats);
   fs.total_ms = ms_since(t_frame);
   return fs;

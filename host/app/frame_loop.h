@@ -22,8 +22,10 @@
 namespace pray {
 
 // Frame `stats.index`'s image (premultiplied RGBA, valid during the call:
-// the next frame renders into the same buffers) and its stats.
-using FrameSink = std::function<void(const Image& image, const FrameStats& stats)>;
+// the next frame renders into the same buffers) and its stats.  The sink
+// may take the image's storage (std::swap it with an image of its own,
+// which the next frame clears and renders into).
+using FrameSink = std::function<void(Image& image, const FrameStats& stats)>;
 
 // What the planner takes from the options.
 PlannerOptions planner_options(const RenderOptions& o);
@@ -58,6 +60,7 @@ class FrameLoop {
     TetMesh clipped;
     ViewCamera view;
     const FramePlan* plan = nullptr;
+    bool planned_ahead = false;  // planned while the frame before rendered (--pipeline)
   };
 
   void plan(PlannedFrame& frame, int f);
@@ -71,7 +74,12 @@ class FrameLoop {
   FrameStats render(int f);
   // Hands frame `fs.index`'s image to `sink`, with the legend drawn when
   // --legend asked for one.
-  void emit(const FrameSink& sink, const FrameStats& fs) const;
+  void emit(const FrameSink& sink, const FrameStats& fs);
+  // The next plan's screen visibility (plan/frame_planner.h prepare()):
+  // frame `to` seen from the frame of `from`, whose costs it warps; none
+  // for a time series (its mesh changes between frames) or a near-plane
+  // cut (its walked part changes).
+  void prepare_view(const FrameContext& from, int to);
   // What the planner learns from the frame just rendered.
   FrameObservation observe(const PlannedFrame& frame, const FrameCounters& counters);
   FrameStats frame_stats(const PlannedFrame& frame, const FrameObservation& seen,
@@ -90,7 +98,8 @@ class FrameLoop {
   PlannedFrame* rendering_ = &frames_[0];
   PlannedFrame* ahead_ = &frames_[1];  // --pipeline: the next frame, once planned
   FrameBuffers buffers_;
-  CellFrame cells_;  // what each frame measured for the next one's estimate
+  CellFrame cells_;        // what each frame measured for the next one's estimate
+  double ahead_late_ = 0;  // how long the last plan ahead went on past its frame's render
 };
 
 // The stats.json object of a run: the options in force, the path, the

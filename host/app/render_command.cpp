@@ -97,12 +97,15 @@ int write_run(const RenderOptions& o, const RenderSetup& setup, const FrameExecu
   // frames are written at once and two wait (a run of one frame writes it at
   // once, from the frame's buffers).
   FrameWriter writer(o.frames > 1 ? 2 : 0, 2);
-  std::vector<FrameStats> stats = run([&](const Image& image, const FrameStats& fs) {
+  std::vector<FrameStats> stats = run([&](Image& image, const FrameStats& fs) {
     const int f = fs.index;
-    if (!o.out.empty() && o.frames == 1)
+    if (!o.out.empty() && o.frames == 1) {
       writer.submit(f, [&] { write_frame(o, f, image); });
-    else if (!o.out.empty())  // a copy: the buffers take the next frame
-      writer.submit(f, [&o, f, copy = image] { write_frame(o, f, copy); });
+    } else if (!o.out.empty()) {  // the image to the writer, the frame takes one it wrote
+      Image taken = writer.spare();
+      std::swap(taken, image);
+      writer.submit(f, std::move(taken), [&o, f](const Image& done) { write_frame(o, f, done); });
+    }
     progress.update(f + 1, std::to_string(int(fs.total_ms)) + " ms/frame");
   });
   writer.finish();

@@ -8,7 +8,7 @@
 //   o.tf = "fire";
 //   Renderer renderer(build_mesh(std::move(raw)), o);   // mesh/mesh.h
 //   std::vector<FrameStats> stats = renderer.render(
-//       [&](const Image& image, const FrameStats& frame) { /* copy image.rgba */ });
+//       [&](Image& image, const FrameStats& frame) { /* copy or swap image.rgba */ });
 //   nlohmann::json j = renderer.stats_json(stats);      // what --stats writes
 //
 // The CLI does three things beyond the options' values that a caller does

@@ -97,6 +97,7 @@ nlohmann::json times_json(const FrameStats& f) {
           {"encode", f.exchange.encode},
           {"send", f.exchange.send},
           {"merge", f.exchange.merge},
+          {"plan_critical", f.plan_critical_ms},
           {"total", f.total_ms}};
 }
 
@@ -170,7 +171,8 @@ void add_exchange(nlohmann::json& j, const ExchangeTimes& e, int64_t rays, bool 
                        {"wait_ms", p.wait_ms},
                        {"render_ms", p.render_ms},
                        {"encode_ms", p.encode_ms},
-                       {"send_ms", p.send_ms}});
+                       {"send_ms", p.send_ms},
+                       {"rays", p.rays}});
     }
     j["ranks"] = std::move(ranks);
   }

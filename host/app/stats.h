@@ -68,6 +68,7 @@ struct FrameStats {
   std::optional<SeriesFrameStats> series;
   std::optional<std::vector<TileStats>> tile_list;  // --stats-tiles
   double observe_ms = 0;
+  double plan_critical_ms = 0;     // the planning the frame's devices waited for
   double total_ms = 0;             // the frame's wall time, its image's writing apart
   std::optional<double> write_ms;  // with --out: the writing of its image
 

@@ -38,12 +38,14 @@ struct PlannerOptions {
   uint64_t seed = 1;
   CostMeasure measure = CostMeasure::Steps;
   int min_side = 4;  // smallest tile side of the quadtree (and at least a cell's)
-  // The estimate's cells (cell_grid()): an eighth of the side of the leaves
-  // of a full tree with the most tiles the devices may get
+  // The estimate's cells (cell_grid()): 1/cells_per_leaf_side of the side
+  // of the leaves of a full tree with the most tiles the devices may get
   // (most_tiles_per_device each), a power of two times min_cell_side, at
-  // most max_cell_side.
+  // most max_cell_side.  Coarser cells would cost the warp its accuracy
+  // (a cell's rays move as their mean ray; docs/benchmarks/cluster/NOTES.md).
   int min_cell_side = 2;
   int max_cell_side = 32;
+  int cells_per_leaf_side = 8;
   // The adjustment stops splitting once Makespan on the estimated tile costs
   // leaves at most this imbalance (eq. 4.10) over the devices (and the
   // virtual devices): the fewest tiles that balance.  The measured imbalance
@@ -90,6 +92,7 @@ struct FramePlan {
   int rounds = 0;  // rounds of the literal critical-value loop this plan stands for
   double decomposition_ms = 0, distribution_ms = 0;  // decomposition: with the warp
   double visibility_ms = 0, warp_ms = 0;             // the decomposition's parts
+  bool visibility_prepared = false;                  // taken from prepare()
   // What the frame's renderers measure for the next estimate: the cells
   // (CellFrame::reset's grid, warp inputs and cost measure).
   CellGrid cells;
@@ -127,7 +130,7 @@ class FramePlanner {
   // the mesh only, not on the frame's costs.  The next plan() takes it when
   // its own cameras and mesh are these (`from`: the camera of the frame its
   // estimate comes from), else works it out itself.  `mesh` must live until
-  // then.
+  // then.  Two may wait to be taken; a third drops the oldest.
   void prepare(const Camera& from, const Camera& to, const TetMesh* mesh, int width, int height,
                int devices);
 
@@ -163,10 +166,14 @@ class FramePlanner {
   struct Prepared {         // prepare()'s work, in flight or done
     Camera from, to;
     const TetMesh* mesh = nullptr;
+    CellGrid grid;
     CellVisibility visible;
     std::future<void> done;  // last: destroyed (joined) first
   };
-  std::unique_ptr<Prepared> prepared_;
+  // At most two, oldest first: with --pipeline the next serial plan's and
+  // the first plan ahead's.
+  static constexpr size_t kMostPrepared = 2;
+  std::vector<std::unique_ptr<Prepared>> prepared_;
   std::vector<double> scratch_;
   int initial_leaves_ = 1;  // leaves of the first frame's full tree (W0 of eq. 4.1)
 };

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "mesh/scenes.h"
 #include "optics/transfer_function.h"
@@ -13,6 +14,7 @@
 #include "render/projection.h"
 #include "render/single_frame.h"
 #include "screen/visibility.h"
+#include "test_support.h"
 #include "view/camera.h"
 
 namespace pray {
@@ -317,6 +319,85 @@ TEST(Planner, CoveredAndNewlySeenCellsAreThoseOfTheRays) {
   EXPECT_LT(strip, 1.3 * width * 2 * turned.scale);
   visible_cells(mesh, turned, more, grid, none, 1);
   for (const float f : none.newly_seen) EXPECT_EQ(f, 0.0f);
+}
+
+// The screen visibility worked out ahead (FramePlanner::prepare, while the
+// frame before renders) is taken by the plan it was made for and gives that
+// plan's tiles and costs bitwise; with --pipeline's lag 2, two wait at once
+// (the next serial plan's and the first plan ahead's).
+TEST(Planner, APreparedVisibilityIsTakenAndChangesNothing) {
+  const TetMesh mesh = build_mesh(make_scene("shell:16"));
+  auto cpu = make_cpu_backend(2);
+  FrameContext ctx = make_frame_context(mesh, load_transfer_function("rainbow"), FrameSettings{});
+  const int size = 96;
+  Camera cameras[3];
+  for (int f = 0; f < 3; ++f) cameras[f] = fit_camera(mesh, {20, 30 + 3.0 * f, 0}, size, size);
+  for (const int lag : {1, 2}) {
+    SCOPED_TRACE("lag " + std::to_string(lag));
+    PlannerOptions po;
+    po.virtual_devices = 16;
+    po.lag = lag;
+    FramePlanner ahead(po), alone(po);
+    std::vector<const FramePlan*> got, want;
+    const auto observe_both = [&](int f) {
+      ctx.camera = cameras[f];
+      ctx.quadtree = &want[size_t(f)]->quadtree;
+      FrameBuffers b;
+      b.resize(size, size);
+      FrameCounters c;
+      cpu->render(ctx, want[size_t(f)]->tiles, want[size_t(f)]->assignment, b, c);
+      CellFrame one = measure(b, ctx, *want[size_t(f)]), two = one;
+      ahead.observe(one);
+      alone.observe(two);
+    };
+    got.push_back(&ahead.plan(size, size, 2, {}, &cameras[0], &mesh));
+    want.push_back(&alone.plan(size, size, 2, {}, &cameras[0], &mesh));
+    ahead.prepare(cameras[0], cameras[1], &mesh, size, size, 2);
+    if (lag == 2) ahead.prepare(cameras[0], cameras[2], &mesh, size, size, 2);
+    observe_both(0);
+    for (int f = 1; f < 3; ++f) {
+      if (lag == 1 && f == 2) ahead.prepare(cameras[1], cameras[2], &mesh, size, size, 2);
+      if (lag == 1 && f == 2) observe_both(1);
+      got.push_back(&ahead.plan(size, size, 2, {}, &cameras[f], &mesh));
+      want.push_back(&alone.plan(size, size, 2, {}, &cameras[f], &mesh));
+      EXPECT_TRUE(got.back()->visibility_prepared) << f;
+      EXPECT_FALSE(want.back()->visibility_prepared) << f;
+      EXPECT_EQ(got.back()->costs, want.back()->costs) << f;
+      EXPECT_EQ(got.back()->assignment, want.back()->assignment) << f;
+    }
+  }
+}
+
+// The planning a frame's devices wait for (times_ms.plan_critical): all of
+// a plan made between frames; with --pipeline, of a plan made while the
+// frame before rendered, only what it took past that render: here none,
+// every render starting 400 ms late (PRAY_FAULT=late@0) while the next
+// plan is made meanwhile.
+TEST(Planner, TheCriticalPlanningIsWhatTheDevicesWaitFor) {
+  const std::string dir = test::temp_dir("plan-critical");
+  for (const bool pipeline : {false, true}) {
+    SCOPED_TRACE(pipeline ? "pipelined" : "serial");
+    const auto r = test::run_pray(
+        "render --scene cube:16 --backend cpu --devices 2 --virtual-devices 8 --size 64 "
+        "--frames 4 --stride 2 --quiet --stats " +
+            dir + "/s.json" + (pipeline ? " --pipeline" : ""),
+        "PRAY_FAULT=late@0");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto frames = nlohmann::json::parse(test::read_file(dir + "/s.json"))["frames"];
+    ASSERT_EQ(frames.size(), 4u);
+    for (size_t f = 0; f < frames.size(); ++f) {
+      const auto& t = frames[f]["times_ms"];
+      EXPECT_GT(t["decomposition"].get<double>(), 0.0) << f;
+      if (pipeline && f >= 2) {  // planned while frame f-1 rendered
+        EXPECT_EQ(t["plan_critical"].get<double>(), 0.0) << f;
+        EXPECT_GT(frames[f - 1]["plan_ahead_ms"].get<double>(), 0.0) << f;
+      } else {
+        EXPECT_DOUBLE_EQ(t["plan_critical"].get<double>(),
+                         t["decomposition"].get<double>() + t["distribution"].get<double>())
+            << f;
+      }
+    }
+  }
 }
 
 }  // namespace
