@@ -70,7 +70,7 @@ const ChoiceTable<BackendChoice, 4> kBackendChoices{
 const ChoiceTable<KernelVariant, 3> kVariantChoices{
     "--variant",
     {{"auto", KernelVariant::Auto, "raced with --backend auto, else lanes"},
-     {"lanes", KernelVariant::Lanes, "8 rays a work-item in vector lanes"},
+     {"lanes", KernelVariant::Lanes, "rays in a work-item's vector lanes"},
      {"ray", KernelVariant::Ray, "one ray a work-item"}}};
 
 const ChoiceTable<bool, 2> kCullChoices{

@@ -20,7 +20,7 @@ namespace pray {
 
 // --backend: auto picks opencl when a platform exists, else cpu.
 enum class BackendChoice { Auto, OpenCl, Cpu, Reference };
-// --variant: the OpenCL traversal kernel, 8 rays a work-item in vector lanes
+// --variant: the OpenCL traversal kernel, rays in a work-item's vector lanes
 // or one ray a work-item; auto: whichever the race (--backend auto) or the
 // backend's default (lanes) picks.
 enum class KernelVariant { Auto, Lanes, Ray };

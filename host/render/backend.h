@@ -54,6 +54,10 @@ struct OpenClOptions {
   // frame (float, watertight, constant or auto); false: one ray per
   // work-item always (the tests compare the two).
   bool vector_lanes = true;
+  // The lanes' vector width (kernels/shared/vector.h: 4, 8 or 16 floats); 0:
+  // the devices' native float vector width, or PRAY_OPENCL_LANE_WIDTH from
+  // the environment (another CPU kind's width, timed on this one).
+  int lane_width = 0;
 };
 // Throws BackendUnavailable when this build or machine has no usable OpenCL.
 std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions& options);

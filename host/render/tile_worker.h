@@ -44,32 +44,6 @@ struct RayTask {
   Real px = 0, py = 0;
 };
 
-// The integrators' parameters of a frame, as the shared code reads them.
-template <class Real>
-typename KernelMath<Real>::Optics frame_optics(const FrameContext& ctx) {
-  typename KernelMath<Real>::Optics o{};
-  o.tf = ctx.tf.data();
-  o.tf_n = ctx.tf_points;
-  o.integrator = ctx.integrator.kind;
-  o.substeps = ctx.integrator.substeps;
-  o.tolerance = Real(ctx.integration_budget());
-  o.table = ctx.preintegration.data();
-  o.table_n = ctx.integrator.table_size;
-  return o;
-}
-
-// The camera's lens as the shared code reads it (kernels/shared/lens.h).
-template <class Real>
-typename KernelMath<Real>::Lens frame_lens(const Camera& camera) {
-  typename KernelMath<Real>::Lens l{};
-  l.perspective = camera.perspective ? 1 : 0;
-  l.origin_x = Real(camera.origin_x);
-  l.origin_y = Real(camera.origin_y);
-  l.inv_focal = Real(1 / camera.scale);
-  l.depth_scale = Real(camera.depth_scale);
-  return l;
-}
-
 // The two halves of a region whose entry lists passed the budget, split
 // across its longer side; a single pixel cannot be split, and is refused
 // (InputError: the mesh re-enters that ray more often than memory allows).

@@ -45,6 +45,9 @@ struct KernelMath<float> {
   static constexpr auto tf_eval = &km::pray_tf_eval_f;
   using Optics = km::PrayOptics_f;
   using Lens = km::PrayLens_f;
+  using Params = PrayTraverseParams_f;
+  static constexpr auto params_optics = &km::pray_params_optics_f;
+  static constexpr auto params_lens = &km::pray_params_lens_f;
   static constexpr auto lens_ray_scale = &km::pray_lens_ray_scale_f;
   static constexpr auto lens_segment = &km::pray_lens_segment_f;
 };
@@ -63,6 +66,9 @@ struct KernelMath<double> {
   static constexpr auto tf_eval = &km::pray_tf_eval_d;
   using Optics = km::PrayOptics_d;
   using Lens = km::PrayLens_d;
+  using Params = PrayTraverseParams_d;
+  static constexpr auto params_optics = &km::pray_params_optics_d;
+  static constexpr auto params_lens = &km::pray_params_lens_d;
   static constexpr auto lens_ray_scale = &km::pray_lens_ray_scale_d;
   static constexpr auto lens_segment = &km::pray_lens_segment_d;
 };

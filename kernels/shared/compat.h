@@ -18,6 +18,8 @@
 #define PRAY_HOT __attribute__((always_inline)) inline
 #define PRAY_OUTLINE __attribute__((noinline)) inline
 #define PRAY_RESTRICT restrict
+/* the loop that follows fully unrolled (a constant trip count) */
+#define PRAY_UNROLL _Pragma("unroll")
 #define PRAY_FMA(a, b, c) fma((a), (b), (c))
 #ifndef PRAY_EXP
 #define PRAY_EXP(x) exp(x)
@@ -39,6 +41,11 @@
 #define PRAY_INLINE inline
 #define PRAY_HOT __attribute__((always_inline)) inline
 #define PRAY_RESTRICT __restrict
+#ifdef __clang__
+#define PRAY_UNROLL _Pragma("unroll")
+#else
+#define PRAY_UNROLL _Pragma("GCC unroll 4")
+#endif
 /* rarely taken and large: kept out of the hot loop's code */
 #define PRAY_COLD __attribute__((noinline, cold)) inline
 /* taken often but not on every step: a call, so the hot loop stays small */

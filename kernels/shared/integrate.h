@@ -69,6 +69,21 @@ typedef struct PRAY_FN(PrayOptics) {
   int table_n;
 } PRAY_FN(PrayOptics);
 
+/* The integrators' parameters of a traversal's arguments (types.h). */
+PRAY_INLINE PRAY_FN(PrayOptics)
+    PRAY_FN(pray_params_optics)(const PRAY_FN(PrayTraverseParams) * p, PRAY_GLOBAL const float* tf,
+                                PRAY_GLOBAL const float* table) {
+  PRAY_FN(PrayOptics) o;
+  o.tf = tf;
+  o.tf_n = p->tf_n;
+  o.integrator = p->integrator;
+  o.substeps = p->substeps;
+  o.tolerance = p->tolerance;
+  o.table = table;
+  o.table_n = p->table_n;
+  return o;
+}
+
 PRAY_INLINE PRAY_FN(PrayAccum) PRAY_FN(pray_accum_init)(void) {
   PRAY_FN(PrayAccum) acc;
   acc.r = 0;
@@ -416,7 +431,7 @@ PRAY_HOT void PRAY_FN(pray_edge_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
  * depth under 1/64 absorbs 1 - e^-tau by its series (pray_absorbed_faint, in
  * float), with no exp.  The image differs from the exp's by float rounding
  * only; the piece counts are the same.  Crossings only: the one-piece path
- * stays pray_record_piece, which the lanes kernel's phase A restates
+ * stays pray_record_piece, which the lanes' vector step (lanes.h) restates
  * bitwise. */
 PRAY_HOT void PRAY_FN(pray_faint_part)(PRAY_FN(PrayAccum) * PRAY_RESTRICT acc,
                                        PRAY_GLOBAL const float* rec, PRAY_REAL sa, PRAY_REAL sb,

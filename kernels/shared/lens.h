@@ -37,6 +37,17 @@ typedef struct PRAY_FN(PrayLens) {
   PRAY_REAL depth_scale;        /* D: the screen depth is w = D / d */
 } PRAY_FN(PrayLens);
 
+/* The lens of a traversal's arguments (types.h). */
+PRAY_INLINE PRAY_FN(PrayLens) PRAY_FN(pray_params_lens)(const PRAY_FN(PrayTraverseParams) * p) {
+  PRAY_FN(PrayLens) lens;
+  lens.perspective = p->perspective;
+  lens.origin_x = p->lens_origin_x;
+  lens.origin_y = p->lens_origin_y;
+  lens.inv_focal = p->lens_inv_focal;
+  lens.depth_scale = p->lens_depth_scale;
+  return lens;
+}
+
 /* The eye-space length per unit of (w0 - w1) / (w0 w1) along the ray of
  * pixel centre (px, py): D sqrt(1 + u^2 + v^2). */
 PRAY_INLINE PRAY_REAL PRAY_FN(pray_lens_ray_scale)(const PRAY_FN(PrayLens) * lens, PRAY_REAL px,

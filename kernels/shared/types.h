@@ -60,4 +60,47 @@ PRAY_INLINE int pray_face_local(int face_code) {
 #define PRAY_TRAVERSAL_WATERTIGHT 0
 #define PRAY_TRAVERSAL_PLANE 1
 
+/* The scalar arguments of a traversal, in the precision REAL: what the
+ * integrators (PrayOptics, integrate.h: pray_params_optics), the lens
+ * (PrayLens, lens.h: pray_params_lens) and the walk read besides the mesh,
+ * the screen vertices and the tables, and the shape of an OpenCL batch.  One
+ * record for the cpu backend and the kernels' argument (kernels/traverse.cl),
+ * filled on the host by traverse_params (host/render/traverse_params.h).
+ * Reals first, then ints, no padding: the same layout for the host's
+ * compiler and OpenCL's (the host checks the size). */
+#define PRAY_DECLARE_TRAVERSE_PARAMS(REAL, NAME)                                          \
+  typedef struct NAME {                                                                   \
+    REAL tolerance; /* auto: the integration's share of the pixel's error budget */       \
+    REAL cutoff;    /* early ray termination at this transmittance */                     \
+    REAL lens_origin_x, lens_origin_y, lens_inv_focal, lens_depth_scale; /* PrayLens */   \
+    int tf_n;        /* transfer function control points */                               \
+    int integrator;  /* PRAY_INTEGRATOR_* */                                              \
+    int substeps;    /* linear:k */                                                       \
+    int table_n;     /* preintegrated: the table's side */                                \
+    int traversal;   /* PRAY_TRAVERSAL_* */                                               \
+    int step_cap;    /* steps per ray before it counts as lost */                         \
+    int perspective; /* PrayLens::perspective */                                          \
+    int height;      /* image rows: pixel row r has its centre at y = height - r - 1/2 */ \
+    int n_pixels;    /* OpenCL: the batch's pixels, padded to whole work-groups */        \
+    int capacity;    /* OpenCL: entry slots per pixel, 0 for per-pixel lists */           \
+  } NAME;
+PRAY_DECLARE_TRAVERSE_PARAMS(float, PrayTraverseParams_f)
+#if !defined(__OPENCL_VERSION__) || defined(PRAY_USE_DOUBLE)
+PRAY_DECLARE_TRAVERSE_PARAMS(double, PrayTraverseParams_d)
+#endif
+
+/* The traversal kernels' per-pixel outputs, one buffer of a batch's n_pixels
+ * pixels in sections, each starting at its offset in units of 4 n_pixels
+ * bytes: premultiplied RGBA (4 floats a pixel), the steps (uint), the world
+ * path length (float), the first and the last entry face taken (int), the
+ * path walked before that last entry (float) and the status bits (uchar). */
+#define PRAY_OUT_RGBA 0
+#define PRAY_OUT_STEPS 4
+#define PRAY_OUT_PATH 5
+#define PRAY_OUT_ENTRY 6
+#define PRAY_OUT_LAST_ENTRY 7
+#define PRAY_OUT_PATH_BEFORE_LAST 8
+#define PRAY_OUT_STATUS 9
+#define PRAY_OUT_WORDS 10 /* 4 n_pixels bytes each, the status section rounded up */
+
 #endif /* PRAY_SHARED_TYPES_H */

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
 
 #include "stability_checks.h"
 #include "test_support.h"
@@ -36,32 +37,41 @@ TEST_P(Stability, DefaultMethodLosesNoRayAndMeetsItsBound) {
 // step as vector code, every other step redone by the scalar functions) must
 // give bitwise what one ray per work-item gives, on exactly the cases where
 // the redo paths run: ties on edges and vertices, slivers, edge-on faces,
-// re-entries, scales, the opaque band.
+// re-entries, scales, the opaque band; in vectors of the device's width and
+// of the other widths the kernel is built for (8 floats: AVX2 devices, 4).
 TEST_P(Stability, VectorLanesGiveWhatOneRayPerWorkItemGives) {
   const Case c = stability::cases()[GetParam()];
   SCOPED_TRACE(c.name + ": " + c.what);
   const TetMesh mesh = c.mesh();
   OpenClOptions o;
-  auto lanes = make_opencl_backend(o);
   o.vector_lanes = false;
   auto single = make_opencl_backend(o);
-  for (const int integrator : {PRAY_INTEGRATOR_AUTO, PRAY_INTEGRATOR_CONSTANT}) {
-    const FrameResult a = stability::render_case(*lanes, c, mesh, integrator,
-                                                 PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
-    const FrameResult b = stability::render_case(*single, c, mesh, integrator,
-                                                 PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
-    ASSERT_GT(a.counters.rays, 0);
-    EXPECT_EQ(a.buffers.image.rgba, b.buffers.image.rgba) << integrator;
-    EXPECT_EQ(a.buffers.steps, b.buffers.steps) << integrator;
-    EXPECT_EQ(a.buffers.path, b.buffers.path) << integrator;
-    EXPECT_EQ(a.buffers.status, b.buffers.status) << integrator;
-    EXPECT_EQ(a.buffers.entry, b.buffers.entry) << integrator;
-    EXPECT_EQ(a.counters.lost_rays, b.counters.lost_rays) << integrator;
-    EXPECT_EQ(a.counters.degenerate_rays, b.counters.degenerate_rays) << integrator;
-    EXPECT_EQ(a.counters.terminated_rays, b.counters.terminated_rays) << integrator;
-    EXPECT_EQ(a.counters.cheap_pieces, b.counters.cheap_pieces) << integrator;
-    EXPECT_EQ(a.counters.exact_pieces, b.counters.exact_pieces) << integrator;
-    EXPECT_EQ(a.counters.error_bound, b.counters.error_bound) << integrator;
+  o.vector_lanes = true;
+  for (const int width : {0, 8, 4}) {
+    o.lane_width = width;
+    auto lanes = make_opencl_backend(o);
+    for (const int integrator : {PRAY_INTEGRATOR_AUTO, PRAY_INTEGRATOR_CONSTANT}) {
+      SCOPED_TRACE("lane width " + std::to_string(width) + ", integrator " +
+                   std::to_string(integrator));
+      const FrameResult a = stability::render_case(*lanes, c, mesh, integrator,
+                                                   PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+      const FrameResult b = stability::render_case(*single, c, mesh, integrator,
+                                                   PRAY_TRAVERSAL_WATERTIGHT, Precision::Float);
+      ASSERT_GT(a.counters.rays, 0);
+      EXPECT_EQ(a.buffers.image.rgba, b.buffers.image.rgba);
+      EXPECT_EQ(a.buffers.steps, b.buffers.steps);
+      EXPECT_EQ(a.buffers.path, b.buffers.path);
+      EXPECT_EQ(a.buffers.status, b.buffers.status);
+      EXPECT_EQ(a.buffers.entry, b.buffers.entry);
+      EXPECT_EQ(a.buffers.last_entry, b.buffers.last_entry);
+      EXPECT_EQ(a.buffers.path_before_last, b.buffers.path_before_last);
+      EXPECT_EQ(a.counters.lost_rays, b.counters.lost_rays);
+      EXPECT_EQ(a.counters.degenerate_rays, b.counters.degenerate_rays);
+      EXPECT_EQ(a.counters.terminated_rays, b.counters.terminated_rays);
+      EXPECT_EQ(a.counters.cheap_pieces, b.counters.cheap_pieces);
+      EXPECT_EQ(a.counters.exact_pieces, b.counters.exact_pieces);
+      EXPECT_EQ(a.counters.error_bound, b.counters.error_bound);
+    }
   }
 }
 

@@ -10,6 +10,7 @@
 #include "render/backend.h"
 #include "render/cpu/ray_lanes.h"
 #include "render/tile_worker.h"
+#include "render/traverse_params.h"
 #include "util/kernel_math.h"
 #include "util/parallel.h"
 
@@ -47,20 +48,17 @@ class CpuBackend final : public Backend {
     const PrayTet* tets = ctx.mesh->tets.data();
     // Cell data: a scalar per tet, constant on it (null for point data).
     const float* cell_s = ctx.mesh->tet_scalar.empty() ? nullptr : ctx.mesh->tet_scalar.data();
-    const typename Km::Optics optics = frame_optics<Real>(ctx);
-    const int traversal = ctx.traversal;
-    const Real cutoff = Real(ctx.cutoff);
-    const int cap = int(ctx.effective_step_cap());
-    const typename Km::Lens lens = frame_lens<Real>(ctx.camera);
+    const typename Km::Params params = traverse_params<Real>(ctx);
+    const typename Km::Optics optics =
+        Km::params_optics(&params, ctx.tf.data(), ctx.preintegration.data());
+    const typename Km::Lens lens = Km::params_lens(&params);
     if constexpr (std::is_same_v<Real, float>) {
       // The lanes read the vertices' scalars: cell data walks one ray at a time.
-      if (lanes_ && !cell_s && ray_lanes_cover(optics.integrator, traversal)) {
+      if (lanes_ && !cell_s && ray_lanes_cover(params.integrator, params.traversal)) {
         LaneFrame frame;
         frame.tets = tets;
-        frame.optics = &optics;
-        frame.cutoff = cutoff;
-        frame.step_cap = cap;
-        frame.lens = lens;
+        frame.tf = ctx.tf.data();
+        frame.params = params;
         render_tile_batches_on_threads<float>(
             ctx, tiles, device_tiles, out, counters, screen,
             [&](const RayTask<float>* rays, int n, RayResult<float>* results) {
@@ -71,20 +69,20 @@ class CpuBackend final : public Backend {
         return;
       }
     }
-    render_tiles_on_threads<Real>(ctx, tiles, device_tiles, out, counters, screen,
-                                  [&](const int32_t* entries, int count, Real px, Real py) {
-                                    typename Km::Accum acc = Km::accum_init();
-                                    RayResult<Real> r;
-                                    r.status = Km::trace(tets, screen.data(), cell_s, entries,
-                                                         count, px, py, &optics, &lens, traversal,
-                                                         cutoff, cap, &acc, &r.steps, &r.path,
-                                                         &r.last_entry, &r.path_before_last);
-                                    r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
-                                    r.cheap_pieces = acc.cheap_pieces;
-                                    r.exact_pieces = acc.exact_pieces;
-                                    r.error_bound = acc.err;
-                                    return r;
-                                  });
+    render_tiles_on_threads<Real>(
+        ctx, tiles, device_tiles, out, counters, screen,
+        [&](const int32_t* entries, int count, Real px, Real py) {
+          typename Km::Accum acc = Km::accum_init();
+          RayResult<Real> r;
+          r.status = Km::trace(tets, screen.data(), cell_s, entries, count, px, py, &optics, &lens,
+                               params.traversal, params.cutoff, params.step_cap, &acc, &r.steps,
+                               &r.path, &r.last_entry, &r.path_before_last);
+          r.r = acc.r, r.g = acc.g, r.b = acc.b, r.a = Real(1) - acc.t;
+          r.cheap_pieces = acc.cheap_pieces;
+          r.exact_pieces = acc.exact_pieces;
+          r.error_bound = acc.err;
+          return r;
+        });
   }
 
   int threads_;

@@ -1,12 +1,11 @@
 // host/render/cpu/ray_lanes.h — the cpu backend's vector path: several rays
-// walked in the SIMD lanes of one thread (the C++ counterpart of the OpenCL
-// kernel pray_traverse_lanes), chosen at run time for the widest instruction
-// set of this CPU that has a fused multiply-add (Highway's dynamic dispatch).
-// Owns: the lane loop over a list of rays.  The maths stay kernels/shared's:
-// the vector step restates pray_ray_step and the common segment in select
-// form, operation for operation, and every other step is run by the shared
-// scalar functions themselves, so images, steps and counters are bitwise
-// those of pray_trace_ray (tests/unit/ray_lanes_test.cpp).
+// walked in the SIMD lanes of one thread, chosen at run time for the widest
+// instruction set of this CPU that has a fused multiply-add (Highway's
+// dynamic dispatch).  Owns: the lanes' ray list (the order of its rays) and
+// the dispatch.  The lanes themselves are kernels/shared/lanes.h, the source
+// of the OpenCL kernel pray_traverse_lanes too, compiled here as C++ with
+// GCC's vector extensions; images, steps and counters are bitwise those of
+// pray_trace_ray (tests/unit/ray_lanes_test.cpp).
 #pragma once
 
 #include <cstdint>
@@ -25,13 +24,8 @@ using LaneRay = RayTask<float>;
 struct LaneFrame {
   const PrayTet* tets = nullptr;
   const float* sv = nullptr;
-  const KernelMath<float>::Optics* optics = nullptr;
-  float cutoff = 0;
-  int step_cap = 0;
-  // The camera's lens (kernels/shared/lens.h): a perspective frame's
-  // segments are turned into eye-space length and scalars as pray_trace_ray
-  // turns them.
-  KernelMath<float>::Lens lens{};
+  const float* tf = nullptr;      // the transfer function (kernels/shared/tf.h)
+  PrayTraverseParams_f params{};  // traverse_params (render/traverse_params.h)
 };
 
 // Whether the lanes cover a frame with this integrator and traversal.

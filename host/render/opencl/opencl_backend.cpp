@@ -23,6 +23,7 @@
 #include "render/opencl/cl_runtime.h"
 #include "render/projection.h"
 #include "render/tile_worker.h"
+#include "render/traverse_params.h"
 #include "util/fault.h"
 #include "util/log.h"
 #include "util/parallel.h"
@@ -41,9 +42,11 @@ constexpr int kScanChunk = 256;
 // loop-heavy kernels halves throughput on its pthread device (few, huge
 // work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
 constexpr size_t kLocal = 64;
-// Rays per work-item of pray_traverse_lanes (PRAY_LANES): a work-group of
-// kLocal / kLanes work-items covers the kLocal pixels of one group_tile entry.
-constexpr size_t kLanes = 8;
+// pray_traverse_lanes (kernels/shared/lanes.h): kLaneCount lanes in vectors
+// of the device's native float width (lane_width), a work-item walking the
+// pixels of kLaneItemGroups entries of group_tile.
+constexpr int kLaneCount = 32;
+constexpr size_t kLaneItemGroups = 4;
 // Counters per work-group of the traversal kernels (PRAY_GROUP_COUNTS).
 constexpr size_t kGroupCounts = 3;
 
@@ -65,6 +68,46 @@ struct GrowBuffer {
     return buffer;
   }
 };
+
+// A kernel's arguments in order: the list stated once, where it is set.
+// A NullBuffer is an absent buffer (a null pointer in the kernel).
+struct NullBuffer {};
+inline void set_arg(cl::Kernel& k, cl_uint i, const NullBuffer&) {
+  k.setArg(i, sizeof(cl_mem), nullptr);
+}
+template <class T>
+void set_arg(cl::Kernel& k, cl_uint i, const T& value) {
+  k.setArg(i, value);
+}
+template <class... Args>
+void set_args(cl::Kernel& k, const Args&... args) {
+  cl_uint i = 0;
+  (set_arg(k, i++, args), ...);
+}
+
+// The lanes' vector width (PRAY_LANE_WIDTH, OpenClOptions::lane_width): 4,
+// 8 or 16 floats, by default the devices' narrowest native float vector.
+int lane_width(int asked, const std::vector<cl::Device>& devices) {
+  cl_uint width = 16;
+  if (asked == 0)
+    if (const char* v = std::getenv("PRAY_OPENCL_LANE_WIDTH")) asked = std::atoi(v);
+  if (asked > 0) {
+    width = cl_uint(asked);
+  } else {
+    for (const auto& d : devices)
+      width = std::min(width, d.getInfo<CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT>());
+  }
+  return width >= 16 ? 16 : width >= 8 ? 8 : 4;
+}
+
+// The lanes' build options (kernels/traverse.cl): their width, the vectors
+// walked side by side (up to 4) and the work-groups a work-item walks.
+std::string lane_options(int width) {
+  const int groups = std::min(4, kLaneCount / width);
+  return " -DPRAY_LANE_WIDTH=" + std::to_string(width) +
+         " -DPRAY_LANE_GROUPS=" + std::to_string(groups) +
+         " -DPRAY_LANE_ITEM_GROUPS=" + std::to_string(kLaneItemGroups);
+}
 
 // Outputs of a batch mapped for reading, unmapped when done (before the
 // next batch's kernels, the queue being in order).  On a CPU device the map
@@ -100,8 +143,7 @@ struct DeviceState {
   cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
   cl::Kernel traverse_lanes;  // float programs only (kernels/traverse.cl)
   GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor,
-      chunk_sum, total, overflow, entry_face, entry_depth, out_rgba, out_steps, out_path,
-      out_status, out_entry, out_last_entry, out_path_before_last, piece_counts;
+      chunk_sum, total, overflow, entry_face, entry_depth, outputs, piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, group_tiles, cand_f, cand_t;
@@ -125,7 +167,10 @@ class OpenClBackend final : public Backend {
                            "' has no cl_khr_fp64");
       }
     std::string opts = "-cl-std=CL1.2";
-    if (precision_ == Precision::Double) opts += " -DPRAY_USE_DOUBLE";
+    if (precision_ == Precision::Double)
+      opts += " -DPRAY_USE_DOUBLE";
+    else
+      opts += lane_options(lane_width(options.lane_width, devices_.devices));
     if (!options.extra_build_options.empty()) opts += " " + options.extra_build_options;
     try {
       project_ =
@@ -450,17 +495,11 @@ class OpenClBackend final : public Backend {
     }
     s.counts.ensure(cx, npix * sizeof(cl_int));
     q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
-    auto set_projection_args = [&](cl::Kernel& k) {
-      k.setArg(0, tets_);
-      k.setArg(1, sv_.buffer);
-      k.setArg(2, face_code_.buffer);
-      k.setArg(3, face_box_.buffer);
-      k.setArg(4, s.cand_face.buffer);
-      k.setArg(5, s.cand_tile.buffer);
-      k.setArg(6, ncand);
-      k.setArg(7, s.tile_rect.buffer);
-      k.setArg(8, s.tile_base.buffer);
-      k.setArg(9, cl_int(height));
+    // kernels/project.cl: the arguments every projection kernel shares, then its own
+    auto set_projection_args = [&](cl::Kernel& k, const auto&... own) {
+      set_args(k, tets_, sv_.buffer, face_code_.buffer, face_box_.buffer, s.cand_face.buffer,
+               s.cand_tile.buffer, ncand, s.tile_rect.buffer, s.tile_base.buffer, cl_int(height),
+               own...);
     };
     const cl::NDRange candidates_range(round_up(size_t(ncand), kLocal));
     cl_int overflow = 0;
@@ -469,12 +508,8 @@ class OpenClBackend final : public Backend {
     if (ncand > 0) {
       s.overflow.ensure(cx, sizeof(cl_int));
       q.enqueueFillBuffer(s.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
-      set_projection_args(s.fill_slots);
-      s.fill_slots.setArg(10, cl_int(kEntrySlots));
-      s.fill_slots.setArg(11, s.counts.buffer);
-      s.fill_slots.setArg(12, s.entry_face.buffer);
-      s.fill_slots.setArg(13, s.entry_depth.buffer);
-      s.fill_slots.setArg(14, s.overflow.buffer);
+      set_projection_args(s.fill_slots, cl_int(kEntrySlots), s.counts.buffer, s.entry_face.buffer,
+                          s.entry_depth.buffer, s.overflow.buffer);
       q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange, candidates_range, cl::NDRange(kLocal));
       q.enqueueReadBuffer(s.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
     }
@@ -487,26 +522,15 @@ class OpenClBackend final : public Backend {
     const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
     s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
     s.total.ensure(cx, sizeof(cl_int));
-    set_projection_args(s.count);
-    s.count.setArg(10, s.counts.buffer);
+    set_projection_args(s.count, s.counts.buffer);
     q.enqueueNDRangeKernel(s.count, cl::NullRange, candidates_range, cl::NDRange(kLocal));
-    s.scan_chunks.setArg(0, s.counts.buffer);
-    s.scan_chunks.setArg(1, n);
-    s.scan_chunks.setArg(2, cl_int(kScanChunk));
-    s.scan_chunks.setArg(3, s.chunk_sum.buffer);
+    set_args(s.scan_chunks, s.counts.buffer, n, cl_int(kScanChunk), s.chunk_sum.buffer);
     q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
                            cl::NDRange(kLocal));
-    s.scan_sums.setArg(0, s.chunk_sum.buffer);
-    s.scan_sums.setArg(1, cl_int(nchunks));
-    s.scan_sums.setArg(2, s.total.buffer);
+    set_args(s.scan_sums, s.chunk_sum.buffer, cl_int(nchunks), s.total.buffer);
     q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
-    s.scan_write.setArg(0, s.counts.buffer);
-    s.scan_write.setArg(1, n);
-    s.scan_write.setArg(2, cl_int(kScanChunk));
-    s.scan_write.setArg(3, s.chunk_sum.buffer);
-    s.scan_write.setArg(4, s.offsets.buffer);
-    s.scan_write.setArg(5, s.cursor.buffer);
-    s.scan_write.setArg(6, s.total.buffer);
+    set_args(s.scan_write, s.counts.buffer, n, cl_int(kScanChunk), s.chunk_sum.buffer,
+             s.offsets.buffer, s.cursor.buffer, s.total.buffer);
     q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
                            cl::NDRange(kLocal));
     cl_int total = 0;
@@ -514,10 +538,7 @@ class OpenClBackend final : public Backend {
     s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
     s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
     if (total > 0) {
-      set_projection_args(s.fill);
-      s.fill.setArg(10, s.cursor.buffer);
-      s.fill.setArg(11, s.entry_face.buffer);
-      s.fill.setArg(12, s.entry_depth.buffer);
+      set_projection_args(s.fill, s.cursor.buffer, s.entry_face.buffer, s.entry_depth.buffer);
       q.enqueueNDRangeKernel(s.fill, cl::NullRange, candidates_range, cl::NDRange(kLocal));
     }
     q.finish();
@@ -531,65 +552,34 @@ class OpenClBackend final : public Backend {
   void traverse_batch(const FrameContext& ctx, DeviceState& s, const BatchShape& shape, int slots) {
     const cl::Context& cx = devices_.context;
     const size_t npix = shape.pixels;
-    s.out_rgba.ensure(cx, npix * 4 * sizeof(float));
-    s.out_steps.ensure(cx, npix * sizeof(cl_uint));
-    s.out_path.ensure(cx, npix * sizeof(float));
-    s.out_status.ensure(cx, npix * sizeof(cl_uchar));
-    s.out_entry.ensure(cx, npix * sizeof(cl_int));
-    s.out_last_entry.ensure(cx, npix * sizeof(cl_int));
-    s.out_path_before_last.ensure(cx, npix * sizeof(float));
-    const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
-                       ctx.mesh->tet_scalar.empty() && ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
-                       (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
-                        ctx.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
-    cl::Kernel& k = lanes ? s.traverse_lanes : s.traverse;
-    k.setArg(0, tets_);
-    k.setArg(1, sv_.buffer);
-    k.setArg(2, tf_.buffer);
-    k.setArg(3, cl_int(ctx.tf_points));
-    k.setArg(4, cl_int(ctx.integrator.kind));
-    k.setArg(5, cl_int(ctx.integrator.substeps));
-    k.setArg(6, Real(ctx.integration_budget()));
-    k.setArg(7, table_.buffer);
-    k.setArg(8, cl_int(ctx.integrator.table_size));
-    k.setArg(9, cl_int(ctx.traversal));
-    k.setArg(10, Real(ctx.cutoff));
-    k.setArg(11, cl_int(ctx.effective_step_cap()));
-    k.setArg(12, s.tile_rect.buffer);
-    k.setArg(13, s.tile_base.buffer);
-    k.setArg(14, s.group_tile.buffer);
-    k.setArg(15, cl_int(npix));
-    k.setArg(16, cl_int(ctx.camera.height));
-    k.setArg(17, slots > 0 ? s.counts.buffer : s.offsets.buffer);
-    k.setArg(18, s.entry_face.buffer);
-    k.setArg(19, s.entry_depth.buffer);
-    k.setArg(20, s.out_rgba.buffer);
-    k.setArg(21, s.out_steps.buffer);
-    k.setArg(22, s.out_path.buffer);
-    k.setArg(23, s.out_status.buffer);
-    k.setArg(24, s.out_entry.buffer);
+    s.outputs.ensure(cx, PRAY_OUT_WORDS * npix * sizeof(cl_uint));
     // per work-group: cheap and exact pieces, the largest pixel error bound's
     // float bits (kernels/traverse.cl, PRAY_GROUP_COUNTS)
     s.piece_counts.ensure(cx, kGroupCounts * shape.groups * sizeof(cl_uint));
     s.queue.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0,
                               kGroupCounts * shape.groups * sizeof(cl_uint));
-    k.setArg(25, s.piece_counts.buffer);
-    k.setArg(26, cl_int(slots));
-    if (ctx.mesh->tet_scalar.empty())
-      k.setArg(27, sizeof(cl_mem), nullptr);  // point data: a null cell_s
+    const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
+                       ctx.mesh->tet_scalar.empty() && ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
+                       (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
+                        ctx.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
+    cl::Kernel& k = lanes ? s.traverse_lanes : s.traverse;
+    typename KernelMath<Real>::Params params = traverse_params<Real>(ctx);
+    params.n_pixels = cl_int(npix);
+    params.capacity = slots;
+    // PRAY_TRAVERSE_ARGS (kernels/traverse.cl)
+    const cl::Buffer& offsets = slots > 0 ? s.counts.buffer : s.offsets.buffer;
+    if (ctx.mesh->tet_scalar.empty())  // point data: a null cell_s
+      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, NullBuffer{}, s.tile_rect.buffer,
+               s.tile_base.buffer, s.group_tile.buffer, offsets, s.entry_face.buffer,
+               s.entry_depth.buffer, s.outputs.buffer, s.piece_counts.buffer, params);
     else
-      k.setArg(27, tet_scalar_);
-    const auto lens = frame_lens<Real>(ctx.camera);  // kernels/shared/lens.h
-    k.setArg(28, cl_int(lens.perspective));
-    k.setArg(29, lens.origin_x);
-    k.setArg(30, lens.origin_y);
-    k.setArg(31, lens.inv_focal);
-    k.setArg(32, lens.depth_scale);
-    k.setArg(33, s.out_last_entry.buffer);
-    k.setArg(34, s.out_path_before_last.buffer);
+      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, tet_scalar_, s.tile_rect.buffer,
+               s.tile_base.buffer, s.group_tile.buffer, offsets, s.entry_face.buffer,
+               s.entry_depth.buffer, s.outputs.buffer, s.piece_counts.buffer, params);
     if (lanes)
-      s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
-                                   cl::NDRange(kLocal / kLanes));
+      s.queue.enqueueNDRangeKernel(
+          k, cl::NullRange, cl::NDRange((shape.groups + kLaneItemGroups - 1) / kLaneItemGroups),
+          cl::NDRange(1));
     else
       s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
   }
@@ -604,13 +594,17 @@ class OpenClBackend final : public Backend {
     const size_t npix = shape.pixels;
     const size_t width = size_t(out.image.width);
     MappedOutputs mapped{s.queue, {}};
-    const float* rgba = mapped.map<float>(s.out_rgba.buffer, npix * 4);
-    const cl_uint* steps = mapped.map<cl_uint>(s.out_steps.buffer, npix);
-    const float* path = mapped.map<float>(s.out_path.buffer, npix);
-    const cl_uchar* status = mapped.map<cl_uchar>(s.out_status.buffer, npix);
-    const cl_int* entry = mapped.map<cl_int>(s.out_entry.buffer, npix);
-    const cl_int* last_entry = mapped.map<cl_int>(s.out_last_entry.buffer, npix);
-    const float* path_before_last = mapped.map<float>(s.out_path_before_last.buffer, npix);
+    // the output sections (kernels/shared/types.h, PRAY_OUT_*)
+    const cl_uint* words = mapped.map<cl_uint>(s.outputs.buffer, PRAY_OUT_WORDS * npix);
+    const auto section = [&](int at) { return words + size_t(at) * npix; };
+    const float* rgba = reinterpret_cast<const float*>(section(PRAY_OUT_RGBA));
+    const cl_uint* steps = section(PRAY_OUT_STEPS);
+    const float* path = reinterpret_cast<const float*>(section(PRAY_OUT_PATH));
+    const cl_int* entry = reinterpret_cast<const cl_int*>(section(PRAY_OUT_ENTRY));
+    const cl_int* last_entry = reinterpret_cast<const cl_int*>(section(PRAY_OUT_LAST_ENTRY));
+    const float* path_before_last =
+        reinterpret_cast<const float*>(section(PRAY_OUT_PATH_BEFORE_LAST));
+    const cl_uchar* status = reinterpret_cast<const cl_uchar*>(section(PRAY_OUT_STATUS));
     const cl_uint* group_counts =
         mapped.map<cl_uint>(s.piece_counts.buffer, kGroupCounts * shape.groups);
     s.queue.finish();

@@ -10,6 +10,7 @@
 #include "render/backend.h"
 #include "render/reference/reference_integrator.h"
 #include "render/tile_worker.h"
+#include "render/traverse_params.h"
 #include "util/kernel_math.h"
 #include "util/parallel.h"
 
@@ -33,7 +34,8 @@ class ReferenceBackend final : public Backend {
     const ReferenceIntegrator integrator{ctx.tf.data(), ctx.tf_points};
     const int64_t cap = ctx.effective_step_cap();
     constexpr double kCutoff = 1e-12;
-    const km::PrayLens_d lens = frame_lens<double>(ctx.camera);
+    const PrayTraverseParams_d params = traverse_params<double>(ctx);
+    const km::PrayLens_d lens = km::pray_params_lens_d(&params);
     render_tiles_on_threads<double>(
         ctx, tiles, device_tiles, out, counters, screen_,
         [&](const int32_t* entries, int count, double px, double py) {
