@@ -82,9 +82,26 @@ def render_stats(pray, args, frames, env=None):
             return json.load(f)
 
 
+MESH_SUFFIXES = (".vtk", ".vtu", ".pvtu", ".off", ".node", ".ele")
+
+
+def source_args(scene):
+    """`--mesh FILE` for a mesh file (a path with a mesh suffix), else `--scene NAME`."""
+    if scene.lower().endswith(MESH_SUFFIXES):
+        return ["--mesh", scene]
+    return ["--scene", scene]
+
+
+def scene_name(scene):
+    """A mesh file's name without folder and suffix; a built-in scene as given."""
+    if scene.lower().endswith(MESH_SUFFIXES):
+        return os.path.splitext(os.path.basename(scene))[0]
+    return scene
+
+
 def frames_of(pray, scene, size, path, frames, extra):
     """(stats config, measured frames) of one process."""
-    s = render_stats(pray, ["--scene", scene, "--size", str(size)] + PATHS[path] + extra, frames)
+    s = render_stats(pray, source_args(scene) + ["--size", str(size)] + PATHS[path] + extra, frames)
     return s["config"], (s["frames"][1:] if len(s["frames"]) > 1 else s["frames"])
 
 
@@ -95,7 +112,8 @@ def summarise(scene, size, backend, config, fr):
     return {"scene": scene, "size": size, "backend": backend, "chosen": chosen,
             "devices": len(config.get("backend_devices", [])),
             "steps": fr[0]["steps"], "lost_rays": fr[0]["lost_rays"],
-            "median_steps_per_s": statistics.median(sps), "median_total_ms": statistics.median(tot),
+            "median_steps_per_s": statistics.median(sps), "best_steps_per_s": max(sps),
+            "median_total_ms": statistics.median(tot),
             "median_render_ms": statistics.median(f["times_ms"]["render"] for f in fr),
             "median_projection_ms": statistics.median(f["times_ms"]["projection"] for f in fr),
             "repeats": len(fr)}
@@ -105,7 +123,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--pray", required=True)
     ap.add_argument("--out", required=True)
-    ap.add_argument("--scenes", default="cube:64 shell:64")
+    ap.add_argument("--scenes", default="cube:64 shell:64",
+                    help="built-in scenes and mesh files (.vtk, .vtu, ...), space-separated")
     ap.add_argument("--sizes", default="1024 2048")
     ap.add_argument("--backends", default="default cpu opencl opencl-ray",
                     help="paths: " + ", ".join(PATHS))
@@ -133,13 +152,15 @@ def main():
                     config[backend], fr = frames_of(args.pray, scene, size, backend,
                                                     args.repeats + 1, args.extra.split())
                     got[backend] += fr
-            rows += [summarise(scene, size, b, config[b], got[b]) for b in backends]
+            rows += [summarise(scene_name(scene), size, b, config[b], got[b]) for b in backends]
     pocl = next((c["backend_devices"][0] for c in config.values()
                  if c.get("backend") == "opencl" and c.get("backend_devices")), "")
     cores = len(os.sched_getaffinity(0))
     for r in rows:
         r["median_steps_per_s_per_core"] = r["median_steps_per_s"] / cores
-    result = {"cpu": cpu_name(), "isa": cpu_isa(), "pocl_device": pocl, "cores": cores,
+    family = cpu_family()  # a VM's bare "AMD EPYC" names no generation: the family does
+    result = {"cpu": cpu_name() + (" (%s)" % family if family else ""), "isa": cpu_isa(),
+              "pocl_device": pocl, "cores": cores,
               "commit": git_commit(), "date": time.strftime("%Y-%m-%d %H:%M"), "rows": rows}
     with open(os.path.join(args.out, "bench.json"), "w") as f:
         json.dump(result, f, indent=2)
@@ -168,15 +189,21 @@ def git_commit():
 
 
 def ratio_lines(rows):
+    """opencl / cpu and default / fastest per scene and size, of the medians and of the best
+    frames."""
     by = {}
     for r in rows:
-        by.setdefault((r["scene"], r["size"]), {})[r["backend"]] = r["median_steps_per_s"]
+        by.setdefault((r["scene"], r["size"]), {})[r["backend"]] = (r["median_steps_per_s"],
+                                                                   r["best_steps_per_s"])
     out = []
     for (scene, size), b in by.items():
+        def ratio(x, y):
+            return f"median {b[x][0] / b[y][0]:.2f}, best {b[x][1] / b[y][1]:.2f}"
         if "cpu" in b and "opencl" in b:
-            out.append(f"ratio opencl/cpu {scene} {size}: {b['opencl'] / b['cpu']:.2f}")
+            out.append(f"ratio opencl/cpu {scene} {size}: {ratio('opencl', 'cpu')}")
         if "default" in b and len(b) > 1:
-            out.append(f"ratio default/fastest {scene} {size}: {b['default'] / max(b.values()):.2f}")
+            fastest = max(b, key=lambda k: b[k][0])
+            out.append(f"ratio default/fastest {scene} {size}: {ratio('default', fastest)}")
     return out
 
 

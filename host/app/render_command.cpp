@@ -76,12 +76,9 @@ std::vector<PathCandidate> path_candidates(const RenderOptions& o, const TetMesh
   if (any_backend || o.backend == BackendChoice::OpenCl) {
     const bool lanes_here = lanes_apply(o, mesh);
     // opencl's default variant is lanes: asked for explicitly, it is not
-    // raced.  The race leaves it out where PoCL compiles it as scalar code
-    // (opencl_lanes_vectorise): there it is the slowest path and its sample
-    // the race's dearest.
+    // raced.
     const bool race_variants = any_backend && any_variant && lanes_here;
-    const bool race_lanes = !any_backend || !any_variant || opencl_lanes_vectorise();
-    if (o.variant == KernelVariant::Lanes || (any_variant && lanes_here && race_lanes))
+    if (o.variant == KernelVariant::Lanes || (any_variant && lanes_here))
       c.push_back({"opencl-lanes", [&] { return make_opencl_backend(opencl_options(o, true)); }});
     if (o.variant == KernelVariant::Ray || race_variants || (any_variant && !lanes_here))
       c.push_back({"opencl-ray", [&] { return make_opencl_backend(opencl_options(o, false)); }});

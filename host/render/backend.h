@@ -64,12 +64,5 @@ std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions& options);
 // The first OpenCL platform's name and version ("PoCL: OpenCL 3.0 PoCL 3.1 ..."),
 // or "no OpenCL" (a build without it, or no platform).
 std::string opencl_platform_version();
-// Whether the lanes kernel (pray_traverse_lanes) runs as vector code on the
-// first OpenCL device: PoCL vectorises it with gathers for its AVX-512 CPU
-// targets only; for `pthread-haswell` (AVX2) LLVM's cost model keeps it
-// scalar, 2.1x the one-ray kernel's instructions a step
-// (docs/benchmarks/PORTABILITY-RESEARCH.md).  False for GPUs (the backend
-// turns lanes off there) and without OpenCL.
-bool opencl_lanes_vectorise();
 
 }  // namespace pray

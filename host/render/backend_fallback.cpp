@@ -11,8 +11,5 @@ std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions&) {
 std::string opencl_platform_version() {
   return "no OpenCL";
 }
-bool opencl_lanes_vectorise() {
-  return false;
-}
 }  // namespace pray
 #endif

@@ -59,6 +59,11 @@ using namespace km;  // NOLINT(google-build-using-namespace): lanes.h calls the 
 #define PRAY_LANE_GROUPS_CPU 2  // vectors walked side by side
 #endif
 #define PRAY_LANE_GROUPS PRAY_LANE_GROUPS_CPU
+// GCC 12 takes the AVX-512 intrinsics' deliberately undefined inputs
+// (_mm512_undefined_*) for uninitialised values where AVX-512 comes from
+// Highway's target pragma rather than -march.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 /* clang-format off */
 #include "shared/vector.h"
 #include "shared/lanes.h"
@@ -107,6 +112,7 @@ HWY_NOINLINE int LaneCount() {
   return PRAY_LANES;
 }
 
+#pragma GCC diagnostic pop
 #undef PRAY_LANES
 #undef PRAY_LANE_GROUPS
 #undef PRAY_LANE_WIDTH

@@ -42,11 +42,12 @@ constexpr int kScanChunk = 256;
 // loop-heavy kernels halves throughput on its pthread device (few, huge
 // work-groups); 64 keeps both cores busy (docs/benchmarks/NOTES.md).
 constexpr size_t kLocal = 64;
-// pray_traverse_lanes (kernels/shared/lanes.h): kLaneCount lanes in vectors
-// of the device's native float width (lane_width), a work-item walking the
-// pixels of kLaneItemGroups entries of group_tile.
-constexpr int kLaneCount = 32;
-constexpr size_t kLaneItemGroups = 4;
+// pray_traverse_lanes (kernels/shared/lanes.h): kLaneGroups vectors of the
+// device's native float width (lane_width) side by side, a work-item walking
+// the pixels of kLaneItemGroups entries of group_tile (its lanes refilled
+// from them: the fewer, the longer its last rays walk alone).
+constexpr int kLaneGroups = 2;
+constexpr size_t kLaneItemGroups = 16;
 // Counters per work-group of the traversal kernels (PRAY_GROUP_COUNTS).
 constexpr size_t kGroupCounts = 3;
 
@@ -100,12 +101,10 @@ int lane_width(int asked, const std::vector<cl::Device>& devices) {
   return width >= 16 ? 16 : width >= 8 ? 8 : 4;
 }
 
-// The lanes' build options (kernels/traverse.cl): their width, the vectors
-// walked side by side (up to 4) and the work-groups a work-item walks.
+// The lanes' build options (kernels/traverse.cl).
 std::string lane_options(int width) {
-  const int groups = std::min(4, kLaneCount / width);
   return " -DPRAY_LANE_WIDTH=" + std::to_string(width) +
-         " -DPRAY_LANE_GROUPS=" + std::to_string(groups) +
+         " -DPRAY_LANE_GROUPS=" + std::to_string(kLaneGroups) +
          " -DPRAY_LANE_ITEM_GROUPS=" + std::to_string(kLaneItemGroups);
 }
 
@@ -669,28 +668,6 @@ std::string opencl_platform_version() {
   } catch (const cl::Error&) {
   }
   return "no OpenCL";
-}
-
-bool opencl_lanes_vectorise() {
-  cl_runtime::ensure_kernel_cache_dir();
-  try {
-    std::vector<cl::Platform> platforms;
-    cl::Platform::get(&platforms);
-    for (const auto& p : platforms) {
-      std::vector<cl::Device> devices;
-      try {
-        p.getDevices(CL_DEVICE_TYPE_ALL, &devices);
-      } catch (const cl::Error&) {
-        continue;
-      }
-      if (devices.empty()) continue;
-      const cl::Device& d = devices[0];
-      if ((d.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) == 0) return false;
-      return d.getInfo<CL_DEVICE_NAME>().find("avx512") != std::string::npos;
-    }
-  } catch (const cl::Error&) {
-  }
-  return false;
 }
 
 }  // namespace pray
