@@ -220,6 +220,8 @@ def record(path, result, args):
             f"{r['median_steps_per_s_per_core'] / 1e6:.1f} | {r['median_render_ms']:.0f} | "
             f"{r['lost_rays']} |" for r in result["rows"]]
     if heading not in lines:
+        if lines and lines[-1] != "":
+            lines.append("")
         lines += [heading, "", f"{result['cores']} cores.", "",
                   "| date | commit | scene | size | path | chosen | Msteps/s | /core | render ms | lost |",
                   "|---|---|---|---|---|---|---|---|---|---|"]

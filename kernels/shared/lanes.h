@@ -323,6 +323,23 @@ PRAY_HOT pray_vf pray_lanes_exp_neg_core(pray_vf x) {
   return p * pray_vas_f((127 - pray_vtrunc_i(n)) << 23);
 }
 
+/* The entry face's slots of a vector of lanes (PrayRay's id, ux, uy). */
+typedef struct PrayLaneSlots {
+  pray_vi i0, i1, i2;
+  pray_vf x0, x1, x2, y0, y1, y2;
+} PrayLaneSlots;
+
+PRAY_HOT PrayLaneSlots pray_lanes_slots(const PrayLanes* st, int o) {
+  PrayLaneSlots e;
+  e.i0 = pray_vload_i(st->id0 + o), e.i1 = pray_vload_i(st->id1 + o);
+  e.i2 = pray_vload_i(st->id2 + o);
+  e.x0 = pray_vload_f(st->ux0 + o), e.x1 = pray_vload_f(st->ux1 + o);
+  e.x2 = pray_vload_f(st->ux2 + o);
+  e.y0 = pray_vload_f(st->uy0 + o), e.y1 = pray_vload_f(st->uy1 + o);
+  e.y2 = pray_vload_f(st->uy2 + o);
+  return e;
+}
+
 /* One vector step of every lane: PRAY_LANE_GROUPS vectors side by side, each
  * stage for every vector before the next stage, so that the loads of one
  * vector wait while the other's arithmetic runs (the walk is a chain of
@@ -379,15 +396,10 @@ PRAY_LANES_STEP void pray_lanes_step(PrayLanes* st, const PrayLaneFrame* f, int 
   /* stage 3: the edge signs, the exit face (pray_ray_step's rules), the next tet */
   PRAY_UNROLL for (u = 0; u < PRAY_LANE_GROUPS; ++u) {
     const int o = u * PRAY_LANE_WIDTH;
-    const pray_vi i0 = pray_vload_i(st->id0 + o), i1 = pray_vload_i(st->id1 + o),
-                  i2 = pray_vload_i(st->id2 + o);
-    const pray_vf x0 = pray_vload_f(st->ux0 + o), x1 = pray_vload_f(st->ux1 + o),
-                  x2 = pray_vload_f(st->ux2 + o);
-    const pray_vf y0 = pray_vload_f(st->uy0 + o), y1 = pray_vload_f(st->uy1 + o),
-                  y2 = pray_vload_f(st->uy2 + o);
-    const pray_vf ua = pray_lanes_edge_untied(d[u], dx[u], dy[u], i0, x0, y0);
-    const pray_vf ub = pray_lanes_edge_untied(d[u], dx[u], dy[u], i1, x1, y1);
-    const pray_vf uc = pray_lanes_edge_untied(d[u], dx[u], dy[u], i2, x2, y2);
+    const PrayLaneSlots e = pray_lanes_slots(st, o);
+    const pray_vf ua = pray_lanes_edge_untied(d[u], dx[u], dy[u], e.i0, e.x0, e.y0);
+    const pray_vf ub = pray_lanes_edge_untied(d[u], dx[u], dy[u], e.i1, e.x1, e.y1);
+    const pray_vf uc = pray_lanes_edge_untied(d[u], dx[u], dy[u], e.i2, e.x2, e.y2);
     const pray_vm tie_a = ua == zero, tie_b = ub == zero, tie_c = uc == zero;
     pray_vm la, lb, lc, move;
     pray_vi gone, k;
@@ -395,16 +407,19 @@ PRAY_LANES_STEP void pray_lanes_step(PrayLanes* st, const PrayLaneFrame* f, int 
     if (pray_vany(tie_a | tie_b | tie_c)) { /* pray_edge_value: views along the grid tie */
       const pray_vf oz0 = pray_vload_f(st->z0 + o), oz1 = pray_vload_f(st->z1 + o),
                     oz2 = pray_vload_f(st->z2 + o);
-      sa[u] = pray_vsel(tie_a, pray_lanes_edge_tie(d[u], dx[u], dy[u], dz[u], i0, x0, y0, oz0), ua);
-      sb[u] = pray_vsel(tie_b, pray_lanes_edge_tie(d[u], dx[u], dy[u], dz[u], i1, x1, y1, oz1), ub);
-      sc[u] = pray_vsel(tie_c, pray_lanes_edge_tie(d[u], dx[u], dy[u], dz[u], i2, x2, y2, oz2), uc);
+      sa[u] = pray_vsel(tie_a,
+                        pray_lanes_edge_tie(d[u], dx[u], dy[u], dz[u], e.i0, e.x0, e.y0, oz0), ua);
+      sb[u] = pray_vsel(tie_b,
+                        pray_lanes_edge_tie(d[u], dx[u], dy[u], dz[u], e.i1, e.x1, e.y1, oz1), ub);
+      sc[u] = pray_vsel(tie_c,
+                        pray_lanes_edge_tie(d[u], dx[u], dy[u], dz[u], e.i2, e.x2, e.y2, oz2), uc);
     }
     la = pray_lanes_is_left(sa[u]), lb = pray_lanes_is_left(sb[u]);
     lc = pray_lanes_is_left(sc[u]);
     r0[u] = lb & ~lc;                    /* (d,b,c) */
     r1[u] = ~r0[u] & lc & ~la;           /* (a,d,c) */
     r2[u] = ~(r0[u] | r1[u]) & la & ~lb; /* (a,b,d) */
-    gone = pray_vsel(r0[u], i0, pray_vsel(r1[u], i1, i2));
+    gone = pray_vsel(r0[u], e.i0, pray_vsel(r1[u], e.i1, e.i2));
     /* the exit face is opposite the replaced vertex */
     k = pray_vsel(v0[u] == gone, izero,
                   pray_vsel(v1[u] == gone, ione,
@@ -419,12 +434,7 @@ PRAY_LANES_STEP void pray_lanes_step(PrayLanes* st, const PrayLaneFrame* f, int 
   /* stage 4: the exit point, the segment and its integration, the commit */
   PRAY_UNROLL for (u = 0; u < PRAY_LANE_GROUPS; ++u) {
     const int o = u * PRAY_LANE_WIDTH;
-    const pray_vi i0 = pray_vload_i(st->id0 + o), i1 = pray_vload_i(st->id1 + o),
-                  i2 = pray_vload_i(st->id2 + o);
-    const pray_vf x0 = pray_vload_f(st->ux0 + o), x1 = pray_vload_f(st->ux1 + o),
-                  x2 = pray_vload_f(st->ux2 + o);
-    const pray_vf y0 = pray_vload_f(st->uy0 + o), y1 = pray_vload_f(st->uy1 + o),
-                  y2 = pray_vload_f(st->uy2 + o);
+    const PrayLaneSlots e = pray_lanes_slots(st, o);
     const pray_vf l0 = pray_vload_f(st->lam0 + o), l1 = pray_vload_f(st->lam1 + o),
                   l2 = pray_vload_f(st->lam2 + o);
     const pray_vf zi = pray_vload_f(st->z_in + o), si = pray_vload_f(st->s_in + o);
@@ -527,15 +537,15 @@ PRAY_LANES_STEP void pray_lanes_step(PrayLanes* st, const PrayLaneFrame* f, int 
     pray_vstore_f(sf, st->seg_from + o);
     /* commit: the walk where walk_ok, the accumulator where ok */
     w_r0 = walk_ok & R0, w_r1 = walk_ok & R1, w_r2 = walk_ok & R2;
-    pray_vstore_i(pray_vsel(w_r0, d[u], i0), st->id0 + o);
-    pray_vstore_i(pray_vsel(w_r1, d[u], i1), st->id1 + o);
-    pray_vstore_i(pray_vsel(w_r2, d[u], i2), st->id2 + o);
-    pray_vstore_f(pray_vsel(w_r0, dx[u], x0), st->ux0 + o);
-    pray_vstore_f(pray_vsel(w_r1, dx[u], x1), st->ux1 + o);
-    pray_vstore_f(pray_vsel(w_r2, dx[u], x2), st->ux2 + o);
-    pray_vstore_f(pray_vsel(w_r0, dy[u], y0), st->uy0 + o);
-    pray_vstore_f(pray_vsel(w_r1, dy[u], y1), st->uy1 + o);
-    pray_vstore_f(pray_vsel(w_r2, dy[u], y2), st->uy2 + o);
+    pray_vstore_i(pray_vsel(w_r0, d[u], e.i0), st->id0 + o);
+    pray_vstore_i(pray_vsel(w_r1, d[u], e.i1), st->id1 + o);
+    pray_vstore_i(pray_vsel(w_r2, d[u], e.i2), st->id2 + o);
+    pray_vstore_f(pray_vsel(w_r0, dx[u], e.x0), st->ux0 + o);
+    pray_vstore_f(pray_vsel(w_r1, dx[u], e.x1), st->ux1 + o);
+    pray_vstore_f(pray_vsel(w_r2, dx[u], e.x2), st->ux2 + o);
+    pray_vstore_f(pray_vsel(w_r0, dy[u], e.y0), st->uy0 + o);
+    pray_vstore_f(pray_vsel(w_r1, dy[u], e.y1), st->uy1 + o);
+    pray_vstore_f(pray_vsel(w_r2, dy[u], e.y2), st->uy2 + o);
     pray_vstore_f(pray_vsel(walk_ok, nz0, oz0), st->z0 + o);
     pray_vstore_f(pray_vsel(walk_ok, nz1, oz1), st->z1 + o);
     pray_vstore_f(pray_vsel(walk_ok, nz2, oz2), st->z2 + o);

@@ -9,6 +9,7 @@
 #include "mesh/loaders.h"
 #include "mesh/scenes.h"
 #include "optics/preintegration.h"
+#include "render/opencl/batch.h"
 #include "render/opencl/cl_runtime.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
@@ -325,6 +326,34 @@ TEST(KernelFrame, ImageDoesNotDependOnDevicesOrTiles) {
   EXPECT_EQ(a.buffers.image.rgba, c.buffers.image.rgba);
   EXPECT_EQ(a.buffers.steps, c.buffers.steps);
   EXPECT_EQ(a.buffers.entry, c.buffers.entry);
+}
+
+// A frame of more batches than a device has slots (kOpenClBatchPixels each:
+// while the device traverses one batch the host stages the next and copies
+// the one before): every batch's pixels land where the cpu backend puts them,
+// bitwise, on one device and on two, the lanes and one ray a work-item.
+TEST(KernelFrame, FramesOfManyBatchesAreTheCpuBackendsImage) {
+  const TetMesh mesh = build_mesh(make_scene("cube:8"));
+  auto cpu = make_cpu_backend(2);
+  const int size = 800;  // 640 K pixels: 3 batches or more on one device
+  ASSERT_GT(int64_t(size) * size, 2 * kOpenClBatchPixels);
+  const FrameResult want = frame(*cpu, mesh, {20, 30, 0}, size, 8);
+  ASSERT_GT(want.counters.rays, 100000);
+  OpenClOptions ray;
+  ray.vector_lanes = false;
+  ray.devices = 1;
+  auto one_ray = make_opencl_backend(ray);
+  auto one = opencl(1), two = opencl(2);
+  for (Backend* b : {one.get(), two.get(), one_ray.get()}) {
+    SCOPED_TRACE(std::to_string(b->device_count()) + " devices");
+    const FrameResult got = frame(*b, mesh, {20, 30, 0}, size, 8);
+    EXPECT_EQ(got.buffers.image.rgba, want.buffers.image.rgba);
+    EXPECT_EQ(got.buffers.steps, want.buffers.steps);
+    EXPECT_EQ(got.buffers.entry, want.buffers.entry);
+    EXPECT_EQ(got.buffers.last_entry, want.buffers.last_entry);
+    EXPECT_EQ(got.counters.rays, want.counters.rays);
+    EXPECT_EQ(got.counters.cheap_pieces, want.counters.cheap_pieces);
+  }
 }
 
 // An explicit camera (issue 24), parallel and perspective: the kernels walk

@@ -3,7 +3,9 @@
 // entries and counters, on every case of the stability suite (ties on edges
 // and vertices, slivers, edge-on faces, re-entries, scales, the opaque band),
 // with the constant and auto integrators, and on every vector target of this
-// CPU that the dispatch can pick (AVX3 and AVX2 on an AVX-512 machine).
+// CPU that the build compiled and the dispatch can pick (AVX3 and AVX2 on an
+// AVX-512 machine in a build without -march=native; with it, the targets from
+// its own up).
 #include "render/cpu/ray_lanes.h"
 
 #include <gtest/gtest.h>

@@ -14,9 +14,11 @@
 // screen once, sequentially (the traditional scheme), and each batch gets
 // its slice of those lists.
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <memory>
 
 #include "render/backend.h"
 #include "render/opencl/batch.h"
@@ -108,19 +110,21 @@ std::string lane_options(int width) {
          " -DPRAY_LANE_ITEM_GROUPS=" + std::to_string(kLaneItemGroups);
 }
 
-// Outputs of a batch mapped for reading, unmapped when done (before the
-// next batch's kernels, the queue being in order).  On a CPU device the map
-// is the buffer's own memory: the batch is copied once, into the frame.
+// Outputs of a batch mapped for reading, unmapped once copied (before its
+// slot's next batch is staged, the queue being in order).  On a CPU device
+// the map is the buffer's own memory: the batch is copied once, into the
+// frame.
 struct MappedOutputs {
   cl::CommandQueue& q;
   std::vector<std::pair<const cl::Buffer*, void*>> maps;
   template <class T>
-  const T* map(const cl::Buffer& b, size_t count) {
-    void* p =
-        q.enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0, std::max<size_t>(count, 1) * sizeof(T));
+  const T* map(const cl::Buffer& b, size_t count, cl::Event* done = nullptr) {
+    void* p = q.enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0,
+                                 std::max<size_t>(count, 1) * sizeof(T), nullptr, done);
     maps.emplace_back(&b, p);
     return static_cast<const T*>(p);
   }
+  explicit MappedOutputs(cl::CommandQueue& queue) : q(queue) {}
   MappedOutputs(const MappedOutputs&) = delete;
   MappedOutputs& operator=(const MappedOutputs&) = delete;
   void unmap() {
@@ -137,15 +141,36 @@ struct MappedOutputs {
   }
 };
 
-struct DeviceState {
-  cl::CommandQueue queue;
-  cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
-  cl::Kernel traverse_lanes;  // float programs only (kernels/traverse.cl)
+// The padded shape of a staged batch.
+struct BatchShape {
+  size_t pixels = 0;  // work-groups x kLocal
+  size_t groups = 0;
+};
+
+// One batch's buffers on the device and its staging on the host.  A device
+// has two: while it traverses one batch, the host stages the next and copies
+// the one before into the frame.
+struct BatchSlot {
   GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor,
       chunk_sum, total, overflow, entry_face, entry_depth, outputs, piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
   std::vector<cl_int> bases, group_tiles, cand_f, cand_t;
+  // a traversed batch waiting to be copied into the frame: its tiles
+  // (positions in the device's list), shape and mapped outputs
+  std::vector<int> batch;
+  BatchShape shape;
+  std::unique_ptr<MappedOutputs> mapped;
+  const cl_uint* words = nullptr;         // the outputs (PRAY_OUT_* sections)
+  const cl_uint* group_counts = nullptr;  // PRAY_GROUP_COUNTS a work-group
+  cl::Event ready;                        // the maps done: the batch traversed
+};
+
+struct DeviceState {
+  cl::CommandQueue queue;
+  cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
+  cl::Kernel traverse_lanes;  // float programs only (kernels/traverse.cl)
+  std::array<BatchSlot, 2> slots;
   std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
 };
 
@@ -339,7 +364,9 @@ class OpenClBackend final : public Backend {
       device_candidates(faces, tiles, list, ctx.projection, ctx.quadtree, s.candidates);
       report.projection_ms += ms_since(p0);
     }
-    size_t i = 0;
+    for (BatchSlot& b : s.slots) b.mapped.reset();  // a failed frame's maps let go
+    size_t i = 0, next_slot = 0;
+    bool wrote = false;
     while (i < list.size()) {
       // Next batch: consecutive tiles of this device up to kBatchPixels.
       std::vector<int> batch;  // positions in `list`
@@ -360,79 +387,92 @@ class OpenClBackend final : public Backend {
       }
       if (batch.empty()) continue;
       report.tiles += int(batch.size());
+      // this batch into one slot while the other's batch, traversed, is
+      // copied into the frame
+      BatchSlot& b = s.slots[next_slot];
+      BatchSlot& before = s.slots[1 - next_slot];
+      next_slot = 1 - next_slot;
+      b.batch = std::move(batch);
       guard([&] {
-        run_batch(ctx, whole, tiles, list, batch, s, out, partial, report);
+        run_batch(ctx, whole, tiles, list, s, b, before.mapped ? &before.ready : nullptr, report);
+        if (before.mapped) scatter_batch(tiles, list, before, out, partial);
         return 0;
       });
-      if (fail_midway)  // after a first batch was written into the frame
+      if (fail_midway && wrote)  // after a first batch was written into the frame
         throw cl_runtime::Error("clEnqueueNDRangeKernel (PRAY_FAULT)", CL_OUT_OF_RESOURCES);
+      wrote = true;
     }
+    guard([&] {
+      for (BatchSlot& b : s.slots)
+        if (b.mapped) scatter_batch(tiles, list, b, out, partial);
+      return 0;
+    });
+    if (fail_midway)
+      throw cl_runtime::Error("clEnqueueNDRangeKernel (PRAY_FAULT)", CL_OUT_OF_RESOURCES);
   }
 
-  // The padded shape of a staged batch.
-  struct BatchShape {
-    size_t pixels = 0;  // work-groups x kLocal
-    size_t groups = 0;
-  };
-
-  // One batch of consecutive tiles of a device: stage its tiles on the host,
-  // project their entry lists on the device, traverse, scatter the results
-  // into the frame.
+  // One batch of consecutive tiles of a device (b.batch): stage its tiles on
+  // the host (while the device may still traverse the batch before, done
+  // when `previous` is), project their entry lists on the device, enqueue the
+  // traversal and the maps of its outputs (scatter_batch copies them).
   template <class Real>
   void run_batch(const FrameContext& ctx, const EntryLists<Real>* whole,
-                 const std::vector<Tile>& tiles, const std::vector<int>& list,
-                 const std::vector<int>& batch, DeviceState& s, FrameBuffers& out,
-                 FrameCounters& partial, DeviceReport& report) {
-    const auto p0 = Clock::now();
-    const BatchShape shape = stage_batch(tiles, list, batch, s, whole != nullptr);
-    const int slots = whole ? upload_whole_lists(*whole, tiles, list, batch, s, shape)
-                            : project_batch<Real>(ctx.camera.height, s, shape);
+                 const std::vector<Tile>& tiles, const std::vector<int>& list, DeviceState& s,
+                 BatchSlot& b, const cl::Event* previous, DeviceReport& report) {
+    auto p0 = Clock::now();
+    b.shape = stage_batch(tiles, list, s, b, whole != nullptr);
     report.projection_ms += ms_since(p0);
-    traverse_batch<Real>(ctx, s, shape, slots);
-    scatter_batch(tiles, list, batch, s, shape, out, partial);
+    if (previous) previous->wait();  // the projection's time, not the batch before's
+    p0 = Clock::now();
+    const int slots = whole ? upload_whole_lists(*whole, tiles, list, s, b)
+                            : project_batch<Real>(ctx.camera.height, s, b);
+    report.projection_ms += ms_since(p0);
+    traverse_batch<Real>(ctx, s, b, slots);
+    map_outputs(s, b);
   }
 
   // Host arrays of the batch and their upload: tile rectangles, each tile's
   // first batch pixel, the tile of every work-group and the candidate faces
   // of every tile.
   BatchShape stage_batch(const std::vector<Tile>& tiles, const std::vector<int>& list,
-                         const std::vector<int>& batch, DeviceState& s, bool whole) {
+                         DeviceState& s, BatchSlot& b, bool whole) {
+    const std::vector<int>& batch = b.batch;
     const cl::Context& cx = devices_.context;
-    s.rects.clear();
-    s.bases.assign(1, 0);
-    s.group_tiles.clear();
-    s.cand_f.clear();
-    s.cand_t.clear();
+    b.rects.clear();
+    b.bases.assign(1, 0);
+    b.group_tiles.clear();
+    b.cand_f.clear();
+    b.cand_t.clear();
     // Batch pixel p of tile k is bases[k] + its index in the tile; each tile
     // starts on a work-group (its pixels padded to kLocal), so a work-group
     // finds its tile in group_tiles[] instead of each pixel searching bases[].
     for (size_t k = 0; k < batch.size(); ++k) {
       const Tile& t = tiles[size_t(list[size_t(batch[k])])];
       const size_t padded = round_up(size_t(t.pixels()), kLocal);
-      s.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
-      s.bases.push_back(s.bases.back() + cl_int(padded));
-      s.group_tiles.insert(s.group_tiles.end(), padded / kLocal, cl_int(k));
+      b.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
+      b.bases.push_back(b.bases.back() + cl_int(padded));
+      b.group_tiles.insert(b.group_tiles.end(), padded / kLocal, cl_int(k));
       if (!whole) {
         for (const int32_t f : s.candidates[size_t(batch[k])]) {
-          s.cand_f.push_back(f);
-          s.cand_t.push_back(cl_int(k));
+          b.cand_f.push_back(f);
+          b.cand_t.push_back(cl_int(k));
         }
       }
     }
     cl::CommandQueue& q = s.queue;
     BatchShape shape;
-    shape.pixels = size_t(s.bases.back());
-    shape.groups = s.group_tiles.size();
-    s.tile_rect.ensure(cx, s.rects.size() * sizeof(cl_int4));
-    s.tile_base.ensure(cx, s.bases.size() * sizeof(cl_int));
-    s.group_tile.ensure(cx, shape.groups * sizeof(cl_int));
-    q.enqueueWriteBuffer(s.group_tile.buffer, CL_FALSE, 0, shape.groups * sizeof(cl_int),
-                         s.group_tiles.data());
-    q.enqueueWriteBuffer(s.tile_rect.buffer, CL_FALSE, 0, s.rects.size() * sizeof(cl_int4),
-                         s.rects.data());
-    q.enqueueWriteBuffer(s.tile_base.buffer, CL_FALSE, 0, s.bases.size() * sizeof(cl_int),
-                         s.bases.data());
-    s.offsets.ensure(cx, (shape.pixels + 1) * sizeof(cl_int));
+    shape.pixels = size_t(b.bases.back());
+    shape.groups = b.group_tiles.size();
+    b.tile_rect.ensure(cx, b.rects.size() * sizeof(cl_int4));
+    b.tile_base.ensure(cx, b.bases.size() * sizeof(cl_int));
+    b.group_tile.ensure(cx, shape.groups * sizeof(cl_int));
+    q.enqueueWriteBuffer(b.group_tile.buffer, CL_FALSE, 0, shape.groups * sizeof(cl_int),
+                         b.group_tiles.data());
+    q.enqueueWriteBuffer(b.tile_rect.buffer, CL_FALSE, 0, b.rects.size() * sizeof(cl_int4),
+                         b.rects.data());
+    q.enqueueWriteBuffer(b.tile_base.buffer, CL_FALSE, 0, b.bases.size() * sizeof(cl_int),
+                         b.bases.data());
+    b.offsets.ensure(cx, (shape.pixels + 1) * sizeof(cl_int));
     return shape;
   }
 
@@ -440,8 +480,9 @@ class OpenClBackend final : public Backend {
   // per-pixel lists.  Returns 0 (no fixed slots).
   template <class Real>
   int upload_whole_lists(const EntryLists<Real>& whole, const std::vector<Tile>& tiles,
-                         const std::vector<int>& list, const std::vector<int>& batch,
-                         DeviceState& s, const BatchShape& shape) {
+                         const std::vector<int>& list, DeviceState& s, BatchSlot& b) {
+    const std::vector<int>& batch = b.batch;
+    const BatchShape& shape = b.shape;
     const cl::Context& cx = devices_.context;
     cl::CommandQueue& q = s.queue;
     std::vector<cl_int> offsets(shape.pixels + 1, 0);
@@ -450,7 +491,7 @@ class OpenClBackend final : public Backend {
     const int sw = whole.region.x1 - whole.region.x0;
     for (size_t k = 0; k < batch.size(); ++k) {
       const Tile& t = tiles[size_t(list[size_t(batch[k])])];
-      size_t p = size_t(s.bases[k]);
+      size_t p = size_t(b.bases[k]);
       for (int row = t.y0; row < t.y1; ++row)
         for (int col = t.x0; col < t.x1; ++col, ++p) {
           const size_t at = size_t(row) * size_t(sw) + size_t(col);
@@ -460,15 +501,15 @@ class OpenClBackend final : public Backend {
           }
           offsets[p + 1] = cl_int(ef.size());
         }
-      for (; p < size_t(s.bases[k + 1]); ++p) offsets[p + 1] = cl_int(ef.size());  // padding
+      for (; p < size_t(b.bases[k + 1]); ++p) offsets[p + 1] = cl_int(ef.size());  // padding
     }
-    s.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
-    s.entry_depth.ensure(cx, ed.size() * sizeof(Real));
-    q.enqueueWriteBuffer(s.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
+    b.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
+    b.entry_depth.ensure(cx, ed.size() * sizeof(Real));
+    q.enqueueWriteBuffer(b.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
                          offsets.data());
     if (!ef.empty()) {
-      q.enqueueWriteBuffer(s.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int), ef.data());
-      q.enqueueWriteBuffer(s.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real), ed.data());
+      q.enqueueWriteBuffer(b.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int), ef.data());
+      q.enqueueWriteBuffer(b.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real), ed.data());
     }
     q.finish();
     return 0;
@@ -478,66 +519,67 @@ class OpenClBackend final : public Backend {
   // slots; the per-pixel lists (count -> scan -> fill) only when a pixel
   // overflowed them.  Returns the slots per pixel, or 0 for per-pixel lists.
   template <class Real>
-  int project_batch(int height, DeviceState& s, const BatchShape& shape) {
+  int project_batch(int height, DeviceState& s, BatchSlot& b) {
+    const BatchShape& shape = b.shape;
     const cl::Context& cx = devices_.context;
     cl::CommandQueue& q = s.queue;
     const size_t npix = shape.pixels;
     const cl_int n = cl_int(npix);
-    const cl_int ncand = cl_int(s.cand_f.size());
-    s.cand_face.ensure(cx, s.cand_f.size() * sizeof(cl_int));
-    s.cand_tile.ensure(cx, s.cand_t.size() * sizeof(cl_int));
+    const cl_int ncand = cl_int(b.cand_f.size());
+    b.cand_face.ensure(cx, b.cand_f.size() * sizeof(cl_int));
+    b.cand_tile.ensure(cx, b.cand_t.size() * sizeof(cl_int));
     if (ncand > 0) {
-      q.enqueueWriteBuffer(s.cand_face.buffer, CL_FALSE, 0, s.cand_f.size() * sizeof(cl_int),
-                           s.cand_f.data());
-      q.enqueueWriteBuffer(s.cand_tile.buffer, CL_FALSE, 0, s.cand_t.size() * sizeof(cl_int),
-                           s.cand_t.data());
+      q.enqueueWriteBuffer(b.cand_face.buffer, CL_FALSE, 0, b.cand_f.size() * sizeof(cl_int),
+                           b.cand_f.data());
+      q.enqueueWriteBuffer(b.cand_tile.buffer, CL_FALSE, 0, b.cand_t.size() * sizeof(cl_int),
+                           b.cand_t.data());
     }
-    s.counts.ensure(cx, npix * sizeof(cl_int));
-    q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+    b.counts.ensure(cx, npix * sizeof(cl_int));
+    q.enqueueFillBuffer(b.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
     // kernels/project.cl: the arguments every projection kernel shares, then its own
     auto set_projection_args = [&](cl::Kernel& k, const auto&... own) {
-      set_args(k, tets_, sv_.buffer, face_code_.buffer, face_box_.buffer, s.cand_face.buffer,
-               s.cand_tile.buffer, ncand, s.tile_rect.buffer, s.tile_base.buffer, cl_int(height),
+      set_args(k, tets_, sv_.buffer, face_code_.buffer, face_box_.buffer, b.cand_face.buffer,
+               b.cand_tile.buffer, ncand, b.tile_rect.buffer, b.tile_base.buffer, cl_int(height),
                own...);
     };
     const cl::NDRange candidates_range(round_up(size_t(ncand), kLocal));
     cl_int overflow = 0;
-    s.entry_face.ensure(cx, npix * kEntrySlots * sizeof(cl_int));
-    s.entry_depth.ensure(cx, npix * kEntrySlots * sizeof(Real));
+    b.entry_face.ensure(cx, npix * kEntrySlots * sizeof(cl_int));
+    b.entry_depth.ensure(cx, npix * kEntrySlots * sizeof(Real));
     if (ncand > 0) {
-      s.overflow.ensure(cx, sizeof(cl_int));
-      q.enqueueFillBuffer(s.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
-      set_projection_args(s.fill_slots, cl_int(kEntrySlots), s.counts.buffer, s.entry_face.buffer,
-                          s.entry_depth.buffer, s.overflow.buffer);
+      b.overflow.ensure(cx, sizeof(cl_int));
+      q.enqueueFillBuffer(b.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
+      set_projection_args(s.fill_slots, cl_int(kEntrySlots), b.counts.buffer, b.entry_face.buffer,
+                          b.entry_depth.buffer, b.overflow.buffer);
       q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange, candidates_range, cl::NDRange(kLocal));
-      q.enqueueReadBuffer(s.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
+      q.enqueueReadBuffer(b.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
     }
     if (!overflow) {
       q.finish();
       return kEntrySlots;
     }
-    q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
-    s.cursor.ensure(cx, npix * sizeof(cl_int));
+    q.enqueueFillBuffer(b.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+    b.cursor.ensure(cx, npix * sizeof(cl_int));
     const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
-    s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
-    s.total.ensure(cx, sizeof(cl_int));
-    set_projection_args(s.count, s.counts.buffer);
+    b.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
+    b.total.ensure(cx, sizeof(cl_int));
+    set_projection_args(s.count, b.counts.buffer);
     q.enqueueNDRangeKernel(s.count, cl::NullRange, candidates_range, cl::NDRange(kLocal));
-    set_args(s.scan_chunks, s.counts.buffer, n, cl_int(kScanChunk), s.chunk_sum.buffer);
+    set_args(s.scan_chunks, b.counts.buffer, n, cl_int(kScanChunk), b.chunk_sum.buffer);
     q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
                            cl::NDRange(kLocal));
-    set_args(s.scan_sums, s.chunk_sum.buffer, cl_int(nchunks), s.total.buffer);
+    set_args(s.scan_sums, b.chunk_sum.buffer, cl_int(nchunks), b.total.buffer);
     q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
-    set_args(s.scan_write, s.counts.buffer, n, cl_int(kScanChunk), s.chunk_sum.buffer,
-             s.offsets.buffer, s.cursor.buffer, s.total.buffer);
+    set_args(s.scan_write, b.counts.buffer, n, cl_int(kScanChunk), b.chunk_sum.buffer,
+             b.offsets.buffer, b.cursor.buffer, b.total.buffer);
     q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
                            cl::NDRange(kLocal));
     cl_int total = 0;
-    q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
-    s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
-    s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
+    q.enqueueReadBuffer(b.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
+    b.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
+    b.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
     if (total > 0) {
-      set_projection_args(s.fill, s.cursor.buffer, s.entry_face.buffer, s.entry_depth.buffer);
+      set_projection_args(s.fill, b.cursor.buffer, b.entry_face.buffer, b.entry_depth.buffer);
       q.enqueueNDRangeKernel(s.fill, cl::NullRange, candidates_range, cl::NDRange(kLocal));
     }
     q.finish();
@@ -548,14 +590,15 @@ class OpenClBackend final : public Backend {
   // work-item in vector lanes where that kernel covers the frame's options
   // (kernels/traverse.cl, pray_traverse_lanes), else one.
   template <class Real>
-  void traverse_batch(const FrameContext& ctx, DeviceState& s, const BatchShape& shape, int slots) {
+  void traverse_batch(const FrameContext& ctx, DeviceState& s, BatchSlot& b, int slots) {
+    const BatchShape& shape = b.shape;
     const cl::Context& cx = devices_.context;
     const size_t npix = shape.pixels;
-    s.outputs.ensure(cx, PRAY_OUT_WORDS * npix * sizeof(cl_uint));
+    b.outputs.ensure(cx, PRAY_OUT_WORDS * npix * sizeof(cl_uint));
     // per work-group: cheap and exact pieces, the largest pixel error bound's
     // float bits (kernels/traverse.cl, PRAY_GROUP_COUNTS)
-    s.piece_counts.ensure(cx, kGroupCounts * shape.groups * sizeof(cl_uint));
-    s.queue.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0,
+    b.piece_counts.ensure(cx, kGroupCounts * shape.groups * sizeof(cl_uint));
+    s.queue.enqueueFillBuffer(b.piece_counts.buffer, cl_uint(0), 0,
                               kGroupCounts * shape.groups * sizeof(cl_uint));
     const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
                        ctx.mesh->tet_scalar.empty() && ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
@@ -566,15 +609,15 @@ class OpenClBackend final : public Backend {
     params.n_pixels = cl_int(npix);
     params.capacity = slots;
     // PRAY_TRAVERSE_ARGS (kernels/traverse.cl)
-    const cl::Buffer& offsets = slots > 0 ? s.counts.buffer : s.offsets.buffer;
+    const cl::Buffer& offsets = slots > 0 ? b.counts.buffer : b.offsets.buffer;
     if (ctx.mesh->tet_scalar.empty())  // point data: a null cell_s
-      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, NullBuffer{}, s.tile_rect.buffer,
-               s.tile_base.buffer, s.group_tile.buffer, offsets, s.entry_face.buffer,
-               s.entry_depth.buffer, s.outputs.buffer, s.piece_counts.buffer, params);
+      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, NullBuffer{}, b.tile_rect.buffer,
+               b.tile_base.buffer, b.group_tile.buffer, offsets, b.entry_face.buffer,
+               b.entry_depth.buffer, b.outputs.buffer, b.piece_counts.buffer, params);
     else
-      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, tet_scalar_, s.tile_rect.buffer,
-               s.tile_base.buffer, s.group_tile.buffer, offsets, s.entry_face.buffer,
-               s.entry_depth.buffer, s.outputs.buffer, s.piece_counts.buffer, params);
+      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, tet_scalar_, b.tile_rect.buffer,
+               b.tile_base.buffer, b.group_tile.buffer, offsets, b.entry_face.buffer,
+               b.entry_depth.buffer, b.outputs.buffer, b.piece_counts.buffer, params);
     if (lanes)
       s.queue.enqueueNDRangeKernel(
           k, cl::NullRange, cl::NDRange((shape.groups + kLaneItemGroups - 1) / kLaneItemGroups),
@@ -583,19 +626,27 @@ class OpenClBackend final : public Backend {
       s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
   }
 
-  // Waits for the traversal and copies the batch into the frame (tiles are
+  // Maps a traversed batch's outputs for reading (on a CPU device the map
+  // is the buffer's own memory), done when the traversal is.
+  void map_outputs(DeviceState& s, BatchSlot& b) {
+    const size_t npix = b.shape.pixels;
+    b.mapped = std::make_unique<MappedOutputs>(s.queue);
+    b.words = b.mapped->map<cl_uint>(b.outputs.buffer, PRAY_OUT_WORDS * npix);
+    b.group_counts =
+        b.mapped->map<cl_uint>(b.piece_counts.buffer, kGroupCounts * b.shape.groups, &b.ready);
+  }
+
+  // Waits for a batch's maps and copies it into the frame (tiles are
   // disjoint: no locking), counting rays on the way into a local (partial's
   // fields, behind a reference, could alias the byte-sized status: every
-  // increment stored).
-  void scatter_batch(const std::vector<Tile>& tiles, const std::vector<int>& list,
-                     const std::vector<int>& batch, DeviceState& s, const BatchShape& shape,
+  // increment stored); then lets go of the maps.
+  void scatter_batch(const std::vector<Tile>& tiles, const std::vector<int>& list, BatchSlot& b,
                      FrameBuffers& out, FrameCounters& partial) {
-    const size_t npix = shape.pixels;
+    const size_t npix = b.shape.pixels;
     const size_t width = size_t(out.image.width);
-    MappedOutputs mapped{s.queue, {}};
+    b.ready.wait();
     // the output sections (kernels/shared/types.h, PRAY_OUT_*)
-    const cl_uint* words = mapped.map<cl_uint>(s.outputs.buffer, PRAY_OUT_WORDS * npix);
-    const auto section = [&](int at) { return words + size_t(at) * npix; };
+    const auto section = [&](int at) { return b.words + size_t(at) * npix; };
     const float* rgba = reinterpret_cast<const float*>(section(PRAY_OUT_RGBA));
     const cl_uint* steps = section(PRAY_OUT_STEPS);
     const float* path = reinterpret_cast<const float*>(section(PRAY_OUT_PATH));
@@ -604,21 +655,18 @@ class OpenClBackend final : public Backend {
     const float* path_before_last =
         reinterpret_cast<const float*>(section(PRAY_OUT_PATH_BEFORE_LAST));
     const cl_uchar* status = reinterpret_cast<const cl_uchar*>(section(PRAY_OUT_STATUS));
-    const cl_uint* group_counts =
-        mapped.map<cl_uint>(s.piece_counts.buffer, kGroupCounts * shape.groups);
-    s.queue.finish();
     FrameCounters seen;
-    for (size_t g = 0; g < shape.groups; ++g) {
-      const cl_uint* c = group_counts + kGroupCounts * g;
+    for (size_t g = 0; g < b.shape.groups; ++g) {
+      const cl_uint* c = b.group_counts + kGroupCounts * g;
       seen.cheap_pieces += c[0];
       seen.exact_pieces += c[1];
       float err = 0;
       std::memcpy(&err, &c[2], sizeof err);
       seen.error_bound = std::max(seen.error_bound, double(err));
     }
-    for (size_t b = 0; b < batch.size(); ++b) {
-      const Tile& t = tiles[size_t(list[size_t(batch[b])])];
-      size_t p = size_t(s.bases[b]);
+    for (size_t k = 0; k < b.batch.size(); ++k) {
+      const Tile& t = tiles[size_t(list[size_t(b.batch[k])])];
+      size_t p = size_t(b.bases[k]);
       for (int row = t.y0; row < t.y1; ++row) {
         const size_t pix = size_t(row) * width + size_t(t.x0);
         const size_t w = size_t(t.x1 - t.x0);
@@ -634,7 +682,8 @@ class OpenClBackend final : public Backend {
       }
     }
     partial.add(seen);
-    mapped.unmap();
+    b.mapped->unmap();
+    b.mapped.reset();
   }
 
   Precision precision_;
