@@ -16,10 +16,10 @@
 #include "shared/math.h"
 /* clang-format on */
 
-/* Pixel index inside the batch, or -1 when p is not in the face. */
-#define PRAY_FOR_EACH_HIT(BODY)                                         \
-  int c = get_global_id(0);                                             \
-  if (c >= n_cand) return;                                              \
+/* Every pixel of the tile of candidate c (a visible face, a tile) whose
+ * centre enters the face: BODY with pix its batch pixel, code the face and
+ * ray its entry. */
+#define PRAY_CANDIDATE_HITS(c, BODY)                                    \
   {                                                                     \
     int f = cand_face[c], t = cand_tile[c];                             \
     int4 r = tile_rect[t], b = face_box[f];                             \
@@ -42,6 +42,12 @@
       }                                                                 \
     }                                                                   \
   }
+
+/* One work-item a candidate. */
+#define PRAY_FOR_EACH_HIT(BODY) \
+  int c = get_global_id(0);     \
+  if (c >= n_cand) return;      \
+  PRAY_CANDIDATE_HITS(c, BODY)
 
 __kernel void pray_count_entries(__global const PrayTet* tets, __global const PRAY_REAL* sv,
                                  __global const int* face_code, __global const int4* face_box,
@@ -75,6 +81,30 @@ __kernel void pray_fill_slots(__global const PrayTet* tets, __global const PRAY_
     entry_face[pix * capacity + slot] = code;
     entry_depth[pix * capacity + slot] = ray.z_in;
   } else overflow[0] = 1;)
+}
+
+/* The same for a CPU device, one work-item a tile of the batch, through its
+ * candidates (cand_tile ascends: tile k's are [cand_first[k],
+ * cand_first[k + 1])): no two work-items write one pixel, so its count needs
+ * no atomic (each one a locked instruction, which drains the core's store
+ * buffer: most of pray_fill_slots' time on a CPU). */
+__kernel void pray_fill_slots_tiles(__global const PrayTet* tets, __global const PRAY_REAL* sv,
+                                    __global const int* face_code, __global const int4* face_box,
+                                    __global const int* cand_face, __global const int* cand_tile,
+                                    int n_cand, __global const int4* tile_rect,
+                                    __global const int* tile_base, int height, int capacity,
+                                    __global int* counts, __global int* entry_face,
+                                    __global PRAY_REAL* entry_depth, __global int* overflow,
+                                    __global const int* cand_first, int n_tiles) {
+  const int k = get_global_id(0);
+  int c;
+  if (k >= n_tiles) return;
+  for (c = cand_first[k]; c < cand_first[k + 1] && c < n_cand; ++c)
+    PRAY_CANDIDATE_HITS(
+        c, int slot = counts[pix]++; if (slot < capacity) {
+          entry_face[pix * capacity + slot] = code;
+          entry_depth[pix * capacity + slot] = ray.z_in;
+        } else overflow[0] = 1;)
 }
 
 /* Exclusive scan of counts[0..n) into offsets[0..n] in chunks of `chunk`:

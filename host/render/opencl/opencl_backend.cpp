@@ -151,11 +151,11 @@ struct BatchShape {
 // has two: while it traverses one batch, the host stages the next and copies
 // the one before into the frame.
 struct BatchSlot {
-  GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor,
-      chunk_sum, total, overflow, entry_face, entry_depth, outputs, piece_counts;
+  GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, cand_first, counts, offsets,
+      cursor, chunk_sum, total, overflow, entry_face, entry_depth, outputs, piece_counts;
   // host staging, reused
   std::vector<cl_int4> rects;
-  std::vector<cl_int> bases, group_tiles, cand_f, cand_t;
+  std::vector<cl_int> bases, group_tiles, cand_f, cand_t, cand_firsts;
   // a traversed batch waiting to be copied into the frame: its tiles
   // (positions in the device's list), shape and mapped outputs
   std::vector<int> batch;
@@ -169,6 +169,10 @@ struct BatchSlot {
 struct DeviceState {
   cl::CommandQueue queue;
   cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
+  // a CPU device: the one-pass projection a work-item a tile, no atomics
+  // (kernels/project.cl, pray_fill_slots_tiles)
+  bool cpu = false;
+  cl::Kernel fill_slots_tiles;
   cl::Kernel traverse_lanes;  // float programs only (kernels/traverse.cl)
   std::array<BatchSlot, 2> slots;
   std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
@@ -212,6 +216,8 @@ class OpenClBackend final : public Backend {
         s.count = cl::Kernel(project_, "pray_count_entries");
         s.fill = cl::Kernel(project_, "pray_fill_entries");
         s.fill_slots = cl::Kernel(project_, "pray_fill_slots");
+        s.fill_slots_tiles = cl::Kernel(project_, "pray_fill_slots_tiles");
+        s.cpu = (d.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) != 0;
         s.scan_chunks = cl::Kernel(project_, "pray_scan_chunks");
         s.scan_sums = cl::Kernel(project_, "pray_scan_sums");
         s.scan_write = cl::Kernel(project_, "pray_scan_write");
@@ -443,6 +449,7 @@ class OpenClBackend final : public Backend {
     b.group_tiles.clear();
     b.cand_f.clear();
     b.cand_t.clear();
+    b.cand_firsts.clear();
     // Batch pixel p of tile k is bases[k] + its index in the tile; each tile
     // starts on a work-group (its pixels padded to kLocal), so a work-group
     // finds its tile in group_tiles[] instead of each pixel searching bases[].
@@ -453,6 +460,7 @@ class OpenClBackend final : public Backend {
       b.bases.push_back(b.bases.back() + cl_int(padded));
       b.group_tiles.insert(b.group_tiles.end(), padded / kLocal, cl_int(k));
       if (!whole) {
+        b.cand_firsts.push_back(cl_int(b.cand_f.size()));
         for (const int32_t f : s.candidates[size_t(batch[k])]) {
           b.cand_f.push_back(f);
           b.cand_t.push_back(cl_int(k));
@@ -528,11 +536,16 @@ class OpenClBackend final : public Backend {
     const cl_int ncand = cl_int(b.cand_f.size());
     b.cand_face.ensure(cx, b.cand_f.size() * sizeof(cl_int));
     b.cand_tile.ensure(cx, b.cand_t.size() * sizeof(cl_int));
+    const cl_int ntiles = cl_int(b.cand_firsts.size());
+    b.cand_firsts.push_back(ncand);  // the end of the last tile's candidates
+    b.cand_first.ensure(cx, b.cand_firsts.size() * sizeof(cl_int));
     if (ncand > 0) {
       q.enqueueWriteBuffer(b.cand_face.buffer, CL_FALSE, 0, b.cand_f.size() * sizeof(cl_int),
                            b.cand_f.data());
       q.enqueueWriteBuffer(b.cand_tile.buffer, CL_FALSE, 0, b.cand_t.size() * sizeof(cl_int),
                            b.cand_t.data());
+      q.enqueueWriteBuffer(b.cand_first.buffer, CL_FALSE, 0, b.cand_firsts.size() * sizeof(cl_int),
+                           b.cand_firsts.data());
     }
     b.counts.ensure(cx, npix * sizeof(cl_int));
     q.enqueueFillBuffer(b.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
@@ -549,9 +562,17 @@ class OpenClBackend final : public Backend {
     if (ncand > 0) {
       b.overflow.ensure(cx, sizeof(cl_int));
       q.enqueueFillBuffer(b.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
-      set_projection_args(s.fill_slots, cl_int(kEntrySlots), b.counts.buffer, b.entry_face.buffer,
-                          b.entry_depth.buffer, b.overflow.buffer);
-      q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange, candidates_range, cl::NDRange(kLocal));
+      if (s.cpu) {  // a work-item a tile
+        set_projection_args(s.fill_slots_tiles, cl_int(kEntrySlots), b.counts.buffer,
+                            b.entry_face.buffer, b.entry_depth.buffer, b.overflow.buffer,
+                            b.cand_first.buffer, ntiles);
+        q.enqueueNDRangeKernel(s.fill_slots_tiles, cl::NullRange, cl::NDRange(size_t(ntiles)),
+                               cl::NDRange(1));
+      } else {  // a work-item a candidate
+        set_projection_args(s.fill_slots, cl_int(kEntrySlots), b.counts.buffer, b.entry_face.buffer,
+                            b.entry_depth.buffer, b.overflow.buffer);
+        q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange, candidates_range, cl::NDRange(kLocal));
+      }
       q.enqueueReadBuffer(b.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
     }
     if (!overflow) {
