@@ -54,18 +54,15 @@ struct OpenClOptions {
   // frame (float, watertight, constant or auto); false: one ray per
   // work-item always (the tests compare the two).
   bool vector_lanes = true;
+  // The lanes' vector width (kernels/shared/vector.h: 4, 8 or 16 floats); 0:
+  // the devices' native float vector width, or PRAY_OPENCL_LANE_WIDTH from
+  // the environment (another CPU kind's width, timed on this one).
+  int lane_width = 0;
 };
 // Throws BackendUnavailable when this build or machine has no usable OpenCL.
 std::unique_ptr<Backend> make_opencl_backend(const OpenClOptions& options);
 // The first OpenCL platform's name and version ("PoCL: OpenCL 3.0 PoCL 3.1 ..."),
 // or "no OpenCL" (a build without it, or no platform).
 std::string opencl_platform_version();
-// Whether the lanes kernel (pray_traverse_lanes) runs as vector code on the
-// first OpenCL device: PoCL vectorises it with gathers for its AVX-512 CPU
-// targets only; for `pthread-haswell` (AVX2) LLVM's cost model keeps it
-// scalar, with more instructions a step than the one-ray kernel
-// (docs/benchmarks/PORTABILITY-RESEARCH.md).  False for GPUs (the backend
-// turns lanes off there) and without OpenCL.
-bool opencl_lanes_vectorise();
 
 }  // namespace pray

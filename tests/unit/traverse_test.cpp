@@ -31,6 +31,7 @@
 #include "optics/transfer_function.h"
 #include "render/frame_context.h"
 #include "render/tile_worker.h"
+#include "render/traverse_params.h"
 #include "util/kernel_math.h"
 
 namespace pray {
@@ -77,7 +78,9 @@ TEST(TraverseFallback, AnOverflowedRayIsFlaggedAndStaysFinite) {
   const TetMesh cube = build_mesh(make_scene("cube:2"));
   const FrameContext ctx =
       make_frame_context(cube, load_transfer_function("rainbow"), FrameSettings{});
-  const km::PrayOptics_f optics = frame_optics<float>(ctx);
+  const PrayTraverseParams_f params = traverse_params<float>(ctx);
+  const km::PrayOptics_f optics =
+      km::pray_params_optics_f(&params, ctx.tf.data(), ctx.preintegration.data());
   km::PrayLens_f lens{};
   km::PrayAccum_f acc = km::pray_accum_init_f();
   const int entries[] = {3};

@@ -14,15 +14,18 @@
 // screen once, sequentially (the traditional scheme), and each batch gets
 // its slice of those lists.
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <memory>
 
 #include "render/backend.h"
 #include "render/opencl/batch.h"
 #include "render/opencl/cl_runtime.h"
 #include "render/projection.h"
 #include "render/tile_worker.h"
+#include "render/traverse_params.h"
 #include "util/fault.h"
 #include "util/log.h"
 #include "util/parallel.h"
@@ -42,9 +45,12 @@ constexpr int kScanChunk = 256;
 // leaves cores idle; 64 keeps every core busy
 // (docs/benchmarks/throughput/NOTES.md).
 constexpr size_t kLocal = 64;
-// Rays per work-item of pray_traverse_lanes (PRAY_LANES): a work-group of
-// kLocal / kLanes work-items covers the kLocal pixels of one group_tile entry.
-constexpr size_t kLanes = 8;
+// pray_traverse_lanes (kernels/shared/lanes.h): kLaneGroups vectors of the
+// device's native float width (lane_width) side by side, a work-item walking
+// the pixels of kLaneItemGroups entries of group_tile (its lanes refilled
+// from them: the fewer, the longer its last rays walk alone).
+constexpr int kLaneGroups = 2;
+constexpr size_t kLaneItemGroups = 16;
 // Counters per work-group of the traversal kernels (PRAY_GROUP_COUNTS).
 constexpr size_t kGroupCounts = 3;
 
@@ -67,19 +73,59 @@ struct GrowBuffer {
   }
 };
 
-// Outputs of a batch mapped for reading, unmapped when done (before the
-// next batch's kernels, the queue being in order).  On a CPU device the map
-// is the buffer's own memory: the batch is copied once, into the frame.
+// A kernel's arguments in order: the list stated once, where it is set.
+// A NullBuffer is an absent buffer (a null pointer in the kernel).
+struct NullBuffer {};
+inline void set_arg(cl::Kernel& k, cl_uint i, const NullBuffer&) {
+  k.setArg(i, sizeof(cl_mem), nullptr);
+}
+template <class T>
+void set_arg(cl::Kernel& k, cl_uint i, const T& value) {
+  k.setArg(i, value);
+}
+template <class... Args>
+void set_args(cl::Kernel& k, const Args&... args) {
+  cl_uint i = 0;
+  (set_arg(k, i++, args), ...);
+}
+
+// The lanes' vector width (PRAY_LANE_WIDTH, OpenClOptions::lane_width): 4,
+// 8 or 16 floats, by default the devices' narrowest native float vector.
+int lane_width(int asked, const std::vector<cl::Device>& devices) {
+  cl_uint width = 16;
+  if (asked == 0)
+    if (const char* v = std::getenv("PRAY_OPENCL_LANE_WIDTH")) asked = std::atoi(v);
+  if (asked > 0) {
+    width = cl_uint(asked);
+  } else {
+    for (const auto& d : devices)
+      width = std::min(width, d.getInfo<CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT>());
+  }
+  return width >= 16 ? 16 : width >= 8 ? 8 : 4;
+}
+
+// The lanes' build options (kernels/traverse.cl).
+std::string lane_options(int width) {
+  return " -DPRAY_LANE_WIDTH=" + std::to_string(width) +
+         " -DPRAY_LANE_GROUPS=" + std::to_string(kLaneGroups) +
+         " -DPRAY_LANE_ITEM_GROUPS=" + std::to_string(kLaneItemGroups);
+}
+
+// Outputs of a batch mapped for reading, unmapped once copied (before its
+// slot's next batch is staged, the queue being in order).  On a CPU device
+// the map is the buffer's own memory: the batch is copied once, into the
+// frame.
 struct MappedOutputs {
   cl::CommandQueue& q;
   std::vector<std::pair<const cl::Buffer*, void*>> maps;
   template <class T>
-  const T* map(const cl::Buffer& b, size_t count) {
-    void* p =
-        q.enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0, std::max<size_t>(count, 1) * sizeof(T));
+  const T* map(const cl::Buffer& b, size_t count, cl::Event* done = nullptr) {
+    void* p = q.enqueueMapBuffer(b, CL_FALSE, CL_MAP_READ, 0,
+                                 std::max<size_t>(count, 1) * sizeof(T), nullptr, done);
     maps.emplace_back(&b, p);
     return static_cast<const T*>(p);
   }
+  explicit MappedOutputs(cl::CommandQueue& queue) : q(queue) {}
   MappedOutputs(const MappedOutputs&) = delete;
   MappedOutputs& operator=(const MappedOutputs&) = delete;
   void unmap() {
@@ -96,16 +142,40 @@ struct MappedOutputs {
   }
 };
 
+// The padded shape of a staged batch.
+struct BatchShape {
+  size_t pixels = 0;  // work-groups x kLocal
+  size_t groups = 0;
+};
+
+// One batch's buffers on the device and its staging on the host.  A device
+// has two: while it traverses one batch, the host stages the next and copies
+// the one before into the frame.
+struct BatchSlot {
+  GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, cand_first, counts, offsets,
+      cursor, chunk_sum, total, overflow, entry_face, entry_depth, outputs, piece_counts;
+  // host staging, reused
+  std::vector<cl_int4> rects;
+  std::vector<cl_int> bases, group_tiles, cand_f, cand_t, cand_firsts;
+  // a traversed batch waiting to be copied into the frame: its tiles
+  // (positions in the device's list), shape and mapped outputs
+  std::vector<int> batch;
+  BatchShape shape;
+  std::unique_ptr<MappedOutputs> mapped;
+  const cl_uint* words = nullptr;         // the outputs (PRAY_OUT_* sections)
+  const cl_uint* group_counts = nullptr;  // PRAY_GROUP_COUNTS a work-group
+  cl::Event ready;                        // the maps done: the batch traversed
+};
+
 struct DeviceState {
   cl::CommandQueue queue;
   cl::Kernel count, fill, fill_slots, scan_chunks, scan_sums, scan_write, traverse;
+  // a CPU device: the one-pass projection a work-item a tile, no atomics
+  // (kernels/project.cl, pray_fill_slots_tiles)
+  bool cpu = false;
+  cl::Kernel fill_slots_tiles;
   cl::Kernel traverse_lanes;  // float programs only (kernels/traverse.cl)
-  GrowBuffer tile_rect, tile_base, group_tile, cand_face, cand_tile, counts, offsets, cursor,
-      chunk_sum, total, overflow, entry_face, entry_depth, out_rgba, out_steps, out_path,
-      out_status, out_entry, out_last_entry, out_path_before_last, piece_counts;
-  // host staging, reused
-  std::vector<cl_int4> rects;
-  std::vector<cl_int> bases, group_tiles, cand_f, cand_t;
+  std::array<BatchSlot, 2> slots;
   std::vector<std::vector<int32_t>> candidates;  // per tile of the device's list
 };
 
@@ -126,7 +196,10 @@ class OpenClBackend final : public Backend {
                            "' has no cl_khr_fp64");
       }
     std::string opts = "-cl-std=CL1.2";
-    if (precision_ == Precision::Double) opts += " -DPRAY_USE_DOUBLE";
+    if (precision_ == Precision::Double)
+      opts += " -DPRAY_USE_DOUBLE";
+    else
+      opts += lane_options(lane_width(options.lane_width, devices_.devices));
     if (!options.extra_build_options.empty()) opts += " " + options.extra_build_options;
     try {
       project_ =
@@ -144,6 +217,8 @@ class OpenClBackend final : public Backend {
         s.count = cl::Kernel(project_, "pray_count_entries");
         s.fill = cl::Kernel(project_, "pray_fill_entries");
         s.fill_slots = cl::Kernel(project_, "pray_fill_slots");
+        s.fill_slots_tiles = cl::Kernel(project_, "pray_fill_slots_tiles");
+        s.cpu = (d.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) != 0;
         s.scan_chunks = cl::Kernel(project_, "pray_scan_chunks");
         s.scan_sums = cl::Kernel(project_, "pray_scan_sums");
         s.scan_write = cl::Kernel(project_, "pray_scan_write");
@@ -297,7 +372,9 @@ class OpenClBackend final : public Backend {
       device_candidates(faces, tiles, list, ctx.projection, ctx.quadtree, s.candidates);
       report.projection_ms += ms_since(p0);
     }
-    size_t i = 0;
+    for (BatchSlot& b : s.slots) b.mapped.reset();  // a failed frame's maps let go
+    size_t i = 0, next_slot = 0;
+    bool wrote = false;
     while (i < list.size()) {
       // Next batch: consecutive tiles of this device up to kBatchPixels.
       std::vector<int> batch;  // positions in `list`
@@ -319,79 +396,94 @@ class OpenClBackend final : public Backend {
       if (batch.empty()) continue;
       throw_if_cancelled(ctx.cancel);
       report.tiles += int(batch.size());
+      // this batch into one slot while the other's batch, traversed, is
+      // copied into the frame
+      BatchSlot& b = s.slots[next_slot];
+      BatchSlot& before = s.slots[1 - next_slot];
+      next_slot = 1 - next_slot;
+      b.batch = std::move(batch);
       guard([&] {
-        run_batch(ctx, whole, tiles, list, batch, s, out, partial, report);
+        run_batch(ctx, whole, tiles, list, s, b, before.mapped ? &before.ready : nullptr, report);
+        if (before.mapped) scatter_batch(tiles, list, before, out, partial);
         return 0;
       });
-      if (fail_midway)  // after a first batch was written into the frame
+      if (fail_midway && wrote)  // after a first batch was written into the frame
         throw cl_runtime::Error("clEnqueueNDRangeKernel (PRAY_FAULT)", CL_OUT_OF_RESOURCES);
+      wrote = true;
     }
+    guard([&] {
+      for (BatchSlot& b : s.slots)
+        if (b.mapped) scatter_batch(tiles, list, b, out, partial);
+      return 0;
+    });
+    if (fail_midway)
+      throw cl_runtime::Error("clEnqueueNDRangeKernel (PRAY_FAULT)", CL_OUT_OF_RESOURCES);
   }
 
-  // The padded shape of a staged batch.
-  struct BatchShape {
-    size_t pixels = 0;  // work-groups x kLocal
-    size_t groups = 0;
-  };
-
-  // One batch of consecutive tiles of a device: stage its tiles on the host,
-  // project their entry lists on the device, traverse, scatter the results
-  // into the frame.
+  // One batch of consecutive tiles of a device (b.batch): stage its tiles on
+  // the host (while the device may still traverse the batch before, done
+  // when `previous` is), project their entry lists on the device, enqueue the
+  // traversal and the maps of its outputs (scatter_batch copies them).
   template <class Real>
   void run_batch(const FrameContext& ctx, const EntryLists<Real>* whole,
-                 const std::vector<Tile>& tiles, const std::vector<int>& list,
-                 const std::vector<int>& batch, DeviceState& s, FrameBuffers& out,
-                 FrameCounters& partial, DeviceReport& report) {
-    const auto p0 = Clock::now();
-    const BatchShape shape = stage_batch(tiles, list, batch, s, whole != nullptr);
-    const int slots = whole ? upload_whole_lists(*whole, tiles, list, batch, s, shape)
-                            : project_batch<Real>(ctx.camera.height, s, shape);
+                 const std::vector<Tile>& tiles, const std::vector<int>& list, DeviceState& s,
+                 BatchSlot& b, const cl::Event* previous, DeviceReport& report) {
+    auto p0 = Clock::now();
+    b.shape = stage_batch(tiles, list, s, b, whole != nullptr);
     report.projection_ms += ms_since(p0);
-    traverse_batch<Real>(ctx, s, shape, slots);
-    scatter_batch(tiles, list, batch, s, shape, out, partial);
+    if (previous) previous->wait();  // the projection's time, not the batch before's
+    p0 = Clock::now();
+    const int slots = whole ? upload_whole_lists(*whole, tiles, list, s, b)
+                            : project_batch<Real>(ctx.camera.height, s, b);
+    report.projection_ms += ms_since(p0);
+    traverse_batch<Real>(ctx, s, b, slots);
+    map_outputs(s, b);
   }
 
   // Host arrays of the batch and their upload: tile rectangles, each tile's
   // first batch pixel, the tile of every work-group and the candidate faces
   // of every tile.
   BatchShape stage_batch(const std::vector<Tile>& tiles, const std::vector<int>& list,
-                         const std::vector<int>& batch, DeviceState& s, bool whole) {
+                         DeviceState& s, BatchSlot& b, bool whole) {
+    const std::vector<int>& batch = b.batch;
     const cl::Context& cx = devices_.context;
-    s.rects.clear();
-    s.bases.assign(1, 0);
-    s.group_tiles.clear();
-    s.cand_f.clear();
-    s.cand_t.clear();
+    b.rects.clear();
+    b.bases.assign(1, 0);
+    b.group_tiles.clear();
+    b.cand_f.clear();
+    b.cand_t.clear();
+    b.cand_firsts.clear();
     // Batch pixel p of tile k is bases[k] + its index in the tile; each tile
     // starts on a work-group (its pixels padded to kLocal), so a work-group
     // finds its tile in group_tiles[] instead of each pixel searching bases[].
     for (size_t k = 0; k < batch.size(); ++k) {
       const Tile& t = tiles[size_t(list[size_t(batch[k])])];
       const size_t padded = round_up(size_t(t.pixels()), kLocal);
-      s.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
-      s.bases.push_back(s.bases.back() + cl_int(padded));
-      s.group_tiles.insert(s.group_tiles.end(), padded / kLocal, cl_int(k));
+      b.rects.push_back({{t.x0, t.y0, t.x1, t.y1}});
+      b.bases.push_back(b.bases.back() + cl_int(padded));
+      b.group_tiles.insert(b.group_tiles.end(), padded / kLocal, cl_int(k));
       if (!whole) {
+        b.cand_firsts.push_back(cl_int(b.cand_f.size()));
         for (const int32_t f : s.candidates[size_t(batch[k])]) {
-          s.cand_f.push_back(f);
-          s.cand_t.push_back(cl_int(k));
+          b.cand_f.push_back(f);
+          b.cand_t.push_back(cl_int(k));
         }
       }
     }
     cl::CommandQueue& q = s.queue;
     BatchShape shape;
-    shape.pixels = size_t(s.bases.back());
-    shape.groups = s.group_tiles.size();
-    s.tile_rect.ensure(cx, s.rects.size() * sizeof(cl_int4));
-    s.tile_base.ensure(cx, s.bases.size() * sizeof(cl_int));
-    s.group_tile.ensure(cx, shape.groups * sizeof(cl_int));
-    q.enqueueWriteBuffer(s.group_tile.buffer, CL_FALSE, 0, shape.groups * sizeof(cl_int),
-                         s.group_tiles.data());
-    q.enqueueWriteBuffer(s.tile_rect.buffer, CL_FALSE, 0, s.rects.size() * sizeof(cl_int4),
-                         s.rects.data());
-    q.enqueueWriteBuffer(s.tile_base.buffer, CL_FALSE, 0, s.bases.size() * sizeof(cl_int),
-                         s.bases.data());
-    s.offsets.ensure(cx, (shape.pixels + 1) * sizeof(cl_int));
+    shape.pixels = size_t(b.bases.back());
+    shape.groups = b.group_tiles.size();
+    b.tile_rect.ensure(cx, b.rects.size() * sizeof(cl_int4));
+    b.tile_base.ensure(cx, b.bases.size() * sizeof(cl_int));
+    b.group_tile.ensure(cx, shape.groups * sizeof(cl_int));
+    q.enqueueWriteBuffer(b.group_tile.buffer, CL_FALSE, 0, shape.groups * sizeof(cl_int),
+                         b.group_tiles.data());
+    q.enqueueWriteBuffer(b.tile_rect.buffer, CL_FALSE, 0, b.rects.size() * sizeof(cl_int4),
+                         b.rects.data());
+    q.enqueueWriteBuffer(b.tile_base.buffer, CL_FALSE, 0, b.bases.size() * sizeof(cl_int),
+                         b.bases.data());
+    b.offsets.ensure(cx, (shape.pixels + 1) * sizeof(cl_int));
     return shape;
   }
 
@@ -399,8 +491,9 @@ class OpenClBackend final : public Backend {
   // per-pixel lists.  Returns 0 (no fixed slots).
   template <class Real>
   int upload_whole_lists(const EntryLists<Real>& whole, const std::vector<Tile>& tiles,
-                         const std::vector<int>& list, const std::vector<int>& batch,
-                         DeviceState& s, const BatchShape& shape) {
+                         const std::vector<int>& list, DeviceState& s, BatchSlot& b) {
+    const std::vector<int>& batch = b.batch;
+    const BatchShape& shape = b.shape;
     const cl::Context& cx = devices_.context;
     cl::CommandQueue& q = s.queue;
     std::vector<cl_int> offsets(shape.pixels + 1, 0);
@@ -409,7 +502,7 @@ class OpenClBackend final : public Backend {
     const int sw = whole.region.x1 - whole.region.x0;
     for (size_t k = 0; k < batch.size(); ++k) {
       const Tile& t = tiles[size_t(list[size_t(batch[k])])];
-      size_t p = size_t(s.bases[k]);
+      size_t p = size_t(b.bases[k]);
       for (int row = t.y0; row < t.y1; ++row)
         for (int col = t.x0; col < t.x1; ++col, ++p) {
           const size_t at = size_t(row) * size_t(sw) + size_t(col);
@@ -419,15 +512,15 @@ class OpenClBackend final : public Backend {
           }
           offsets[p + 1] = cl_int(ef.size());
         }
-      for (; p < size_t(s.bases[k + 1]); ++p) offsets[p + 1] = cl_int(ef.size());  // padding
+      for (; p < size_t(b.bases[k + 1]); ++p) offsets[p + 1] = cl_int(ef.size());  // padding
     }
-    s.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
-    s.entry_depth.ensure(cx, ed.size() * sizeof(Real));
-    q.enqueueWriteBuffer(s.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
+    b.entry_face.ensure(cx, ef.size() * sizeof(cl_int));
+    b.entry_depth.ensure(cx, ed.size() * sizeof(Real));
+    q.enqueueWriteBuffer(b.offsets.buffer, CL_FALSE, 0, offsets.size() * sizeof(cl_int),
                          offsets.data());
     if (!ef.empty()) {
-      q.enqueueWriteBuffer(s.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int), ef.data());
-      q.enqueueWriteBuffer(s.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real), ed.data());
+      q.enqueueWriteBuffer(b.entry_face.buffer, CL_FALSE, 0, ef.size() * sizeof(cl_int), ef.data());
+      q.enqueueWriteBuffer(b.entry_depth.buffer, CL_FALSE, 0, ed.size() * sizeof(Real), ed.data());
     }
     q.finish();
     return 0;
@@ -437,90 +530,80 @@ class OpenClBackend final : public Backend {
   // slots; the per-pixel lists (count -> scan -> fill) only when a pixel
   // overflowed them.  Returns the slots per pixel, or 0 for per-pixel lists.
   template <class Real>
-  int project_batch(int height, DeviceState& s, const BatchShape& shape) {
+  int project_batch(int height, DeviceState& s, BatchSlot& b) {
+    const BatchShape& shape = b.shape;
     const cl::Context& cx = devices_.context;
     cl::CommandQueue& q = s.queue;
     const size_t npix = shape.pixels;
     const cl_int n = cl_int(npix);
-    const cl_int ncand = cl_int(s.cand_f.size());
-    s.cand_face.ensure(cx, s.cand_f.size() * sizeof(cl_int));
-    s.cand_tile.ensure(cx, s.cand_t.size() * sizeof(cl_int));
+    const cl_int ncand = cl_int(b.cand_f.size());
+    b.cand_face.ensure(cx, b.cand_f.size() * sizeof(cl_int));
+    b.cand_tile.ensure(cx, b.cand_t.size() * sizeof(cl_int));
+    const cl_int ntiles = cl_int(b.cand_firsts.size());
+    b.cand_firsts.push_back(ncand);  // the end of the last tile's candidates
+    b.cand_first.ensure(cx, b.cand_firsts.size() * sizeof(cl_int));
     if (ncand > 0) {
-      q.enqueueWriteBuffer(s.cand_face.buffer, CL_FALSE, 0, s.cand_f.size() * sizeof(cl_int),
-                           s.cand_f.data());
-      q.enqueueWriteBuffer(s.cand_tile.buffer, CL_FALSE, 0, s.cand_t.size() * sizeof(cl_int),
-                           s.cand_t.data());
+      q.enqueueWriteBuffer(b.cand_face.buffer, CL_FALSE, 0, b.cand_f.size() * sizeof(cl_int),
+                           b.cand_f.data());
+      q.enqueueWriteBuffer(b.cand_tile.buffer, CL_FALSE, 0, b.cand_t.size() * sizeof(cl_int),
+                           b.cand_t.data());
+      q.enqueueWriteBuffer(b.cand_first.buffer, CL_FALSE, 0, b.cand_firsts.size() * sizeof(cl_int),
+                           b.cand_firsts.data());
     }
-    s.counts.ensure(cx, npix * sizeof(cl_int));
-    q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
-    auto set_projection_args = [&](cl::Kernel& k) {
-      k.setArg(0, tets_);
-      k.setArg(1, sv_.buffer);
-      k.setArg(2, face_code_.buffer);
-      k.setArg(3, face_box_.buffer);
-      k.setArg(4, s.cand_face.buffer);
-      k.setArg(5, s.cand_tile.buffer);
-      k.setArg(6, ncand);
-      k.setArg(7, s.tile_rect.buffer);
-      k.setArg(8, s.tile_base.buffer);
-      k.setArg(9, cl_int(height));
+    b.counts.ensure(cx, npix * sizeof(cl_int));
+    q.enqueueFillBuffer(b.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+    // kernels/project.cl: the arguments every projection kernel shares, then its own
+    auto set_projection_args = [&](cl::Kernel& k, const auto&... own) {
+      set_args(k, tets_, sv_.buffer, face_code_.buffer, face_box_.buffer, b.cand_face.buffer,
+               b.cand_tile.buffer, ncand, b.tile_rect.buffer, b.tile_base.buffer, cl_int(height),
+               own...);
     };
     const cl::NDRange candidates_range(round_up(size_t(ncand), kLocal));
     cl_int overflow = 0;
-    s.entry_face.ensure(cx, npix * kEntrySlots * sizeof(cl_int));
-    s.entry_depth.ensure(cx, npix * kEntrySlots * sizeof(Real));
+    b.entry_face.ensure(cx, npix * kEntrySlots * sizeof(cl_int));
+    b.entry_depth.ensure(cx, npix * kEntrySlots * sizeof(Real));
     if (ncand > 0) {
-      s.overflow.ensure(cx, sizeof(cl_int));
-      q.enqueueFillBuffer(s.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
-      set_projection_args(s.fill_slots);
-      s.fill_slots.setArg(10, cl_int(kEntrySlots));
-      s.fill_slots.setArg(11, s.counts.buffer);
-      s.fill_slots.setArg(12, s.entry_face.buffer);
-      s.fill_slots.setArg(13, s.entry_depth.buffer);
-      s.fill_slots.setArg(14, s.overflow.buffer);
-      q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange, candidates_range, cl::NDRange(kLocal));
-      q.enqueueReadBuffer(s.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
+      b.overflow.ensure(cx, sizeof(cl_int));
+      q.enqueueFillBuffer(b.overflow.buffer, cl_int(0), 0, sizeof(cl_int));
+      if (s.cpu) {  // a work-item a tile
+        set_projection_args(s.fill_slots_tiles, cl_int(kEntrySlots), b.counts.buffer,
+                            b.entry_face.buffer, b.entry_depth.buffer, b.overflow.buffer,
+                            b.cand_first.buffer, ntiles);
+        q.enqueueNDRangeKernel(s.fill_slots_tiles, cl::NullRange, cl::NDRange(size_t(ntiles)),
+                               cl::NDRange(1));
+      } else {  // a work-item a candidate
+        set_projection_args(s.fill_slots, cl_int(kEntrySlots), b.counts.buffer, b.entry_face.buffer,
+                            b.entry_depth.buffer, b.overflow.buffer);
+        q.enqueueNDRangeKernel(s.fill_slots, cl::NullRange, candidates_range, cl::NDRange(kLocal));
+      }
+      q.enqueueReadBuffer(b.overflow.buffer, CL_TRUE, 0, sizeof(cl_int), &overflow);
     }
     if (!overflow) {
       q.finish();
       return kEntrySlots;
     }
-    q.enqueueFillBuffer(s.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
-    s.cursor.ensure(cx, npix * sizeof(cl_int));
+    q.enqueueFillBuffer(b.counts.buffer, cl_int(0), 0, npix * sizeof(cl_int));
+    b.cursor.ensure(cx, npix * sizeof(cl_int));
     const size_t nchunks = (npix + kScanChunk - 1) / kScanChunk;
-    s.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
-    s.total.ensure(cx, sizeof(cl_int));
-    set_projection_args(s.count);
-    s.count.setArg(10, s.counts.buffer);
+    b.chunk_sum.ensure(cx, nchunks * sizeof(cl_int));
+    b.total.ensure(cx, sizeof(cl_int));
+    set_projection_args(s.count, b.counts.buffer);
     q.enqueueNDRangeKernel(s.count, cl::NullRange, candidates_range, cl::NDRange(kLocal));
-    s.scan_chunks.setArg(0, s.counts.buffer);
-    s.scan_chunks.setArg(1, n);
-    s.scan_chunks.setArg(2, cl_int(kScanChunk));
-    s.scan_chunks.setArg(3, s.chunk_sum.buffer);
+    set_args(s.scan_chunks, b.counts.buffer, n, cl_int(kScanChunk), b.chunk_sum.buffer);
     q.enqueueNDRangeKernel(s.scan_chunks, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
                            cl::NDRange(kLocal));
-    s.scan_sums.setArg(0, s.chunk_sum.buffer);
-    s.scan_sums.setArg(1, cl_int(nchunks));
-    s.scan_sums.setArg(2, s.total.buffer);
+    set_args(s.scan_sums, b.chunk_sum.buffer, cl_int(nchunks), b.total.buffer);
     q.enqueueNDRangeKernel(s.scan_sums, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
-    s.scan_write.setArg(0, s.counts.buffer);
-    s.scan_write.setArg(1, n);
-    s.scan_write.setArg(2, cl_int(kScanChunk));
-    s.scan_write.setArg(3, s.chunk_sum.buffer);
-    s.scan_write.setArg(4, s.offsets.buffer);
-    s.scan_write.setArg(5, s.cursor.buffer);
-    s.scan_write.setArg(6, s.total.buffer);
+    set_args(s.scan_write, b.counts.buffer, n, cl_int(kScanChunk), b.chunk_sum.buffer,
+             b.offsets.buffer, b.cursor.buffer, b.total.buffer);
     q.enqueueNDRangeKernel(s.scan_write, cl::NullRange, cl::NDRange(round_up(nchunks, kLocal)),
                            cl::NDRange(kLocal));
     cl_int total = 0;
-    q.enqueueReadBuffer(s.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
-    s.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
-    s.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
+    q.enqueueReadBuffer(b.total.buffer, CL_TRUE, 0, sizeof(cl_int), &total);
+    b.entry_face.ensure(cx, size_t(total) * sizeof(cl_int));
+    b.entry_depth.ensure(cx, size_t(total) * sizeof(Real));
     if (total > 0) {
-      set_projection_args(s.fill);
-      s.fill.setArg(10, s.cursor.buffer);
-      s.fill.setArg(11, s.entry_face.buffer);
-      s.fill.setArg(12, s.entry_depth.buffer);
+      set_projection_args(s.fill, b.cursor.buffer, b.entry_face.buffer, b.entry_depth.buffer);
       q.enqueueNDRangeKernel(s.fill, cl::NullRange, candidates_range, cl::NDRange(kLocal));
     }
     q.finish();
@@ -531,104 +614,83 @@ class OpenClBackend final : public Backend {
   // work-item in vector lanes where that kernel covers the frame's options
   // (kernels/traverse.cl, pray_traverse_lanes), else one.
   template <class Real>
-  void traverse_batch(const FrameContext& ctx, DeviceState& s, const BatchShape& shape, int slots) {
+  void traverse_batch(const FrameContext& ctx, DeviceState& s, BatchSlot& b, int slots) {
+    const BatchShape& shape = b.shape;
     const cl::Context& cx = devices_.context;
     const size_t npix = shape.pixels;
-    s.out_rgba.ensure(cx, npix * 4 * sizeof(float));
-    s.out_steps.ensure(cx, npix * sizeof(cl_uint));
-    s.out_path.ensure(cx, npix * sizeof(float));
-    s.out_status.ensure(cx, npix * sizeof(cl_uchar));
-    s.out_entry.ensure(cx, npix * sizeof(cl_int));
-    s.out_last_entry.ensure(cx, npix * sizeof(cl_int));
-    s.out_path_before_last.ensure(cx, npix * sizeof(float));
+    b.outputs.ensure(cx, PRAY_OUT_WORDS * npix * sizeof(cl_uint));
+    // per work-group: cheap and exact pieces, the largest pixel error bound's
+    // float bits (kernels/traverse.cl, PRAY_GROUP_COUNTS)
+    b.piece_counts.ensure(cx, kGroupCounts * shape.groups * sizeof(cl_uint));
+    s.queue.enqueueFillBuffer(b.piece_counts.buffer, cl_uint(0), 0,
+                              kGroupCounts * shape.groups * sizeof(cl_uint));
     const bool lanes = vector_lanes_ && precision_ == Precision::Float &&
                        ctx.mesh->tet_scalar.empty() && ctx.traversal == PRAY_TRAVERSAL_WATERTIGHT &&
                        (ctx.integrator.kind == PRAY_INTEGRATOR_AUTO ||
                         ctx.integrator.kind == PRAY_INTEGRATOR_CONSTANT);
     cl::Kernel& k = lanes ? s.traverse_lanes : s.traverse;
-    k.setArg(0, tets_);
-    k.setArg(1, sv_.buffer);
-    k.setArg(2, tf_.buffer);
-    k.setArg(3, cl_int(ctx.tf_points));
-    k.setArg(4, cl_int(ctx.integrator.kind));
-    k.setArg(5, cl_int(ctx.integrator.substeps));
-    k.setArg(6, Real(ctx.integration_budget()));
-    k.setArg(7, table_.buffer);
-    k.setArg(8, cl_int(ctx.integrator.table_size));
-    k.setArg(9, cl_int(ctx.traversal));
-    k.setArg(10, Real(ctx.cutoff));
-    k.setArg(11, cl_int(ctx.effective_step_cap()));
-    k.setArg(12, s.tile_rect.buffer);
-    k.setArg(13, s.tile_base.buffer);
-    k.setArg(14, s.group_tile.buffer);
-    k.setArg(15, cl_int(npix));
-    k.setArg(16, cl_int(ctx.camera.height));
-    k.setArg(17, slots > 0 ? s.counts.buffer : s.offsets.buffer);
-    k.setArg(18, s.entry_face.buffer);
-    k.setArg(19, s.entry_depth.buffer);
-    k.setArg(20, s.out_rgba.buffer);
-    k.setArg(21, s.out_steps.buffer);
-    k.setArg(22, s.out_path.buffer);
-    k.setArg(23, s.out_status.buffer);
-    k.setArg(24, s.out_entry.buffer);
-    // per work-group: cheap and exact pieces, the largest pixel error bound's
-    // float bits (kernels/traverse.cl, PRAY_GROUP_COUNTS)
-    s.piece_counts.ensure(cx, kGroupCounts * shape.groups * sizeof(cl_uint));
-    s.queue.enqueueFillBuffer(s.piece_counts.buffer, cl_uint(0), 0,
-                              kGroupCounts * shape.groups * sizeof(cl_uint));
-    k.setArg(25, s.piece_counts.buffer);
-    k.setArg(26, cl_int(slots));
-    if (ctx.mesh->tet_scalar.empty())
-      k.setArg(27, sizeof(cl_mem), nullptr);  // point data: a null cell_s
+    typename KernelMath<Real>::Params params = traverse_params<Real>(ctx);
+    params.n_pixels = cl_int(npix);
+    params.capacity = slots;
+    // PRAY_TRAVERSE_ARGS (kernels/traverse.cl)
+    const cl::Buffer& offsets = slots > 0 ? b.counts.buffer : b.offsets.buffer;
+    if (ctx.mesh->tet_scalar.empty())  // point data: a null cell_s
+      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, NullBuffer{}, b.tile_rect.buffer,
+               b.tile_base.buffer, b.group_tile.buffer, offsets, b.entry_face.buffer,
+               b.entry_depth.buffer, b.outputs.buffer, b.piece_counts.buffer, params);
     else
-      k.setArg(27, tet_scalar_);
-    const auto lens = frame_lens<Real>(ctx.camera);  // kernels/shared/lens.h
-    k.setArg(28, cl_int(lens.perspective));
-    k.setArg(29, lens.origin_x);
-    k.setArg(30, lens.origin_y);
-    k.setArg(31, lens.inv_focal);
-    k.setArg(32, lens.depth_scale);
-    k.setArg(33, s.out_last_entry.buffer);
-    k.setArg(34, s.out_path_before_last.buffer);
+      set_args(k, tets_, sv_.buffer, tf_.buffer, table_.buffer, tet_scalar_, b.tile_rect.buffer,
+               b.tile_base.buffer, b.group_tile.buffer, offsets, b.entry_face.buffer,
+               b.entry_depth.buffer, b.outputs.buffer, b.piece_counts.buffer, params);
     if (lanes)
-      s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix / kLanes),
-                                   cl::NDRange(kLocal / kLanes));
+      s.queue.enqueueNDRangeKernel(
+          k, cl::NullRange, cl::NDRange((shape.groups + kLaneItemGroups - 1) / kLaneItemGroups),
+          cl::NDRange(1));
     else
       s.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(npix), cl::NDRange(kLocal));
   }
 
-  // Waits for the traversal and copies the batch into the frame (tiles are
+  // Maps a traversed batch's outputs for reading (on a CPU device the map
+  // is the buffer's own memory), done when the traversal is.
+  void map_outputs(DeviceState& s, BatchSlot& b) {
+    const size_t npix = b.shape.pixels;
+    b.mapped = std::make_unique<MappedOutputs>(s.queue);
+    b.words = b.mapped->map<cl_uint>(b.outputs.buffer, PRAY_OUT_WORDS * npix);
+    b.group_counts =
+        b.mapped->map<cl_uint>(b.piece_counts.buffer, kGroupCounts * b.shape.groups, &b.ready);
+  }
+
+  // Waits for a batch's maps and copies it into the frame (tiles are
   // disjoint: no locking), counting rays on the way into a local (partial's
   // fields, behind a reference, could alias the byte-sized status: every
-  // increment stored).
-  void scatter_batch(const std::vector<Tile>& tiles, const std::vector<int>& list,
-                     const std::vector<int>& batch, DeviceState& s, const BatchShape& shape,
+  // increment stored); then lets go of the maps.
+  void scatter_batch(const std::vector<Tile>& tiles, const std::vector<int>& list, BatchSlot& b,
                      FrameBuffers& out, FrameCounters& partial) {
-    const size_t npix = shape.pixels;
+    const size_t npix = b.shape.pixels;
     const size_t width = size_t(out.image.width);
-    MappedOutputs mapped{s.queue, {}};
-    const float* rgba = mapped.map<float>(s.out_rgba.buffer, npix * 4);
-    const cl_uint* steps = mapped.map<cl_uint>(s.out_steps.buffer, npix);
-    const float* path = mapped.map<float>(s.out_path.buffer, npix);
-    const cl_uchar* status = mapped.map<cl_uchar>(s.out_status.buffer, npix);
-    const cl_int* entry = mapped.map<cl_int>(s.out_entry.buffer, npix);
-    const cl_int* last_entry = mapped.map<cl_int>(s.out_last_entry.buffer, npix);
-    const float* path_before_last = mapped.map<float>(s.out_path_before_last.buffer, npix);
-    const cl_uint* group_counts =
-        mapped.map<cl_uint>(s.piece_counts.buffer, kGroupCounts * shape.groups);
-    s.queue.finish();
+    b.ready.wait();
+    // the output sections (kernels/shared/types.h, PRAY_OUT_*)
+    const auto section = [&](int at) { return b.words + size_t(at) * npix; };
+    const float* rgba = reinterpret_cast<const float*>(section(PRAY_OUT_RGBA));
+    const cl_uint* steps = section(PRAY_OUT_STEPS);
+    const float* path = reinterpret_cast<const float*>(section(PRAY_OUT_PATH));
+    const cl_int* entry = reinterpret_cast<const cl_int*>(section(PRAY_OUT_ENTRY));
+    const cl_int* last_entry = reinterpret_cast<const cl_int*>(section(PRAY_OUT_LAST_ENTRY));
+    const float* path_before_last =
+        reinterpret_cast<const float*>(section(PRAY_OUT_PATH_BEFORE_LAST));
+    const cl_uchar* status = reinterpret_cast<const cl_uchar*>(section(PRAY_OUT_STATUS));
     FrameCounters seen;
-    for (size_t g = 0; g < shape.groups; ++g) {
-      const cl_uint* c = group_counts + kGroupCounts * g;
+    for (size_t g = 0; g < b.shape.groups; ++g) {
+      const cl_uint* c = b.group_counts + kGroupCounts * g;
       seen.cheap_pieces += c[0];
       seen.exact_pieces += c[1];
       float err = 0;
       std::memcpy(&err, &c[2], sizeof err);
       seen.error_bound = std::max(seen.error_bound, double(err));
     }
-    for (size_t b = 0; b < batch.size(); ++b) {
-      const Tile& t = tiles[size_t(list[size_t(batch[b])])];
-      size_t p = size_t(s.bases[b]);
+    for (size_t k = 0; k < b.batch.size(); ++k) {
+      const Tile& t = tiles[size_t(list[size_t(b.batch[k])])];
+      size_t p = size_t(b.bases[k]);
       for (int row = t.y0; row < t.y1; ++row) {
         const size_t pix = size_t(row) * width + size_t(t.x0);
         const size_t w = size_t(t.x1 - t.x0);
@@ -644,7 +706,8 @@ class OpenClBackend final : public Backend {
       }
     }
     partial.add(seen);
-    mapped.unmap();
+    b.mapped->unmap();
+    b.mapped.reset();
   }
 
   Precision precision_;
@@ -678,28 +741,6 @@ std::string opencl_platform_version() {
   } catch (const cl::Error&) {
   }
   return "no OpenCL";
-}
-
-bool opencl_lanes_vectorise() {
-  cl_runtime::ensure_kernel_cache_dir();
-  try {
-    std::vector<cl::Platform> platforms;
-    cl::Platform::get(&platforms);
-    for (const auto& p : platforms) {
-      std::vector<cl::Device> devices;
-      try {
-        p.getDevices(CL_DEVICE_TYPE_ALL, &devices);
-      } catch (const cl::Error&) {
-        continue;
-      }
-      if (devices.empty()) continue;
-      const cl::Device& d = devices[0];
-      if ((d.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) == 0) return false;
-      return d.getInfo<CL_DEVICE_NAME>().find("avx512") != std::string::npos;
-    }
-  } catch (const cl::Error&) {
-  }
-  return false;
 }
 
 }  // namespace pray
