@@ -19,7 +19,7 @@ import os
 import statistics
 import time
 
-from praytools.machine import cpu_isa, cpu_name, git_commit
+from praytools.machine import cpu_family, cpu_isa, cpu_name, git_commit
 from praytools.runs import render_stats
 
 

@@ -154,7 +154,8 @@ std::vector<uint8_t> encode_result(const RankResult& res) {
   return out;
 }
 
-RankResult decode_result(const uint8_t* data, size_t size) {
+RankResult decode_result_in_place(const uint8_t* data, size_t size, ByteView& spans,
+                                  ByteView& cells) {
   wire::Reader r(data, size, "result");
   expect_magic(r, kResultMagic);
   RankResult res;
@@ -162,12 +163,18 @@ RankResult decode_result(const uint8_t* data, size_t size) {
   res.counters = get_counters(r);
   res.times.wait_ms = r.f64(), res.times.render_ms = r.f64(), res.times.encode_ms = r.f64();
   res.times.send_ms = r.f64();
-  const uint64_t spans = r.u64();
-  if (spans > r.left()) r.fail("spans past the end");
-  const uint8_t* pixels = r.take(size_t(spans));
-  res.spans.assign(pixels, pixels + spans);
-  const uint8_t* rest = r.take(r.left());
-  res.cells.assign(rest, data + size);
+  const uint64_t span_bytes = r.u64();
+  if (span_bytes > r.left()) r.fail("spans past the end");
+  spans = {r.take(size_t(span_bytes)), size_t(span_bytes)};
+  cells = {data + r.offset(), r.left()};
+  return res;
+}
+
+RankResult decode_result(const uint8_t* data, size_t size) {
+  ByteView spans, cells;
+  RankResult res = decode_result_in_place(data, size, spans, cells);
+  res.spans.assign(spans.data, spans.data + spans.size);
+  res.cells.assign(cells.data, cells.data + cells.size);
   return res;
 }
 

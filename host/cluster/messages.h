@@ -50,6 +50,15 @@ RankPlan decode_plan(const uint8_t* data, size_t size);
 
 std::vector<uint8_t> encode_result(const RankResult& result);
 RankResult decode_result(const uint8_t* data, size_t size);
+// The same without copying the pixels and cells: `spans` and `cells` point
+// into [data, data + size), valid while it lives; the result's own vectors
+// stay empty.
+struct ByteView {
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+};
+RankResult decode_result_in_place(const uint8_t* data, size_t size, ByteView& spans,
+                                  ByteView& cells);
 
 // The master's record of which ranks' results a frame has taken.  A result
 // is taken from the rank MPI says sent it: it must name that rank (a result

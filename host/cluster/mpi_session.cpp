@@ -402,13 +402,14 @@ class MasterExecutor final : public FrameExecutor {
       }
       const auto m0 = Clock::now();
       const bool during = !rendered.load(std::memory_order_acquire);
-      RankResult res = decode_result(msg.data(), msg.size());
+      ByteView spans, cell_bytes;
+      RankResult res = decode_result_in_place(msg.data(), msg.size(), spans, cell_bytes);
       // The rank is the sender's, as MPI saw it; the result's own claim is
       // checked against it, and each rank is taken once a frame.
       const int rank = st.MPI_SOURCE;
       ledger.accept(rank, res, per_rank_);
-      decode_spans(res.spans.data(), res.spans.size(), options_.codec, out, &owner_, rank);
-      decode_cells(res.cells.data(), res.cells.size(), cells);
+      decode_spans(spans.data, spans.size, options_.codec, out, &owner_, rank);
+      decode_cells(cell_bytes.data, cell_bytes.size, cells);
       const double m = ms_since(m0);
       merge_ms += m;
       if (during)

@@ -3,12 +3,14 @@
 #include <Imath/half.h>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "io/image.h"
+#include "util/parallel.h"
 #include "util/wire.h"
 
 namespace pray {
@@ -50,24 +52,42 @@ void put_pixel(const FrameBuffers& frame, size_t pix, const SpanCodecOptions& o,
   }
 }
 
-void get_pixel(wire::Reader& r, const SpanCodecOptions& o, FrameBuffers& frame, size_t pix) {
-  float* c = &frame.image.rgba[4 * pix];
-  switch (o.format) {
+// float(v) / 255 for every 8-bit value: what an 8-bit pixel decodes to.
+const std::array<float, 256>& unit_bytes() {
+  static const std::array<float, 256> table = [] {
+    std::array<float, 256> t{};
+    for (int v = 0; v < 256; ++v) t[size_t(v)] = float(v) / 255.0f;
+    return t;
+  }();
+  return table;
+}
+
+// The colours of `count` pixels, encoded at `src` (bounds checked by the
+// caller), into `dst` (4 floats a pixel).
+void get_pixels(const uint8_t* src, size_t count, PixelFormat format, float* dst) {
+  static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "the wire is little-endian");
+  switch (format) {
     case PixelFormat::Float32:
-      for (int k = 0; k < 4; ++k) c[k] = r.f32();
+      std::memcpy(dst, src, count * 16);
       break;
     case PixelFormat::Half:
-      for (int k = 0; k < 4; ++k) {
+      for (size_t k = 0; k < 4 * count; ++k) {
         Imath::half h;
-        h.setBits(r.u16());
-        c[k] = float(h);
+        h.setBits(uint16_t(src[2 * k] | src[2 * k + 1] << 8));
+        dst[k] = float(h);
       }
       break;
-    case PixelFormat::Rgb8:
+    case PixelFormat::Rgb8: {
       // Already composited over the background: opaque (see composite_rgb8).
-      for (int k = 0; k < 3; ++k) c[k] = float(r.u8()) / 255.0f;
-      c[3] = 1.0f;
+      const std::array<float, 256>& unit = unit_bytes();
+      for (size_t k = 0; k < count; ++k, src += 3, dst += 4) {
+        dst[0] = unit[src[0]];
+        dst[1] = unit[src[1]];
+        dst[2] = unit[src[2]];
+        dst[3] = 1.0f;
+      }
       break;
+    }
   }
 }
 
@@ -147,23 +167,50 @@ size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& op
                     FrameBuffers& frame, const std::vector<int32_t>* owner, int32_t sender) {
   wire::Reader r(data, size, "sub-image");
   const size_t record = pixel_record_bytes(options);
-  const uint32_t spans = r.count(8);
+  const uint32_t count = r.count(8);
   const uint64_t pixels = uint64_t(frame.image.width) * uint64_t(frame.image.height);
   if (frame.image.rgba.size() != 4 * pixels) r.fail("a frame of another size");
-  size_t written = 0;
-  for (uint32_t s = 0; s < spans; ++s) {
-    const uint32_t offset = r.u32(), count = r.u32();
-    if (count == 0 || uint64_t(offset) + count > pixels)
+  if (owner && owner->size() != pixels) r.fail("owner map of another size");
+  // Every span's place first, so that a malformed message writes nothing.
+  struct Span {
+    const uint8_t* colours;
+    uint32_t offset, count;
+  };
+  std::vector<Span> spans(count);
+  for (uint32_t s = 0; s < count; ++s) {
+    const uint32_t offset = r.u32(), n = r.u32();
+    if (n == 0 || uint64_t(offset) + n > pixels)
       r.fail("span " + std::to_string(s) + " outside the image");
-    if (r.left() / record < count) r.fail("span " + std::to_string(s) + " pixels past the end");
-    if (owner && owner->size() != pixels) r.fail("owner map of another size");
-    if (owner && !std::all_of(owner->begin() + offset, owner->begin() + offset + count,
+    if (r.left() / record < n) r.fail("span " + std::to_string(s) + " pixels past the end");
+    if (owner && !std::all_of(owner->begin() + offset, owner->begin() + offset + n,
                               [&](int32_t o) { return o == sender; }))
       r.fail("span " + std::to_string(s) + " outside the sender's tiles");
-    for (uint32_t k = 0; k < count; ++k) get_pixel(r, options, frame, size_t(offset) + k);
-    written += count;
+    spans[s] = {r.take(size_t(n) * record), offset, n};
   }
   if (r.left() != 0) r.fail(std::to_string(r.left()) + " trailing bytes");
+  // Then the colours, in parts of about equal pixels on the usable CPUs
+  // (disjoint pixels: spans of one sub-image do not overlap once the
+  // owner map holds; without it the last span written wins, as serially).
+  size_t written = 0;
+  for (const Span& sp : spans) written += sp.count;
+  constexpr size_t kPixelsAPart = size_t(1) << 16;
+  const size_t parts = std::clamp<size_t>(written / kPixelsAPart, 1, size_t(usable_cpus()));
+  std::vector<size_t> first(parts + 1, spans.size());
+  first[0] = 0;
+  for (size_t s = 0, part = 1, seen = 0; s < spans.size() && part < parts; ++s) {
+    seen += spans[s].count;
+    if (seen >= written * part / parts) first[part++] = s + 1;
+  }
+  float* rgba = frame.image.rgba.data();
+  auto decode_part = [&](size_t part) {
+    for (size_t s = first[part]; s < first[part + 1]; ++s)
+      get_pixels(spans[s].colours, spans[s].count, options.format,
+                 rgba + 4 * size_t(spans[s].offset));
+  };
+  if (parts == 1 || owner == nullptr)
+    for (size_t part = 0; part < parts; ++part) decode_part(part);
+  else
+    run_on_threads(parts, decode_part);
   return written;
 }
 

@@ -237,6 +237,57 @@ TEST(SpanCodec, ASpanOutsideTheSendersTilesIsRefused) {
   EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, again, &owner, 2), std::runtime_error);
 }
 
+// A sub-image of many pixels decodes in parts on several threads: the same
+// pixels as one part would write, in every format; a message whose last span
+// is malformed or outside the sender's tiles writes no pixel at all.
+TEST(SpanCodec, ALargeSubImageDecodesInPartsAsOne) {
+  std::mt19937 rng(12);
+  const int w = 700, h = 600;  // 420 K pixels: several parts of 64 K
+  const FrameBuffers src = random_frame(w, h, 0.8, rng);
+  const auto tiles = regular_tiles(w, h, 7);
+  std::vector<Tile> mine;
+  for (size_t t = 0; t < tiles.size(); t += 2) mine.push_back(tiles[t]);
+  std::vector<int32_t> owner(size_t(w) * h, 0);
+  for (const Tile& t : mine)
+    for (int y = t.y0; y < t.y1; ++y)
+      for (int x = t.x0; x < t.x1; ++x) owner[size_t(y) * w + size_t(x)] = 1;
+  for (const auto format : {PixelFormat::Float32, PixelFormat::Half, PixelFormat::Rgb8}) {
+    SpanCodecOptions o;
+    o.format = format;
+    o.background = {0.2f, 0.3f, 0.4f};
+    std::vector<uint8_t> bytes;
+    encode_spans(src, mine, o, bytes);
+    // one part: the spans one message at a time, each a sub-image of its own
+    FrameBuffers want;
+    want.resize(w, h);
+    for (const Tile& t : mine) {
+      std::vector<uint8_t> one;
+      encode_spans(src, {t}, o, one);
+      decode_spans(one.data(), one.size(), o, want);
+    }
+    FrameBuffers got;
+    got.resize(w, h);
+    const size_t written = decode_spans(bytes.data(), bytes.size(), o, got, &owner, 1);
+    EXPECT_GT(written, size_t(2) << 16);  // two parts or more
+    ASSERT_EQ(got.image.rgba, want.image.rgba);
+    // the last span's pixel past the message, and a pixel of its tile
+    // given to another rank: nothing written
+    for (int bad = 0; bad < 2; ++bad) {
+      std::vector<uint8_t> cut = bytes;
+      std::vector<int32_t> map = owner;
+      if (bad == 0)
+        cut.pop_back();
+      else
+        map[size_t(mine.back().y1 - 1) * w + size_t(mine.back().x1 - 1)] = 0;
+      FrameBuffers none;
+      none.resize(w, h);
+      EXPECT_THROW(decode_spans(cut.data(), cut.size(), o, none, &map, 1), std::runtime_error);
+      EXPECT_TRUE(std::all_of(none.image.rgba.begin(), none.image.rgba.end(),
+                              [](float v) { return v == 0.0f; }));
+    }
+  }
+}
+
 TEST(Messages, PlanResultAndMeshRoundTrip) {
   RankPlan p;
   p.frame = 7;

@@ -135,6 +135,8 @@ HWY_AFTER_NAMESPACE();
 #include <cstring>
 #include <vector>
 
+#include "util/log.h"
+
 namespace pray {
 HWY_EXPORT(TraceLanes);
 HWY_EXPORT(LaneCount);
@@ -146,6 +148,14 @@ bool lanes_switched_off() {
   const char* v = std::getenv("PRAY_CPU_LANES");
   if (v != nullptr && std::strcmp(v, "avx2") == 0) {
     static const bool once = [] {
+      // A -march=native build on an AVX-512 CPU compiles no AVX2 code:
+      // disabling the better targets would leave none.
+      if ((HWY_TARGETS & HWY_AVX2) == 0) {
+        log_warning(
+            "PRAY_CPU_LANES=avx2: this build has no AVX2 code (-march=native on an "
+            "AVX-512 CPU; configure with -DPRAY_NATIVE=OFF); the lanes run as built");
+        return false;
+      }
       hwy::DisableTargets(HWY_AVX3 | HWY_AVX3_DL);
       return true;
     }();
