@@ -365,16 +365,11 @@ class MasterExecutor final : public FrameExecutor {
     }
 
     // Which rank renders each pixel: a sub-image may write its sender's only.
-    owner_.assign(size_t(out.image.width) * size_t(out.image.height), -1);
+    std::vector<int32_t> rank_of_tile(plan.tiles.size(), -1);
     for (int r = 0; r < size; ++r)
       for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d)
-        for (const int t : plan.assignment[size_t(d)]) {
-          const Tile& tile = plan.tiles[size_t(t)];
-          for (int y = tile.y0; y < tile.y1; ++y)
-            std::fill_n(
-                owner_.begin() + ptrdiff_t(size_t(y) * size_t(out.image.width) + size_t(tile.x0)),
-                tile.x1 - tile.x0, r);
-        }
+        for (const int t : plan.assignment[size_t(d)]) rank_of_tile[size_t(t)] = r;
+    const PixelOwners owners(out.image.width, out.image.height, plan.tiles, rank_of_tile);
 
     // Sub-images in, merged as they arrive.
     double merge_ms = 0, merge_after_ms = 0;  // all merging; merging after the own tiles
@@ -408,7 +403,7 @@ class MasterExecutor final : public FrameExecutor {
       // checked against it, and each rank is taken once a frame.
       const int rank = st.MPI_SOURCE;
       ledger.accept(rank, res, per_rank_);
-      decode_spans(spans.data, spans.size, options_.codec, out, &owner_, rank);
+      decode_spans(spans.data, spans.size, options_.codec, out, &owners, rank);
       decode_cells(cell_bytes.data, cell_bytes.size, cells);
       const double m = ms_since(m0);
       merge_ms += m;
@@ -522,11 +517,10 @@ class MasterExecutor final : public FrameExecutor {
   ClusterOptions options_;
   std::vector<int> per_rank_, offset_;
   std::vector<std::string> names_;
-  std::vector<int32_t> owner_;  // the rank of each pixel's tile, this frame
-  CellFrame own_cells_;         // the own tiles' cells, this frame
-  std::vector<uint8_t> mesh_;   // share_mesh's bytes, sent with the next frame
-  int sent_ahead_ = -1;         // the frame whose plans went out with the frame before
-  Outgoing ahead_;              // its plans: alive until delivered, whatever a frame throws
+  CellFrame own_cells_;        // the own tiles' cells, this frame
+  std::vector<uint8_t> mesh_;  // share_mesh's bytes, sent with the next frame
+  int sent_ahead_ = -1;        // the frame whose plans went out with the frame before
+  Outgoing ahead_;             // its plans: alive until delivered, whatever a frame throws
 };
 
 }  // namespace

@@ -163,14 +163,75 @@ size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
   return spans;
 }
 
+PixelOwners::PixelOwners(int width, int height, const std::vector<Tile>& tiles,
+                         const std::vector<int32_t>& rank_of_tile)
+    : width_(width), height_(height), row_start_(size_t(std::max(height, 0)) + 1, 0) {
+  // counted per row, then placed, then each row's runs sorted and joined
+  auto rows_of = [&](const Tile& t) {
+    return std::pair{std::clamp(t.y0, 0, height), std::clamp(t.y1, 0, height)};
+  };
+  for (const Tile& t : tiles) {
+    const auto [y0, y1] = rows_of(t);
+    if (std::clamp(t.x0, 0, width) < std::clamp(t.x1, 0, width))
+      for (int y = y0; y < y1; ++y) ++row_start_[size_t(y) + 1];
+  }
+  for (size_t y = 0; y < size_t(height_); ++y) row_start_[y + 1] += row_start_[y];
+  runs_.resize(row_start_.back());
+  std::vector<size_t> next(row_start_.begin(), row_start_.end() - 1);
+  for (size_t t = 0; t < tiles.size(); ++t) {
+    const Tile& tile = tiles[t];
+    const auto [y0, y1] = rows_of(tile);
+    const int x0 = std::clamp(tile.x0, 0, width), x1 = std::clamp(tile.x1, 0, width);
+    if (x0 >= x1) continue;
+    for (int y = y0; y < y1; ++y) runs_[next[size_t(y)]++] = {x0, x1, rank_of_tile[t]};
+  }
+  size_t out = 0;
+  for (size_t y = 0; y < size_t(height_); ++y) {
+    const size_t begin = row_start_[y], end = row_start_[y + 1];
+    std::sort(runs_.begin() + ptrdiff_t(begin), runs_.begin() + ptrdiff_t(end),
+              [](const Run& a, const Run& b) { return a.x0 < b.x0; });
+    row_start_[y] = out;
+    for (size_t i = begin; i < end; ++i) {
+      if (out > row_start_[y] && runs_[out - 1].rank == runs_[i].rank &&
+          runs_[out - 1].x1 == runs_[i].x0)
+        runs_[out - 1].x1 = runs_[i].x1;
+      else
+        runs_[out++] = runs_[i];
+    }
+  }
+  row_start_[size_t(height_)] = out;
+  runs_.resize(out);
+}
+
+bool PixelOwners::owns(int32_t rank, uint64_t offset, uint64_t count) const {
+  const uint64_t w = uint64_t(width_);
+  if (w == 0 || offset + count > w * uint64_t(height_)) return false;
+  while (count > 0) {  // a row's part at a time
+    const size_t y = size_t(offset / w);
+    const int32_t x = int32_t(offset % w);
+    const uint64_t here = std::min<uint64_t>(count, w - uint64_t(x));
+    const auto begin = runs_.begin() + ptrdiff_t(row_start_[y]);
+    const auto end = runs_.begin() + ptrdiff_t(row_start_[y + 1]);
+    // the last run starting at or before x
+    auto it = std::upper_bound(begin, end, x, [](int32_t v, const Run& r) { return v < r.x0; });
+    if (it == begin) return false;
+    --it;
+    if (it->rank != rank || uint64_t(x) + here > uint64_t(it->x1)) return false;
+    offset += here;
+    count -= here;
+  }
+  return true;
+}
+
 size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& options,
-                    FrameBuffers& frame, const std::vector<int32_t>* owner, int32_t sender) {
+                    FrameBuffers& frame, const PixelOwners* owners, int32_t sender) {
   wire::Reader r(data, size, "sub-image");
   const size_t record = pixel_record_bytes(options);
   const uint32_t count = r.count(8);
   const uint64_t pixels = uint64_t(frame.image.width) * uint64_t(frame.image.height);
   if (frame.image.rgba.size() != 4 * pixels) r.fail("a frame of another size");
-  if (owner && owner->size() != pixels) r.fail("owner map of another size");
+  if (owners && (owners->width() != frame.image.width || owners->height() != frame.image.height))
+    r.fail("owners of a frame of another size");
   // Every span's place first, so that a malformed message writes nothing.
   struct Span {
     const uint8_t* colours;
@@ -182,15 +243,14 @@ size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& op
     if (n == 0 || uint64_t(offset) + n > pixels)
       r.fail("span " + std::to_string(s) + " outside the image");
     if (r.left() / record < n) r.fail("span " + std::to_string(s) + " pixels past the end");
-    if (owner && !std::all_of(owner->begin() + offset, owner->begin() + offset + n,
-                              [&](int32_t o) { return o == sender; }))
+    if (owners && !owners->owns(sender, offset, n))
       r.fail("span " + std::to_string(s) + " outside the sender's tiles");
     spans[s] = {r.take(size_t(n) * record), offset, n};
   }
   if (r.left() != 0) r.fail(std::to_string(r.left()) + " trailing bytes");
   // Then the colours, in parts of about equal pixels on the usable CPUs
-  // (disjoint pixels: spans of one sub-image do not overlap once the
-  // owner map holds; without it the last span written wins, as serially).
+  // (disjoint pixels: the spans of one sub-image within its sender's tiles
+  // do not overlap; without owners the last span written wins, as serially).
   size_t written = 0;
   for (const Span& sp : spans) written += sp.count;
   constexpr size_t kPixelsAPart = size_t(1) << 16;
@@ -207,7 +267,7 @@ size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& op
       get_pixels(spans[s].colours, spans[s].count, options.format,
                  rgba + 4 * size_t(spans[s].offset));
   };
-  if (parts == 1 || owner == nullptr)
+  if (parts == 1 || owners == nullptr)
     for (size_t part = 0; part < parts; ++part) decode_part(part);
   else
     run_on_threads(parts, decode_part);

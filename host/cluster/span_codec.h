@@ -41,15 +41,39 @@ size_t pixel_record_bytes(const SpanCodecOptions& options);
 size_t encode_spans(const FrameBuffers& frame, const std::vector<Tile>& tiles,
                     const SpanCodecOptions& options, std::vector<uint8_t>& out);
 
+// Which rank renders each pixel of a frame, as each image row's runs of
+// columns: a sub-image may write its sender's pixels only.  Made from the
+// plan's tiles, in time and memory of the tiles' rows, not of the pixels.
+class PixelOwners {
+ public:
+  PixelOwners() = default;
+  // tiles[t] is rendered by rank_of_tile[t]; a pixel no tile covers is no
+  // rank's.  Tiles of one rank side by side in a row make one run.
+  PixelOwners(int width, int height, const std::vector<Tile>& tiles,
+              const std::vector<int32_t>& rank_of_tile);
+  int width() const { return width_; }
+  int height() const { return height_; }
+  // Whether the `count` pixels from `offset` (row by row) are all `rank`'s.
+  bool owns(int32_t rank, uint64_t offset, uint64_t count) const;
+
+ private:
+  struct Run {
+    int32_t x0, x1, rank;
+  };
+  int width_ = 0, height_ = 0;
+  std::vector<Run> runs_;          // row by row, each row's by x0
+  std::vector<size_t> row_start_;  // row y's runs: [row_start_[y], row_start_[y + 1])
+};
+
 // Decodes spans from [data, data + size) into frame (same size as encoded).
 // Throws std::runtime_error on anything malformed (never reads or writes out
-// of bounds: a span ending past the frame is refused).  With `owner` (a value
-// per pixel), every pixel written must be `sender`'s: a sub-image writes only
-// its rank's tiles (the master's own render writes the others meanwhile).
-// Returns the number of pixels written.
+// of bounds: a span ending past the frame is refused), having written no
+// pixel.  With `owners`, every pixel written must be `sender`'s: a sub-image
+// writes only its rank's tiles (the master's own render writes the others
+// meanwhile); the colours are then decoded on the usable CPUs.  Returns the
+// number of pixels written.
 size_t decode_spans(const uint8_t* data, size_t size, const SpanCodecOptions& options,
-                    FrameBuffers& frame, const std::vector<int32_t>* owner = nullptr,
-                    int32_t sender = 0);
+                    FrameBuffers& frame, const PixelOwners* owners = nullptr, int32_t sender = 0);
 
 // Appends the cells of `cells` that hold rays: runs of consecutive cells,
 // each cell a bitmask of its ray kinds and each kind's sums (rays, cost;

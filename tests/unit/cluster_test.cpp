@@ -200,8 +200,8 @@ TEST(SpanCodec, ASpanEndingPastTheFrameByOnePixelIsRefused) {
   };
   for (const bool owned : {false, true}) {
     SCOPED_TRACE(owned ? "with the owner map" : "without");
-    const std::vector<int32_t> owner(6 * 5, 1);
-    const std::vector<int32_t>* map = owned ? &owner : nullptr;
+    const PixelOwners owner(6, 5, {Tile{0, 0, 6, 5}}, {1});
+    const PixelOwners* map = owned ? &owner : nullptr;
     FrameBuffers dst;
     dst.resize(6, 5);  // 30 pixels
     const std::vector<uint8_t> last = message(25, 5), past = message(25, 6),
@@ -224,17 +224,23 @@ TEST(SpanCodec, ASpanOutsideTheSendersTilesIsRefused) {
   const auto tiles = regular_tiles(20, 20, 2);  // 4 tiles of 10x10
   std::vector<uint8_t> bytes;
   encode_spans(src, {tiles[1]}, {}, bytes);
-  std::vector<int32_t> owner(400, 0);
-  for (int y = tiles[1].y0; y < tiles[1].y1; ++y)
-    for (int x = tiles[1].x0; x < tiles[1].x1; ++x) owner[size_t(y * 20 + x)] = 3;
+  const PixelOwners owner(20, 20, tiles, {0, 3, 0, 0});
   FrameBuffers dst;
   dst.resize(20, 20);
   EXPECT_EQ(decode_spans(bytes.data(), bytes.size(), {}, dst, &owner, 3), 100u);
-  owner[size_t(tiles[1].y0 * 20 + tiles[1].x1 - 1)] = 0;  // one pixel the master's
+  // the tile's last pixel of its first row the master's
+  Tile rest = tiles[1], corner = tiles[1], below = tiles[1];
+  rest.y1 = rest.y0 + 1, rest.x1 -= 1;
+  corner.y1 = corner.y0 + 1, corner.x0 = corner.x1 - 1;
+  below.y0 += 1;
+  const PixelOwners cut(20, 20, {tiles[0], rest, corner, below, tiles[2], tiles[3]},
+                        {0, 3, 0, 3, 0, 0});
   FrameBuffers again;
   again.resize(20, 20);
-  EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, again, &owner, 3), std::runtime_error);
+  EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, again, &cut, 3), std::runtime_error);
   EXPECT_THROW(decode_spans(bytes.data(), bytes.size(), {}, again, &owner, 2), std::runtime_error);
+  EXPECT_TRUE(std::all_of(again.image.rgba.begin(), again.image.rgba.end(),
+                          [](float v) { return v == 0.0f; }));
 }
 
 // A sub-image of many pixels decodes in parts on several threads: the same
@@ -247,10 +253,9 @@ TEST(SpanCodec, ALargeSubImageDecodesInPartsAsOne) {
   const auto tiles = regular_tiles(w, h, 7);
   std::vector<Tile> mine;
   for (size_t t = 0; t < tiles.size(); t += 2) mine.push_back(tiles[t]);
-  std::vector<int32_t> owner(size_t(w) * h, 0);
-  for (const Tile& t : mine)
-    for (int y = t.y0; y < t.y1; ++y)
-      for (int x = t.x0; x < t.x1; ++x) owner[size_t(y) * w + size_t(x)] = 1;
+  std::vector<int32_t> rank_of_tile(tiles.size(), 0);
+  for (size_t t = 0; t < tiles.size(); t += 2) rank_of_tile[t] = 1;
+  const PixelOwners owner(w, h, tiles, rank_of_tile);
   for (const auto format : {PixelFormat::Float32, PixelFormat::Half, PixelFormat::Rgb8}) {
     SpanCodecOptions o;
     o.format = format;
@@ -274,11 +279,12 @@ TEST(SpanCodec, ALargeSubImageDecodesInPartsAsOne) {
     // given to another rank: nothing written
     for (int bad = 0; bad < 2; ++bad) {
       std::vector<uint8_t> cut = bytes;
-      std::vector<int32_t> map = owner;
+      std::vector<int32_t> ranks = rank_of_tile;
       if (bad == 0)
         cut.pop_back();
       else
-        map[size_t(mine.back().y1 - 1) * w + size_t(mine.back().x1 - 1)] = 0;
+        ranks[2 * (mine.size() - 1)] = 0;  // the last tile the master's
+      const PixelOwners map(w, h, tiles, ranks);
       FrameBuffers none;
       none.resize(w, h);
       EXPECT_THROW(decode_spans(cut.data(), cut.size(), o, none, &map, 1), std::runtime_error);
@@ -286,6 +292,31 @@ TEST(SpanCodec, ALargeSubImageDecodesInPartsAsOne) {
                               [](float v) { return v == 0.0f; }));
     }
   }
+}
+
+// The owners of a frame's pixels as row runs answer what a map of a rank a
+// pixel answers: every span of every length from every pixel, over tiles of
+// three ranks (side by side, joined across tiles of one rank, a hole no tile
+// covers and no rank owns), in one row and across rows.
+TEST(SpanCodec, PixelOwnersAnswerAsAPixelMap) {
+  const int w = 13, h = 9;
+  const std::vector<Tile> tiles = {{0, 0, 5, 4},  {5, 0, 9, 4}, {9, 0, 13, 4},
+                                   {0, 4, 13, 6}, {0, 6, 4, 9}, {6, 6, 13, 9}};
+  const std::vector<int32_t> rank = {1, 1, 2, 0, 2, 1};
+  std::vector<int32_t> map(size_t(w) * h, -1);
+  for (size_t t = 0; t < tiles.size(); ++t)
+    for (int y = tiles[t].y0; y < tiles[t].y1; ++y)
+      for (int x = tiles[t].x0; x < tiles[t].x1; ++x) map[size_t(y) * w + size_t(x)] = rank[t];
+  const PixelOwners owners(w, h, tiles, rank);
+  for (int32_t r = -1; r <= 2; ++r)
+    for (uint64_t offset = 0; offset <= map.size(); ++offset)
+      for (uint64_t count = 1; offset + count <= map.size() + 1; ++count) {
+        const bool want =
+            r >= 0 && offset + count <= map.size() &&
+            std::all_of(map.begin() + ptrdiff_t(offset), map.begin() + ptrdiff_t(offset + count),
+                        [&](int32_t o) { return o == r; });
+        ASSERT_EQ(owners.owns(r, offset, count), want) << r << " " << offset << " " << count;
+      }
 }
 
 TEST(Messages, PlanResultAndMeshRoundTrip) {
