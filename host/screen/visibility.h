@@ -30,7 +30,8 @@ struct CellVisibility {
   std::vector<float> pixels;  // the cell's pixels (narrower at the image's edge)
 };
 
-// Sample points a cell side: min(side, this), evenly spread, at pixel centres.
+// Sample points a cell side: min(side / 2, this), at least 1, evenly spread,
+// at pixel centres.
 constexpr int kSamplesPerCellSide = 4;
 
 // `camera`'s cells under `grid`; `last` the camera of the frame the estimate
