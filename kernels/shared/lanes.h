@@ -41,6 +41,12 @@ typedef struct __attribute__((aligned(64))) PrayLanes {
   float lam0[PRAY_LANES], lam1[PRAY_LANES], lam2[PRAY_LANES], z_in[PRAY_LANES], s_in[PRAY_LANES];
   float ar[PRAY_LANES], ag[PRAY_LANES], ab[PRAY_LANES], at[PRAY_LANES], last_s[PRAY_LANES];
   int last_piece[PRAY_LANES], has_last[PRAY_LANES];
+  /* the first PRAY_TF_SLOPE_LO floats (range, origin, colour slope, value,
+   * slope; tf.h) of the record of the lane's hint (last_piece clamped to
+   * -1 .. n - 1), field by field: the vector step loads them as vectors,
+   * where lanes in different pieces would gather them field by field.
+   * Written with last_piece (pray_lane_set_piece). */
+  float piece_rec[PRAY_TF_SLOPE_LO][PRAY_LANES];
   unsigned cheap[PRAY_LANES], exact[PRAY_LANES];
   float err[PRAY_LANES]; /* PrayAccum::err */
   float px[PRAY_LANES], py[PRAY_LANES], path[PRAY_LANES];
@@ -126,6 +132,17 @@ PRAY_INLINE void pray_ray_from_lane(const PrayLanes* st, int l, PrayRay_f* r) {
   r->z_in = st->z_in[l], r->s_in = st->s_in[l];
 }
 
+/* Lane l's piece (last_piece) becomes k, and piece_rec the record of its
+ * hint. */
+PRAY_INLINE void pray_lane_set_piece(PrayLanes* st, int l, const PrayLaneFrame* f, int k) {
+  const int n = f->optics.tf_n;
+  PRAY_GLOBAL const float* rec =
+      pray_tf_record_f(f->optics.tf, n, k < -1 ? -1 : (k > n - 1 ? n - 1 : k));
+  int i;
+  st->last_piece[l] = k;
+  for (i = 0; i < PRAY_TF_SLOPE_LO; ++i) st->piece_rec[i][l] = rec[i];
+}
+
 /* Lane l enters the mesh at its entry st->entry[l] (pray_ray_enter).  The
  * entry scalar's piece becomes the hint, so that the first step finds it in
  * the vector step (a hint never changes a result: a lookup returns the piece
@@ -137,12 +154,14 @@ PRAY_INLINE void pray_lane_enter(PrayLanes* st, int l, const PrayLaneFrame* f) {
   pray_lane_from_ray(st, l, &r);
   /* perspective: the entry point carries s w (lens.h); the hint is of s */
   s_in = f->lens.perspective ? r.s_in / r.z_in : r.s_in;
-  st->last_piece[l] = pray_tf_piece_from_f(f->optics.tf, f->optics.tf_n, s_in, st->last_piece[l]);
+  pray_lane_set_piece(st, l, f,
+                      pray_tf_piece_from_f(f->optics.tf, f->optics.tf_n, s_in, st->last_piece[l]));
 }
 
 /* A lane with nothing to walk: every field a harmless value for the vector
  * step (tet 0 is read, nothing is committed). */
 PRAY_INLINE void pray_lane_idle(PrayLanes* st, int l) {
+  int i;
   st->active[l] = 0;
   st->tet[l] = st->face[l] = st->id0[l] = st->id1[l] = st->id2[l] = 0;
   st->ux0[l] = st->ux1[l] = st->ux2[l] = st->uy0[l] = st->uy1[l] = st->uy2[l] = 0;
@@ -152,6 +171,7 @@ PRAY_INLINE void pray_lane_idle(PrayLanes* st, int l) {
   st->at[l] = 1;
   st->last_s[l] = 0;
   st->last_piece[l] = -1;
+  for (i = 0; i < PRAY_TF_SLOPE_LO; ++i) st->piece_rec[i][l] = 0;
   st->has_last[l] = 0;
   st->cheap[l] = st->exact[l] = 0;
   st->err[l] = 0;
@@ -231,7 +251,8 @@ PRAY_INLINE int pray_lane_scalar(PrayLanes* st, int l, const PrayLaneFrame* f) {
       acc.err = st->err[l];
       pray_integrate_segment_f(&acc, &f->optics, len, sa, sb);
       st->ar[l] = acc.r, st->ag[l] = acc.g, st->ab[l] = acc.b, st->at[l] = acc.t;
-      st->last_s[l] = acc.last_s, st->last_piece[l] = acc.last_piece;
+      st->last_s[l] = acc.last_s;
+      pray_lane_set_piece(st, l, f, acc.last_piece);
       st->has_last[l] = acc.has_last;
       st->cheap[l] = acc.cheap_pieces, st->exact[l] = acc.exact_pieces;
       st->err[l] = acc.err;
@@ -359,7 +380,6 @@ PRAY_LANES_STEP void pray_lanes_step(PrayLanes* st, const PrayLaneFrame* f, int 
   const pray_vf zero = pray_vsplat_f(0.0f);
   PRAY_GLOBAL const int* tet_words = (PRAY_GLOBAL const int*)f->tets; /* 8 ints a tet */
   const int tf_n = f->optics.tf_n;
-  PRAY_GLOBAL const float* tf_records = f->optics.tf + 5 * tf_n; /* pray_tf_record at k = -1 */
   pray_vm on[PRAY_LANE_GROUPS];
   pray_vi tet[PRAY_LANE_GROUPS], face[PRAY_LANE_GROUPS];
   pray_vi trec[PRAY_LANE_GROUPS], d[PRAY_LANE_GROUPS];
@@ -462,7 +482,6 @@ PRAY_LANES_STEP void pray_lanes_step(PrayLanes* st, const PrayLaneFrame* f, int 
     const pray_vi piece = pray_vload_i(st->last_piece + o);
     const pray_vi hint = pray_vsel(piece < -1, pray_vsplat_i(-1),
                                    pray_vsel(piece > tf_n - 1, pray_vsplat_i(tf_n - 1), piece));
-    const int h0 = pray_vlane0_i(hint);
     pray_vf len = screen_len, sf = si, sg = so;
     pray_vf lo, hi, origin, cslope, vr, vg, vb, va, dr, dg, db, dA;
     pray_vf sm, uu, mr, mg, mb, ma, dsc, dc, da, moment, tau, keep, wt, t_new, spent = zero;
@@ -476,30 +495,19 @@ PRAY_LANES_STEP void pray_lanes_step(PrayLanes* st, const PrayLaneFrame* f, int 
       sf = si / zi;
       sg = so / zo;
     }
-    if (pray_vall(hint == h0)) { /* one piece for all lanes: its record once */
-      PRAY_GLOBAL const float* rec = tf_records + PRAY_TF_RECORD * (h0 + 1);
-      lo = pray_vsplat_f(rec[PRAY_TF_LO]), hi = pray_vsplat_f(rec[PRAY_TF_HI]);
-      origin = pray_vsplat_f(rec[PRAY_TF_ORIGIN]);
-      cslope = pray_vsplat_f(rec[PRAY_TF_COLOUR_SLOPE]);
-      vr = pray_vsplat_f(rec[PRAY_TF_VALUE + 0]), vg = pray_vsplat_f(rec[PRAY_TF_VALUE + 1]);
-      vb = pray_vsplat_f(rec[PRAY_TF_VALUE + 2]), va = pray_vsplat_f(rec[PRAY_TF_VALUE + 3]);
-      dr = pray_vsplat_f(rec[PRAY_TF_SLOPE + 0]), dg = pray_vsplat_f(rec[PRAY_TF_SLOPE + 1]);
-      db = pray_vsplat_f(rec[PRAY_TF_SLOPE + 2]), dA = pray_vsplat_f(rec[PRAY_TF_SLOPE + 3]);
-    } else {
-      const pray_vi ri = (hint + 1) << 4; /* PRAY_TF_RECORD floats a record */
-      lo = pray_vgather_f(tf_records, ri + PRAY_TF_LO);
-      hi = pray_vgather_f(tf_records, ri + PRAY_TF_HI);
-      origin = pray_vgather_f(tf_records, ri + PRAY_TF_ORIGIN);
-      cslope = pray_vgather_f(tf_records, ri + PRAY_TF_COLOUR_SLOPE);
-      vr = pray_vgather_f(tf_records, ri + (PRAY_TF_VALUE + 0));
-      vg = pray_vgather_f(tf_records, ri + (PRAY_TF_VALUE + 1));
-      vb = pray_vgather_f(tf_records, ri + (PRAY_TF_VALUE + 2));
-      va = pray_vgather_f(tf_records, ri + (PRAY_TF_VALUE + 3));
-      dr = pray_vgather_f(tf_records, ri + (PRAY_TF_SLOPE + 0));
-      dg = pray_vgather_f(tf_records, ri + (PRAY_TF_SLOPE + 1));
-      db = pray_vgather_f(tf_records, ri + (PRAY_TF_SLOPE + 2));
-      dA = pray_vgather_f(tf_records, ri + (PRAY_TF_SLOPE + 3));
-    }
+    /* the record of each lane's hint (pray_lane_set_piece) */
+    lo = pray_vload_f(st->piece_rec[PRAY_TF_LO] + o);
+    hi = pray_vload_f(st->piece_rec[PRAY_TF_HI] + o);
+    origin = pray_vload_f(st->piece_rec[PRAY_TF_ORIGIN] + o);
+    cslope = pray_vload_f(st->piece_rec[PRAY_TF_COLOUR_SLOPE] + o);
+    vr = pray_vload_f(st->piece_rec[PRAY_TF_VALUE + 0] + o);
+    vg = pray_vload_f(st->piece_rec[PRAY_TF_VALUE + 1] + o);
+    vb = pray_vload_f(st->piece_rec[PRAY_TF_VALUE + 2] + o);
+    va = pray_vload_f(st->piece_rec[PRAY_TF_VALUE + 3] + o);
+    dr = pray_vload_f(st->piece_rec[PRAY_TF_SLOPE + 0] + o);
+    dg = pray_vload_f(st->piece_rec[PRAY_TF_SLOPE + 1] + o);
+    db = pray_vload_f(st->piece_rec[PRAY_TF_SLOPE + 2] + o);
+    dA = pray_vload_f(st->piece_rec[PRAY_TF_SLOPE + 3] + o);
     sm = 0.5f * (sf + sg);
     uu = sm - origin; /* pray_tf_record_value */
     mr = pray_vfma(uu, dr, vr), mg = pray_vfma(uu, dg, vg), mb = pray_vfma(uu, db, vb);
