@@ -297,16 +297,7 @@ class MasterExecutor final : public FrameExecutor {
               const PlanAhead& ahead) override {
     const int size = session_.size();
     auto t0 = Clock::now();
-    if (!mesh_.empty()) {  // the frame's mesh first (a time series' next file)
-      for (int r = 1; r < size; ++r) send_bytes(mesh_, r, kTagMesh);
-      mesh_.clear();
-      mesh_.shrink_to_fit();
-    }
-    if (sent_ahead_ != frame) {  // not sent with the frame before (--pipeline)
-      Outgoing plans;
-      isend_plans(ctx, frame, plan, plans);
-      complete_all(plans.requests, options_.timeout_s, "the frame plans");
-    }
+    send_frame_inputs(ctx, frame, plan);
     times.distribution = ms_since(t0);
 
     // The master renders its own devices' tiles straight into the frame, on
@@ -352,33 +343,14 @@ class MasterExecutor final : public FrameExecutor {
 
     // --pipeline: the next frame planned and its plans on their way while
     // the own tiles render; a leader takes them once it has sent this frame.
-    ahead_.requests.clear();
-    double ahead_done_ms = 0;  // since t_render
-    if (ahead) {
-      const auto t_ahead = Clock::now();
-      if (const std::optional<AheadFrame> next = ahead()) {
-        isend_plans(*next->ctx, next->frame, *next->plan, ahead_);
-        sent_ahead_ = next->frame;
-      }
-      times.plan_ahead = ms_since(t_ahead);
-      ahead_done_ms = ms_since(t_render);
-    }
-
-    // Which rank renders each pixel: a sub-image may write its sender's only.
-    std::vector<int32_t> rank_of_tile(plan.tiles.size(), -1);
-    for (int r = 0; r < size; ++r)
-      for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d)
-        for (const int t : plan.assignment[size_t(d)]) rank_of_tile[size_t(t)] = r;
-    const PixelOwners owners(out.image.width, out.image.height, plan.tiles, rank_of_tile);
+    send_plans_ahead(ahead, times);
+    const double ahead_done_ms = ahead ? ms_since(t_render) : 0;
 
     // Sub-images in, merged as they arrive.
-    double merge_ms = 0, merge_after_ms = 0;  // all merging; merging after the own tiles
-    int64_t bytes = 0;
+    const PixelOwners owners = pixel_owners(plan, out.image.width, out.image.height);
     const size_t record = pixel_record_bytes(options_.codec);
     ResultLedger ledger(size, frame);
-    int64_t chunks = 0;
-    int merged_while_rendering = 0;
-    FrameCounters leaders;  // the leaders' counts, added once the own tiles are done
+    Gathered g;
     times.ranks.assign(size_t(size), RankPhases{});
     // Only from the ranks this frame still waits for: with --pipeline a
     // leader may send its next frame's result before a slower one sends
@@ -388,40 +360,8 @@ class MasterExecutor final : public FrameExecutor {
     while (!waiting.empty()) {
       const MPI_Status st = wait_message_from(waiting, options_.timeout_s, "sub-image");
       waiting.erase(std::find(waiting.begin(), waiting.end(), st.MPI_SOURCE));
-      std::vector<uint8_t> msg = receive_bytes(st, options_.timeout_s, &chunks);
-      if (st.MPI_TAG == kTagError) {
-        const int code = msg.empty() ? 1 : msg[0];
-        log_error("rank " + std::to_string(st.MPI_SOURCE) + ": " +
-                  std::string(msg.begin() + (msg.empty() ? 0 : 1), msg.end()));
-        session_.abort(code);
-      }
-      const auto m0 = Clock::now();
-      const bool during = !rendered.load(std::memory_order_acquire);
-      ByteView spans, cell_bytes;
-      RankResult res = decode_result_in_place(msg.data(), msg.size(), spans, cell_bytes);
-      // The rank is the sender's, as MPI saw it; the result's own claim is
-      // checked against it, and each rank is taken once a frame.
-      const int rank = st.MPI_SOURCE;
-      ledger.accept(rank, res, per_rank_);
-      decode_spans(spans.data, spans.size, options_.codec, out, &owners, rank);
-      decode_cells(cell_bytes.data, cell_bytes.size, cells);
-      const double m = ms_since(m0);
-      merge_ms += m;
-      if (during)
-        ++merged_while_rendering;
-      else
-        merge_after_ms += m;
-      bytes += int64_t(msg.size());
-      times.encode = std::max(times.encode, res.times.encode_ms);
-      times.ranks[size_t(rank)] = {res.times.wait_ms, res.times.render_ms, res.times.encode_ms,
-                                   res.times.send_ms, res.counters.rays};
-      std::vector<DeviceReport> reports = std::move(res.counters.devices);
-      leaders.add(res.counters);
-      for (auto d : reports) {
-        d.rank = rank;
-        d.device += offset_[size_t(rank)];
-        leaders.devices.push_back(d);
-      }
+      merge_result(st, !rendered.load(std::memory_order_acquire), ledger, owners, out, cells, times,
+                   g);
     }
     const double all_in_ms = ms_since(t_render);
     // every leader has sent this frame and waits for the next one's plan
@@ -434,25 +374,120 @@ class MasterExecutor final : public FrameExecutor {
     const auto t_add = Clock::now();
     cells.add(own_cells_);
     times.cells = cells_ms + ms_since(t_add);
-    for (auto& d : counters.devices) d.rank = 0;
-    const int64_t own_rays = counters.rays;
-    counters.add(leaders);
-    counters.devices.insert(counters.devices.end(), leaders.devices.begin(), leaders.devices.end());
-
-    times.message_chunks = chunks;
-    // Waiting for sub-images after the own tiles: from their end to the last
-    // result, less the merging done meanwhile.
-    times.send = std::max(0.0, all_in_ms - render_ms - merge_after_ms);
-    times.merge = merge_ms;
-    times.merged_while_rendering = merged_while_rendering;
-    times.ranks[0] = {times.send, render_ms, 0.0, times.distribution, own_rays};
-    times.message_bytes = bytes;
-    times.raw_bytes =
-        int64_t(size - 1) * int64_t(out.image.width) * out.image.height * int64_t(record);
-    std::sort(counters.devices.begin(), counters.devices.end(),
-              [](const DeviceReport& a, const DeviceReport& b) { return a.device < b.device; });
+    add_leaders(g, render_ms, all_in_ms,
+                int64_t(out.image.width) * out.image.height * int64_t(record), counters, times);
   }
 
+ private:
+  // What a frame's leaders' results add up to, merged one by one.
+  struct Gathered {
+    double merge_ms = 0, merge_after_ms = 0;  // all merging; merging after the own tiles
+    int64_t bytes = 0, chunks = 0;
+    int merged_while_rendering = 0;
+    FrameCounters leaders;  // the leaders' counts, added once the own tiles are done
+  };
+
+  // The leaders' counts after the master's own, every device by its number;
+  // the frame's exchange times (`raw_frame_bytes`: a full raster's).
+  void add_leaders(const Gathered& g, double render_ms, double all_in_ms, int64_t raw_frame_bytes,
+                   FrameCounters& counters, ExchangeTimes& times) const {
+    for (auto& d : counters.devices) d.rank = 0;
+    const int64_t own_rays = counters.rays;
+    counters.add(g.leaders);
+    counters.devices.insert(counters.devices.end(), g.leaders.devices.begin(),
+                            g.leaders.devices.end());
+    std::sort(counters.devices.begin(), counters.devices.end(),
+              [](const DeviceReport& a, const DeviceReport& b) { return a.device < b.device; });
+    times.message_chunks = g.chunks;
+    // Waiting for sub-images after the own tiles: from their end to the last
+    // result, less the merging done meanwhile.
+    times.send = std::max(0.0, all_in_ms - render_ms - g.merge_after_ms);
+    times.merge = g.merge_ms;
+    times.merged_while_rendering = g.merged_while_rendering;
+    times.ranks[0] = {times.send, render_ms, 0.0, times.distribution, own_rays};
+    times.message_bytes = g.bytes;
+    times.raw_bytes = int64_t(session_.size() - 1) * raw_frame_bytes;
+  }
+
+  // --pipeline: the next frame planned and its plans on their way (ahead_).
+  void send_plans_ahead(const PlanAhead& ahead, ExchangeTimes& times) {
+    ahead_.requests.clear();
+    if (!ahead) return;
+    const auto t_ahead = Clock::now();
+    if (const std::optional<AheadFrame> next = ahead()) {
+      isend_plans(*next->ctx, next->frame, *next->plan, ahead_);
+      sent_ahead_ = next->frame;
+    }
+    times.plan_ahead = ms_since(t_ahead);
+  }
+
+  // The frame's mesh (a time series' next file) and plans to every leader,
+  // unless the plans went with the frame before (--pipeline).
+  void send_frame_inputs(const FrameContext& ctx, int frame, const FramePlan& plan) {
+    const int size = session_.size();
+    if (!mesh_.empty()) {
+      for (int r = 1; r < size; ++r) send_bytes(mesh_, r, kTagMesh);
+      mesh_.clear();
+      mesh_.shrink_to_fit();
+    }
+    if (sent_ahead_ != frame) {
+      Outgoing plans;
+      isend_plans(ctx, frame, plan, plans);
+      complete_all(plans.requests, options_.timeout_s, "the frame plans");
+    }
+  }
+
+  // Which rank renders each pixel: a sub-image may write its sender's only.
+  PixelOwners pixel_owners(const FramePlan& plan, int width, int height) const {
+    std::vector<int32_t> rank_of_tile(plan.tiles.size(), -1);
+    for (int r = 0; r < session_.size(); ++r)
+      for (int d = offset_[size_t(r)]; d < offset_[size_t(r) + 1]; ++d)
+        for (const int t : plan.assignment[size_t(d)]) rank_of_tile[size_t(t)] = r;
+    return PixelOwners(width, height, plan.tiles, rank_of_tile);
+  }
+
+  // The message `st` announces: a leader's error ends the job; a result is
+  // checked against the ledger and its pixels and cells merged into the
+  // frame (`during`: while the own tiles still render).
+  void merge_result(const MPI_Status& st, bool during, ResultLedger& ledger,
+                    const PixelOwners& owners, FrameBuffers& out, CellFrame& cells,
+                    ExchangeTimes& times, Gathered& g) {
+    std::vector<uint8_t> msg = receive_bytes(st, options_.timeout_s, &g.chunks);
+    if (st.MPI_TAG == kTagError) {
+      const int code = msg.empty() ? 1 : msg[0];
+      log_error("rank " + std::to_string(st.MPI_SOURCE) + ": " +
+                std::string(msg.begin() + (msg.empty() ? 0 : 1), msg.end()));
+      session_.abort(code);
+    }
+    const auto m0 = Clock::now();
+    ByteView spans, cell_bytes;
+    RankResult res = decode_result_in_place(msg.data(), msg.size(), spans, cell_bytes);
+    // The rank is the sender's, as MPI saw it; the result's own claim is
+    // checked against it, and each rank is taken once a frame.
+    const int rank = st.MPI_SOURCE;
+    ledger.accept(rank, res, per_rank_);
+    decode_spans(spans.data, spans.size, options_.codec, out, &owners, rank);
+    decode_cells(cell_bytes.data, cell_bytes.size, cells);
+    const double m = ms_since(m0);
+    g.merge_ms += m;
+    if (during)
+      ++g.merged_while_rendering;
+    else
+      g.merge_after_ms += m;
+    g.bytes += int64_t(msg.size());
+    times.encode = std::max(times.encode, res.times.encode_ms);
+    times.ranks[size_t(rank)] = {res.times.wait_ms, res.times.render_ms, res.times.encode_ms,
+                                 res.times.send_ms, res.counters.rays};
+    std::vector<DeviceReport> reports = std::move(res.counters.devices);
+    g.leaders.add(res.counters);
+    for (auto d : reports) {
+      d.rank = rank;
+      d.device += offset_[size_t(rank)];
+      g.leaders.devices.push_back(d);
+    }
+  }
+
+ public:
   void share_mesh(std::vector<uint8_t> bytes) override { mesh_ = std::move(bytes); }
 
   void finish() override {

@@ -227,7 +227,8 @@ class VtuFileReader {
   }
 
   // PointData and CellData: the scalar, the ghost flags, the global ids,
-  // and (for pray info) every array's range.
+  // and (for pray info) every array's range.  Long because it is one table
+  // of the arrays a piece may name, each offered to its use in turn.
   void read_data(const xml::Element& piece, int64_t npoints, int64_t ncells, VtuPiece& p) {
     struct Offer {
       const xml::Element* e;
@@ -348,7 +349,10 @@ PointKey key_of(const float* p) {
   return k;
 }
 
-// The pieces into one RawMesh.
+// The pieces into one RawMesh: the points merged across pieces (by global
+// ids or equal coordinates), then the cells numbered across the pieces in
+// order with their data.  Long because both passes share the piece-local to
+// mesh id maps, kept together so that they stay in step.
 RawMesh assemble(const std::string& source, std::vector<VtuPiece>& pieces, const Decision& decision,
                  const FieldRequest& request) {
   RawMesh raw;

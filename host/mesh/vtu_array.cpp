@@ -233,6 +233,9 @@ void VtuArray::read_ascii(uint64_t values) {
     fail("truncated: " + std::to_string(i) + " of " + std::to_string(values) + " values");
 }
 
+// Long because it is the binary layouts in one place (inline base64 or
+// appended raw, with or without the compressed-block header, each checked
+// against the values asked for before anything is allocated).
 void VtuArray::read_binary(const VtuEncoding& enc, const xml::Element& e,
                            std::string_view inline_text, uint64_t values) {
   const size_t each = type_bytes(type_);

@@ -95,6 +95,10 @@ void FramePlanner::prepare(const Camera& from, const Camera& to, const TetMesh* 
                       [&p] { visible_cells(*p.mesh, p.from, p.to, p.grid, p.visible, 2); });
 }
 
+// The frame's steps in order (the estimate warped or taken as it is, the
+// tree of the frame before adjusted by Rule 1 or the first frame's full
+// tree, the assignment, the plan's record): long because the steps share the
+// plan in flight and the estimate it keeps a copy of.
 const FramePlan& FramePlanner::plan(int width, int height, int devices,
                                     const std::vector<double>& weights, const Camera* camera,
                                     const TetMesh* mesh) {

@@ -240,6 +240,9 @@ std::vector<Tile> calibration_sample(int width, int height) {
   return sample;
 }
 
+// The race in its order (the cache, each candidate built and sampled, the
+// rounds interleaved, the choice and its record): long because a candidate
+// that fails at any step is left out with its reason, where it failed.
 PathChoice choose_path(const FrameContext& ctx, int devices,
                        const std::vector<PathCandidate>& candidates, bool use_cache, int rounds) {
   PathChoice choice;

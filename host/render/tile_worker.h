@@ -61,6 +61,10 @@ inline std::array<Tile, 2> split_region(const Tile& r, int64_t budget) {
   return {Tile{r.x0, r.y0, r.x1, mid}, Tile{r.x0, mid, r.x1, r.y1}};
 }
 
+// Long because it is one worker loop shared by the cpu and reference
+// backends (tiles taken in turn, entries gathered, a batch traced, results
+// written, regions split when their entries pass the budget), whose steps
+// share the worker's buffers.
 // trace_batch(const RayTask<Real>* rays, int n, RayResult<Real>* results):
 // the rays of one tile that enter the mesh, in row order; the pixels that no
 // face enters keep a default RayResult.

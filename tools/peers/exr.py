@@ -1,5 +1,5 @@
 """Minimal OpenEXR reader (numpy + zlib) for pray's own output: scanline images with NONE,
-ZIPS or ZIP compression and HALF/FLOAT channels.  Returns float32 RGBA (premultiplied, as pray
+RLE, ZIPS or ZIP compression and HALF/FLOAT channels.  Returns float32 RGBA (premultiplied, as pray
 writes it), row 0 at the top.  Enough for tools/peers and tools/reproduce; not a general reader.
 """
 import struct
@@ -7,14 +7,31 @@ import zlib
 
 import numpy as np
 
-_LINES = {0: 1, 2: 1, 3: 16}  # NO_COMPRESSION, ZIPS, ZIP
+_LINES = {0: 1, 1: 1, 2: 1, 3: 16}  # NO_COMPRESSION, RLE, ZIPS, ZIP
 _TYPES = {1: np.dtype("<f2"), 2: np.dtype("<f4"), 0: np.dtype("<u4")}
 
 
-def _undo_zip(raw, expected):
+def _undo_rle(raw):
+    """OpenEXR's run lengths: a count byte c < 0 is -c literal bytes, else the next byte c + 1
+    times."""
+    out = bytearray()
+    i = 0
+    while i < len(raw):
+        c = raw[i] - 256 if raw[i] > 127 else raw[i]
+        if c < 0:
+            out += raw[i + 1:i + 1 - c]
+            i += 1 - c
+        else:
+            out += bytes([raw[i + 1]]) * (c + 1)
+            i += 2
+    return bytes(out)
+
+
+def _undo_zip(raw, expected, rle=False):
     if len(raw) == expected:  # a chunk that did not compress is stored as is
         return raw
-    t = np.frombuffer(zlib.decompress(raw), dtype=np.uint8).astype(np.int64)
+    unpacked = _undo_rle(raw) if rle else zlib.decompress(raw)
+    t = np.frombuffer(unpacked, dtype=np.uint8).astype(np.int64)
     t[1:] -= 128  # predictor: out[i] = out[i-1] + t[i] - 128 (mod 256)
     t = (np.cumsum(t) % 256).astype(np.uint8)
     out = np.empty_like(t)
@@ -69,7 +86,7 @@ def read_exr(path):
         y0 = y - ymin
         n = min(lines, h - y0)
         expected = n * row_bytes
-        buf = raw if compression == 0 else _undo_zip(raw, expected)
+        buf = raw if compression == 0 else _undo_zip(raw, expected, rle=compression == 1)
         q = 0
         for r in range(n):
             for cname, t in channels:

@@ -250,6 +250,9 @@ class OpenClBackend final : public Backend {
   }
 
  private:
+  // One frame on the devices: the frame's buffers, then each device's
+  // batches through its two slots (stage, traverse, copy back) as one
+  // sequence of enqueues; long because the slots' order is the protocol.
   template <class Real>
   void run(const FrameContext& ctx, const std::vector<Tile>& tiles,
            const std::vector<std::vector<int>>& device_tiles, FrameBuffers& out,
