@@ -46,7 +46,7 @@ ELSEWHERE = {
 # pyvista names whose pray option does not exist: what to do instead.
 NOT_IN_PRAY = {
     "opacity": "pray's opacity is the transfer function's: give tf= a preset or a .tf file "
-    "(lines of s r g b a, a the extinction per world unit before density)",
+    "(lines of s r g b a, a the extinction per opacity unit distance before density)",
 }
 
 _names = None

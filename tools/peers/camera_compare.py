@@ -129,7 +129,7 @@ def main():
     tf = os.path.join(a.out, "tf.txt")
     write_tf(load_tf(a.tf), tf)
     common = ["render", "--mesh", mesh, "--size", str(a.size), "--tf", tf, "--density",
-              str(a.density), "--backend", "cpu", "--quiet"]
+              str(a.density), "--opacity-unit-distance", "1", "--backend", "cpu", "--quiet"]
     results = []
     images = []
     for name, cam in VIEWS:

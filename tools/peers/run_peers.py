@@ -201,8 +201,10 @@ class Runner:
     # -- pray ----------------------------------------------------------------------------
     def pray_common(self, mesh, size):
         a = self.a
+        # extinction per world unit, as view.py's vtk_opacity hands it to VTK and ParaView
         return [self.pray_bin, "render", "--mesh", mesh, "--size", str(size), "--rotate", a.rotate,
-                "--tf", self.tf, "--density", str(a.density), "--quiet"]
+                "--tf", self.tf, "--density", str(a.density), "--opacity-unit-distance", "1",
+                "--quiet"]
 
     def pray(self, backend, mesh, tag, size, timed=True):
         a = self.a
