@@ -141,13 +141,11 @@ FrameStats FrameLoop::render(int f) {
     executor_.share_mesh(encode_mesh(setup_.mesh));
   PlannedFrame& frame = planned(f);
 
-  const Camera& camera = frame.ctx.camera;
   // The next plan's view of the screen worked out on a thread of its own
   // while this frame renders; with --pipeline the first plan ahead's too
   // (frame 2 from frame 0's costs).
   if (!o_.pipeline || f == 0) prepare_view(frame.ctx, f + 1);
   if (o_.pipeline && f == 0) prepare_view(frame.ctx, 2);
-  buffers_.resize(camera.width, camera.height);
   FrameCounters counters;
   ExchangeTimes exchange;
   if (watchdog_) watchdog_->arm("frame " + std::to_string(f) + ": the render");

@@ -93,6 +93,7 @@ class LocalExecutor final : public FrameExecutor {
               CellFrame& cells, FrameCounters& counters, ExchangeTimes& times,
               const PlanAhead& ahead) override {
     inject_rank_fault(0, frame);  // PRAY_FAULT=throw|exit|hang@0[:F] (util/fault.h)
+    out.reset(ctx.camera.width, ctx.camera.height, plan.tiles, true, usable_cpus());
     // No one to send the next frame's plans to: planned as a cluster would,
     // for the same estimate, on a thread of its own while the tiles render,
     // so that its time past the render is what a cluster's devices would

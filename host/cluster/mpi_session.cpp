@@ -311,6 +311,8 @@ class MasterExecutor final : public FrameExecutor {
     std::vector<Tile> own_tiles_list;
     for (const auto& list : own)
       for (const int t : list) own_tiles_list.push_back(plan.tiles[size_t(t)]);
+    // the whole image: the leaders send their busy pixels only
+    out.reset(ctx.camera.width, ctx.camera.height, own_tiles_list, true, usable_cpus());
     // The leaders' cells are added into `cells` as they arrive, the own
     // tiles' into own_cells_ on the render thread (integer sums: the order
     // does not matter).
@@ -611,7 +613,8 @@ void serve(Session& session, Backend& local, const LeaderFrames& frames,
       ctx.mesh =
           frame_mesh(*ctx.mesh, ctx.camera, clipped);  // as the master's (render_command.cpp)
       ctx.quadtree = plan.quadtree.nodes.empty() ? nullptr : &plan.quadtree;
-      buffers.resize(options.width, options.height);
+      // what this rank renders, encodes and sums into cells: its tiles
+      buffers.reset(options.width, options.height, plan.tiles, false, usable_cpus());
       RankResult res;
       res.frame = plan.frame;
       res.rank = session.rank();

@@ -77,6 +77,14 @@ struct FrameBuffers {
   std::vector<int32_t> last_entry;
   std::vector<float> path_before_last;
 
+  // Sized for width x height with what a frame's renders write and read
+  // cleared: the pixels of `tiles` in every buffer, and the whole image when
+  // `whole_image` (the master's: the other ranks send only their busy
+  // pixels).  Storage reused; a new size clears everything.  The clearing
+  // spread over `threads` (disjoint tiles, bands of the image).
+  void reset(int width, int height, const std::vector<Tile>& tiles, bool whole_image,
+             int threads = 1);
+
   void resize(int width, int height) {  // every pixel cleared, storage reused
     image.width = width;
     image.height = height;

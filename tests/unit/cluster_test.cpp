@@ -319,6 +319,47 @@ TEST(SpanCodec, PixelOwnersAnswerAsAPixelMap) {
       }
 }
 
+// A rank clears what it renders, encodes and sums: its tiles in every
+// buffer, and the master the whole image (the leaders send busy pixels
+// only); the rest keeps its values.  A new size clears everything.
+TEST(FrameBuffers, ResetClearsTheTilesAndTheWholeImageWhenAsked) {
+  std::mt19937 rng(21);
+  const int w = 90, h = 70;
+  const auto tiles = regular_tiles(w, h, 5);
+  const std::vector<Tile> mine = {tiles[0], tiles[7], tiles[24]};
+  std::vector<char> in_mine(size_t(w) * h, 0);
+  for (const Tile& t : mine)
+    for (int y = t.y0; y < t.y1; ++y)
+      for (int x = t.x0; x < t.x1; ++x) in_mine[size_t(y) * w + size_t(x)] = 1;
+  for (const bool whole : {false, true})
+    for (const int threads : {1, 3}) {
+      const FrameBuffers dirty = random_frame(w, h, 1.0, rng);
+      FrameBuffers b = dirty;
+      b.reset(w, h, mine, whole, threads);
+      FrameBuffers clear;
+      clear.resize(w, h);
+      for (size_t i = 0; i < in_mine.size(); ++i) {
+        const FrameBuffers& want = in_mine[i] ? clear : dirty;
+        ASSERT_EQ(b.steps[i], want.steps[i]) << i;
+        ASSERT_EQ(b.path[i], want.path[i]) << i;
+        ASSERT_EQ(b.status[i], want.status[i]) << i;
+        ASSERT_EQ(b.entry[i], want.entry[i]) << i;
+        ASSERT_EQ(b.last_entry[i], want.last_entry[i]) << i;
+        ASSERT_EQ(b.path_before_last[i], want.path_before_last[i]) << i;
+        const FrameBuffers& colour = in_mine[i] || whole ? clear : dirty;
+        for (int c = 0; c < 4; ++c)
+          ASSERT_EQ(b.image.rgba[4 * i + size_t(c)], colour.image.rgba[4 * i + size_t(c)]);
+      }
+      FrameBuffers other = dirty;
+      other.reset(w + 1, h, mine, false, threads);
+      FrameBuffers bigger;
+      bigger.resize(w + 1, h);
+      EXPECT_EQ(other.image.rgba, bigger.image.rgba);
+      EXPECT_EQ(other.steps, bigger.steps);
+      EXPECT_EQ(other.entry, bigger.entry);
+    }
+}
+
 TEST(Messages, PlanResultAndMeshRoundTrip) {
   RankPlan p;
   p.frame = 7;
