@@ -77,7 +77,8 @@ def machine():
     return f"{cpu_name()} ({family or 'family unknown'}{zen}), {os.cpu_count()} vCPUs"
 
 
-def model_frame(frame, P, per_node, network, bytes_per_pixel, merge_cost_per_byte, pipelined):
+def model_frame(frame, P, per_node, network, bytes_per_pixel, merge_cost_per_byte, pipelined,
+                cells_threads):
     """Predicted ms of one frame on P devices and its bytes received (see docs/cluster.md)."""
     _, latency, bandwidth = network
     loads = frame["virtual_device_loads"]
@@ -103,8 +104,13 @@ def model_frame(frame, P, per_node, network, bytes_per_pixel, merge_cost_per_byt
     # decoding, in this run's own rate: the merge's cost a byte was measured
     # in units of the rendering's (both move with the machine's load alike)
     t_merge = bytes_total * merge_cost_per_byte * rate
-    total = t_plan + t["rotation"] + t_dist + t_render + t_send + t_merge
-    one = sum(loads) * rate + t["rotation"]
+    # each rank sums its rays into the next estimate's cells after its tiles
+    # (cells_ms: the whole frame's, on this run's cells_threads), a node's
+    # share on as many cores as it has devices
+    cpu_cells = frame.get("cells_ms", 0.0) * cells_threads
+    t_cells = cpu_cells / P
+    total = t_plan + t["rotation"] + t_dist + t_render + t_cells + t_send + t_merge
+    one = sum(loads) * rate + t["rotation"] + cpu_cells
     return total, one, bytes_total, t_plan
 
 
@@ -253,6 +259,8 @@ def main():
 
     # 4. Simulation.
     rows, curves, raw = [], {}, []
+    # the threads add_frame_cells sums a frame's rays on here (render/frame_cells.cpp)
+    cells_threads = len(os.sched_getaffinity(0))
     saved = None
     if args.model_from:
         with open(args.model_from) as f:
@@ -279,12 +287,14 @@ def main():
                         fr = s["frames"][2:] if pipelined else s["frames"][1:]
                     raw.append(key | {"frames": [
                         {k: f[k] for k in ["times_ms", "tiles", "virtual_device_loads", "virtual_device_pixels",
-                                           "virtual_load_imbalance", "estimate_error"]} |
+                                           "virtual_load_imbalance", "estimate_error", "cells_ms"]
+                         if k in f} |
                         {"devices": [{"render_ms": d["render_ms"]} for d in f["devices"]]} for f in fr]})
                     for net in NETWORKS:
                         for fmt in (["png", "exr"] if net is NETWORKS[-1] and label == "PRay" else ["png"]):
                             res = [model_frame(f, P, args.per_node, net, msg[fmt]["bytes_per_pixel"],
-                                               merge_cost_per_byte[fmt], pipelined) for f in fr]
+                                               merge_cost_per_byte[fmt], pipelined, cells_threads)
+                                   for f in fr]
                             tp = statistics.median(r[0] for r in res)
                             t1 = statistics.median(r[1] for r in res)
                             sp = t1 / tp

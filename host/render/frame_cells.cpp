@@ -18,7 +18,7 @@ void add_frame_cells(const FrameBuffers& b, const FrameContext& ctx, const std::
   if (depths) entry.emplace(*ctx.mesh, ctx.camera);
   // Bands of cell rows, each with the pixels of every tile in its rows: no
   // two threads add to one cell, and integer sums do not depend on the order.
-  const size_t bands = size_t(std::clamp(std::min(usable_cpus(), 4), 1, std::max(1, grid.rows())));
+  const size_t bands = size_t(std::clamp(usable_cpus(), 1, std::max(1, grid.rows())));
   run_on_threads(bands, [&](size_t band) {
     const int row0 = grid.rows() * int(band) / int(bands) * grid.side;
     const int row1 = std::min(grid.height, grid.rows() * int(band + 1) / int(bands) * grid.side);
