@@ -25,6 +25,10 @@ int64_t signed_units(double v, double unit) {
 void CellFrame::reset(const CellGrid& grid, const Camera& camera, bool warp_inputs,
                       bool path_cost) {
   grid_ = grid;
+  grid_cols_ = size_t(std::max(0, grid.cols()));
+  side_shift_ = -1;
+  for (int k = 0; k < 31 && grid.side > 0; ++k)
+    if (grid.side == 1 << k) side_shift_ = k;
   camera_ = camera;
   warp_inputs_ = warp_inputs;
   path_cost_ = path_cost;
@@ -43,13 +47,21 @@ void CellFrame::add(const PixelRay& p) {
   const RayKind kind = (p.status & PRAY_RAY_TERMINATED) ? RayKind::Stopped
                        : two_spans                      ? RayKind::TwoSpans
                                                         : RayKind::OneSpan;
-  RayBundle& b = cells_[grid_.cell_of(p.col, p.row)][size_t(kind)];
+  int cx, cy, ox, oy;  // the ray's cell and its offsets in it
+  if (side_shift_ >= 0) {
+    cx = p.col >> side_shift_, cy = p.row >> side_shift_;
+    ox = p.col & (grid_.side - 1), oy = p.row & (grid_.side - 1);
+  } else {
+    cx = p.col / grid_.side, cy = p.row / grid_.side;
+    ox = p.col % grid_.side, oy = p.row % grid_.side;
+  }
+  RayBundle& b = cells_[size_t(cy) * grid_cols_ + size_t(cx)][size_t(kind)];
   ++b.rays;
   b.cost += path_cost_ ? unsigned_units(double(p.path) * pixels_per_unit_, cost_unit())
                        : uint64_t(p.steps);
   if (!warp_inputs_) return;
-  b.cols += uint64_t(p.col % grid_.side);
-  b.rows += uint64_t(p.row % grid_.side);
+  b.cols += uint64_t(ox);
+  b.rows += uint64_t(oy);
   b.depth += signed_units(p.entry_depth, depth_unit_);
   b.path += unsigned_units(p.path, length_unit_);
   if (kind == RayKind::TwoSpans) {

@@ -88,6 +88,10 @@ class CellFrame {
  private:
   static constexpr double kSubpixels = 16;
   CellGrid grid_;
+  // grid_'s columns, and log2 of its side where that is a power of two
+  // (else -1): add() finds a ray's cell and offsets without dividing.
+  size_t grid_cols_ = 0;
+  int side_shift_ = -1;
   Camera camera_;
   bool warp_inputs_ = false, path_cost_ = false;
   double depth_unit_ = 1, length_unit_ = 1, pixels_per_unit_ = 1;

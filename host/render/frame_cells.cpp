@@ -20,6 +20,7 @@ void add_frame_cells(const FrameBuffers& b, const FrameContext& ctx, const std::
   // two threads add to one cell, and integer sums do not depend on the order.
   const size_t bands = size_t(std::clamp(usable_cpus(), 1, std::max(1, grid.rows())));
   run_on_threads(bands, [&](size_t band) {
+    EntryDepths::Face first_face, last_face;  // the faces the last pixel entered by
     const int row0 = grid.rows() * int(band) / int(bands) * grid.side;
     const int row1 = std::min(grid.height, grid.rows() * int(band + 1) / int(bands) * grid.side);
     for (const Tile& t : tiles)
@@ -31,10 +32,11 @@ void add_frame_cells(const FrameBuffers& b, const FrameContext& ctx, const std::
           p.col = col, p.row = row, p.status = b.status[i], p.steps = b.steps[i];
           p.path = b.path[i];
           if (depths) {
-            p.entry_depth = entry->at(b.entry[i], col, row);
+            p.entry_depth = entry->at(b.entry[i], col, row, first_face);
             p.path_before_last = b.path_before_last[i];
-            p.last_depth = b.last_entry[i] != b.entry[i] ? entry->at(b.last_entry[i], col, row)
-                                                         : std::numeric_limits<float>::quiet_NaN();
+            p.last_depth = b.last_entry[i] != b.entry[i]
+                               ? entry->at(b.last_entry[i], col, row, last_face)
+                               : std::numeric_limits<float>::quiet_NaN();
           }
           cells.add(p);
         }

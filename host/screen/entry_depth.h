@@ -19,6 +19,14 @@ class EntryDepths {
   // The depth of face `code`'s plane at the centre of pixel (col, row) (an
   // edge-on face: its corners' mean), NaN for a code that names no face.
   float at(int32_t code, int col, int row) const;
+  // The last face's corners on screen: neighbouring pixels mostly entered by
+  // the same face, whose corners are then not looked up again (the same
+  // values: the depths are the same bits).  One a thread.
+  struct Face {
+    int32_t code = -1;
+    double x[3], y[3], z[3];
+  };
+  float at(int32_t code, int col, int row, Face& last) const;
 
  private:
   const TetMesh& mesh_;

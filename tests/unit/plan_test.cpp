@@ -13,6 +13,7 @@
 #include "render/frame_cells.h"
 #include "render/projection.h"
 #include "render/single_frame.h"
+#include "screen/entry_depth.h"
 #include "screen/visibility.h"
 #include "test_support.h"
 #include "view/camera.h"
@@ -27,6 +28,36 @@ CellFrame measure(const FrameBuffers& b, const FrameContext& ctx, const FramePla
   cells.reset(plan.cells, ctx.camera, plan.warp_inputs, plan.path_cost);
   add_frame_cells(b, ctx, plan.tiles, cells);
   return cells;
+}
+
+// The depths the cells take from each ray's entry faces: the memo of the
+// last face gives the bits a fresh lookup gives, pixel after pixel (runs of
+// one face, faces that alternate, codes that name no face).
+TEST(Planner, EntryDepthsOfTheLastFaceAreTheFreshOnes) {
+  const TetMesh mesh = build_mesh(make_scene("shell:10"));
+  FrameSpec spec;
+  spec.angles = {20, 40, 0};
+  spec.width = 96, spec.height = 80;
+  const Camera camera = fit_camera(mesh, spec.angles, spec.width, spec.height);
+  auto cpu = make_cpu_backend(2);
+  const FrameResult r = render_frame(*cpu, mesh, spec);
+  const EntryDepths depths(mesh, camera);
+  EntryDepths::Face first, last;
+  size_t seen = 0, runs = 0;
+  int32_t before = -1;
+  for (int row = 0; row < 80; ++row)
+    for (int col = 0; col < 96; ++col) {
+      const size_t i = size_t(row) * 96 + size_t(col);
+      for (const int32_t code : {r.buffers.entry[i], r.buffers.last_entry[i], int32_t(-1)}) {
+        const float want = depths.at(code, col, row);
+        const float got = depths.at(code, col, row, code == r.buffers.entry[i] ? first : last);
+        ASSERT_TRUE(std::isnan(want) ? std::isnan(got) : want == got) << col << " " << row;
+      }
+      if (r.buffers.entry[i] >= 0) ++seen, runs += r.buffers.entry[i] != before;
+      before = r.buffers.entry[i];
+    }
+  EXPECT_GT(seen, 1000u);
+  EXPECT_LT(runs, seen / 2);  // the memo is taken: most pixels share the last pixel's face
 }
 
 TEST(Planner, ProjectionSchemesGiveIdenticalEntryBuffers) {
