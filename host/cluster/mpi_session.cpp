@@ -308,11 +308,15 @@ class MasterExecutor final : public FrameExecutor {
     maybe_inject_fault(0, frame);
     std::vector<std::vector<int>> own(plan.assignment.begin(),
                                       plan.assignment.begin() + offset_[1]);
-    std::vector<Tile> own_tiles_list;
+    std::vector<Tile> own_tiles_list, leader_tiles;
+    std::vector<char> is_own(plan.tiles.size(), 0);
     for (const auto& list : own)
-      for (const int t : list) own_tiles_list.push_back(plan.tiles[size_t(t)]);
-    // the whole image: the leaders send their busy pixels only
-    out.reset(ctx.camera.width, ctx.camera.height, own_tiles_list, true, usable_cpus());
+      for (const int t : list)
+        own_tiles_list.push_back(plan.tiles[size_t(t)]), is_own[size_t(t)] = 1;
+    for (size_t t = 0; t < plan.tiles.size(); ++t)
+      if (!is_own[t]) leader_tiles.push_back(plan.tiles[t]);
+    // What the own tiles render first; the leaders' below, while they render.
+    out.reset(ctx.camera.width, ctx.camera.height, own_tiles_list, false, usable_cpus());
     // The leaders' cells are added into `cells` as they arrive, the own
     // tiles' into own_cells_ on the render thread (integer sums: the order
     // does not matter).
@@ -342,6 +346,10 @@ class MasterExecutor final : public FrameExecutor {
         if (t.joinable()) t.join();
       }
     } joiner{own_tiles};
+    // The leaders send their busy pixels only: the others must read zero (the
+    // tiles cover the image; the own tiles' pixels, being rendered, are not
+    // touched).
+    out.clear_image(leader_tiles);
 
     // --pipeline: the next frame planned and its plans on their way while
     // the own tiles render; a leader takes them once it has sent this frame.

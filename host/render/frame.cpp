@@ -42,4 +42,15 @@ void FrameBuffers::reset(int width, int height, const std::vector<Tile>& tiles, 
   });
 }
 
+void FrameBuffers::clear_image(const std::vector<Tile>& tiles) {
+  const int width = image.width, height = image.height;
+  for (const Tile& tile : tiles) {
+    const int x0 = std::clamp(tile.x0, 0, width), x1 = std::clamp(tile.x1, 0, width);
+    if (x0 >= x1) continue;
+    for (int y = std::max(tile.y0, 0); y < std::min(tile.y1, height); ++y)
+      std::fill_n(image.rgba.begin() + ptrdiff_t(4 * (size_t(y) * size_t(width) + size_t(x0))),
+                  4 * size_t(x1 - x0), 0.0f);
+  }
+}
+
 }  // namespace pray

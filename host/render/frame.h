@@ -84,6 +84,8 @@ struct FrameBuffers {
   // spread over `threads` (disjoint tiles, bands of the image).
   void reset(int width, int height, const std::vector<Tile>& tiles, bool whole_image,
              int threads = 1);
+  // The image's pixels of `tiles` cleared, nothing else (its size unchanged).
+  void clear_image(const std::vector<Tile>& tiles);
 
   void resize(int width, int height) {  // every pixel cleared, storage reused
     image.width = width;
